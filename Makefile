@@ -1,0 +1,72 @@
+# mbcbf: `make demo` runs the demo on the simulated robot, `make test` runs every test.
+# Both install what is missing first (apt packages, .venv, catkin build) and are safe to rerun.
+SHELL := /bin/bash
+ROOT := $(abspath .)
+VENV := $(ROOT)/.venv
+PY := $(VENV)/bin/python
+WS := $(ROOT)/build/ws
+STAMPS := $(ROOT)/build/stamps
+RUN := bash $(ROOT)/scripts/with_env.sh
+DURATION ?= 60
+OUT ?= $(ROOT)/out/demo-$(shell date +%Y%m%d-%H%M%S)
+
+APT_PACKAGES := ros-core-dev python3-rospy python3-rostest python3-rosbag python3-roslaunch \
+  rosbash catkin ros-message-generation ros-message-runtime \
+  ros-std-msgs ros-geometry-msgs ros-sensor-msgs ros-nav-msgs ros-visualization-msgs \
+  python3-std-msgs python3-geometry-msgs python3-sensor-msgs python3-nav-msgs \
+  python3-visualization-msgs libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev \
+  libnav-msgs-dev libvisualization-msgs-dev python3-tf2-ros python3-tf2-msgs ros-tf2-msgs \
+  libtf2-msgs-dev rviz xvfb x11-apps imagemagick python3-venv python3-catkin-pkg \
+  build-essential cmake
+
+.PHONY: setup apt venv catkin test lint unit rostest launch-check demo bench clean
+setup: apt venv catkin
+
+apt: $(STAMPS)/apt
+$(STAMPS)/apt: Makefile
+	@missing=$$(for p in $(APT_PACKAGES); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null \
+	  | grep -q 'install ok installed' || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  echo "apt: installing $$missing"; \
+	  apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends $$missing; \
+	fi
+	@mkdir -p $(STAMPS) && touch $@
+
+venv: $(STAMPS)/venv
+$(STAMPS)/venv: requirements.txt $(STAMPS)/apt
+	test -x $(PY) || /usr/bin/python3 -m venv --system-site-packages $(VENV)
+	$(PY) -m pip install --disable-pip-version-check -q -r requirements.txt
+	echo "$(ROOT)/src" > $$($(PY) -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/mbcbf-src.pth
+	printf '#!%s\nfrom mbcbf.cli import main\nmain()\n' "$(PY)" > $(VENV)/bin/mbcbf && chmod +x $(VENV)/bin/mbcbf
+	@mkdir -p $(STAMPS) && touch $@
+
+catkin: $(STAMPS)/catkin
+$(STAMPS)/catkin: $(STAMPS)/venv CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg)
+	mkdir -p $(WS)/src && ln -sfn $(ROOT) $(WS)/src/mbcbf
+	cd $(WS) && PATH=$(VENV)/bin:$$PATH catkin_make --cmake-args -DPYTHON_EXECUTABLE=$(PY) \
+	  -DCATKIN_ENABLE_TESTING=OFF > $(ROOT)/build/catkin.log 2>&1 || { tail -40 $(ROOT)/build/catkin.log; exit 1; }
+	@touch $@
+
+lint: setup
+	$(VENV)/bin/ruff check src nodes test scripts
+	$(VENV)/bin/vermin -t=3.8- --no-tips --violations --eval-annotations src nodes test scripts
+
+unit: setup
+	$(RUN) python -m pytest -q test
+
+rostest: setup
+	$(RUN) bash scripts/run_rostests.sh
+
+launch-check: setup
+	$(RUN) python scripts/check_launch.py
+
+test: lint unit launch-check rostest
+
+bench: setup
+	$(RUN) python -m mbcbf.bench
+
+demo: setup
+	$(RUN) bash scripts/demo.sh "$(DURATION)" "$(OUT)"
+
+clean:
+	rm -rf build out .pytest_cache

@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Run a command with the catkin devel space sourced and .venv first on PATH.
+set -e
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+set +u
+# shellcheck disable=SC1091
+source "$ROOT/build/ws/devel/setup.bash"
+export PATH="$ROOT/.venv/bin:$PATH"
+export ROS_PACKAGE_PATH="$ROOT:${ROS_PACKAGE_PATH}"
+export ROS_HOME="${ROS_HOME:-$ROOT/build/ros_home}"
+export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$ROOT/build/numba_cache}"
+exec "$@"

@@ -1,0 +1,59 @@
+"""k_b0: turn away from the obstacle and drive forward; k_b2 = -k_b0 turns toward it and reverses.
+
+k_b0 = [v_max, w_max tanh(n.r / eps)],  h_0 = n . (q v_max - v_o)
+k_b2 = -k_b0,                           h_2 = n . (-q v_max - v_o)   (obstacle frame)
+with q = [cos, sin], r = [-sin, cos], dq/dtheta = r and dr/dtheta = -q.
+"""
+import math
+
+from numba import njit
+
+from .base import BackupController, grad_n_dot, radial
+
+
+@njit(cache=True)
+def _turn_away(X, obs, params, u, du, sign):
+    v_max, w_max, eps = params[0], params[1], params[2]
+    nx, ny, dist, vox, voy, _ = radial(X, obs)
+    c, s = math.cos(X[2]), math.sin(X[2])
+    th = math.tanh((-nx * s + ny * c) / eps)
+    u[0], u[1] = sign * v_max, sign * w_max * th
+    grad_n_dot(-s, c, -c, -s, nx, ny, dist, vox, voy, du[1])
+    k = sign * w_max * (1.0 - th * th) / eps
+    for i in range(4):
+        du[0, i] = 0.0
+        du[1, i] *= k
+
+
+@njit(cache=True)
+def _heading_set(X, obs, params, grad, sign):
+    v_max = params[0]
+    nx, ny, dist, vox, voy, _ = radial(X, obs)
+    c, s = math.cos(X[2]), math.sin(X[2])
+    ax, ay = sign * v_max * c - vox, sign * v_max * s - voy
+    grad_n_dot(ax, ay, -sign * v_max * s, sign * v_max * c, nx, ny, dist, vox, voy, grad)
+    return nx * ax + ny * ay
+
+
+@njit(cache=True)
+def control_b0(X, obs, params, u, du):
+    _turn_away(X, obs, params, u, du, 1.0)
+
+
+@njit(cache=True)
+def set_b0(X, obs, params, grad):
+    return _heading_set(X, obs, params, grad, 1.0)
+
+
+@njit(cache=True)
+def control_b2(X, obs, params, u, du):
+    _turn_away(X, obs, params, u, du, -1.0)
+
+
+@njit(cache=True)
+def set_b2(X, obs, params, grad):
+    return _heading_set(X, obs, params, grad, -1.0)
+
+
+TURN_AWAY = BackupController("turn away, drive forward", control_b0, set_b0)
+TURN_TOWARD_REVERSE = BackupController("turn toward, reverse", control_b2, set_b2)

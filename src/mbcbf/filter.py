@@ -1,0 +1,201 @@
+"""BackupFilter: the multiple-backup BCBF safety filter for one control step.
+
+For the requested backup k_bi the filter computes the backup flow and its sensitivity
+(mbcbf.flow), checks x in C_E^i (every h along the flow >= 0 and h_b(phi_T) >= 0), and solves
+the BCBF-QP (mbcbf.qp).  The desired command is never passed through unfiltered:
+
+1. x in C_E of the requested backup and its QP solved: use that QP's u.
+2. Otherwise: the backups whose C_E holds x are tried, the ``prefer``-red one first (the
+   supervisor passes the active backup), then the others by least intervention.  The first
+   whose QP solves is used (``fallback = "other_backup"``).
+3. x in some C_E but no QP solved: apply that backup's input k_b(x) itself, which keeps the
+   robot safe by the definition of C_E (``fallback = "backup_input"``).
+4. x in no C_E: apply the backup input whose flow keeps min h largest (``fallback = "best_flow"``).
+
+Without obstacles there is no constraint: u is u_des clipped to the bounds (``fallback =
+"no_obstacles"``) and h is +inf.  NaN/inf in the state or command, a bad backup index or a bad
+obstacle raise ValueError/TypeError.  A robot inside an obstacle (h < 0) is in no C_E, so case 4
+applies: the backup input whose flow best increases h drives it out.
+"""
+import math
+import time
+from dataclasses import dataclass, field
+from typing import List, Optional, Sequence
+
+import numpy as np
+
+from .backups import DEFAULT_BACKUPS, BackupController
+from .config import FilterConfig
+from .flow import backup_flow, constraint_rows
+from .model import UNICYCLE, Model
+from .obstacles import Obstacle, pack
+from .qp import BcbfQP, QPSolution
+
+
+@dataclass
+class BackupDiagnostics:
+    """One backup's flow from the current state."""
+
+    index: int
+    in_ce: bool  # x in C_E of this backup
+    min_h: float  # min over samples and obstacles of h(phi(tau_i)) [m]
+    h_b: float  # h_b(phi(T))
+    flow: np.ndarray  # phi(tau_i)[:3], shape (N+1, 3)
+    G: np.ndarray = field(repr=False)  # BCBF rows G u >= b, shape (M, 2)
+    b: np.ndarray = field(repr=False)  # shape (M,)
+
+
+@dataclass
+class FilterResult:
+    u: np.ndarray  # safe command [v, w], shape (2,)
+    u_des: np.ndarray  # the desired command, shape (2,)
+    feasible: bool  # a QP was solved for the backup actually used
+    backup: int  # backup actually used
+    requested: int  # backup asked for
+    h: float  # h(x), min over obstacles
+    fallback: str  # "" when the requested backup's QP was used; else the rule applied
+    qp_status: str
+    active: np.ndarray  # indices of active BCBF rows of the used backup's QP
+    intervention: float  # |u - u_des|
+    solve_time: float  # wall time of the step [s]
+    backups: List[BackupDiagnostics]
+
+
+class BackupFilter:
+    """Safety filter over a set of backup controllers (default: the paper's k_b0, k_b1, k_b2)."""
+
+    def __init__(self, config: Optional[FilterConfig] = None,
+                 backups: Sequence[BackupController] = DEFAULT_BACKUPS, model: Model = UNICYCLE):
+        self.config = config if config is not None else FilterConfig()
+        if not isinstance(self.config, FilterConfig):
+            raise TypeError(f"config must be a FilterConfig; got {type(self.config).__name__}")
+        if not backups:
+            raise ValueError("at least one backup controller is needed")
+        self.backups = tuple(backups)
+        self.model = model
+        c = self.config
+        self.u_max = np.array([c.v_max, c.w_max])
+        self._params = np.array([c.v_max, c.w_max, c.eps])
+        self._qps = {}  # (backup, n_rows) -> BcbfQP, set up once
+
+    @property
+    def n_backups(self) -> int:
+        return len(self.backups)
+
+    # ---------------------------------------------------------------- checks
+    def _check(self, state, u_des, obstacles, backup):
+        x = np.asarray(state, dtype=float)
+        if x.shape != (3,) or not np.all(np.isfinite(x)):
+            raise ValueError(f"state must be 3 finite numbers [x, y, theta]; got {state!r}")
+        u = np.asarray(u_des, dtype=float)
+        if u.shape != (2,) or not np.all(np.isfinite(u)):
+            raise ValueError(f"u_des must be 2 finite numbers [v, w]; got {u_des!r}")
+        self._check_index(backup)
+        return x, u, pack(obstacles)
+
+    def _check_index(self, backup):
+        if isinstance(backup, bool) or not isinstance(backup, (int, np.integer)) or not 0 <= backup < self.n_backups:
+            raise ValueError(f"backup must be an index in 0..{self.n_backups - 1}; got {backup!r}")
+
+    # ---------------------------------------------------------------- flows
+    def diagnose(self, x: np.ndarray, obs: np.ndarray, index: int) -> BackupDiagnostics:
+        """Flow, sensitivity rows and C_E membership of one backup from state x."""
+        c, bk = self.config, self.backups[index]
+        phi, sens = backup_flow(self.model.dynamics, bk.control, x, obs, self._params, c.horizon, c.n_samples)
+        G, b, hs, hb = constraint_rows(self.model.dynamics, bk.backup_set, x, phi, sens, obs,
+                                       self._params, c.alpha, c.alpha_b)
+        min_h = float(hs[:-1].min())
+        tol = c.membership_tol
+        return BackupDiagnostics(index, bool(min_h >= -tol and hb >= -tol), min_h, float(hb), phi[:, :3], G, b)
+
+    def in_backup_set(self, state, obstacles: Sequence[Obstacle], backup: int) -> bool:
+        """x in C_E of ``backup``: every h along its flow >= 0 and h_b(phi_T) >= 0 (within tol)."""
+        x, _, obs = self._check(state, (0.0, 0.0), obstacles, backup)
+        return True if len(obs) == 0 else self.diagnose(x, obs, backup).in_ce
+
+    def backup_input(self, state, obstacles: Sequence[Obstacle], backup: int) -> np.ndarray:
+        """k_b(x) of one backup controller, shape (2,)."""
+        x, _, obs = self._check(state, (0.0, 0.0), obstacles, backup)
+        if len(obs) == 0:
+            raise ValueError("backup controllers reference an obstacle; none given")
+        return self._backup_input(x, obs, backup)
+
+    def _backup_input(self, x, obs, index):
+        u, du = np.zeros(2), np.zeros((2, 4))
+        self.backups[index].control(np.append(x, 0.0), obs, self._params, u, du)
+        return np.clip(u, -self.u_max, self.u_max)
+
+    def _solve(self, diag: BackupDiagnostics, u_des) -> QPSolution:
+        key = (diag.index, diag.G.shape[0])
+        qp = self._qps.get(key)
+        if qp is None:
+            qp = self._qps[key] = BcbfQP(diag.G.shape[0], self.u_max, self.config.osqp_eps, self.config.osqp_max_iter)
+        return qp.solve(diag.G, diag.b, u_des)
+
+    # ---------------------------------------------------------------- the step
+    def filter(self, state, u_des, obstacles: Sequence[Obstacle], backup: int,
+               prefer: Optional[int] = None) -> FilterResult:
+        """Filter u_des for the requested backup; see the module docstring for the fallbacks."""
+        t0 = time.perf_counter()
+        x, u_des, obs = self._check(state, u_des, obstacles, backup)
+        if prefer is not None:
+            self._check_index(prefer)
+        if len(obs) == 0:
+            u = np.clip(u_des, -self.u_max, self.u_max)
+            return self._result(t0, u, u_des, True, backup, backup, math.inf, "no_obstacles", "unconstrained",
+                                np.zeros(0, dtype=int), [])
+        diags = [self.diagnose(x, obs, i) for i in range(self.n_backups)]
+        h = float(min(np.hypot(x[0] - obs[:, 0], x[1] - obs[:, 1]) - obs[:, 4]))
+        order = [backup] + ([prefer] if prefer is not None and prefer != backup else [])
+        return self._decide(t0, x, u_des, obs, backup, h, diags, order)
+
+    def least_intervention(self, state, u_des, obstacles: Sequence[Obstacle]) -> FilterResult:
+        """Baseline selector: solve every backup whose C_E holds x and keep the smallest |u - u_des|."""
+        t0 = time.perf_counter()
+        x, u_des, obs = self._check(state, u_des, obstacles, 0)
+        if len(obs) == 0:
+            return self.filter(state, u_des, obstacles, 0)
+        diags = [self.diagnose(x, obs, i) for i in range(self.n_backups)]
+        h = float(min(np.hypot(x[0] - obs[:, 0], x[1] - obs[:, 1]) - obs[:, 4]))
+        best = self._best_qp(diags, u_des, range(self.n_backups))
+        requested = best[0] if best else 0
+        return self._decide(t0, x, u_des, obs, requested, h, diags, [requested], solved=best)
+
+    def _best_qp(self, diags, u_des, candidates):
+        """(index, QPSolution) of the C_E-holding candidate with the least intervention, or None."""
+        best = None
+        for i in candidates:
+            if not diags[i].in_ce:
+                continue
+            sol = self._solve(diags[i], u_des)
+            if sol.solved and (best is None or np.linalg.norm(sol.u - u_des) < np.linalg.norm(best[1].u - u_des)):
+                best = (i, sol)
+        return best
+
+    def _decide(self, t0, x, u_des, obs, requested, h, diags, order, solved=None):
+        for rank, i in enumerate(order):
+            if not diags[i].in_ce:
+                continue
+            sol = solved[1] if solved is not None and solved[0] == i else self._solve(diags[i], u_des)
+            if sol.solved:
+                reason = "" if i == requested else "other_backup"
+                return self._result(t0, sol.u, u_des, True, i, requested, h, reason, sol.status, sol.active, diags)
+        rest = [i for i in range(self.n_backups) if i not in order]
+        best = self._best_qp(diags, u_des, rest)
+        if best is not None:
+            i, sol = best
+            return self._result(t0, sol.u, u_des, True, i, requested, h, "other_backup", sol.status, sol.active, diags)
+        holders = [i for i in order + rest if diags[i].in_ce]
+        if holders:
+            i, reason = holders[0], "backup_input"
+        else:
+            i, reason = int(np.argmax([d.min_h for d in diags])), "best_flow"
+        u = self._backup_input(x, obs, i)
+        return self._result(t0, u, u_des, False, i, requested, h, reason, reason, np.zeros(0, dtype=int), diags)
+
+    def _result(self, t0, u, u_des, feasible, used, requested, h, reason, status, active, diags):
+        return FilterResult(
+            u=u, u_des=u_des, feasible=feasible, backup=int(used), requested=int(requested), h=h,
+            fallback=reason, qp_status=status, active=active, intervention=float(np.linalg.norm(u - u_des)),
+            solve_time=time.perf_counter() - t0, backups=diags,
+        )
