@@ -8,5 +8,6 @@ filter:
   alpha: 1.0            # class-K gain of the flow constraints, alpha(h) = alpha * h [1/s]
   alpha_b: 1.0          # class-K gain of the terminal backup-set constraint [1/s]
   membership_tol: 1.0e-4  # x counts as in C_E when min h >= -tol and h_b >= -tol [m]
-  osqp_eps: 1.0e-7      # OSQP eps_abs = eps_rel (the answer is then polished exactly)
+  osqp_eps: 1.0e-3      # OSQP eps_abs = eps_rel: enough to find the active set, then polished exactly
+  osqp_eps_refine: 1.0e-7  # OSQP tolerance of the re-solve when the exact polish cannot certify
   osqp_max_iter: 4000   # OSQP iteration cap per solve

@@ -21,11 +21,12 @@ class FilterConfig:
     alpha: float = 1.0  # alpha(h) = alpha * h for the sampled flow constraints
     alpha_b: float = 1.0  # alpha_b(h_b) = alpha_b * h_b for the terminal constraint
     membership_tol: float = 1e-4  # x in C_E when min h >= -tol and h_b >= -tol [m]
-    osqp_eps: float = 1e-7  # OSQP eps_abs = eps_rel
+    osqp_eps: float = 1e-3  # OSQP eps_abs = eps_rel; finds the active set, then an exact polish
+    osqp_eps_refine: float = 1e-7  # tolerance of the re-solve when the polish cannot certify
     osqp_max_iter: int = 4000  # OSQP iteration cap
 
     def __post_init__(self):
-        for name in ("v_max", "w_max", "eps", "horizon", "alpha", "alpha_b", "osqp_eps"):
+        for name in ("v_max", "w_max", "eps", "horizon", "alpha", "alpha_b", "osqp_eps", "osqp_eps_refine"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise TypeError(f"{name} must be a number; got {value!r}")

@@ -26,7 +26,7 @@ import numpy as np
 
 from .backups import DEFAULT_BACKUPS, BackupController
 from .config import FilterConfig
-from .flow import backup_flow, constraint_rows
+from .flow import backup_flow, constraint_rows, entry_point
 from .model import UNICYCLE, Model
 from .obstacles import Obstacle, pack
 from .qp import BcbfQP, QPSolution
@@ -77,6 +77,17 @@ class BackupFilter:
         self.u_max = np.array([c.v_max, c.w_max])
         self._params = np.array([c.v_max, c.w_max, c.eps])
         self._qps = {}  # (backup, n_rows) -> BcbfQP, set up once
+        self._kernels = [self._compile(bk) for bk in self.backups]
+
+    def _compile(self, bk: BackupController):
+        """Entry points of the flow and constraint kernels for one backup (numba compiles or loads them)."""
+        c, x, obs = self.config, np.zeros(3), np.zeros((1, 5))
+        flow = entry_point(backup_flow, self.model.dynamics, bk.control, x, obs, self._params, c.horizon,
+                           c.n_samples)
+        phi, sens = flow(self.model.dynamics, bk.control, x, obs, self._params, c.horizon, c.n_samples)
+        rows = entry_point(constraint_rows, self.model.dynamics, bk.backup_set, x, phi, sens, obs, self._params,
+                           c.alpha, c.alpha_b)
+        return flow, rows
 
     @property
     def n_backups(self) -> int:
@@ -84,10 +95,10 @@ class BackupFilter:
 
     # ---------------------------------------------------------------- checks
     def _check(self, state, u_des, obstacles, backup):
-        x = np.asarray(state, dtype=float)
+        x = np.array(state, dtype=float)  # a fresh C-contiguous copy, as the kernels require
         if x.shape != (3,) or not np.all(np.isfinite(x)):
             raise ValueError(f"state must be 3 finite numbers [x, y, theta]; got {state!r}")
-        u = np.asarray(u_des, dtype=float)
+        u = np.array(u_des, dtype=float)
         if u.shape != (2,) or not np.all(np.isfinite(u)):
             raise ValueError(f"u_des must be 2 finite numbers [v, w]; got {u_des!r}")
         self._check_index(backup)
@@ -100,10 +111,9 @@ class BackupFilter:
     # ---------------------------------------------------------------- flows
     def diagnose(self, x: np.ndarray, obs: np.ndarray, index: int) -> BackupDiagnostics:
         """Flow, sensitivity rows and C_E membership of one backup from state x."""
-        c, bk = self.config, self.backups[index]
-        phi, sens = backup_flow(self.model.dynamics, bk.control, x, obs, self._params, c.horizon, c.n_samples)
-        G, b, hs, hb = constraint_rows(self.model.dynamics, bk.backup_set, x, phi, sens, obs,
-                                       self._params, c.alpha, c.alpha_b)
+        c, bk, (flow, rows) = self.config, self.backups[index], self._kernels[index]
+        phi, sens = flow(self.model.dynamics, bk.control, x, obs, self._params, c.horizon, c.n_samples)
+        G, b, hs, hb = rows(self.model.dynamics, bk.backup_set, x, phi, sens, obs, self._params, c.alpha, c.alpha_b)
         min_h = float(hs[:-1].min())
         tol = c.membership_tol
         return BackupDiagnostics(index, bool(min_h >= -tol and hb >= -tol), min_h, float(hb), phi[:, :3], G, b)
@@ -129,7 +139,8 @@ class BackupFilter:
         key = (diag.index, diag.G.shape[0])
         qp = self._qps.get(key)
         if qp is None:
-            qp = self._qps[key] = BcbfQP(diag.G.shape[0], self.u_max, self.config.osqp_eps, self.config.osqp_max_iter)
+            qp = self._qps[key] = BcbfQP(diag.G.shape[0], self.u_max, self.config.osqp_eps, self.config.osqp_max_iter,
+                                             self.config.osqp_eps_refine)
         return qp.solve(diag.G, diag.b, u_des)
 
     # ---------------------------------------------------------------- the step

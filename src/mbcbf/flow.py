@@ -10,11 +10,12 @@ Constraint rows (paper, eq. bcf_fin, discretised), written G u >= b:
     Lf h_b     + Lg h_b     u >= -alpha_b h_b(phi(T))
 with Lf = dh/dphi S [f(x); 1] and Lg = dh/dphi S [g(x); 0].
 
-The kernels are written with scalar loops: 4x4 products through numpy's ``@`` cost more in call
-overhead than in arithmetic at this size.
+The kernels are written with scalar loops and preallocated scratch: at 4x4, numpy's ``@`` and small
+allocations cost more than the arithmetic.
 """
 import math
 
+import numba
 import numpy as np
 from numba import njit
 
@@ -23,72 +24,63 @@ from .obstacles import OR, OVX, OVY, OX, OY
 NX = 4  # time-augmented state dimension
 
 
-@njit(cache=True)
-def _closed_loop(dynamics, control, X, obs, params, u, du, xdot, A, G, F, J):
-    """Fill F = [f + g k_b; 1] (4,) and J = dF/dX (4, 4) at X."""
-    control(X, obs, params, u, du)
-    dynamics(X[:3], u, xdot, A, G)
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def _stage(dynamics, control, X, S, dX, dS, c, obs, params, w, F, K):
+    """One RK4 stage at (X + c dX, S + c dS): F = [f + g k_b; 1] (4,) and K = J S (4, 4).
+
+    w holds scratch arrays.  J = dF/dX has a zero last row, and S's last row stays [0, 0, 0, 1],
+    so only rows 0..2 of K are computed (row 3 stays 0).
+    """
+    Xs, Ss, u, du, xdot, A, G = w
+    for a in range(NX):
+        Xs[a] = X[a] + c * dX[a]
+        for b in range(NX):
+            Ss[a, b] = S[a, b] + c * dS[a, b]
+    control(Xs, obs, params, u, du)
+    dynamics(Xs, u, xdot, A, G)  # reads Xs[0..2] only
     for i in range(3):
         F[i] = xdot[i]
-        for k in range(NX):
-            acc = G[i, 0] * du[0, k] + G[i, 1] * du[1, k]
-            if k < 3:
-                acc += A[i, k]
-            J[i, k] = acc
-    F[3] = 1.0
-    for k in range(NX):
-        J[3, k] = 0.0
-
-
-@njit(cache=True)
-def _matmul_acc(J, S, out):
-    """out = J @ S for 4x4 arrays."""
-    for i in range(NX):
+        # J[i, m] = A[i, m] (m < 3) + sum_c G[i, c] du[c, m]
         for k in range(NX):
             acc = 0.0
             for m in range(NX):
-                acc += J[i, m] * S[m, k]
-            out[i, k] = acc
+                jim = G[i, 0] * du[0, m] + G[i, 1] * du[1, m]
+                if m < 3:
+                    jim += A[i, m]
+                acc += jim * Ss[m, k]
+            K[i, k] = acc
+    F[3] = 1.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", fastmath=True)
 def backup_flow(dynamics, control, x0, obs, params, horizon, n_samples):
     """phi at tau_i, shape (N+1, 4), and S at tau_i, shape (N+1, 4, 4); X(0) = [x0, 0]."""
     dt = horizon / n_samples
     phi = np.zeros((n_samples + 1, NX))
     sens = np.zeros((n_samples + 1, NX, NX))
-    u, du = np.zeros(2), np.zeros((2, NX))
-    xdot, A, G = np.zeros(3), np.zeros((3, 3)), np.zeros((3, 2))
-    Fk = np.zeros((4, NX))  # k1..k4
-    Jk = np.zeros((NX, NX))
-    Sk = np.zeros((4, NX, NX))  # K1..K4 = J_k (S + c dt K_{k-1})
-    Xs, Ss = np.zeros(NX), np.zeros((NX, NX))
-    X = phi[0]
-    X[:3] = x0
-    S = sens[0]
+    w = (np.zeros(NX), np.zeros((NX, NX)), np.zeros(2), np.zeros((2, NX)), np.zeros(3), np.zeros((3, 3)),
+         np.zeros((3, 2)))
+    F1, F2, F3, F4 = np.zeros(NX), np.zeros(NX), np.zeros(NX), np.zeros(NX)
+    K1, K2, K3, K4 = np.zeros((NX, NX)), np.zeros((NX, NX)), np.zeros((NX, NX)), np.zeros((NX, NX))
+    phi[0, :3] = x0
     for i in range(NX):
-        S[i, i] = 1.0
-    coef = (0.0, 0.5, 0.5, 1.0)
+        sens[0, i, i] = 1.0
+    h6 = dt / 6.0
     for step in range(n_samples):
-        for st in range(4):
-            c = coef[st] * dt
-            for a in range(NX):
-                Xs[a] = X[a] + c * Fk[st - 1, a] if st > 0 else X[a]
-                for b in range(NX):
-                    Ss[a, b] = S[a, b] + c * Sk[st - 1, a, b] if st > 0 else S[a, b]
-            _closed_loop(dynamics, control, Xs, obs, params, u, du, xdot, A, G, Fk[st], Jk)
-            _matmul_acc(Jk, Ss, Sk[st])
+        X, S = phi[step], sens[step]
+        _stage(dynamics, control, X, S, F4, K4, 0.0, obs, params, w, F1, K1)
+        _stage(dynamics, control, X, S, F1, K1, 0.5 * dt, obs, params, w, F2, K2)
+        _stage(dynamics, control, X, S, F2, K2, 0.5 * dt, obs, params, w, F3, K3)
+        _stage(dynamics, control, X, S, F3, K3, dt, obs, params, w, F4, K4)
         Xn, Sn = phi[step + 1], sens[step + 1]
-        w = dt / 6.0
         for a in range(NX):
-            Xn[a] = X[a] + w * (Fk[0, a] + 2.0 * Fk[1, a] + 2.0 * Fk[2, a] + Fk[3, a])
+            Xn[a] = X[a] + h6 * (F1[a] + 2.0 * F2[a] + 2.0 * F3[a] + F4[a])
             for b in range(NX):
-                Sn[a, b] = S[a, b] + w * (Sk[0, a, b] + 2.0 * Sk[1, a, b] + 2.0 * Sk[2, a, b] + Sk[3, a, b])
-        X, S = Xn, Sn
+                Sn[a, b] = S[a, b] + h6 * (K1[a, b] + 2.0 * K2[a, b] + 2.0 * K3[a, b] + K4[a, b])
     return phi, sens
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", fastmath=True)
 def constraint_rows(dynamics, backup_set, x0, phi, sens, obs, params, alpha, alpha_b):
     """BCBF-QP rows G u >= b along one backup flow.
 
@@ -140,3 +132,15 @@ def constraint_rows(dynamics, backup_set, x0, phi, sens, obs, params, alpha, alp
     b[row] = -alpha_b * hb - lf
     hs[row] = hb
     return Gq, b, hs, hb
+
+
+def entry_point(kernel, *args):
+    """The compiled entry of an njit ``kernel`` for the types of ``args`` (compiling it if needed).
+
+    Calling it skips numba's per-call type dispatch, which costs ~8 us when the arguments
+    include njit functions (the model and the backup controller).  The caller must then pass
+    arguments of exactly these types (C-contiguous float64 arrays, floats, ints).
+    """
+    sig = tuple(numba.typeof(a) for a in args)
+    kernel.compile(sig)
+    return kernel.overloads[sig].entry_point

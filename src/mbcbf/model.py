@@ -26,7 +26,7 @@ class Model:
         return xdot, g
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def unicycle(x, u, xdot, A, G):
     """f = 0, g = [[cos, 0], [sin, 0], [0, 1]] (paper, eq. uni_nom)."""
     c, s = math.cos(x[2]), math.sin(x[2])

@@ -46,7 +46,7 @@ def pack(obstacles: Sequence[Obstacle]) -> np.ndarray:
     return arr
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", fastmath=True)
 def h_obstacle(X, obs, j):
     """h_j(X) = |p - p_oj(s)| - R_j and its gradient w.r.t. X = [x, y, theta, s], shape (4,)."""
     dx = X[0] - (obs[j, OX] + obs[j, OVX] * X[3])
@@ -60,7 +60,7 @@ def h_obstacle(X, obs, j):
     return dist - obs[j, OR], grad
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def nearest(X, obs):
     """Index of the obstacle with the smallest h at X (time X[3])."""
     best, best_h = 0, np.inf

@@ -27,7 +27,7 @@ class BackupController:
     backup_set: Callable
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def radial(X, obs):
     """Nearest obstacle at X: n = (p - p_o)/|p - p_o| as (nx, ny), |p - p_o|, v_o and h."""
     j = nearest(X, obs)
@@ -37,15 +37,13 @@ def radial(X, obs):
     return dx / dist, dy / dist, dist, obs[j, OVX], obs[j, OVY], dist - obs[j, OR]
 
 
-@njit(cache=True)
-def grad_n_dot(ax, ay, dax, day, nx, ny, dist, vox, voy, out):
-    """Fill out (4,) with the gradient of n . a(theta) w.r.t. X = [x, y, theta, s].
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def grad_n_dot(ax, ay, dax, day, nx, ny, dist, vox, voy):
+    """Gradient of n . a(theta) w.r.t. X = [x, y, theta, s], as a 4-tuple.
 
     dn/dp = P = (I - n n^T)/|p - p_o| and dn/ds = -P v_o, so d(n.a)/dp = a^T P,
     d/dtheta = n . da/dtheta and d/ds = -a^T P v_o.
     """
     an = ax * nx + ay * ny
     px, py = (ax - an * nx) / dist, (ay - an * ny) / dist
-    out[0], out[1] = px, py
-    out[2] = nx * dax + ny * day
-    out[3] = -(px * vox + py * voy)
+    return px, py, nx * dax + ny * day, -(px * vox + py * voy)

@@ -9,21 +9,20 @@ from numba import njit
 from .base import BackupController, grad_n_dot, radial
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def control_b1(X, obs, params, u, du):
     v_max, eps = params[0], params[2]
     nx, ny, dist, vox, voy, _ = radial(X, obs)
     c, s = math.cos(X[2]), math.sin(X[2])
     th = math.tanh((nx * c + ny * s) / eps)
     u[0], u[1] = v_max * th, 0.0
-    grad_n_dot(c, s, -s, c, nx, ny, dist, vox, voy, du[0])
+    g0, g1, g2, g3 = grad_n_dot(c, s, -s, c, nx, ny, dist, vox, voy)
     k = v_max * (1.0 - th * th) / eps
-    for i in range(4):
-        du[0, i] *= k
-        du[1, i] = 0.0
+    du[0, 0], du[0, 1], du[0, 2], du[0, 3] = k * g0, k * g1, k * g2, k * g3
+    du[1, 0], du[1, 1], du[1, 2], du[1, 3] = 0.0, 0.0, 0.0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def set_b1(X, obs, params, grad):
     nx, ny, dist, vox, voy, h = radial(X, obs)
     grad[0], grad[1], grad[2], grad[3] = nx, ny, 0.0, -(nx * vox + ny * voy)

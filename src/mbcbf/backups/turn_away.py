@@ -11,46 +11,45 @@ from numba import njit
 from .base import BackupController, grad_n_dot, radial
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def _turn_away(X, obs, params, u, du, sign):
     v_max, w_max, eps = params[0], params[1], params[2]
     nx, ny, dist, vox, voy, _ = radial(X, obs)
     c, s = math.cos(X[2]), math.sin(X[2])
     th = math.tanh((-nx * s + ny * c) / eps)
     u[0], u[1] = sign * v_max, sign * w_max * th
-    grad_n_dot(-s, c, -c, -s, nx, ny, dist, vox, voy, du[1])
+    g0, g1, g2, g3 = grad_n_dot(-s, c, -c, -s, nx, ny, dist, vox, voy)
     k = sign * w_max * (1.0 - th * th) / eps
-    for i in range(4):
-        du[0, i] = 0.0
-        du[1, i] *= k
+    du[0, 0], du[0, 1], du[0, 2], du[0, 3] = 0.0, 0.0, 0.0, 0.0
+    du[1, 0], du[1, 1], du[1, 2], du[1, 3] = k * g0, k * g1, k * g2, k * g3
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def _heading_set(X, obs, params, grad, sign):
     v_max = params[0]
     nx, ny, dist, vox, voy, _ = radial(X, obs)
     c, s = math.cos(X[2]), math.sin(X[2])
     ax, ay = sign * v_max * c - vox, sign * v_max * s - voy
-    grad_n_dot(ax, ay, -sign * v_max * s, sign * v_max * c, nx, ny, dist, vox, voy, grad)
+    grad[0], grad[1], grad[2], grad[3] = grad_n_dot(ax, ay, -sign * v_max * s, sign * v_max * c, nx, ny, dist, vox, voy)
     return nx * ax + ny * ay
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def control_b0(X, obs, params, u, du):
     _turn_away(X, obs, params, u, du, 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def set_b0(X, obs, params, grad):
     return _heading_set(X, obs, params, grad, 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def control_b2(X, obs, params, u, du):
     _turn_away(X, obs, params, u, du, -1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def set_b2(X, obs, params, grad):
     return _heading_set(X, obs, params, grad, -1.0)
 

@@ -1,0 +1,58 @@
+# Driver-intention estimator (mbcbf.intention.IntentConfig). Read by `mbcbf intent ...`, the "learned"
+# selector's training and the intention node. Paper, section "Intention Estimation".
+
+# gamma_t, the 12 features of one step: [x, y, z, theta, xdot, ydot, zdot, thetadot, v_des, w_des, h(x), h(x_g)].
+features:
+  frame: obstacle         # "obstacle": x, y (and xdot, ydot) relative to the nearest obstacle; "inertial": as measured (paper)
+  goal_horizon: 1.0       # x_g = u_des held and integrated along the unicycle for this long [s]
+  h_clip: 10.0            # h(x) and h(x_g) are clipped to at most this [m]; without obstacles both equal it
+
+# Windows and labels.
+dataset:
+  rate: 20.0              # feature rate [Hz]; runs are resampled to it (zero-order hold)
+  window: 15              # H + 1 steps per window (0.75 s at 20 Hz, the paper's choice)
+  stride: 1               # feature steps between the ends of consecutive windows
+  latency: 0.1            # labels are shifted back in time by this much [s] (paper: covers the QP's solve time)
+  val_fraction: 0.2       # fraction of the EPISODES held out for validation (split by episode, never by window)
+  seed: 0                 # seed of that split
+
+# LSTM-DNN (paper's parameters).
+model:
+  n_features: 12          # size of gamma_t
+  hidden: 100             # LSTM hidden units
+  layers: 2               # LSTM layers
+  lstm_dropout: 0.1       # dropout between the LSTM layers
+  decoder: [50, 25]       # DNN decoder hidden layers (ReLU)
+  decoder_dropout: 0.2    # dropout after each decoder hidden layer
+  n_backups: 3            # m_k outputs (sigmoid rewards R_i), one per backup controller
+
+# Training: softmax cross-entropy on the logits, Adam, stepped learning rate.
+training:
+  epochs: 30
+  batch_size: 128
+  lr: 2.0e-3              # Adam's initial learning rate
+  lr_step: 10             # epochs between learning-rate steps
+  lr_gamma: 0.5           # learning-rate factor at each step
+  weight_decay: 0.0       # Adam's L2 penalty
+  seed: 0                 # torch seed (weights, dropout, batch order)
+  threads: 2              # torch threads while training (the CI machine has 2 cores)
+
+# Run time: kappa(t+1) = argmax R, with optional hysteresis.
+predictor:
+  hysteresis: 0.0         # switch from kappa to j only when R_j - R_kappa exceeds this
+  hold_steps: 1           # ... on this many consecutive feature steps
+  initial: 0              # kappa(t_0): requested until the buffer holds H + 1 steps
+
+# Synthetic data: mbcbf.sim random scenarios with their scripted drivers (labels = the driver's intention).
+simdata:
+  episodes: 360           # number of episodes
+  seed: 1000              # episode i uses seed + i (geometry, driver noise); `mbcbf eval` uses seeds 0..n-1
+  duration: 15.0          # cap on the episode length [s]; episodes also end at the goal
+  kinds:                  # random-scenario kind: episodes per cycle (these give each backup about 1/3 of the windows)
+    pass-left: 1
+    pass-right: 1
+    go-around: 1
+    moving-obstacle: 1
+    change-mind: 1
+    approach-and-stop: 16
+    reverse-away: 24

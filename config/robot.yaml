@@ -1,0 +1,33 @@
+# Robot-side node params, loaded at the root namespace by launch/robot.launch and launch/sim.launch:
+# each top-level key is a node's name, so its entries become that node's private params (~name).
+# The filter's own gains (~filter/...) come from config/default.yaml.
+
+safety_filter:                # nodes/safety_filter (mbcbf.ros.safety.LoopConfig)
+  rate: 50.0                  # control rate [Hz]; a step runs when odometry arrives, at most this often
+  odom_timeout: 0.2           # odometry older than this (stamp vs now) -> the filter commands a stop [s]
+  cmd_timeout: 0.5            # no desired command for this long -> the desired command is zero [s]
+  request_timeout: 1.0        # requested backup older than this -> keep the active backup (dead intention node) [s]
+  label_override: false       # a driver's BackupLabel overrides the requested backup ...
+  label_hold: 3.0             # ... for this long after the press [s]
+  least_intervention: false   # true: ignore requests, pick the least-intervention backup every step (baseline)
+  initial_backup: 0           # backup active at start (0 turn away, 1 straight away, 2 turn toward + reverse)
+  flow_every: 1               # publish the backup flows (nav_msgs/Path) every this many steps (1 = every step)
+  frame_id: global            # frame of the odometry, obstacles and flows (OpenVINS' "global")
+  static_rate: 5.0            # republish static_obstacles on /mbcbf/obstacles (rviz, intention, bags) [Hz]; 0: never
+  static_obstacles:           # always present, in frame_id: the traffic cone; radius includes the robot's buffer
+    - {x: 3.0, y: 0.0, vx: 0.0, vy: 0.0, radius: 0.6}
+
+intention_node:               # nodes/intention_node (the INTENT helper's predictor)
+  model_path: ""              # the trained intention model file (set by the launch files; see models/)
+  cmd_timeout: 0.5            # no desired command for this long -> u_des = 0 in the features [s]
+  on_missing_model: least-intervention   # no usable model: request least-intervention (-1), or "hold" (request nothing)
+
+sim_robot:                    # nodes/sim_robot (mbcbf.ros.unicycle.SimRobotConfig)
+  rate: 50.0                  # integration and odometry rate [Hz]
+  x0: 0.0                     # initial pose [m]
+  y0: 0.0                     # [m]
+  theta0: 0.0                 # [rad]
+  cmd_timeout: 0.5            # no drive command for this long -> the robot stops, like the drive computer [s]
+  angular_sign: 1.0           # the simulated drive computer's yaw convention; keep equal to the bridge's
+  frame_id: global            # odometry frame, as OpenVINS
+  child_frame_id: base_link

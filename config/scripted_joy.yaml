@@ -1,0 +1,25 @@
+# The scripted pad driver (nodes/scripted_joy, mbcbf.ros.joy_script) used by `make demo` and the rostests.
+# Its teleop layout must match the teleop node's (launch/sim.launch loads config/xbox.yaml on top when it exists).
+mode: joy                 # joy: sensor_msgs/Joy on `joy` (through teleop); twist: /mbcbf/cmd_vel_desired + labels
+rate: 50.0                # publish rate [Hz]
+start_delay: 2.0          # wait this long after the first odometry before driving [s]
+press_time: 0.3           # a label button is held this long at the start of each leg [s]
+seed: 0                   # seed of the drivers' noise (leg i uses seed + i)
+# teleop_twist_joy names (defaults of the Xbox layout): v = axes[axis_linear] * scale_linear, with enable_button held
+axis_linear: {x: 1}
+scale_linear: {x: 1.0}
+axis_angular: {yaw: 0}
+scale_angular: {yaw: 1.5}
+enable_button: 4          # LB, the deadman
+label_buttons: [2, 3, 1]  # pad buttons that label backup 0, 1, 2 (X, Y, B)
+n_axes: 8
+n_buttons: 11
+# The plan, looped: each leg drives from where the robot is to its goal with a human-like driver
+# (mbcbf.sim.drivers intentions; the leg's label is its intention's backup).  The cone is at (3, 0).
+legs:
+  - {intention: go-to-goal, goal: [6.0, 0.3], duration: 12.0}   # through the cone: the filter steers round (k_b0)
+  - {intention: stop-near, goal: [4.2, 0.0], duration: 7.0}     # turn back, stop in front of the cone (k_b1)
+  - {intention: back-away, goal: [7.0, 0.0], duration: 6.0}     # reverse away, facing it (k_b2)
+  - {intention: go-to-goal, goal: [0.0, -0.3], duration: 14.0}  # back through the cone (k_b0)
+  - {intention: stop-near, goal: [1.8, 0.0], duration: 7.0}     # (k_b1)
+  - {intention: back-away, goal: [-1.0, 0.0], duration: 6.0}    # (k_b2)

@@ -1,0 +1,35 @@
+# Simulation parameters (mbcbf.sim.SimConfig). Loaded by `mbcbf sim`, `mbcbf eval` and the benchmark.
+sim:
+  substeps: 10            # fine integration steps per control period (zero-order hold on the command)
+  actuation_lag: 0.0      # first-order lag time constant of the tracks on (v, w) [s]; 0 = none (default)
+  odom_noise_xy: 0.0      # std of the white odometry noise on x and y seen by driver and filter [m]; 0 = none
+  odom_noise_theta: 0.0   # std of the white odometry noise on theta [rad]; 0 = none
+  stop_at_goal: true      # end the episode when the goal is first reached
+  flow_every: 0.5         # store every backup's flow each this many seconds, for the plots [s]
+
+# Scripted human-like drivers (mbcbf.sim.drivers.DriverParams); a scenario's `driver:` section overrides these.
+driver:
+  speed: 0.8              # cruise speed |v| [m/s] (clipped to the filter's v_max)
+  k_heading: 2.5          # heading gain: w = k_heading * heading error [1/s] (clipped to w_max)
+  k_stop: 1.0             # slow-down gain near the goal: |v| <= k_stop * distance [1/s]
+  margin: 0.35            # clearance the driver aims for beside an obstacle it passes [m]
+  delay: 0.2              # reaction delay: the driver acts on what it saw this long ago [s]
+  noise_v: 0.05           # std of the driver's Ornstein-Uhlenbeck noise on v [m/s]
+  noise_w: 0.15           # std of the driver's Ornstein-Uhlenbeck noise on w [rad/s]
+  noise_tau: 0.5          # correlation time of that noise [s]
+  v_max: 1.0              # full-scale |v| of the pad [m/s]; commands are clipped to it
+  w_max: 1.5              # full-scale |w| of the pad [rad/s]
+
+# Hindsight labels (mbcbf.sim.labels): roll out each backup from the current state with the same driver.
+labels:
+  horizon: 2.0            # length of each rollout [s]
+  every: 0.25             # one hindsight label each this many seconds (held in between) [s]
+  fallback_cost: 1.0      # cost added per second of rollout spent in a filter fallback [m/s]
+  tie_tol: 0.02           # costs within this of the best count as ties; a tie keeps the driver's own label
+
+# `mbcbf eval`: N seeded random scenarios x selectors.
+eval:
+  n: 20                   # number of random scenarios
+  seed: 0                 # base seed; scenario i uses seed + i
+  selectors: [0, 1, 2, least-intervention, oracle]  # "learned" is added when the intention model is available
+  duration: 25.0          # episode length [s]

@@ -1,0 +1,31 @@
+<!-- The robot side: safety filter, intention estimator and GVR-Bot bridge.
+     On the robot: roslaunch mbcbf robot.launch   (OpenVINS publishes /ov_msckf/odomimu; the drive computer
+     listens on /cmd_vel).  launch/sim.launch includes this file with the simulated robot's topics. -->
+<launch>
+  <arg name="odom_topic" default="/ov_msckf/odomimu" doc="nav_msgs/Odometry the filter uses (OpenVINS)"/>
+  <arg name="drive_topic" default="/cmd_vel" doc="geometry_msgs/Twist topic of the GVR-Bot drive computer"/>
+  <arg name="intention" default="true" doc="run the intention node (requested backup from the LSTM-DNN)"/>
+  <arg name="model_path" default="$(find mbcbf)/models/intention.pt" doc="trained intention model file"/>
+  <arg name="label_override" default="false" doc="a driver's label overrides the requested backup"/>
+  <arg name="least_intervention" default="false" doc="ignore requests; least-intervention selector"/>
+
+  <!-- per-node params: each top-level key of robot.yaml is a node name -->
+  <rosparam command="load" file="$(find mbcbf)/config/robot.yaml"/>
+
+  <node pkg="mbcbf" type="safety_filter" name="safety_filter" output="screen" required="true">
+    <rosparam command="load" file="$(find mbcbf)/config/default.yaml"/>
+    <param name="label_override" value="$(arg label_override)"/>
+    <param name="least_intervention" value="$(arg least_intervention)"/>
+    <remap from="/mbcbf/odom" to="$(arg odom_topic)"/>
+  </node>
+
+  <node if="$(arg intention)" pkg="mbcbf" type="intention_node" name="intention_node" output="screen">
+    <param name="model_path" value="$(arg model_path)"/>
+    <remap from="/mbcbf/odom" to="$(arg odom_topic)"/>
+  </node>
+
+  <node pkg="mbcbf" type="gvrbot_bridge" name="gvrbot_bridge" output="screen">
+    <rosparam command="load" file="$(find mbcbf)/config/bridge.yaml"/>
+    <param name="drive_topic" value="$(arg drive_topic)"/>
+  </node>
+</launch>

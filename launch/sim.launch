@@ -1,0 +1,44 @@
+<!-- The whole stack on the simulated robot: sim_robot + robot.launch + the ground side.
+     headless:=false  the ground station (joystick, teleop, labels, haptics, rviz; launch/ground_station.launch)
+     headless:=true   no ground station; with scripted_driver:=true a scripted person on the pad publishes
+                      sensor_msgs/Joy on `joy` through the teleop node (used by `make demo`). -->
+<launch>
+  <arg name="headless" default="false"/>
+  <arg name="scripted_driver" default="$(arg headless)" doc="a scripted pad driver (nodes/scripted_joy)"/>
+  <arg name="intention" default="true"/>
+  <arg name="model_path" default="$(find mbcbf)/models/intention.pt"/>
+  <arg name="label_override" default="true" doc="labels (pad buttons) switch the backup in the sim"/>
+  <arg name="least_intervention" default="false"/>
+
+  <include file="$(find mbcbf)/launch/robot.launch">
+    <arg name="odom_topic" value="/mbcbf/odom"/>
+    <arg name="drive_topic" value="/cmd_vel"/>
+    <arg name="intention" value="$(arg intention)"/>
+    <arg name="model_path" value="$(arg model_path)"/>
+    <arg name="label_override" value="$(arg label_override)"/>
+    <arg name="least_intervention" value="$(arg least_intervention)"/>
+  </include>
+
+  <node pkg="mbcbf" type="sim_robot" name="sim_robot" output="screen">
+    <remap from="drive" to="/cmd_vel"/>
+    <remap from="odom" to="/mbcbf/odom"/>
+  </node>
+
+  <include unless="$(arg headless)" file="$(find mbcbf)/launch/ground_station.launch"/>
+
+  <group if="$(arg scripted_driver)">
+    <node pkg="mbcbf" type="scripted_joy" name="scripted_joy" output="screen">
+      <rosparam command="load" file="$(find mbcbf)/config/sim.yaml"/>
+      <rosparam command="load" file="$(find mbcbf)/config/scripted_joy.yaml"/>
+    </node>
+    <group if="$(arg headless)">
+      <node pkg="mbcbf" type="teleop_joy" name="teleop_joy" output="screen">
+        <rosparam command="load" file="$(find mbcbf)/config/scripted_joy.yaml"/>
+      </node>
+      <node pkg="mbcbf" type="label_buttons" name="label_buttons" output="screen">
+        <rosparam command="load" file="$(find mbcbf)/config/scripted_joy.yaml"/>
+        <param name="label_source" value="scripted"/>
+      </node>
+    </group>
+  </group>
+</launch>

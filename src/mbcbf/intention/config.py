@@ -1,0 +1,207 @@
+"""Intention-estimator settings: one frozen dataclass per stage, validated once.
+
+Every field has its default and its meaning in ``config/intention.yaml``; the sections there are
+``features``, ``dataset``, ``model``, ``training`` and ``predictor``.
+"""
+import math
+from dataclasses import asdict, dataclass, fields
+from typing import Any, Dict, Mapping, Tuple
+
+import yaml
+
+FRAMES = ("obstacle", "inertial")
+
+
+def _positive(owner: str, name: str, value, integer: bool = False, allow_zero: bool = False):
+    kind = int if integer else (int, float)
+    if isinstance(value, bool) or not isinstance(value, kind):
+        raise TypeError(f"{owner}.{name} must be {'an integer' if integer else 'a number'}; got {value!r}")
+    if not math.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
+        raise ValueError(f"{owner}.{name} must be finite and {'>=' if allow_zero else '>'} 0; got {value!r}")
+
+
+def _fraction(owner: str, name: str, value):
+    _positive(owner, name, value, allow_zero=True)
+    if value >= 1:
+        raise ValueError(f"{owner}.{name} must be in [0, 1); got {value!r}")
+
+
+class _Section:
+    """from_dict / to_dict shared by the sections (unknown keys are rejected by name)."""
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]):
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"unknown {cls.__name__} keys {unknown}; known: {sorted(known)}")
+        return cls(**dict(data))
+
+    def to_dict(self) -> Dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class FeatureConfig(_Section):
+    """How one feature vector gamma_t (12,) is computed (paper, "Intention Estimation")."""
+
+    frame: str = "obstacle"  # "obstacle": positions relative to the nearest obstacle; "inertial": as measured
+    goal_horizon: float = 1.0  # horizon over which u_des is integrated to the intermediate goal x_g [s]
+    h_clip: float = 10.0  # h(x), h(x_g) are clipped to <= h_clip [m] (and set to it without obstacles)
+
+    def __post_init__(self):
+        if self.frame not in FRAMES:
+            raise ValueError(f"FeatureConfig.frame must be one of {FRAMES}; got {self.frame!r}")
+        _positive("FeatureConfig", "goal_horizon", self.goal_horizon)
+        _positive("FeatureConfig", "h_clip", self.h_clip)
+
+
+@dataclass(frozen=True)
+class DatasetConfig(_Section):
+    """How per-step features and labels become labelled windows."""
+
+    rate: float = 20.0  # feature rate [Hz]; records are resampled to it by zero-order hold
+    window: int = 15  # H + 1 steps per window (0.75 s at 20 Hz)
+    stride: int = 1  # steps between the ends of consecutive windows
+    latency: float = 0.1  # labels are shifted back in time by this much [s]
+    val_fraction: float = 0.2  # fraction of EPISODES held out for validation
+    seed: int = 0  # seed of the episode split
+
+    def __post_init__(self):
+        _positive("DatasetConfig", "rate", self.rate)
+        _positive("DatasetConfig", "window", self.window, integer=True)
+        _positive("DatasetConfig", "stride", self.stride, integer=True)
+        _positive("DatasetConfig", "latency", self.latency, allow_zero=True)
+        _fraction("DatasetConfig", "val_fraction", self.val_fraction)
+        _positive("DatasetConfig", "seed", self.seed, integer=True, allow_zero=True)
+
+    @property
+    def latency_steps(self) -> int:
+        """The latency in feature steps (rounded)."""
+        return int(round(self.latency * self.rate))
+
+
+@dataclass(frozen=True)
+class ModelConfig(_Section):
+    """LSTM-DNN architecture (paper: 2 x 100 LSTM, dropout 0.1; 50, 25 ReLU, dropout 0.2; m_k sigmoids)."""
+
+    n_features: int = 12
+    hidden: int = 100
+    layers: int = 2
+    lstm_dropout: float = 0.1
+    decoder: Tuple[int, ...] = (50, 25)
+    decoder_dropout: float = 0.2
+    n_backups: int = 3  # m_k
+
+    def __post_init__(self):
+        for name in ("n_features", "hidden", "layers", "n_backups"):
+            _positive("ModelConfig", name, getattr(self, name), integer=True)
+        _fraction("ModelConfig", "lstm_dropout", self.lstm_dropout)
+        _fraction("ModelConfig", "decoder_dropout", self.decoder_dropout)
+        object.__setattr__(self, "decoder", tuple(self.decoder))
+        for size in self.decoder:
+            _positive("ModelConfig", "decoder[i]", size, integer=True)
+
+    def to_dict(self) -> Dict[str, Any]:
+        d = asdict(self)
+        d["decoder"] = list(self.decoder)
+        return d
+
+
+@dataclass(frozen=True)
+class TrainConfig(_Section):
+    """Adam with a stepped learning-rate schedule, softmax cross-entropy on the logits."""
+
+    epochs: int = 30
+    batch_size: int = 128
+    lr: float = 2.0e-3
+    lr_step: int = 10  # epochs between learning-rate steps
+    lr_gamma: float = 0.5  # learning-rate factor per step
+    weight_decay: float = 0.0
+    seed: int = 0
+    threads: int = 2  # torch.set_num_threads during training
+
+    def __post_init__(self):
+        for name in ("epochs", "batch_size", "lr_step", "threads"):
+            _positive("TrainConfig", name, getattr(self, name), integer=True)
+        _positive("TrainConfig", "lr", self.lr)
+        _positive("TrainConfig", "lr_gamma", self.lr_gamma)
+        _positive("TrainConfig", "weight_decay", self.weight_decay, allow_zero=True)
+        _positive("TrainConfig", "seed", self.seed, integer=True, allow_zero=True)
+
+
+@dataclass(frozen=True)
+class PredictorConfig(_Section):
+    """Run-time switching law kappa(t+1) = argmax R, with optional hysteresis."""
+
+    hysteresis: float = 0.0  # switch only when R_j exceeds R_active by more than this
+    hold_steps: int = 1  # ... for this many consecutive feature steps
+    initial: int = 0  # kappa(t_0), the backup requested before the buffer is full
+
+    def __post_init__(self):
+        _positive("PredictorConfig", "hysteresis", self.hysteresis, allow_zero=True)
+        _positive("PredictorConfig", "hold_steps", self.hold_steps, integer=True)
+        _positive("PredictorConfig", "initial", self.initial, integer=True, allow_zero=True)
+
+
+DEFAULT_KIND_WEIGHTS = (("pass-left", 1), ("pass-right", 1), ("go-around", 1), ("moving-obstacle", 1),
+                        ("change-mind", 1), ("approach-and-stop", 16), ("reverse-away", 24))
+
+
+@dataclass(frozen=True)
+class SimDataConfig(_Section):
+    """Synthetic episodes from mbcbf.sim's random scenarios and scripted drivers."""
+
+    episodes: int = 360  # number of episodes
+    seed: int = 1000  # episode i uses seed + i (geometry and driver noise); mbcbf eval uses 0..
+    duration: float = 15.0  # cap on the episode length [s] (episodes also end at the goal)
+    kinds: Tuple[Tuple[str, int], ...] = DEFAULT_KIND_WEIGHTS  # (random-scenario kind, episodes per cycle)
+
+    def __post_init__(self):
+        _positive("SimDataConfig", "episodes", self.episodes, integer=True)
+        _positive("SimDataConfig", "seed", self.seed, integer=True, allow_zero=True)
+        _positive("SimDataConfig", "duration", self.duration)
+        kinds = tuple((str(k), int(w)) for k, w in (self.kinds.items() if isinstance(self.kinds, Mapping)
+                                                   else self.kinds))
+        if not kinds or any(w < 0 for _, w in kinds) or sum(w for _, w in kinds) == 0:
+            raise ValueError(f"SimDataConfig.kinds needs weights >= 0 with a positive sum; got {self.kinds!r}")
+        object.__setattr__(self, "kinds", kinds)
+
+    def schedule(self) -> Tuple[str, ...]:
+        """One cycle of kinds; episode i is of kind schedule()[i % len]."""
+        return tuple(k for k, w in self.kinds for _ in range(w))
+
+    def to_dict(self) -> Dict[str, Any]:
+        d = asdict(self)
+        d["kinds"] = {k: w for k, w in self.kinds}
+        return d
+
+
+@dataclass(frozen=True)
+class IntentConfig:
+    """All sections together, as in ``config/intention.yaml``."""
+
+    features: FeatureConfig = FeatureConfig()
+    dataset: DatasetConfig = DatasetConfig()
+    model: ModelConfig = ModelConfig()
+    training: TrainConfig = TrainConfig()
+    predictor: PredictorConfig = PredictorConfig()
+    simdata: SimDataConfig = SimDataConfig()
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "IntentConfig":
+        sections = {f.name: f.type for f in fields(cls)}
+        unknown = sorted(set(data) - set(sections))
+        if unknown:
+            raise ValueError(f"unknown intention config sections {unknown}; known: {sorted(sections)}")
+        kinds = {"features": FeatureConfig, "dataset": DatasetConfig, "model": ModelConfig,
+                 "training": TrainConfig, "predictor": PredictorConfig, "simdata": SimDataConfig}
+        return cls(**{name: kinds[name].from_dict(data[name] or {}) for name in data})
+
+    @classmethod
+    def from_yaml(cls, path: str) -> "IntentConfig":
+        with open(path) as fh:
+            doc = yaml.safe_load(fh) or {}
+        if not isinstance(doc, dict):
+            raise ValueError(f"{path}: expected a mapping of sections; got {type(doc).__name__}")
+        return cls.from_dict(doc)

@@ -1,0 +1,169 @@
+"""Labelled windows Gamma(t, H) for training, built per episode (paper, "Intention Estimation").
+
+An ``Episode`` is one recorded run resampled to the feature rate: times t (n,), features gamma
+(n, 12) and the driver's label (n,) -- the backup he or she chose by the last button press, held
+until the next press, -1 before the first press.
+
+``make_windows`` shifts the labels back in time by ``latency`` (label'[k] = label[k + L], the last
+label held at the end) and cuts windows of H+1 = ``window`` steps: the window ending at step e,
+gamma[e-H .. e], is labelled with the backup chosen NEXT, label'[e+1].  Windows whose label is -1
+are dropped.  ``split_by_episode`` holds whole episodes out for validation, never single windows.
+``normalisation`` gives the per-feature mean and std of a training set (saved with the model).
+"""
+import math
+from dataclasses import dataclass, field
+from typing import Callable, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from ..obstacles import Obstacle
+from .config import DatasetConfig, FeatureConfig
+from .features import N_FEATURES, features
+
+NO_LABEL = -1
+ObstacleSource = Union[Sequence[Obstacle], Callable[[float], Sequence[Obstacle]]]
+
+
+@dataclass
+class Episode:
+    """One run at the feature rate: t (n,), gamma (n, 12), label (n,) int (-1 = none yet)."""
+
+    name: str
+    t: np.ndarray
+    gamma: np.ndarray
+    label: np.ndarray
+
+    def __post_init__(self):
+        n = len(self.t)
+        if self.gamma.shape != (n, N_FEATURES) or self.label.shape != (n,):
+            raise ValueError(f"episode {self.name!r}: t {np.shape(self.t)}, gamma {self.gamma.shape} and "
+                             f"label {self.label.shape} do not match (n, {N_FEATURES})")
+
+
+@dataclass
+class WindowSet:
+    """Windows X (N, H+1, 12) float32, labels y (N,) int64, episode index (N,) into ``episodes``."""
+
+    X: np.ndarray
+    y: np.ndarray
+    episode: np.ndarray
+    episodes: List[str] = field(default_factory=list)
+
+    def __len__(self) -> int:
+        return len(self.y)
+
+    def subset(self, mask: np.ndarray) -> "WindowSet":
+        return WindowSet(self.X[mask], self.y[mask], self.episode[mask], list(self.episodes))
+
+    def save(self, path: str) -> None:
+        np.savez_compressed(path, X=self.X, y=self.y, episode=self.episode, episodes=np.array(self.episodes))
+
+    @classmethod
+    def load(cls, path: str) -> "WindowSet":
+        with np.load(path, allow_pickle=False) as d:
+            return cls(d["X"], d["y"], d["episode"], [str(s) for s in d["episodes"]])
+
+
+def zoh_indices(t: np.ndarray, rate: float) -> np.ndarray:
+    """Indices into the increasing times t of the zero-order-hold samples on the grid t[0] + k / rate."""
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or len(t) == 0 or np.any(np.diff(t) < 0):
+        raise ValueError("t must be a non-empty, non-decreasing 1-D array")
+    grid = t[0] + np.arange(int(math.floor((t[-1] - t[0]) * rate + 1e-9)) + 1) / rate
+    return np.searchsorted(t, grid + 1e-9, side="right") - 1
+
+
+def episode_from_steps(name: str, t, pose, velocity, u_des, obstacles: ObstacleSource, label,
+                       dataset: DatasetConfig = DatasetConfig(), feat: FeatureConfig = FeatureConfig()) -> Episode:
+    """Resample a recorded run (any rate) to the feature rate and compute gamma there.
+
+    t (n,) [s], pose (n, 4) [x, y, z, theta], velocity (n, 4) world frame, u_des (n, 2), label (n,)
+    int (-1 = none); obstacles: the obstacles at t = 0 (moved with ``Obstacle.at``), or a callable
+    t -> obstacles at t.
+    """
+    t = np.asarray(t, dtype=float)
+    idx = zoh_indices(t, dataset.rate)
+    grid = t[0] + np.arange(len(idx)) / dataset.rate
+    at = obstacles if callable(obstacles) else (lambda s: [o.at(s - t[0]) for o in obstacles])
+    pose, velocity, u_des = np.asarray(pose, float), np.asarray(velocity, float), np.asarray(u_des, float)
+    gamma = np.array([features(pose[i], velocity[i], u_des[i], at(t[i]), feat) for i in idx]).reshape(-1, N_FEATURES)
+    return Episode(name, grid, gamma, np.asarray(label, dtype=np.int64)[idx])
+
+
+def shift_labels(label: np.ndarray, steps: int) -> np.ndarray:
+    """label'[k] = label[min(k + steps, n - 1)]: the label shifted ``steps`` back in time, shape (n,)."""
+    if steps < 0:
+        raise ValueError(f"steps must be >= 0; got {steps}")
+    label = np.asarray(label)
+    if steps == 0 or len(label) == 0:
+        return label.copy()
+    return np.concatenate([label[steps:], np.repeat(label[-1:], min(steps, len(label)))])[: len(label)]
+
+
+def episode_windows(ep: Episode, config: DatasetConfig = DatasetConfig()) -> Tuple[np.ndarray, np.ndarray]:
+    """X (N, H+1, 12) float32 and y (N,) of one episode (unlabelled windows dropped)."""
+    W = config.window
+    lab = shift_labels(ep.label, config.latency_steps)
+    ends = np.arange(W - 1, len(ep.t) - 1, config.stride)
+    ends = ends[lab[ends + 1] != NO_LABEL] if len(ends) else ends
+    X = np.stack([ep.gamma[e - W + 1:e + 1] for e in ends]).astype(np.float32) if len(ends) else \
+        np.zeros((0, W, N_FEATURES), np.float32)
+    return X, lab[ends + 1].astype(np.int64) if len(ends) else np.zeros(0, np.int64)
+
+
+def make_windows(episodes: Sequence[Episode], config: DatasetConfig = DatasetConfig()) -> WindowSet:
+    """All windows of all episodes, each tagged with its episode's index."""
+    Xs, ys, eps = [], [], []
+    for k, ep in enumerate(episodes):
+        X, y = episode_windows(ep, config)
+        Xs.append(X)
+        ys.append(y)
+        eps.append(np.full(len(y), k, dtype=np.int64))
+    if not Xs:
+        raise ValueError("no episodes given")
+    return WindowSet(np.concatenate(Xs), np.concatenate(ys), np.concatenate(eps), [ep.name for ep in episodes])
+
+
+def split_by_episode(ws: WindowSet, val_fraction: float, seed: int = 0) -> Tuple[WindowSet, WindowSet]:
+    """(train, validation): a seeded random ceil(val_fraction * n_episodes) episodes go to validation.
+
+    Every window of an episode lands on the same side.  Needs >= 2 episodes when val_fraction > 0.
+    """
+    ids = np.unique(ws.episode)
+    if val_fraction <= 0:
+        return ws, ws.subset(np.zeros(len(ws), bool))
+    if len(ids) < 2:
+        raise ValueError(f"splitting by episode needs >= 2 episodes with windows; got {len(ids)}")
+    n_val = min(len(ids) - 1, max(1, int(math.ceil(val_fraction * len(ids)))))
+    val_ids = np.random.default_rng(seed).permutation(ids)[:n_val]
+    val = np.isin(ws.episode, val_ids)
+    return ws.subset(~val), ws.subset(val)
+
+
+def normalisation(X: np.ndarray, min_std: float = 1e-3) -> Tuple[np.ndarray, np.ndarray]:
+    """Per-feature mean and std over every step of every window, X (N, H+1, F) -> (F,), (F,)."""
+    flat = np.asarray(X, dtype=np.float64).reshape(-1, X.shape[-1])
+    if len(flat) == 0:
+        raise ValueError("cannot normalise an empty set of windows")
+    return flat.mean(axis=0), np.maximum(flat.std(axis=0), min_std)
+
+
+def class_counts(y: np.ndarray, n_classes: int) -> np.ndarray:
+    return np.bincount(np.asarray(y, dtype=np.int64), minlength=n_classes)[:n_classes]
+
+
+def labels_from_presses(t: np.ndarray, press_t: Sequence[float], press_backup: Sequence[int],
+                        initial: Optional[int] = None) -> np.ndarray:
+    """Per-step label (n,) from button presses: the backup of the last press at or before t[k] (held).
+
+    Steps before the first press get ``initial``, or -1 when it is None.
+    """
+    t = np.asarray(t, dtype=float)
+    press_t = np.asarray(press_t, dtype=float)
+    order = np.argsort(press_t, kind="stable")
+    press_t, press_b = press_t[order], np.asarray(press_backup, dtype=np.int64)[order]
+    k = np.searchsorted(press_t, t + 1e-12, side="right") - 1
+    out = np.where(k >= 0, press_b[np.maximum(k, 0)] if len(press_b) else NO_LABEL, NO_LABEL)
+    if initial is not None:
+        out[k < 0] = initial
+    return out.astype(np.int64)

@@ -1,0 +1,90 @@
+"""The per-step feature vector gamma_t of the intention estimator (paper, "Intention Estimation").
+
+gamma_t, shape (12,), in this order (``FEATURE_NAMES``):
+
+    [x, y, z, theta, xdot, ydot, zdot, thetadot, v_des, w_des, h(x), h(x_g)]
+
+- position [x, y, z, theta] and velocity [xdot, ydot, zdot, thetadot] in the world frame, or, with
+  ``frame="obstacle"`` (default), x, y relative to the centre of the nearest obstacle and xdot, ydot
+  relative to its velocity, so a model carries over to another site; theta is wrapped to (-pi, pi];
+- the driver's command u_des = [v, w];
+- h(x) = min_j |p - p_oj| - R_j, and h(x_g) at the intermediate goal x_g: u_des held constant and
+  integrated along the unicycle for ``goal_horizon`` seconds (closed form), against the obstacles
+  moved on by the same time.  Both are clipped to <= ``h_clip``; without obstacles they equal
+  ``h_clip`` and the relative position/velocity are those of the robot itself.
+
+Training (mbcbf.intention.dataset, .bags) and run time (the intention node, the "learned" selector)
+all call :func:`features` once per step.
+"""
+import math
+from typing import Optional, Sequence
+
+import numpy as np
+
+from ..obstacles import Obstacle, barrier
+from .config import FeatureConfig
+
+FEATURE_NAMES = ("x", "y", "z", "theta", "xdot", "ydot", "zdot", "thetadot", "v_des", "w_des", "h", "h_goal")
+N_FEATURES = len(FEATURE_NAMES)
+
+
+def wrap_angle(a: float) -> float:
+    """a wrapped to (-pi, pi]."""
+    w = math.fmod(a + math.pi, 2.0 * math.pi)
+    if w <= 0.0:
+        w += 2.0 * math.pi
+    return w - math.pi
+
+
+def unicycle_goal(state, u, horizon: float) -> np.ndarray:
+    """x_g: the unicycle state after ``horizon`` s of constant u = [v, w] from state [x, y, theta], shape (3,)."""
+    x, y, th = (float(s) for s in state[:3])
+    v, w = float(u[0]), float(u[1])
+    th_g = th + w * horizon
+    if abs(w) < 1e-9:
+        return np.array([x + v * horizon * math.cos(th), y + v * horizon * math.sin(th), th_g])
+    return np.array([x + v / w * (math.sin(th_g) - math.sin(th)), y - v / w * (math.cos(th_g) - math.cos(th)), th_g])
+
+
+def nearest_obstacle(state, obstacles: Sequence[Obstacle]) -> Optional[Obstacle]:
+    """The obstacle with the smallest h at state (None without obstacles)."""
+    if not obstacles:
+        return None
+    p = np.asarray(state, dtype=float)[:2]
+    return min(obstacles, key=lambda o: math.hypot(p[0] - o.x, p[1] - o.y) - o.radius)
+
+
+def velocity_from_command(state, u) -> np.ndarray:
+    """World-frame [xdot, ydot, zdot, thetadot] of the unicycle at state [x, y, theta] under u = [v, w], shape (4,)."""
+    th = float(state[2])
+    return np.array([u[0] * math.cos(th), u[0] * math.sin(th), 0.0, u[1]])
+
+
+def _check(name: str, value, size: int) -> np.ndarray:
+    arr = np.asarray(value, dtype=float).reshape(-1)
+    if arr.shape != (size,):
+        raise ValueError(f"{name} must have {size} elements; got shape {np.shape(value)}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite; got {arr}")
+    return arr
+
+
+def features(pose, velocity, u_des, obstacles: Sequence[Obstacle], config: FeatureConfig = FeatureConfig()) -> np.ndarray:
+    """gamma_t, shape (12,), from pose [x, y, z, theta] (4,), world-frame velocity (4,), u_des (2,).
+
+    ``obstacles`` are the obstacles at the time of the step.
+    """
+    pose = _check("pose", pose, 4)
+    vel = _check("velocity", velocity, 4)
+    u = _check("u_des", u_des, 2)
+    state = pose[[0, 1, 3]]
+    h = min(barrier(state, obstacles), config.h_clip)
+    x_g = unicycle_goal(state, u, config.goal_horizon)
+    h_g = min(barrier(x_g, [o.at(config.goal_horizon) for o in obstacles]), config.h_clip)
+    pos, v = pose.copy(), vel.copy()
+    pos[3] = wrap_angle(pos[3])
+    near = nearest_obstacle(state, obstacles) if config.frame == "obstacle" else None
+    if near is not None:
+        pos[:2] -= (near.x, near.y)
+        v[:2] -= (near.vx, near.vy)
+    return np.concatenate([pos, v, u, [h, h_g]])

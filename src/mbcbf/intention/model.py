@@ -1,0 +1,132 @@
+"""The LSTM-DNN reward model R(Gamma) and its file format (paper, "Intention Estimation").
+
+``LstmDnn`` maps a normalised window Gamma, shape (batch, H+1, 12), to logits, shape (batch, m_k):
+a ``layers``-deep LSTM (``hidden`` units, dropout between layers), its last output through a DNN
+decoder (ReLU hidden layers with dropout) and a linear layer.  The rewards are R = sigmoid(logits);
+training uses softmax cross-entropy on the logits.
+
+``IntentModel`` bundles the network with everything needed to use it: the normalisation statistics
+of the training set, the feature and window settings, and metadata.  ``save_model`` writes one
+torch file; ``load_model(path)`` is the factory that reads it (``weights_only``), and raises
+``ModelLoadError`` (a ValueError) with the reason when the file is missing, corrupt or of another
+format.  Inference runs under ``torch.no_grad()``.
+"""
+import os
+from typing import Any, Dict, Optional
+
+import numpy as np
+import torch
+from torch import nn
+
+from .config import DatasetConfig, FeatureConfig, ModelConfig
+
+FORMAT = "mbcbf-intention-v1"
+
+
+class ModelLoadError(ValueError):
+    """An intention model file could not be used (missing, corrupt, wrong format or shape)."""
+
+
+class LstmDnn(nn.Module):
+    """Gamma (batch, H+1, n_features) -> logits (batch, n_backups)."""
+
+    def __init__(self, config: ModelConfig = ModelConfig()):
+        super().__init__()
+        self.config = config
+        self.lstm = nn.LSTM(config.n_features, config.hidden, num_layers=config.layers, batch_first=True,
+                            dropout=config.lstm_dropout if config.layers > 1 else 0.0)
+        layers, width = [], config.hidden
+        for size in config.decoder:
+            layers += [nn.Linear(width, size), nn.ReLU(), nn.Dropout(config.decoder_dropout)]
+            width = size
+        layers.append(nn.Linear(width, config.n_backups))
+        self.decoder = nn.Sequential(*layers)
+
+    def forward(self, gamma: torch.Tensor) -> torch.Tensor:
+        out, _ = self.lstm(gamma)
+        return self.decoder(out[:, -1, :])
+
+
+class IntentModel:
+    """A trained LstmDnn with its normalisation and settings; ``rewards(window)`` gives R, shape (m_k,)."""
+
+    def __init__(self, net: LstmDnn, mean: np.ndarray, std: np.ndarray, features: FeatureConfig,
+                 dataset: DatasetConfig, meta: Optional[Dict[str, Any]] = None):
+        n = net.config.n_features
+        if np.shape(mean) != (n,) or np.shape(std) != (n,):
+            raise ValueError(f"mean and std must have shape ({n},); got {np.shape(mean)}, {np.shape(std)}")
+        if not np.all(np.asarray(std) > 0):
+            raise ValueError(f"std must be > 0; got {std}")
+        self.net = net.eval()
+        self.mean = np.asarray(mean, dtype=np.float32)
+        self.std = np.asarray(std, dtype=np.float32)
+        self.features = features
+        self.dataset = dataset
+        self.meta = dict(meta or {})
+
+    @property
+    def window(self) -> int:
+        """H + 1, the number of steps the model reads."""
+        return self.dataset.window
+
+    @property
+    def n_backups(self) -> int:
+        return self.net.config.n_backups
+
+    def normalise(self, gamma: np.ndarray) -> np.ndarray:
+        return ((np.asarray(gamma, dtype=np.float32) - self.mean) / self.std).astype(np.float32)
+
+    def logits(self, windows: np.ndarray) -> np.ndarray:
+        """Logits for raw windows, shape (batch, H+1, 12) -> (batch, m_k)."""
+        x = torch.from_numpy(self.normalise(windows))
+        with torch.no_grad():
+            return self.net(x).numpy()
+
+    def rewards(self, window: np.ndarray) -> np.ndarray:
+        """R = sigmoid(logits) for one raw window, shape (H+1, 12) -> (m_k,)."""
+        window = np.asarray(window)
+        if window.shape != (self.window, self.net.config.n_features):
+            raise ValueError(f"window must have shape ({self.window}, {self.net.config.n_features}); "
+                             f"got {window.shape}")
+        return 1.0 / (1.0 + np.exp(-self.logits(window[None])[0]))
+
+
+def save_model(model: IntentModel, path: str) -> None:
+    """Write model to path (one torch file, loadable with weights_only=True)."""
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    torch.save({
+        "format": FORMAT,
+        "model": model.net.config.to_dict(),
+        "features": model.features.to_dict(),
+        "dataset": model.dataset.to_dict(),
+        "mean": torch.from_numpy(model.mean.copy()),
+        "std": torch.from_numpy(model.std.copy()),
+        "state_dict": model.net.state_dict(),
+        "meta": model.meta,
+    }, path)
+
+
+def load_model(path: str, threads: Optional[int] = 1) -> IntentModel:
+    """Read a model written by save_model; ``threads`` sets torch's intra-op threads (None keeps them).
+
+    Raises ModelLoadError naming the file and the problem.
+    """
+    if threads is not None:
+        torch.set_num_threads(threads)
+    if not os.path.isfile(path):
+        raise ModelLoadError(f"intention model file not found: {path!r}")
+    try:
+        blob = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises many types for a bad file; all mean "corrupt"
+        raise ModelLoadError(f"intention model file {path!r} is corrupt or not a torch file: {exc}") from exc
+    if not isinstance(blob, dict) or blob.get("format") != FORMAT:
+        got = blob.get("format") if isinstance(blob, dict) else type(blob).__name__
+        raise ModelLoadError(f"intention model file {path!r} has format {got!r}; expected {FORMAT!r}")
+    try:
+        net = LstmDnn(ModelConfig.from_dict(blob["model"]))
+        net.load_state_dict(blob["state_dict"])
+        return IntentModel(net, blob["mean"].numpy(), blob["std"].numpy(),
+                           FeatureConfig.from_dict(blob["features"]), DatasetConfig.from_dict(blob["dataset"]),
+                           blob.get("meta"))
+    except (KeyError, TypeError, ValueError, RuntimeError) as exc:
+        raise ModelLoadError(f"intention model file {path!r} does not match the model: {exc}") from exc

@@ -1,0 +1,68 @@
+"""The steps the CLI and the reproduction test share: data -> windows -> split -> train -> evaluate."""
+import os
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .config import IntentConfig
+from .dataset import Episode, WindowSet, make_windows, split_by_episode
+from .model import IntentModel
+from .train import History, evaluate_model, train
+
+DEFAULT_CONFIG = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "..", "config", "intention.yaml"))
+
+
+def load_config(path: Optional[str] = None) -> IntentConfig:
+    """config/intention.yaml (or ``path``)."""
+    return IntentConfig.from_yaml(path or DEFAULT_CONFIG)
+
+
+def sim_windows(cfg: IntentConfig, progress: bool = False) -> WindowSet:
+    """Windows of cfg.simdata's synthetic episodes."""
+    from .simdata import sim_episodes
+
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=cfg.simdata.episodes, desc="simulate", unit="episode")
+    eps = sim_episodes(cfg.simdata, cfg.dataset, cfg.features, progress=(lambda i: bar.update(1)) if bar else None)
+    if bar:
+        bar.close()
+    return make_windows(eps, cfg.dataset)
+
+
+def bag_windows(paths: Sequence[str], cfg: IntentConfig, topics=None) -> WindowSet:
+    """Windows of the episodes in rosbags (see mbcbf.intention.bags)."""
+    from .bags import BagTopics, episodes_from_bags
+
+    eps: List[Episode] = episodes_from_bags(paths, topics=topics or BagTopics(), dataset=cfg.dataset, feat=cfg.features)
+    return make_windows(eps, cfg.dataset)
+
+
+def fit(ws: WindowSet, cfg: IntentConfig, progress: bool = False,
+        meta: Optional[Dict] = None) -> Tuple[IntentModel, History, WindowSet, WindowSet]:
+    """Split ws by episode (cfg.dataset) and train (cfg.model, cfg.training): (model, history, train, val)."""
+    tr, va = split_by_episode(ws, cfg.dataset.val_fraction, cfg.dataset.seed)
+    model, hist = train(tr, va, cfg.model, cfg.training, cfg.dataset, cfg.features, progress=progress, meta=meta)
+    return model, hist, tr, va
+
+
+def held_out(ws: WindowSet, model: IntentModel) -> WindowSet:
+    """The windows of ws whose episodes the model was validated on (meta val_episodes)."""
+    names = set(model.meta.get("val_episodes", []))
+    if not names:
+        raise ValueError("the model's metadata lists no validation episodes")
+    keep = np.array([ws.episodes[k] in names for k in ws.episode], dtype=bool)
+    return ws.subset(keep)
+
+
+def report(model: IntentModel, ws: WindowSet) -> str:
+    """Accuracy and confusion matrix as text."""
+    acc, C = evaluate_model(model, ws)
+    n = model.n_backups
+    lines = [f"windows: {len(ws)}   accuracy: {acc * 100:.2f} %", "confusion (rows: label k_bi, columns: predicted)",
+             "        " + "".join(f"{'k_b%d' % j:>8}" for j in range(n))]
+    for i in range(n):
+        lines.append(f"{'k_b%d' % i:>8}" + "".join(f"{C[i, j]:>8d}" for j in range(n)))
+    return "\n".join(lines)

@@ -1,0 +1,95 @@
+"""Run-time intention estimation: a rolling buffer of gamma_t and the switching law.
+
+``Predictor.step(t, pose, velocity, u_des, obstacles)`` is called at the control rate.  At the
+model's feature rate it computes gamma_t (mbcbf.intention.features), pushes it into a buffer of
+the last H+1 steps and, once the buffer is full, evaluates R = LSTM-DNN(Gamma) and applies
+
+    kappa(t+1) = argmax_i R_i                                   (paper, "Intention Estimation")
+
+with optional hysteresis: the choice moves from the current kappa to j only when
+R_j - R_kappa > ``hysteresis`` for ``hold_steps`` consecutive feature steps.  It returns kappa,
+which the caller hands to ``Supervisor.step(..., request=kappa)``; the supervisor accepts the
+switch only when it is safe.  Before the buffer is full kappa is ``initial``.
+
+If no model can be loaded (``ModelLoadError``) the documented fallback is the least-intervention
+selector, ``mbcbf.LEAST_INTERVENTION``; callers choose it explicitly and say so.
+"""
+import collections
+from typing import Optional, Sequence
+
+import numpy as np
+
+from ..obstacles import Obstacle
+from .config import PredictorConfig
+from .features import features
+from .model import IntentModel
+
+
+class SwitchingLaw:
+    """argmax of the rewards with hysteresis margin and hold count."""
+
+    def __init__(self, n_backups: int, config: PredictorConfig = PredictorConfig()):
+        if not 0 <= config.initial < n_backups:
+            raise ValueError(f"initial backup {config.initial} is out of range for {n_backups} backups")
+        self.config = config
+        self.n_backups = n_backups
+        self.reset()
+
+    def reset(self) -> None:
+        self.choice = self.config.initial
+        self._candidate, self._count = None, 0
+
+    def update(self, rewards: np.ndarray) -> int:
+        """Next kappa from the rewards R, shape (m_k,)."""
+        rewards = np.asarray(rewards, dtype=float)
+        if rewards.shape != (self.n_backups,) or not np.all(np.isfinite(rewards)):
+            raise ValueError(f"rewards must be {self.n_backups} finite numbers; got {rewards}")
+        j = int(np.argmax(rewards))
+        if j == self.choice or rewards[j] - rewards[self.choice] <= self.config.hysteresis:
+            self._candidate, self._count = None, 0
+            return self.choice
+        self._count = self._count + 1 if j == self._candidate else 1
+        self._candidate = j
+        if self._count >= self.config.hold_steps:
+            self.choice, self._candidate, self._count = j, None, 0
+        return self.choice
+
+
+class Predictor:
+    """Rolling buffer of H+1 feature vectors, the model and the switching law."""
+
+    def __init__(self, model: IntentModel, config: PredictorConfig = PredictorConfig()):
+        self.model = model
+        self.law = SwitchingLaw(model.n_backups, config)
+        self.period = 1.0 / model.dataset.rate
+        self.reset()
+
+    def reset(self) -> None:
+        self.buffer = collections.deque(maxlen=self.model.window)
+        self.rewards: Optional[np.ndarray] = None
+        self._t_next: Optional[float] = None
+        self.law.reset()
+
+    @property
+    def choice(self) -> int:
+        return self.law.choice
+
+    def push(self, gamma: np.ndarray) -> int:
+        """Add one feature step gamma (12,); update kappa once the buffer holds H+1 steps."""
+        self.buffer.append(np.asarray(gamma, dtype=np.float32))
+        if len(self.buffer) == self.model.window:
+            self.rewards = self.model.rewards(np.stack(self.buffer))
+            self.law.update(self.rewards)
+        return self.law.choice
+
+    def due(self, t: float) -> bool:
+        """True when a feature step is due at time t [s] (the feature-rate grid from the first call)."""
+        return self._t_next is None or t >= self._t_next - 1e-9
+
+    def step(self, t: float, pose, velocity, u_des, obstacles: Sequence[Obstacle]) -> int:
+        """Called at any rate >= the feature rate; returns the requested backup kappa."""
+        if not self.due(t):
+            return self.law.choice
+        nxt = t + self.period if self._t_next is None else self._t_next + self.period
+        self._t_next = nxt if nxt > t + 1e-9 else t + self.period  # fell behind: restart the grid at t
+        return self.push(features(pose, velocity, u_des, obstacles, self.model.features))

@@ -1,0 +1,148 @@
+"""Training of the LSTM-DNN: softmax cross-entropy on the logits, Adam, stepped LR, seeded.
+
+``train(train_set, val_set, ...)`` normalises with the training set's statistics, runs
+``epochs`` epochs of shuffled mini-batches (tqdm bar), evaluates the validation set after each
+epoch, and returns the trained ``IntentModel`` and a ``History`` (per-epoch loss and accuracy,
+train against validation; ``plot_history`` draws it like the paper's training figure).
+"""
+import time
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional
+
+import numpy as np
+import torch
+from torch import nn
+
+from .config import DatasetConfig, FeatureConfig, ModelConfig, TrainConfig
+from .dataset import WindowSet, class_counts, normalisation
+from .model import IntentModel, LstmDnn
+
+
+@dataclass
+class History:
+    """Per-epoch curves; train_* are averages over the epoch's batches (dropout on)."""
+
+    train_loss: List[float] = field(default_factory=list)
+    train_acc: List[float] = field(default_factory=list)
+    val_loss: List[float] = field(default_factory=list)
+    val_acc: List[float] = field(default_factory=list)
+    lr: List[float] = field(default_factory=list)
+    seconds: float = 0.0
+
+    def to_dict(self) -> Dict[str, object]:
+        return dict(self.__dict__)
+
+
+def evaluate(net: nn.Module, X: torch.Tensor, y: torch.Tensor, batch: int = 2048):
+    """(mean cross-entropy, accuracy, predictions (N,)) of net on normalised X (N, H+1, F), eval mode."""
+    net.eval()
+    if len(y) == 0:
+        return float("nan"), float("nan"), np.zeros(0, np.int64)
+    loss, preds = 0.0, []
+    with torch.no_grad():
+        for i in range(0, len(y), batch):
+            logits = net(X[i:i + batch])
+            loss += float(nn.functional.cross_entropy(logits, y[i:i + batch], reduction="sum"))
+            preds.append(logits.argmax(dim=1))
+    pred = torch.cat(preds)
+    return loss / len(y), float((pred == y).float().mean()), pred.numpy()
+
+
+def train(train_set: WindowSet, val_set: WindowSet, model: ModelConfig = ModelConfig(),
+          training: TrainConfig = TrainConfig(), dataset: DatasetConfig = DatasetConfig(),
+          feat: FeatureConfig = FeatureConfig(), progress: bool = True, meta: Optional[dict] = None):
+    """Train on train_set, validate on val_set; returns (IntentModel, History)."""
+    if len(train_set) == 0:
+        raise ValueError("the training set is empty")
+    if train_set.X.shape[1:] != (dataset.window, model.n_features):
+        raise ValueError(f"windows have shape {train_set.X.shape[1:]}; the config says "
+                         f"({dataset.window}, {model.n_features})")
+    torch.set_num_threads(training.threads)
+    torch.manual_seed(training.seed)
+    gen = torch.Generator().manual_seed(training.seed)
+    mean, std = normalisation(train_set.X)
+    norm = lambda X: torch.from_numpy(((X - mean) / std).astype(np.float32))  # noqa: E731
+    Xtr, ytr = norm(train_set.X), torch.from_numpy(train_set.y.astype(np.int64))
+    Xva, yva = norm(val_set.X), torch.from_numpy(val_set.y.astype(np.int64))
+
+    net = LstmDnn(model)
+    opt = torch.optim.Adam(net.parameters(), lr=training.lr, weight_decay=training.weight_decay)
+    sched = torch.optim.lr_scheduler.StepLR(opt, step_size=training.lr_step, gamma=training.lr_gamma)
+    loss_fn = nn.CrossEntropyLoss()
+    hist, t0 = History(), time.perf_counter()
+    epochs = range(training.epochs)
+    if progress:
+        from tqdm import tqdm
+
+        epochs = tqdm(epochs, desc="train", unit="epoch")
+    for _ in epochs:
+        net.train()
+        perm = torch.randperm(len(ytr), generator=gen)
+        tot_loss, tot_ok = 0.0, 0
+        for i in range(0, len(perm), training.batch_size):
+            idx = perm[i:i + training.batch_size]
+            logits = net(Xtr[idx])
+            loss = loss_fn(logits, ytr[idx])
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            tot_loss += float(loss) * len(idx)
+            tot_ok += int((logits.argmax(dim=1) == ytr[idx]).sum())
+        hist.lr.append(opt.param_groups[0]["lr"])
+        sched.step()
+        hist.train_loss.append(tot_loss / len(ytr))
+        hist.train_acc.append(tot_ok / len(ytr))
+        vl, va, _ = evaluate(net, Xva, yva)
+        hist.val_loss.append(vl)
+        hist.val_acc.append(va)
+        if progress:
+            epochs.set_postfix(loss=f"{hist.train_loss[-1]:.3f}", acc=f"{hist.train_acc[-1]:.3f}",
+                               val_acc=f"{va:.3f}")
+    hist.seconds = time.perf_counter() - t0
+    info = dict(meta or {})
+    info.update(n_train=len(train_set), n_val=len(val_set), val_accuracy=hist.val_acc[-1],
+                train_counts=class_counts(train_set.y, model.n_backups).tolist(),
+                val_counts=class_counts(val_set.y, model.n_backups).tolist(),
+                val_episodes=sorted({val_set.episodes[k] for k in np.unique(val_set.episode)}),
+                seed=training.seed, epochs=training.epochs, train_seconds=round(hist.seconds, 1))
+    return IntentModel(net, mean, std, feat, dataset, info), hist
+
+
+def confusion_matrix(y_true: np.ndarray, y_pred: np.ndarray, n_classes: int) -> np.ndarray:
+    """C[i, j] = number of windows of true class i predicted as j, shape (n, n)."""
+    C = np.zeros((n_classes, n_classes), dtype=np.int64)
+    np.add.at(C, (np.asarray(y_true, dtype=np.int64), np.asarray(y_pred, dtype=np.int64)), 1)
+    return C
+
+
+def evaluate_model(model: IntentModel, ws: WindowSet):
+    """(accuracy, confusion matrix (m_k, m_k)) of a trained model on raw windows."""
+    X = torch.from_numpy(model.normalise(ws.X))
+    _, acc, pred = evaluate(model.net, X, torch.from_numpy(ws.y.astype(np.int64)))
+    model.net.eval()
+    return acc, confusion_matrix(ws.y, pred, model.n_backups)
+
+
+def plot_history(hist: History, path: str, title: str = "LSTM-DNN training") -> None:
+    """Two panels, loss and accuracy per epoch, train against validation (paper's training figure)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ep = np.arange(1, len(hist.train_loss) + 1)
+    fig, (a, b) = plt.subplots(1, 2, figsize=(9, 3.5))
+    a.plot(ep, hist.train_loss, label="train")
+    a.plot(ep, hist.val_loss, label="validation")
+    a.set_xlabel("epoch")
+    a.set_ylabel("cross-entropy loss")
+    a.legend()
+    b.plot(ep, np.asarray(hist.train_acc) * 100, label="train")
+    b.plot(ep, np.asarray(hist.val_acc) * 100, label="validation")
+    b.set_xlabel("epoch")
+    b.set_ylabel("accuracy [%]")
+    b.legend()
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

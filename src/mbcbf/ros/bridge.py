@@ -1,0 +1,85 @@
+"""The GVR-Bot bridge logic behind nodes/gvrbot_bridge (no rospy).
+
+Every tick (fixed ``rate``) the bridge sends one drive command:
+
+- the latest safe command clamped to |v| <= v_max, |w| <= w_max;
+- zero when the safe command is older than ``timeout`` (watchdog) or none came yet;
+- zero while the e-stop is engaged; the e-stop latches until it is released explicitly;
+- angular.z multiplied by ``angular_sign`` (+1 or -1: the drive computer's yaw convention);
+- optionally the track speeds v_l = v - w s/2, v_r = v + w s/2 with s = slip * track_separation.
+"""
+import math
+from dataclasses import dataclass
+from typing import Tuple
+
+import numpy as np
+
+OK, WATCHDOG, ESTOP, NO_COMMAND = "ok", "watchdog", "estop", "no_command"
+
+
+@dataclass(frozen=True)
+class BridgeConfig:
+    """Params of the bridge (config/bridge.yaml)."""
+
+    rate: float = 50.0  # drive command rate [Hz]
+    timeout: float = 0.25  # watchdog: safe command older than this -> zero [s]
+    v_max: float = 1.0  # |v| clamp [m/s]
+    w_max: float = 1.5  # |w| clamp [rad/s]
+    angular_sign: float = 1.0  # +1 or -1, multiplies angular.z sent to the drive computer
+    track_separation: float = 0.42  # s, distance between the track centres [m]
+    slip: float = 1.0  # multiplier on s for skid steering (> 1 when the tracks slip)
+    publish_tracks: bool = False  # also publish [v_l, v_r]
+
+    def __post_init__(self):
+        for name in ("rate", "timeout", "v_max", "w_max", "track_separation", "slip"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
+                raise ValueError(f"BridgeConfig.{name} must be a finite number > 0; got {value!r}")
+        if self.angular_sign not in (1, -1) or isinstance(self.angular_sign, bool):
+            raise ValueError(f"BridgeConfig.angular_sign must be 1 or -1; got {self.angular_sign!r}")
+        if not isinstance(self.publish_tracks, bool):
+            raise ValueError(f"BridgeConfig.publish_tracks must be true or false; got {self.publish_tracks!r}")
+
+
+def track_speeds(u, separation: float, slip: float = 1.0) -> Tuple[float, float]:
+    """Left and right track speeds [m/s] of u = [v, w]: v -/+ w * slip * separation / 2."""
+    half = 0.5 * slip * separation * float(u[1])
+    return float(u[0]) - half, float(u[0]) + half
+
+
+class Bridge:
+    """Latest safe command + e-stop -> the drive command of one tick."""
+
+    def __init__(self, config: BridgeConfig):
+        self.config = config
+        self.u_max = np.array([config.v_max, config.w_max])
+        self._u = None  # (u (2,), receive time)
+        self.estop = False
+
+    def on_command(self, u, t: float):
+        arr = np.asarray(u, dtype=float)
+        if arr.shape != (2,) or not np.all(np.isfinite(arr)):
+            raise ValueError(f"safe command must be 2 finite numbers [v, w]; got {u!r}")
+        self._u = (arr, float(t))
+
+    def on_estop(self, engaged: bool):
+        """True engages the e-stop; it stays engaged until a False releases it."""
+        self.estop = bool(engaged)
+
+    def command(self, now: float) -> Tuple[np.ndarray, str]:
+        """The physical (v, w) to drive, shape (2,), and why: ok, watchdog, estop or no_command."""
+        if self.estop:
+            return np.zeros(2), ESTOP
+        if self._u is None:
+            return np.zeros(2), NO_COMMAND
+        u, t = self._u
+        if now - t > self.config.timeout:
+            return np.zeros(2), WATCHDOG
+        return np.clip(u, -self.u_max, self.u_max), OK
+
+    def drive(self, u: np.ndarray) -> np.ndarray:
+        """What the drive computer gets: [v, angular_sign * w], shape (2,)."""
+        return np.array([u[0], self.config.angular_sign * u[1]])
+
+    def tracks(self, u: np.ndarray) -> Tuple[float, float]:
+        return track_speeds(u, self.config.track_separation, self.config.slip)

@@ -1,0 +1,158 @@
+"""ROS message <-> numpy/core conversions: the only module of src/mbcbf that imports rospy and msgs.
+
+Every ``*_from_msg`` function raises ValueError on NaN/inf, so a node drops the message with one
+``except ValueError`` and a throttled warning.
+"""
+import math
+from typing import List, Sequence, Tuple
+
+import numpy as np
+import rospy
+from geometry_msgs.msg import PoseStamped, TransformStamped, Twist
+from nav_msgs.msg import Odometry, Path
+from sensor_msgs.msg import Joy
+from std_msgs.msg import Float64MultiArray
+
+from mbcbf.msg import BackupRewards, ObstacleArray, SafetyStatus
+from mbcbf.msg import Obstacle as ObstacleMsg
+
+from ..obstacles import Obstacle
+from .safety import StepOutput
+
+
+def _finite(name: str, values) -> np.ndarray:
+    arr = np.asarray(values, dtype=float)
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} has NaN/inf: {arr.tolist()}")
+    return arr
+
+
+def stamp_or_now(stamp) -> float:
+    """A header stamp in seconds; a zero stamp means 'now'."""
+    return stamp.to_sec() if not stamp.is_zero() else rospy.get_time()
+
+
+# ------------------------------------------------------------------ pose / odometry
+def yaw_from_quaternion(q) -> float:
+    """theta of a quaternion (z-axis rotation; roll and pitch ignored)."""
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def set_yaw(q, theta: float):
+    q.x, q.y, q.z, q.w = 0.0, 0.0, math.sin(0.5 * theta), math.cos(0.5 * theta)
+
+
+def state_from_odom(msg: Odometry) -> Tuple[np.ndarray, float]:
+    """[x, y, theta] (3,) and the stamp [s] of an Odometry (OpenVINS or the simulated robot)."""
+    p, q = msg.pose.pose.position, msg.pose.pose.orientation
+    _finite("odometry pose", [p.x, p.y, p.z, q.x, q.y, q.z, q.w])
+    return np.array([p.x, p.y, yaw_from_quaternion(q)]), stamp_or_now(msg.header.stamp)
+
+
+def pose_velocity_from_odom(msg: Odometry) -> Tuple[np.ndarray, np.ndarray, float]:
+    """World-frame pose [x, y, z, theta] (4,), velocity [xdot, ydot, zdot, thetadot] (4,) and stamp [s].
+
+    The Odometry twist is in the child (body) frame, as OpenVINS and the simulated robot publish it.
+    """
+    p, q, t = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
+    _finite("odometry", [p.x, p.y, p.z, q.x, q.y, q.z, q.w, t.linear.x, t.linear.y, t.linear.z, t.angular.z])
+    th = yaw_from_quaternion(q)
+    c, s = math.cos(th), math.sin(th)
+    vel = [c * t.linear.x - s * t.linear.y, s * t.linear.x + c * t.linear.y, t.linear.z, t.angular.z]
+    return np.array([p.x, p.y, p.z, th]), np.array(vel), stamp_or_now(msg.header.stamp)
+
+
+def odom_from_state(state, u, stamp: rospy.Time, frame_id: str, child_frame_id: str) -> Odometry:
+    """Odometry of a planar robot at state [x, y, theta] with body twist u = [v, w]."""
+    msg = Odometry()
+    msg.header.stamp, msg.header.frame_id, msg.child_frame_id = stamp, frame_id, child_frame_id
+    msg.pose.pose.position.x, msg.pose.pose.position.y = float(state[0]), float(state[1])
+    set_yaw(msg.pose.pose.orientation, float(state[2]))
+    msg.twist.twist = twist_from_u(u)
+    return msg
+
+
+def transform_from_state(state, stamp: rospy.Time, frame_id: str, child_frame_id: str) -> TransformStamped:
+    tf = TransformStamped()
+    tf.header.stamp, tf.header.frame_id, tf.child_frame_id = stamp, frame_id, child_frame_id
+    tf.transform.translation.x, tf.transform.translation.y = float(state[0]), float(state[1])
+    set_yaw(tf.transform.rotation, float(state[2]))
+    return tf
+
+
+# ------------------------------------------------------------------ commands
+def u_from_twist(msg: Twist) -> np.ndarray:
+    """[v, w] = [linear.x, angular.z], shape (2,)."""
+    return _finite("twist", [msg.linear.x, msg.angular.z])
+
+
+def twist_from_u(u) -> Twist:
+    msg = Twist()
+    msg.linear.x, msg.angular.z = float(u[0]), float(u[1])
+    return msg
+
+
+def tracks_msg(v_left: float, v_right: float) -> Float64MultiArray:
+    return Float64MultiArray(data=[float(v_left), float(v_right)])
+
+
+def joy_msg(axes: Sequence[float], buttons: Sequence[int], stamp: rospy.Time) -> Joy:
+    msg = Joy(axes=[float(a) for a in axes], buttons=[int(b) for b in buttons])
+    msg.header.stamp = stamp
+    return msg
+
+
+# ------------------------------------------------------------------ obstacles
+def obstacles_from_msg(msg: ObstacleArray) -> Tuple[List[Obstacle], float]:
+    """Core obstacles and the stamp [s] they were seen at."""
+    out = []
+    for i, o in enumerate(msg.obstacles):
+        _finite(f"obstacle {i}", [o.x, o.y, o.vx, o.vy, o.radius])
+        out.append(Obstacle(o.x, o.y, o.vx, o.vy, o.radius))  # ValueError on radius <= 0
+    return out, stamp_or_now(msg.header.stamp)
+
+
+def obstacles_msg(obstacles: Sequence[Obstacle], stamp: rospy.Time, frame_id: str) -> ObstacleArray:
+    msg = ObstacleArray(obstacles=[ObstacleMsg(o.x, o.y, o.vx, o.vy, o.radius) for o in obstacles])
+    msg.header.stamp, msg.header.frame_id = stamp, frame_id
+    return msg
+
+
+# ------------------------------------------------------------------ filter outputs
+def status_msg(out: StepOutput, frame_id: str, solve_time: float) -> SafetyStatus:
+    """SafetyStatus of one filter step; a stop reports its reason in qp_status with fallback true."""
+    msg = SafetyStatus()
+    msg.header.stamp, msg.header.frame_id = rospy.Time.from_sec(out.stamp), frame_id
+    msg.h, msg.tanh_h = float(out.h), math.tanh(out.h)
+    msg.active_backup, msg.requested_backup = int(out.active), int(out.requested)
+    msg.u_des, msg.u, msg.solve_time = twist_from_u(out.u_des), twist_from_u(out.u), float(solve_time)
+    msg.intervention = float(np.linalg.norm(out.u - out.u_des))
+    res = out.result
+    if res is None:
+        msg.qp_status, msg.fallback = out.stop_reason, True
+        return msg
+    msg.in_backup_set = [bool(d.in_ce) for d in res.backups]
+    msg.min_h_flow = [float(d.min_h) for d in res.backups]
+    msg.terminal_h_b = [float(d.h_b) for d in res.backups]
+    msg.qp_status = res.qp_status if not res.fallback else f"{res.fallback}: {res.qp_status}"
+    msg.fallback, msg.n_active = res.fallback not in ("", "no_obstacles"), len(res.active)
+    return msg
+
+
+def path_msg(flow: np.ndarray, stamp: rospy.Time, frame_id: str) -> Path:
+    """nav_msgs/Path of one backup flow phi(tau_i), flow shape (N+1, 3)."""
+    msg = Path()
+    msg.header.stamp, msg.header.frame_id = stamp, frame_id
+    for x, y, th in flow:
+        pose = PoseStamped()
+        pose.header = msg.header
+        pose.pose.position.x, pose.pose.position.y = float(x), float(y)
+        set_yaw(pose.pose.orientation, float(th))
+        msg.poses.append(pose)
+    return msg
+
+
+def rewards_msg(rewards: Sequence[float], chosen: int, stamp: rospy.Time) -> BackupRewards:
+    msg = BackupRewards(rewards=[float(r) for r in rewards], chosen=int(chosen))
+    msg.header.stamp = stamp
+    return msg

@@ -1,0 +1,133 @@
+"""The scripted pad driver behind nodes/scripted_joy (no rospy).
+
+A plan is a list of legs ``{intention, goal: [x, y], duration}`` (mbcbf.sim.drivers intentions),
+run one after the other and looped.  Each leg starts a fresh :class:`~mbcbf.sim.drivers.ScriptedDriver`
+on a scenario from the robot's pose to the leg's goal, so the person "at the pad" reacts to where the
+robot really is.  Its (v, w) is written as a Joy reading (sticks scaled back through the teleop
+params, deadman held) and the label of each leg's intention is a press of that label's button.
+"""
+import math
+from dataclasses import dataclass
+from typing import Any, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+from ..obstacles import Obstacle
+from ..sim.config import DriverParams
+from ..sim.drivers import LABELS, make_driver
+from ..sim.scenarios import Scenario
+
+
+@dataclass(frozen=True)
+class Leg:
+    intention: str  # an mbcbf.sim.drivers intention (not change-mind: legs already change the mind)
+    goal: Tuple[float, float]  # [m]
+    duration: float  # [s]
+
+    def __post_init__(self):
+        if self.intention not in LABELS:
+            raise ValueError(f"leg intention must be one of {sorted(LABELS)}; got {self.intention!r}")
+        if not 0 < self.duration < math.inf:
+            raise ValueError(f"leg duration must be finite and > 0; got {self.duration!r}")
+
+    @property
+    def label(self) -> int:
+        return LABELS[self.intention]
+
+
+def legs_from(items: Sequence[Mapping[str, Any]]) -> List[Leg]:
+    """Legs from a YAML list; ValueError naming the bad leg."""
+    if not items:
+        raise ValueError("the scripted driver needs at least one leg")
+    out = []
+    for i, item in enumerate(items):
+        try:
+            out.append(Leg(str(item["intention"]), tuple(float(g) for g in item["goal"]), float(item["duration"])))
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ValueError(f"legs[{i}] needs intention, goal [x, y] and duration; got {item!r} ({exc})") from exc
+    return out
+
+
+@dataclass(frozen=True)
+class PadLayout:
+    """Where the teleop node reads v and w and which buttons mean what (teleop_twist_joy names)."""
+
+    axis_linear: int = 1
+    scale_linear: float = 0.5
+    axis_angular: int = 0
+    scale_angular: float = 0.5
+    enable_button: int = 0
+    label_buttons: Tuple[int, ...] = (2, 3, 1)  # pad button per backup label
+    n_axes: int = 8
+    n_buttons: int = 11
+
+    def joy(self, u, label: Optional[int]) -> Tuple[List[float], List[int]]:
+        """(axes, buttons) that make teleop send u = [v, w] (sticks clipped to [-1, 1]), label pressed."""
+        axes, buttons = [0.0] * self.n_axes, [0] * self.n_buttons
+        axes[self.axis_linear] = float(np.clip(u[0] / self.scale_linear, -1.0, 1.0))
+        axes[self.axis_angular] = float(np.clip(u[1] / self.scale_angular, -1.0, 1.0))
+        if self.enable_button >= 0:
+            buttons[self.enable_button] = 1
+        if label is not None:
+            buttons[self.label_buttons[label]] = 1
+        return axes, buttons
+
+
+class ScriptedPad:
+    """``step(t, state) -> (u, label)``: the driver's (v, w) and the label pressed now (or None)."""
+
+    def __init__(self, legs: Sequence[Leg], obstacles: Sequence[Obstacle], driver: DriverParams,
+                 press_time: float = 0.3, seed: int = 0):
+        self.legs, self.obstacles, self.params = list(legs), list(obstacles), driver
+        self.press_time, self.seed = press_time, seed
+        self.index, self.t_leg, self.driver, self.scenario = -1, 0.0, None, None
+
+    def _start_leg(self, index: int, t: float, state) -> None:
+        leg = self.legs[index % len(self.legs)]
+        self.index, self.t_leg = index, t
+        self.scenario = Scenario(start=tuple(state), obstacles=self.obstacles, goal=leg.goal, duration=leg.duration,
+                                 name=f"leg{index}")
+        self.driver = make_driver({"intention": leg.intention}, self.params, seed=self.seed + index)
+
+    @property
+    def leg(self) -> Leg:
+        return self.legs[self.index % len(self.legs)]
+
+    def step(self, t: float, state) -> Tuple[np.ndarray, Optional[int]]:
+        if self.driver is None:
+            self._start_leg(0, t, state)
+        elif t - self.t_leg >= self.leg.duration:
+            self._start_leg(self.index + 1, t, state)
+        u = np.array(self.driver(t - self.t_leg, state, self.scenario))
+        label = self.leg.label if t - self.t_leg < self.press_time else None
+        return u, label
+
+
+def _pick(value, key: str, what: str):
+    """teleop_twist_joy allows ``axis_linear: 1`` or ``axis_linear: {x: 1}``."""
+    if isinstance(value, Mapping):
+        if key not in value:
+            raise ValueError(f"{what} needs a '{key}' entry; got {dict(value)!r}")
+        return value[key]
+    return value
+
+
+def layout_from(params: Mapping[str, Any]) -> PadLayout:
+    """PadLayout from teleop_twist_joy param names (axis_linear, scale_linear, axis_angular, scale_angular,
+    enable_button) plus label_buttons, n_axes, n_buttons; missing keys keep the defaults."""
+    kw = {}
+    for name, key in (("axis_linear", "x"), ("scale_linear", "x"), ("axis_angular", "yaw"), ("scale_angular", "yaw")):
+        if name in params:
+            kw[name] = _pick(params[name], key, name)
+    for name in ("enable_button", "n_axes", "n_buttons"):
+        if name in params:
+            kw[name] = int(params[name])
+    if "label_buttons" in params:
+        kw["label_buttons"] = tuple(int(b) for b in params["label_buttons"])
+    layout = PadLayout(**kw)
+    used = [layout.axis_linear, layout.axis_angular]
+    if min(used) < 0 or max(used) >= layout.n_axes or layout.scale_linear == 0 or layout.scale_angular == 0:
+        raise ValueError(f"pad layout has an axis outside 0..{layout.n_axes - 1} or a zero scale: {layout}")
+    if max(layout.label_buttons + (layout.enable_button,)) >= layout.n_buttons or min(layout.label_buttons) < 0:
+        raise ValueError(f"pad layout has a button outside 0..{layout.n_buttons - 1}: {layout}")
+    return layout

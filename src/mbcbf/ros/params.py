@@ -1,0 +1,63 @@
+"""Param-server values -> config dataclasses and obstacles (no rospy here).
+
+A node reads its private namespace once (``rospy.get_param("~")``, a dict) and hands the dict
+to these functions, which reject unknown keys and bad values by name.
+"""
+from dataclasses import fields
+from typing import Any, List, Mapping, Optional, Sequence, Type, TypeVar
+
+from ..config import FilterConfig
+from ..obstacles import Obstacle
+
+T = TypeVar("T")
+OBSTACLE_KEYS = ("x", "y", "vx", "vy", "radius")
+
+
+def section(params: Mapping[str, Any], name: str) -> dict:
+    """``params[name]`` as a dict ({} when absent); ValueError when it is not a mapping."""
+    value = params.get(name, {})
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise ValueError(f"param '{name}' must be a mapping; got {value!r}")
+    return dict(value)
+
+
+def dataclass_from(cls: Type[T], params: Mapping[str, Any], ignore: Sequence[str] = ()) -> T:
+    """Build the dataclass ``cls`` from the matching keys of ``params``.
+
+    Keys of ``params`` that are neither fields of ``cls`` nor listed in ``ignore`` raise ValueError
+    (a typo in a YAML must not silently fall back to a default).
+    """
+    known = {f.name for f in fields(cls)}
+    unknown = sorted(set(params) - known - set(ignore))
+    if unknown:
+        raise ValueError(f"unknown {cls.__name__} params {unknown}; known: {sorted(known)}")
+    return cls(**{k: v for k, v in params.items() if k in known})
+
+
+def filter_config(params: Mapping[str, Any]) -> FilterConfig:
+    """The FilterConfig in the ``filter`` section (loaded from config/default.yaml)."""
+    return FilterConfig.from_dict(section(params, "filter"))
+
+
+def obstacle(item: Mapping[str, Any], where: str = "obstacle") -> Obstacle:
+    """One obstacle from {x, y[, vx, vy, radius]}."""
+    if not isinstance(item, Mapping):
+        raise ValueError(f"{where} must be a mapping with keys {OBSTACLE_KEYS}; got {item!r}")
+    unknown = sorted(set(item) - set(OBSTACLE_KEYS))
+    if unknown or "x" not in item or "y" not in item:
+        raise ValueError(f"{where} needs x, y and optionally vx, vy, radius; got {dict(item)!r}")
+    try:
+        return Obstacle(**{k: float(v) for k, v in item.items()})
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{where}: {exc}") from exc
+
+
+def obstacles(items: Optional[Sequence[Mapping[str, Any]]], where: str = "static_obstacles") -> List[Obstacle]:
+    """A list of obstacles from a YAML list of {x, y, vx, vy, radius}."""
+    if items is None:
+        return []
+    if isinstance(items, Mapping) or isinstance(items, str):
+        raise ValueError(f"{where} must be a list of {{x, y, vx, vy, radius}}; got {items!r}")
+    return [obstacle(item, f"{where}[{i}]") for i, item in enumerate(items)]

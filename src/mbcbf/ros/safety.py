@@ -1,0 +1,180 @@
+"""The safety-filter loop behind nodes/safety_filter, as plain Python (no rospy).
+
+Inputs arrive with their times (seconds on the ROS clock); :meth:`SafetyLoop.step` turns the
+latest of them into one safe command through the core :class:`~mbcbf.Supervisor`:
+
+- odometry missing or older than ``odom_timeout`` -> u = 0 and ``stop_reason`` says why;
+- no desired command for ``cmd_timeout`` -> u_des = 0 (the desired command is never passed on
+  unfiltered: it always goes through the filter);
+- obstacles from the topic carry a stamp and are moved with their velocity to the odometry time;
+  the static obstacles from the params are always added;
+- the requested backup (intention node) older than ``request_timeout`` -> ``request=None``: the
+  supervisor keeps the backup it last chose safely (a dead intention node changes nothing);
+- with ``label_override`` a driver's label is the request for ``label_hold`` seconds;
+- with ``least_intervention`` every step uses the least-intervention selector instead.
+"""
+import math
+from dataclasses import dataclass, field
+from typing import List, Optional, Sequence, Union
+
+import numpy as np
+
+from ..filter import FilterResult
+from ..obstacles import Obstacle, barrier
+from ..supervisor import LEAST_INTERVENTION, Supervisor
+
+NO_ODOMETRY = "no_odometry"
+STALE_ODOMETRY = "stale_odometry"
+FILTER_ERROR = "filter_error"
+LEAST_INTERVENTION_REQUEST = -1  # requested_backup value that asks for the least-intervention selector
+
+
+@dataclass(frozen=True)
+class LoopConfig:
+    """Timing and selection params of the filter node (config/robot.yaml, section safety_filter)."""
+
+    rate: float = 50.0  # control rate [Hz]
+    odom_timeout: float = 0.2  # odometry older than this -> stop [s]
+    cmd_timeout: float = 0.5  # no desired command for this long -> u_des = 0 [s]
+    request_timeout: float = 1.0  # requested backup older than this -> keep the active backup [s]
+    label_override: bool = False  # a driver's label overrides the requested backup
+    label_hold: float = 3.0  # how long a label overrides the request [s]
+    least_intervention: bool = False  # ignore requests; pick the least-intervention backup each step
+    initial_backup: int = 0  # backup active at start
+    flow_every: int = 1  # publish the backup flows every this many steps
+    frame_id: str = "global"  # frame of the odometry, obstacles and flows
+    static_rate: float = 5.0  # publish the static obstacles on the obstacles topic at this rate [Hz]; 0: never
+
+    def __post_init__(self):
+        for name in ("rate", "odom_timeout", "cmd_timeout", "request_timeout", "label_hold"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
+                raise ValueError(f"LoopConfig.{name} must be a finite number > 0; got {value!r}")
+        if isinstance(self.static_rate, bool) or not 0 <= self.static_rate < math.inf:
+            raise ValueError(f"LoopConfig.static_rate must be a finite number >= 0; got {self.static_rate!r}")
+        for name in ("initial_backup", "flow_every"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < (1 if name == "flow_every" else 0):
+                raise ValueError(f"LoopConfig.{name} must be an integer >= {int(name == 'flow_every')}; got {value!r}")
+        for name in ("label_override", "least_intervention"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"LoopConfig.{name} must be true or false; got {getattr(self, name)!r}")
+
+
+@dataclass
+class StepOutput:
+    """One step: the safe command and what produced it."""
+
+    u: np.ndarray  # safe command [v, w], shape (2,)
+    u_des: np.ndarray  # desired command used, shape (2,)
+    stamp: float  # odometry time the step refers to (now when stopped without odometry) [s]
+    requested: int  # backup requested this step (the active one when none or least-intervention)
+    active: int  # backup in use after the step
+    h: float  # h(x) at the odometry state (nan without odometry)
+    stop_reason: str = ""  # "" while filtering; else why u = 0
+    result: Optional[FilterResult] = None  # the core's result ("" stop_reason only)
+    obstacles: List[Obstacle] = field(default_factory=list)  # obstacles at the odometry time
+
+
+class ObstacleTracker:
+    """Static obstacles plus the latest ObstacleArray, moved from its stamp to any time."""
+
+    def __init__(self, static_obstacles: Sequence[Obstacle] = ()):
+        self.static = list(static_obstacles)
+        self.moving: List[Obstacle] = []
+        self.stamp = 0.0
+
+    def update(self, obstacles: Sequence[Obstacle], stamp: float):
+        self.moving, self.stamp = list(obstacles), float(stamp)
+
+    def at(self, t: float) -> List[Obstacle]:
+        """Static obstacles plus the topic's obstacles moved with their velocity to time t [s]."""
+        dt = t - self.stamp
+        return self.static + [o.at(dt) for o in self.moving]
+
+
+def _finite(name: str, values, shape) -> np.ndarray:
+    arr = np.asarray(values, dtype=float)
+    if arr.shape != shape or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be {shape[0]} finite numbers; got {values!r}")
+    return arr
+
+
+class SafetyLoop:
+    """Latest inputs + Supervisor -> one safe command per :meth:`step`."""
+
+    def __init__(self, supervisor: Supervisor, config: LoopConfig, static_obstacles: Sequence[Obstacle] = ()):
+        supervisor.filter._check_index(config.initial_backup)
+        supervisor.active = config.initial_backup
+        self.supervisor = supervisor
+        self.config = config
+        self.obstacles = ObstacleTracker(static_obstacles)
+        self.n_backups = supervisor.filter.n_backups
+        self._state = None  # (state (3,), stamp)
+        self._u_des = None  # (u (2,), time)
+        self._request = None  # (index, time)
+        self._label = None  # (index, time)
+
+    # ------------------------------------------------------------ inputs (ValueError on bad values)
+    def on_odom(self, state, stamp: float):
+        self._state = (_finite("state", state, (3,)), float(stamp))
+
+    def on_desired(self, u, t: float):
+        self._u_des = (_finite("u_des", u, (2,)), float(t))
+
+    def on_obstacles(self, obstacles: Sequence[Obstacle], stamp: float):
+        self.obstacles.update(obstacles, stamp)
+
+    def on_request(self, index: int, t: float):
+        """A backup index, or LEAST_INTERVENTION_REQUEST (-1) for the least-intervention selector."""
+        if index == LEAST_INTERVENTION_REQUEST:
+            self._request = (LEAST_INTERVENTION, float(t))
+            return
+        self._request = (self._index("requested backup", index), float(t))
+
+    def on_label(self, index: int, t: float):
+        self._label = (self._index("label", index), float(t))
+
+    def _index(self, what: str, index) -> int:
+        if isinstance(index, bool) or not isinstance(index, (int, np.integer)) or not 0 <= index < self.n_backups:
+            raise ValueError(f"{what} must be a backup index in 0..{self.n_backups - 1}; got {index!r}")
+        return int(index)
+
+    # ------------------------------------------------------------ the step
+    def desired(self, now: float) -> np.ndarray:
+        """The latest desired command, or zero when none came for ``cmd_timeout``, shape (2,)."""
+        if self._u_des is None or now - self._u_des[1] > self.config.cmd_timeout:
+            return np.zeros(2)
+        return self._u_des[0]
+
+    def request(self, now: float) -> Optional[Union[int, str]]:
+        """What to ask the supervisor for: a label, a fresh request, least-intervention or None (keep)."""
+        c = self.config
+        if c.least_intervention:
+            return LEAST_INTERVENTION
+        if c.label_override and self._label is not None and now - self._label[1] <= c.label_hold:
+            return self._label[0]
+        if self._request is not None and now - self._request[1] <= c.request_timeout:
+            return self._request[0]
+        return None
+
+    def step(self, now: float) -> StepOutput:
+        """One control step at ROS time ``now`` [s]."""
+        u_des, request = self.desired(now), self.request(now)
+        if self._state is None:
+            return self._stop(NO_ODOMETRY, now, u_des, request, math.nan, [])
+        state, stamp = self._state
+        obstacles = self.obstacles.at(stamp)
+        h = barrier(state, obstacles)
+        if now - stamp > self.config.odom_timeout:
+            return self._stop(STALE_ODOMETRY, stamp, u_des, request, h, obstacles)
+        try:
+            res = self.supervisor.step(state, u_des, obstacles, request)
+        except (ValueError, TypeError, ArithmeticError) as exc:  # defined failure: stop and say why
+            return self._stop(f"{FILTER_ERROR}: {exc}", stamp, u_des, request, h, obstacles)
+        return StepOutput(res.u, u_des, stamp, res.requested, res.backup, h, "", res, obstacles)
+
+    def _stop(self, reason, stamp, u_des, request, h, obstacles) -> StepOutput:
+        active = self.supervisor.active
+        requested = request if isinstance(request, int) else active
+        return StepOutput(np.zeros(2), u_des, stamp, requested, active, h, reason, None, obstacles)

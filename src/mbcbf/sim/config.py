@@ -1,0 +1,122 @@
+"""Simulation settings: frozen dataclasses validated once, read from ``config/sim.yaml``.
+
+Every field's meaning is commented in ``config/sim.yaml``; the defaults here equal that file.
+"""
+import math
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any, Mapping, Tuple
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[3]  # the repository root (src/mbcbf/sim/ -> ../../..)
+CONFIG_DIR = ROOT / "config"
+SCENARIO_DIR = CONFIG_DIR / "scenarios"
+SIM_YAML = CONFIG_DIR / "sim.yaml"
+
+
+def _check_number(owner: str, name: str, value, low: float = 0.0, strict: bool = False):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f"{owner}.{name} must be a finite number; got {value!r}")
+    if value < low or (strict and value == low):
+        raise ValueError(f"{owner}.{name} must be {'>' if strict else '>='} {low}; got {value!r}")
+
+
+class _FromDict:
+    """``from_dict`` that rejects unknown keys by name."""
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]):
+        data = dict(data or {})
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"unknown {cls.__name__} keys {unknown}; known: {sorted(known)}")
+        return cls(**data)
+
+
+@dataclass(frozen=True)
+class SimConfig(_FromDict):
+    """Plant and recording options of ``run_episode``."""
+
+    substeps: int = 10
+    actuation_lag: float = 0.0
+    odom_noise_xy: float = 0.0
+    odom_noise_theta: float = 0.0
+    stop_at_goal: bool = True
+    flow_every: float = 0.5
+
+    def __post_init__(self):
+        if isinstance(self.substeps, bool) or not isinstance(self.substeps, int) or self.substeps < 1:
+            raise ValueError(f"SimConfig.substeps must be an integer >= 1; got {self.substeps!r}")
+        for name in ("actuation_lag", "odom_noise_xy", "odom_noise_theta", "flow_every"):
+            _check_number("SimConfig", name, getattr(self, name))
+        if not isinstance(self.stop_at_goal, bool):
+            raise ValueError(f"SimConfig.stop_at_goal must be true or false; got {self.stop_at_goal!r}")
+
+
+@dataclass(frozen=True)
+class DriverParams(_FromDict):
+    """How a scripted driver drives (see ``mbcbf.sim.drivers``)."""
+
+    speed: float = 0.8
+    k_heading: float = 2.5
+    k_stop: float = 1.0
+    margin: float = 0.35
+    delay: float = 0.2
+    noise_v: float = 0.05
+    noise_w: float = 0.15
+    noise_tau: float = 0.5
+    v_max: float = 1.0
+    w_max: float = 1.5
+
+    def __post_init__(self):
+        for name in ("speed", "k_heading", "k_stop", "noise_tau", "v_max", "w_max"):
+            _check_number("DriverParams", name, getattr(self, name), strict=True)
+        for name in ("margin", "delay", "noise_v", "noise_w"):
+            _check_number("DriverParams", name, getattr(self, name))
+
+
+@dataclass(frozen=True)
+class LabelConfig(_FromDict):
+    """Hindsight-label rule (see ``mbcbf.sim.labels``)."""
+
+    horizon: float = 2.0
+    every: float = 0.25
+    fallback_cost: float = 1.0
+    tie_tol: float = 0.02
+
+    def __post_init__(self):
+        for name in ("horizon", "every"):
+            _check_number("LabelConfig", name, getattr(self, name), strict=True)
+        for name in ("fallback_cost", "tie_tol"):
+            _check_number("LabelConfig", name, getattr(self, name))
+
+
+@dataclass(frozen=True)
+class EvalConfig(_FromDict):
+    """``mbcbf eval`` defaults."""
+
+    n: int = 20
+    seed: int = 0
+    selectors: Tuple = (0, 1, 2, "least-intervention", "oracle")
+    duration: float = 25.0
+
+    def __post_init__(self):
+        if isinstance(self.n, bool) or not isinstance(self.n, int) or self.n < 1:
+            raise ValueError(f"EvalConfig.n must be an integer >= 1; got {self.n!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int):
+            raise ValueError(f"EvalConfig.seed must be an integer; got {self.seed!r}")
+        object.__setattr__(self, "selectors", tuple(self.selectors))
+        _check_number("EvalConfig", "duration", self.duration, strict=True)
+
+
+def load_sim_yaml(path=SIM_YAML) -> Tuple[SimConfig, DriverParams, LabelConfig, EvalConfig]:
+    """The four sections of ``config/sim.yaml`` (each optional)."""
+    with open(path) as fh:
+        doc = yaml.safe_load(fh) or {}
+    unknown = sorted(set(doc) - {"sim", "driver", "labels", "eval"})
+    if unknown:
+        raise ValueError(f"{path}: unknown sections {unknown}; known: sim, driver, labels, eval")
+    return (SimConfig.from_dict(doc.get("sim")), DriverParams.from_dict(doc.get("driver")),
+            LabelConfig.from_dict(doc.get("labels")), EvalConfig.from_dict(doc.get("eval")))

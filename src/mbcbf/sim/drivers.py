@@ -1,0 +1,178 @@
+"""Scripted, human-like drivers: ``driver(t, state, scenario) -> (v, w)`` with an intention.
+
+Each intention names the backup controller it wants; that index is the driver's label
+(``driver.label(t)``), what a person would press on the ground station:
+
+=============  =====  ==========================================================================
+intention      label  what the driver does
+=============  =====  ==========================================================================
+go-to-goal     0      heads straight for the goal, leaving the obstacles to the filter
+pass-left      0      passes every obstacle near its path on the left, then goes to the goal
+pass-right     0      the same on the right
+go-around      0      passes each obstacle on the side away from its centre (a slalom for two)
+stop-near      1      drives up to a point in front of the obstacle and stops there
+back-away      2      reverses to a goal behind it, facing the obstacle
+change-mind    -      ``first`` until time ``at``, then ``then`` (the label switches at ``at``)
+=============  =====  ==========================================================================
+
+Forward intentions steer with a pure-pursuit law, w = k_heading * e (e the heading error to the
+current target), |v| = speed * max(cos e, 0), slowed to k_stop * distance near the final target;
+back-away does the same with the robot's rear.  The human part: the driver acts on the odometry it
+saw ``delay`` seconds ago, and adds Ornstein-Uhlenbeck noise (std noise_v, noise_w, correlation time
+noise_tau) scaled by how fast it drives, so that it holds still once stopped.  The noise is seeded
+by ``reset(seed)``; a driver is a plain object, so ``copy.deepcopy`` forks it (hindsight labels do).
+In change-mind, a ``stop-near`` phase stops in front of the obstacle nearest to the start; the
+final phase goes to the scenario's goal.
+"""
+import math
+from collections import deque
+from typing import Any, Mapping, Optional, Tuple
+
+import numpy as np
+
+from .config import DriverParams
+from .scenarios import Scenario
+from .world import wrap_angle
+
+LABELS = {"go-to-goal": 0, "pass-left": 0, "pass-right": 0, "go-around": 0, "stop-near": 1, "back-away": 2}
+INTENTIONS = tuple(LABELS) + ("change-mind",)
+NEAR_PATH = 0.5  # obstacles whose edge lies within margin + this of the path are passed [m]
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = float(np.hypot(v[0], v[1]))
+    return v / n if n > 1e-9 else np.array([1.0, 0.0])
+
+
+class ScriptedDriver:
+    """A person with an intention at the pad (see the module docstring)."""
+
+    def __init__(self, intention: str, params: Optional[DriverParams] = None, first: Optional[str] = None,
+                 then: Optional[str] = None, at: Optional[float] = None, seed: Optional[int] = None):
+        if intention not in INTENTIONS:
+            raise ValueError(f"unknown intention {intention!r}; known: {list(INTENTIONS)}")
+        if intention == "change-mind":
+            for name, value in (("first", first), ("then", then)):
+                if value not in LABELS:
+                    raise ValueError(f"change-mind needs '{name}' in {list(LABELS)}; got {value!r}")
+            if isinstance(at, bool) or not isinstance(at, (int, float)) or not math.isfinite(at) or at < 0:
+                raise ValueError(f"change-mind needs 'at' >= 0 [s]; got {at!r}")
+        elif first is not None or then is not None or at is not None:
+            raise ValueError(f"first/then/at only apply to change-mind, not {intention!r}")
+        self.intention = intention
+        self.first, self.then, self.at = first, then, at
+        self.params = params if params is not None else DriverParams()
+        self.reset(seed)
+
+    # ------------------------------------------------------------------ intention and label
+    def intention_at(self, t: float) -> str:
+        """The intention the driver holds at time t."""
+        if self.intention != "change-mind":
+            return self.intention
+        return self.first if t < self.at else self.then
+
+    def label(self, t: float) -> int:
+        """Index of the backup controller the driver's intention wants at time t."""
+        return LABELS[self.intention_at(t)]
+
+    def reset(self, seed: Optional[int] = None) -> None:
+        """Forget what was seen and restart the noise from ``seed``."""
+        self.rng = np.random.default_rng(seed)
+        self._seen = deque()  # (t, state, obstacles-at-t) the driver has observed
+        self._noise = np.zeros(2)
+        self._t_noise = None
+        self._passed = set()
+
+    # ------------------------------------------------------------------ the command
+    def __call__(self, t: float, state, scenario: Scenario) -> Tuple[float, float]:
+        x_seen, t_seen = self._observe(t, np.asarray(state, dtype=float))
+        intention = self.intention_at(t)
+        first_phase = self.intention == "change-mind" and t < self.at
+        target, final = self._target(intention, first_phase, x_seen, t_seen, scenario)
+        v, w = self._pursue(x_seen, target, final, reverse=(intention == "back-away"))
+        nv, nw = self._noise_step(t) * min(1.0, abs(v) / self.params.speed)
+        p = self.params
+        return float(np.clip(v + nv, -p.v_max, p.v_max)), float(np.clip(w + nw, -p.w_max, p.w_max))
+
+    def _observe(self, t: float, state: np.ndarray) -> Tuple[np.ndarray, float]:
+        """Record (t, state); return what was seen ``delay`` seconds ago (the oldest at the start)."""
+        self._seen.append((t, state.copy()))
+        while len(self._seen) > 1 and self._seen[1][0] <= t - self.params.delay + 1e-9:
+            self._seen.popleft()
+        return self._seen[0][1], self._seen[0][0]
+
+    def _noise_step(self, t: float) -> np.ndarray:
+        """Ornstein-Uhlenbeck noise on (v, w), stationary std (noise_v, noise_w)."""
+        p = self.params
+        dt = 0.0 if self._t_noise is None else max(t - self._t_noise, 0.0)
+        self._t_noise = t
+        a = math.exp(-dt / p.noise_tau)
+        sigma = np.array([p.noise_v, p.noise_w])
+        if dt == 0.0:
+            self._noise = sigma * self.rng.normal(size=2)
+        else:
+            self._noise = a * self._noise + sigma * math.sqrt(1.0 - a * a) * self.rng.normal(size=2)
+        return self._noise
+
+    def _target(self, intention: str, first_phase: bool, x: np.ndarray, t: float,
+                sc: Scenario) -> Tuple[np.ndarray, bool]:
+        """The point the driver steers at now, and whether it is the final one (slow down there)."""
+        goal = np.array(sc.goal)
+        obstacles = sc.obstacles_at(t)
+        if intention == "stop-near" and first_phase and obstacles:
+            return self._stop_point(sc, obstacles), True
+        if intention not in ("pass-left", "pass-right", "go-around") or not obstacles:
+            return goal, True
+        start = np.array(sc.start[:2])
+        d = _unit(goal - start)
+        perp = np.array([-d[1], d[0]])  # left of the path
+        path_len = float(np.dot(goal - start, d))
+        order = sorted(range(len(obstacles)), key=lambda j: float(np.dot((obstacles[j].x, obstacles[j].y) - start, d)))
+        for j in order:
+            o = obstacles[j]
+            p_o = np.array([o.x, o.y])
+            s, lat = float(np.dot(p_o - start, d)), float(np.dot(p_o - start, perp))
+            if j in self._passed or not (0.0 < s < path_len) or abs(lat) > o.radius + self.params.margin + NEAR_PATH:
+                continue
+            if float(np.dot(x[:2] - p_o, d)) > 0.0:  # abeam or beyond it: passed
+                self._passed.add(j)
+                continue
+            side = {"pass-left": 1.0, "pass-right": -1.0}.get(intention, -1.0 if lat > 0 else 1.0)
+            return p_o + side * (o.radius + self.params.margin) * perp, False
+        return goal, True
+
+    def _stop_point(self, sc: Scenario, obstacles) -> np.ndarray:
+        """In front of the obstacle nearest the start, ``margin`` from its edge on the start's side."""
+        start = np.array(sc.start[:2])
+        o = min(obstacles, key=lambda ob: math.hypot(ob.x - start[0], ob.y - start[1]))
+        p_o = np.array([o.x, o.y])
+        return p_o + _unit(start - p_o) * (o.radius + self.params.margin)
+
+    def _pursue(self, x: np.ndarray, target: np.ndarray, final: bool, reverse: bool) -> Tuple[float, float]:
+        """Pure pursuit of ``target`` with the front (or the rear when reversing)."""
+        p = self.params
+        delta = target - x[:2]
+        dist = float(np.hypot(delta[0], delta[1]))
+        heading = x[2] + (math.pi if reverse else 0.0)
+        e = wrap_angle(math.atan2(delta[1], delta[0]) - heading)
+        speed = p.speed * max(math.cos(e), 0.0)
+        if final:
+            speed = min(speed, p.k_stop * dist)
+        return (-speed if reverse else speed), p.k_heading * e
+
+
+def make_driver(spec: Optional[Mapping[str, Any]], params: Optional[DriverParams] = None,
+                seed: Optional[int] = None) -> ScriptedDriver:
+    """A ScriptedDriver from a scenario's ``driver:`` mapping.
+
+    ``spec`` holds ``intention`` (required), ``first``/``then``/``at`` for change-mind, and any
+    ``DriverParams`` field, which overrides ``params`` (default: config/sim.yaml's values).
+    """
+    if not spec or "intention" not in spec:
+        raise ValueError(f"a driver spec needs an 'intention' in {list(INTENTIONS)}; got {spec!r}")
+    spec = dict(spec)
+    intention = spec.pop("intention")
+    first, then, at = spec.pop("first", None), spec.pop("then", None), spec.pop("at", None)
+    base = (params if params is not None else DriverParams()).__dict__
+    merged = DriverParams.from_dict({**base, **spec})
+    return ScriptedDriver(intention, merged, first=first, then=then, at=at, seed=seed)

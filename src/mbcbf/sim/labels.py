@@ -1,0 +1,66 @@
+"""Hindsight labels: which backup lets the driver's maneuver go on with the least intervention.
+
+The rule (``hindsight_label``), evaluated at time t from the true state:
+
+1. For each backup i, fork the driver and the plant and roll the closed loop out for ``horizon``
+   seconds with the Supervisor (started from the active backup) asked for i at every step.
+2. cost_i = mean over the rollout of |u - u_des| + ``fallback_cost`` * (seconds in which the
+   filter could not use i: a fallback, or another backup in use) / horizon.
+3. The label is argmin_i cost_i.  When every cost lies within ``tie_tol`` of the best (for example
+   far from any obstacle, where nothing intervenes) the label is the driver's own label (its
+   intention), or, for a driver without one, the active backup.
+
+The rollouts see no odometry noise and do not advance the episode's random streams.
+"""
+import copy
+from dataclasses import replace
+from typing import Optional
+
+import numpy as np
+
+from .. import BackupFilter, Supervisor
+from .config import LabelConfig
+from .episode import FALLBACKS
+from .scenarios import Scenario
+from .world import World
+
+
+def rollout_costs(scenario: Scenario, driver, filt: BackupFilter, world: World, t: float, active: int,
+                  config: LabelConfig, u_des: Optional[np.ndarray] = None) -> np.ndarray:
+    """cost_i of each backup from (world.state, t), shape (n_backups,); see the module docstring.
+
+    ``u_des`` is the driver's command already taken at t (so the fork does not call it twice).
+    """
+    n_steps = max(int(round(config.horizon * scenario.rate)), 1)
+    costs = np.zeros(filt.n_backups)
+    for i in range(filt.n_backups):
+        drv, plant = copy.deepcopy(driver), copy.deepcopy(world)
+        plant.config = replace(plant.config, odom_noise_xy=0.0, odom_noise_theta=0.0)
+        sup = Supervisor(filt, initial=active)
+        intervention, missed = 0.0, 0
+        for k in range(n_steps):
+            tk = t + k * scenario.dt
+            cmd = u_des if (k == 0 and u_des is not None) else np.asarray(drv(tk, plant.state.copy(), scenario), float)
+            res = sup.step(plant.state, cmd, scenario.obstacles_at(tk), i)
+            intervention += res.intervention
+            missed += int(res.backup != i or res.fallback in FALLBACKS)
+            plant.step(res.u)
+        costs[i] = intervention / n_steps + config.fallback_cost * missed / n_steps
+    return costs
+
+
+def choose_label(costs: np.ndarray, own_label: int, active: int, tie_tol: float) -> int:
+    """argmin cost, or the driver's own label (else the active backup) when all costs tie."""
+    costs = np.asarray(costs, dtype=float)
+    if float(costs.max() - costs.min()) <= tie_tol:
+        return int(own_label) if 0 <= own_label < len(costs) else int(active)
+    return int(np.argmin(costs))
+
+
+def hindsight_label(scenario: Scenario, driver, filt: BackupFilter, world: World, t: float, active: int,
+                    config: LabelConfig, u_des: Optional[np.ndarray] = None) -> int:
+    """The hindsight label at t (see the module docstring)."""
+    label_fn = getattr(driver, "label", None)
+    own = int(label_fn(t)) if callable(label_fn) else -1
+    costs = rollout_costs(scenario, driver, filt, world, t, active, config, u_des)
+    return choose_label(costs, own, active, config.tie_tol)

@@ -1,0 +1,185 @@
+"""Scenarios: a start, obstacles, a goal with its tolerance, a duration, a rate and a driver.
+
+A scenario file (``config/scenarios/*.yaml``) reads::
+
+    name: pass-left
+    start: [0.0, 0.0, 0.0]          # x [m], y [m], theta [rad]
+    obstacles:                       # mbcbf.Obstacle fields; vx, vy default 0, radius 0.6
+      - {x: 4.0, y: 0.0, radius: 0.6}
+    goal: [8.0, 0.0]                 # x, y [m]
+    tolerance: 0.3                   # goal reached when |p - goal| <= tolerance [m]
+    duration: 25.0                   # [s]
+    rate: 50.0                       # control rate [Hz]
+    driver: {intention: pass-left}   # mbcbf.sim.drivers.make_driver spec (optional)
+
+``random_scenario(rng)`` draws one of the same kinds with jittered geometry, for ``mbcbf eval``.
+"""
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import yaml
+
+from .. import Obstacle, barrier
+from .config import SCENARIO_DIR
+
+KNOWN_KEYS = ("name", "start", "obstacles", "goal", "tolerance", "duration", "rate", "driver")
+
+
+def _floats(value, n: int, what: str) -> Tuple[float, ...]:
+    try:
+        out = tuple(float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be {n} numbers; got {value!r}") from None
+    if len(out) != n or not all(math.isfinite(v) for v in out):
+        raise ValueError(f"{what} must be {n} finite numbers; got {value!r}")
+    return out
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One simulated task; obstacles are given at t = 0 and move at constant velocity."""
+
+    start: Tuple[float, float, float]
+    obstacles: Sequence[Obstacle]
+    goal: Tuple[float, float]
+    tolerance: float = 0.3
+    duration: float = 25.0
+    rate: float = 50.0
+    name: str = "scenario"
+    driver: Optional[Mapping[str, Any]] = field(default=None, compare=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "start", _floats(self.start, 3, "start"))
+        object.__setattr__(self, "goal", _floats(self.goal, 2, "goal"))
+        obstacles = tuple(self.obstacles)
+        for i, o in enumerate(obstacles):
+            if not isinstance(o, Obstacle):
+                raise TypeError(f"obstacles[{i}] must be an mbcbf.Obstacle; got {type(o).__name__}")
+        object.__setattr__(self, "obstacles", obstacles)
+        for name in ("tolerance", "duration", "rate"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+                raise ValueError(f"scenario {self.name!r}: {name} must be finite and > 0; got {value!r}")
+        if barrier(self.start, obstacles) <= 0.0:
+            raise ValueError(f"scenario {self.name!r}: the start {self.start} lies inside an obstacle")
+        if self.driver is not None and not isinstance(self.driver, Mapping):
+            raise ValueError(f"scenario {self.name!r}: driver must be a mapping; got {self.driver!r}")
+
+    @property
+    def dt(self) -> float:
+        """Control period 1 / rate [s]."""
+        return 1.0 / self.rate
+
+    @property
+    def n_steps(self) -> int:
+        return int(round(self.duration * self.rate))
+
+    def obstacles_at(self, t: float) -> List[Obstacle]:
+        """The obstacles at time t (constant-velocity motion)."""
+        return [o.at(t) for o in self.obstacles]
+
+    def to_dict(self) -> Dict[str, Any]:
+        d = {"name": self.name, "start": list(self.start), "obstacles": [o.to_dict() for o in self.obstacles],
+             "goal": list(self.goal), "tolerance": self.tolerance, "duration": self.duration, "rate": self.rate}
+        if self.driver is not None:
+            d["driver"] = dict(self.driver)
+        return d
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], name: str = "scenario") -> "Scenario":
+        """Build from a mapping laid out as the YAML files; unknown keys are rejected by name."""
+        if not isinstance(data, Mapping):
+            raise ValueError(f"a scenario must be a mapping; got {type(data).__name__}")
+        unknown = sorted(set(data) - set(KNOWN_KEYS))
+        if unknown:
+            raise ValueError(f"scenario {name!r}: unknown keys {unknown}; known: {list(KNOWN_KEYS)}")
+        for key in ("start", "goal"):
+            if key not in data:
+                raise ValueError(f"scenario {name!r}: '{key}' is missing")
+        obstacles = []
+        for i, o in enumerate(data.get("obstacles") or []):
+            if not isinstance(o, Mapping):
+                raise ValueError(f"scenario {name!r}: obstacles[{i}] must be a mapping of x, y, vx, vy, radius")
+            try:
+                obstacles.append(Obstacle(**{k: float(v) for k, v in o.items()}))
+            except TypeError as err:
+                raise ValueError(f"scenario {name!r}: obstacles[{i}]: {err}") from None
+        kwargs = {k: data[k] for k in ("tolerance", "duration", "rate", "driver") if k in data}
+        return cls(start=data["start"], obstacles=obstacles, goal=data["goal"], name=str(data.get("name", name)),
+                   **kwargs)
+
+
+def scenario_path(name_or_path: Union[str, Path]) -> Path:
+    """A YAML path as given, or ``config/scenarios/<name>.yaml`` for a bare scenario name."""
+    p = Path(name_or_path)
+    if p.suffix in (".yaml", ".yml") or p.exists():
+        return p
+    return SCENARIO_DIR / f"{name_or_path}.yaml"
+
+
+def load_scenario(name_or_path: Union[str, Path]) -> Scenario:
+    """Read a scenario YAML (a path, or a name under config/scenarios/)."""
+    path = scenario_path(name_or_path)
+    if not path.is_file():
+        known = sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml"))
+        raise ValueError(f"no scenario file {path}; bundled scenarios: {known}")
+    with open(path) as fh:
+        data = yaml.safe_load(fh)
+    return Scenario.from_dict(data, name=path.stem)
+
+
+def bundled_scenarios() -> List[str]:
+    """Names of the scenarios under config/scenarios/."""
+    return sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml"))
+
+
+# ------------------------------------------------------------------------- random scenarios
+RANDOM_KINDS = ("pass-left", "pass-right", "go-around", "approach-and-stop", "reverse-away", "moving-obstacle",
+                "change-mind")
+
+
+def random_scenario(rng: np.random.Generator, duration: float = 25.0, kind: Optional[str] = None) -> Scenario:
+    """A scenario of a random kind (or ``kind``) with jittered geometry, in the frame of the start.
+
+    The robot starts at the origin heading along +x (heading jitter +-0.15 rad); obstacles have radius
+    0.5..0.8 m and lie 3..5 m ahead.  The driver's seed is not part of the scenario.
+    """
+    kind = kind if kind is not None else RANDOM_KINDS[int(rng.integers(len(RANDOM_KINDS)))]
+    if kind not in RANDOM_KINDS:
+        raise ValueError(f"unknown random scenario kind {kind!r}; known: {list(RANDOM_KINDS)}")
+    u = rng.uniform
+    start = (0.0, 0.0, u(-0.15, 0.15))
+    d, r, off = u(3.0, 5.0), u(0.5, 0.8), u(-0.3, 0.3)
+    obstacle = Obstacle(d, off, radius=r)
+    goal = (2.0 * d + u(-0.5, 0.5), u(-0.5, 0.5))
+    driver: Dict[str, Any] = {"intention": kind}
+    obstacles = [obstacle]
+    if kind == "go-around":
+        second = Obstacle(d + u(2.5, 3.5), -math.copysign(u(0.3, 0.8), off), radius=u(0.5, 0.8))
+        obstacles = [obstacle, second]
+        goal = (second.x + u(2.5, 4.0), u(-0.5, 0.5))
+    elif kind == "approach-and-stop":
+        obstacle = Obstacle(d, u(-0.1, 0.1), radius=r)
+        obstacles = [obstacle]
+        goal = (d - r - u(0.3, 0.6), 0.0)
+        driver = {"intention": "stop-near"}
+    elif kind == "reverse-away":
+        gap = u(0.25, 0.5)
+        obstacle = Obstacle(r + gap, u(-0.1, 0.1), radius=r)
+        obstacles = [obstacle]
+        goal = (-u(2.0, 3.5), u(-1.0, 1.0))
+        driver = {"intention": "back-away"}
+    elif kind == "moving-obstacle":
+        speed = u(0.2, 0.5)
+        t_cross = d / 0.8
+        side = 1.0 if rng.random() < 0.5 else -1.0
+        obstacles = [Obstacle(d, -side * speed * t_cross + off, vy=side * speed, radius=r)]
+        driver = {"intention": "go-to-goal"}
+    elif kind == "change-mind":
+        first, then = ("stop-near", "pass-left") if rng.random() < 0.5 else ("pass-left", "pass-right")
+        driver = {"intention": "change-mind", "first": first, "then": then, "at": float(u(1.5, 3.5))}
+    return Scenario(start=start, obstacles=obstacles, goal=goal, duration=duration, name=f"random-{kind}",
+                    driver=driver)

@@ -1,0 +1,137 @@
+"""Backup flows, controller Jacobians and sensitivities against references."""
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from mbcbf import Obstacle
+from mbcbf.backups import DEFAULT_BACKUPS
+from mbcbf.flow import backup_flow, constraint_rows
+from mbcbf.model import UNICYCLE
+from mbcbf.obstacles import pack
+
+PARAMS = np.array([1.0, 1.5, 0.1])
+SCENES = {
+    "static": pack([Obstacle(3.0, 0.4, radius=0.6)]),
+    "moving": pack([Obstacle(3.0, 0.4, vx=-0.2, vy=0.1, radius=0.6)]),
+    "two": pack([Obstacle(3.0, 0.4, radius=0.6), Obstacle(1.0, 2.5, vx=0.1, vy=-0.15, radius=0.5)]),
+}
+STATES = [np.array([0.0, 0.0, 0.3]), np.array([1.2, -0.5, 2.0]), np.array([0.5, 1.0, -1.2])]
+
+
+def control(bk, X, obs):
+    u, du = np.zeros(2), np.zeros((2, 4))
+    bk.control(np.asarray(X, dtype=float), obs, PARAMS, u, du)
+    return u, du
+
+
+def flow(bk, x, obs, horizon=3.0, n=60):
+    return backup_flow(UNICYCLE.dynamics, bk.control, np.asarray(x, dtype=float), obs, PARAMS, horizon, n)
+
+
+def fd_jacobian(fun, X, eps=1e-6):
+    X = np.asarray(X, dtype=float)
+    cols = []
+    for k in range(X.size):
+        e = np.zeros_like(X)
+        e[k] = eps
+        cols.append((fun(X + e) - fun(X - e)) / (2 * eps))
+    return np.stack(cols, axis=-1)
+
+
+@pytest.mark.parametrize("bk", DEFAULT_BACKUPS, ids=lambda b: b.name)
+@pytest.mark.parametrize("scene", SCENES)
+def test_controller_jacobian_matches_finite_differences(bk, scene):
+    obs = SCENES[scene]
+    for x in STATES:
+        X = np.append(x, 0.7)
+        _, du = control(bk, X, obs)
+        np.testing.assert_allclose(du, fd_jacobian(lambda z: control(bk, z, obs)[0], X), atol=1e-6)
+
+
+@pytest.mark.parametrize("bk", DEFAULT_BACKUPS, ids=lambda b: b.name)
+@pytest.mark.parametrize("scene", SCENES)
+def test_backup_set_gradient_matches_finite_differences(bk, scene):
+    obs = SCENES[scene]
+
+    def hb(z):
+        return np.array([bk.backup_set(z, obs, PARAMS, np.zeros(4))])
+
+    for x in STATES:
+        X = np.append(x, 0.7)
+        grad = np.zeros(4)
+        bk.backup_set(X, obs, PARAMS, grad)
+        np.testing.assert_allclose(grad, fd_jacobian(hb, X)[0], atol=1e-6)
+
+
+def test_paper_backup_sets_static():
+    """h_0 = n.(q v_max), h_1 = |p - p_o| - R, h_2 = -h_0 for a static obstacle (paper's formulas)."""
+    obs = SCENES["static"]
+    X = np.array([1.0, -0.5, 0.8, 0.0])
+    n = (X[:2] - obs[0, :2]) / np.linalg.norm(X[:2] - obs[0, :2])
+    q = np.array([np.cos(X[2]), np.sin(X[2])])
+    h = [bk.backup_set(X, obs, PARAMS, np.zeros(4)) for bk in DEFAULT_BACKUPS]
+    assert h[0] == pytest.approx(n @ q * PARAMS[0])
+    assert h[1] == pytest.approx(np.linalg.norm(X[:2] - obs[0, :2]) - obs[0, 4])
+    assert h[2] == pytest.approx(-h[0])
+    u0, u2 = control(DEFAULT_BACKUPS[0], X, obs)[0], control(DEFAULT_BACKUPS[2], X, obs)[0]
+    r = np.array([-np.sin(X[2]), np.cos(X[2])])
+    np.testing.assert_allclose(u0, [1.0, 1.5 * np.tanh(n @ r / 0.1)])
+    np.testing.assert_allclose(u2, -u0)
+
+
+@pytest.mark.parametrize("bk", DEFAULT_BACKUPS, ids=lambda b: b.name)
+@pytest.mark.parametrize("scene", ["static", "moving"])  # one obstacle: the nearest never switches
+def test_flow_matches_solve_ivp(bk, scene):
+    obs = SCENES[scene]
+    x0 = STATES[0]
+    phi, _ = flow(bk, x0, obs)
+
+    def rhs(t, X):
+        u, _ = control(bk, X, obs)
+        return [np.cos(X[2]) * u[0], np.sin(X[2]) * u[0], u[1], 1.0]
+
+    ref = solve_ivp(rhs, (0, 3.0), np.append(x0, 0.0), t_eval=np.linspace(0, 3.0, 61), rtol=1e-11, atol=1e-12)
+    np.testing.assert_allclose(phi, ref.y.T, atol=2e-4)
+
+
+@pytest.mark.parametrize("bk", DEFAULT_BACKUPS, ids=lambda b: b.name)
+@pytest.mark.parametrize("scene", SCENES)
+def test_sensitivity_matches_finite_differences(bk, scene):
+    """S = dphi/dX at every sample, including the time column that moving obstacles need."""
+    obs = SCENES[scene]
+    for x in STATES:
+        _, sens = flow(bk, x, obs)
+        fd = fd_jacobian(lambda z: flow(bk, z, obs)[0], x)  # (N+1, 4, 3)
+        np.testing.assert_allclose(sens[:, :, :3], fd, atol=2e-5)
+
+        def shifted(ds):  # starting at time ds == obstacles moved on by v_o ds
+            moved = obs.copy()
+            moved[:, :2] += obs[:, 2:4] * ds[0]
+            phi = flow(bk, x, moved)[0]
+            return phi[:, :3]
+
+        fd_t = fd_jacobian(shifted, np.array([0.0]))[..., 0]
+        np.testing.assert_allclose(sens[:, :3, 3], fd_t, atol=2e-5)
+
+
+@pytest.mark.parametrize("bk", DEFAULT_BACKUPS, ids=lambda b: b.name)
+def test_constraint_rows_are_the_time_derivative_of_h_along_the_flow(bk):
+    """G u - b = d/dt h(phi(tau_i, x(t)), t) + alpha h, by finite differences in t."""
+    obs = SCENES["two"]
+    x = STATES[1]
+    u = np.array([0.4, -0.7])
+    phi, sens = flow(bk, x, obs)
+    G, b, hs, hb = constraint_rows(UNICYCLE.dynamics, bk.backup_set, x, phi, sens, obs, PARAMS, 1.0, 1.0)
+    xdot = np.array([np.cos(x[2]) * u[0], np.sin(x[2]) * u[0], u[1]])
+
+    def h_rows(dt):
+        moved = obs.copy()
+        moved[:, :2] += obs[:, 2:4] * dt
+        xs = x + dt * xdot
+        p, s = flow(bk, xs, moved)
+        return constraint_rows(UNICYCLE.dynamics, bk.backup_set, xs, p, s, moved, PARAMS, 1.0, 1.0)[2]
+
+    dt = 1e-6
+    hdot = (h_rows(dt) - h_rows(-dt)) / (2 * dt)
+    np.testing.assert_allclose(G @ u - b, hdot + hs, atol=1e-5)
+    assert hb == hs[-1]

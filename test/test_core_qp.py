@@ -1,0 +1,98 @@
+"""The BCBF-QP against a brute-force exact optimum."""
+import itertools
+
+import numpy as np
+import pytest
+
+from mbcbf import Obstacle
+from mbcbf.obstacles import pack
+from mbcbf.qp import BcbfQP
+
+U_MAX = np.array([1.0, 1.5])
+
+
+def brute_force(G, b, u_des, u_max=U_MAX, tol=1e-9):
+    """Exact argmin |u - u_des|^2 s.t. G u >= b, |u| <= u_max: enumerate all vertex/edge/interior candidates."""
+    A = np.vstack([G, -np.eye(2), np.eye(2)])
+    c = np.concatenate([b, -u_max, -u_max])
+    cands = [u_des]
+    for a, ci in zip(A, c):
+        n2 = a @ a
+        if n2 > 0:
+            cands.append(u_des + (ci - a @ u_des) / n2 * a)
+    for i, j in itertools.combinations(range(len(c)), 2):
+        M = A[[i, j]]
+        if abs(np.linalg.det(M)) > 1e-12:
+            cands.append(np.linalg.solve(M, c[[i, j]]))
+    feas = [u for u in cands if np.all(A @ u - c >= -tol * (1 + np.abs(c)))]
+    if not feas:
+        return None
+    return min(feas, key=lambda u: np.sum((u - u_des) ** 2))
+
+
+def random_problem(rng, m):
+    G = rng.normal(size=(m, 2))
+    u_feas = rng.uniform(-0.8, 0.8, size=2) * U_MAX
+    b = G @ u_feas - rng.exponential(0.3, size=m)  # u_feas is strictly feasible
+    return G, b, rng.uniform(-1.5, 1.5, size=2) * U_MAX
+
+
+def test_random_qps_match_brute_force(rng):
+    for m in (1, 5, 20, 61):
+        qp = BcbfQP(m, U_MAX)
+        for _ in range(60):
+            G, b, u_des = random_problem(rng, m)
+            sol = qp.solve(G, b, u_des)
+            ref = brute_force(G, b, u_des)
+            assert sol.solved
+            np.testing.assert_allclose(sol.u, ref, atol=1e-6)
+            assert np.all(np.abs(sol.u) <= U_MAX + 1e-12)
+
+
+def test_filter_qps_match_brute_force(filt, rng):
+    """The filter's own rows (61 flow rows + terminal) near an obstacle, every backup."""
+    obs = [Obstacle(2.0, 0.0, radius=0.6), Obstacle(1.0, 2.0, vx=0.1, radius=0.5)]
+    checked = 0
+    for _ in range(80):
+        x = np.array([rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-np.pi, np.pi)])
+        u_des = rng.uniform(-1, 1, size=2) * U_MAX
+        res = filt.filter(x, u_des, obs, int(rng.integers(3)))
+        if not res.feasible:
+            continue
+        d = res.backups[res.backup]
+        ref = brute_force(d.G, d.b, u_des)
+        np.testing.assert_allclose(res.u, ref, atol=1e-4)
+        checked += 1
+    assert checked >= 40
+
+
+def test_infeasible_qp_is_reported():
+    G = np.array([[1.0, 0.0], [-1.0, 0.0]])
+    b = np.array([0.5, 0.0])  # v >= 0.5 and v <= 0, infeasible
+    sol = BcbfQP(2, U_MAX).solve(G, b, np.zeros(2))
+    assert not sol.solved
+    assert np.all(np.isnan(sol.u))
+
+
+def test_bounds_alone_clip_the_command():
+    qp = BcbfQP(1, U_MAX)
+    sol = qp.solve(np.array([[0.0, 1.0]]), np.array([-10.0]), np.array([3.0, -4.0]))
+    np.testing.assert_allclose(sol.u, [1.0, -1.5])
+
+
+def test_warm_start_keeps_iterations_low(rng):
+    G, b, u_des = random_problem(rng, 30)
+    qp = BcbfQP(30, U_MAX)
+    first = qp.solve(G, b, u_des).iterations
+    again = qp.solve(G, b, u_des).iterations
+    assert again <= first
+
+
+def test_shape_mismatch_is_an_error():
+    with pytest.raises(ValueError, match="shape"):
+        BcbfQP(3, U_MAX).solve(np.zeros((2, 2)), np.zeros(2), np.zeros(2))
+
+
+def test_pack_rejects_non_obstacles():
+    with pytest.raises(TypeError):
+        pack([(1.0, 2.0)])
