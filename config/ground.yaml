@@ -22,6 +22,8 @@ markers:                      # nodes/markers: the rviz display (rviz/mbcbf.rviz
   obstacle_buffer: 0.45       # [m] part of an obstacle's radius R_o that is the robot's buffer: the solid
                               # cylinder has radius R_o - buffer, the translucent one R_o
   static_obstacles: []        # obstacles always drawn, e.g. [{x: 3.0, y: 0.0, radius: 0.6}] (vx, vy optional)
+  static_obstacles_from: /safety_filter/static_obstacles  # ... or, when static_obstacles is empty, the list in
+                              # this param (the safety filter's own static obstacles; "" = none)
   goal_horizon: 1.0           # [s] the driver's intermediate goal x_g: cmd_vel_desired integrated this long
   goal_steps: 20              # integration points of the x_g path
   flow_colors:                # RGBA per backup controller: k_b0 orange, k_b1 green, k_b2 violet
@@ -30,7 +32,7 @@ markers:                      # nodes/markers: the rviz display (rviz/mbcbf.rviz
     - [0.7, 0.3, 1.0, 1.0]
   flow_width: 0.04            # [m] line width of an inactive flow (the active one is 3x, and opaque)
   dial_radius: 0.6            # [m] radius of the tanh(h) dial (the per-backup tanh(min h along flow) dials: half)
-  dial_offset: [0.0, 1.6]     # [m] dial centre relative to the robot, in the global frame
+  dial_offset: [-0.6, 1.9]    # [m] dial centre relative to the robot, in the global frame
   reward_offset: [1.6, 1.4]   # [m] reward bars' origin relative to the robot, in the global frame
 
 teleop_keyboard:              # nodes/teleop_keyboard (teleop_twist_keyboard's keys)

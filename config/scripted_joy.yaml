@@ -1,19 +1,11 @@
 # The scripted pad driver (nodes/scripted_joy, mbcbf.ros.joy_script) used by `make demo` and the rostests.
-# Its teleop layout must match the teleop node's (launch/sim.launch loads config/xbox.yaml on top when it exists).
 mode: joy                 # joy: sensor_msgs/Joy on `joy` (through teleop); twist: /mbcbf/cmd_vel_desired + labels
 rate: 50.0                # publish rate [Hz]
 start_delay: 2.0          # wait this long after the first odometry before driving [s]
 press_time: 0.3           # a label button is held this long at the start of each leg [s]
 seed: 0                   # seed of the drivers' noise (leg i uses seed + i)
-# teleop_twist_joy names (defaults of the Xbox layout): v = axes[axis_linear] * scale_linear, with enable_button held
-axis_linear: {x: 1}
-scale_linear: {x: 1.0}
-axis_angular: {yaw: 0}
-scale_angular: {yaw: 1.5}
-enable_button: 4          # LB, the deadman
-label_buttons: [2, 3, 1]  # pad buttons that label backup 0, 1, 2 (X, Y, B)
-n_axes: 8
-n_buttons: 11
+# The pad layout (axis_linear, scale_linear, axis_angular, scale_angular, enable_button, label_buttons, n_axes,
+# n_buttons; teleop_twist_joy names) is the teleop node's: launch/sim.launch loads config/xbox.yaml on top of this.
 # The plan, looped: each leg drives from where the robot is to its goal with a human-like driver
 # (mbcbf.sim.drivers intentions; the leg's label is its intention's backup).  The cone is at (3, 0).
 legs:

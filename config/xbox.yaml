@@ -43,5 +43,5 @@ least_intervention_button: -1 # with manual_override: this button requests -1, t
                               # (-1 = none; e.g. 0 for A)
 
 # --- size of the Joy layout (read by the scripted pad, nodes/scripted_joy) ---
-n_axes: 8
-n_buttons: 11
+n_axes: 8                     # Joy axes in the layout above
+n_buttons: 11                 # Joy buttons in the layout above

@@ -18,10 +18,8 @@
     <arg name="intention" value="false"/>
     <arg name="label_override" value="true"/>
   </include>
-  <!-- on the robot the filter's odometry is OpenVINS'; record it under /mbcbf/odom for the dataset -->
-  <node unless="$(arg sim)" pkg="topic_tools" type="relay" name="odom_relay" args="$(arg odom_topic) /mbcbf/odom"/>
-
+  <!-- on the robot the odometry is OpenVINS' topic: read such bags with mbcbf.intention.bags.BagTopics(odom=...) -->
   <node pkg="rosbag" type="record" name="collect_record" output="screen"
-        args="-o $(arg prefix) /mbcbf/odom /mbcbf/cmd_vel_desired /mbcbf/cmd_vel_safe /mbcbf/obstacles
+        args="-o $(arg prefix) /mbcbf/odom $(arg odom_topic) /mbcbf/cmd_vel_desired /mbcbf/cmd_vel_safe /mbcbf/obstacles
               /mbcbf/backup_label /mbcbf/safety_status /mbcbf/requested_backup /mbcbf/rewards /cmd_vel joy"/>
 </launch>

@@ -5,7 +5,7 @@
   <arg name="odom_topic" default="/ov_msckf/odomimu" doc="nav_msgs/Odometry the filter uses (OpenVINS)"/>
   <arg name="drive_topic" default="/cmd_vel" doc="geometry_msgs/Twist topic of the GVR-Bot drive computer"/>
   <arg name="intention" default="true" doc="run the intention node (requested backup from the LSTM-DNN)"/>
-  <arg name="model_path" default="$(find mbcbf)/models/intention.pt" doc="trained intention model file"/>
+  <arg name="model_path" default="$(find mbcbf)/models/intent-lstm.pt" doc="trained intention model file"/>
   <arg name="label_override" default="false" doc="a driver's label overrides the requested backup"/>
   <arg name="least_intervention" default="false" doc="ignore requests; least-intervention selector"/>
 
@@ -20,6 +20,7 @@
   </node>
 
   <node if="$(arg intention)" pkg="mbcbf" type="intention_node" name="intention_node" output="screen">
+    <rosparam command="load" file="$(find mbcbf)/config/intention.yaml"/>  <!-- ~predictor: the switching law -->
     <param name="model_path" value="$(arg model_path)"/>
     <remap from="/mbcbf/odom" to="$(arg odom_topic)"/>
   </node>

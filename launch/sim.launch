@@ -1,12 +1,13 @@
 <!-- The whole stack on the simulated robot: sim_robot + robot.launch + the ground side.
-     headless:=false  the ground station (joystick, teleop, labels, haptics, rviz; launch/ground_station.launch)
-     headless:=true   no ground station; with scripted_driver:=true a scripted person on the pad publishes
-                      sensor_msgs/Joy on `joy` through the teleop node (used by `make demo`). -->
+     headless:=false  the ground station (joystick, teleop, labels, haptics, markers, rviz; ground_station.launch)
+     headless:=true   the ground station without pad and rviz
+     scripted_driver:=true (default: = headless) a scripted person on the pad (nodes/scripted_joy) publishes
+                      sensor_msgs/Joy on `joy` instead of the pad, through the teleop node (used by `make demo`). -->
 <launch>
   <arg name="headless" default="false"/>
   <arg name="scripted_driver" default="$(arg headless)" doc="a scripted pad driver (nodes/scripted_joy)"/>
   <arg name="intention" default="true"/>
-  <arg name="model_path" default="$(find mbcbf)/models/intention.pt"/>
+  <arg name="model_path" default="$(find mbcbf)/models/intent-lstm.pt"/>
   <arg name="label_override" default="true" doc="labels (pad buttons) switch the backup in the sim"/>
   <arg name="least_intervention" default="false"/>
 
@@ -24,21 +25,15 @@
     <remap from="odom" to="/mbcbf/odom"/>
   </node>
 
-  <include unless="$(arg headless)" file="$(find mbcbf)/launch/ground_station.launch"/>
+  <!-- the ground side: the full ground station, or without pad and rviz when headless (teleop, labels, haptics, markers) -->
+  <include file="$(find mbcbf)/launch/ground_station.launch">
+    <arg name="use_pad" value="$(eval not scripted_driver)"/>
+    <arg name="use_rviz" value="$(eval not headless)"/>
+  </include>
 
-  <group if="$(arg scripted_driver)">
-    <node pkg="mbcbf" type="scripted_joy" name="scripted_joy" output="screen">
-      <rosparam command="load" file="$(find mbcbf)/config/sim.yaml"/>
-      <rosparam command="load" file="$(find mbcbf)/config/scripted_joy.yaml"/>
-    </node>
-    <group if="$(arg headless)">
-      <node pkg="mbcbf" type="teleop_joy" name="teleop_joy" output="screen">
-        <rosparam command="load" file="$(find mbcbf)/config/scripted_joy.yaml"/>
-      </node>
-      <node pkg="mbcbf" type="label_buttons" name="label_buttons" output="screen">
-        <rosparam command="load" file="$(find mbcbf)/config/scripted_joy.yaml"/>
-        <param name="label_source" value="scripted"/>
-      </node>
-    </group>
-  </group>
+  <node if="$(arg scripted_driver)" pkg="mbcbf" type="scripted_joy" name="scripted_joy" output="screen">
+    <rosparam command="load" file="$(find mbcbf)/config/sim.yaml"/>
+    <rosparam command="load" file="$(find mbcbf)/config/scripted_joy.yaml"/>
+    <rosparam command="load" file="$(find mbcbf)/config/xbox.yaml"/>
+  </node>
 </launch>

@@ -8,5 +8,8 @@ source "$ROOT/build/ws/devel/setup.bash"
 export PATH="$ROOT/.venv/bin:$PATH"
 export ROS_PACKAGE_PATH="$ROOT:${ROS_PACKAGE_PATH}"
 export ROS_HOME="${ROS_HOME:-$ROOT/build/ros_home}"
-export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$ROOT/build/numba_cache}"
+# numba checks only the cached function's own file; the flow kernels inline code from other core
+# files, so key the cache on all of them.
+kernels=$(cat "$ROOT"/src/mbcbf/*.py "$ROOT"/src/mbcbf/backups/*.py | md5sum | cut -c1-12)
+export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$ROOT/build/numba_cache/$kernels}"
 exec "$@"

@@ -104,7 +104,7 @@ def test_sensitivity_matches_finite_differences(bk, scene):
         fd = fd_jacobian(lambda z: flow(bk, z, obs)[0], x)  # (N+1, 4, 3)
         np.testing.assert_allclose(sens[:, :, :3], fd, atol=2e-5)
 
-        def shifted(ds):  # starting at time ds == obstacles moved on by v_o ds
+        def shifted(ds, x=x):  # starting at time ds == obstacles moved on by v_o ds
             moved = obs.copy()
             moved[:, :2] += obs[:, 2:4] * ds[0]
             phi = flow(bk, x, moved)[0]

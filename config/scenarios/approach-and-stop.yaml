@@ -3,7 +3,7 @@ name: approach-and-stop
 start: [0.0, 0.0, 0.0]        # x [m], y [m], theta [rad]
 obstacles:                    # centre x, y [m], velocity vx, vy [m/s], radius incl. buffer [m]
   - {x: 4.0, y: 0.0, radius: 0.6}
-goal: [3.0, 0.0]              # 0.4 m from the cone's edge [m]
+goal: [3.25, 0.0]             # 0.15 m from the cone's edge [m]
 tolerance: 0.3                # [m]
 duration: 15.0                # [s]
 rate: 50.0                    # [Hz]

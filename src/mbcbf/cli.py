@@ -7,7 +7,7 @@ import argparse
 import sys
 from typing import List, Optional
 
-AREAS: List[str] = []  # modules with register(subparsers), e.g. "mbcbf.sim.cli"
+AREAS: List[str] = ["mbcbf.intention.cli", "mbcbf.sim.cli"]  # modules with register(subparsers), e.g. "mbcbf.sim.cli"
 
 
 def build_parser() -> argparse.ArgumentParser:

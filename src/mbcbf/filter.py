@@ -26,8 +26,6 @@ import numpy as np
 
 from .backups import DEFAULT_BACKUPS, BackupController
 from .config import FilterConfig
-from .flow import backup_flow, constraint_rows, entry_point
-from .model import UNICYCLE, Model
 from .obstacles import Obstacle, pack
 from .qp import BcbfQP, QPSolution
 
@@ -64,31 +62,17 @@ class FilterResult:
 class BackupFilter:
     """Safety filter over a set of backup controllers (default: the paper's k_b0, k_b1, k_b2)."""
 
-    def __init__(self, config: Optional[FilterConfig] = None,
-                 backups: Sequence[BackupController] = DEFAULT_BACKUPS, model: Model = UNICYCLE):
+    def __init__(self, config: Optional[FilterConfig] = None, backups: Sequence[BackupController] = DEFAULT_BACKUPS):
         self.config = config if config is not None else FilterConfig()
         if not isinstance(self.config, FilterConfig):
             raise TypeError(f"config must be a FilterConfig; got {type(self.config).__name__}")
         if not backups:
             raise ValueError("at least one backup controller is needed")
         self.backups = tuple(backups)
-        self.model = model
         c = self.config
         self.u_max = np.array([c.v_max, c.w_max])
         self._params = np.array([c.v_max, c.w_max, c.eps])
         self._qps = {}  # (backup, n_rows) -> BcbfQP, set up once
-        self._kernels = [self._compile(bk) for bk in self.backups]
-
-    def _compile(self, bk: BackupController):
-        """Entry points of the flow and constraint kernels for one backup (numba compiles or loads them)."""
-        c, x, obs = self.config, np.zeros(3), np.zeros((1, 5))
-        flow = entry_point(backup_flow, self.model.dynamics, bk.control, x, obs, self._params, c.horizon,
-                           c.n_samples)
-        phi, sens = flow(self.model.dynamics, bk.control, x, obs, self._params, c.horizon, c.n_samples)
-        rows = entry_point(constraint_rows, self.model.dynamics, bk.backup_set, x, phi, sens, obs, self._params,
-                           c.alpha, c.alpha_b)
-        return flow, rows
-
     @property
     def n_backups(self) -> int:
         return len(self.backups)
@@ -111,9 +95,9 @@ class BackupFilter:
     # ---------------------------------------------------------------- flows
     def diagnose(self, x: np.ndarray, obs: np.ndarray, index: int) -> BackupDiagnostics:
         """Flow, sensitivity rows and C_E membership of one backup from state x."""
-        c, bk, (flow, rows) = self.config, self.backups[index], self._kernels[index]
-        phi, sens = flow(self.model.dynamics, bk.control, x, obs, self._params, c.horizon, c.n_samples)
-        G, b, hs, hb = rows(self.model.dynamics, bk.backup_set, x, phi, sens, obs, self._params, c.alpha, c.alpha_b)
+        c, bk = self.config, self.backups[index]
+        phi, sens = bk.flow(x, obs, self._params, c.horizon, c.n_samples)
+        G, b, hs, hb = bk.rows(x, phi, sens, obs, self._params, c.alpha, c.alpha_b)
         min_h = float(hs[:-1].min())
         tol = c.membership_tol
         return BackupDiagnostics(index, bool(min_h >= -tol and hb >= -tol), min_h, float(hb), phi[:, :3], G, b)
@@ -184,7 +168,7 @@ class BackupFilter:
         return best
 
     def _decide(self, t0, x, u_des, obs, requested, h, diags, order, solved=None):
-        for rank, i in enumerate(order):
+        for i in order:
             if not diags[i].in_ce:
                 continue
             sol = solved[1] if solved is not None and solved[0] == i else self._solve(diags[i], u_des)

@@ -10,12 +10,15 @@ Constraint rows (paper, eq. bcf_fin, discretised), written G u >= b:
     Lf h_b     + Lg h_b     u >= -alpha_b h_b(phi(T))
 with Lf = dh/dphi S [f(x); 1] and Lg = dh/dphi S [g(x); 0].
 
+``backup_flow`` and ``constraint_rows`` take the model and the controller as njit functions and
+are not cached themselves: each backup module wraps them in two cached kernels with only array
+arguments (numba cannot cache signatures that hold functions).
+
 The kernels are written with scalar loops and preallocated scratch: at 4x4, numpy's ``@`` and small
 allocations cost more than the arithmetic.
 """
 import math
 
-import numba
 import numpy as np
 from numba import njit
 
@@ -52,7 +55,7 @@ def _stage(dynamics, control, X, S, dX, dS, c, obs, params, w, F, K):
     F[3] = 1.0
 
 
-@njit(cache=True, error_model="numpy", fastmath=True)
+@njit(inline="always", error_model="numpy", fastmath=True)
 def backup_flow(dynamics, control, x0, obs, params, horizon, n_samples):
     """phi at tau_i, shape (N+1, 4), and S at tau_i, shape (N+1, 4, 4); X(0) = [x0, 0]."""
     dt = horizon / n_samples
@@ -80,7 +83,7 @@ def backup_flow(dynamics, control, x0, obs, params, horizon, n_samples):
     return phi, sens
 
 
-@njit(cache=True, error_model="numpy", fastmath=True)
+@njit(inline="always", error_model="numpy", fastmath=True)
 def constraint_rows(dynamics, backup_set, x0, phi, sens, obs, params, alpha, alpha_b):
     """BCBF-QP rows G u >= b along one backup flow.
 
@@ -133,14 +136,3 @@ def constraint_rows(dynamics, backup_set, x0, phi, sens, obs, params, alpha, alp
     hs[row] = hb
     return Gq, b, hs, hb
 
-
-def entry_point(kernel, *args):
-    """The compiled entry of an njit ``kernel`` for the types of ``args`` (compiling it if needed).
-
-    Calling it skips numba's per-call type dispatch, which costs ~8 us when the arguments
-    include njit functions (the model and the backup controller).  The caller must then pass
-    arguments of exactly these types (C-contiguous float64 arrays, floats, ints).
-    """
-    sig = tuple(numba.typeof(a) for a in args)
-    kernel.compile(sig)
-    return kernel.overloads[sig].entry_point

@@ -8,8 +8,9 @@ OSQP's ADMM answer, at a loose tolerance (``eps``), only needs to find the activ
 then polished exactly: the constraints that OSQP's duals mark active (at most two matter for
 two unknowns) are solved as equalities, and the candidate is kept only if it satisfies the KKT
 conditions (primal feasible, multipliers >= 0), which certifies it as the exact optimum.  If
-no candidate is certified, OSQP re-solves at ``eps_refine`` and the polish is tried again.  OSQP's own polishing is off: osqp 1.x prints "Polishing not needed" to
-stdout, which would pollute node output.
+no candidate is certified, OSQP re-solves at ``eps_refine`` and the polish is tried again.
+OSQP's own polishing is off: osqp 1.x prints "Polishing not needed" to stdout, which would
+pollute node output.
 """
 from dataclasses import dataclass
 

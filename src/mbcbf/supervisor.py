@@ -25,7 +25,8 @@ class Supervisor:
         self.active = initial
         self.switches = 0
 
-    def step(self, state, u_des, obstacles: Sequence[Obstacle], request: Optional[Union[int, str]] = None) -> FilterResult:
+    def step(self, state, u_des, obstacles: Sequence[Obstacle],
+             request: Optional[Union[int, str]] = None) -> FilterResult:
         """One control step; ``request=None`` keeps the active backup."""
         if request == LEAST_INTERVENTION:
             res = self.filter.least_intervention(state, u_des, obstacles)

@@ -4,10 +4,10 @@
 import math
 
 import rospy
-from geometry_msgs.msg import PoseStamped, Twist
-from nav_msgs.msg import Odometry, Path
-
+import tf2_ros
+from geometry_msgs.msg import PoseStamped, TransformStamped, Twist
 from mbcbf.msg import BackupRewards, Obstacle, ObstacleArray, SafetyStatus
+from nav_msgs.msg import Odometry, Path
 
 ROBOT = (1.2, 0.2, 0.15)  # x, y, theta
 FLOWS = [(0.8, 0.9), (0.5, 0.0), (-0.6, -0.8)]  # (v, w) of the three backup flows drawn
@@ -48,6 +48,13 @@ def main():
                           in_backup_set=[True, True, False], min_h_flow=[0.25, 0.7, -0.1],
                           terminal_h_b=[0.1, 0.2, -0.3], qp_status="solved", n_active=1, intervention=0.12)
     status.u_des.linear.x, status.u_des.angular.z = 0.8, 0.3
+    tf = TransformStamped()  # global -> base_link, as the robot side (sim_robot, OpenVINS) broadcasts it
+    tf.header.frame_id, tf.child_frame_id = "global", "base_link"
+    tf.transform.translation.x, tf.transform.translation.y = ROBOT[:2]
+    tf.transform.rotation = odom.pose.pose.orientation
+    tf.header.stamp = rospy.Time.now()
+    broadcaster = tf2_ros.StaticTransformBroadcaster()
+    broadcaster.sendTransform(tf)
     rewards = BackupRewards(rewards=[0.2, 0.75, 0.05], chosen=1)
     paths = [unicycle_path(v, w) for v, w in FLOWS]
     rate = rospy.Rate(10.0)

@@ -9,7 +9,12 @@ preallocated arrays so that the flow's inner loop never allocates:
 - ``backup_set(X, obs, params, grad) -> h_b``: returns h_b(X) and fills grad = dh_b/dX, (4,).
 
 Both reference the obstacle nearest to X.  A new controller is a module with these two
-functions and a ``BackupController`` record; add it to ``mbcbf.backups.DEFAULT_BACKUPS``.
+functions, two cached njit wrappers that bind them and the model into mbcbf.flow's kernels:
+
+- ``flow(x0, obs, params, horizon, n_samples) -> (phi, S)`` = backup_flow(model, control, ...);
+- ``rows(x0, phi, S, obs, params, alpha, alpha_b) -> (G, b, hs, h_b)`` = constraint_rows(model, backup_set, ...);
+
+and a ``BackupController`` record; add it to ``mbcbf.backups.DEFAULT_BACKUPS``.
 """
 import math
 from dataclasses import dataclass
@@ -25,6 +30,8 @@ class BackupController:
     name: str
     control: Callable
     backup_set: Callable
+    flow: Callable
+    rows: Callable
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)

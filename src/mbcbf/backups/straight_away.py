@@ -6,6 +6,8 @@ import math
 
 from numba import njit
 
+from ..flow import backup_flow, constraint_rows
+from ..model import unicycle
 from .base import BackupController, grad_n_dot, radial
 
 
@@ -29,4 +31,14 @@ def set_b1(X, obs, params, grad):
     return h
 
 
-STRAIGHT_AWAY = BackupController("straight away", control_b1, set_b1)
+@njit(cache=True)
+def flow_b1(x0, obs, params, horizon, n_samples):
+    return backup_flow(unicycle, control_b1, x0, obs, params, horizon, n_samples)
+
+
+@njit(cache=True)
+def rows_b1(x0, phi, sens, obs, params, alpha, alpha_b):
+    return constraint_rows(unicycle, set_b1, x0, phi, sens, obs, params, alpha, alpha_b)
+
+
+STRAIGHT_AWAY = BackupController("straight away", control_b1, set_b1, flow_b1, rows_b1)

@@ -8,6 +8,8 @@ import math
 
 from numba import njit
 
+from ..flow import backup_flow, constraint_rows
+from ..model import unicycle
 from .base import BackupController, grad_n_dot, radial
 
 
@@ -54,5 +56,25 @@ def set_b2(X, obs, params, grad):
     return _heading_set(X, obs, params, grad, -1.0)
 
 
-TURN_AWAY = BackupController("turn away, drive forward", control_b0, set_b0)
-TURN_TOWARD_REVERSE = BackupController("turn toward, reverse", control_b2, set_b2)
+@njit(cache=True)
+def flow_b0(x0, obs, params, horizon, n_samples):
+    return backup_flow(unicycle, control_b0, x0, obs, params, horizon, n_samples)
+
+
+@njit(cache=True)
+def rows_b0(x0, phi, sens, obs, params, alpha, alpha_b):
+    return constraint_rows(unicycle, set_b0, x0, phi, sens, obs, params, alpha, alpha_b)
+
+
+@njit(cache=True)
+def flow_b2(x0, obs, params, horizon, n_samples):
+    return backup_flow(unicycle, control_b2, x0, obs, params, horizon, n_samples)
+
+
+@njit(cache=True)
+def rows_b2(x0, phi, sens, obs, params, alpha, alpha_b):
+    return constraint_rows(unicycle, set_b2, x0, phi, sens, obs, params, alpha, alpha_b)
+
+
+TURN_AWAY = BackupController("turn away, drive forward", control_b0, set_b0, flow_b0, rows_b0)
+TURN_TOWARD_REVERSE = BackupController("turn toward, reverse", control_b2, set_b2, flow_b2, rows_b2)

@@ -126,7 +126,7 @@ def goal(frame: str, path: np.ndarray, lifetime: float) -> List[Marker]:
     x, y, theta = path[-1]
     head = marker(frame, "goal", 1, Marker.ARROW, (0.3, 1.0, 1.0, 1.0), (0.4, 0.1, 0.1), lifetime)
     head.pose.position, head.pose.orientation = Point(float(x), float(y), 0.05), _yaw(float(theta))
-    return [line, head, text(frame, "goal", 2, (x, y, 0.4), "x_g", 0.25, (0.3, 1.0, 1.0, 1.0), lifetime)]
+    return [line, head, text(frame, "goal", 2, (x, y + 0.3, 0.4), "x_g", 0.25, (0.3, 1.0, 1.0, 1.0), lifetime)]
 
 
 def rewards(frame: str, anchor: Sequence[float], values: Sequence[float], chosen: Optional[int],
@@ -143,6 +143,6 @@ def rewards(frame: str, anchor: Sequence[float], values: Sequence[float], chosen
                      (max(0.01, v * 2.0 * size), 0.3 * size, 0.05), lifetime)
         bar.pose.position = Point(x0 + v * size, y, z0)
         star = "*" if i == chosen else " "
-        out += [bar, text(frame, "rewards_text", i, (x0 - 0.45 * size, y, z0 + 0.1), f"{star}R{i} {v:.2f}",
+        out += [bar, text(frame, "rewards_text", i, (x0 - 0.7 * size, y, z0 + 0.1), f"{star}R{i} {v:.2f}",
                           0.25 * size, lifetime=lifetime)]
     return out

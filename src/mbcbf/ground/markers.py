@@ -27,9 +27,11 @@ def arc_points(center: Sequence[float], radius: float, a0: float, a1: float, n: 
 
 def sector_triangles(center: Sequence[float], r_in: float, r_out: float, a0: float, a1: float,
                      n: int) -> np.ndarray:
-    """An annular sector r_in..r_out, a0..a1 as a TRIANGLE_LIST: shape (6 (n - 1), 3), 2 triangles per step."""
+    """An annular sector r_in..r_out between angles a0 and a1 as a TRIANGLE_LIST: shape (6 (n - 1), 3), 2
+    triangles per step, each counter-clockwise seen from +z (rviz lights the front face; the back one is dark)."""
     if not 0.0 <= r_in < r_out:
         raise ValueError(f"need 0 <= r_in < r_out; got {r_in}, {r_out}")
+    a0, a1 = min(a0, a1), max(a0, a1)
     outer = arc_points(center, r_out, a0, a1, n)
     inner = arc_points(center, r_in, a0, a1, n) if r_in > 0.0 else np.repeat([np.asarray(center, float)], n, 0)
     tris = [np.stack([inner[:-1], outer[:-1], outer[1:]], 1), np.stack([inner[:-1], outer[1:], inner[1:]], 1)]

@@ -6,9 +6,10 @@ The rule (``hindsight_label``), evaluated at time t from the true state:
    seconds with the Supervisor (started from the active backup) asked for i at every step.
 2. cost_i = mean over the rollout of |u - u_des| + ``fallback_cost`` * (seconds in which the
    filter could not use i: a fallback, or another backup in use) / horizon.
-3. The label is argmin_i cost_i.  When every cost lies within ``tie_tol`` of the best (for example
-   far from any obstacle, where nothing intervenes) the label is the driver's own label (its
-   intention), or, for a driver without one, the active backup.
+3. The candidates are the backups whose cost lies within ``tie_tol`` of the smallest.  The label is
+   the driver's own label (its intention) when it is a candidate, else the active backup when it
+   is one, else the cheapest.  Far from any obstacle nothing intervenes, every backup ties and the
+   label is the driver's intention.
 
 The rollouts see no odometry noise and do not advance the episode's random streams.
 """
@@ -50,10 +51,12 @@ def rollout_costs(scenario: Scenario, driver, filt: BackupFilter, world: World, 
 
 
 def choose_label(costs: np.ndarray, own_label: int, active: int, tie_tol: float) -> int:
-    """argmin cost, or the driver's own label (else the active backup) when all costs tie."""
+    """Among the backups within tie_tol of the cheapest: own_label, else active, else the cheapest."""
     costs = np.asarray(costs, dtype=float)
-    if float(costs.max() - costs.min()) <= tie_tol:
-        return int(own_label) if 0 <= own_label < len(costs) else int(active)
+    candidates = set(np.flatnonzero(costs <= costs.min() + tie_tol).tolist())
+    for preferred in (own_label, active):
+        if preferred in candidates:
+            return int(preferred)
     return int(np.argmin(costs))
 
 

@@ -44,6 +44,9 @@ def _draw_world(ax, ep, t_marks: Sequence[float] = ()):
         for t in (t_marks if moving else ()):
             q = o.at(t)
             ax.add_patch(Circle((q.x, q.y), q.radius, color="0.6", alpha=0.15, lw=0))
+        if moving and len(t_marks):
+            end = o.at(t_marks[-1])
+            ax.plot([o.x, end.x], [o.y, end.y], color="0.5", lw=0.8, linestyle="-.", zorder=1)
         ax.add_patch(Circle((o.x, o.y), o.radius, facecolor="0.75", edgecolor="0.3", lw=1.0, zorder=1))
         ax.plot(o.x, o.y, "+", color="0.3", ms=6, zorder=2)
         if moving:
@@ -79,7 +82,8 @@ def _arrows(ax, ep, every_s: float = 1.0):
                     zorder=4)
 
 
-def _limits(ax, ep, pad: float = 1.0):
+def _extent(ep, pad: float = 1.0):
+    """(lo, hi) corners, shape (2,) each, of everything a trajectory panel draws."""
     pts = [_path(ep)]
     if len(ep.flows):
         pts.append(ep.flows[..., :2].reshape(-1, 2))
@@ -88,7 +92,11 @@ def _limits(ax, ep, pad: float = 1.0):
     if ep.scenario.goal is not None:
         pts.append(np.array([ep.scenario.goal]))
     allp = np.vstack(pts)
-    lo, hi = allp.min(axis=0) - pad, allp.max(axis=0) + pad
+    return allp.min(axis=0) - pad, allp.max(axis=0) + pad
+
+
+def _limits(ax, ep):
+    lo, hi = _extent(ep)
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal")
@@ -100,7 +108,15 @@ def _limits(ax, ep, pad: float = 1.0):
 def plot_trajectory(ep, max_flows: int = 8):
     """(a) the path coloured by backup; (b..) per backup: its segments and its flows at sampled points."""
     n_b = int(ep.n_backups)
-    fig, axes = plt.subplots(1, n_b + 1, figsize=(4.2 * (n_b + 1), 4.2), constrained_layout=True)
+    lo, hi = _extent(ep)
+    aspect = float(np.clip((hi[1] - lo[1]) / max(hi[0] - lo[0], 1e-9), 0.3, 2.5))
+    cols = n_b + 1 if aspect >= 0.6 or n_b + 1 < 4 else 2  # wide scenes read better two by two
+    rows = -(-(n_b + 1) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(5.0 * cols, (5.0 * aspect + 0.9) * rows), constrained_layout=True,
+                             squeeze=False)
+    for ax in axes.flat[n_b + 1:]:
+        ax.set_visible(False)
+    axes = axes.flat
     duration = ep.t[-1] if len(ep.t) else 0.0
     marks = np.linspace(0.0, duration, 5)
     ax = axes[0]

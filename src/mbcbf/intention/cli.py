@@ -1,0 +1,131 @@
+"""``mbcbf intent dataset | train | eval``: synthetic or rosbag data, training, evaluation.
+
+    mbcbf intent dataset --source sim --out out/intent/sim.npz
+    mbcbf intent dataset --source bags --bags run1.bag run2.bag --out out/intent/robot.npz
+    mbcbf intent train --data out/intent/sim.npz --out models/intent-lstm.pt --plot models/intent-lstm-training.png
+    mbcbf intent eval --model models/intent-lstm.pt --data out/intent/sim.npz --split val
+"""
+import json
+import os
+import shlex
+import sys
+import time
+
+from .pipeline import DEFAULT_CONFIG
+
+
+def _cfg(args):
+    from dataclasses import replace
+
+    from .pipeline import load_config
+
+    cfg = load_config(args.config)
+    if getattr(args, "episodes", None):
+        cfg = replace(cfg, simdata=replace(cfg.simdata, episodes=args.episodes))
+    if getattr(args, "seed", None) is not None:
+        cfg = replace(cfg, simdata=replace(cfg.simdata, seed=args.seed))
+    if getattr(args, "epochs", None):
+        cfg = replace(cfg, training=replace(cfg.training, epochs=args.epochs))
+    return cfg
+
+
+def cmd_dataset(args) -> int:
+    import numpy as np
+
+    from .pipeline import bag_windows, sim_windows
+
+    cfg = _cfg(args)
+    t0 = time.perf_counter()
+    if args.source == "sim":
+        ws = sim_windows(cfg, progress=not args.quiet)
+    else:
+        if not args.bags:
+            print("mbcbf intent dataset: --source bags needs --bags FILE [FILE ...]", file=sys.stderr)
+            return 2
+        from .bags import BagTopics
+
+        topics = BagTopics(**{k: v for k, v in (("odom", args.odom_topic), ("cmd", args.cmd_topic),
+                                                ("label", args.label_topic), ("obstacles", args.obstacles_topic),
+                                                ("status", args.status_topic)) if v})
+        ws = bag_windows(args.bags, cfg, topics)
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    ws.save(args.out)
+    counts = np.bincount(ws.y, minlength=cfg.model.n_backups).tolist()
+    print(f"{len(ws)} windows from {len(ws.episodes)} episodes (labels per backup {counts}) "
+          f"in {time.perf_counter() - t0:.1f} s -> {args.out}")
+    return 0
+
+
+def cmd_train(args) -> int:
+    from .dataset import WindowSet
+    from .model import save_model
+    from .pipeline import fit, report
+    from .train import plot_history
+
+    cfg = _cfg(args)
+    ws = WindowSet.load(args.data)
+    meta = {"data": os.path.basename(args.data), "command": "mbcbf " + " ".join(shlex.quote(a) for a in sys.argv[2:])
+            if args.record_command else None, "config": cfg.simdata.to_dict()}
+    model, hist, tr, va = fit(ws, cfg, progress=not args.quiet, meta=meta)
+    save_model(model, args.out)
+    print(f"trained on {len(tr)} windows ({len(set(tr.episode.tolist()))} episodes), validated on {len(va)} "
+          f"({len(set(va.episode.tolist()))} episodes) in {hist.seconds:.1f} s -> {args.out}")
+    print(report(model, va))
+    if args.plot:
+        plot_history(hist, args.plot)
+        print(f"learning curves -> {args.plot}")
+    if args.history:
+        with open(args.history, "w") as fh:
+            json.dump(hist.to_dict(), fh, indent=1)
+    return 0
+
+
+def cmd_eval(args) -> int:
+    from .dataset import WindowSet
+    from .model import load_model
+    from .pipeline import held_out, report
+
+    model = load_model(args.model, threads=args.threads)
+    ws = WindowSet.load(args.data)
+    if args.split == "val":
+        ws = held_out(ws, model)
+    print(f"{args.model} on {args.data} ({args.split})")
+    print(report(model, ws))
+    return 0
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("intent", help="driver-intention estimator: dataset, train, eval")
+    sub = p.add_subparsers(dest="intent_command", required=True)
+
+    d = sub.add_parser("dataset", help="build labelled windows from the simulator or from rosbags")
+    d.add_argument("--source", choices=("sim", "bags"), default="sim")
+    d.add_argument("--bags", nargs="*", default=[], help="rosbag files (with --source bags)")
+    d.add_argument("--out", required=True, help="output .npz")
+    d.add_argument("--episodes", type=int, help="number of synthetic episodes (default: config simdata.episodes)")
+    d.add_argument("--seed", type=int, help="seed of the first synthetic episode (default: config simdata.seed)")
+    for name in ("odom", "cmd", "label", "obstacles", "status"):
+        d.add_argument(f"--{name}-topic", help=f"bag topic of the {name} messages")
+    d.set_defaults(func=cmd_dataset)
+
+    t = sub.add_parser("train", help="train the LSTM-DNN on a dataset (split by episode)")
+    t.add_argument("--data", required=True, help=".npz from `mbcbf intent dataset`")
+    t.add_argument("--out", required=True, help="model file to write (.pt)")
+    t.add_argument("--plot", help="learning-curve figure to write (.png)")
+    t.add_argument("--history", help="per-epoch curves to write (.json)")
+    t.add_argument("--epochs", type=int, help="override training.epochs")
+    t.add_argument("--no-record-command", dest="record_command", action="store_false",
+                   help="do not store the command line in the model's metadata")
+    t.set_defaults(func=cmd_train)
+
+    e = sub.add_parser("eval", help="accuracy and confusion matrix of a model on a dataset")
+    e.add_argument("--model", required=True)
+    e.add_argument("--data", required=True)
+    e.add_argument("--split", choices=("val", "all"), default="all",
+                   help="val: only the episodes the model was validated on")
+    e.add_argument("--threads", type=int, default=1)
+    e.set_defaults(func=cmd_eval)
+
+    for q in (d, t, e):
+        q.add_argument("--config", default=DEFAULT_CONFIG, help="intention YAML (default config/intention.yaml)")
+        q.add_argument("--quiet", action="store_true", help="no progress bars")

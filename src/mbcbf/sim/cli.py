@@ -1,0 +1,87 @@
+"""``mbcbf sim`` and ``mbcbf eval``: the simulation's command line (registered in mbcbf.cli.AREAS)."""
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from .config import CONFIG_DIR, SIM_YAML
+
+
+def _selector_list(text: str):
+    from .selectors import parse_spec
+
+    return [parse_spec(s) for s in text.split(",") if s.strip()]
+
+
+def _filter_config(path):
+    from .. import FilterConfig
+
+    return FilterConfig.from_yaml(path) if path else FilterConfig()
+
+
+def cmd_sim(args) -> int:
+    from .config import load_sim_yaml
+    from .episode import run_episode
+    from .plots import write_report
+    from .scenarios import load_scenario
+    from .selectors import parse_spec
+
+    sim, drv, labels, _ = load_sim_yaml(args.sim_config)
+    scenario = load_scenario(args.scenario)
+    ep = run_episode(scenario, selector=parse_spec(args.selector), seed=args.seed,
+                     filter_config=_filter_config(args.config), sim=sim, driver_params=drv,
+                     hindsight=labels if args.hindsight else None, duration=args.duration)
+    out = Path(args.out) if args.out else Path("out") / f"sim-{scenario.name}-{ep.selector}"
+    paths = write_report(ep, out)
+    m = ep.metrics()
+    print(json.dumps({k: m[k] for k in ("scenario", "selector", "reached_goal", "time_to_goal", "min_h",
+                                        "mean_intervention", "fallbacks", "switches")}))
+    print(f"wrote {', '.join(paths.values())}")
+    return 0
+
+
+def cmd_eval(args) -> int:
+    from .config import load_sim_yaml
+    from .evaluation import markdown_table, run_eval, summarise, write_tables
+    from .selectors import LEARNED, available
+
+    sim, drv, _, ev = load_sim_yaml(args.sim_config)
+    if args.selectors:
+        selectors = _selector_list(args.selectors)
+    else:
+        selectors = list(ev.selectors) + ([LEARNED] if LEARNED not in ev.selectors and LEARNED in available() else [])
+    rows = run_eval(args.n if args.n is not None else ev.n, selectors, seed=args.seed if args.seed is not None else ev.seed,
+                    duration=args.duration if args.duration is not None else ev.duration,
+                    filter_config=_filter_config(args.config), sim=sim, driver_params=drv,
+                    progress=not args.no_progress)
+    paths = write_tables(rows, args.out)
+    sys.stdout.write(markdown_table(summarise(rows)))
+    print(f"wrote {', '.join(paths.values())}")
+    return 0
+
+
+def register(subparsers) -> None:
+    """Add ``sim`` and ``eval`` to the mbcbf command."""
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--config", default=str(CONFIG_DIR / "default.yaml"), help="filter YAML (section 'filter')")
+    common.add_argument("--sim-config", default=str(SIM_YAML), help="simulation YAML (config/sim.yaml)")
+    p = subparsers.add_parser("sim", parents=[common], help="simulate one scenario and plot it",
+                              description="Run one scenario and write metrics.json, trajectory.png, safety.png "
+                                          "and backup.png.")
+    p.add_argument("scenario", help="scenario YAML, or a name under config/scenarios/ (e.g. pass-left)")
+    p.add_argument("--selector", default="0", help="0|1|2|least-intervention|oracle|learned (default 0)")
+    p.add_argument("--seed", type=int, default=0, help="episode seed (driver and odometry noise)")
+    p.add_argument("--duration", type=float, default=None, help="override the scenario's duration [s]")
+    p.add_argument("--hindsight", action="store_true", help="also compute hindsight labels (slow)")
+    p.add_argument("--out", default=None, help="output folder (default out/sim-<scenario>-<selector>)")
+    p.set_defaults(func=cmd_sim)
+    p = subparsers.add_parser("eval", parents=[common], help="compare selectors on seeded random scenarios",
+                              description="Run N seeded random scenarios for each selector; write summary.md, "
+                                          "summary.csv, episodes.csv and reach.png.")
+    p.add_argument("--n", type=int, default=None, help="number of random scenarios (default: config/sim.yaml)")
+    p.add_argument("--seed", type=int, default=None, help="base seed (default: config/sim.yaml)")
+    p.add_argument("--selectors", default=None, help="comma-separated, e.g. 0,1,2,least-intervention,oracle")
+    p.add_argument("--duration", type=float, default=None, help="episode length [s]")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--out", default="out/eval", help="output folder (default out/eval)")
+    p.set_defaults(func=cmd_eval)

@@ -1,0 +1,114 @@
+"""``mbcbf eval``: N seeded random scenarios x selectors, summarised per selector.
+
+Scenario i is ``random_scenario(np.random.default_rng(seed + i))`` and its episodes all use the
+episode seed ``seed + i``, so every selector meets the same scenario and the same driver noise.
+Per selector the summary holds the goal-reach rate, the mean time to goal (over the episodes that
+reached it), the smallest min h over all episodes, the mean intervention |u - u_des| and the mean
+number of fallback steps per episode.
+"""
+import csv
+from pathlib import Path
+from typing import Any, Dict, Iterable, List, Optional, Sequence
+
+import numpy as np
+
+from .. import BackupFilter, FilterConfig
+from .config import DriverParams, SimConfig
+from .episode import run_episode
+from .scenarios import random_scenario
+from .selectors import selector_name
+
+COLUMNS = ("selector", "episodes", "reach_rate", "time_to_goal", "min_h", "mean_intervention", "fallbacks",
+           "switches")
+
+
+def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
+             filter_config: Optional[FilterConfig] = None, sim: Optional[SimConfig] = None,
+             driver_params: Optional[DriverParams] = None, progress: bool = True,
+             selector_options: Optional[Dict[str, Any]] = None) -> List[Dict[str, Any]]:
+    """Per-episode metrics rows (Episode.metrics() plus ``kind`` and ``index``) for n scenarios x selectors."""
+    if n < 1:
+        raise ValueError(f"n must be >= 1; got {n}")
+    if not selectors:
+        raise ValueError("at least one selector is needed")
+    filt = BackupFilter(filter_config)
+    jobs = [(i, s) for i in range(n) for s in selectors]
+    bar = _progress(len(jobs), progress)
+    rows = []
+    scenarios = {i: random_scenario(np.random.default_rng(seed + i), duration=duration) for i in range(n)}
+    for i, spec in jobs:
+        sc = scenarios[i]
+        ep = run_episode(sc, selector=spec, seed=seed + i, filt=filt, sim=sim, driver_params=driver_params,
+                         selector_options=selector_options if spec == "learned" else None)
+        row = ep.metrics()
+        row.update(index=i, kind=sc.name)
+        rows.append(row)
+        bar.set_postfix_str(f"{sc.name} {selector_name(spec)}", refresh=False)
+        bar.update(1)
+    bar.close()
+    return rows
+
+
+def _progress(total: int, enabled: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc="mbcbf eval", unit="episode", disable=not enabled)
+
+
+def summarise(rows: Iterable[Dict[str, Any]]) -> List[Dict[str, Any]]:
+    """One row per selector (in first-seen order) with the COLUMNS."""
+    by: Dict[str, List[Dict[str, Any]]] = {}
+    for r in rows:
+        by.setdefault(r["selector"], []).append(r)
+    out = []
+    for name, rs in by.items():
+        ttg = [r["time_to_goal"] for r in rs if r["reached_goal"]]
+        min_h = [r["min_h"] for r in rs if r["min_h"] is not None]
+        out.append({
+            "selector": name, "episodes": len(rs),
+            "reach_rate": float(np.mean([r["reached_goal"] for r in rs])),
+            "time_to_goal": float(np.mean(ttg)) if ttg else float("nan"),
+            "min_h": float(min(min_h)) if min_h else float("inf"),
+            "mean_intervention": float(np.mean([r["mean_intervention"] for r in rs])),
+            "fallbacks": float(np.mean([r["fallbacks"] for r in rs])),
+            "switches": float(np.mean([r["switches"] for r in rs])),
+        })
+    return out
+
+
+def markdown_table(summary: Sequence[Dict[str, Any]]) -> str:
+    """The summary as a markdown table."""
+    head = ("selector", "episodes", "goal reached", "time to goal [s]", "min h [m]", "mean |u - u_des|",
+            "fallback steps / ep.", "switches / ep.")
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in summary:
+        lines.append(f"| {r['selector']} | {r['episodes']} | {100 * r['reach_rate']:.0f}% | {r['time_to_goal']:.2f} | "
+                     f"{r['min_h']:.3f} | {r['mean_intervention']:.3f} | {r['fallbacks']:.1f} | {r['switches']:.1f} |")
+    return "\n".join(lines) + "\n"
+
+
+def write_tables(rows: Sequence[Dict[str, Any]], out_dir) -> Dict[str, str]:
+    """summary.md, summary.csv, episodes.csv and reach.png under out_dir; returns their paths."""
+    from .plots import plot_reach, save
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    summary = summarise(rows)
+    paths = {"markdown": out / "summary.md", "csv": out / "summary.csv", "episodes": out / "episodes.csv",
+             "reach": out / "reach.png"}
+    paths["markdown"].write_text(f"# mbcbf eval: {summary[0]['episodes']} random scenarios per selector\n\n"
+                                 + markdown_table(summary))
+    _write_csv(paths["csv"], summary, COLUMNS)
+    ep_cols = ("index", "kind", "selector", "seed", "reached_goal", "time_to_goal", "min_h", "mean_intervention",
+               "fallbacks", "switches", "steps", "label_agreement", "mean_solve_ms")
+    _write_csv(paths["episodes"], rows, ep_cols)
+    save(plot_reach(summary), paths["reach"])
+    return {k: str(v) for k, v in paths.items()}
+
+
+def _write_csv(path: Path, rows: Sequence[Dict[str, Any]], columns: Sequence[str]) -> None:
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(columns), extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: r.get(k) for k in columns})

@@ -1,0 +1,92 @@
+#!/usr/bin/env python3
+"""rostest: a scripted run on the simulated robot (robot_sim_run.test).
+
+Records the drive topic, SafetyStatus and odometry for ``~duration`` seconds after the scripted
+driver starts, kills the intention node at ``~kill_at`` seconds, and checks: the drive command rate,
+h >= 0 from the odometry (h = |p - p_o| - R_o written out here) and in SafetyStatus, that labels
+switched the backup, and that the filter kept filtering (never a stop) after the kill.
+"""
+import math
+import threading
+import unittest
+
+import rosnode
+import rospy
+import rostest
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
+
+from mbcbf.msg import SafetyStatus
+
+H_TOL = 1e-3  # [m]
+
+
+class SimRun(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("robot_sim_run")
+        cls.cones = rospy.get_param("/safety_filter/static_obstacles")
+        cls.lock = threading.Lock()
+        cls.drive, cls.status, cls.odom, cls.desired = [], [], [], []
+        rospy.Subscriber("/cmd_vel", Twist, lambda m: cls.record(cls.drive, (m.linear.x, m.angular.z)))
+        rospy.Subscriber("/mbcbf/safety_status", SafetyStatus, lambda m: cls.record(cls.status, m))
+        rospy.Subscriber("/mbcbf/odom", Odometry, lambda m: cls.record(cls.odom, (m.pose.pose.position.x,
+                                                                                m.pose.pose.position.y)))
+        rospy.Subscriber("/mbcbf/cmd_vel_desired", Twist, lambda m: cls.record(cls.desired, m.linear.x))
+        end = rospy.get_time() + 90.0  # nodes start and load their kernels
+        while not any(abs(v) > 0.05 for v in cls.values(cls.desired)):
+            if rospy.get_time() > end:
+                raise AssertionError("the scripted driver never drove")
+            rospy.sleep(0.1)
+        cls.t0 = rospy.get_time()
+        rospy.sleep(rospy.get_param("~kill_at"))
+        cls.t_kill = rospy.get_time()
+        cls.killed = rosnode.kill_nodes(["/intention_node"])[0]
+        rospy.sleep(rospy.get_param("~duration") - rospy.get_param("~kill_at"))
+        cls.t1 = rospy.get_time()
+
+    @classmethod
+    def record(cls, store, value):
+        with cls.lock:
+            store.append((rospy.get_time(), value))
+
+    @classmethod
+    def values(cls, store, t0=-math.inf, t1=math.inf):
+        with cls.lock:
+            return [v for (t, v) in store if t0 <= t <= t1]
+
+    def test_drive_rate(self):
+        n = len(self.values(self.drive, self.t0, self.t1))
+        rate = n / (self.t1 - self.t0)
+        print(f"drive command rate: {rate:.1f} Hz over {self.t1 - self.t0:.1f} s")
+        self.assertGreaterEqual(rate, 45.0)
+
+    def test_h_nonnegative_from_odometry(self):
+        pts = self.values(self.odom, self.t0, self.t1)
+        self.assertGreater(len(pts), 100)
+        h = [min(math.hypot(x - c["x"], y - c["y"]) - c["radius"] for c in self.cones) for x, y in pts]
+        travelled = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(pts, pts[1:]))
+        print(f"min h from odometry {min(h):.3f} m, travelled {travelled:.1f} m")
+        self.assertGreater(travelled, 3.0, "the robot barely moved: the run proves nothing")
+        self.assertLess(min(h), 0.6, "the robot never came near the cone: the run proves nothing")
+        self.assertGreaterEqual(min(h), -H_TOL)
+
+    def test_h_nonnegative_in_status_and_switches(self):
+        status = self.values(self.status, self.t0, self.t1)
+        self.assertGreaterEqual(min(s.h for s in status), -H_TOL)
+        active = [s.active_backup for s in status]
+        switches = sum(1 for a, b in zip(active, active[1:]) if a != b)
+        print(f"backups used {sorted(set(active))}, {switches} switches")
+        self.assertGreaterEqual(len(set(active)), 2, "no switch happened")
+
+    def test_intention_killed_robot_stays_safe(self):
+        self.assertIn("/intention_node", self.killed)
+        self.assertNotIn("/intention_node", rosnode.get_node_names())
+        after = self.values(self.status, self.t_kill, self.t1)
+        self.assertGreater(len(after) / (self.t1 - self.t_kill), 45.0, "the filter slowed down or stopped")
+        self.assertTrue(all(s.qp_status not in ("stale_odometry", "no_odometry") for s in after))
+        self.assertGreaterEqual(min(s.h for s in after), -H_TOL)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("mbcbf", "robot_sim_run", SimRun)
