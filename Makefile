@@ -4,7 +4,8 @@ SHELL := /bin/bash
 ROOT := $(abspath .)
 VENV := $(ROOT)/.venv
 PY := $(VENV)/bin/python
-WS := $(ROOT)/build/ws
+# hidden dir: roslib skips dot-dirs, so the src/mbcbf -> repo symlink does not make resources ambiguous
+WS := $(ROOT)/.catkin_ws
 STAMPS := $(ROOT)/build/stamps
 RUN := bash $(ROOT)/scripts/with_env.sh
 DURATION ?= 60

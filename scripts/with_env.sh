@@ -4,9 +4,8 @@ set -e
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 set +u
 # shellcheck disable=SC1091
-source "$ROOT/build/ws/devel/setup.bash"
+source "$ROOT/.catkin_ws/devel/setup.bash"
 export PATH="$ROOT/.venv/bin:$PATH"
-export ROS_PACKAGE_PATH="$ROOT:${ROS_PACKAGE_PATH}"
 export ROS_HOME="${ROS_HOME:-$ROOT/build/ros_home}"
 # numba checks only the cached function's own file; the flow kernels inline code from other core
 # files, so key the cache on all of them.

@@ -17,8 +17,9 @@ def filt():
 
 @pytest.fixture(scope="module")
 def episodes(filt):
-    """Every bundled scenario under every selector, seed 3."""
-    return {(name, sel): run_episode(load_scenario(name), selector=sel, seed=3, filt=filt)
+    """Every bundled scenario under every selector, seed 3, at most 16 s (all goals lie within 15 s)."""
+    return {(name, sel): run_episode(load_scenario(name), selector=sel, seed=3, filt=filt,
+                                     duration=min(load_scenario(name).duration, 16.0))
             for name in bundled_scenarios() for sel in SELECTORS}
 
 

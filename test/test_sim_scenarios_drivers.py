@@ -3,8 +3,16 @@ import numpy as np
 import pytest
 
 from mbcbf import Obstacle
-from mbcbf.sim import (DriverParams, Scenario, ScriptedDriver, bundled_scenarios, load_scenario, load_sim_yaml,
-                       make_driver, random_scenario)
+from mbcbf.sim import (
+    DriverParams,
+    Scenario,
+    ScriptedDriver,
+    bundled_scenarios,
+    load_scenario,
+    load_sim_yaml,
+    make_driver,
+    random_scenario,
+)
 from mbcbf.sim.scenarios import RANDOM_KINDS
 
 QUIET = DriverParams(noise_v=0.0, noise_w=0.0, delay=0.0)

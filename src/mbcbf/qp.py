@@ -68,6 +68,9 @@ class BcbfQP:
         if G.shape != (self.n_rows, 2):
             raise ValueError(f"G must have shape ({self.n_rows}, 2); got {G.shape}")
         u_des = np.asarray(u_des, dtype=float)
+        if np.all(G @ u_des >= b) and np.all(np.abs(u_des) <= self.u_max):
+            # u_des is feasible, so it is the optimum (KKT with zero multipliers): no solve needed.
+            return QPSolution(u_des.copy(), True, "unconstrained", np.zeros(0, dtype=int), 0)
         if self._solver is None:
             self._setup(G, b, u_des)
         self._lower[: self.n_rows] = b

@@ -12,9 +12,8 @@ import unittest
 import rospy
 import rostest
 from geometry_msgs.msg import Twist
-from nav_msgs.msg import Odometry
-
 from mbcbf.msg import Obstacle, ObstacleArray, SafetyStatus
+from nav_msgs.msg import Odometry
 
 V_DES = 0.5
 
@@ -81,7 +80,8 @@ class FilterInputs(unittest.TestCase):
         self.assertTrue(all(s.qp_status == "stale_odometry" and s.fallback for s in status))
         FilterInputs.send_odom = True
         rospy.sleep(0.5)
-        self.assertGreater(self.since(rospy.get_time() - 0.2, self.safe)[-1][0], 0.05, "no recovery with fresh odometry")
+        recent = self.since(rospy.get_time() - 0.2, self.safe)
+        self.assertGreater(recent[-1][0], 0.05, "no recovery with fresh odometry")
 
     def test_2_nan_inputs_dropped(self):
         nan = float("nan")

@@ -14,9 +14,8 @@ import rosnode
 import rospy
 import rostest
 from geometry_msgs.msg import Twist
-from nav_msgs.msg import Odometry
-
 from mbcbf.msg import SafetyStatus
+from nav_msgs.msg import Odometry
 
 H_TOL = 1e-3  # [m]
 

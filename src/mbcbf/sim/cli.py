@@ -40,18 +40,34 @@ def cmd_sim(args) -> int:
     return 0
 
 
+def _learned_ready(config_path) -> bool:
+    """Whether the "learned" selector can be built now; says why not on stderr."""
+    from .. import BackupFilter
+    from .selectors import LEARNED, SelectorContext, make_selector
+
+    try:
+        make_selector(LEARNED, SelectorContext(BackupFilter(_filter_config(config_path))))
+    except ValueError as err:  # no intention module, or no usable model file
+        print(f"mbcbf eval: leaving out selector 'learned': {err}", file=sys.stderr)
+        return False
+    return True
+
+
 def cmd_eval(args) -> int:
     from .config import load_sim_yaml
     from .evaluation import markdown_table, run_eval, summarise, write_tables
-    from .selectors import LEARNED, available
+    from .selectors import LEARNED
 
     sim, drv, _, ev = load_sim_yaml(args.sim_config)
     if args.selectors:
         selectors = _selector_list(args.selectors)
     else:
-        selectors = list(ev.selectors) + ([LEARNED] if LEARNED not in ev.selectors and LEARNED in available() else [])
-    rows = run_eval(args.n if args.n is not None else ev.n, selectors, seed=args.seed if args.seed is not None else ev.seed,
-                    duration=args.duration if args.duration is not None else ev.duration,
+        selectors = list(ev.selectors)
+        if LEARNED not in selectors and _learned_ready(args.config):
+            selectors.append(LEARNED)
+    n = args.n if args.n is not None else ev.n
+    seed = args.seed if args.seed is not None else ev.seed
+    rows = run_eval(n, selectors, seed=seed, duration=args.duration if args.duration is not None else ev.duration,
                     filter_config=_filter_config(args.config), sim=sim, driver_params=drv,
                     progress=not args.no_progress)
     paths = write_tables(rows, args.out)

@@ -68,7 +68,9 @@ class Episode:
     @property
     def min_h(self) -> float:
         """Smallest true h over the episode, the final state included [m]."""
-        h_end = barrier(self.final_state, self.scenario.obstacles, self.t[-1] + self.scenario.dt) if len(self.t) else math.inf
+        if not len(self.t):
+            return math.inf
+        h_end = barrier(self.final_state, self.scenario.obstacles, self.t[-1] + self.scenario.dt)
         return float(min(np.min(self.h, initial=math.inf), h_end))
 
     @property
@@ -93,7 +95,8 @@ class Episode:
             "switches": self.switches, "steps": int(len(self.t)), "duration": float(len(self.t) * self.scenario.dt),
             "backup_share": share,
             "label_agreement": float(np.mean(self.backup == self.label)) if has_label else None,
-            "mean_solve_ms": float(np.mean(self.solve_time) * 1e3), "max_solve_ms": float(np.max(self.solve_time) * 1e3),
+            "mean_solve_ms": float(np.mean(self.solve_time) * 1e3),
+            "max_solve_ms": float(np.max(self.solve_time) * 1e3),
             "v_max": self.v_max, "w_max": self.w_max,
         }
 
@@ -209,7 +212,7 @@ def run_episode(scenario: Scenario, driver=None, selector=0, seed: Optional[int]
     sup = Supervisor(filt, initial=initial_backup(sel, filt.n_backups))
     dt = scenario.dt
     world = World(scenario.start, dt, sim, np.random.default_rng(world_seed))
-    n_steps = int(round((duration if duration is not None else scenario.duration) * scenario.rate))
+    n_steps = max(int(round((duration if duration is not None else scenario.duration) * scenario.rate)), 1)
     flow_every = max(int(round(sim.flow_every * scenario.rate)), 1) if sim.flow_every > 0 else 0
     label_every = max(int(round(hindsight.every * scenario.rate)), 1) if hindsight is not None else 0
     goal = np.array(scenario.goal)

@@ -28,7 +28,8 @@ def unicycle_arc(state: np.ndarray, v: float, w: float, dt: float) -> np.ndarray
         mid = th + 0.5 * dth
         return np.array([x + v * dt * math.cos(mid), y + v * dt * math.sin(mid), th + dth])
     r = v / w
-    return np.array([x + r * (math.sin(th + dth) - math.sin(th)), y - r * (math.cos(th + dth) - math.cos(th)), th + dth])
+    return np.array([x + r * (math.sin(th + dth) - math.sin(th)),
+                     y - r * (math.cos(th + dth) - math.cos(th)), th + dth])
 
 
 class World:

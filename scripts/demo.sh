@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# `make demo`: the whole stack on the simulated robot, headless, with a scripted person on the pad.
+#   bash scripts/with_env.sh bash scripts/demo.sh [DURATION_S] [OUT_DIR]
+# Runs launch/sim.launch headless:=true on a master of its own (a free port), records OUT/run.bag
+# (every /mbcbf topic, /cmd_vel, /joy, /tf) from the start until DURATION seconds after the filter is up, then writes
+# OUT/params.yaml, OUT/config.yaml, OUT/metrics.json and the plots, and stops every process it started.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+DURATION="${1:-60}"
+OUT="${2:-$ROOT/out/demo-$(date +%Y%m%d-%H%M%S)}"
+mkdir -p "$OUT"
+OUT="$(cd "$OUT" && pwd)"
+PORT="$(python -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')"
+export ROS_MASTER_URI="http://localhost:$PORT" ROS_IP=127.0.0.1
+unset ROS_HOSTNAME
+LOG="$OUT/logs"; mkdir -p "$LOG"; export ROS_LOG_DIR="$LOG"
+pids=()
+cleanup() {  # SIGINT first (rosbag closes the bag, roslaunch stops its nodes), then SIGTERM what is left
+  for ((i = ${#pids[@]} - 1; i >= 0; i--)); do kill -INT "${pids[i]}" 2>/dev/null || true; done
+  for _ in $(seq 1 50); do
+    alive=0; for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+    [ $alive = 0 ] && break; sleep 0.2
+  done
+  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+}
+trap cleanup EXIT
+
+echo "demo: master on port $PORT, ${DURATION} s, output in $OUT"
+roscore -p "$PORT" > "$LOG/roscore.out" 2>&1 & pids+=($!)
+for _ in $(seq 1 100); do rostopic list > /dev/null 2>&1 && break; sleep 0.2; done
+rosbag record -O "$OUT/run.bag" -e '/mbcbf/.*' /cmd_vel /joy /tf __name:=demo_record > "$LOG/rosbag.out" 2>&1 & pids+=($!)
+# the launch file by path (roslaunch's package search also walks build/, see README)
+roslaunch "$ROOT/launch/sim.launch" headless:=true scripted_driver:=true > "$LOG/roslaunch.out" 2>&1 & pids+=($!)
+echo "demo: waiting for the safety filter ..."
+timeout 180 python - <<'PY'
+import rospy
+from mbcbf.msg import SafetyStatus
+rospy.init_node("demo_wait", anonymous=True)
+while not rospy.is_shutdown():
+    if len(rospy.wait_for_message("/mbcbf/safety_status", SafetyStatus, timeout=170).in_backup_set):
+        break
+PY
+echo "demo: recording for ${DURATION} s ..."
+sleep "$DURATION"
+rosparam dump "$OUT/params.yaml"
+cleanup; pids=()
+trap - EXIT
+python -m mbcbf.ros.report --bag "$OUT/run.bag" --params "$OUT/params.yaml" --out "$OUT"
+echo "demo: done; bag, config, metrics and plots are in $OUT"
+ls -1 "$OUT"

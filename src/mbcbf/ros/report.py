@@ -1,0 +1,108 @@
+"""`make demo`'s report: a ROS run's bag + its params -> config.yaml, metrics.json and the plots.
+
+Reads the bag with Debian's rosbag (no master needed), lines the filter's SafetyStatus up with the
+odometry and the driver's labels, and hands the arrays to the SIM helper's
+``Episode.from_arrays`` / ``plots.write_report``.  Usage::
+
+    python -m mbcbf.ros.report --bag OUT/run.bag --params OUT/params.yaml --out OUT
+"""
+import argparse
+import json
+from typing import Dict, List, Optional
+
+import numpy as np
+import yaml
+
+from . import params as P
+
+STATUS, ODOM, LABEL = "/mbcbf/safety_status", "/mbcbf/odom", "/mbcbf/backup_label"
+
+
+def effective_config(all_params: Dict) -> Dict:
+    """The run's params, with the obstacles as [{x, y, vx, vy, radius}] and v_max, w_max on top."""
+    filt = all_params.get("safety_filter", {})
+    cfg = P.filter_config(filt)
+    obstacles = [o.to_dict() for o in P.obstacles(filt.get("static_obstacles"))]
+    return {"obstacles": obstacles, "v_max": cfg.v_max, "w_max": cfg.w_max, "params": all_params}
+
+
+def read_bag(path: str) -> Dict[str, List]:
+    """(t, msg) lists of the status, odometry and label topics, by bag record time."""
+    import rosbag
+
+    out = {STATUS: [], ODOM: [], LABEL: []}
+    with rosbag.Bag(path) as bag:
+        for topic, msg, t in bag.read_messages(topics=list(out)):
+            out[topic].append((t.to_sec(), msg))
+    return out
+
+
+def _held(times: np.ndarray, values: np.ndarray, at: np.ndarray, default) -> np.ndarray:
+    """Zero-order hold of (times, values) sampled at ``at``."""
+    idx = np.searchsorted(times, at, side="right") - 1
+    out = np.where(idx >= 0, values[np.clip(idx, 0, None)] if len(values) else default, default)
+    return out
+
+
+def episode_arrays(series: Dict[str, List]) -> Dict[str, np.ndarray]:
+    """Arrays for Episode.from_arrays from the filtering steps (stops and the warm-up left out)."""
+    from .conversions import yaw_from_quaternion
+
+    steps = [(t, m) for t, m in series[STATUS] if len(m.in_backup_set) > 0]
+    if not steps or not series[ODOM]:
+        raise ValueError("the bag has no filtered steps or no odometry: did the run start?")
+    t = np.array([s[0] for s in steps])
+    odom_t = np.array([s[0] for s in series[ODOM]])
+    poses = np.array([[m.pose.pose.position.x, m.pose.pose.position.y, yaw_from_quaternion(m.pose.pose.orientation)]
+                      for _, m in series[ODOM]])
+    idx = np.clip(np.searchsorted(odom_t, t, side="right") - 1, 0, len(odom_t) - 1)
+    label_t = np.array([s[0] for s in series[LABEL]])
+    label_v = np.array([s[1].backup for s in series[LABEL]], dtype=int)
+    return {
+        "t": t, "states": poses[idx],
+        "u": np.array([[m.u.linear.x, m.u.angular.z] for _, m in steps]),
+        "u_des": np.array([[m.u_des.linear.x, m.u_des.angular.z] for _, m in steps]),
+        "backup": np.array([m.active_backup for _, m in steps]), "h": np.array([m.h for _, m in steps]),
+        "requested": np.array([m.requested_backup for _, m in steps]),
+        "fallback": np.array([m.qp_status.split(":")[0] if m.fallback else "" for _, m in steps]),
+        "solve_time": np.array([m.solve_time for _, m in steps]),
+        "label": _held(label_t, label_v, t, -1).astype(int),
+    }
+
+
+def write(bag: str, params_file: str, out: str) -> Dict[str, str]:
+    from ..obstacles import Obstacle
+    from ..sim.episode import Episode
+    from ..sim.plots import write_report
+
+    with open(params_file) as fh:
+        all_params = yaml.safe_load(fh) or {}
+    config = effective_config(all_params)
+    with open(f"{out}/config.yaml", "w") as fh:
+        yaml.safe_dump(config, fh, sort_keys=False)
+    arrays = episode_arrays(read_bag(bag))
+    ep = Episode.from_arrays(obstacles=[Obstacle(**o) for o in config["obstacles"]], name="demo", selector="ros",
+                             v_max=config["v_max"], w_max=config["w_max"], **arrays)
+    paths = write_report(ep, out)
+    with open(paths["metrics"]) as fh:
+        metrics = json.load(fh)
+    status = read_bag(bag)[STATUS]
+    metrics["stop_steps"] = sum(1 for _, m in status if len(m.in_backup_set) == 0)
+    with open(paths["metrics"], "w") as fh:
+        json.dump(metrics, fh, indent=2)
+    return {"config": f"{out}/config.yaml", **paths}
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--bag", required=True)
+    ap.add_argument("--params", required=True, help="rosparam dump of the run")
+    ap.add_argument("--out", required=True)
+    args = ap.parse_args(argv)
+    for name, path in write(args.bag, args.params, args.out).items():
+        print(f"{name}: {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
