@@ -49,7 +49,7 @@ $(STAMPS)/catkin: $(STAMPS)/venv CMakeLists.txt package.xml setup.py $(wildcard 
 	@touch $@
 
 lint: setup
-	$(VENV)/bin/ruff check src nodes test scripts
+	$(VENV)/bin/ruff check src test scripts nodes/*
 	$(VENV)/bin/vermin -t=3.8- --no-tips --violations --eval-annotations src nodes test scripts
 
 unit: setup

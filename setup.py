@@ -2,4 +2,5 @@
 from catkin_pkg.python_setup import generate_distutils_setup
 from setuptools import setup
 
-setup(**generate_distutils_setup(packages=["mbcbf", "mbcbf.backups", "mbcbf.intention", "mbcbf.sim", "mbcbf.ground"], package_dir={"": "src"}))
+setup(**generate_distutils_setup(packages=[
+    "mbcbf", "mbcbf.backups", "mbcbf.intention", "mbcbf.sim", "mbcbf.ground", "mbcbf.ros"], package_dir={"": "src"}))

@@ -29,13 +29,13 @@ model:
 # Training: softmax cross-entropy on the logits, Adam, stepped learning rate.
 training:
   epochs: 30
-  batch_size: 128
+  batch_size: 256
   lr: 2.0e-3              # Adam's initial learning rate
   lr_step: 10             # epochs between learning-rate steps
   lr_gamma: 0.5           # learning-rate factor at each step
   weight_decay: 0.0       # Adam's L2 penalty
   seed: 0                 # torch seed (weights, dropout, batch order)
-  threads: 2              # torch threads while training (the CI machine has 2 cores)
+  threads: 1              # torch threads while training (2 threads ran slower on the shared 2-core CI machine)
 
 # Run time: kappa(t+1) = argmax R, with optional hysteresis.
 predictor:
@@ -48,6 +48,8 @@ simdata:
   episodes: 360           # number of episodes
   seed: 1000              # episode i uses seed + i (geometry, driver noise); `mbcbf eval` uses seeds 0..n-1
   duration: 15.0          # cap on the episode length [s]; episodes also end at the goal
+  labels: driver          # the simulated button: "driver" = the intention's backup (mbcbf.sim.drivers LABELS);
+                          # "hindsight" = mbcbf.sim.labels' hindsight label (about 5x slower to generate)
   kinds:                  # random-scenario kind: episodes per cycle (these give each backup about 1/3 of the windows)
     pass-left: 1
     pass-right: 1

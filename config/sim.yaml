@@ -13,6 +13,7 @@ driver:
   k_heading: 2.5          # heading gain: w = k_heading * heading error [1/s] (clipped to w_max)
   k_stop: 1.0             # slow-down gain near the goal: |v| <= k_stop * distance [1/s]
   margin: 0.35            # clearance the driver aims for beside an obstacle it passes [m]
+  capture: 0.5            # a pass point counts as reached within this distance (then on to the next) [m]
   delay: 0.2              # reaction delay: the driver acts on what it saw this long ago [s]
   noise_v: 0.05           # std of the driver's Ornstein-Uhlenbeck noise on v [m/s]
   noise_w: 0.15           # std of the driver's Ornstein-Uhlenbeck noise on w [rad/s]

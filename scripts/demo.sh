@@ -29,7 +29,6 @@ echo "demo: master on port $PORT, ${DURATION} s, output in $OUT"
 roscore -p "$PORT" > "$LOG/roscore.out" 2>&1 & pids+=($!)
 for _ in $(seq 1 100); do rostopic list > /dev/null 2>&1 && break; sleep 0.2; done
 rosbag record -O "$OUT/run.bag" -e '/mbcbf/.*' /cmd_vel /joy /tf __name:=demo_record > "$LOG/rosbag.out" 2>&1 & pids+=($!)
-# the launch file by path (roslaunch's package search also walks build/, see README)
 roslaunch "$ROOT/launch/sim.launch" headless:=true scripted_driver:=true > "$LOG/roslaunch.out" 2>&1 & pids+=($!)
 echo "demo: waiting for the safety filter ..."
 timeout 180 python - <<'PY'

@@ -56,6 +56,13 @@ def test_hindsight_labels_in_an_episode(filt):
     assert np.all(far.hindsight == 2)  # nothing intervenes: the driver's intention
 
 
+def test_hindsight_selector_reaches_what_k_b0_cannot(filt):
+    sc = load_scenario("approach-and-stop")
+    ep = run_episode(sc, selector="hindsight", seed=3, filt=filt, duration=8.0)
+    assert ep.reached_goal and ep.min_h >= -1e-3 and ep.selector == "hindsight"
+    assert not run_episode(sc, selector=0, seed=3, filt=filt, duration=8.0).reached_goal
+
+
 def test_eval_table_and_figure(filt, tmp_path):
     rows = run_eval(3, [0, "least-intervention"], seed=11, duration=12.0, progress=False)
     assert len(rows) == 6 and all(r["min_h"] >= -1e-3 for r in rows)
@@ -90,6 +97,16 @@ def test_write_report_from_recorded_arrays(tmp_path):
     assert m["switches"] == 1 and m["backup_share"] == [0.5, 0.5, 0.0]
     for key in ("trajectory", "safety", "backup"):
         assert open(paths[key], "rb").read(4) == b"\x89PNG"
+
+
+def test_report_of_a_run_without_goal_starting_in_the_buffer(tmp_path):
+    n = 20
+    states = np.zeros((n, 3))
+    ep = Episode.from_arrays(np.arange(n) * 0.02, states, np.zeros((n, 2)), np.zeros((n, 2)), np.zeros(n, int),
+                             np.full(n, -0.1), obstacles=[Obstacle(0.5, 0.0)])
+    assert not ep.reached_goal and ep.time_to_goal is None and ep.min_h == pytest.approx(-0.1)
+    paths = write_report(ep, tmp_path)
+    assert json.loads(open(paths["metrics"]).read())["min_h"] == pytest.approx(-0.1)
 
 
 def test_cli_sim_and_eval(tmp_path, capsys):

@@ -22,6 +22,8 @@ def _cfg(args):
     cfg = load_config(args.config)
     if getattr(args, "episodes", None):
         cfg = replace(cfg, simdata=replace(cfg.simdata, episodes=args.episodes))
+    if getattr(args, "labels", None):
+        cfg = replace(cfg, simdata=replace(cfg.simdata, labels=args.labels))
     if getattr(args, "seed", None) is not None:
         cfg = replace(cfg, simdata=replace(cfg.simdata, seed=args.seed))
     if getattr(args, "epochs", None):
@@ -64,7 +66,7 @@ def cmd_train(args) -> int:
 
     cfg = _cfg(args)
     ws = WindowSet.load(args.data)
-    meta = {"data": os.path.basename(args.data), "command": "mbcbf " + " ".join(shlex.quote(a) for a in sys.argv[2:])
+    meta = {"data": os.path.basename(args.data), "command": "mbcbf " + " ".join(shlex.quote(a) for a in sys.argv[1:])
             if args.record_command else None, "config": cfg.simdata.to_dict()}
     model, hist, tr, va = fit(ws, cfg, progress=not args.quiet, meta=meta)
     save_model(model, args.out)
@@ -104,6 +106,7 @@ def register(subparsers) -> None:
     d.add_argument("--out", required=True, help="output .npz")
     d.add_argument("--episodes", type=int, help="number of synthetic episodes (default: config simdata.episodes)")
     d.add_argument("--seed", type=int, help="seed of the first synthetic episode (default: config simdata.seed)")
+    d.add_argument("--labels", choices=("driver", "hindsight"), help="synthetic labels (default: config simdata.labels)")
     for name in ("odom", "cmd", "label", "obstacles", "status"):
         d.add_argument(f"--{name}-topic", help=f"bag topic of the {name} messages")
     d.set_defaults(func=cmd_dataset)

@@ -113,13 +113,13 @@ class TrainConfig(_Section):
     """Adam with a stepped learning-rate schedule, softmax cross-entropy on the logits."""
 
     epochs: int = 30
-    batch_size: int = 128
+    batch_size: int = 256
     lr: float = 2.0e-3
     lr_step: int = 10  # epochs between learning-rate steps
     lr_gamma: float = 0.5  # learning-rate factor per step
     weight_decay: float = 0.0
     seed: int = 0
-    threads: int = 2  # torch.set_num_threads during training
+    threads: int = 1  # torch.set_num_threads during training (1: robust on a shared 2-core machine)
 
     def __post_init__(self):
         for name in ("epochs", "batch_size", "lr_step", "threads"):
@@ -156,11 +156,14 @@ class SimDataConfig(_Section):
     seed: int = 1000  # episode i uses seed + i (geometry and driver noise); mbcbf eval uses 0..
     duration: float = 15.0  # cap on the episode length [s] (episodes also end at the goal)
     kinds: Tuple[Tuple[str, int], ...] = DEFAULT_KIND_WEIGHTS  # (random-scenario kind, episodes per cycle)
+    labels: str = "driver"  # "driver": the intention's backup; "hindsight": mbcbf.sim.labels' hindsight label
 
     def __post_init__(self):
         _positive("SimDataConfig", "episodes", self.episodes, integer=True)
         _positive("SimDataConfig", "seed", self.seed, integer=True, allow_zero=True)
         _positive("SimDataConfig", "duration", self.duration)
+        if self.labels not in ("driver", "hindsight"):
+            raise ValueError(f"SimDataConfig.labels must be 'driver' or 'hindsight'; got {self.labels!r}")
         kinds = tuple((str(k), int(w)) for k, w in (self.kinds.items() if isinstance(self.kinds, Mapping)
                                                    else self.kinds))
         if not kinds or any(w < 0 for _, w in kinds) or sum(w for _, w in kinds) == 0:

@@ -21,7 +21,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from ..obstacles import Obstacle, barrier
+from ..obstacles import Obstacle
 from .config import FeatureConfig
 
 FEATURE_NAMES = ("x", "y", "z", "theta", "xdot", "ydot", "zdot", "thetadot", "v_des", "w_des", "h", "h_goal")
@@ -69,7 +69,8 @@ def _check(name: str, value, size: int) -> np.ndarray:
     return arr
 
 
-def features(pose, velocity, u_des, obstacles: Sequence[Obstacle], config: FeatureConfig = FeatureConfig()) -> np.ndarray:
+def features(pose, velocity, u_des, obstacles: Sequence[Obstacle],
+             config: FeatureConfig = FeatureConfig()) -> np.ndarray:
     """gamma_t, shape (12,), from pose [x, y, z, theta] (4,), world-frame velocity (4,), u_des (2,).
 
     ``obstacles`` are the obstacles at the time of the step.
@@ -77,14 +78,19 @@ def features(pose, velocity, u_des, obstacles: Sequence[Obstacle], config: Featu
     pose = _check("pose", pose, 4)
     vel = _check("velocity", velocity, 4)
     u = _check("u_des", u_des, 2)
-    state = pose[[0, 1, 3]]
-    h = min(barrier(state, obstacles), config.h_clip)
-    x_g = unicycle_goal(state, u, config.goal_horizon)
-    h_g = min(barrier(x_g, [o.at(config.goal_horizon) for o in obstacles]), config.h_clip)
-    pos, v = pose.copy(), vel.copy()
-    pos[3] = wrap_angle(pos[3])
-    near = nearest_obstacle(state, obstacles) if config.frame == "obstacle" else None
-    if near is not None:
-        pos[:2] -= (near.x, near.y)
-        v[:2] -= (near.vx, near.vy)
-    return np.concatenate([pos, v, u, [h, h_g]])
+    T = config.goal_horizon
+    x_g = unicycle_goal(pose[[0, 1, 3]], u, T)
+    h, h_g, near = math.inf, math.inf, None
+    for o in obstacles:  # plain floats: a handful of obstacles, called every feature step
+        h_o = math.hypot(pose[0] - o.x, pose[1] - o.y) - o.radius  # h(x) = |p - p_o| - R_o
+        if h_o < h:
+            h, near = h_o, o
+        h_g = min(h_g, math.hypot(x_g[0] - o.x - o.vx * T, x_g[1] - o.y - o.vy * T) - o.radius)  # obstacle at t + T
+    g = np.empty(N_FEATURES)
+    g[:4], g[4:8], g[8:10] = pose, vel, u
+    g[3] = wrap_angle(pose[3])
+    if near is not None and config.frame == "obstacle":
+        g[0], g[1] = pose[0] - near.x, pose[1] - near.y
+        g[4], g[5] = vel[0] - near.vx, vel[1] - near.vy
+    g[10], g[11] = min(h, config.h_clip), min(h_g, config.h_clip)
+    return g

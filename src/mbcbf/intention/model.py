@@ -63,11 +63,20 @@ class IntentModel:
         self.features = features
         self.dataset = dataset
         self.meta = dict(meta or {})
+        # eval-mode decoder (dropout is the identity) as numpy layers: one window per control step
+        # does not pay for torch's per-module dispatch (about 50 us of 0.35 ms)
+        linears = [m for m in net.decoder if isinstance(m, nn.Linear)]
+        self._decoder = [(m.weight.detach().numpy().copy(), m.bias.detach().numpy().copy()) for m in linears]
 
     @property
     def window(self) -> int:
         """H + 1, the number of steps the model reads."""
         return self.dataset.window
+
+    @property
+    def net_features(self) -> int:
+        """Features per step (12)."""
+        return self.net.config.n_features
 
     @property
     def n_backups(self) -> int:
@@ -83,12 +92,20 @@ class IntentModel:
             return self.net(x).numpy()
 
     def rewards(self, window: np.ndarray) -> np.ndarray:
-        """R = sigmoid(logits) for one raw window, shape (H+1, 12) -> (m_k,)."""
+        """R = sigmoid(logits) for one raw window, shape (H+1, 12) -> (m_k,).
+
+        The LSTM runs in torch, the decoder in numpy (same eval-mode arithmetic as LstmDnn.forward).
+        """
         window = np.asarray(window)
         if window.shape != (self.window, self.net.config.n_features):
             raise ValueError(f"window must have shape ({self.window}, {self.net.config.n_features}); "
                              f"got {window.shape}")
-        return 1.0 / (1.0 + np.exp(-self.logits(window[None])[0]))
+        with torch.no_grad():
+            z = self.net.lstm(torch.from_numpy(self.normalise(window)[None]))[0][0, -1].numpy()
+        for W, b in self._decoder[:-1]:
+            z = np.maximum(W @ z + b, 0.0)
+        W, b = self._decoder[-1]
+        return 1.0 / (1.0 + np.exp(-(W @ z + b)))
 
 
 def save_model(model: IntentModel, path: str) -> None:

@@ -62,7 +62,7 @@ def report(model: IntentModel, ws: WindowSet) -> str:
     acc, C = evaluate_model(model, ws)
     n = model.n_backups
     lines = [f"windows: {len(ws)}   accuracy: {acc * 100:.2f} %", "confusion (rows: label k_bi, columns: predicted)",
-             "        " + "".join(f"{'k_b%d' % j:>8}" for j in range(n))]
+             "        " + "".join(f"{'k_b' + str(j):>8}" for j in range(n))]
     for i in range(n):
-        lines.append(f"{'k_b%d' % i:>8}" + "".join(f"{C[i, j]:>8d}" for j in range(n)))
+        lines.append(f"{'k_b' + str(i):>8}" + "".join(f"{C[i, j]:>8d}" for j in range(n)))
     return "\n".join(lines)

@@ -14,7 +14,6 @@ switch only when it is safe.  Before the buffer is full kappa is ``initial``.
 If no model can be loaded (``ModelLoadError``) the documented fallback is the least-intervention
 selector, ``mbcbf.LEAST_INTERVENTION``; callers choose it explicitly and say so.
 """
-import collections
 from typing import Optional, Sequence
 
 import numpy as np
@@ -65,7 +64,9 @@ class Predictor:
         self.reset()
 
     def reset(self) -> None:
-        self.buffer = collections.deque(maxlen=self.model.window)
+        W = self.model.window
+        self._ring = np.zeros((2 * W, self.model.net_features), dtype=np.float32)  # each step stored twice
+        self._i, self._n = 0, 0  # next write position, steps pushed
         self.rewards: Optional[np.ndarray] = None
         self._t_next: Optional[float] = None
         self.law.reset()
@@ -74,11 +75,20 @@ class Predictor:
     def choice(self) -> int:
         return self.law.choice
 
+    @property
+    def buffer(self) -> np.ndarray:
+        """The buffered steps, oldest first, shape (min(pushed, H+1), 12)."""
+        W = self.model.window
+        return self._ring[self._i + W - min(self._n, W):self._i + W]
+
     def push(self, gamma: np.ndarray) -> int:
         """Add one feature step gamma (12,); update kappa once the buffer holds H+1 steps."""
-        self.buffer.append(np.asarray(gamma, dtype=np.float32))
-        if len(self.buffer) == self.model.window:
-            self.rewards = self.model.rewards(np.stack(self.buffer))
+        W = self.model.window
+        self._ring[self._i] = self._ring[self._i + W] = gamma  # ring[i : i + W] is then the window, oldest first
+        self._i = (self._i + 1) % W
+        self._n += 1
+        if self._n >= W:
+            self.rewards = self.model.rewards(self._ring[self._i:self._i + W])
             self.law.update(self.rewards)
         return self.law.choice
 

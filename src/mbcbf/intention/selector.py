@@ -64,11 +64,14 @@ class LearnedSelector:
 
 
 class FeatureRecorder:
-    """Wraps a selector; records gamma_t and the driver's label on the feature-rate grid."""
+    """Wraps a selector; records gamma_t and the label on the feature-rate grid.
 
-    def __init__(self, inner, label_fn, dataset: DatasetConfig = DatasetConfig(),
-                 feat: FeatureConfig = FeatureConfig()):
-        self.inner, self.label_fn = inner, label_fn
+    The label is the backup the wrapped selector requests at that step -- the simulated driver's
+    button -- so that the recorded run is the one driven under the labelled backups.
+    """
+
+    def __init__(self, inner, dataset: DatasetConfig = DatasetConfig(), feat: FeatureConfig = FeatureConfig()):
+        self.inner = inner
         self.dataset, self.feat = dataset, feat
         self.initial = getattr(inner, "initial", 0)
         self.reset()
@@ -81,15 +84,18 @@ class FeatureRecorder:
         self._t_next: Optional[float] = None
 
     def choose(self, t, state, u_des, obstacles, last):
+        request = self.inner.choose(t, state, u_des, obstacles, last)
         if self._t_next is None or t >= self._t_next - 1e-9:  # the Predictor's grid rule
+            if isinstance(request, bool) or not isinstance(request, (int, np.integer)):
+                raise ValueError(f"FeatureRecorder needs a selector that requests backup indices; got {request!r}")
             period = 1.0 / self.dataset.rate
             nxt = t + period if self._t_next is None else self._t_next + period
             self._t_next = nxt if nxt > t + 1e-9 else t + period
             pose, vel = run_time_inputs(state, last)
             self.t.append(float(t))
             self.gamma.append(features(pose, vel, u_des, obstacles, self.feat))
-            self.label.append(int(self.label_fn(t)))
-        return self.inner.choose(t, state, u_des, obstacles, last)
+            self.label.append(int(request))
+        return request
 
     def episode(self, name: str) -> Episode:
         return Episode(name, np.array(self.t), np.array(self.gamma).reshape(-1, 12), np.array(self.label, np.int64))

@@ -63,6 +63,7 @@ class DriverParams(_FromDict):
     k_heading: float = 2.5
     k_stop: float = 1.0
     margin: float = 0.35
+    capture: float = 0.5
     delay: float = 0.2
     noise_v: float = 0.05
     noise_w: float = 0.15
@@ -73,7 +74,7 @@ class DriverParams(_FromDict):
     def __post_init__(self):
         for name in ("speed", "k_heading", "k_stop", "noise_tau", "v_max", "w_max"):
             _check_number("DriverParams", name, getattr(self, name), strict=True)
-        for name in ("margin", "delay", "noise_v", "noise_w"):
+        for name in ("margin", "capture", "delay", "noise_v", "noise_w"):
             _check_number("DriverParams", name, getattr(self, name))
 
 

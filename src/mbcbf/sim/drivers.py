@@ -17,12 +17,14 @@ change-mind    -      ``first`` until time ``at``, then ``then`` (the label swit
 
 Forward intentions steer with a pure-pursuit law, w = k_heading * e (e the heading error to the
 current target), |v| = speed * max(cos e, 0), slowed to k_stop * distance near the final target;
-back-away does the same with the robot's rear.  The human part: the driver acts on the odometry it
-saw ``delay`` seconds ago, and adds Ornstein-Uhlenbeck noise (std noise_v, noise_w, correlation time
-noise_tau) scaled by how fast it drives, so that it holds still once stopped.  The noise is seeded
-by ``reset(seed)``; a driver is a plain object, so ``copy.deepcopy`` forks it (hindsight labels do).
-In change-mind, a ``stop-near`` phase stops in front of the obstacle nearest to the start; the
-final phase goes to the scenario's goal.
+back-away does the same with the robot's rear.  A pass point lies ``margin`` beside the obstacle's
+edge; it counts as passed once the robot is abeam of the obstacle or within ``capture`` of it.
+The human part: the driver acts on the odometry it saw ``delay`` seconds ago, and adds
+Ornstein-Uhlenbeck noise (std noise_v, noise_w, correlation time noise_tau) scaled by how fast it
+drives, so that it holds still once stopped.  The noise is seeded by ``reset(seed)``; a driver is a
+plain object, so ``copy.deepcopy`` forks it (hindsight labels do).  In change-mind, a
+``stop-near`` phase stops in front of the obstacle nearest to the start; the final phase goes to
+the scenario's goal.
 """
 import math
 from collections import deque
@@ -134,11 +136,12 @@ class ScriptedDriver:
             s, lat = float(np.dot(p_o - start, d)), float(np.dot(p_o - start, perp))
             if j in self._passed or not (0.0 < s < path_len) or abs(lat) > o.radius + self.params.margin + NEAR_PATH:
                 continue
-            if float(np.dot(x[:2] - p_o, d)) > 0.0:  # abeam or beyond it: passed
-                self._passed.add(j)
-                continue
             side = {"pass-left": 1.0, "pass-right": -1.0}.get(intention, -1.0 if lat > 0 else 1.0)
-            return p_o + side * (o.radius + self.params.margin) * perp, False
+            point = p_o + side * (o.radius + self.params.margin) * perp
+            if float(np.dot(x[:2] - p_o, d)) > 0.0 or float(np.hypot(*(x[:2] - point))) < self.params.capture:
+                self._passed.add(j)  # abeam, beyond, or close enough to the pass point: on to the next
+                continue
+            return point, False
         return goal, True
 
     def _stop_point(self, sc: Scenario, obstacles) -> np.ndarray:

@@ -123,7 +123,7 @@ class Episode:
         rate = 1.0 / float(np.median(np.diff(t))) if n > 1 else 50.0
         goal_xy = tuple(goal) if goal is not None else tuple(states[-1, :2])
         scenario = Scenario(start=tuple(states[0]), obstacles=list(obstacles), goal=goal_xy, tolerance=tolerance,
-                            duration=max(float(t[-1]), 1.0 / rate), rate=rate, name=name)
+                            duration=max(float(t[-1]), 1.0 / rate), rate=rate, name=name, check_start=False)
         backup = np.asarray(backup, dtype=int)
         time_to_goal = None
         if goal is not None:
@@ -143,7 +143,7 @@ class Episode:
             flow_steps=np.asarray(flow_steps if flow_steps is not None else [], dtype=int),
             flows=np.asarray(flows, dtype=float) if flows is not None else np.zeros((0, n_backups, 1, 3)),
             final_state=states[-1].copy(), reached_goal=time_to_goal is not None, time_to_goal=time_to_goal,
-            v_max=float(v_max), w_max=float(w_max), n_backups=int(n_backups),
+            v_max=float(v_max), w_max=float(w_max), n_backups=int(n_backups), extra={"has_goal": goal is not None},
         )
 
 

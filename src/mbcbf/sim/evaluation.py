@@ -77,8 +77,8 @@ def summarise(rows: Iterable[Dict[str, Any]]) -> List[Dict[str, Any]]:
 
 
 def markdown_table(summary: Sequence[Dict[str, Any]]) -> str:
-    """The summary as a markdown table."""
-    head = ("selector", "episodes", "goal reached", "time to goal [s]", "min h [m]", "mean |u - u_des|",
+    """The summary as a markdown table (mean intervention = mean over steps of the norm of u - u_des)."""
+    head = ("selector", "episodes", "goal reached", "time to goal [s]", "min h [m]", "mean intervention",
             "fallback steps / ep.", "switches / ep.")
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in summary:

@@ -67,3 +67,35 @@ def hindsight_label(scenario: Scenario, driver, filt: BackupFilter, world: World
     own = int(label_fn(t)) if callable(label_fn) else -1
     costs = rollout_costs(scenario, driver, filt, world, t, active, config, u_des)
     return choose_label(costs, own, active, config.tie_tol)
+
+
+class HindsightSelector:
+    """Requests the hindsight label, recomputed every ``config.every`` seconds (selector "hindsight").
+
+    An upper-bound reference for an intention estimator: it looks ahead with a copy of the driver,
+    which no estimator can.  Slow (about 3 * horizon * rate filter steps per label).
+    """
+
+    name = "hindsight"
+
+    def __init__(self, context, config: Optional[LabelConfig] = None):
+        if context.scenario is None or context.driver is None:
+            raise ValueError("the 'hindsight' selector needs the episode's scenario and driver")
+        self.context = context
+        self.config = config if config is not None else LabelConfig()
+        label_fn = getattr(context.driver, "label", None)
+        self.initial = int(label_fn(0.0)) if callable(label_fn) else 0
+        self.reset()
+
+    def reset(self) -> None:
+        self._label, self._t_next = self.initial, 0.0
+
+    def choose(self, t, state, u_des, obstacles, last):
+        if t + 1e-9 >= self._t_next:
+            ctx = self.context
+            active = last.backup if last is not None else self.initial
+            world = World(state, ctx.scenario.dt)
+            self._label = hindsight_label(ctx.scenario, ctx.driver, ctx.filter, world, t, active, self.config,
+                                          np.asarray(u_des, dtype=float))
+            self._t_next = t + self.config.every
+        return self._label

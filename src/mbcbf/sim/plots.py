@@ -23,7 +23,8 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
-BACKUP_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown")
+# k_b0 orange, k_b1 green, k_b2 violet: the same as the rviz flows (config/ground.yaml, markers.flow_colors)
+BACKUP_COLORS = ("#ff8000", "#33cc33", "#b34dff", "tab:brown", "tab:pink")
 BOUND_STYLE = {"color": "0.5", "linestyle": "--", "linewidth": 1.0}
 
 
@@ -52,7 +53,7 @@ def _draw_world(ax, ep, t_marks: Sequence[float] = ()):
         if moving:
             ax.annotate("", xy=(o.x + o.vx * 2, o.y + o.vy * 2), xytext=(o.x, o.y),
                         arrowprops={"arrowstyle": "->", "color": "0.3"}, zorder=2)
-    if sc.goal is not None:
+    if getattr(ep, "extra", {}).get("has_goal", True):
         ax.add_patch(Circle(sc.goal, sc.tolerance, fill=False, edgecolor="k", linestyle=":", lw=1.0))
         ax.plot(*sc.goal, "k*", ms=10, zorder=5, label="goal")
     start = ep.states[0] if len(ep.states) else np.asarray(sc.start)
@@ -89,7 +90,7 @@ def _extent(ep, pad: float = 1.0):
         pts.append(ep.flows[..., :2].reshape(-1, 2))
     for o in ep.scenario.obstacles:
         pts.append(np.array([[o.x - o.radius, o.y - o.radius], [o.x + o.radius, o.y + o.radius]]))
-    if ep.scenario.goal is not None:
+    if getattr(ep, "extra", {}).get("has_goal", True):
         pts.append(np.array([ep.scenario.goal]))
     allp = np.vstack(pts)
     return allp.min(axis=0) - pad, allp.max(axis=0) + pad
@@ -170,7 +171,8 @@ def plot_safety(ep):
     ax.set_title(f"{ep.scenario.name}, selector {ep.selector}: min h = "
                  f"{(float(finite.min()) if len(finite) else math.inf):.3f} m")
     for ax, j, name, bound, unit in ((axes[1], 0, "v", ep.v_max, "m/s"), (axes[2], 1, r"\omega", ep.w_max, "rad/s")):
-        ax.plot(ep.t, ep.u_des[:, j], color="tab:red", lw=1.0, linestyle=":", label=f"${name}_{{des}}$ (driver)")
+        ax.plot(ep.t, ep.u_des[:, j], color="tab:red", lw=1.0, linestyle=":", label=f"${name}_{{des}}$ (driver)",
+                zorder=3)
         ax.plot(ep.t, ep.u[:, j], color="k", lw=1.5, label=f"${name}$ (safe)")
         ax.axhline(bound, **BOUND_STYLE)
         ax.axhline(-bound, **BOUND_STYLE)
@@ -197,7 +199,7 @@ def plot_backups(ep):
                 label="driver's label")
     hs = getattr(ep, "hindsight", None)
     if hs is not None and len(hs):
-        ax.step(ep.t, np.asarray(hs) - 0.06, where="post", color="tab:green", lw=1.0, linestyle="-.",
+        ax.step(ep.t, np.asarray(hs) - 0.06, where="post", color="tab:cyan", lw=1.0, linestyle="-.",
                 label="hindsight label")
     _shade_backups(ax, ep)
     n_b = int(ep.n_backups)

@@ -50,6 +50,7 @@ class Scenario:
     rate: float = 50.0
     name: str = "scenario"
     driver: Optional[Mapping[str, Any]] = field(default=None, compare=False)
+    check_start: bool = field(default=True, compare=False, repr=False)  # False only for recorded runs
 
     def __post_init__(self):
         object.__setattr__(self, "start", _floats(self.start, 3, "start"))
@@ -63,7 +64,7 @@ class Scenario:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                 raise ValueError(f"scenario {self.name!r}: {name} must be finite and > 0; got {value!r}")
-        if barrier(self.start, obstacles) <= 0.0:
+        if self.check_start and barrier(self.start, obstacles) <= 0.0:
             raise ValueError(f"scenario {self.name!r}: the start {self.start} lies inside an obstacle")
         if self.driver is not None and not isinstance(self.driver, Mapping):
             raise ValueError(f"scenario {self.name!r}: driver must be a mapping; got {self.driver!r}")

@@ -12,7 +12,8 @@ A selector is any object with
 
 ``make_selector(spec, context)`` resolves a spec: an int (a fixed backup), ``"least-intervention"``,
 ``"oracle"`` (the scripted driver's own label: what a perfect intention estimator would request),
-a name registered with ``register_selector``, or a selector object.
+``"hindsight"`` (the hindsight label of ``mbcbf.sim.labels``, recomputed online; slow), a name
+registered with ``register_selector``, or a selector object.
 
 The hook for the intention estimator: ``"learned"`` resolves through the registry.  If nothing
 registered it, ``make_selector`` imports the module ``LEARNED_PLUGIN`` (``mbcbf.intention.selector``),
@@ -28,6 +29,7 @@ from .. import LEAST_INTERVENTION, BackupFilter
 
 LEARNED = "learned"
 ORACLE = "oracle"
+HINDSIGHT = "hindsight"
 LEARNED_PLUGIN = "mbcbf.intention.selector"
 
 
@@ -108,7 +110,7 @@ def _load_learned() -> None:
 
 def available() -> List[str]:
     """Selector names make_selector resolves now (besides backup indices)."""
-    names = [LEAST_INTERVENTION, ORACLE] + sorted(_REGISTRY)
+    names = [LEAST_INTERVENTION, ORACLE, HINDSIGHT] + sorted(_REGISTRY)
     if LEARNED not in _REGISTRY:
         try:
             _load_learned()
@@ -138,6 +140,10 @@ def make_selector(spec, context: SelectorContext, **options):
             return LeastInterventionSelector()
         if spec == ORACLE:
             return OracleSelector(context.driver)
+        if spec == HINDSIGHT:
+            from .labels import HindsightSelector  # labels builds on the episode loop
+
+            return HindsightSelector(context, **options)
         if spec == LEARNED and spec not in _REGISTRY:
             _load_learned()
         if spec in _REGISTRY:

@@ -1,0 +1,94 @@
+"""The rosbag converter on a small bag written here with rosbag's Python API (mbcbf.intention.bags)."""
+import math
+
+import numpy as np
+import pytest
+
+rosbag = pytest.importorskip("rosbag")
+genpy = pytest.importorskip("genpy")
+from geometry_msgs.msg import Twist  # noqa: E402
+from mbcbf.msg import BackupLabel, ObstacleArray, SafetyStatus  # noqa: E402
+from mbcbf.msg import Obstacle as ObstacleMsg  # noqa: E402
+from nav_msgs.msg import Odometry  # noqa: E402
+
+from mbcbf import Obstacle  # noqa: E402
+from mbcbf.intention.bags import BagTopics, episodes_from_bag  # noqa: E402
+from mbcbf.intention.config import DatasetConfig, FeatureConfig  # noqa: E402
+from mbcbf.intention.features import features  # noqa: E402
+
+T0 = 100.0
+YAW = math.pi / 2  # the robot heads along +y
+
+
+def _pose(t):
+    return np.array([1.0, 0.5 * t, 0.2, YAW])
+
+
+def _odom(t):
+    m = Odometry()
+    m.header.stamp = genpy.Time.from_sec(T0 + t)
+    x, y, z, yaw = _pose(t)
+    m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z = x, y, z
+    m.pose.pose.orientation.z, m.pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+    m.twist.twist.linear.x = 0.5  # body frame: forward
+    m.twist.twist.angular.z = 0.1
+    return m
+
+
+def _write(path, odom_times, topics=BagTopics()):
+    with rosbag.Bag(str(path), "w") as bag:
+        stamp = lambda t: genpy.Time.from_sec(T0 + t)  # noqa: E731
+        for t in odom_times:
+            bag.write(topics.odom, _odom(t), stamp(t))
+        for t in np.arange(0.01, odom_times[-1], 0.04):
+            cmd = Twist()
+            cmd.linear.x, cmd.angular.z = 0.5, 0.1
+            bag.write(topics.cmd, cmd, stamp(t))
+        for t in (0.0, 1.0):
+            arr = ObstacleArray()
+            arr.header.stamp = stamp(t)
+            arr.obstacles = [ObstacleMsg(x=3.0, y=0.0, vx=0.0, vy=0.2, radius=0.5)]
+            bag.write(topics.obstacles, arr, stamp(t))
+        for t, b in ((0.5, 1), (1.5, 2)):
+            lab = BackupLabel(backup=b, source="test")
+            lab.header.stamp = stamp(t)
+            bag.write(topics.label, lab, stamp(t))
+        for t in np.arange(0.0, odom_times[-1], 0.1):
+            st = SafetyStatus(active_backup=1)
+            bag.write(topics.status, st, stamp(t))
+
+
+def test_bag_to_episode(tmp_path):
+    path = tmp_path / "run.bag"
+    _write(path, np.arange(0.0, 2.0, 0.02))
+    (ep,) = episodes_from_bag(str(path), dataset=DatasetConfig(rate=20.0))
+    assert ep.name == "run"
+    start = T0 + 0.01  # the first command
+    np.testing.assert_allclose(ep.t, start + np.arange(len(ep.t)) / 20.0)
+    assert len(ep.t) == 40  # grid 0.01 .. 1.96 s within the odometry (last at 1.98 s)
+    # step k: latest odom at or before t_k; world velocity = yaw-rotated body twist = (0, 0.5)
+    k = 10
+    t_rel = ep.t[k] - T0
+    t_odom = math.floor(t_rel / 0.02 + 1e-6) * 0.02
+    obs_t0 = 1.0 if t_rel >= 1.0 else 0.0
+    obstacle = Obstacle(3.0, 0.0, 0.0, 0.2, 0.5).at(t_rel - obs_t0)
+    expected = features(_pose(t_odom), [0.0, 0.5, 0.0, 0.1], [0.5, 0.1], [obstacle], FeatureConfig())
+    np.testing.assert_allclose(ep.gamma[k], expected, atol=1e-9)
+    # labels: none before the first press, then held
+    t = ep.t - T0
+    np.testing.assert_array_equal(ep.label, np.where(t < 0.5, -1, np.where(t < 1.5, 1, 2)))
+    assert set(ep.active.tolist()) == {1}
+
+
+def test_gap_splits_episodes_and_missing_topic(tmp_path):
+    path = tmp_path / "gap.bag"
+    _write(path, np.concatenate([np.arange(0.0, 1.0, 0.02), np.arange(3.0, 4.0, 0.02)]))
+    eps = episodes_from_bag(str(path))
+    assert [e.name for e in eps] == ["gap#0", "gap#1"]
+    assert eps[1].t[0] == pytest.approx(T0 + 3.0)
+    with pytest.raises(ValueError, match="no messages on the odom topic"):
+        episodes_from_bag(str(path), topics=BagTopics(odom="/other/odom"))
+    bad = tmp_path / "bad.bag"
+    bad.write_bytes(b"not a bag")
+    with pytest.raises(ValueError, match="cannot open bag"):
+        episodes_from_bag(str(bad))

@@ -1,0 +1,72 @@
+"""gamma_t against values computed by hand (mbcbf.intention.features)."""
+import math
+
+import numpy as np
+import pytest
+
+from mbcbf import Obstacle
+from mbcbf.intention.config import FeatureConfig
+from mbcbf.intention.features import FEATURE_NAMES, features, unicycle_goal, velocity_from_command, wrap_angle
+
+
+def test_names_and_order():
+    assert FEATURE_NAMES == ("x", "y", "z", "theta", "xdot", "ydot", "zdot", "thetadot", "v_des", "w_des", "h",
+                             "h_goal")
+
+
+def test_straight_goal_relative_to_nearest_obstacle():
+    # robot at (1, 2, 0.5), heading 0, driving at 0.5 m/s; obstacles at (4, 2) r=1 and (1, 8) r=0.5.
+    near, far = Obstacle(4.0, 2.0, radius=1.0), Obstacle(1.0, 8.0, radius=0.5)
+    g = features([1.0, 2.0, 0.5, 0.0], [0.5, 0.0, 0.1, 0.0], [0.5, 0.0], [far, near], FeatureConfig(goal_horizon=1.0))
+    # relative position (1-4, 2-2); h = 3 - 1 = 2; x_g = (1.5, 2) -> h(x_g) = 2.5 - 1 = 1.5
+    np.testing.assert_allclose(g, [-3.0, 0.0, 0.5, 0.0, 0.5, 0.0, 0.1, 0.0, 0.5, 0.0, 2.0, 1.5], atol=1e-12)
+
+
+def test_arc_goal_and_inertial_frame():
+    # v = 1, w = pi/2 for 1 s from the origin heading +x: a quarter circle of radius 2/pi to (2/pi, 2/pi).
+    r = 2.0 / math.pi
+    np.testing.assert_allclose(unicycle_goal([0, 0, 0], [1.0, math.pi / 2], 1.0), [r, r, math.pi / 2], atol=1e-12)
+    o = Obstacle(0.0, 3.0, radius=0.5)
+    cfg = FeatureConfig(frame="inertial", goal_horizon=1.0)
+    g = features([0, 0, 0, 0], [0, 0, 0, 0], [1.0, math.pi / 2], [o], cfg)
+    assert g[0] == 0.0 and g[1] == 0.0  # inertial: positions as measured
+    assert g[10] == pytest.approx(3.0 - 0.5)
+    assert g[11] == pytest.approx(math.hypot(r, 3.0 - r) - 0.5)
+
+
+def test_moving_obstacle_velocity_and_goal_time():
+    # obstacle at (5, 0) moving at -1 m/s: after the 1 s goal horizon it is at (4, 0).
+    o = Obstacle(5.0, 0.0, vx=-1.0, radius=0.5)
+    g = features([0, 0, 0, 0], [1.0, 0, 0, 0], [1.0, 0.0], [o], FeatureConfig())
+    assert g[4] == pytest.approx(1.0 - (-1.0))  # xdot relative to the obstacle's velocity
+    assert g[10] == pytest.approx(4.5)
+    assert g[11] == pytest.approx(abs(1.0 - 4.0) - 0.5)
+
+
+def test_no_obstacles_clip_and_wrap():
+    g = features([1, 2, 0, 3 * math.pi], [0, 0, 0, 0], [0, 0], [], FeatureConfig(h_clip=7.0))
+    assert g[0] == 1.0 and g[1] == 2.0
+    assert g[3] == pytest.approx(math.pi)
+    assert g[10] == 7.0 and g[11] == 7.0
+    far = features([0, 0, 0, 0], [0, 0, 0, 0], [0, 0], [Obstacle(100.0, 0.0)], FeatureConfig(h_clip=7.0))
+    assert far[10] == 7.0
+    assert wrap_angle(-math.pi) == pytest.approx(math.pi)
+    assert wrap_angle(0.25) == pytest.approx(0.25)
+
+
+def test_velocity_from_command():
+    np.testing.assert_allclose(velocity_from_command([0, 0, math.pi / 2], [2.0, 0.3]), [0.0, 2.0, 0.0, 0.3], atol=1e-12)
+
+
+@pytest.mark.parametrize("pose, vel, u", [([0, 0, 0], [0] * 4, [0, 0]), ([0, 0, 0, float("nan")], [0] * 4, [0, 0]),
+                                          ([0] * 4, [0] * 4, [0, 0, 0])])
+def test_bad_input(pose, vel, u):
+    with pytest.raises(ValueError):
+        features(pose, vel, u, [])
+
+
+def test_bad_config():
+    with pytest.raises(ValueError, match="frame"):
+        FeatureConfig(frame="body")
+    with pytest.raises(ValueError, match="goal_horizon"):
+        FeatureConfig(goal_horizon=0.0)

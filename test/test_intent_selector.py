@@ -1,0 +1,60 @@
+"""The "learned" selector inside mbcbf.sim's episodes, and its failure modes."""
+import numpy as np
+import pytest
+
+from mbcbf.intention.model import ModelLoadError
+from mbcbf.intention.selector import DEFAULT_MODEL, LearnedSelector
+from mbcbf.sim import SelectorContext, make_selector, random_scenario, run_episode
+
+pytestmark = pytest.mark.skipif(not __import__("os").path.isfile(DEFAULT_MODEL), reason="no shipped model")
+
+
+def test_learned_requests_the_reversing_backup_when_backing_away(filt):
+    sc = random_scenario(np.random.default_rng(7), duration=6.0, kind="reverse-away")
+    ep = run_episode(sc, selector="learned", seed=7, filt=filt)
+    assert ep.selector == "learned"
+    assert ep.min_h >= -1e-3
+    window_steps = int(round(15 / 20.0 * sc.rate))  # before the buffer is full the initial backup is asked for
+    assert np.mean(ep.requested[window_steps:] == 2) > 0.9
+    assert ep.reached_goal
+
+
+def test_learned_goes_forward_when_passing(filt):
+    sc = random_scenario(np.random.default_rng(3), duration=15.0, kind="pass-left")
+    ep = run_episode(sc, selector="learned", seed=3, filt=filt)
+    assert ep.min_h >= -1e-3
+    assert np.mean(ep.requested == 0) > 0.9
+
+
+def test_missing_model_is_a_clear_error_and_the_fallback_is_explicit(filt, tmp_path):
+    ctx = SelectorContext(filt)
+    with pytest.raises(ModelLoadError, match="not found"):
+        make_selector("learned", ctx, model=str(tmp_path / "missing.pt"))
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(b"\x00garbage")
+    with pytest.raises(ModelLoadError, match="corrupt"):
+        make_selector("learned", ctx, model=str(bad))
+    with pytest.warns(UserWarning, match="least-intervention"):
+        sel = make_selector("learned", ctx, model=str(bad), on_error="least-intervention")
+    assert sel.choose(0.0, [0, 0, 0], [0, 0], [], None) == "least-intervention"
+    assert isinstance(make_selector("learned", ctx), LearnedSelector)
+
+
+def test_recorder_features_match_the_episode_arrays(filt):
+    """The recorded gamma_t is features() of what the run-time selector sees at that control step."""
+    from mbcbf.intention.features import features, velocity_from_command
+    from mbcbf.intention.selector import FeatureRecorder
+    from mbcbf.sim.selectors import FixedSelector
+
+    sc = random_scenario(np.random.default_rng(5), duration=3.0, kind="pass-right")
+    rec = FeatureRecorder(FixedSelector(1))
+    ep = run_episode(sc, selector=rec, seed=5, filt=filt)
+    out = rec.episode("x")
+    assert len(out.t) == int(3.0 * 20) and np.all(out.label == 1)
+    for k_feat in (0, 7, 31):
+        k = int(round(out.t[k_feat] * sc.rate))  # the control step of that feature step
+        assert ep.t[k] == pytest.approx(out.t[k_feat])
+        x, y, th = ep.states[k]
+        vel = velocity_from_command(ep.states[k], ep.u[k - 1] if k else np.zeros(2))
+        expected = features([x, y, 0.0, th], vel, ep.u_des[k], sc.obstacles_at(ep.t[k]))
+        np.testing.assert_allclose(out.gamma[k_feat], expected, atol=1e-12)
