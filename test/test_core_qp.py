@@ -39,7 +39,7 @@ def random_problem(rng, m):
 
 def test_random_qps_match_brute_force(rng):
     for m in (1, 5, 20, 61):
-        qp = BcbfQP(m, U_MAX)
+        qp = BcbfQP(U_MAX)
         for _ in range(60):
             G, b, u_des = random_problem(rng, m)
             sol = qp.solve(G, b, u_des)
@@ -69,20 +69,20 @@ def test_filter_qps_match_brute_force(filt, rng):
 def test_infeasible_qp_is_reported():
     G = np.array([[1.0, 0.0], [-1.0, 0.0]])
     b = np.array([0.5, 0.0])  # v >= 0.5 and v <= 0, infeasible
-    sol = BcbfQP(2, U_MAX).solve(G, b, np.zeros(2))
+    sol = BcbfQP(U_MAX).solve(G, b, np.zeros(2))
     assert not sol.solved
     assert np.all(np.isnan(sol.u))
 
 
 def test_bounds_alone_clip_the_command():
-    qp = BcbfQP(1, U_MAX)
+    qp = BcbfQP(U_MAX)
     sol = qp.solve(np.array([[0.0, 1.0]]), np.array([-10.0]), np.array([3.0, -4.0]))
     np.testing.assert_allclose(sol.u, [1.0, -1.5])
 
 
 def test_warm_start_keeps_iterations_low(rng):
     G, b, u_des = random_problem(rng, 30)
-    qp = BcbfQP(30, U_MAX)
+    qp = BcbfQP(U_MAX)
     first = qp.solve(G, b, u_des).iterations
     again = qp.solve(G, b, u_des).iterations
     assert again <= first
@@ -90,7 +90,25 @@ def test_warm_start_keeps_iterations_low(rng):
 
 def test_shape_mismatch_is_an_error():
     with pytest.raises(ValueError, match="shape"):
-        BcbfQP(3, U_MAX).solve(np.zeros((2, 2)), np.zeros(2), np.zeros(2))
+        BcbfQP(U_MAX).solve(np.zeros((3, 2)), np.zeros(2), np.zeros(2))
+
+
+def test_rows_no_admissible_input_can_violate_are_dropped_exactly(rng):
+    """Adding rows that hold for every u in the box changes nothing (they cannot be active)."""
+    G, b, u_des = random_problem(rng, 10)
+    extra = rng.normal(size=(50, 2))
+    slack = -(np.abs(extra[:, 0]) * U_MAX[0] + np.abs(extra[:, 1]) * U_MAX[1]) - 0.01
+    sol = BcbfQP(U_MAX).solve(np.vstack([G, extra]), np.concatenate([b, slack]), u_des)
+    np.testing.assert_allclose(sol.u, brute_force(G, b, u_des), atol=1e-6)
+    assert np.all(sol.active < 10)
+
+
+def test_badly_scaled_rows_are_solved_exactly(rng):
+    """Sensitivities reach 1e4..1e13 near k_b0's bifurcation; rows are normalised before OSQP."""
+    G, b, u_des = random_problem(rng, 8)
+    scale = 10.0 ** rng.uniform(-3, 12, size=8)
+    sol = BcbfQP(U_MAX).solve(G * scale[:, None], b * scale, u_des)
+    np.testing.assert_allclose(sol.u, brute_force(G, b, u_des), atol=1e-6)
 
 
 def test_pack_rejects_non_obstacles():

@@ -86,7 +86,8 @@ def test_normalisation_and_save_load(tmp_path):
     flat = ws.X.reshape(-1, 12)
     np.testing.assert_allclose(mean, flat.mean(axis=0), rtol=1e-6)
     np.testing.assert_allclose(std, flat.std(axis=0), rtol=1e-6)
+    ws.info = {"source": "test", "n": 2}
     ws.save(tmp_path / "w.npz")
     back = WindowSet.load(tmp_path / "w.npz")
     np.testing.assert_array_equal(back.X, ws.X)
-    assert back.episodes == ["a", "b"]
+    assert back.episodes == ["a", "b"] and back.info == ws.info

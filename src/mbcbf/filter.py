@@ -72,7 +72,7 @@ class BackupFilter:
         c = self.config
         self.u_max = np.array([c.v_max, c.w_max])
         self._params = np.array([c.v_max, c.w_max, c.eps])
-        self._qps = {}  # (backup, n_rows) -> BcbfQP, set up once
+        self._qps = {}  # backup -> BcbfQP (OSQP workspaces set up once)
     @property
     def n_backups(self) -> int:
         return len(self.backups)
@@ -120,11 +120,10 @@ class BackupFilter:
         return np.clip(u, -self.u_max, self.u_max)
 
     def _solve(self, diag: BackupDiagnostics, u_des) -> QPSolution:
-        key = (diag.index, diag.G.shape[0])
-        qp = self._qps.get(key)
+        qp = self._qps.get(diag.index)
         if qp is None:
-            qp = self._qps[key] = BcbfQP(diag.G.shape[0], self.u_max, self.config.osqp_eps, self.config.osqp_max_iter,
-                                             self.config.osqp_eps_refine)
+            c = self.config
+            qp = self._qps[diag.index] = BcbfQP(self.u_max, c.osqp_eps, c.osqp_max_iter, c.osqp_eps_refine)
         return qp.solve(diag.G, diag.b, u_des)
 
     # ---------------------------------------------------------------- the step

@@ -43,15 +43,13 @@ def _stage(dynamics, control, X, S, dX, dS, c, obs, params, w, F, K):
     dynamics(Xs, u, xdot, A, G)  # reads Xs[0..2] only
     for i in range(3):
         F[i] = xdot[i]
-        # J[i, m] = A[i, m] (m < 3) + sum_c G[i, c] du[c, m]
+        # Row i of J = dF/dX: A (d(f + g u)/dx at fixed u) + g dk_b/dX; J[i, 3] has no A term.
+        j0 = A[i, 0] + G[i, 0] * du[0, 0] + G[i, 1] * du[1, 0]
+        j1 = A[i, 1] + G[i, 0] * du[0, 1] + G[i, 1] * du[1, 1]
+        j2 = A[i, 2] + G[i, 0] * du[0, 2] + G[i, 1] * du[1, 2]
+        j3 = G[i, 0] * du[0, 3] + G[i, 1] * du[1, 3]
         for k in range(NX):
-            acc = 0.0
-            for m in range(NX):
-                jim = G[i, 0] * du[0, m] + G[i, 1] * du[1, m]
-                if m < 3:
-                    jim += A[i, m]
-                acc += jim * Ss[m, k]
-            K[i, k] = acc
+            K[i, k] = j0 * Ss[0, k] + j1 * Ss[1, k] + j2 * Ss[2, k] + j3 * Ss[3, k]
     F[3] = 1.0
 
 

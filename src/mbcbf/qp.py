@@ -4,6 +4,12 @@
     subject to  G u >= b                      (the BCBF rows of mbcbf.flow.constraint_rows)
                 -u_max <= u <= u_max
 
+Before OSQP sees them, rows that every admissible u satisfies (min over the input box of
+G_i u >= b_i) are dropped -- exactly, since they cannot be active -- and the rest are scaled to
+unit norm, which conditions rows whose sensitivities reach 1e4 and more.  The rows left go to
+an OSQP workspace of the next power-of-two size (padded with rows that always hold), set up
+once per size and updated every step.
+
 OSQP's ADMM answer, at a loose tolerance (``eps``), only needs to find the active set; it is
 then polished exactly: the constraints that OSQP's duals mark active (at most two matter for
 two unknowns) are solved as equalities, and the candidate is kept only if it satisfies the KKT
@@ -27,81 +33,96 @@ KKT_TOL = 1e-9
 class QPSolution:
     u: np.ndarray  # shape (2,); NaN when not solved
     solved: bool
-    status: str  # OSQP status, "+polished" when the exact polish certified it
+    status: str  # "unconstrained", "box", or OSQP's status ("+polished" when the exact polish certified it)
     active: np.ndarray  # indices of active rows of G (int array)
     iterations: int
 
 
 class BcbfQP:
-    """One OSQP workspace for a fixed number of BCBF rows; ``solve`` updates and re-solves it."""
+    """The BCBF-QP for one backup: OSQP workspaces by row capacity, updated every solve."""
 
-    def __init__(self, n_rows: int, u_max, eps: float = 1e-3, max_iter: int = 4000, eps_refine: float = 1e-7):
-        self.n_rows = n_rows
+    def __init__(self, u_max, eps: float = 1e-3, max_iter: int = 4000, eps_refine: float = 1e-7):
         self.u_max = np.asarray(u_max, dtype=float)
-        m = n_rows + 2
-        # Dense column pattern for G plus the identity for the input bounds (CSC order).
-        indices = np.concatenate([np.arange(n_rows), [n_rows], np.arange(n_rows), [n_rows + 1]])
-        indptr = np.array([0, n_rows + 1, 2 * n_rows + 2])
-        self._pattern = (indices, indptr, (m, 2))
-        self._lower = np.concatenate([np.zeros(n_rows), -self.u_max])
-        self._upper = np.concatenate([np.full(n_rows, INF), self.u_max])
         self._eps, self._max_iter, self._eps_refine = eps, max_iter, eps_refine
-        self._solver = None
-
-    def _ax(self, G):
-        return np.concatenate([G[:, 0], [1.0], G[:, 1], [1.0]])
-
-    def _setup(self, G, b, u_des):
-        data = self._ax(G)
-        data[data == 0.0] = 1e-12  # keep every entry structural so Ax updates fit the pattern
-        A = sparse.csc_matrix((data, *self._pattern[:2]), shape=self._pattern[2])
-        self._lower[: self.n_rows] = b
-        self._solver = osqp.OSQP()
-        self._solver.setup(
-            P=sparse.identity(2, format="csc"), q=-u_des, A=A, l=self._lower, u=self._upper,
-            eps_abs=self._eps, eps_rel=self._eps, max_iter=self._max_iter, polishing=False,
-            verbose=False, warm_starting=True, check_termination=5,
-        )
+        self._workspaces = {}  # capacity -> _Workspace
 
     def solve(self, G, b, u_des) -> QPSolution:
-        """Solve for rows G (n_rows, 2), b (n_rows,) and the desired input u_des (2,)."""
-        if G.shape != (self.n_rows, 2):
-            raise ValueError(f"G must have shape ({self.n_rows}, 2); got {G.shape}")
+        """Solve for rows G (M, 2), b (M,) and the desired input u_des (2,)."""
+        G, b = np.asarray(G, dtype=float), np.asarray(b, dtype=float)
+        if G.ndim != 2 or G.shape[1] != 2 or b.shape != (G.shape[0],):
+            raise ValueError(f"G must have shape (M, 2) and b shape (M,); got {G.shape} and {b.shape}")
         u_des = np.asarray(u_des, dtype=float)
-        if np.all(G @ u_des >= b) and np.all(np.abs(u_des) <= self.u_max):
+        norms = np.hypot(G[:, 0], G[:, 1])
+        # Rows that some u in the input box violates; the others always hold.
+        live = np.flatnonzero(b > -(np.abs(G[:, 0]) * self.u_max[0] + np.abs(G[:, 1]) * self.u_max[1]))
+        if np.any(norms[live] < 1e-12):  # 0 >= b with b > 0
+            return QPSolution(np.full(2, np.nan), False, "infeasible_row", np.zeros(0, dtype=int), 0)
+        Gl, bl = G[live] / norms[live, None], b[live] / norms[live]
+        if np.all(np.abs(u_des) <= self.u_max) and np.all(Gl @ u_des >= bl):
             # u_des is feasible, so it is the optimum (KKT with zero multipliers): no solve needed.
             return QPSolution(u_des.copy(), True, "unconstrained", np.zeros(0, dtype=int), 0)
-        if self._solver is None:
-            self._setup(G, b, u_des)
-        self._lower[: self.n_rows] = b
-        self._solver.update(q=-u_des, l=self._lower, Ax=self._ax(G))
-        res = self._solver.solve(raise_error=False)
-        polished = self._polish(G, b, u_des, res.y) if res.y is not None else None
+        if live.size == 0:  # only the box: the clipped command is the exact optimum
+            return QPSolution(np.clip(u_des, -self.u_max, self.u_max), True, "box", np.zeros(0, dtype=int), 0)
+        cap = max(8, 1 << int(live.size - 1).bit_length())
+        ws = self._workspaces.get(cap)
+        if ws is None:
+            ws = self._workspaces[cap] = _Workspace(cap, self.u_max, self._eps, self._max_iter)
+        y, status, iters = ws.solve(Gl, bl, u_des)
+        polished = self._polish(Gl, bl, u_des, y) if y is not None else None
         if polished is None:  # rare: refine the active set at a tight tolerance
-            self._solver.update_settings(eps_abs=self._eps_refine, eps_rel=self._eps_refine)
-            res = self._solver.solve(raise_error=False)
-            self._solver.update_settings(eps_abs=self._eps, eps_rel=self._eps)
-            polished = self._polish(G, b, u_des, res.y) if res.y is not None else None
-        status = res.info.status
-        if polished is not None:
-            u, active = polished
-            return QPSolution(u, True, status + "+polished", active, res.info.iter)
-        if res.info.status_val == osqp.SolverStatus.OSQP_SOLVED:
-            u = np.clip(res.x, -self.u_max, self.u_max)
-            slack = G @ u - b
-            ok = bool(np.all(slack >= -1e-6))
-            active = np.flatnonzero(np.abs(slack) <= 1e-6)
-            return QPSolution(u if ok else np.full(2, np.nan), ok, status, active, res.info.iter)
-        return QPSolution(np.full(2, np.nan), False, status, np.zeros(0, dtype=int), res.info.iter)
+            y, status, iters = ws.solve(Gl, bl, u_des, eps=self._eps_refine)
+            polished = self._polish(Gl, bl, u_des, y) if y is not None else None
+        if polished is None:
+            return QPSolution(np.full(2, np.nan), False, status, np.zeros(0, dtype=int), iters)
+        u, active = polished
+        return QPSolution(u, True, status + "+polished", live[active], iters)
 
     def _polish(self, G, b, u_des, y):
-        """Exact optimum from OSQP's active set, or None if no candidate passes the KKT check."""
+        """Exact optimum from OSQP's active set, or None if no candidate passes the KKT check.
+
+        y holds OSQP's duals for the rows of G, then for the two input bounds.
+        """
         u = np.zeros(2)
         if not _kkt_polish(G, b, self.u_max, y, u_des, u):
             return None
         slack = G @ u - b
         return u, np.flatnonzero(np.abs(slack) <= 1e-7 * (1.0 + np.abs(b)))
 
+
+class _Workspace:
+    """An OSQP problem with ``cap`` BCBF rows plus the input bounds, set up once."""
+
+    def __init__(self, cap: int, u_max, eps: float, max_iter: int):
+        self.cap, self.eps = cap, eps
+        self._G = np.zeros((cap, 2))
+        self._lower = np.concatenate([np.full(cap, -INF), -u_max])
+        upper = np.concatenate([np.full(cap, INF), u_max])
+        # Dense column pattern for G plus the identity for the input bounds (CSC order); entries
+        # start at 1 so that all stay structural, and each solve writes the real values.
+        indices = np.concatenate([np.arange(cap), [cap], np.arange(cap), [cap + 1]])
+        indptr = np.array([0, cap + 1, 2 * cap + 2])
+        A = sparse.csc_matrix((np.ones(2 * cap + 2), indices, indptr), shape=(cap + 2, 2))
+        self._solver = osqp.OSQP()
+        self._solver.setup(
+            P=sparse.identity(2, format="csc"), q=np.zeros(2), A=A, l=self._lower, u=upper,
+            eps_abs=eps, eps_rel=eps, max_iter=max_iter, polishing=False, verbose=False,
+            warm_starting=True, check_termination=5,
+        )
+
+    def solve(self, G, b, u_des, eps=None):
+        """OSQP's duals for the k = len(b) rows and the bounds, its status and iterations."""
+        k = b.size
+        self._G[:k], self._G[k:] = G, 0.0
+        self._lower[:k], self._lower[k:self.cap] = b, -INF
+        ax = np.concatenate([self._G[:, 0], [1.0], self._G[:, 1], [1.0]])
+        self._solver.update(q=-u_des, l=self._lower, Ax=ax)
+        if eps is not None:
+            self._solver.update_settings(eps_abs=eps, eps_rel=eps)
+        res = self._solver.solve(raise_error=False)
+        if eps is not None:
+            self._solver.update_settings(eps_abs=self.eps, eps_rel=self.eps)
+        y = None if res.y is None else np.concatenate([res.y[:k], res.y[self.cap:]])
+        return y, res.info.status, res.info.iter
 
 @njit(cache=True, inline="always")
 def _row(G, b, u_max, i):

@@ -66,8 +66,9 @@ def cmd_train(args) -> int:
 
     cfg = _cfg(args)
     ws = WindowSet.load(args.data)
-    meta = {"data": os.path.basename(args.data), "command": "mbcbf " + " ".join(shlex.quote(a) for a in sys.argv[1:])
-            if args.record_command else None, "config": cfg.simdata.to_dict()}
+    command = "mbcbf " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if args.record_command else None
+    meta = {"name": os.path.basename(args.out), "data": os.path.basename(args.data), "command": command,
+            "data_info": ws.info}
     model, hist, tr, va = fit(ws, cfg, progress=not args.quiet, meta=meta)
     save_model(model, args.out)
     print(f"trained on {len(tr)} windows ({len(set(tr.episode.tolist()))} episodes), validated on {len(va)} "
@@ -79,6 +80,12 @@ def cmd_train(args) -> int:
     if args.history:
         with open(args.history, "w") as fh:
             json.dump(hist.to_dict(), fh, indent=1)
+    if args.card:
+        from .pipeline import model_card
+
+        with open(args.card, "w") as fh:
+            fh.write(model_card(model, va, hist, meta["command"] or "mbcbf intent train ..."))
+        print(f"model card -> {args.card}")
     return 0
 
 
@@ -106,7 +113,8 @@ def register(subparsers) -> None:
     d.add_argument("--out", required=True, help="output .npz")
     d.add_argument("--episodes", type=int, help="number of synthetic episodes (default: config simdata.episodes)")
     d.add_argument("--seed", type=int, help="seed of the first synthetic episode (default: config simdata.seed)")
-    d.add_argument("--labels", choices=("driver", "hindsight"), help="synthetic labels (default: config simdata.labels)")
+    d.add_argument("--labels", choices=("driver", "hindsight"),
+                   help="synthetic labels (default: config simdata.labels)")
     for name in ("odom", "cmd", "label", "obstacles", "status"):
         d.add_argument(f"--{name}-topic", help=f"bag topic of the {name} messages")
     d.set_defaults(func=cmd_dataset)
@@ -116,6 +124,7 @@ def register(subparsers) -> None:
     t.add_argument("--out", required=True, help="model file to write (.pt)")
     t.add_argument("--plot", help="learning-curve figure to write (.png)")
     t.add_argument("--history", help="per-epoch curves to write (.json)")
+    t.add_argument("--card", help="model card to write (.md)")
     t.add_argument("--epochs", type=int, help="override training.epochs")
     t.add_argument("--no-record-command", dest="record_command", action="store_false",
                    help="do not store the command line in the model's metadata")

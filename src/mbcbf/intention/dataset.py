@@ -10,9 +10,10 @@ gamma[e-H .. e], is labelled with the backup chosen NEXT, label'[e+1].  Windows 
 are dropped.  ``split_by_episode`` holds whole episodes out for validation, never single windows.
 ``normalisation`` gives the per-feature mean and std of a training set (saved with the model).
 """
+import json
 import math
 from dataclasses import dataclass, field
-from typing import Callable, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -48,20 +49,23 @@ class WindowSet:
     y: np.ndarray
     episode: np.ndarray
     episodes: List[str] = field(default_factory=list)
+    info: Dict[str, Any] = field(default_factory=dict)  # how the set was made (JSON-ready), kept in the file
 
     def __len__(self) -> int:
         return len(self.y)
 
     def subset(self, mask: np.ndarray) -> "WindowSet":
-        return WindowSet(self.X[mask], self.y[mask], self.episode[mask], list(self.episodes))
+        return WindowSet(self.X[mask], self.y[mask], self.episode[mask], list(self.episodes), dict(self.info))
 
     def save(self, path: str) -> None:
-        np.savez_compressed(path, X=self.X, y=self.y, episode=self.episode, episodes=np.array(self.episodes))
+        np.savez_compressed(path, X=self.X, y=self.y, episode=self.episode, episodes=np.array(self.episodes),
+                            info=np.array(json.dumps(self.info)))
 
     @classmethod
     def load(cls, path: str) -> "WindowSet":
         with np.load(path, allow_pickle=False) as d:
-            return cls(d["X"], d["y"], d["episode"], [str(s) for s in d["episodes"]])
+            info = json.loads(str(d["info"])) if "info" in d.files else {}
+            return cls(d["X"], d["y"], d["episode"], [str(s) for s in d["episodes"]], info)
 
 
 def zoh_indices(t: np.ndarray, rate: float) -> np.ndarray:

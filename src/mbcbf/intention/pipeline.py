@@ -29,7 +29,9 @@ def sim_windows(cfg: IntentConfig, progress: bool = False) -> WindowSet:
     eps = sim_episodes(cfg.simdata, cfg.dataset, cfg.features, progress=(lambda i: bar.update(1)) if bar else None)
     if bar:
         bar.close()
-    return make_windows(eps, cfg.dataset)
+    ws = make_windows(eps, cfg.dataset)
+    ws.info = {"source": "sim", "simdata": cfg.simdata.to_dict()}
+    return ws
 
 
 def bag_windows(paths: Sequence[str], cfg: IntentConfig, topics=None) -> WindowSet:
@@ -37,7 +39,9 @@ def bag_windows(paths: Sequence[str], cfg: IntentConfig, topics=None) -> WindowS
     from .bags import BagTopics, episodes_from_bags
 
     eps: List[Episode] = episodes_from_bags(paths, topics=topics or BagTopics(), dataset=cfg.dataset, feat=cfg.features)
-    return make_windows(eps, cfg.dataset)
+    ws = make_windows(eps, cfg.dataset)
+    ws.info = {"source": "bags", "bags": [os.path.basename(p) for p in paths]}
+    return ws
 
 
 def fit(ws: WindowSet, cfg: IntentConfig, progress: bool = False,
@@ -66,3 +70,48 @@ def report(model: IntentModel, ws: WindowSet) -> str:
     for i in range(n):
         lines.append(f"{'k_b' + str(i):>8}" + "".join(f"{C[i, j]:>8d}" for j in range(n)))
     return "\n".join(lines)
+
+
+def model_card(model: IntentModel, val: WindowSet, hist: History, command: str) -> str:
+    """A markdown card: data, seeds, the reproducing commands and the held-out accuracy."""
+    m = model.meta
+    sim = m.get("data_info", {}).get("simdata", {})
+    return "\n".join([
+        "# Intention model card: `" + m.get("name", "intent-lstm.pt") + "`",
+        "",
+        "LSTM-DNN of the paper's section \"Intention Estimation\" (mbcbf.intention.model.LstmDnn):",
+        f"{model.net.config.layers} x {model.net.config.hidden} LSTM (dropout {model.net.config.lstm_dropout}), "
+        f"decoder {list(model.net.config.decoder)} ReLU (dropout {model.net.config.decoder_dropout}), "
+        f"{model.n_backups} sigmoid rewards. Features: frame `{model.features.frame}`, goal horizon "
+        f"{model.features.goal_horizon} s; windows of {model.window} steps at {model.dataset.rate:g} Hz, label "
+        f"latency {model.dataset.latency} s.",
+        "",
+        "## Data",
+        f"- Synthetic: {sim.get('episodes')} mbcbf.sim random-scenario episodes (seeds {sim.get('seed')}.."
+        f"{sim.get('seed', 0) + sim.get('episodes', 1) - 1}, at most {sim.get('duration')} s each), kinds per cycle "
+        f"{sim.get('kinds')}, labels `{sim.get('labels', 'driver')}`.",
+        f"- Split by episode (seed {model.dataset.seed}, {model.dataset.val_fraction:.0%} of the episodes held out): "
+        f"{m['n_train']} training windows (per backup {m['train_counts']}), {m['n_val']} validation windows "
+        f"(per backup {m['val_counts']}) from {len(m.get('val_episodes', []))} held-out episodes.",
+        "",
+        "## Training",
+        f"- Seed {m['seed']}, {m['epochs']} epochs, Adam + StepLR, softmax cross-entropy on the logits, one thread; "
+        f"{m['train_seconds']} s on this machine.",
+        "- Learning curves: `intent-lstm-training.png`.",
+        "",
+        "## Held-out accuracy",
+        f"- Validation (held-out episodes): **{m['val_accuracy'] * 100:.2f} %**",
+        "",
+        "```",
+        report(model, val),
+        "```",
+        "",
+        "## Reproduce",
+        "```",
+        "mbcbf intent dataset --source sim --out out/intent/sim.npz",
+        command,
+        "mbcbf intent eval --model models/intent-lstm.pt --data out/intent/sim.npz --split val",
+        "```",
+        "`test/test_intent_reproduce.py` does the same in Python and checks the accuracy within 1 point.",
+        "",
+    ])
