@@ -41,6 +41,7 @@ class BackupDiagnostics:
     flow: np.ndarray  # phi(tau_i)[:3], shape (N+1, 3)
     G: np.ndarray = field(repr=False)  # BCBF rows G u >= b, shape (M, 2)
     b: np.ndarray = field(repr=False)  # shape (M,)
+    h_x: float = field(repr=False, default=math.inf)  # h(x) itself (tau = 0), the same for every backup
 
 
 @dataclass
@@ -100,7 +101,9 @@ class BackupFilter:
         G, b, hs, hb = bk.rows(x, phi, sens, obs, self._params, c.alpha, c.alpha_b)
         min_h = float(hs[:-1].min())
         tol = c.membership_tol
-        return BackupDiagnostics(index, bool(min_h >= -tol and hb >= -tol), min_h, float(hb), phi[:, :3], G, b)
+        # Rows 0..n_obs-1 sit at tau = 0, so their h are the h_j(x).
+        return BackupDiagnostics(index, bool(min_h >= -tol and hb >= -tol), min_h, float(hb), phi[:, :3], G, b,
+                                 float(hs[: obs.shape[0]].min()))
 
     def in_backup_set(self, state, obstacles: Sequence[Obstacle], backup: int) -> bool:
         """x in C_E of ``backup``: every h along its flow >= 0 and h_b(phi_T) >= 0 (within tol)."""
@@ -139,7 +142,7 @@ class BackupFilter:
             return self._result(t0, u, u_des, True, backup, backup, math.inf, "no_obstacles", "unconstrained",
                                 np.zeros(0, dtype=int), [])
         diags = [self.diagnose(x, obs, i) for i in range(self.n_backups)]
-        h = float(min(np.hypot(x[0] - obs[:, 0], x[1] - obs[:, 1]) - obs[:, 4]))
+        h = diags[0].h_x
         order = [backup] + ([prefer] if prefer is not None and prefer != backup else [])
         return self._decide(t0, x, u_des, obs, backup, h, diags, order)
 
@@ -150,7 +153,7 @@ class BackupFilter:
         if len(obs) == 0:
             return self.filter(state, u_des, obstacles, 0)
         diags = [self.diagnose(x, obs, i) for i in range(self.n_backups)]
-        h = float(min(np.hypot(x[0] - obs[:, 0], x[1] - obs[:, 1]) - obs[:, 4]))
+        h = diags[0].h_x
         best = self._best_qp(diags, u_des, range(self.n_backups))
         requested = best[0] if best else 0
         return self._decide(t0, x, u_des, obs, requested, h, diags, [requested], solved=best)
@@ -190,6 +193,6 @@ class BackupFilter:
     def _result(self, t0, u, u_des, feasible, used, requested, h, reason, status, active, diags):
         return FilterResult(
             u=u, u_des=u_des, feasible=feasible, backup=int(used), requested=int(requested), h=h,
-            fallback=reason, qp_status=status, active=active, intervention=float(np.linalg.norm(u - u_des)),
+            fallback=reason, qp_status=status, active=active, intervention=math.hypot(u[0] - u_des[0], u[1] - u_des[1]),
             solve_time=time.perf_counter() - t0, backups=diags,
         )

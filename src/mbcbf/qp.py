@@ -6,9 +6,11 @@
 
 Before OSQP sees them, rows that every admissible u satisfies (min over the input box of
 G_i u >= b_i) are dropped -- exactly, since they cannot be active -- and the rest are scaled to
-unit norm, which conditions rows whose sensitivities reach 1e4 and more.  The rows left go to
-an OSQP workspace of the next power-of-two size (padded with rows that always hold), set up
-once per size and updated every step.
+unit norm, which conditions rows whose sensitivities reach 1e4 and more.  OSQP then sees only
+a working set: the 8 rows closest to u_des, plus any row a round's answer violates (constraint
+generation; one round is usual).
+Each working set goes to an OSQP workspace of the next power-of-two size (padded with rows that
+always hold), set up once per size and updated every step.
 
 OSQP's ADMM answer, at a loose tolerance (``eps``), only needs to find the active set; it is
 then polished exactly: the constraints that OSQP's duals mark active (at most two matter for
@@ -27,6 +29,8 @@ from scipy import sparse
 
 INF = 1e30  # OSQP's infinity
 KKT_TOL = 1e-9
+_U_DES_FEASIBLE, _INFEASIBLE_ROW = 1, 2
+WORKING_ROWS = 8  # rows in the first constraint-generation round (and the smallest workspace)
 
 
 @dataclass(frozen=True)
@@ -52,30 +56,44 @@ class BcbfQP:
         if G.ndim != 2 or G.shape[1] != 2 or b.shape != (G.shape[0],):
             raise ValueError(f"G must have shape (M, 2) and b shape (M,); got {G.shape} and {b.shape}")
         u_des = np.asarray(u_des, dtype=float)
-        norms = np.hypot(G[:, 0], G[:, 1])
-        # Rows that some u in the input box violates; the others always hold.
-        live = np.flatnonzero(b > -(np.abs(G[:, 0]) * self.u_max[0] + np.abs(G[:, 1]) * self.u_max[1]))
-        if np.any(norms[live] < 1e-12):  # 0 >= b with b > 0
+        Gl, bl, live, order, state = _prepare(G, b, self.u_max, u_des)
+        if state == _INFEASIBLE_ROW:  # 0 >= b with b > 0
             return QPSolution(np.full(2, np.nan), False, "infeasible_row", np.zeros(0, dtype=int), 0)
-        Gl, bl = G[live] / norms[live, None], b[live] / norms[live]
-        if np.all(np.abs(u_des) <= self.u_max) and np.all(Gl @ u_des >= bl):
+        if state == _U_DES_FEASIBLE:
             # u_des is feasible, so it is the optimum (KKT with zero multipliers): no solve needed.
             return QPSolution(u_des.copy(), True, "unconstrained", np.zeros(0, dtype=int), 0)
         if live.size == 0:  # only the box: the clipped command is the exact optimum
             return QPSolution(np.clip(u_des, -self.u_max, self.u_max), True, "box", np.zeros(0, dtype=int), 0)
-        cap = max(8, 1 << int(live.size - 1).bit_length())
+        # Constraint generation: solve with the rows closest to u_des, add any row the answer
+        # violates, repeat.  Each round's answer is the exact optimum of a relaxation, so the
+        # first one that satisfies every row is the exact optimum of the full problem.
+        work = order[:WORKING_ROWS]
+        iters = 0
+        while True:
+            sol = self._solve_rows(Gl[work], bl[work], u_des)
+            iters += sol.iterations
+            if not sol.solved:  # a relaxation is infeasible, so the full problem is too
+                return QPSolution(sol.u, False, sol.status, np.zeros(0, dtype=int), iters)
+            violated, active = _check(Gl, bl, sol.u)
+            if violated.size == 0:
+                return QPSolution(sol.u, True, sol.status, live[active], iters)
+            work = np.concatenate([work, violated[:WORKING_ROWS]])
+
+    def _solve_rows(self, G, b, u_des) -> QPSolution:
+        """OSQP then the exact polish on the rows G u >= b (unit-norm rows)."""
+        cap = max(WORKING_ROWS, 1 << int(b.size - 1).bit_length())
         ws = self._workspaces.get(cap)
         if ws is None:
             ws = self._workspaces[cap] = _Workspace(cap, self.u_max, self._eps, self._max_iter)
-        y, status, iters = ws.solve(Gl, bl, u_des)
-        polished = self._polish(Gl, bl, u_des, y) if y is not None else None
+        y, status, iters = ws.solve(G, b, u_des)
+        polished = self._polish(G, b, u_des, y) if y is not None else None
         if polished is None:  # rare: refine the active set at a tight tolerance
-            y, status, iters = ws.solve(Gl, bl, u_des, eps=self._eps_refine)
-            polished = self._polish(Gl, bl, u_des, y) if y is not None else None
+            y, status, more = ws.solve(G, b, u_des, eps=self._eps_refine)
+            iters += more
+            polished = self._polish(G, b, u_des, y) if y is not None else None
         if polished is None:
             return QPSolution(np.full(2, np.nan), False, status, np.zeros(0, dtype=int), iters)
-        u, active = polished
-        return QPSolution(u, True, status + "+polished", live[active], iters)
+        return QPSolution(polished, True, status + "+polished", np.zeros(0, dtype=int), iters)
 
     def _polish(self, G, b, u_des, y):
         """Exact optimum from OSQP's active set, or None if no candidate passes the KKT check.
@@ -83,11 +101,7 @@ class BcbfQP:
         y holds OSQP's duals for the rows of G, then for the two input bounds.
         """
         u = np.zeros(2)
-        if not _kkt_polish(G, b, self.u_max, y, u_des, u):
-            return None
-        slack = G @ u - b
-        return u, np.flatnonzero(np.abs(slack) <= 1e-7 * (1.0 + np.abs(b)))
-
+        return u if _kkt_polish(G, b, self.u_max, y, u_des, u) else None
 
 class _Workspace:
     """An OSQP problem with ``cap`` BCBF rows plus the input bounds, set up once."""
@@ -192,3 +206,42 @@ def _kkt_polish(G, b, u_max, y, u_des, out):
             out[0], out[1] = ux, uy
             return True
     return False
+
+
+@njit(cache=True)
+def _prepare(G, b, u_max, u_des):
+    """The live rows -- those some u in the input box violates -- scaled to unit norm.
+
+    Returns Gl (k, 2), bl (k,), their indices in G, the order of their slack at u_des
+    (smallest first), and a state: 0, _U_DES_FEASIBLE (u_des satisfies every row and the box)
+    or _INFEASIBLE_ROW (a live row with no gradient, i.e. 0 >= b with b > 0).
+    """
+    m = G.shape[0]
+    live = np.empty(m, dtype=np.int64)
+    k = 0
+    for i in range(m):
+        if b[i] > -(abs(G[i, 0]) * u_max[0] + abs(G[i, 1]) * u_max[1]):
+            live[k] = i
+            k += 1
+    live = live[:k]
+    Gl, bl, slack = np.empty((k, 2)), np.empty(k), np.empty(k)
+    state = _U_DES_FEASIBLE if abs(u_des[0]) <= u_max[0] and abs(u_des[1]) <= u_max[1] else 0
+    for r in range(k):
+        i = live[r]
+        norm = np.hypot(G[i, 0], G[i, 1])
+        if norm < 1e-12:
+            return Gl, bl, live, np.argsort(slack), _INFEASIBLE_ROW
+        Gl[r, 0], Gl[r, 1], bl[r] = G[i, 0] / norm, G[i, 1] / norm, b[i] / norm
+        slack[r] = Gl[r, 0] * u_des[0] + Gl[r, 1] * u_des[1] - bl[r]
+        if slack[r] < 0.0:
+            state = 0 if state == _U_DES_FEASIBLE else state
+    return Gl, bl, live, np.argsort(slack), state
+
+
+@njit(cache=True)
+def _check(G, b, u):
+    """Rows u violates (beyond KKT_TOL, most violated first) and rows active at u."""
+    slack = G @ u - b
+    tol = KKT_TOL * (1.0 + np.abs(b))
+    bad = np.flatnonzero(slack < -tol)
+    return bad[np.argsort(slack[bad])], np.flatnonzero(np.abs(slack) <= 1e-7 * (1.0 + np.abs(b)))
