@@ -38,7 +38,7 @@ $(STAMPS)/venv: requirements.txt $(STAMPS)/apt
 	test -x $(PY) || /usr/bin/python3 -m venv --system-site-packages $(VENV)
 	$(PY) -m pip install --disable-pip-version-check -q -r requirements.txt
 	echo "$(ROOT)/src" > $$($(PY) -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/mbcbf-src.pth
-	printf '#!%s\nfrom mbcbf.cli import main\nmain()\n' "$(PY)" > $(VENV)/bin/mbcbf && chmod +x $(VENV)/bin/mbcbf
+	printf '#!%s\nimport sys\nfrom mbcbf.cli import main\nsys.exit(main())\n' "$(PY)" > $(VENV)/bin/mbcbf && chmod +x $(VENV)/bin/mbcbf
 	@mkdir -p $(STAMPS) && touch $@
 
 catkin: $(STAMPS)/catkin

@@ -58,3 +58,13 @@ def test_recorder_features_match_the_episode_arrays(filt):
         vel = velocity_from_command(ep.states[k], ep.u[k - 1] if k else np.zeros(2))
         expected = features([x, y, 0.0, th], vel, ep.u_des[k], sc.obstacles_at(ep.t[k]))
         np.testing.assert_allclose(out.gamma[k_feat], expected, atol=1e-12)
+
+
+def test_hindsight_labels_are_what_the_recorded_run_requested(filt):
+    from mbcbf.intention.simdata import sim_episode
+
+    sc = random_scenario(np.random.default_rng(11), duration=2.0, kind="reverse-away")
+    ep = sim_episode(sc, 11, filt, labels="hindsight")
+    assert len(ep.t) == 40 and set(ep.label.tolist()) <= {0, 1, 2}
+    with pytest.raises(ValueError, match="labels"):
+        sim_episode(sc, 11, filt, labels="psychic")

@@ -37,7 +37,7 @@ def trajectory(filt, n=1500):
 
 
 def naive_step(filt, x, u_des, obstacles, backup):
-    """The same step with solve_ivp on (phi, S) and a fresh OSQP workspace."""
+    """The same step with solve_ivp (RK45) on (phi, S) and a fresh OSQP; stiff near k_b0's bifurcation."""
     c, obs = filt.config, pack(obstacles)
     params = np.array([c.v_max, c.w_max, c.eps])
     taus = np.linspace(0.0, c.horizon, c.n_samples + 1)

@@ -91,10 +91,14 @@ def cmd_train(args) -> int:
 
 def cmd_eval(args) -> int:
     from .dataset import WindowSet
-    from .model import load_model
+    from .model import ModelLoadError, load_model
     from .pipeline import held_out, report
 
-    model = load_model(args.model, threads=args.threads)
+    try:
+        model = load_model(args.model, threads=args.threads)
+    except ModelLoadError as exc:
+        print(f"mbcbf intent eval: {exc}", file=sys.stderr)
+        return 2
     ws = WindowSet.load(args.data)
     if args.split == "val":
         ws = held_out(ws, model)

@@ -135,7 +135,9 @@ def load_model(path: str, threads: Optional[int] = 1) -> IntentModel:
     try:
         blob = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # torch raises many types for a bad file; all mean "corrupt"
-        raise ModelLoadError(f"intention model file {path!r} is corrupt or not a torch file: {exc}") from exc
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+        raise ModelLoadError(f"intention model file {path!r} is corrupt or not a torch file "
+                             f"({type(exc).__name__}: {first[:120]})") from exc
     if not isinstance(blob, dict) or blob.get("format") != FORMAT:
         got = blob.get("format") if isinstance(blob, dict) else type(blob).__name__
         raise ModelLoadError(f"intention model file {path!r} has format {got!r}; expected {FORMAT!r}")

@@ -9,7 +9,8 @@ records the same features on the same feature-rate grid, with the driver's label
 the synthetic training data are made, so training and run time share one code path.
 
 Options (``make_selector("learned", ctx, **options)``): ``model`` (path, default
-``DEFAULT_MODEL``), ``predictor`` (a PredictorConfig or mapping) and ``on_error``: ``"raise"``
+``DEFAULT_MODEL``), ``predictor`` (a PredictorConfig or mapping; default the ``predictor`` section
+of config/intention.yaml) and ``on_error``: ``"raise"``
 (default: a missing or corrupt file raises ModelLoadError) or ``"least-intervention"``, the
 documented fallback, which warns and requests least intervention instead.
 """
@@ -105,8 +106,12 @@ def learned_factory(context, model: Optional[str] = None, predictor=None, on_err
     """Build a LearnedSelector for one episode (see the module docstring for the options)."""
     if on_error not in ("raise", LEAST_INTERVENTION):
         raise ValueError(f"on_error must be 'raise' or {LEAST_INTERVENTION!r}; got {on_error!r}")
-    if predictor is None or isinstance(predictor, PredictorConfig):
-        pcfg = predictor or PredictorConfig()
+    if predictor is None:
+        from .pipeline import load_config
+
+        pcfg = load_config().predictor  # config/intention.yaml's predictor section
+    elif isinstance(predictor, PredictorConfig):
+        pcfg = predictor
     else:
         pcfg = PredictorConfig.from_dict(predictor)
     try:
