@@ -68,3 +68,29 @@ def test_hindsight_labels_are_what_the_recorded_run_requested(filt):
     assert len(ep.t) == 40 and set(ep.label.tolist()) <= {0, 1, 2}
     with pytest.raises(ValueError, match="labels"):
         sim_episode(sc, 11, filt, labels="psychic")
+
+
+def test_block_guard_holds_least_intervention_after_a_large_intervention():
+    from mbcbf.intention.guard import BlockGuard
+
+    g = BlockGuard(threshold=0.5, hold=1.0)
+    assert not g.blocked(0.0, 0.4)
+    assert g.blocked(0.1, 0.6)
+    assert g.blocked(1.0, 0.0)  # still inside the hold
+    assert not g.blocked(1.2, 0.0)
+    assert not BlockGuard(0.0, 1.0).blocked(0.0, 5.0)  # threshold 0: off
+    with pytest.raises(ValueError):
+        BlockGuard(-1.0, 1.0)
+
+
+def test_learned_reaches_as_many_goals_as_the_best_single_backup_and_least_intervention():
+    """Issue 4's eval target on mbcbf eval's first seeded scenarios, with the shipped config."""
+    from mbcbf.sim.evaluation import run_eval, summarise
+
+    rows = summarise(run_eval(12, [0, 1, 2, "least-intervention", "learned"], seed=0, progress=False))
+    by = {r["selector"]: r for r in rows}
+    learned = by["learned"]
+    best_single = max(by[name]["reach_rate"] for name in ("k_b0", "k_b1", "k_b2"))
+    assert learned["reach_rate"] >= best_single
+    assert learned["reach_rate"] >= by["least-intervention"]["reach_rate"]
+    assert all(r["min_h"] >= -1e-3 for r in rows)

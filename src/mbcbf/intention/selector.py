@@ -24,6 +24,7 @@ from .. import LEAST_INTERVENTION
 from .config import DatasetConfig, FeatureConfig, PredictorConfig
 from .dataset import Episode
 from .features import features, velocity_from_command
+from .guard import BlockGuard
 from .model import IntentModel, ModelLoadError, load_model
 from .predictor import Predictor
 
@@ -48,20 +49,29 @@ def run_time_inputs(state, last) -> Tuple[np.ndarray, np.ndarray]:
 
 
 class LearnedSelector:
-    """Requests kappa = the Predictor's choice each step."""
+    """Requests kappa = the Predictor's choice each step, or least intervention while blocked.
+
+    See mbcbf.intention.guard: with ``predictor.blocked_intervention > 0``, a previous-step
+    intervention above it requests least intervention for ``blocked_hold`` seconds.
+    """
 
     name = "learned"
 
     def __init__(self, model: IntentModel, predictor: PredictorConfig = PredictorConfig()):
         self.predictor = Predictor(model, predictor)
+        self.guard = BlockGuard(predictor.blocked_intervention, predictor.blocked_hold)
         self.initial = predictor.initial
 
     def reset(self) -> None:
         self.predictor.reset()
+        self.guard.reset()
 
     def choose(self, t, state, u_des, obstacles, last):
         pose, vel = run_time_inputs(state, last)
-        return self.predictor.step(t, pose, vel, u_des, obstacles)
+        kappa = self.predictor.step(t, pose, vel, u_des, obstacles)
+        if last is not None and self.guard.blocked(t, last.intervention):
+            return LEAST_INTERVENTION
+        return kappa
 
 
 class FeatureRecorder:
