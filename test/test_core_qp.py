@@ -114,3 +114,18 @@ def test_badly_scaled_rows_are_solved_exactly(rng):
 def test_pack_rejects_non_obstacles():
     with pytest.raises(TypeError):
         pack([(1.0, 2.0)])
+
+
+def test_osqp_fast_path_matches_the_public_api(rng):
+    """The workspace drives osqp's compiled solver directly; the public API must give the same answer."""
+    from mbcbf.qp import _Workspace
+
+    fast, public = _Workspace(16, U_MAX, 1e-3, 4000), _Workspace(16, U_MAX, 1e-3, 4000)
+    assert fast._ext is not None  # osqp 1.x, as pinned
+    public._ext = None
+    for _ in range(30):
+        G, b, u_des = random_problem(rng, 12)
+        y_fast, status_fast, _ = fast.solve(G, b, u_des)
+        y_pub, status_pub, _ = public.solve(G, b, u_des)
+        assert status_fast == status_pub
+        np.testing.assert_allclose(y_fast, y_pub, atol=1e-9)

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from typing import List, Optional, Sequence
 
 import numpy as np
+from numba import njit
 
 from .backups import DEFAULT_BACKUPS, BackupController
 from .config import FilterConfig
@@ -99,11 +100,9 @@ class BackupFilter:
         c, bk = self.config, self.backups[index]
         phi, sens = bk.flow(x, obs, self._params, c.horizon, c.n_samples)
         G, b, hs, hb = bk.rows(x, phi, sens, obs, self._params, c.alpha, c.alpha_b)
-        min_h = float(hs[:-1].min())
+        min_h, h_x = _flow_minima(hs, obs.shape[0])
         tol = c.membership_tol
-        # Rows 0..n_obs-1 sit at tau = 0, so their h are the h_j(x).
-        return BackupDiagnostics(index, bool(min_h >= -tol and hb >= -tol), min_h, float(hb), phi[:, :3], G, b,
-                                 float(hs[: obs.shape[0]].min()))
+        return BackupDiagnostics(index, bool(min_h >= -tol and hb >= -tol), min_h, float(hb), phi[:, :3], G, b, h_x)
 
     def in_backup_set(self, state, obstacles: Sequence[Obstacle], backup: int) -> bool:
         """x in C_E of ``backup``: every h along its flow >= 0 and h_b(phi_T) >= 0 (within tol)."""
@@ -196,3 +195,9 @@ class BackupFilter:
             fallback=reason, qp_status=status, active=active, intervention=math.hypot(u[0] - u_des[0], u[1] - u_des[1]),
             solve_time=time.perf_counter() - t0, backups=diags,
         )
+
+
+@njit(cache=True)
+def _flow_minima(hs, n_obs):
+    """(min h over the flow rows, h(x)): hs ends with the terminal row; rows 0..n_obs-1 sit at tau = 0."""
+    return hs[:-1].min(), hs[:n_obs].min()

@@ -122,6 +122,13 @@ class _Workspace:
             eps_abs=eps, eps_rel=eps, max_iter=max_iter, polishing=False, verbose=False,
             warm_starting=True, check_termination=5,
         )
+        # osqp 1.x's compiled solver under the Python wrapper.  Updating and solving through it
+        # skips the wrapper's per-call bookkeeping (derivative cache, a namespace of every info
+        # field), about 20 us of a 40 us solve; it is the same solver and data.  Older osqp
+        # releases (0.6 on ROS Noetic) lack it and take the public API.
+        ext = getattr(self._solver, "_solver", None)
+        fast = all(hasattr(ext, name) for name in ("update_data_vec", "update_data_mat", "solve", "info", "solution"))
+        self._ext = ext if fast else None
 
     def solve(self, G, b, u_des, eps=None):
         """OSQP's duals for the k = len(b) rows and the bounds, its status and iterations."""
@@ -129,14 +136,21 @@ class _Workspace:
         self._G[:k], self._G[k:] = G, 0.0
         self._lower[:k], self._lower[k:self.cap] = b, -INF
         ax = np.concatenate([self._G[:, 0], [1.0], self._G[:, 1], [1.0]])
-        self._solver.update(q=-u_des, l=self._lower, Ax=ax)
         if eps is not None:
             self._solver.update_settings(eps_abs=eps, eps_rel=eps)
-        res = self._solver.solve(raise_error=False)
+        if self._ext is not None:
+            self._ext.update_data_vec(q=-u_des, l=self._lower, u=None)
+            self._ext.update_data_mat(P_x=None, P_i=None, A_x=ax, A_i=None)
+            self._ext.solve()
+            info, y_all = self._ext.info, self._ext.solution.y
+        else:
+            self._solver.update(q=-u_des, l=self._lower, Ax=ax)
+            res = self._solver.solve(raise_error=False)
+            info, y_all = res.info, res.y
         if eps is not None:
             self._solver.update_settings(eps_abs=self.eps, eps_rel=self.eps)
-        y = None if res.y is None else np.concatenate([res.y[:k], res.y[self.cap:]])
-        return y, res.info.status, res.info.iter
+        y = None if y_all is None else np.concatenate([y_all[:k], y_all[self.cap:]])
+        return y, info.status, info.iter
 
 @njit(cache=True, inline="always")
 def _row(G, b, u_max, i):
