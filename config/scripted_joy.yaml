@@ -9,9 +9,9 @@ seed: 0                   # seed of the drivers' noise (leg i uses seed + i)
 # The plan, looped: each leg drives from where the robot is to its goal with a human-like driver
 # (mbcbf.sim.drivers intentions; the leg's label is its intention's backup).  The cone is at (3, 0).
 legs:
-  - {intention: go-to-goal, goal: [6.0, 0.3], duration: 12.0}   # through the cone: the filter steers round (k_b0)
+  - {intention: go-to-goal, goal: [6.0, 1.0], duration: 12.0}   # past the cone: the filter steers round (k_b0)
   - {intention: stop-near, goal: [4.2, 0.0], duration: 7.0}     # turn back, stop in front of the cone (k_b1)
   - {intention: back-away, goal: [7.0, 0.0], duration: 6.0}     # reverse away, facing it (k_b2)
-  - {intention: go-to-goal, goal: [0.0, -0.3], duration: 14.0}  # back through the cone (k_b0)
+  - {intention: go-to-goal, goal: [0.0, -1.0], duration: 14.0}  # back past the cone (k_b0)
   - {intention: stop-near, goal: [1.8, 0.0], duration: 7.0}     # (k_b1)
   - {intention: back-away, goal: [-1.0, 0.0], duration: 6.0}    # (k_b2)
