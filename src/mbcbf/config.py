@@ -4,13 +4,34 @@ Every field has its default and its meaning in ``config/default.yaml``.
 """
 import math
 from dataclasses import dataclass, fields
-from typing import Any, Mapping
+from typing import Any, Iterable, Mapping, Optional
 
 import yaml
 
 
+def from_mapping(cls, data: Optional[Mapping[str, Any]], ignore: Iterable[str] = (), what: str = "keys"):
+    """``cls(**data)`` for a dataclass ``cls``, rejecting keys that are not its fields by name.
+
+    Keys in ``ignore`` are dropped silently (e.g. params that belong to a node, not to the config).
+    """
+    data = dict(data or {})
+    known = {f.name for f in fields(cls)}
+    unknown = sorted(set(data) - known - set(ignore))
+    if unknown:
+        raise ValueError(f"unknown {cls.__name__} {what} {unknown}; known: {sorted(known)}")
+    return cls(**{k: v for k, v in data.items() if k in known})
+
+
+class FromDict:
+    """``from_dict(mapping)`` for config dataclasses (see ``from_mapping``)."""
+
+    @classmethod
+    def from_dict(cls, data: Optional[Mapping[str, Any]]):
+        return from_mapping(cls, data)
+
+
 @dataclass(frozen=True)
-class FilterConfig:
+class FilterConfig(FromDict):
     """Parameters of the BCBF-QP safety filter (paper, "BCBF" and "Backup Controllers")."""
 
     v_max: float = 1.0  # |v| bound [m/s]
@@ -44,15 +65,6 @@ class FilterConfig:
     def dt_flow(self) -> float:
         """RK4 step T / N_tau [s]."""
         return self.horizon / self.n_samples
-
-    @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "FilterConfig":
-        """Build from a mapping, rejecting unknown keys by name."""
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ValueError(f"unknown FilterConfig keys {unknown}; known: {sorted(known)}")
-        return cls(**dict(data))
 
     @classmethod
     def from_yaml(cls, path: str, section: str = "filter") -> "FilterConfig":

@@ -9,6 +9,8 @@ from typing import Any, Dict, Mapping, Tuple
 
 import yaml
 
+from ..config import FromDict
+
 FRAMES = ("obstacle", "inertial")
 
 
@@ -26,16 +28,8 @@ def _fraction(owner: str, name: str, value):
         raise ValueError(f"{owner}.{name} must be in [0, 1); got {value!r}")
 
 
-class _Section:
-    """from_dict / to_dict shared by the sections (unknown keys are rejected by name)."""
-
-    @classmethod
-    def from_dict(cls, data: Mapping[str, Any]):
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ValueError(f"unknown {cls.__name__} keys {unknown}; known: {sorted(known)}")
-        return cls(**dict(data))
+class _Section(FromDict):
+    """from_dict (unknown keys are rejected by name) and to_dict shared by the sections."""
 
     def to_dict(self) -> Dict[str, Any]:
         return asdict(self)

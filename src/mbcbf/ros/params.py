@@ -3,10 +3,9 @@
 A node reads its private namespace once (``rospy.get_param("~")``, a dict) and hands the dict
 to these functions, which reject unknown keys and bad values by name.
 """
-from dataclasses import fields
 from typing import Any, List, Mapping, Optional, Sequence, Type, TypeVar
 
-from ..config import FilterConfig
+from ..config import FilterConfig, from_mapping
 from ..obstacles import Obstacle
 
 T = TypeVar("T")
@@ -29,11 +28,7 @@ def dataclass_from(cls: Type[T], params: Mapping[str, Any], ignore: Sequence[str
     Keys of ``params`` that are neither fields of ``cls`` nor listed in ``ignore`` raise ValueError
     (a typo in a YAML must not silently fall back to a default).
     """
-    known = {f.name for f in fields(cls)}
-    unknown = sorted(set(params) - known - set(ignore))
-    if unknown:
-        raise ValueError(f"unknown {cls.__name__} params {unknown}; known: {sorted(known)}")
-    return cls(**{k: v for k, v in params.items() if k in known})
+    return from_mapping(cls, params, ignore=ignore, what="params")
 
 
 def filter_config(params: Mapping[str, Any]) -> FilterConfig:

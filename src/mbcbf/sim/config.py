@@ -3,11 +3,13 @@
 Every field's meaning is commented in ``config/sim.yaml``; the defaults here equal that file.
 """
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping, Tuple
+from typing import Tuple
 
 import yaml
+
+from ..config import FromDict
 
 ROOT = Path(__file__).resolve().parents[3]  # the repository root (src/mbcbf/sim/ -> ../../..)
 CONFIG_DIR = ROOT / "config"
@@ -22,21 +24,10 @@ def _check_number(owner: str, name: str, value, low: float = 0.0, strict: bool =
         raise ValueError(f"{owner}.{name} must be {'>' if strict else '>='} {low}; got {value!r}")
 
 
-class _FromDict:
-    """``from_dict`` that rejects unknown keys by name."""
-
-    @classmethod
-    def from_dict(cls, data: Mapping[str, Any]):
-        data = dict(data or {})
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ValueError(f"unknown {cls.__name__} keys {unknown}; known: {sorted(known)}")
-        return cls(**data)
 
 
 @dataclass(frozen=True)
-class SimConfig(_FromDict):
+class SimConfig(FromDict):
     """Plant and recording options of ``run_episode``."""
 
     substeps: int = 10
@@ -56,7 +47,7 @@ class SimConfig(_FromDict):
 
 
 @dataclass(frozen=True)
-class DriverParams(_FromDict):
+class DriverParams(FromDict):
     """How a scripted driver drives (see ``mbcbf.sim.drivers``)."""
 
     speed: float = 0.8
@@ -79,7 +70,7 @@ class DriverParams(_FromDict):
 
 
 @dataclass(frozen=True)
-class LabelConfig(_FromDict):
+class LabelConfig(FromDict):
     """Hindsight-label rule (see ``mbcbf.sim.labels``)."""
 
     horizon: float = 2.0
@@ -95,7 +86,7 @@ class LabelConfig(_FromDict):
 
 
 @dataclass(frozen=True)
-class EvalConfig(_FromDict):
+class EvalConfig(FromDict):
     """``mbcbf eval`` defaults."""
 
     n: int = 20
