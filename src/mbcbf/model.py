@@ -3,13 +3,12 @@
 A model is one njit function ``dynamics(x, u, xdot, A, G)`` over the state x (shape (n,)) and
 input u (shape (m,)) that fills, without allocating, xdot = f(x) + g(x) u (n,), A = d(f + g u)/dx
 at fixed u (n, n) and G = g(x) (n, m).  A new model is a module with such a function and a
-``Model`` record.
+``Model`` record; the backup modules bind the model into their cached flow kernels.
 """
 import math
 from dataclasses import dataclass
 from typing import Callable
 
-import numpy as np
 from numba import njit
 
 
@@ -18,12 +17,6 @@ class Model:
     n: int  # state dimension
     m: int  # input dimension
     dynamics: Callable
-
-    def f_g(self, x):
-        """f(x), shape (n,), and g(x), shape (n, m), as fresh arrays."""
-        xdot, a, g = np.zeros(self.n), np.zeros((self.n, self.n)), np.zeros((self.n, self.m))
-        self.dynamics(np.asarray(x, dtype=float), np.zeros(self.m), xdot, a, g)
-        return xdot, g
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)

@@ -46,20 +46,6 @@ def pack(obstacles: Sequence[Obstacle]) -> np.ndarray:
     return arr
 
 
-@njit(cache=True, error_model="numpy", fastmath=True)
-def h_obstacle(X, obs, j):
-    """h_j(X) = |p - p_oj(s)| - R_j and its gradient w.r.t. X = [x, y, theta, s], shape (4,)."""
-    dx = X[0] - (obs[j, OX] + obs[j, OVX] * X[3])
-    dy = X[1] - (obs[j, OY] + obs[j, OVY] * X[3])
-    dist = math.sqrt(dx * dx + dy * dy)
-    grad = np.zeros(4)
-    if dist > 0.0:
-        nx, ny = dx / dist, dy / dist
-        grad[0], grad[1] = nx, ny
-        grad[3] = -(nx * obs[j, OVX] + ny * obs[j, OVY])
-    return dist - obs[j, OR], grad
-
-
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def nearest(X, obs):
     """Index of the obstacle with the smallest h at X (time X[3])."""
