@@ -9,6 +9,7 @@ import math
 from dataclasses import dataclass
 from typing import Callable
 
+import numpy as np
 from numba import njit
 
 
@@ -32,3 +33,20 @@ def unicycle(x, u, xdot, A, G):
 
 
 UNICYCLE = Model(n=3, m=2, dynamics=unicycle)
+
+
+def unicycle_step(state, u, dt: float):
+    """The exact unicycle flow over dt for a constant u = [v, w] from [x, y, theta], shape (3,).
+
+    The one integrator of the plant shared by the simulator, the simulated ROS robot, the
+    intention features' goal x_g and the markers' predicted pose: a circular arc, or a straight
+    line (midpoint heading, smooth as w -> 0) when |w dt| < 1e-9.
+    """
+    x, y, th = (float(s) for s in state[:3])
+    v, w = float(u[0]), float(u[1])
+    dth = w * dt
+    if abs(dth) < 1e-9:
+        mid = th + 0.5 * dth
+        return np.array([x + v * dt * math.cos(mid), y + v * dt * math.sin(mid), th + dth])
+    r = v / w
+    return np.array([x + r * (math.sin(th + dth) - math.sin(th)), y - r * (math.cos(th + dth) - math.cos(th)), th + dth])
