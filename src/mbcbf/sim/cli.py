@@ -30,7 +30,8 @@ def cmd_sim(args) -> int:
     scenario = load_scenario(args.scenario)
     ep = run_episode(scenario, selector=parse_spec(args.selector), seed=args.seed,
                      filter_config=_filter_config(args.config), sim=sim, driver_params=drv,
-                     hindsight=labels if args.hindsight else None, duration=args.duration)
+                     hindsight=labels if args.hindsight else None, duration=args.duration,
+                     selector_options=_learned_options(args) if parse_spec(args.selector) == "learned" else None)
     out = Path(args.out) if args.out else Path("out") / f"sim-{scenario.name}-{ep.selector}"
     paths = write_report(ep, out)
     m = ep.metrics()
@@ -40,13 +41,18 @@ def cmd_sim(args) -> int:
     return 0
 
 
-def _learned_ready(config_path) -> bool:
+def _learned_options(args):
+    """Options for the "learned" selector from the command line (``--model PATH``)."""
+    return {"model": args.model} if getattr(args, "model", None) else {}
+
+
+def _learned_ready(config_path, options=None) -> bool:
     """Whether the "learned" selector can be built now; says why not on stderr."""
     from .. import BackupFilter
     from .selectors import LEARNED, SelectorContext, make_selector
 
     try:
-        make_selector(LEARNED, SelectorContext(BackupFilter(_filter_config(config_path))))
+        make_selector(LEARNED, SelectorContext(BackupFilter(_filter_config(config_path))), **(options or {}))
     except ValueError as err:  # no intention module, or no usable model file
         print(f"mbcbf eval: leaving out selector 'learned': {err}", file=sys.stderr)
         return False
@@ -63,13 +69,13 @@ def cmd_eval(args) -> int:
         selectors = _selector_list(args.selectors)
     else:
         selectors = list(ev.selectors)
-        if LEARNED not in selectors and _learned_ready(args.config):
+        if LEARNED not in selectors and _learned_ready(args.config, _learned_options(args)):
             selectors.append(LEARNED)
     n = args.n if args.n is not None else ev.n
     seed = args.seed if args.seed is not None else ev.seed
     rows = run_eval(n, selectors, seed=seed, duration=args.duration if args.duration is not None else ev.duration,
                     filter_config=_filter_config(args.config), sim=sim, driver_params=drv,
-                    progress=not args.no_progress)
+                    progress=not args.no_progress, selector_options=_learned_options(args))
     paths = write_tables(rows, args.out)
     sys.stdout.write(markdown_table(summarise(rows)))
     print(f"wrote {', '.join(paths.values())}")
@@ -81,6 +87,8 @@ def register(subparsers) -> None:
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--config", default=str(CONFIG_DIR / "default.yaml"), help="filter YAML (section 'filter')")
     common.add_argument("--sim-config", default=str(SIM_YAML), help="simulation YAML (config/sim.yaml)")
+    common.add_argument("--model", default=None, metavar="PATH",
+                        help="intention model for the 'learned' selector (default models/intent-lstm.pt)")
     p = subparsers.add_parser("sim", parents=[common], help="simulate one scenario and plot it",
                               description="Run one scenario and write metrics.json, trajectory.png, safety.png "
                                           "and backup.png.")
