@@ -49,4 +49,5 @@ def unicycle_step(state, u, dt: float):
         mid = th + 0.5 * dth
         return np.array([x + v * dt * math.cos(mid), y + v * dt * math.sin(mid), th + dth])
     r = v / w
-    return np.array([x + r * (math.sin(th + dth) - math.sin(th)), y - r * (math.cos(th + dth) - math.cos(th)), th + dth])
+    return np.array([x + r * (math.sin(th + dth) - math.sin(th)),
+                     y - r * (math.cos(th + dth) - math.cos(th)), th + dth])
