@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 
 from mbcbf import BackupFilter, Obstacle, barrier
+from mbcbf.model import unicycle_step
 from mbcbf.sim import Scenario, bundled_scenarios, load_scenario, register_selector, run_episode
 from mbcbf.sim import selectors as selectors_mod
-from mbcbf.sim.world import unicycle_arc
 
 SELECTORS = (0, 1, 2, "least-intervention", "oracle")
 
@@ -39,7 +39,7 @@ def test_recorded_arrays_are_consistent(episodes):
     k = n // 2
     assert ep.h[k] == pytest.approx(barrier(ep.states[k], ep.scenario.obstacles, ep.t[k]))
     # the plant follows the recorded safe input exactly (no noise, no lag)
-    np.testing.assert_allclose(unicycle_arc(ep.states[k], *ep.u[k], ep.scenario.dt)[:2], ep.states[k + 1][:2],
+    np.testing.assert_allclose(unicycle_step(ep.states[k], ep.u[k], ep.scenario.dt)[:2], ep.states[k + 1][:2],
                                atol=1e-12)
     np.testing.assert_allclose(ep.intervention, np.linalg.norm(ep.u - ep.u_des, axis=1), atol=1e-12)
     assert np.all(np.abs(ep.u[:, 0]) <= ep.v_max + 1e-9) and np.all(np.abs(ep.u[:, 1]) <= ep.w_max + 1e-9)

@@ -4,8 +4,9 @@ import math
 import numpy as np
 import pytest
 
+from mbcbf.model import unicycle_step
 from mbcbf.sim import SimConfig, World
-from mbcbf.sim.world import unicycle_arc, wrap_angle
+from mbcbf.sim.world import wrap_angle
 
 
 def rk4_unicycle(x, v, w, dt, n=2000):
@@ -28,7 +29,7 @@ def rk4_unicycle(x, v, w, dt, n=2000):
 def test_arc_is_exact(v, w):
     x0 = np.array([0.3, -0.2, 0.8])
     ref = rk4_unicycle(x0, lambda t: v, lambda t: w, 0.4)
-    np.testing.assert_allclose(unicycle_arc(x0, v, w, 0.4), ref, atol=1e-10)
+    np.testing.assert_allclose(unicycle_step(x0, (v, w), 0.4), ref, atol=1e-10)
 
 
 def test_world_step_without_lag_equals_one_arc_and_wraps():
@@ -37,7 +38,7 @@ def test_world_step_without_lag_equals_one_arc_and_wraps():
         world.step((0.8, 1.5))
     ref = np.array([0.0, 0.0, 3.0])
     for _ in range(50):
-        ref = unicycle_arc(ref, 0.8, 1.5, 0.02)
+        ref = unicycle_step(ref, (0.8, 1.5), 0.02)
     np.testing.assert_allclose(world.state[:2], ref[:2], atol=1e-12)
     assert world.state[2] == pytest.approx(wrap_angle(ref[2]))
     assert -math.pi <= world.state[2] < math.pi

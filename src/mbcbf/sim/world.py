@@ -1,35 +1,25 @@
 """The simulated plant: an exact unicycle under a zero-order hold, with optional lag and odometry noise.
 
 Over one control period dt the command u = [v, w] is held.  Each of the ``substeps`` fine steps
-advances the unicycle x' = v cos(theta), y' = v sin(theta), theta' = w exactly (a circular arc for a
-constant input), so without lag the result is exact whatever ``substeps`` is.  With an actuation lag
-tau the applied input follows u_a' = (u - u_a)/tau; it is updated exactly per fine step and held over
-that step.  Odometry noise is white Gaussian noise on what the driver and the filter see; the true
-state is never perturbed.
+advances the unicycle x' = v cos(theta), y' = v sin(theta), theta' = w exactly with
+``mbcbf.model.unicycle_step`` (a circular arc for a constant input), so without lag the result is
+exact whatever ``substeps`` is.  With an actuation lag tau the applied input follows
+u_a' = (u - u_a)/tau; it is updated exactly per fine step and held over that step.
+Odometry noise is white Gaussian noise on what the driver and the filter see; the true state is
+never perturbed.
 """
 import math
 from typing import Optional
 
 import numpy as np
 
+from ..model import unicycle_step
 from .config import SimConfig
 
 
 def wrap_angle(a: float) -> float:
     """a wrapped into [-pi, pi)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
-
-
-def unicycle_arc(state: np.ndarray, v: float, w: float, dt: float) -> np.ndarray:
-    """Exact unicycle flow over dt for a constant input, shape (3,) -> (3,)."""
-    x, y, th = state
-    dth = w * dt
-    if abs(dth) < 1e-9:  # straight line; second-order term keeps it smooth as w -> 0
-        mid = th + 0.5 * dth
-        return np.array([x + v * dt * math.cos(mid), y + v * dt * math.sin(mid), th + dth])
-    r = v / w
-    return np.array([x + r * (math.sin(th + dth) - math.sin(th)),
-                     y - r * (math.cos(th + dth) - math.cos(th)), th + dth])
 
 
 class World:
@@ -62,7 +52,7 @@ class World:
             u_old = self.u_applied
             self.u_applied = u + (u_old - u) * decay  # exact first-order lag at the end of the fine step
             u_mean = u + (u_old - u) * (tau / h * (1.0 - decay) if tau > 0 else 0.0)  # its mean over the step
-            self.state = unicycle_arc(self.state, u_mean[0], u_mean[1], h)
+            self.state = unicycle_step(self.state, u_mean, h)
         self.state[2] = wrap_angle(self.state[2])
         return self.state.copy()
 
