@@ -10,7 +10,14 @@ the BCBF-QP (mbcbf.qp).  The desired command is never passed through unfiltered:
    whose QP solves is used (``fallback = "other_backup"``).
 3. x in some C_E but no QP solved: apply that backup's input k_b(x) itself, which keeps the
    robot safe by the definition of C_E (``fallback = "backup_input"``).
-4. x in no C_E: apply the backup input whose flow keeps min h largest (``fallback = "best_flow"``).
+4. x in no C_E: apply the backup input whose flow does least harm (``fallback = "best_flow"``).
+   Obstacles that contain x (h_j(x) < -membership_tol, e.g. a perception ghost or a radius typo)
+   are never served at the cost of the others: the rule is lexicographic, (a) the flow's depth
+   into obstacles x is outside of, min(0, min_tau h_j), (b) then min_tau h_j over the obstacles
+   containing x, (c) then min_tau h_j over the obstacles x is outside of.  The candidates are
+   each backup's flow against all obstacles and, when some obstacle contains x, against the
+   obstacles x is outside of only (the backups react to the nearest obstacle, which is then the
+   containing one).  With no containing obstacle this is the flow with the largest min h.
 
 Without obstacles there is no constraint: u is u_des clipped to the bounds (``fallback =
 "no_obstacles"``) and h is +inf.  NaN/inf in the state or command, a bad backup index or a bad
@@ -184,10 +191,30 @@ class BackupFilter:
         holders = [i for i in order + rest if diags[i].in_ce]
         if holders:
             i, reason = holders[0], "backup_input"
+            u = self._backup_input(x, obs, i)
         else:
-            i, reason = int(np.argmax([d.min_h for d in diags])), "best_flow"
-        u = self._backup_input(x, obs, i)
+            i, u, reason = *self._best_flow(x, obs, diags), "best_flow"
         return self._result(t0, u, u_des, False, i, requested, h, reason, reason, np.zeros(0, dtype=int), diags)
+
+    def _best_flow(self, x, obs, diags):
+        """(backup, k_b(x)) of fallback 4, lexicographic over the obstacles x is outside of first."""
+        c = self.config
+        tau = np.linspace(0.0, c.horizon, c.n_samples + 1)[:, None]
+        inside = _h_along(x[None, :], np.zeros((1, 1)), obs)[0] < -c.membership_tol
+        outside_obs = obs[~inside]
+        candidates = [(d.index, d.flow, obs) for d in diags]
+        if inside.any() and len(outside_obs):
+            candidates += [(d.index, d.flow, outside_obs) for d in
+                           (self.diagnose(x, outside_obs, i) for i in range(self.n_backups))]
+        best, best_key = None, None
+        for i, flow, against in candidates:
+            h_min = _h_along(flow, tau, obs).min(axis=0)  # min over the flow of each h_j, shape (n_obs,)
+            out_min = h_min[~inside].min() if (~inside).any() else math.inf
+            key = (min(0.0, out_min), h_min[inside].min() if inside.any() else 0.0, out_min)
+            if best_key is None or key > best_key:
+                best, best_key = (i, against), key
+        i, against = best
+        return i, self._backup_input(x, against, i)
 
     def _result(self, t0, u, u_des, feasible, used, requested, h, reason, status, active, diags):
         return FilterResult(
@@ -195,6 +222,13 @@ class BackupFilter:
             fallback=reason, qp_status=status, active=active, intervention=math.hypot(u[0] - u_des[0], u[1] - u_des[1]),
             solve_time=time.perf_counter() - t0, backups=diags,
         )
+
+
+def _h_along(flow, tau, obs):
+    """h_j(phi(tau_i)) of each flow sample i and obstacle j, shape (N+1, n_obs); flow (N+1, >=2), tau (N+1, 1)."""
+    dx = flow[:, 0:1] - (obs[:, 0] + obs[:, 2] * tau)
+    dy = flow[:, 1:2] - (obs[:, 1] + obs[:, 3] * tau)
+    return np.hypot(dx, dy) - obs[:, 4]
 
 
 @njit(cache=True)
