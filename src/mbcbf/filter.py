@@ -34,7 +34,7 @@ from numba import njit
 
 from .backups import DEFAULT_BACKUPS, BackupController
 from .config import FilterConfig
-from .obstacles import Obstacle, pack
+from .obstacles import Obstacle, pack, reachable_flow
 from .qp import BcbfQP, QPSolution
 
 
@@ -105,7 +105,8 @@ class BackupFilter:
     def diagnose(self, x: np.ndarray, obs: np.ndarray, index: int) -> BackupDiagnostics:
         """Flow, sensitivity rows and C_E membership of one backup from state x."""
         c, bk = self.config, self.backups[index]
-        phi, sens = bk.flow(x, obs, self._params, c.horizon, c.n_samples)
+        # obstacles no flow can reach within T are skipped exactly (mbcbf.obstacles.reachable_flow)
+        obs, phi, sens = reachable_flow(bk.flow, x, obs, self._params, c.horizon, c.n_samples, c.alpha)
         G, b, hs, hb = bk.rows(x, phi, sens, obs, self._params, c.alpha, c.alpha_b)
         min_h, h_x = _flow_minima(hs, obs.shape[0])
         tol = c.membership_tol

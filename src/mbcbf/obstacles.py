@@ -66,3 +66,85 @@ def barrier(state, obstacles: Sequence[Obstacle], t: float = 0.0) -> float:
         (float(np.hypot(*(p - (o.x + o.vx * t, o.y + o.vy * t)))) - o.radius for o in obstacles),
         default=math.inf,
     )
+
+
+# ---------------------------------------------------------------- obstacles no flow can reach (issue 12)
+SKIP_SLACK = 1e-6  # [m]: round-off allowance of the distance tests in reachable_flow
+
+
+def reachable_flow(flow, x0, obs, params, horizon: float, n_samples: int, alpha: float):
+    """A backup's flow on the obstacles that can matter within T: ``(obs_used, phi, S)``.
+
+    Obstacles far from x0 are skipped exactly: the flow, its sensitivity, min h, h(x) and the QP
+    (hence u) are the same as with every obstacle.  Any flow point (RK4 stages included) at time
+    tau lies within v_max tau of p(x0), since |v| <= v_max, and obstacle j within |v_j| tau of its
+    start, so with c_j = v_max + |v_j| and h_j = |p - p_j| - R_j at x0:
+
+        h_j(tau) >= h_j - c_j tau   and   min_k h_k(tau) <= min_k (h_k + c_k T).
+
+    1. Obstacle j with h_j - c_j T > min_k (h_k + c_k T) is never the nearest along any flow, so
+       the controllers and the backup set (which use the nearest obstacle only) never see it:
+       the flow computed without it is identical, and so are min h and h(x).
+    2. Its QP rows are never live (see mbcbf.qp: a row some admissible u violates): for the
+       unicycle (f = 0, S's time row [0, 0, 0, 1]) row i of obstacle j satisfies
+       b <= -(|G_v| v_max + |G_w| w_max) whenever
+       alpha (h_j - c_j tau_i) >= |S_i[:2, 3]| + |v_j| + sum_c |S_i[:2, :3] g_c(x0)| u_max_c.
+       An obstacle of step 1 that fails this bound at some sample is put back (its rows might
+       be live), so the skip stays exact even where the sensitivities are large.
+    ``params = [v_max, w_max, eps]``; ``obs`` shape (n_obs, 5).  Rows keep their relative order,
+    so QP row indices (``FilterResult.active``) refer to ``obs_used``.
+    """
+    if obs.shape[0] < 2:
+        return (obs,) + tuple(flow(x0, obs, params, horizon, n_samples))
+    far = _far_mask(x0, obs, params[0], horizon)
+    if not far.any():
+        return (obs,) + tuple(flow(x0, obs, params, horizon, n_samples))
+    near = obs[~far]
+    phi, sens = flow(x0, near, params, horizon, n_samples)
+    back = _rows_may_live(x0, obs, far, sens, params, alpha, horizon / n_samples)
+    if back.any():
+        near = obs[~(far & ~back)]
+    return near, phi, sens
+
+
+
+@njit(cache=True)
+def _far_mask(x0, obs, v_max, horizon):
+    """Obstacles that are never the nearest along any flow of length ``horizon`` from x0."""
+    n = obs.shape[0]
+    h0, c = np.empty(n), np.empty(n)
+    upper = np.inf
+    for j in range(n):
+        h0[j] = math.hypot(x0[0] - obs[j, OX], x0[1] - obs[j, OY]) - obs[j, OR]
+        c[j] = v_max + math.hypot(obs[j, OVX], obs[j, OVY])
+        upper = min(upper, h0[j] + c[j] * horizon)
+    far = np.zeros(n, dtype=np.bool_)
+    for j in range(n):
+        far[j] = h0[j] - c[j] * horizon > upper + SKIP_SLACK
+    return far
+
+
+@njit(cache=True)
+def _rows_may_live(x0, obs, far, sens, params, alpha, dt):
+    """The far obstacles whose QP rows the bound of reachable_flow (step 2) cannot rule out."""
+    n_pts = sens.shape[0]
+    cth, sth = math.cos(x0[2]), math.sin(x0[2])
+    bound = np.empty(n_pts)  # |S[:2, 3]| + sum_c |S[:2, :3] g_c| u_max_c at each sample
+    for i in range(n_pts):
+        S = sens[i]
+        gv0, gv1 = S[0, 0] * cth + S[0, 1] * sth, S[1, 0] * cth + S[1, 1] * sth  # S g_v, g_v = [c, s, 0]
+        bound[i] = (math.hypot(S[0, 3], S[1, 3]) + math.hypot(gv0, gv1) * params[0]
+                    + math.hypot(S[0, 2], S[1, 2]) * params[1])  # S g_w, g_w = [0, 0, 1]
+    back = np.zeros(obs.shape[0], dtype=np.bool_)
+    for j in range(obs.shape[0]):
+        if not far[j]:
+            continue
+        speed = math.hypot(obs[j, OVX], obs[j, OVY])
+        h0 = math.hypot(x0[0] - obs[j, OX], x0[1] - obs[j, OY]) - obs[j, OR]
+        c = params[0] + speed
+        for i in range(n_pts):
+            need = bound[i] + speed
+            if not alpha * (h0 - c * i * dt - SKIP_SLACK) >= need * (1.0 + 1e-9) + SKIP_SLACK:  # NaN -> back
+                back[j] = True
+                break
+    return back
