@@ -8,3 +8,7 @@ angular_sign: 1.0         # +1, or -1 when the drive computer turns the other wa
 track_separation: 0.42    # s: distance between the track centres [m] (measure on the robot)
 slip: 1.0                 # skid-steer multiplier on s (> 1: the tracks slip; fit w_measured = (v_r - v_l) / (slip s))
 publish_tracks: false     # also publish [v_left, v_right] = v -/+ w slip s / 2 on ~tracks (Float64MultiArray)
+# Who may drive (ROS 1 has no authentication; see README, "Security"): the callerid of the publisher,
+# from the message's connection header.  Commands from any other node are refused and logged.
+command_sources: [/safety_filter]        # nodes whose /mbcbf/cmd_vel_safe is driven ("*": anyone; tests only)
+estop_release_sources: [/estop_panel]    # nodes that may release the latched e-stop (anyone may engage it)

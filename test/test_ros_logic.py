@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 
 from mbcbf import LEAST_INTERVENTION, BackupFilter, FilterConfig, Obstacle, Supervisor
+from mbcbf.model import unicycle_step
 from mbcbf.ros import params
 from mbcbf.ros.bridge import ESTOP, NO_COMMAND, OK, WATCHDOG, Bridge, BridgeConfig, track_speeds
 from mbcbf.ros.joy_script import Leg, PadLayout, ScriptedPad, layout_from, legs_from
 from mbcbf.ros.safety import NO_ODOMETRY, STALE_ODOMETRY, LoopConfig, SafetyLoop
-from mbcbf.ros.unicycle import unicycle_step
 from mbcbf.sim.config import DriverParams
 
 CONE = Obstacle(3.0, 0.0, radius=0.6)
@@ -99,7 +99,8 @@ def test_loop_config_validation():
 
 # ------------------------------------------------------------------ bridge
 def test_bridge_clamp_sign_watchdog_estop():
-    br = Bridge(BridgeConfig(v_max=1.0, w_max=1.5, timeout=0.25, angular_sign=-1.0))
+    br = Bridge(BridgeConfig(v_max=1.0, w_max=1.5, timeout=0.25, angular_sign=-1.0, command_sources=["*"],
+                             estop_release_sources=["*"]))
     assert br.command(0.0)[1] == NO_COMMAND
     br.on_command([3.0, -2.0], 1.0)
     u, why = br.command(1.1)

@@ -1,9 +1,15 @@
 #!/usr/bin/env python3
-"""rostest: nodes/gvrbot_bridge against its spec (config/bridge.yaml values, read from the param server)."""
+"""rostest: nodes/gvrbot_bridge against its spec (config/bridge.yaml values, read from the param server).
+
+A rogue node (rogue_pub.py) publishes 0.9 m/s on /mbcbf/cmd_vel_safe and e-stop releases all the
+time: the watchdog and e-stop checks fail if the bridge took any of them.  The last check kills the
+bridge while commands stream: its last word on /cmd_vel must be zero.
+"""
 import math
 import threading
 import unittest
 
+import rosnode
 import rospy
 import rostest
 from geometry_msgs.msg import Twist
@@ -25,6 +31,9 @@ class BridgeChecks(unittest.TestCase):
         cls.drive, cls.tracks = [], []
         rospy.Subscriber("/cmd_vel", Twist, lambda m: cls.record(cls.drive, (m.linear.x, m.angular.z)))
         rospy.Subscriber("/gvrbot_bridge/tracks", Float64MultiArray, lambda m: cls.record(cls.tracks, tuple(m.data)))
+        cls.rogue = []
+        rospy.Subscriber("/mbcbf/cmd_vel_safe", Twist, lambda m: cls.record(
+            cls.rogue, m.linear.x) if m._connection_header.get("callerid") == "/rogue" else None)
         cls.pub = rospy.Publisher("/mbcbf/cmd_vel_safe", Twist, queue_size=1)
         cls.estop = rospy.Publisher("/mbcbf/estop", Bool, queue_size=1, latch=True)
         cls.wait_for(lambda: cls.pub.get_num_connections() > 0 and len(cls.drive) > 0, 20.0)
@@ -105,6 +114,34 @@ class BridgeChecks(unittest.TestCase):
         got = self.since(t0)
         self.assertTrue(all(math.isfinite(v) and math.isfinite(w) for v, w in got))
         self.assertEqual(got[-1], (0.0, 0.0))
+
+    def test_5_rogue_publisher_is_refused(self):
+        t0 = rospy.get_time()
+        self.stream(0.3, 0.0, 0.5)
+        rospy.sleep(1.0)
+        self.assertGreater(len(self.since(t0, self.rogue)), 10, "the rogue node is not publishing")
+        with self.lock:
+            driven = [v for _, (v, _) in self.drive]
+        self.assertNotIn(0.9, driven, "the bridge drove a rogue command")
+        self.assertEqual(self.since(t0 + 0.5 + self.p["timeout"] + 0.1)[-1], (0.0, 0.0))
+
+    def test_9_shutdown_sends_a_final_zero(self):
+        """Killed while a command streams: the last /cmd_vel message is zero, no timer publish after it."""
+        done = threading.Event()
+
+        def kill():
+            rospy.sleep(0.5)
+            rosnode.kill_nodes(["/gvrbot_bridge"])
+            done.set()
+        threading.Thread(target=kill, daemon=True).start()
+        t0 = rospy.get_time()
+        self.stream(0.5, 0.0, 1.5)
+        self.assertTrue(done.is_set())
+        rospy.sleep(1.0)
+        got = self.since(t0)
+        self.assertGreater(len(got), 10)
+        self.assertIn((0.5, 0.0), got)
+        self.assertEqual(got[-1], (0.0, 0.0), f"last drive commands: {got[-5:]}")
 
 
 if __name__ == "__main__":

@@ -7,14 +7,33 @@ Every tick (fixed ``rate``) the bridge sends one drive command:
 - zero while the e-stop is engaged; the e-stop latches until it is released explicitly;
 - angular.z multiplied by ``angular_sign`` (+1 or -1: the drive computer's yaw convention);
 - optionally the track speeds v_l = v - w s/2, v_r = v + w s/2 with s = slip * track_separation.
+
+ROS 1 has no authentication: any node may publish on any topic.  The bridge therefore takes drive
+commands only from the publishers named in ``command_sources`` (the filter node) and a release of
+the e-stop only from ``estop_release_sources``; anyone may engage the e-stop.  The publisher is the
+``callerid`` of the message's connection header, which a hostile node on the network can forge:
+this keeps a stray or misconfigured node (a second teleop, a replayed bag) off the drive, it is
+no protection against an attacker (README, "Security").
 """
 import math
 from dataclasses import dataclass
-from typing import Tuple
+from typing import Sequence, Tuple
 
 import numpy as np
 
 OK, WATCHDOG, ESTOP, NO_COMMAND = "ok", "watchdog", "estop", "no_command"
+ANY_SOURCE = "*"  # in a source list: any publisher (insecure; tests and demos only)
+
+
+class Refused(Exception):
+    """A message from a publisher that may not send it (see the module docstring)."""
+
+
+def _sources(name: str, value) -> Tuple[str, ...]:
+    if isinstance(value, str) or not isinstance(value, Sequence) or not value \
+            or not all(isinstance(s, str) and s for s in value):
+        raise ValueError(f"BridgeConfig.{name} must be a non-empty list of node names (or '*'); got {value!r}")
+    return tuple(value)
 
 
 @dataclass(frozen=True)
@@ -29,6 +48,8 @@ class BridgeConfig:
     track_separation: float = 0.42  # s, distance between the track centres [m]
     slip: float = 1.0  # multiplier on s for skid steering (> 1 when the tracks slip)
     publish_tracks: bool = False  # also publish [v_l, v_r]
+    command_sources: Tuple[str, ...] = ("/safety_filter",)  # callerids whose safe commands are driven
+    estop_release_sources: Tuple[str, ...] = ("/estop_panel",)  # callerids that may release the e-stop
 
     def __post_init__(self):
         for name in ("rate", "timeout", "v_max", "w_max", "track_separation", "slip"):
@@ -39,6 +60,8 @@ class BridgeConfig:
             raise ValueError(f"BridgeConfig.angular_sign must be 1 or -1; got {self.angular_sign!r}")
         if not isinstance(self.publish_tracks, bool):
             raise ValueError(f"BridgeConfig.publish_tracks must be true or false; got {self.publish_tracks!r}")
+        for name in ("command_sources", "estop_release_sources"):
+            object.__setattr__(self, name, _sources(name, getattr(self, name)))
 
 
 def track_speeds(u, separation: float, slip: float = 1.0) -> Tuple[float, float]:
@@ -56,14 +79,24 @@ class Bridge:
         self._u = None  # (u (2,), receive time)
         self.estop = False
 
-    def on_command(self, u, t: float):
+    def allowed(self, sources: Tuple[str, ...], source: str) -> bool:
+        return ANY_SOURCE in sources or source in sources
+
+    def on_command(self, u, t: float, source: str = ""):
+        """A safe command from publisher ``source``; Refused unless it is in ``command_sources``."""
+        if not self.allowed(self.config.command_sources, source):
+            raise Refused(f"drive command from {source or 'an unknown publisher'!r} refused "
+                          f"(command_sources: {list(self.config.command_sources)})")
         arr = np.asarray(u, dtype=float)
         if arr.shape != (2,) or not np.all(np.isfinite(arr)):
             raise ValueError(f"safe command must be 2 finite numbers [v, w]; got {u!r}")
         self._u = (arr, float(t))
 
-    def on_estop(self, engaged: bool):
-        """True engages the e-stop; it stays engaged until a False releases it."""
+    def on_estop(self, engaged: bool, source: str = ""):
+        """True (from anyone) engages the e-stop; it stays engaged until a False from a release source."""
+        if not engaged and self.estop and not self.allowed(self.config.estop_release_sources, source):
+            raise Refused(f"e-stop release from {source or 'an unknown publisher'!r} refused "
+                          f"(estop_release_sources: {list(self.config.estop_release_sources)})")
         self.estop = bool(engaged)
 
     def command(self, now: float) -> Tuple[np.ndarray, str]:

@@ -1,7 +1,9 @@
 """ROS message <-> numpy/core conversions: the only module of src/mbcbf that imports rospy and msgs.
 
-Every ``*_from_msg`` function raises ValueError on NaN/inf, so a node drops the message with one
-``except ValueError`` and a throttled warning.
+Every ``*_from_msg`` function raises ValueError on NaN/inf (and a zero quaternion, or an absurd
+obstacle beyond :class:`~mbcbf.ros.inputs.InputLimits`), so a node drops the message with one
+``except ValueError`` and a rate-limited warning.  Quaternions go through :mod:`mbcbf.geometry`
+(normalised; zero or non-finite raises).
 """
 import math
 from typing import List, Sequence, Tuple
@@ -16,7 +18,9 @@ from std_msgs.msg import Float64MultiArray
 from mbcbf.msg import BackupRewards, ObstacleArray, SafetyStatus
 from mbcbf.msg import Obstacle as ObstacleMsg
 
+from ..geometry import quaternion_from_yaw, yaw_from_quaternion
 from ..obstacles import Obstacle
+from .inputs import InputLimits
 from .safety import StepOutput
 
 
@@ -33,13 +37,8 @@ def stamp_or_now(stamp) -> float:
 
 
 # ------------------------------------------------------------------ pose / odometry
-def yaw_from_quaternion(q) -> float:
-    """theta of a quaternion (z-axis rotation; roll and pitch ignored)."""
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
 def set_yaw(q, theta: float):
-    q.x, q.y, q.z, q.w = 0.0, 0.0, math.sin(0.5 * theta), math.cos(0.5 * theta)
+    q.x, q.y, q.z, q.w = quaternion_from_yaw(theta)
 
 
 def state_from_odom(msg: Odometry) -> Tuple[np.ndarray, float]:
@@ -103,11 +102,12 @@ def joy_msg(axes: Sequence[float], buttons: Sequence[int], stamp: rospy.Time) ->
 
 
 # ------------------------------------------------------------------ obstacles
-def obstacles_from_msg(msg: ObstacleArray) -> Tuple[List[Obstacle], float]:
-    """Core obstacles and the stamp [s] they were seen at."""
+def obstacles_from_msg(msg: ObstacleArray, limits: InputLimits = InputLimits()) -> Tuple[List[Obstacle], float]:
+    """Core obstacles and the stamp [s] they were seen at; ValueError on NaN/inf or beyond ``limits``."""
     out = []
     for i, o in enumerate(msg.obstacles):
         _finite(f"obstacle {i}", [o.x, o.y, o.vx, o.vy, o.radius])
+        limits.check_obstacle(f"obstacle {i}", o.x, o.y, o.vx, o.vy, o.radius)
         out.append(Obstacle(o.x, o.y, o.vx, o.vy, o.radius))  # ValueError on radius <= 0
     return out, stamp_or_now(msg.header.stamp)
 

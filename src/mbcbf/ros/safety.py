@@ -3,7 +3,10 @@
 Inputs arrive with their times (seconds on the ROS clock); :meth:`SafetyLoop.step` turns the
 latest of them into one safe command through the core :class:`~mbcbf.Supervisor`:
 
-- odometry missing or older than ``odom_timeout`` -> u = 0 and ``stop_reason`` says why;
+- odometry missing or older than ``odom_timeout`` -> u = 0 and ``stop_reason`` says why; an
+  input's time is min(header stamp, receipt time), so a stamp in the future cannot keep it fresh;
+- finite but absurd values (beyond :class:`~mbcbf.ros.inputs.InputLimits`) raise ValueError like
+  NaN does: the node drops the message and logs it;
 - no desired command for ``cmd_timeout`` -> u_des = 0 (the desired command is never passed on
   unfiltered: it always goes through the filter);
 - obstacles from the topic carry a stamp and are moved with their velocity to the odometry time;
@@ -22,6 +25,7 @@ import numpy as np
 from ..filter import FilterResult
 from ..obstacles import Obstacle, barrier
 from ..supervisor import LEAST_INTERVENTION, Supervisor
+from .inputs import InputLimits, receipt_stamp
 
 NO_ODOMETRY = "no_odometry"
 STALE_ODOMETRY = "stale_odometry"
@@ -103,8 +107,10 @@ def _finite(name: str, values, shape) -> np.ndarray:
 class SafetyLoop:
     """Latest inputs + Supervisor -> one safe command per :meth:`step`."""
 
-    def __init__(self, supervisor: Supervisor, config: LoopConfig, static_obstacles: Sequence[Obstacle] = ()):
+    def __init__(self, supervisor: Supervisor, config: LoopConfig, static_obstacles: Sequence[Obstacle] = (),
+                 limits: InputLimits = InputLimits()):
         supervisor.filter._check_index(config.initial_backup)
+        self.limits = limits
         supervisor.active = config.initial_backup
         self.supervisor = supervisor
         self.config = config
@@ -116,14 +122,26 @@ class SafetyLoop:
         self._label = None  # (index, time)
 
     # ------------------------------------------------------------ inputs (ValueError on bad values)
-    def on_odom(self, state, stamp: float):
-        self._state = (_finite("state", state, (3,)), float(stamp))
+    def on_odom(self, state, stamp: float, received: Optional[float] = None) -> float:
+        """Odometry stamped ``stamp`` that arrived at ``received`` [s]; returns how far the stamp was ahead."""
+        x = _finite("state", state, (3,))
+        self.limits.check_pose("odometry", x[0], x[1])
+        stamp, ahead = receipt_stamp(float(stamp), float(stamp if received is None else received))
+        self._state = (x, stamp)
+        return ahead
 
     def on_desired(self, u, t: float):
-        self._u_des = (_finite("u_des", u, (2,)), float(t))
+        u = _finite("u_des", u, (2,))
+        self.limits.check_command("desired command", u)
+        self._u_des = (u, float(t))
 
-    def on_obstacles(self, obstacles: Sequence[Obstacle], stamp: float):
+    def on_obstacles(self, obstacles: Sequence[Obstacle], stamp: float, received: Optional[float] = None) -> float:
+        """Obstacles seen at ``stamp`` that arrived at ``received`` [s]; returns how far the stamp was ahead."""
+        for i, o in enumerate(obstacles):
+            self.limits.check_obstacle(f"obstacle {i}", o.x, o.y, o.vx, o.vy, o.radius)
+        stamp, ahead = receipt_stamp(float(stamp), float(stamp if received is None else received))
         self.obstacles.update(obstacles, stamp)
+        return ahead
 
     def on_request(self, index: int, t: float):
         """A backup index, or LEAST_INTERVENTION_REQUEST (-1) for the least-intervention selector."""
@@ -164,8 +182,11 @@ class SafetyLoop:
         if self._state is None:
             return self._stop(NO_ODOMETRY, now, u_des, request, math.nan, [])
         state, stamp = self._state
-        obstacles = self.obstacles.at(stamp)
-        h = barrier(state, obstacles)
+        try:
+            obstacles = self.obstacles.at(stamp)
+            h = barrier(state, obstacles)
+        except (ValueError, TypeError, ArithmeticError) as exc:
+            return self._stop(f"{FILTER_ERROR}: {exc}", stamp, u_des, request, math.nan, [])
         if now - stamp > self.config.odom_timeout:
             return self._stop(STALE_ODOMETRY, stamp, u_des, request, h, obstacles)
         try:

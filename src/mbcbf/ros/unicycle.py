@@ -1,8 +1,6 @@
-"""The simulated robot's integrator (nodes/sim_robot): the exact unicycle step (no rospy)."""
+"""Params of the simulated robot (nodes/sim_robot); it integrates with mbcbf.model.unicycle_step (no rospy)."""
 import math
 from dataclasses import dataclass
-
-import numpy as np
 
 
 @dataclass(frozen=True)
@@ -29,13 +27,3 @@ class SimRobotConfig:
         if self.angular_sign not in (1, -1):
             raise ValueError(f"SimRobotConfig.angular_sign must be 1 or -1; got {self.angular_sign!r}")
 
-
-def unicycle_step(state, u, dt: float) -> np.ndarray:
-    """x' = [v cos(theta), v sin(theta), w] integrated exactly over dt for constant u, shape (3,)."""
-    x, y, th = (float(s) for s in state)
-    v, w = float(u[0]), float(u[1])
-    th1 = th + w * dt
-    if abs(w * dt) < 1e-9:
-        c = 0.5 * (th + th1)
-        return np.array([x + v * dt * math.cos(c), y + v * dt * math.sin(c), th1])
-    return np.array([x + v / w * (math.sin(th1) - math.sin(th)), y - v / w * (math.cos(th1) - math.cos(th)), th1])

@@ -1,0 +1,51 @@
+"""Sanity of input values and times at the ROS edge (no rospy here).
+
+NaN/inf is rejected by :mod:`.conversions`; finite but absurd values (a pose at 1e308 m, an obstacle
+at 1e308 m/s) are no measurement either: :meth:`InputLimits.check` rejects them with ValueError, so
+the node drops the message and logs it.  A header stamp ahead of the receipt time is clamped to it
+(:func:`receipt_stamp`): an input is never younger than when it arrived, so a stamp in the future
+cannot keep a frozen state fresh.
+"""
+import math
+from dataclasses import dataclass
+from typing import Sequence, Tuple
+
+from ..config import FromDict
+
+
+@dataclass(frozen=True)
+class InputLimits(FromDict):
+    """Bounds beyond which an input value is a fault (config/robot.yaml, ``input_limits``)."""
+
+    max_position: float = 1.0e4  # |x|, |y| of a pose or an obstacle centre [m]
+    max_speed: float = 20.0  # |(vx, vy)| of an obstacle [m/s]
+    max_radius: float = 1.0e3  # obstacle radius [m]
+    max_command: float = 100.0  # |v|, |w| of a desired command [m/s, rad/s] (sane ones are clipped to the bounds)
+    future_tolerance: float = 0.05  # a stamp this far ahead of its receipt time is clamped silently [s]
+
+    def __post_init__(self):
+        for name in ("max_position", "max_speed", "max_radius", "max_command", "future_tolerance"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
+                raise ValueError(f"InputLimits.{name} must be a finite number > 0; got {value!r}")
+
+    def check_pose(self, what: str, x: float, y: float):
+        if not (abs(x) <= self.max_position and abs(y) <= self.max_position):
+            raise ValueError(f"{what} position ({x!r}, {y!r}) is beyond max_position {self.max_position} m")
+
+    def check_command(self, what: str, u: Sequence[float]):
+        if not all(abs(float(c)) <= self.max_command for c in u):
+            raise ValueError(f"{what} {list(u)!r} is beyond max_command {self.max_command}")
+
+    def check_obstacle(self, what: str, x: float, y: float, vx: float, vy: float, radius: float):
+        self.check_pose(what, x, y)
+        if not math.hypot(vx, vy) <= self.max_speed:
+            raise ValueError(f"{what} speed ({vx!r}, {vy!r}) is beyond max_speed {self.max_speed} m/s")
+        if not 0 < radius <= self.max_radius:
+            raise ValueError(f"{what} radius {radius!r} is not in (0, max_radius {self.max_radius}] m")
+
+
+def receipt_stamp(stamp: float, received: float) -> Tuple[float, float]:
+    """(min(stamp, received), how far the stamp was ahead of its receipt [s], >= 0)."""
+    ahead = stamp - received
+    return (received, ahead) if ahead > 0 else (stamp, 0.0)
