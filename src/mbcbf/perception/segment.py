@@ -1,0 +1,170 @@
+"""Points -> circle detections: height band, xy voxel grid, Euclidean clusters (KD-tree), circle fit.
+
+1. Height band: keep the finite points with z_min <= z <= z_max in the base frame (removes the
+   ground and anything overhead, e.g. a table top the robot passes under).
+2. Voxel grid in xy (``voxel`` m): one point per occupied cell, the mean of its points.  This bounds
+   the work by the obstacles' outline, not by the camera resolution.
+3. Clusters: cells closer than ``cluster_tolerance`` are connected (scipy cKDTree.query_pairs and
+   the connected components of that graph); clusters with fewer than ``min_points`` cells are noise.
+4. A circle per cluster, fitted to the band points of its cells: the algebraic (Kasa) fit,
+   refined by Gauss-Newton on the geometric error sum (|p_i - c| - r)^2.  A cluster whose fit
+   fails or gives a radius outside [min_radius, max_radius] (a wall, a flat face) gets its
+   enclosing circle about the centroid, which is conservative.  The reported radius is never
+   smaller than the largest distance of a cluster point from the centre, so the circle covers
+   every point seen.
+"""
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from ..config import FromDict
+
+
+@dataclass(frozen=True)
+class SegmenterConfig(FromDict):
+    """Parameters of the segmentation (config/perception.yaml, section segmenter)."""
+
+    z_min: float = 0.05  # height band in the base frame [m]: lower edge (ground removed below)
+    z_max: float = 1.8  # upper edge (overhead points removed above) [m]
+    range_max: float = 8.0  # points farther than this from the sensor are dropped [m]
+    stride: int = 8  # organized clouds: every stride-th row and column (640 x 480 -> 80 x 60)
+    voxel: float = 0.05  # xy grid cell [m]
+    cluster_tolerance: float = 0.15  # cells closer than this belong to one cluster [m]
+    min_points: int = 4  # clusters with fewer cells are dropped as noise
+    min_radius: float = 0.05  # fitted radii outside [min_radius, max_radius] -> enclosing circle [m]
+    max_radius: float = 1.0
+
+    def __post_init__(self):
+        for name in ("z_max", "range_max", "voxel", "cluster_tolerance", "min_radius", "max_radius"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
+                raise ValueError(f"SegmenterConfig.{name} must be a finite number > 0; got {value!r}")
+        if not math.isfinite(self.z_min) or self.z_min >= self.z_max:
+            raise ValueError(f"SegmenterConfig: need z_min < z_max; got {self.z_min!r}, {self.z_max!r}")
+        for name in ("stride", "min_points"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"SegmenterConfig.{name} must be an integer >= 1; got {value!r}")
+        if self.min_radius >= self.max_radius:
+            raise ValueError("SegmenterConfig: need min_radius < max_radius")
+
+
+def band(points: np.ndarray, z_min: float, z_max: float) -> np.ndarray:
+    """The finite points (N, 3) with z_min <= z <= z_max, as xy, shape (K, 2)."""
+    p = np.asarray(points, dtype=float).reshape(-1, 3)
+    keep = np.isfinite(p).all(axis=1)
+    keep[keep] = (p[keep, 2] >= z_min) & (p[keep, 2] <= z_max)
+    return p[keep, :2]
+
+
+def voxel_xy(xy: np.ndarray, size: float, return_inverse: bool = False):
+    """One point per occupied size x size cell: the mean of the cell's points, shape (K, 2).
+
+    With ``return_inverse`` also the cell index of every input point, shape (N,).
+    """
+    if len(xy) == 0:
+        empty = xy.reshape(0, 2)
+        return (empty, np.zeros(0, dtype=np.int64)) if return_inverse else empty
+    cells = np.floor(xy / size).astype(np.int64)
+    key = (cells[:, 0] << 32) + (cells[:, 1] & 0xFFFFFFFF)
+    _, inverse, counts = np.unique(key, return_inverse=True, return_counts=True)
+    inverse = inverse.ravel()
+    out = np.empty((len(counts), 2))
+    out[:, 0] = np.bincount(inverse, xy[:, 0]) / counts
+    out[:, 1] = np.bincount(inverse, xy[:, 1]) / counts
+    return (out, inverse) if return_inverse else out
+
+
+def clusters(xy: np.ndarray, tolerance: float, min_points: int):
+    """Lists of point indices, one per cluster of at least min_points points."""
+    n = len(xy)
+    if n == 0:
+        return []
+    pairs = cKDTree(xy).query_pairs(tolerance, output_type="ndarray")
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    n_comp, labels = connected_components(graph, directed=False)
+    order = np.argsort(labels, kind="stable")
+    bounds = np.searchsorted(labels[order], np.arange(n_comp + 1))
+    return [order[bounds[k]:bounds[k + 1]] for k in range(n_comp) if bounds[k + 1] - bounds[k] >= min_points]
+
+
+def fit_circle(xy: np.ndarray, iterations: int = 10):
+    """(cx, cy, r) minimising sum (|p_i - c| - r)^2: Kasa's algebraic fit, then Gauss-Newton.
+
+    Returns None when the points are (nearly) collinear or the fit diverges.
+    """
+    p = np.asarray(xy, dtype=float)
+    m = p.mean(axis=0)
+    q = p - m  # centred for conditioning
+    A = np.column_stack([q, np.ones(len(q))])
+    rhs = (q ** 2).sum(axis=1)
+    sol, *_ = np.linalg.lstsq(A, rhs, rcond=None)
+    c = 0.5 * sol[:2]
+    r2 = sol[2] + c @ c
+    if not np.isfinite(r2) or r2 <= 0:
+        return None
+    r = math.sqrt(r2)
+    for _ in range(iterations):
+        d = q - c
+        dist = np.hypot(d[:, 0], d[:, 1])
+        if np.any(dist < 1e-9):
+            return None
+        J = np.column_stack([-d / dist[:, None], -np.ones(len(q))])  # d(dist - r)/d(c, r)
+        step, *_ = np.linalg.lstsq(J, -(dist - r), rcond=None)
+        c, r = c + step[:2], r + step[2]
+        if not (np.all(np.isfinite(c)) and np.isfinite(r)):
+            return None
+        if np.abs(step).max() < 1e-6:
+            break
+    return c[0] + m[0], c[1] + m[1], abs(r)
+
+
+def circle_of(xy: np.ndarray, config: SegmenterConfig):
+    """The detection circle (cx, cy, r) of one cluster (see the module docstring, step 4)."""
+    fit = fit_circle(xy) if len(xy) >= 3 else None
+    if fit is None or not config.min_radius <= fit[2] <= config.max_radius:
+        c = xy.mean(axis=0)
+        return c[0], c[1], max(float(np.hypot(*(xy - c).T).max()) + 0.5 * config.voxel, config.min_radius)
+    cx, cy, r = fit
+    cover = float(np.hypot(xy[:, 0] - cx, xy[:, 1] - cy).max())
+    return cx, cy, max(r, cover)
+
+
+def detect(points_base: np.ndarray, config: SegmenterConfig) -> np.ndarray:
+    """Circle detections (K, 3) = (x, y, r) in the base frame from points (N, 3) in the base frame.
+
+    Clusters are found on the voxel cells; each circle is fitted to the band points of its cells
+    (all of them, so the fit does not jitter with the grid as an obstacle moves).
+    """
+    xy = band(points_base, config.z_min, config.z_max)
+    cells, inverse = voxel_xy(xy, config.voxel, return_inverse=True)
+    groups = clusters(cells, config.cluster_tolerance, config.min_points)
+    label = np.full(len(cells), -1)
+    for k, idx in enumerate(groups):
+        label[idx] = k
+    point_label = label[inverse]
+    order = np.argsort(point_label, kind="stable")
+    bounds = np.searchsorted(point_label[order], np.arange(len(groups) + 1))
+    found = [circle_of(xy[order[bounds[k]:bounds[k + 1]]], config) for k in range(len(groups))]
+    return np.array(found, dtype=float).reshape(-1, 3)
+
+
+def organized_subsample(cloud: np.ndarray, stride: int) -> np.ndarray:
+    """Every stride-th row and column of an organized cloud (H, W, 3) as (N, 3); an (N, 3) cloud is
+    taken every stride**2-th point."""
+    c = np.asarray(cloud)
+    if c.ndim == 3:
+        return c[::stride, ::stride].reshape(-1, 3)
+    return c.reshape(-1, 3)[:: stride * stride]
+
+
+def in_range(points: np.ndarray, range_max: float) -> np.ndarray:
+    """Points (N, 3) in the sensor frame within range_max of its origin (NaN rows dropped)."""
+    p = np.asarray(points, dtype=float).reshape(-1, 3)
+    with np.errstate(invalid="ignore"):
+        keep = (p ** 2).sum(axis=1) <= range_max ** 2
+    return p[keep]
