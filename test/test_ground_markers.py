@@ -10,7 +10,6 @@ from mbcbf.ground.markers import (
     dial_color,
     intermediate_goal,
     sector_triangles,
-    yaw_from_quaternion,
 )
 
 
@@ -46,8 +45,6 @@ def test_dial_angle_color_arc_and_yaw():
     assert dial_color(-0.5)[:3] == (1.0, 0.0, 0.0) and dial_color(1.0)[:3] == (0.0, 1.0, 0.0)
     pts = arc_points((0.0, 0.0, 0.0), 2.0, 0.0, math.pi, 9)
     assert np.allclose(np.hypot(pts[:, 0], pts[:, 1]), 2.0) and np.allclose(pts[4], (0.0, 2.0, 0.0))
-    th = 2.5
-    assert yaw_from_quaternion(0.0, 0.0, math.sin(th / 2), math.cos(th / 2)) == pytest.approx(th)
     with pytest.raises(ValueError):
         sector_triangles((0, 0, 0), 0.6, 0.3, 0.0, 1.0, 5)
 
@@ -76,3 +73,10 @@ def test_marker_builders():
     assert {Marker.TRIANGLE_LIST, Marker.LINE_STRIP, Marker.TEXT_VIEW_FACING} <= kinds
     fill = [m for m in markers if m.ns == "dial_h" and m.id == 1][0]
     assert len(fill.points) % 3 == 0 and (fill.color.r, fill.color.g) == pytest.approx(dial_color(0.4)[:2])
+
+
+@pytest.mark.parametrize("bad", [((0.0, 0.0, 0.0), 1.0, math.inf), ((0.0, math.nan, 0.0), 1.0, 0.0)])
+def test_intermediate_goal_rejects_non_finite_input(bad):
+    """Issue 11 item 5: angular.z = inf once killed the markers node's timer (math domain error)."""
+    with pytest.raises(ValueError, match="finite"):
+        intermediate_goal(*bad, 1.0, 10)

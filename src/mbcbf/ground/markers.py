@@ -8,6 +8,8 @@ from typing import Sequence, Tuple
 
 import numpy as np
 
+from ..model import unicycle_step
+
 RGBA = Tuple[float, float, float, float]
 
 
@@ -45,20 +47,12 @@ def dial_color(value: float) -> RGBA:
 
 
 def intermediate_goal(state: Sequence[float], v: float, w: float, horizon: float, steps: int) -> np.ndarray:
-    """The driver's intermediate goal x_g: the unicycle run for ``horizon`` seconds at the desired (v, w),
-    in closed form.  state: (x, y, theta).  Returns the path, shape (steps + 1, 3); x_g is its last row."""
+    """The driver's intermediate goal x_g: the unicycle run for ``horizon`` seconds at the desired (v, w)
+    (mbcbf.model.unicycle_step from the start to each of steps + 1 times).  state: (x, y, theta).
+    Returns the path, shape (steps + 1, 3); x_g is its last row.  NaN/inf in state, v or w: ValueError."""
     if horizon < 0.0 or steps < 1:
         raise ValueError(f"need horizon >= 0 and steps >= 1; got {horizon}, {steps}")
-    x, y, theta = (float(s) for s in state)
-    t = np.linspace(0.0, horizon, steps + 1)
-    th = theta + w * t
-    if abs(w) < 1e-9:
-        px, py = x + v * t * math.cos(theta), y + v * t * math.sin(theta)
-    else:
-        px, py = x + v / w * (np.sin(th) - math.sin(theta)), y - v / w * (np.cos(th) - math.cos(theta))
-    return np.column_stack([px, py, th])
-
-
-def yaw_from_quaternion(qx: float, qy: float, qz: float, qw: float) -> float:
-    """The heading theta [rad] of a quaternion (rotation about z for a planar robot)."""
-    return math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+    values = [float(c) for c in state[:3]] + [float(v), float(w)]
+    if not all(math.isfinite(c) for c in values):
+        raise ValueError(f"intermediate goal needs a finite state and command; got {values}")
+    return np.array([unicycle_step(values[:3], (v, w), t) for t in np.linspace(0.0, horizon, steps + 1)])
