@@ -9,8 +9,6 @@ set +u
 source "$ROOT/.catkin_ws/devel/setup.bash"
 export PATH="$ROOT/.venv/bin:$PATH"
 export ROS_HOME="${ROS_HOME:-$ROOT/build/ros_home}"
-# numba checks only the cached function's own file; the flow kernels inline code from other core
-# files, so key the cache on all of them.
-kernels=$(cat "$ROOT"/src/mbcbf/*.py "$ROOT"/src/mbcbf/backups/*.py | md5sum | cut -c1-12)
-export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$ROOT/build/numba_cache/$kernels}"
+# The numba cache directory (keyed on the core's source) is set by mbcbf itself when it is imported
+# (src/mbcbf/_kernel_cache.py), so a plain roslaunch gets the same key.
 exec "${args[@]}"

@@ -13,6 +13,10 @@ numba or osqp, can read /mbcbf/safety_status.
 """
 import importlib
 
+from . import _kernel_cache
+
+_kernel_cache.configure()  # before any kernel compiles: the numba cache is keyed on the core's source
+
 _EXPORTS = {
     "FilterConfig": ".config",
     "BackupDiagnostics": ".filter", "BackupFilter": ".filter", "FilterResult": ".filter",
