@@ -30,11 +30,12 @@ class PerceptionConfig:
         return cls(SegmenterConfig.from_dict(data.get("segmenter")), TrackerConfig.from_dict(data.get("tracker")))
 
 
-def load_config(path: str) -> PerceptionConfig:
-    """The perception config of a YAML file (other top-level sections, e.g. node params, are ignored)."""
+def load_config(path: str, section: str = "obstacle_tracker") -> PerceptionConfig:
+    """The segmenter and tracker of ``section`` in a YAML file (config/perception.yaml layout)."""
     with open(path) as fh:
         doc = yaml.safe_load(fh) or {}
-    return PerceptionConfig.from_dict({k: doc.get(k) for k in ("segmenter", "tracker")})
+    params = doc.get(section) or {}
+    return PerceptionConfig.from_dict({k: params.get(k) for k in ("segmenter", "tracker")})
 
 
 def to_base(points: np.ndarray, rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:

@@ -188,7 +188,8 @@ def cast(origin, dirs, centres, radii, heights, ground: bool = True) -> np.ndarr
             s = np.where(hit, (-b - np.sqrt(np.where(hit, disc, 0.0))) / np.where(a > 1e-12, a, 1.0), np.inf)
         if c0 < 0:  # origin inside the cylinder: everything is blocked at zero range
             s = np.zeros_like(s)
-        z = o[2] + s * d[:, 2]
+        with np.errstate(invalid="ignore"):
+            z = o[2] + s * d[:, 2]
         s = np.where((s > 0) & (z >= 0) & (z <= hgt), s, np.inf)
         best = np.minimum(best, s)
     return best

@@ -1,0 +1,65 @@
+# Perception: the robot's sensors -> tracked, moving circular obstacles for the filter (issue 12).
+# Loaded at the root namespace by launch/robot.launch (obstacles:=sensed) and launch/sim.launch: each
+# top-level key is a node's name. The core reads the same sections (mbcbf.perception.load_config).
+
+obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.TrackerNodeConfig)
+  frame_id: global            # the filter's frame: obstacles are published in it (tf2 from each sensor frame)
+  base_frame: base_link       # the robot's base: the height band is applied in it
+  rate: 30.0                  # tracker frames per second: each uses the newest message of every sensor [Hz]
+  sensor_timeout: 0.5         # a sensor message older than this is not used [s]
+  tf_timeout: 0.05            # wait at most this long for a transform at a message's stamp [s]
+  cloud_topics: [cam_front/depth/points, cam_left/depth/points, cam_right/depth/points]  # PointCloud2 (set by the launch args)
+  scan_topic: ""              # sensor_msgs/LaserScan, "" = none
+  markers: true               # publish the tracks (velocity arrows, uncertainty) on ~markers for rviz
+  static_obstacles: []        # merged into every published array, in frame_id (same form as robot.yaml)
+  segmenter:                  # mbcbf.perception.segment.SegmenterConfig
+    z_min: 0.05               # height band in base_frame: lower edge [m] (removes the ground)
+    z_max: 1.8                # upper edge [m] (removes overhead points the robot passes under)
+    range_max: 6.0            # points farther than this from their sensor are dropped [m]
+    stride: 8                 # organized clouds: every 8th row and column (640 x 480 -> 80 x 60 per camera)
+    voxel: 0.05               # xy grid cell [m]: one point per cell for clustering
+    cluster_tolerance: 0.15   # cells closer than this are one obstacle [m]
+    min_points: 4             # clusters with fewer cells are noise
+    min_radius: 0.05          # fitted radii outside [min_radius, max_radius] -> enclosing circle [m]
+    max_radius: 1.0           # [m]
+  tracker:                    # mbcbf.perception.tracker.TrackerConfig
+    meas_std: 0.03            # std of a detected centre [m]
+    accel_std: 0.5            # white-acceleration std of the constant-velocity model [m/s^2]
+    init_vel_std: 1.0         # velocity std of a new track [m/s]
+    gate: 9.21                # chi-square gate on the squared Mahalanobis distance (2 dof, 99 %)
+    min_hits: 2               # detections before a track is published
+    lost_time: 2.0            # a track not seen for this long is dropped; until then it is predicted and kept [s]
+    radius_smoothing: 0.2     # weight of a new detection's radius in the track's average radius
+    robot_buffer: 0.45        # added to every radius: half the robot's length, as in the YAML obstacles [m]
+    k_sigma: 2.0              # + k_sigma x the worst-axis position std of the track ...
+    max_margin: 0.3           # ... capped at this [m]
+    max_speed: 2.0            # published velocities are clipped to this [m/s]
+
+static_obstacles:             # nodes/static_obstacles: publishes the YAML obstacles when nothing is sensed
+  rate: 5.0                   # [Hz]
+  frame_id: global
+  # the obstacles themselves: ~obstacles, set by the launch file from safety_filter/static_obstacles
+
+sim_sensors:                  # nodes/sim_sensors: simulated cameras and laser on the simulated robot
+  rate: 30.0                  # frames per second of the cameras [Hz] (RealSense D457 depth: 30 Hz)
+  scan_rate: 10.0             # laser scans per second [Hz]; used only when laser is set
+  base_frame: base_link
+  seed: 0                     # noise and dropout seed
+  camera_defaults:            # every camera: mbcbf.sim.sensors.CameraConfig (a camera's own keys override)
+    width: 160                # simulated pixels (a RealSense decimation of 4 from 640 x 480; stride 2 below)
+    height: 120
+    hfov: 87.0                # [deg]
+    vfov: 58.0                # [deg]
+    range_min: 0.3            # [m]
+    range_max: 6.0            # [m]
+    noise: 0.005              # range noise std [m] ...
+    noise_quadratic: 0.002    # ... + this x range^2 [1/m] (stereo depth error)
+    dropout: 0.05             # fraction of lost returns
+  cameras:                    # mount in base_frame (x, y, z [m], yaw [deg]); frame <name>_depth_optical_frame
+    - {name: cam_front, x: 0.2, y: 0.0, z: 0.3, yaw: 0.0}
+    - {name: cam_left, x: 0.0104, y: 0.1997, z: 0.3, yaw: 87.0}
+    - {name: cam_right, x: 0.0104, y: -0.1997, z: 0.3, yaw: -87.0}
+  laser: null                 # e.g. {name: laser, z: 0.25, beams: 720, fov: 360.0, noise: 0.01, dropout: 0.02}
+  scene:                      # true cylinders (no buffer) in the odometry frame at t = 0 (node start) [m, m/s]
+    - {x: 3.0, y: 0.0, radius: 0.15, height: 0.7}            # the traffic cone
+    - {x: 6.5, y: 1.8, vx: 0.0, vy: -0.3, radius: 0.25, height: 1.7}   # a person walking across at 0.3 m/s
