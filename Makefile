@@ -66,6 +66,9 @@ test: lint unit launch-check rostest
 bench: setup
 	$(RUN) python -m mbcbf.bench
 
+test-osqp06: setup  # the QP under osqp 0.6 (ROS Noetic's API) in a throwaway venv under /tmp
+	bash scripts/test_osqp06.sh
+
 demo: setup
 	$(RUN) bash scripts/demo.sh "$(DURATION)" "$(OUT)"
 

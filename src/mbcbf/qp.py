@@ -31,6 +31,16 @@ INF = 1e30  # OSQP's infinity
 KKT_TOL = 1e-9
 _U_DES_FEASIBLE, _INFEASIBLE_ROW = 1, 2
 WORKING_ROWS = 8  # rows in the first constraint-generation round (and the smallest workspace)
+# osqp 1.x renamed the settings polish -> polishing and warm_start -> warm_starting and added
+# solve(raise_error=...); osqp 0.6 (pip's on ROS Noetic's Python 3.8) has the old names and raises
+# on none.  Both are tested (test/test_compat_osqp06.py, against osqp 0.6.7 in a throwaway venv).
+OSQP_1 = int(osqp.__version__.split(".")[0]) >= 1
+_SETTING = {} if OSQP_1 else {"polishing": "polish", "warm_starting": "warm_start"}
+
+
+def osqp_settings(**settings) -> dict:
+    """The installed osqp's names for settings given by their 1.x names."""
+    return {_SETTING.get(k, k): v for k, v in settings.items()}
 
 
 @dataclass(frozen=True)
@@ -119,8 +129,8 @@ class _Workspace:
         self._solver = osqp.OSQP()
         self._solver.setup(
             P=sparse.identity(2, format="csc"), q=np.zeros(2), A=A, l=self._lower, u=upper,
-            eps_abs=eps, eps_rel=eps, max_iter=max_iter, polishing=False, verbose=False,
-            warm_starting=True, check_termination=5,
+            **osqp_settings(eps_abs=eps, eps_rel=eps, max_iter=max_iter, polishing=False, verbose=False,
+                            warm_starting=True, check_termination=5),
         )
         # osqp 1.x's compiled solver under the Python wrapper.  Updating and solving through it
         # skips the wrapper's per-call bookkeeping (derivative cache, a namespace of every info
@@ -145,10 +155,12 @@ class _Workspace:
             info, y_all = self._ext.info, self._ext.solution.y
         else:
             self._solver.update(q=-u_des, l=self._lower, Ax=ax)
-            res = self._solver.solve(raise_error=False)
+            res = self._solver.solve(raise_error=False) if OSQP_1 else self._solver.solve()
             info, y_all = res.info, res.y
         if eps is not None:
             self._solver.update_settings(eps_abs=self.eps, eps_rel=self.eps)
+        if y_all is not None:  # osqp 0.6 gives an object array of None when it has no solution
+            y_all = np.asarray(y_all, dtype=float)
         y = None if y_all is None else np.concatenate([y_all[:k], y_all[self.cap:]])
         return y, info.status, info.iter
 
