@@ -16,6 +16,16 @@ safety_filter:                # nodes/safety_filter (mbcbf.ros.safety.LoopConfig
   static_rate: 5.0            # republish static_obstacles on /mbcbf/obstacles (rviz, intention, bags) [Hz]; 0: never
   static_obstacles:           # always present, in frame_id: the traffic cone; radius includes the robot's buffer
     - {x: 3.0, y: 0.0, vx: 0.0, vy: 0.0, radius: 0.6}
+  base_in_imu:                # pose of base_link in the odometry's child frame (OpenVINS: the IMU), applied before
+                              # the unicycle pose (mbcbf.ros.frames); `rosrun tf tf_echo imu base_link` on the robot
+    xyz: [0.0, 0.0, 0.0]      # translation [m]; measure on the GVR-Bot (identity: the simulated robot)
+    quaternion: [0.0, 0.0, 0.0, 1.0]  # rotation [x, y, z, w] (unit)
+  input_limits:               # finite values beyond these are faults: the message is dropped and logged (mbcbf.ros.inputs)
+    max_position: 10000.0     # |x|, |y| of the odometry and of an obstacle centre [m]
+    max_speed: 20.0           # obstacle speed [m/s]
+    max_radius: 1000.0        # obstacle radius [m]
+    max_command: 100.0        # |v|, |w| of the desired command (sane values beyond the bounds are clipped by the filter)
+    future_tolerance: 0.05    # an input stamped further ahead of its receipt is logged; its time is the receipt time [s]
 
 intention_node:               # nodes/intention_node (the INTENT helper's predictor)
   model_path: ""              # the trained intention model file (set by the launch files; see models/)

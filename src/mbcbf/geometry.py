@@ -5,8 +5,11 @@ Readings are normalised first, so a non-unit quaternion gives the yaw it stands 
 non-finite one has no orientation and raises ValueError (the caller drops the message and logs).
 """
 import math
+from collections import namedtuple
 
 import numpy as np
+
+Quaternion = namedtuple("Quaternion", "x y z w")
 
 
 def quaternion_norm(q) -> float:
@@ -32,6 +35,14 @@ def rotate_by_quaternion(q, v) -> np.ndarray:
     x, y, z, w = _unit(q)
     u, v = np.array([x, y, z]), np.asarray(v, dtype=float)
     return v + 2.0 * np.cross(u, np.cross(u, v) + w * v)
+
+
+def quaternion_multiply(a, b) -> Quaternion:
+    """The Hamilton product a * b (apply b, then a), normalised; zero or non-finite raises ValueError."""
+    ax, ay, az, aw = _unit(a)
+    bx, by, bz, bw = _unit(b)
+    return Quaternion(aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+                      aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
 
 
 def quaternion_from_yaw(theta: float):

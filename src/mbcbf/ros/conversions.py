@@ -20,6 +20,7 @@ from mbcbf.msg import Obstacle as ObstacleMsg
 
 from ..geometry import quaternion_from_yaw, yaw_from_quaternion
 from ..obstacles import Obstacle
+from .frames import BaseInImu
 from .inputs import InputLimits
 from .safety import StepOutput
 
@@ -41,11 +42,14 @@ def set_yaw(q, theta: float):
     q.x, q.y, q.z, q.w = quaternion_from_yaw(theta)
 
 
-def state_from_odom(msg: Odometry) -> Tuple[np.ndarray, float]:
-    """[x, y, theta] (3,) and the stamp [s] of an Odometry (OpenVINS or the simulated robot)."""
+def state_from_odom(msg: Odometry, base: BaseInImu = BaseInImu()) -> Tuple[np.ndarray, float]:
+    """The base's [x, y, theta] (3,) and the stamp [s] of an Odometry (OpenVINS or the simulated robot).
+
+    ``base`` is the pose of base_link in the odometry's child frame (OpenVINS: the IMU; mbcbf.ros.frames).
+    """
     p, q = msg.pose.pose.position, msg.pose.pose.orientation
     _finite("odometry pose", [p.x, p.y, p.z, q.x, q.y, q.z, q.w])
-    return np.array([p.x, p.y, yaw_from_quaternion(q)]), stamp_or_now(msg.header.stamp)
+    return base.state(p, q), stamp_or_now(msg.header.stamp)
 
 
 def pose_velocity_from_odom(msg: Odometry) -> Tuple[np.ndarray, np.ndarray, float]:
