@@ -18,7 +18,7 @@ from scipy.integrate import solve_ivp
 from . import BackupFilter, FilterConfig, Obstacle, Supervisor
 from .obstacles import pack
 
-AREA_BENCHES = ["mbcbf.sim.bench", "mbcbf.intention.bench", "mbcbf.ros.bench"]
+AREA_BENCHES = ["mbcbf.sim.bench", "mbcbf.intention.bench", "mbcbf.ros.bench", "mbcbf.perception.bench"]
 
 
 def trajectory(filt, n=1500):

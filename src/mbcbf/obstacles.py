@@ -88,8 +88,9 @@ def reachable_flow(flow, x0, obs, params, horizon: float, n_samples: int, alpha:
     2. Its QP rows are never live (see mbcbf.qp: a row some admissible u violates): for the
        unicycle (f = 0, S's time row [0, 0, 0, 1]) row i of obstacle j satisfies
        b <= -(|G_v| v_max + |G_w| w_max) whenever
-       alpha (h_j - c_j tau_i) >= |S_i[:2, 3]| + |v_j| + sum_c |S_i[:2, :3] g_c(x0)| u_max_c.
-       An obstacle of step 1 that fails this bound at some sample is put back (its rows might
+       alpha (h_j - c_j tau_i) >= |S_i[:2, 3]| + |v_j| + sum_c |S_i[:2, :3] g_c(x0)| u_max_c,
+       which is checked at its worst over i (the largest right side, tau_i = T).
+       An obstacle of step 1 that fails this bound is put back (its rows might
        be live), so the skip stays exact even where the sensitivities are large.
     ``params = [v_max, w_max, eps]``; ``obs`` shape (n_obs, 5).  Rows keep their relative order,
     so QP row indices (``FilterResult.active``) refer to ``obs_used``.
@@ -101,7 +102,7 @@ def reachable_flow(flow, x0, obs, params, horizon: float, n_samples: int, alpha:
         return (obs,) + tuple(flow(x0, obs, params, horizon, n_samples))
     near = obs[~far]
     phi, sens = flow(x0, near, params, horizon, n_samples)
-    back = _rows_may_live(x0, obs, far, sens, params, alpha, horizon / n_samples)
+    back = _rows_may_live(x0, obs, far, sens, params, alpha, horizon)
     if back.any():
         near = obs[~(far & ~back)]
     return near, phi, sens
@@ -125,26 +126,26 @@ def _far_mask(x0, obs, v_max, horizon):
 
 
 @njit(cache=True)
-def _rows_may_live(x0, obs, far, sens, params, alpha, dt):
-    """The far obstacles whose QP rows the bound of reachable_flow (step 2) cannot rule out."""
-    n_pts = sens.shape[0]
+def _rows_may_live(x0, obs, far, sens, params, alpha, horizon):
+    """The far obstacles whose QP rows the bound of reachable_flow (step 2) cannot rule out.
+
+    The bound is taken at its worst over the samples: with B = max_i (|S_i[:2, 3]| + sum_c
+    |S_i[:2, :3] g_c| u_max_c), alpha (h_j - c_j T) >= B + |v_j| implies it at every tau_i <= T.
+    """
     cth, sth = math.cos(x0[2]), math.sin(x0[2])
-    bound = np.empty(n_pts)  # |S[:2, 3]| + sum_c |S[:2, :3] g_c| u_max_c at each sample
-    for i in range(n_pts):
+    worst = 0.0
+    for i in range(sens.shape[0]):
         S = sens[i]
         gv0, gv1 = S[0, 0] * cth + S[0, 1] * sth, S[1, 0] * cth + S[1, 1] * sth  # S g_v, g_v = [c, s, 0]
-        bound[i] = (math.hypot(S[0, 3], S[1, 3]) + math.hypot(gv0, gv1) * params[0]
-                    + math.hypot(S[0, 2], S[1, 2]) * params[1])  # S g_w, g_w = [0, 0, 1]
+        b = (math.hypot(S[0, 3], S[1, 3]) + math.hypot(gv0, gv1) * params[0]
+             + math.hypot(S[0, 2], S[1, 2]) * params[1])  # S g_w, g_w = [0, 0, 1]
+        if not b <= worst:  # NaN/inf sensitivities make every obstacle come back
+            worst = b if b == b else np.inf
     back = np.zeros(obs.shape[0], dtype=np.bool_)
     for j in range(obs.shape[0]):
-        if not far[j]:
-            continue
-        speed = math.hypot(obs[j, OVX], obs[j, OVY])
-        h0 = math.hypot(x0[0] - obs[j, OX], x0[1] - obs[j, OY]) - obs[j, OR]
-        c = params[0] + speed
-        for i in range(n_pts):
-            need = bound[i] + speed
-            if not alpha * (h0 - c * i * dt - SKIP_SLACK) >= need * (1.0 + 1e-9) + SKIP_SLACK:  # NaN -> back
-                back[j] = True
-                break
+        if far[j]:
+            speed = math.hypot(obs[j, OVX], obs[j, OVY])
+            h0 = math.hypot(x0[0] - obs[j, OX], x0[1] - obs[j, OY]) - obs[j, OR]
+            lhs = alpha * (h0 - (params[0] + speed) * horizon - SKIP_SLACK)
+            back[j] = not lhs >= (worst + speed) * (1.0 + 1e-9) + SKIP_SLACK
     return back

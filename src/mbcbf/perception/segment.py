@@ -108,17 +108,24 @@ def fit_circle(xy: np.ndarray, iterations: int = 10):
     if not np.isfinite(r2) or r2 <= 0:
         return None
     r = math.sqrt(r2)
-    for _ in range(iterations):
-        d = q - c
-        dist = np.hypot(d[:, 0], d[:, 1])
-        if np.any(dist < 1e-9):
+    n = float(len(q))
+    for _ in range(iterations):  # Gauss-Newton on e_i = |q_i - c| - r, normal equations written out
+        dx, dy = q[:, 0] - c[0], q[:, 1] - c[1]
+        dist = np.sqrt(dx * dx + dy * dy)
+        if dist.min() < 1e-9:
             return None
-        J = np.column_stack([-d / dist[:, None], -np.ones(len(q))])  # d(dist - r)/d(c, r)
-        step, *_ = np.linalg.lstsq(J, -(dist - r), rcond=None)
+        ux, uy, e = dx / dist, dy / dist, dist - r
+        # J = [-ux, -uy, -1]; solve (J^T J) step = -J^T e
+        JtJ = np.array([[ux @ ux, ux @ uy, ux.sum()], [ux @ uy, uy @ uy, uy.sum()], [ux.sum(), uy.sum(), n]])
+        rhs = np.array([ux @ e, uy @ e, e.sum()])
+        try:
+            step = np.linalg.solve(JtJ, rhs)
+        except np.linalg.LinAlgError:
+            return None
         c, r = c + step[:2], r + step[2]
         if not (np.all(np.isfinite(c)) and np.isfinite(r)):
             return None
-        if np.abs(step).max() < 1e-6:
+        if np.abs(step).max() < 1e-7:
             break
     return c[0] + m[0], c[1] + m[1], abs(r)
 
@@ -166,5 +173,5 @@ def in_range(points: np.ndarray, range_max: float) -> np.ndarray:
     """Points (N, 3) in the sensor frame within range_max of its origin (NaN rows dropped)."""
     p = np.asarray(points, dtype=float).reshape(-1, 3)
     with np.errstate(invalid="ignore"):
-        keep = (p ** 2).sum(axis=1) <= range_max ** 2
+        keep = np.einsum("ij,ij->i", p, p) <= range_max ** 2
     return p[keep]
