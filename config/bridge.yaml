@@ -2,8 +2,8 @@
 # See README, "Running on a real robot", for how to check them on the hardware.
 rate: 50.0                # drive command rate [Hz] (public GVR-Bot lab code streams ~10 Hz; faster is fine)
 timeout: 0.25             # watchdog: safe command older than this -> zero Twist [s]
-v_max: 1.0                # |linear.x| clamp [m/s]; keep <= the filter's v_max (config/default.yaml)
-w_max: 1.5                # |angular.z| clamp [rad/s]; keep <= the filter's w_max
+# The |linear.x| and |angular.z| clamps are the filter's v_max and w_max: config/default.yaml, loaded into
+# ~filter by the launch files, is the one place they are set.
 angular_sign: 1.0         # +1, or -1 when the drive computer turns the other way for +angular.z (verify on hardware)
 track_separation: 0.42    # s: distance between the track centres [m] (measure on the robot)
 slip: 1.0                 # skid-steer multiplier on s (> 1: the tracks slip; fit w_measured = (v_r - v_l) / (slip s))

@@ -38,7 +38,6 @@ markers:                      # nodes/markers: the rviz display (rviz/mbcbf.rviz
 teleop_keyboard:              # nodes/teleop_keyboard (teleop_twist_keyboard's keys)
   speed: 0.5                  # [m/s] initial forward speed per key (q/z/w/x change it by 10 %)
   turn: 1.0                   # [rad/s] initial turn rate per key (q/z/e/c change it by 10 %)
-  speed_limit: 1.0            # [m/s] cap (the filter's v_max)
-  turn_limit: 1.5             # [rad/s] cap (the filter's w_max)
+  # the caps are the filter's v_max and w_max: config/default.yaml, loaded into ~filter by ground_station.launch
   repeat_rate: 20.0           # [Hz] cmd_vel_desired publish rate
   key_timeout: 0.6            # [s] no key for this long -> stop (longer than the terminal's key-repeat delay)

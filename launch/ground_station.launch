@@ -23,6 +23,8 @@
   </node>
   <!-- ground.yaml's sections are named after the nodes: haptics, markers, teleop_keyboard -->
   <rosparam command="load" file="$(arg ground_config)"/>
+  <!-- the keyboard teleop's caps are the filter's v_max, w_max (rosrun mbcbf teleop_keyboard reads them here) -->
+  <rosparam command="load" file="$(find mbcbf)/config/default.yaml" ns="teleop_keyboard"/>
   <node pkg="mbcbf" type="haptics" name="haptics" output="screen"/>
   <node pkg="mbcbf" type="markers" name="markers" output="screen"/>
   <node if="$(arg use_rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(arg rviz_config)"/>

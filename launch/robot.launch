@@ -27,6 +27,7 @@
 
   <node pkg="mbcbf" type="gvrbot_bridge" name="gvrbot_bridge" output="screen">
     <rosparam command="load" file="$(find mbcbf)/config/bridge.yaml"/>
+    <rosparam command="load" file="$(find mbcbf)/config/default.yaml"/>  <!-- ~filter: v_max, w_max clamps -->
     <param name="drive_topic" value="$(arg drive_topic)"/>
   </node>
 </launch>

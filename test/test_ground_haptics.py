@@ -46,6 +46,9 @@ def test_bad_config_is_rejected(kw):
         HapticsConfig(**kw)
 
 
-def test_from_params_ignores_other_keys():
-    cfg = HapticsConfig.from_params({"h_warn": 1, "other": "x"})
+def test_from_params_rejects_unknown_keys_by_name():
+    """Issue 11 item 12: a typo such as h_wran used to be dropped silently."""
+    cfg = HapticsConfig.from_params({"h_warn": 1})
     assert cfg.h_warn == 1.0 and cfg.h_critical == HapticsConfig().h_critical
+    with pytest.raises(ValueError, match="h_wran"):
+        HapticsConfig.from_params({"h_wran": 1})

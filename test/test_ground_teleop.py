@@ -80,3 +80,13 @@ def test_every_xbox_key_is_commented():
         for line in f:
             if line.strip() and not line.lstrip().startswith("#") and ":" in line and not line.startswith(" "):
                 assert "#" in line, line
+
+
+@pytest.mark.parametrize("typo, meant", [("enable_buton", "enable_button"), ("scale_angualr", "scale_angular"),
+                                         ("require_enable_buttn", "require_enable_button")])
+def test_a_near_miss_key_fails_naming_it(xbox, typo, meant):
+    """Issue 11 item 12: enable_buton silently made button 0 (A) the deadman."""
+    params = {k: v for k, v in xbox.items() if k != meant}
+    params[typo] = xbox[meant]
+    with pytest.raises(ValueError, match=f"{typo}.*{meant}"):
+        TeleopConfig.from_params(params)

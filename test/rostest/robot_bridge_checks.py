@@ -26,7 +26,9 @@ class BridgeChecks(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("robot_bridge_checks")
-        cls.p = rospy.get_param("/gvrbot_bridge")
+        cls.p = dict(rospy.get_param("/gvrbot_bridge"))
+        for name in ("v_max", "w_max"):  # the clamps: the filter's, from config/default.yaml in ~filter
+            cls.p.setdefault(name, cls.p["filter"][name])
         cls.lock = threading.Lock()
         cls.drive, cls.tracks = [], []
         rospy.Subscriber("/cmd_vel", Twist, lambda m: cls.record(cls.drive, (m.linear.x, m.angular.z)))

@@ -35,7 +35,11 @@ class HapticsConfig:
 
     @classmethod
     def from_params(cls, p: Mapping) -> "HapticsConfig":
-        return cls(**{k: float(p[k]) for k in cls.__dataclass_fields__ if k in p})
+        """From the node's params (config/ground.yaml, haptics); an unknown key raises ValueError naming it."""
+        unknown = sorted(set(p) - set(cls.__dataclass_fields__))
+        if unknown:
+            raise ValueError(f"unknown haptics params {unknown}; known: {sorted(cls.__dataclass_fields__)}")
+        return cls(**{k: float(p[k]) for k in p})
 
 
 def strength(cfg: HapticsConfig, h: float) -> float:

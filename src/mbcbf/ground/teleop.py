@@ -7,12 +7,19 @@ teleop_twist_joy (ros-teleop), written for plain numbers:
 - The turbo button (``enable_turbo_button`` >= 0) held: turbo scales.  Else the deadman
   ``enable_button`` held (or ``require_enable_button`` false): normal scales.  Else, once, a zero Twist
   ("when enable button is released, immediately send a single no-motion command") and then nothing.
+
+The teleop shares its namespace with the pad driver and the label buttons (config/xbox.yaml), so it
+cannot reject every key it does not know; it rejects the near misses of its own keys by name
+(``enable_buton`` would silently make button 0, A, the deadman).
 """
+import difflib
 from dataclasses import dataclass, field
 from typing import Dict, Mapping, Optional, Sequence, Tuple, Union
 
 LINEAR_KEYS = ("x", "y", "z")
 ANGULAR_KEYS = ("roll", "pitch", "yaw")
+TELEOP_KEYS = ("axis_linear", "scale_linear", "scale_linear_turbo", "axis_angular", "scale_angular",
+               "scale_angular_turbo", "enable_button", "enable_turbo_button", "require_enable_button", "joy_timeout")
 Twist6 = Tuple[Tuple[float, float, float], Tuple[float, float, float]]  # ((vx, vy, vz), (wx, wy, wz))
 ZERO: Twist6 = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
 
@@ -42,6 +49,10 @@ class TeleopConfig:
 
     @classmethod
     def from_params(cls, p: Mapping) -> "TeleopConfig":
+        for key in p:
+            near = difflib.get_close_matches(str(key), TELEOP_KEYS, n=1, cutoff=0.8)
+            if key not in TELEOP_KEYS and near:
+                raise ValueError(f"unknown teleop param {key!r}: did you mean {near[0]!r}? (config/xbox.yaml)")
         lin = {k: _as_map(p[k], "x", LINEAR_KEYS, k) for k in ("axis_linear", "scale_linear",
                                                                "scale_linear_turbo") if k in p}
         ang = {k: _as_map(p[k], "yaw", ANGULAR_KEYS, k) for k in ("axis_angular", "scale_angular",
