@@ -18,7 +18,10 @@ deadzone: 0.05                # stick deadzone as a fraction of full scale; outp
 autorepeat_rate: 20.0         # [Hz] republish the unchanged state this often (0 = only on change); the teleop
                               # streams cmd_vel_desired at this rate while the deadman is held
 coalesce_interval: 0.001      # [s] publish a change at most this often, so that events close together go in one Joy
-poll_rate: 200.0              # [Hz] how often SDL is polled for the pad's state and hot-plug events
+poll_rate: 200.0              # [Hz] how often SDL is polled for the pad's state and hot-plug events (one read of
+                              # SDL's event queue per poll; autorepeat deadlines are met to within 1/poll_rate)
+rescan_interval: 1.0          # [s] while no pad is open, scan SDL's device list at least this often (also on
+                              # any device arrival or change in device count), in case a hot-plug event was lost
 rumble_duration: 1.0          # [s] each rumble command lasts this long unless renewed or stopped (as the joy node)
 frame_id: joy                 # header.frame_id of the Joy messages
 

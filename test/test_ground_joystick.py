@@ -1,6 +1,19 @@
-"""The pad driver against an SDL virtual Xbox pad: mapping, deadzone, hot-plug and rumble reaching SDL."""
-import os
+"""The pad driver against an SDL virtual Xbox pad: mapping, deadzone, hot-plug (also from inside SDL's pump),
+the autorepeat schedule, rumble reaching SDL, and the node's ROS wiring against a live master.
 
+``python test/test_ground_joystick.py ros-harness OUT.json`` is the in-process node run that
+test_node_against_a_live_master starts (a process of its own: rospy.init_node once per process).
+"""
+import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import numpy as np
 import pytest
 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
@@ -14,18 +27,21 @@ from mbcbf.ground.joymap import (  # noqa: E402
     stick_axis,
     trigger_axis,
 )
-from mbcbf.ground.pad import Pad  # noqa: E402
+from mbcbf.ground.pad import Pad, PadLoop  # noqa: E402
 from mbcbf.ground.rumble import TYPE_RUMBLE, RumbleState  # noqa: E402
-from mbcbf.ground.virtual_pad import VirtualPad  # noqa: E402
+from mbcbf.ground.virtual_pad import PumpHook, VirtualPad  # noqa: E402
 
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DZ = 0.05
+PAD_NAME = "mbcbf virtual Xbox pad"
+RELEASED = ([0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0], [0] * 11)
 
 
 def joy_deadzone_reference(raw: int, deadzone: float) -> float:
-    """joy_node.cpp, written out: shift by the unscaled deadzone, scale by -1/(1 - deadzone)/32767, clip."""
+    """joy_node.cpp, written out: shift by the unscaled deadzone, scale by -1/(1 - deadzone)/32767 (no clip)."""
     unscaled = 32767.0 * deadzone
     val = raw - unscaled if raw > unscaled else raw + unscaled if raw < -unscaled else 0.0
-    return max(-1.0, min(1.0, val * -1.0 / (1.0 - deadzone) / 32767.0))
+    return val * -1.0 / (1.0 - deadzone) / 32767.0
 
 
 @pytest.fixture()
@@ -40,9 +56,13 @@ def rig():
     pygame.quit()
 
 
-@pytest.mark.parametrize("raw", [-32768, -20000, -1000, 0, 1500, 1700, 16000, 32767])
-def test_stick_axis_matches_joy_node(raw):
-    assert stick_axis(raw, DZ) == pytest.approx(joy_deadzone_reference(raw, DZ), abs=1e-4)
+@pytest.mark.parametrize("raw", [-32768, -32767, -20000, -1000, 0, 1500, 1700, 16000, 32767])
+def test_stick_axis_matches_joy_node_clipped_to_one(raw):
+    """Equal to the joy node's value except at -32768, where the joy node gives 1.00003 and we clip to 1."""
+    ref = joy_deadzone_reference(raw, DZ)
+    assert stick_axis(raw, DZ) == pytest.approx(min(1.0, ref), abs=1e-9)
+    if raw == -32768:
+        assert ref == pytest.approx(1.0000321, abs=1e-7) and stick_axis(raw, DZ) == 1.0
 
 
 def test_deadzone_rejects_bad_values():
@@ -115,3 +135,253 @@ def test_publish_gate_autorepeat_and_coalesce():
     assert gate.should_publish(0.126, "b")      # autorepeat after 1/10 s
     quiet = PublishGate(autorepeat_rate=0.0, coalesce_interval=0.0)
     assert quiet.should_publish(0.0, 1) and not quiet.should_publish(100.0, 1) and quiet.should_publish(100.0, 2)
+
+
+# --- hot-plug inside SDL's pump -------------------------------------------------------------------------------
+# The PumpHook's Update callback runs inside SDL_JoystickUpdate, i.e. inside whichever SDL_PumpEvents the driver
+# makes; arm(k, ...) plugs or unplugs the pad inside the k-th pump from now.  Today's read() pumps once; the old
+# one pumped three times (event.get, event.pump, event.clear) and lost what the 2nd and 3rd pumps queued.
+
+@pytest.fixture()
+def hook_rig():
+    pygame.init()
+    hook = PumpHook()
+    pad = Pad(dev_name=PAD_NAME, deadzone=DZ)
+    pads = []
+    yield hook, pad, pads
+    for vpad in pads:
+        vpad.detach()
+    hook.close()
+    pad.close()
+    pygame.quit()
+
+
+def read_until_fired(hook, pad, max_reads=8):
+    """read() until the armed action has run, then once more (the cycle after it); the last reading."""
+    state = None
+    for _ in range(max_reads):
+        state = pad.read()
+        if not hook.armed:
+            break
+    assert not hook.armed, "the hook never fired"
+    if hook.error is not None:
+        raise hook.error
+    return pad.read() if state is None else state
+
+
+@pytest.mark.parametrize("k", [1, 2, 3])
+def test_pad_plugged_inside_a_pump_is_opened_and_unplugs_cleanly(hook_rig, k):
+    hook, pad, pads = hook_rig
+    assert not pad.connected  # the hook does not match dev_name
+    vpad = VirtualPad(PAD_NAME)
+    pads.append(vpad)
+    hook.arm(k, vpad.plug)
+    read_until_fired(hook, pad)
+    assert pad.connected and pad.name == PAD_NAME, f"pad plugged in pump {k} not opened: {pad.events}"
+    vpad.open()
+    vpad.set_button("y", True)
+    assert pad.read()[1][3] == 1
+    vpad.detach()  # the old driver died here: SystemError from KeyError in pygame's device map
+    assert pad.read() is None and pad.events[-1] == f"disconnected {PAD_NAME}"
+
+
+@pytest.mark.parametrize("k", [1, 2, 3])
+def test_pad_unplugged_inside_a_pump_is_noticed_and_the_next_one_opened(hook_rig, k):
+    hook, pad, pads = hook_rig
+    vpad = VirtualPad(PAD_NAME)
+    pads.append(vpad)
+    vpad.attach()
+    vpad.set_axis("lefty", -32768)
+    assert pad.read()[0][1] == 1.0 and pad.connected
+    hook.arm(k, vpad.unplug)
+    assert read_until_fired(hook, pad) is None, f"pad unplugged in pump {k} still read: {pad.events}"
+    assert pad.events[-1] == f"disconnected {PAD_NAME}"
+    vpad.release()
+    second = VirtualPad(PAD_NAME)
+    pads.append(second)
+    second.attach()
+    second.set_button("b", True)
+    state = pad.read()
+    assert state is not None and state[1][1] == 1 and state[0][1] == 0.0
+
+
+def test_pad_survives_pygame_device_map_error_and_rescans(hook_rig):
+    """A device whose arrival pygame never converted (its JOYDEVICEADDED cleared elsewhere) makes pygame's
+    event.get raise SystemError (KeyError in its instance map) when it leaves.  That read is lost, our pad's own
+    removal in it too: the driver must log it, see from SDL's device list that the pad is gone, and open it
+    again when it is back."""
+    _, pad, pads = hook_rig
+    vpad, other = VirtualPad(PAD_NAME), VirtualPad("some other pad")
+    pads.extend([vpad, other])
+    vpad.attach()
+    assert pad.read() is not None
+    other.attach()
+    pygame.event.clear()  # pygame never sees the other pad arrive
+    other.detach()
+    vpad.detach()         # removed in the same read as the event pygame chokes on
+    assert pad.read() is None and not pad.connected
+    assert any(e.startswith("SDL event read failed (SystemError") for e in pad.events), pad.events
+    assert pad.events[-1] == f"disconnected {PAD_NAME}"
+    vpad.attach()
+    vpad.set_axis("rightx", 32767)
+    state = pad.read()
+    assert state is not None and state[0][3] == pytest.approx(-1.0)
+
+
+# --- autorepeat schedule --------------------------------------------------------------------------------------
+
+class Recorder:
+    def __init__(self):
+        self.published, self.logs = [], []
+
+    def publish(self, state):
+        self.published.append(state)
+
+
+def held_stick_times(rate_hz=20.0, poll_hz=200.0, hold_s=3.0, lateness_s=0.002, seed=3):
+    """Run PadLoop on an injected clock: polls on rospy.Rate's grid 1/poll_hz, each one late by a random
+    0..lateness_s (a loaded machine), the stick held up from t = 0 for hold_s.  Publication times."""
+    pygame.init()
+    vpad = VirtualPad(PAD_NAME)
+    vpad.attach()
+    pad = Pad(dev_name=PAD_NAME, deadzone=DZ)
+    rec = Recorder()
+    loop = PadLoop(pad, PublishGate(rate_hz, 0.001), 1000, rec.publish, rec.logs.append, rec.logs.append)
+    rng = np.random.default_rng(seed)
+    times = []
+    try:
+        vpad.set_axis("lefty", -32768)
+        for i in range(int(round(hold_s * poll_hz))):
+            t = i / poll_hz + rng.uniform(0.0, lateness_s)
+            if loop.step(t) is not None:
+                times.append(t)
+        assert all(state[0][1] == 1.0 for state in rec.published)
+    finally:
+        vpad.detach()
+        pad.close()
+        pygame.quit()
+    return np.array(times)
+
+
+def test_autorepeat_held_stick_gives_60_messages_in_3_s_at_20_hz():
+    times = held_stick_times()
+    assert abs(len(times) - 60) <= 1, f"{len(times)} messages in 3 s at 20 Hz"
+    # each repeat sits on the 50 ms grid, at most one poll period plus the lateness after it
+    late = times - 0.05 * np.round(times / 0.05)
+    assert np.all(late >= -1e-12) and np.all(late <= 0.005 + 0.002 + 1e-12), late.max()
+
+
+def test_autorepeat_skips_deadlines_a_stalled_loop_missed():
+    gate = PublishGate(autorepeat_rate=20.0, coalesce_interval=0.0)
+    assert gate.should_publish(0.0, "s")
+    assert gate.should_publish(0.051, "s") and not gate.should_publish(0.099, "s")
+    assert gate.should_publish(0.230, "s")       # stalled past 0.10, 0.15, 0.20: one message, not three
+    assert not gate.should_publish(0.249, "s") and gate.should_publish(0.250, "s")  # schedule kept
+    gate.reset()
+    assert gate.should_publish(0.251, "s")       # after an unplug the first reading goes out at once
+
+
+# --- the node against a live master ---------------------------------------------------------------------------
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("localhost", 0))
+        return s.getsockname()[1]
+
+
+def run_ros_harness(out_path: str):
+    """In this process: a virtual pad and nodes/joystick's JoystickNode, plus a Joy subscriber and a feedback
+    publisher; writes what it saw to out_path (JSON)."""
+    import importlib.machinery
+    import threading
+    import types
+
+    import rospy
+    from sensor_msgs.msg import Joy, JoyFeedback, JoyFeedbackArray
+
+    pygame.init()
+    vpad = VirtualPad(PAD_NAME)
+    vpad.attach()
+    rospy.init_node("joystick")
+    rospy.set_param("~dev_name", PAD_NAME)
+    loader = importlib.machinery.SourceFileLoader("joystick_node", os.path.join(ROOT, "nodes", "joystick"))
+    module = types.ModuleType(loader.name)
+    loader.exec_module(module)
+    node = module.JoystickNode()
+    received = []
+    rospy.Subscriber("joy", Joy, lambda m: received.append((m.header.stamp.to_sec(), list(m.axes),
+                                                            list(m.buttons))), queue_size=100)
+    feedback = rospy.Publisher("joy/set_feedback", JoyFeedbackArray, queue_size=1)
+    spin = threading.Thread(target=node.spin, daemon=True)
+    spin.start()
+    out = {}
+
+    def wait(predicate, timeout):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline and not predicate():
+            time.sleep(0.01)
+        return predicate()
+
+    try:
+        out["first_joy"] = wait(lambda: received, 15.0)
+        vpad.set_axis("lefty", -32768)
+        vpad.set_button("leftshoulder", True)
+        time.sleep(0.5)
+        t0 = rospy.get_time()
+        time.sleep(3.2)
+        window = [r for r in received if t0 <= r[0] < t0 + 3.0]
+        out["held_count_3s"] = len(window)
+        out["held_states_ok"] = all(r[1][1] == 1.0 and r[2][4] == 1 for r in window)
+        out["feedback_connected"] = wait(lambda: feedback.get_num_connections() > 0, 5.0)
+        feedback.publish(JoyFeedbackArray(array=[JoyFeedback(type=JoyFeedback.TYPE_RUMBLE, id=0, intensity=0.8),
+                                                 JoyFeedback(type=JoyFeedback.TYPE_RUMBLE, id=1, intensity=0.4)]))
+        out["rumble_reached"] = wait(lambda: (52428, 26214) in vpad.rumbles, 3.0)
+        n = len(received)
+        vpad.detach()
+        time.sleep(0.6)
+        out["after_unplug"] = [r[1:] for r in received[n:]]
+        n = len(received)
+        vpad.attach()
+        out["replug_joy"] = wait(lambda: len(received) > n, 5.0)
+        out["replug_state"] = list(received[n][1:]) if len(received) > n else None
+    finally:
+        rospy.signal_shutdown("harness done")
+        spin.join(5.0)
+        out["spin_ended"] = not spin.is_alive()
+        with open(out_path, "w") as f:
+            json.dump(out, f)
+
+
+@pytest.mark.skipif(shutil.which("rosmaster") is None, reason="needs rosmaster")
+def test_node_against_a_live_master(tmp_path):
+    port = free_port()
+    env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}", ROS_HOME=str(tmp_path))
+    master = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], env=env, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.STDOUT, start_new_session=True)
+    out = tmp_path / "harness.json"
+    try:
+        proc = subprocess.run([sys.executable, os.path.abspath(__file__), "ros-harness", str(out)], env=env,
+                              capture_output=True, text=True, timeout=90)
+    finally:
+        os.killpg(master.pid, signal.SIGTERM)  # not SIGINT: a background shell's children ignore it
+        try:
+            master.wait(10)
+        except subprocess.TimeoutExpired:
+            os.killpg(master.pid, signal.SIGKILL)
+            master.wait()
+    assert proc.returncode == 0 and out.exists(), proc.stdout[-3000:] + proc.stderr[-3000:]
+    res = json.loads(out.read_text())
+    assert res["first_joy"], res
+    # real time on a loaded machine: repeats stay on their 50 ms grid, so a 3 s window holds 60 of them
+    assert abs(res["held_count_3s"] - 60) <= 2 and res["held_states_ok"], res
+    assert res["feedback_connected"] and res["rumble_reached"], res
+    assert [list(map(list, r)) for r in res["after_unplug"]] == [list(map(list, RELEASED))], res
+    assert res["replug_joy"] and res["replug_state"][0][1] == 0.0, res  # a fresh pad: stick centred
+    assert res["spin_ended"], res
+
+
+if __name__ == "__main__":
+    if len(sys.argv) == 3 and sys.argv[1] == "ros-harness":
+        run_ros_harness(sys.argv[2])
+    else:
+        sys.exit(f"usage: {sys.argv[0]} ros-harness OUT.json")

@@ -12,6 +12,7 @@ The joy node (joystick_drivers) publishes axes in [-1, 1] with stick up and stic
 SDL reports stick axes with up and left negative (int16, -32768..32767), GameController triggers in 0..32767
 and hats as (x, y) with right and up positive.
 """
+import math
 from typing import List, Sequence, Tuple
 
 AXIS_MAX = 32767.0
@@ -44,7 +45,11 @@ def apply_deadzone(value: float, deadzone: float) -> float:
 
 
 def stick_axis(raw: float, deadzone: float) -> float:
-    """SDL stick axis (int16, up/left negative) -> joy axis in [-1, 1], up/left positive."""
+    """SDL stick axis (int16, up/left negative) -> joy axis in [-1, 1], up/left positive.
+
+    Clipped to [-1, 1]: at raw -32768 (int16 reaches one step further down than up) the joy node gives
+    (32768 - 32767 dz) / (32767 (1 - dz)) = 1.00003 for dz = 0.05; here it is 1.0, as sensor_msgs/Joy's
+    documented range and the teleop's scale (full stick = v_max) expect."""
     return apply_deadzone(-max(-1.0, raw / AXIS_MAX), deadzone)
 
 
@@ -102,22 +107,38 @@ def neutral_state(n_axes: int, n_buttons: int, xbox: bool) -> Tuple[List[float],
 
 
 class PublishGate:
-    """When to publish a Joy: on a change once coalesce_interval has passed since the last publication, and
-    every 1/autorepeat_rate seconds otherwise (autorepeat_rate 0: only on change), as the joy node does."""
+    """When to publish a Joy, as the joy node decides: a change once coalesce_interval has passed since the
+    last publication, and otherwise a repeat every 1/autorepeat_rate seconds (autorepeat_rate 0: only on
+    change).
+
+    Repeats run on a fixed schedule: each deadline is one period after the previous deadline (or after the
+    last change published), not after the poll that happened to meet it, so polling at poll_rate delays
+    single repeats by up to one poll period but never stretches the period (20 Hz stays 20 Hz, not 18-19 Hz).
+    Deadlines a stalled loop missed altogether are skipped, not sent in a burst.
+    """
 
     def __init__(self, autorepeat_rate: float, coalesce_interval: float):
         if autorepeat_rate < 0.0 or coalesce_interval < 0.0:
             raise ValueError(f"autorepeat_rate and coalesce_interval must be >= 0; got {autorepeat_rate}, "
                              f"{coalesce_interval}")
-        self.period = 1.0 / autorepeat_rate if autorepeat_rate > 0.0 else float("inf")
+        self.period = 1.0 / autorepeat_rate if autorepeat_rate > 0.0 else math.inf
         self.coalesce_interval = coalesce_interval
-        self._last_t = -float("inf")
+        self.reset()
+
+    def reset(self):
+        """Forget the last publication (after an unplug): the next reading is published at once."""
+        self._last_t = -math.inf
         self._last_state = None
+        self._deadline = math.inf
 
     def should_publish(self, t: float, state: object) -> bool:
         """t: time [s]; state: any comparable reading.  Records a publication when it returns True."""
-        changed = state != self._last_state
-        due = (changed and t - self._last_t >= self.coalesce_interval) or t - self._last_t >= self.period
-        if due:
-            self._last_t, self._last_state = t, state
-        return due
+        if state != self._last_state and t - self._last_t >= self.coalesce_interval:
+            self._deadline = t + self.period
+        elif t >= self._deadline:
+            # next deadline: the first one on this schedule after t (skips those a stall missed)
+            self._deadline += self.period * (math.floor((t - self._deadline) / self.period) + 1)
+        else:
+            return False
+        self._last_t, self._last_state = t, state
+        return True

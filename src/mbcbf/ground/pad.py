@@ -1,42 +1,64 @@
 """The pad as SDL (pygame 2) sees it: hot-plug, GameController mapping when SDL has one, and rumble.
 
-No rospy here: ``nodes/joystick`` polls ``Pad.read()`` and publishes what it returns.  Set SDL_VIDEODRIVER
-(e.g. "dummy") before importing when there is no display.
+No rospy here: ``nodes/joystick`` runs ``PadLoop.step`` at poll_rate and publishes what it hands over.  Set
+SDL_VIDEODRIVER (e.g. "dummy") before importing when there is no display.
+
+Hot-plug: SDL notices devices while it pumps (SDL_PumpEvents, which runs SDL_JoystickUpdate and the drivers'
+device detection) and queues JOYDEVICEADDED/REMOVED then.  Each cycle makes exactly one read of SDL's queue,
+``pygame.event.get()``: one pump, then every queued event taken and looked at.  There is no second pump
+followed by a clear, so no device event can be queued by a pump and then thrown away unread.  pygame's own
+bookkeeping can still fail on a device event (``SystemError`` from a ``KeyError`` in its instance map when
+it never saw the device arrive); the read is then logged, whatever else that read held is lost, and the pad
+list is checked directly instead: ours still attached, or else a scan for a new one.  While no pad is open
+the device list is scanned again whenever its count changes, a device arrives, or ``rescan_interval`` has
+passed.
 """
+import math
 import os
-from typing import List, Optional, Tuple
+import threading
+import time
+from typing import Callable, Iterable, List, Optional, Tuple
 
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 import pygame  # noqa: E402
 from pygame._sdl2 import controller as sdl_controller  # noqa: E402
 
-from .joymap import SDL_AXIS, SDL_BUTTON, neutral_state, raw_state, xbox_state  # noqa: E402
+from .joymap import SDL_AXIS, SDL_BUTTON, PublishGate, neutral_state, raw_state, xbox_state  # noqa: E402
+from .rumble import RumbleState  # noqa: E402
 
 State = Tuple[List[float], List[int]]
+# What pygame raises from its event and device calls when SDL and its own bookkeeping disagree.
+SDL_ERRORS = (pygame.error, SystemError, KeyError)
 
 
 class Pad:
     """The first SDL joystick whose name contains ``dev_name`` ("" matches any).
 
     read() returns the joy-convention (axes, buttons) or None while no pad is connected; ``events`` collects
-    "connected <name>" / "disconnected <name>" strings for the node to log.
+    "connected <name>" / "disconnected <name>" / "SDL event read failed ..." strings for the node to log.
+    clock: monotonic seconds, for rescan_interval.
     """
 
-    def __init__(self, dev_name: str = "", deadzone: float = 0.05, prefer_controller: bool = True):
+    def __init__(self, dev_name: str = "", deadzone: float = 0.05, prefer_controller: bool = True,
+                 rescan_interval: float = 1.0, clock: Callable[[], float] = time.monotonic):
+        if rescan_interval <= 0.0:
+            raise ValueError(f"rescan_interval must be > 0; got {rescan_interval}")
         self.dev_name = dev_name
         self.deadzone = deadzone
         self.prefer_controller = prefer_controller
+        self.rescan_interval = rescan_interval
+        self.clock = clock
         self.joystick = None
         self.controller = None
         self.name = ""
         self.events: List[str] = []
         self._neutral: Optional[State] = None
+        self._scanned_count = -1
+        self._scanned_at = -math.inf
         pygame.init()
         pygame.joystick.init()
         sdl_controller.init()
-        for index in range(pygame.joystick.get_count()):
-            if self._open(index):
-                break
+        self._scan()
 
     @property
     def connected(self) -> bool:
@@ -48,10 +70,15 @@ class Pad:
         return self._neutral
 
     def _open(self, index: int) -> bool:
-        joystick = pygame.joystick.Joystick(index)
-        if self.dev_name and self.dev_name not in joystick.get_name():
+        try:
+            joystick = pygame.joystick.Joystick(index)
+            name = joystick.get_name()
+        except SDL_ERRORS:  # gone between the count and the open
             return False
-        self.joystick, self.name = joystick, joystick.get_name()
+        if self.dev_name and self.dev_name not in name:
+            joystick.quit()  # not ours: give SDL's reference back
+            return False
+        self.joystick, self.name = joystick, name
         if self.prefer_controller and sdl_controller.is_controller(index):
             self.controller = sdl_controller.Controller(index)
         axes, buttons = self._reading()
@@ -65,15 +92,47 @@ class Pad:
             self.controller.quit()
         self.joystick = self.controller = None
 
+    def _scan(self):
+        """Open the first matching pad SDL lists (only while none is open)."""
+        count = pygame.joystick.get_count()
+        self._scanned_count, self._scanned_at = count, self.clock()
+        for index in range(count):
+            if self._open(index):
+                return
+
+    def _attached(self) -> bool:
+        """Whether SDL still lists our pad (asked directly, for when its events may have been lost)."""
+        if self.controller is not None:
+            return bool(self.controller.attached())
+        ours = self.joystick.get_instance_id()
+        try:
+            return any(pygame.joystick.Joystick(i).get_instance_id() == ours
+                       for i in range(pygame.joystick.get_count()))
+        except SDL_ERRORS:
+            return False
+
     def _handle_events(self):
-        for event in pygame.event.get((pygame.JOYDEVICEADDED, pygame.JOYDEVICEREMOVED)):
+        """The one read of SDL's queue this cycle (see the module docstring), then hot-plug bookkeeping."""
+        try:
+            events = pygame.event.get()  # one SDL_PumpEvents, then every queued event
+        except SDL_ERRORS as exc:
+            self.events.append(f"SDL event read failed ({type(exc).__name__}: {exc}; cause "
+                               f"{exc.__cause__ or exc.__context__!r}); checking the pad list directly")
+            if self.connected and not self._attached():
+                self._close()
+            if not self.connected:
+                self._scan()
+            return
+        arrived = False
+        for event in events:
             if event.type == pygame.JOYDEVICEREMOVED and self.connected \
                     and event.instance_id == self.joystick.get_instance_id():
                 self._close()
-            elif event.type == pygame.JOYDEVICEADDED and not self.connected:
-                self._open(event.device_index)
-        pygame.event.pump()
-        pygame.event.clear()
+            elif event.type == pygame.JOYDEVICEADDED:
+                arrived = True
+        if not self.connected and (arrived or pygame.joystick.get_count() != self._scanned_count
+                                   or self.clock() - self._scanned_at >= self.rescan_interval):
+            self._scan()
 
     def _reading(self) -> State:
         if self.controller is not None:
@@ -94,13 +153,75 @@ class Pad:
         """Drive the motors (intensities in [0, 1]) for duration_ms; (0, 0) stops them.  False if unsupported."""
         if not self.connected:
             return False
-        if strong == 0.0 and weak == 0.0:
-            self.joystick.stop_rumble()
-            return True
-        return bool(self.joystick.rumble(strong, weak, duration_ms))
+        try:
+            if strong == 0.0 and weak == 0.0:
+                self.joystick.stop_rumble()
+                return True
+            return bool(self.joystick.rumble(strong, weak, duration_ms))
+        except SDL_ERRORS:
+            return False
 
     def close(self):
         if self.connected:
             self._close()
         sdl_controller.quit()
         pygame.joystick.quit()
+
+
+class PadLoop:
+    """One poll cycle of the pad driver, without rospy (nodes/joystick calls step() at poll_rate).
+
+    publish(state) sends a Joy; info(text) and warn(text) log.  Unplugged: the released reading is published
+    once and the loop waits for a pad.  Rumble requests (request_rumble, from any thread) are applied in
+    step(), so that SDL is used from one thread only.
+    """
+
+    def __init__(self, pad: Pad, gate: PublishGate, rumble_ms: int, publish: Callable[[State], None],
+                 info: Callable[[str], None], warn: Callable[[str], None]):
+        self.pad, self.gate, self.rumble_ms = pad, gate, rumble_ms
+        self.publish, self.info, self.warn = publish, info, warn
+        self.rumble = RumbleState()
+        self._rumble_pending = False
+        self._lock = threading.Lock()  # request_rumble runs in a subscriber thread
+        self.was_connected = pad.connected
+        self.rumble_failed = False  # set when the pad refused a rumble; the node clears it when it has warned
+
+    def request_rumble(self, feedback: Iterable[Tuple[int, int, float]]):
+        """feedback: sensor_msgs/JoyFeedback (type, id, intensity) triples."""
+        with self._lock:
+            self.rumble.update(feedback)
+            self._rumble_pending = True
+
+    def _log_events(self):
+        for event in self.pad.events:
+            (self.info if event.startswith("connected") else self.warn)(event)
+        self.pad.events.clear()
+
+    def _apply_rumble(self):
+        with self._lock:
+            if not self._rumble_pending:
+                return
+            self._rumble_pending = False
+            strong, weak = self.rumble.strong, self.rumble.weak
+        if not self.pad.rumble(strong, weak, self.rumble_ms):
+            self.rumble_failed = True
+
+    def step(self, t: float) -> Optional[State]:
+        """t: time [s] (the node's clock).  Returns the state published this cycle, or None."""
+        state = self.pad.read()
+        self._log_events()
+        if state is None:
+            published = None
+            if self.was_connected and self.pad.neutral is not None:
+                self.warn("pad unplugged; published the released state, waiting for it to return")
+                published = self.pad.neutral
+                self.publish(published)
+            self.was_connected = False
+            self.gate.reset()
+            return published
+        self.was_connected = True
+        self._apply_rumble()
+        if self.gate.should_publish(t, state):
+            self.publish(state)
+            return state
+        return None
