@@ -143,17 +143,23 @@ def test_publish_gate_autorepeat_and_coalesce():
 # one pumped three times (event.get, event.pump, event.clear) and lost what the 2nd and 3rd pumps queued.
 
 @pytest.fixture()
-def hook_rig():
+def vpads():
+    """pygame initialised; virtual pads appended to the list are unplugged afterwards."""
     pygame.init()
-    hook = PumpHook()
-    pad = Pad(dev_name=PAD_NAME, deadzone=DZ)
     pads = []
-    yield hook, pad, pads
+    yield pads
     for vpad in pads:
         vpad.detach()
+    pygame.quit()
+
+
+@pytest.fixture()
+def hook_rig(vpads):
+    hook = PumpHook()
+    pad = Pad(dev_name=PAD_NAME, deadzone=DZ)
+    yield hook, pad, vpads
     hook.close()
     pad.close()
-    pygame.quit()
 
 
 def read_until_fired(hook, pad, max_reads=8):
@@ -214,7 +220,14 @@ def test_pad_survives_pygame_device_map_error_and_rescans(hook_rig):
     vpad, other = VirtualPad(PAD_NAME), VirtualPad("some other pad")
     pads.extend([vpad, other])
     vpad.attach()
+    vpad.set_button("a", True)
     assert pad.read() is not None
+    other.attach()
+    pygame.event.clear()
+    other.detach()        # pygame chokes on this one alone: our pad is still there and stays open
+    state = pad.read()
+    assert state is not None and state[1][0] == 1 and pad.connected
+    assert pad.events[-1].startswith("SDL event read failed (SystemError"), pad.events
     other.attach()
     pygame.event.clear()  # pygame never sees the other pad arrive
     other.detach()
@@ -226,6 +239,33 @@ def test_pad_survives_pygame_device_map_error_and_rescans(hook_rig):
     vpad.set_axis("rightx", 32767)
     state = pad.read()
     assert state is not None and state[0][3] == pytest.approx(-1.0)
+
+
+def test_disconnected_pad_rescans_when_its_arrival_event_was_lost(vpads):
+    """No JOYDEVICEADDED at all (taken from the queue elsewhere): found when the device count changes, or at
+    the latest after rescan_interval (here an unplug and a plug in one lost window keep the count)."""
+    pads = vpads
+    now = [0.0]
+    pad = Pad(dev_name=PAD_NAME, deadzone=DZ, rescan_interval=1.0, clock=lambda: now[0])
+    try:
+        other, first, second = VirtualPad("some other pad"), VirtualPad(PAD_NAME), VirtualPad(PAD_NAME)
+        pads.extend([other, first, second])
+        other.attach()
+        assert pad.read() is None
+        first.attach()
+        pygame.event.clear()
+        assert pad.read() is not None          # the count went up
+        first.detach()
+        assert pad.read() is None
+        other.detach()
+        second.attach()
+        pygame.event.clear()                    # count unchanged, no event
+        now[0] = 0.5
+        assert pad.read() is None
+        now[0] = 1.0
+        assert pad.read() is not None and pad.events[-1].startswith(f"connected {PAD_NAME}")
+    finally:
+        pad.close()
 
 
 # --- autorepeat schedule --------------------------------------------------------------------------------------
