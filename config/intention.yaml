@@ -3,7 +3,10 @@
 
 # gamma_t, the 12 features of one step: [x, y, z, theta, xdot, ydot, zdot, thetadot, v_des, w_des, h(x), h(x_g)].
 features:
-  frame: obstacle         # "obstacle": x, y (and xdot, ydot) relative to the nearest obstacle; "inertial": as measured (paper)
+  frame: robot            # "robot": the nearest obstacle seen from the robot (R(-theta) (p_o - p), its bearing, the
+                          # relative velocity in the robot's axes): invariant to the world frame, so a model trained
+                          # in one place and heading works in any other; "obstacle": x, y (and xdot, ydot) relative
+                          # to the nearest obstacle in world axes; "inertial": as measured (the paper)
   goal_horizon: 1.0       # x_g = u_des held and integrated along the unicycle for this long [s]
   h_clip: 10.0            # h(x) and h(x_g) are clipped to at most this [m]; without obstacles both equal it
 
@@ -11,10 +14,12 @@ features:
 dataset:
   rate: 20.0              # feature rate [Hz]; runs are resampled to it (zero-order hold)
   window: 15              # H + 1 steps per window (0.75 s at 20 Hz, the paper's choice)
-  stride: 1               # feature steps between the ends of consecutive windows
+  stride: 2               # feature steps between the ends of consecutive windows (2: half the windows, nearly the
+                          # same information: neighbours overlap in 14 of 15 steps)
   latency: 0.1            # labels are shifted back in time by this much [s] (paper: covers the QP's solve time)
   val_fraction: 0.2       # fraction of the EPISODES held out for validation (split by episode, never by window)
   seed: 0                 # seed of that split
+  min_val_episodes: 5     # fewer validation episodes than this -> a warning (its accuracy says little)
 
 # LSTM-DNN (paper's parameters).
 model:
@@ -36,6 +41,10 @@ training:
   weight_decay: 0.0       # Adam's L2 penalty
   seed: 0                 # torch seed (weights, dropout, batch order)
   threads: 1              # torch threads while training (2 threads ran slower on the shared 2-core CI machine)
+  patience: 6             # early stopping: stop after this many epochs without a lower validation loss (0: off);
+                          # the weights of the best epoch are kept either way
+  mirror: true            # flip each training window in y (y, theta, ydot, thetadot, w_des negated) with
+                          # probability 1/2 each epoch: the mirror is an exact symmetry of the task and its labels
 
 # Run time: kappa(t+1) = argmax R, with optional hysteresis.
 predictor:
@@ -46,18 +55,25 @@ predictor:
                           # then least intervention is requested (mbcbf.intention.guard). 0 turns it off
   blocked_hold: 1.0       # how long a block hands the choice to least intervention [s]
 
-# Synthetic data: mbcbf.sim random scenarios with their scripted drivers (labels = the driver's intention).
+# Synthetic training data: family "base" of mbcbf.intention.families (random scenarios with their scripted drivers,
+# and random plans of the scripted pad driver); labels = the driver's intention.
 simdata:
-  episodes: 360           # number of episodes
+  episodes: 300           # number of episodes
   seed: 1000              # episode i uses seed + i (geometry, driver noise); `mbcbf eval` uses seeds 0..n-1
-  duration: 15.0          # cap on the episode length [s]; episodes also end at the goal
+  duration: 15.0          # cap on a random-scenario episode [s]; they also end at the goal (plans run their legs)
   labels: driver          # the simulated button: "driver" = the intention's backup (mbcbf.sim.drivers LABELS);
                           # "hindsight" = mbcbf.sim.labels' hindsight label (about 5x slower to generate)
-  kinds:                  # random-scenario kind: episodes per cycle (these give each backup about 1/3 of the windows)
-    pass-left: 1
-    pass-right: 1
-    go-around: 1
-    moving-obstacle: 1
-    change-mind: 1
-    approach-and-stop: 16
-    reverse-away: 24
+  kinds:                  # per cycle (interleaved): random-scenario kind, or "plan" (5 random legs of the scripted pad
+    pass-left: 1          # driver round one cone, as launch/collect.launch drives); moving-obstacle and go-around
+    pass-right: 1         # are left out: they are the held-out families "moving" and "two-obstacles"
+    change-mind: 2
+    approach-and-stop: 10
+    reverse-away: 12
+    plan: 3
+
+# Evaluation by held-out family (`mbcbf intent dataset --source families`; mbcbf.intention.families).
+families:
+  names: held-out         # "held-out" (all but base), "all", or a comma-separated list of family names
+  episodes: 16            # episodes per family
+  seed: 50000             # episode i of a family uses seed + i (never a training seed)
+  duration: 15.0          # cap on a random-scenario episode [s]

@@ -63,21 +63,38 @@ def test_bag_to_episode(tmp_path):
     _write(path, np.arange(0.0, 2.0, 0.02))
     (ep,) = episodes_from_bag(str(path), dataset=DatasetConfig(rate=20.0))
     assert ep.name == "run"
-    start = T0 + 0.01  # the first command
-    np.testing.assert_allclose(ep.t, start + np.arange(len(ep.t)) / 20.0)
-    assert len(ep.t) == 40  # grid 0.01 .. 1.96 s within the odometry (last at 1.98 s)
-    # step k: latest odom at or before t_k; world velocity = yaw-rotated body twist = (0, 0.5)
-    k = 10
-    t_rel = ep.t[k] - T0
-    t_odom = math.floor(t_rel / 0.02 + 1e-6) * 0.02
-    obs_t0 = 1.0 if t_rel >= 1.0 else 0.0
-    obstacle = Obstacle(3.0, 0.0, 0.0, 0.2, 0.5).at(t_rel - obs_t0)
-    expected = features(_pose(t_odom), [0.0, 0.5, 0.0, 0.1], [0.5, 0.1], [obstacle], FeatureConfig())
-    np.testing.assert_allclose(ep.gamma[k], expected, atol=1e-9)
+    # feature steps: the first odometry at or after each 0.05 s grid point (the grid starts at the first
+    # odometry, t = 0); t = 0 itself is dropped because no command has been seen yet (the first at 0.01 s)
+    due = sorted({round(math.ceil(round(0.05 * n / 0.02, 6)) * 0.02, 6) for n in range(40)} - {0.0})
+    due = [t for t in due if t <= 1.98 + 1e-9]
+    np.testing.assert_allclose(ep.t - T0, due, atol=1e-6)
+    for k in (0, 10, len(due) - 1):
+        t_rel = ep.t[k] - T0
+        obs_t0 = 1.0 if t_rel >= 1.0 - 1e-9 else 0.0
+        obstacle = Obstacle(3.0, 0.0, 0.0, 0.2, 0.5).at(t_rel - obs_t0)
+        # world velocity = the body twist rotated by the heading +y: (0, 0.5), yaw rate 0.1
+        expected = features(_pose(t_rel), [0.0, 0.5, 0.0, 0.1], [0.5, 0.1], [obstacle], FeatureConfig())
+        np.testing.assert_allclose(ep.gamma[k], expected, atol=1e-6)
     # labels: none before the first press, then held
     t = ep.t - T0
     np.testing.assert_array_equal(ep.label, np.where(t < 0.5, -1, np.where(t < 1.5, 1, 2)))
     assert set(ep.active.tolist()) == {1}
+
+
+def test_stale_command_counts_as_zero(tmp_path):
+    path = tmp_path / "stale.bag"
+    with rosbag.Bag(str(path), "w") as bag:
+        stamp = lambda t: genpy.Time.from_sec(T0 + t)  # noqa: E731
+        cmd = Twist()
+        cmd.linear.x = 0.5
+        bag.write("/mbcbf/cmd_vel_desired", cmd, stamp(0.0))  # then the driver goes silent
+        arr = ObstacleArray(obstacles=[ObstacleMsg(x=3.0, y=0.0, vx=0.0, vy=0.0, radius=0.5)])
+        bag.write("/mbcbf/obstacles", arr, stamp(0.0))
+        for t in np.arange(0.0, 1.5, 0.02):
+            bag.write("/mbcbf/odom", _odom(t), stamp(t))
+    (ep,) = episodes_from_bag(str(path))
+    t = ep.t - T0
+    np.testing.assert_array_equal(ep.gamma[:, 8], np.where(t <= 0.5 + 1e-9, 0.5, 0.0))
 
 
 def test_gap_splits_episodes_and_missing_topic(tmp_path):

@@ -67,17 +67,24 @@ def test_zoh_indices():
 def test_split_by_episode_keeps_episodes_whole():
     eps = [_episode(f"e{i}", 30 + i, np.full(30 + i, i % 3), offset=1000 * i) for i in range(10)]
     ws = make_windows(eps, DatasetConfig())
-    tr, va = split_by_episode(ws, 0.3, seed=4)
+    with pytest.warns(UserWarning, match="only 3 of 10 episodes"):
+        tr, va = split_by_episode(ws, 0.3, seed=4)
     assert len(tr) + len(va) == len(ws)
     assert set(tr.episode.tolist()).isdisjoint(va.episode.tolist())
     assert len(set(va.episode.tolist())) == 3
     # every window of a validation episode is in the validation set
     for k in set(va.episode.tolist()):
         assert np.sum(va.episode == k) == np.sum(ws.episode == k)
-    tr2, va2 = split_by_episode(ws, 0.3, seed=4)
+    tr2, va2 = split_by_episode(ws, 0.3, seed=4, min_val_episodes=3)  # no warning at the threshold
     np.testing.assert_array_equal(va.episode, va2.episode)
-    with pytest.raises(ValueError, match="2 episodes"):
-        split_by_episode(make_windows(eps[:1]), 0.2)
+
+
+@pytest.mark.parametrize("n_eps", [1, 2])
+def test_split_never_raises_the_validation_share(n_eps):
+    """0.2 of 2 episodes is no episode: a clear error, never a silent 50 % split."""
+    eps = [_episode(f"e{i}", 30, np.full(30, i % 3), offset=1000 * i) for i in range(n_eps)]
+    with pytest.raises(ValueError, match="too few episodes.*--val-data"):
+        split_by_episode(make_windows(eps), 0.2)
 
 
 def test_normalisation_and_save_load(tmp_path):

@@ -17,7 +17,8 @@ def test_names_and_order():
 def test_straight_goal_relative_to_nearest_obstacle():
     # robot at (1, 2, 0.5), heading 0, driving at 0.5 m/s; obstacles at (4, 2) r=1 and (1, 8) r=0.5.
     near, far = Obstacle(4.0, 2.0, radius=1.0), Obstacle(1.0, 8.0, radius=0.5)
-    g = features([1.0, 2.0, 0.5, 0.0], [0.5, 0.0, 0.1, 0.0], [0.5, 0.0], [far, near], FeatureConfig(goal_horizon=1.0))
+    g = features([1.0, 2.0, 0.5, 0.0], [0.5, 0.0, 0.1, 0.0], [0.5, 0.0], [far, near],
+                 FeatureConfig(frame="obstacle", goal_horizon=1.0))
     # relative position (1-4, 2-2); h = 3 - 1 = 2; x_g = (1.5, 2) -> h(x_g) = 2.5 - 1 = 1.5
     np.testing.assert_allclose(g, [-3.0, 0.0, 0.5, 0.0, 0.5, 0.0, 0.1, 0.0, 0.5, 0.0, 2.0, 1.5], atol=1e-12)
 
@@ -37,14 +38,14 @@ def test_arc_goal_and_inertial_frame():
 def test_moving_obstacle_velocity_and_goal_time():
     # obstacle at (5, 0) moving at -1 m/s: after the 1 s goal horizon it is at (4, 0).
     o = Obstacle(5.0, 0.0, vx=-1.0, radius=0.5)
-    g = features([0, 0, 0, 0], [1.0, 0, 0, 0], [1.0, 0.0], [o], FeatureConfig())
+    g = features([0, 0, 0, 0], [1.0, 0, 0, 0], [1.0, 0.0], [o], FeatureConfig(frame="obstacle"))
     assert g[4] == pytest.approx(1.0 - (-1.0))  # xdot relative to the obstacle's velocity
     assert g[10] == pytest.approx(4.5)
     assert g[11] == pytest.approx(abs(1.0 - 4.0) - 0.5)
 
 
 def test_no_obstacles_clip_and_wrap():
-    g = features([1, 2, 0, 3 * math.pi], [0, 0, 0, 0], [0, 0], [], FeatureConfig(h_clip=7.0))
+    g = features([1, 2, 0, 3 * math.pi], [0, 0, 0, 0], [0, 0], [], FeatureConfig(frame="obstacle", h_clip=7.0))
     assert g[0] == 1.0 and g[1] == 2.0
     assert g[3] == pytest.approx(math.pi)
     assert g[10] == 7.0 and g[11] == 7.0
@@ -70,3 +71,59 @@ def test_bad_config():
         FeatureConfig(frame="body")
     with pytest.raises(ValueError, match="goal_horizon"):
         FeatureConfig(goal_horizon=0.0)
+
+
+def test_robot_frame_by_hand():
+    # robot at (1, 1) heading +y (theta = pi/2) at 0.5 m/s; obstacle at (0, 3) r = 0.5 moving at vx = 0.2.
+    # Seen from the robot the obstacle is 2 m ahead and 1 m to the left (-x): (2, 1), bearing atan2(1, 2).
+    # Relative velocity (0 - 0.2, 0.5 - 0) in the world = (-0.2, 0.5) -> body (0.5, 0.2).
+    o = Obstacle(0.0, 3.0, vx=0.2, radius=0.5)
+    g = features([1.0, 1.0, 0.0, math.pi / 2], [0.0, 0.5, 0.0, 0.3], [0.5, 0.3], [o], FeatureConfig(frame="robot"))
+    np.testing.assert_allclose(g[[0, 1, 3, 4, 5, 7]], [2.0, 1.0, math.atan2(1.0, 2.0), 0.5, 0.2, 0.3], atol=1e-12)
+    assert g[10] == pytest.approx(math.sqrt(5.0) - 0.5)
+    # far away (|d| > h_clip) the obstacle's direction is kept and its distance clipped; none = h_clip ahead
+    far = features([0, 0, 0, 0], [0, 0, 0, 0], [0, 0], [Obstacle(0.0, 50.0)], FeatureConfig(frame="robot", h_clip=7.0))
+    np.testing.assert_allclose(far[[0, 1, 3]], [0.0, 7.0, math.pi / 2], atol=1e-12)
+    none = features([0, 0, 0, 1.0], [0, 0, 0, 0], [0, 0], [], FeatureConfig(frame="robot", h_clip=7.0))
+    np.testing.assert_allclose(none[[0, 1, 3]], [7.0, 0.0, 0.0], atol=1e-12)
+
+
+def _scene(rng):
+    pose = np.array([rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-0.2, 0.2), rng.uniform(-3, 3)])
+    vel = np.array([rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-0.1, 0.1), rng.uniform(-1.5, 1.5)])
+    u = np.array([rng.uniform(-1, 1), rng.uniform(-1.5, 1.5)])
+    obs = [Obstacle(rng.uniform(-6, 6), rng.uniform(-6, 6), rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5),
+                    rng.uniform(0.3, 1.0)) for _ in range(int(rng.integers(1, 4)))]
+    return pose, vel, u, obs
+
+
+def test_robot_frame_is_invariant_to_the_world_frame():
+    """Rotating and translating the whole scene (robot, its velocity, obstacles) leaves gamma unchanged."""
+    rng = np.random.default_rng(0)
+    cfg = FeatureConfig(frame="robot")
+    for _ in range(50):
+        pose, vel, u, obs = _scene(rng)
+        a, shift = rng.uniform(-math.pi, math.pi), rng.uniform(-20, 20, 2)
+        c, s = math.cos(a), math.sin(a)
+        rot = lambda x, y: (c * x - s * y, s * x + c * y)  # noqa: E731
+        px, py = rot(pose[0], pose[1])
+        pose2 = [px + shift[0], py + shift[1], pose[2], pose[3] + a]
+        vel2 = [*rot(vel[0], vel[1]), vel[2], vel[3]]
+        obs2 = [Obstacle(*(np.array(rot(o.x, o.y)) + shift), *rot(o.vx, o.vy), o.radius) for o in obs]
+        np.testing.assert_allclose(features(pose2, vel2, u, obs2, cfg), features(pose, vel, u, obs, cfg), atol=1e-9)
+
+
+@pytest.mark.parametrize("frame", ["robot", "obstacle", "inertial"])
+def test_mirror_is_the_gamma_of_the_mirrored_scene(frame):
+    """mirror(gamma) equals gamma computed from the scene mirrored in y (y, theta, ydot, thetadot, w negated)."""
+    from mbcbf.intention.features import mirror
+
+    rng = np.random.default_rng(1)
+    cfg = FeatureConfig(frame=frame)
+    for _ in range(50):
+        pose, vel, u, obs = _scene(rng)
+        m_pose = [pose[0], -pose[1], pose[2], -pose[3]]
+        m_vel = [vel[0], -vel[1], vel[2], -vel[3]]
+        m_obs = [Obstacle(o.x, -o.y, o.vx, -o.vy, o.radius) for o in obs]
+        np.testing.assert_allclose(features(m_pose, m_vel, [u[0], -u[1]], m_obs, cfg),
+                                   mirror(features(pose, vel, u, obs, cfg)), atol=1e-9)

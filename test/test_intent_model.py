@@ -81,11 +81,38 @@ def test_training_learns_a_separable_toy_problem():
     assert len(hist.val_acc) == 4 and hist.val_acc[-1] > 0.95
     assert hist.train_loss[-1] < hist.train_loss[0]
     acc, C = evaluate_model(model, va)
-    assert acc == pytest.approx(hist.val_acc[-1])
+    assert acc == pytest.approx(hist.val_acc[hist.best_epoch - 1])
     assert C.sum() == len(va) and np.trace(C) == round(acc * len(va))
     # seeded: a second run gives the same curves
     _, hist2 = train(tr, va, training=TrainConfig(epochs=4, batch_size=64, lr=3e-3), progress=False)
     np.testing.assert_allclose(hist2.val_loss, hist.val_loss, rtol=1e-6)
+
+
+def test_best_checkpoint_is_kept_and_training_stops_early():
+    """Validation labels that contradict training: validation loss grows as training learns, so the kept weights
+    are those of the best epoch (their validation loss, recomputed, is the curve's minimum) and training stops
+    ``patience`` epochs after it."""
+    from mbcbf.intention.train import evaluate
+
+    rng = np.random.default_rng(2)
+    tr, va = _toy(600, rng), _toy(200, rng, episode0=1000)
+    va.y = (va.y + 1) % 3  # the wrong class everywhere
+    cfg = TrainConfig(epochs=30, batch_size=64, lr=3e-3, patience=3)
+    model, hist = train(tr, va, training=cfg, progress=False)
+    assert hist.stopped_early and len(hist.val_loss) == hist.best_epoch + 3 < 30
+    assert hist.val_loss[-1] > min(hist.val_loss)
+    Xn = torch.from_numpy(model.normalise(va.X))
+    loss, acc, _ = evaluate(model.net, Xn, torch.from_numpy(va.y))
+    assert loss == pytest.approx(min(hist.val_loss), rel=1e-5)
+    assert model.meta["best_epoch"] == hist.best_epoch and model.meta["val_accuracy"] == pytest.approx(acc)
+
+
+def test_no_validation_windows_warns_and_keeps_the_last_epoch():
+    rng = np.random.default_rng(3)
+    tr = _toy(200, rng)
+    with pytest.warns(UserWarning, match="no validation windows"):
+        _, hist = train(tr, tr.subset(np.zeros(len(tr), bool)), training=TrainConfig(epochs=2), progress=False)
+    assert hist.best_epoch == 2
 
 
 def test_confusion_matrix():

@@ -1,4 +1,4 @@
-"""Switching law with hysteresis, the rolling buffer and the feature-rate grid (mbcbf.intention.predictor)."""
+"""Switching law with hysteresis and the rolling buffer (mbcbf.intention.predictor); the grid: test_intent_runtime."""
 import numpy as np
 import pytest
 
@@ -58,18 +58,3 @@ def test_buffer_fills_before_the_model_is_asked():
     np.testing.assert_array_equal(model.windows[-1][:, 2], [6, 7, 8])
     np.testing.assert_array_equal(p.buffer[:, 2], [6, 7, 8])
     assert p.choice == 2
-
-
-def test_step_pushes_at_the_feature_rate():
-    model = ScriptedRewards(window=2, rate=20.0)
-    p = Predictor(model)
-    t = np.arange(0, 1.0, 0.02)  # 50 Hz control steps for 1 s
-    pushes = 0
-    for tk in t:
-        due = p.due(tk)
-        p.step(tk, [0, 1, 0, 0], [0, 0, 0, 0], [1.0, 0.0], [])
-        pushes += due
-    assert pushes == 20  # 20 Hz over 1 s
-    # the features are those of features(): v_des, w_des land in columns 8, 9; the rewards read 0, 1, 2
-    assert model.windows[-1].shape == (2, 12)
-    np.testing.assert_allclose(model.windows[-1][-1][8:10], [1.0, 0.0])

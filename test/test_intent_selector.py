@@ -6,24 +6,44 @@ from mbcbf.intention.model import ModelLoadError
 from mbcbf.intention.selector import DEFAULT_MODEL, LearnedSelector
 from mbcbf.sim import SelectorContext, make_selector, random_scenario, run_episode
 
+class Requests:
+    """Wraps a selector and keeps what it requested (the supervisor's own law may change what it runs)."""
+
+    def __init__(self, inner):
+        self.inner, self.initial, self.requests = inner, inner.initial, []
+
+    def reset(self):
+        self.inner.reset()
+
+    def choose(self, *args):
+        self.requests.append(self.inner.choose(*args))
+        return self.requests[-1]
+
+
+def _learned(filt):
+    return Requests(make_selector("learned", SelectorContext(filt)))
+
+
 pytestmark = pytest.mark.skipif(not __import__("os").path.isfile(DEFAULT_MODEL), reason="no shipped model")
 
 
 def test_learned_requests_the_reversing_backup_when_backing_away(filt):
     sc = random_scenario(np.random.default_rng(7), duration=6.0, kind="reverse-away")
-    ep = run_episode(sc, selector="learned", seed=7, filt=filt)
-    assert ep.selector == "learned"
+    assert run_episode(sc, selector="learned", seed=7, filt=filt).selector == "learned"
+    sel = _learned(filt)
+    ep = run_episode(sc, selector=sel, seed=7, filt=filt)
     assert ep.min_h >= -1e-3
     window_steps = int(round(15 / 20.0 * sc.rate))  # before the buffer is full the initial backup is asked for
-    assert np.mean(ep.requested[window_steps:] == 2) > 0.9
+    assert np.mean(np.array(sel.requests[window_steps:]) == 2) > 0.9
     assert ep.reached_goal
 
 
 def test_learned_goes_forward_when_passing(filt):
     sc = random_scenario(np.random.default_rng(3), duration=15.0, kind="pass-left")
-    ep = run_episode(sc, selector="learned", seed=3, filt=filt)
+    sel = _learned(filt)
+    ep = run_episode(sc, selector=sel, seed=3, filt=filt)
     assert ep.min_h >= -1e-3
-    assert np.mean(ep.requested == 0) > 0.9
+    assert np.mean(np.array(sel.requests) == 0) > 0.9
 
 
 def test_missing_model_is_a_clear_error_and_the_fallback_is_explicit(filt, tmp_path):
@@ -42,8 +62,9 @@ def test_missing_model_is_a_clear_error_and_the_fallback_is_explicit(filt, tmp_p
 
 def test_recorder_features_match_the_episode_arrays(filt):
     """The recorded gamma_t is features() of what the run-time selector sees at that control step."""
-    from mbcbf.intention.features import features, velocity_from_command
-    from mbcbf.intention.selector import FeatureRecorder
+    from mbcbf.intention.features import features
+    from mbcbf.intention.runtime import sim_odometry
+    from mbcbf.intention.simdata import FeatureRecorder
     from mbcbf.sim.selectors import FixedSelector
 
     sc = random_scenario(np.random.default_rng(5), duration=3.0, kind="pass-right")
@@ -54,9 +75,8 @@ def test_recorder_features_match_the_episode_arrays(filt):
     for k_feat in (0, 7, 31):
         k = int(round(out.t[k_feat] * sc.rate))  # the control step of that feature step
         assert ep.t[k] == pytest.approx(out.t[k_feat])
-        x, y, th = ep.states[k]
-        vel = velocity_from_command(ep.states[k], ep.u[k - 1] if k else np.zeros(2))
-        expected = features([x, y, 0.0, th], vel, ep.u_des[k], sc.obstacles_at(ep.t[k]))
+        pose, vel = sim_odometry(ep.states[k], ep.u[k - 1] if k else np.zeros(2))
+        expected = features(pose, vel, ep.u_des[k], sc.obstacles_at(ep.t[k]))
         np.testing.assert_allclose(out.gamma[k_feat], expected, atol=1e-12)
 
 

@@ -11,22 +11,30 @@ Topics (``BagTopics``, configurable; defaults as recorded by launch/collect.laun
 /mbcbf/safety_status   mbcbf/SafetyStatus            the active backup kappa(t) (kept in Episode.active)
 =====================  ============================  ===================================================
 
-All times are the bag's record times.  The run is resampled to the feature rate on a grid that
-starts once odometry, a command and obstacles have all been seen, by zero-order hold; a command
-older than ``cmd_timeout`` counts as zero (stale input means stop).  A gap in the odometry longer
-than ``max_gap`` splits the bag into several episodes (named ``<bag>#<k>``).
+All times are the bag's record times.  The bag is replayed, message by message in record order
+(odometry last among messages of the same time), through mbcbf.intention.runtime.FeatureStream,
+exactly as nodes/intention_node receives them: gamma_t is computed on the feature-rate grid at the
+odometry messages, with the latest command (one older than ``cmd_timeout`` counts as zero: stale
+input means stop) and the latest obstacles moved on to the odometry's time.  Steps before a
+command and obstacles have both been seen are dropped.  A gap in the odometry longer than
+``max_gap`` splits the bag into several episodes (named ``<bag>#<k>``).  The odometry twist is
+rotated into the world by runtime.odometry_msg_inputs (mbcbf.geometry.rotate_by_quaternion), the
+node's own conversion; a message it rejects is skipped and counted in a warning.
 """
-import math
 import os
+import warnings
 from dataclasses import dataclass
-from typing import Dict, List, Sequence
+from typing import Any, Dict, List, Sequence, Tuple
 
 import numpy as np
 
 from ..obstacles import Obstacle
 from .config import DatasetConfig, FeatureConfig
 from .dataset import NO_LABEL, Episode, labels_from_presses
-from .features import N_FEATURES, features
+from .features import N_FEATURES
+from .runtime import FeatureStream, odometry_msg_inputs
+
+Event = Tuple[float, str, Any]  # (record time [s], "odom" | "cmd" | "obstacles" | "label" | "status", value)
 
 
 @dataclass(frozen=True)
@@ -40,89 +48,84 @@ class BagTopics:
     max_gap: float = 1.0  # [s]
 
 
-def quat_yaw(q) -> float:
-    """Yaw of a quaternion with fields x, y, z, w [rad]."""
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+def _value(key: str, msg):
+    if key == "odom":
+        return odometry_msg_inputs(msg)
+    if key == "cmd":
+        u = np.array([msg.linear.x, msg.angular.z], dtype=float)
+        if not np.all(np.isfinite(u)):
+            raise ValueError(f"command has NaN/inf: {u.tolist()}")
+        return u
+    if key == "obstacles":
+        vals = [(o.x, o.y, o.vx, o.vy, o.radius) for o in msg.obstacles]
+        if not np.all(np.isfinite(np.array(vals, dtype=float))):
+            raise ValueError("obstacles have NaN/inf")
+        return [Obstacle(*v) for v in vals]
+    return int(msg.backup) if key == "label" else int(msg.active_backup)
 
 
-def quat_rotate(q, v: np.ndarray) -> np.ndarray:
-    """v (3,) rotated by the unit quaternion q (body -> world)."""
-    u = np.array([q.x, q.y, q.z])
-    return v + 2.0 * np.cross(u, np.cross(u, v) + q.w * v)
-
-
-def odom_sample(msg):
-    """(pose [x, y, z, yaw] (4,), world velocity [xdot, ydot, zdot, yawdot] (4,)) of a nav_msgs/Odometry."""
-    p, q = msg.pose.pose.position, msg.pose.pose.orientation
-    lin = quat_rotate(q, np.array([msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z]))
-    ang = quat_rotate(q, np.array([msg.twist.twist.angular.x, msg.twist.twist.angular.y, msg.twist.twist.angular.z]))
-    return np.array([p.x, p.y, p.z, quat_yaw(q)]), np.array([lin[0], lin[1], lin[2], ang[2]])
-
-
-def read_series(path: str, topics: BagTopics = BagTopics()) -> Dict[str, list]:
-    """Every message of the five topics as (t, value) lists, keyed odom, cmd, obstacles, label, status."""
+def read_events(path: str, topics: BagTopics = BagTopics()) -> Tuple[List[Event], int]:
+    """The bag's messages on the five topics as events in replay order, and the number of rejected messages."""
     import rosbag
 
     names = {topics.odom: "odom", topics.cmd: "cmd", topics.obstacles: "obstacles", topics.label: "label",
              topics.status: "status"}
-    out: Dict[str, list] = {k: [] for k in names.values()}
+    events: List[Event] = []
+    rejected = 0
     try:
         bag = rosbag.Bag(path)
     except Exception as exc:  # rosbag raises ROSBagException, IOError, ...
         raise ValueError(f"cannot open bag {path!r}: {exc}") from exc
     with bag:
         for topic, msg, stamp in bag.read_messages(topics=list(names)):
-            t, key = stamp.to_sec(), names[topic]
-            if key == "odom":
-                out[key].append((t, odom_sample(msg)))
-            elif key == "cmd":
-                out[key].append((t, np.array([msg.linear.x, msg.angular.z])))
-            elif key == "obstacles":
-                out[key].append((t, [Obstacle(o.x, o.y, o.vx, o.vy, o.radius) for o in msg.obstacles]))
-            elif key == "label":
-                out[key].append((t, int(msg.backup)))
-            else:
-                out[key].append((t, int(msg.active_backup)))
-    return out
+            try:
+                events.append((stamp.to_sec(), names[topic], _value(names[topic], msg)))
+            except ValueError:
+                rejected += 1
+    events.sort(key=lambda e: (e[0], e[1] == "odom"))  # stable: bag order within a time, odometry last
+    return events, rejected
 
 
-def _latest(times: np.ndarray, t: float) -> int:
-    return int(np.searchsorted(times, t + 1e-9, side="right")) - 1
-
-
-def episodes_from_series(name: str, s: Dict[str, list], topics: BagTopics = BagTopics(),
+def episodes_from_events(name: str, events: Sequence[Event], topics: BagTopics = BagTopics(),
                          dataset: DatasetConfig = DatasetConfig(), feat: FeatureConfig = FeatureConfig()
                          ) -> List[Episode]:
-    """Resample the series of one bag to the feature rate and compute gamma (see the module docstring)."""
+    """Replay one bag's events through a FeatureStream (see the module docstring)."""
+    counts: Dict[str, int] = {k: 0 for k in ("odom", "cmd", "obstacles", "label", "status")}
+    for _, key, _ in events:
+        counts[key] += 1
     for key in ("odom", "cmd", "obstacles"):
-        if not s[key]:
-            raise ValueError(f"bag {name!r} has no messages on the {key} topic "
-                             f"({getattr(topics, key)!r}); found: { {k: len(v) for k, v in s.items()} }")
-    tt = {k: np.array([t for t, _ in v]) for k, v in s.items()}
-    start = max(tt["odom"][0], tt["cmd"][0], tt["obstacles"][0])
-    cuts = np.flatnonzero(np.diff(tt["odom"]) > topics.max_gap)
-    bounds = [tt["odom"][0]] + [tt["odom"][c + 1] for c in cuts]
-    ends = [tt["odom"][c] for c in cuts] + [tt["odom"][-1]]
+        if not counts[key]:
+            raise ValueError(f"bag {name!r} has no messages on the {key} topic ({getattr(topics, key)!r}); "
+                             f"found: {counts}")
+    stream = FeatureStream(feat, dataset.rate, topics.cmd_timeout)
+    segments: List[List[Tuple[float, np.ndarray, int]]] = [[]]
+    press_t, press_b = [], []
+    active, last_odom = NO_LABEL, None
+    for t, key, value in events:
+        if key == "cmd":
+            stream.command(t, value)
+        elif key == "obstacles":
+            stream.obstacles(t, value)
+        elif key == "label":
+            press_t.append(t)
+            press_b.append(value)
+        elif key == "status":
+            active = value
+        else:
+            if last_odom is not None and t - last_odom > topics.max_gap and segments[-1]:
+                segments.append([])
+            last_odom = t
+            gamma = stream.odometry(t, *value)
+            if gamma is not None and stream.ready:
+                segments[-1].append((t, gamma, active))
+    segments = [s for s in segments if len(s) >= 2]
     episodes = []
-    for k, (lo, hi) in enumerate(zip(bounds, ends)):
-        lo = max(lo, start)
-        if hi - lo < 1.0 / dataset.rate:
-            continue
-        grid = lo + np.arange(int(math.floor((hi - lo) * dataset.rate + 1e-9)) + 1) / dataset.rate
-        gamma = np.empty((len(grid), N_FEATURES))
-        active = np.full(len(grid), NO_LABEL, dtype=np.int64)
-        for i, t in enumerate(grid):
-            pose, vel = s["odom"][_latest(tt["odom"], t)][1]
-            j = _latest(tt["cmd"], t)
-            u = s["cmd"][j][1] if t - tt["cmd"][j] <= topics.cmd_timeout else np.zeros(2)
-            j = _latest(tt["obstacles"], t)
-            obs = [o.at(t - tt["obstacles"][j]) for o in s["obstacles"][j][1]]
-            gamma[i] = features(pose, vel, u, obs, feat)
-            if len(tt["status"]) and tt["status"][0] <= t + 1e-9:
-                active[i] = s["status"][_latest(tt["status"], t)][1]
-        label = labels_from_presses(grid, tt["label"], [b for _, b in s["label"]])
-        ep = Episode(f"{name}#{k}" if len(bounds) > 1 else name, grid, gamma, label)
-        ep.active = active
+    for k, seg in enumerate(segments):
+        grid = np.array([t for t, _, _ in seg])
+        ep = Episode(f"{name}#{k}" if len(segments) > 1 else name, grid,
+                     np.array([g for _, g, _ in seg]).reshape(-1, N_FEATURES),
+                     labels_from_presses(grid, press_t, press_b))
+        ep.active = np.array([a for _, _, a in seg], dtype=np.int64)
         episodes.append(ep)
     return episodes
 
@@ -131,7 +134,10 @@ def episodes_from_bag(path: str, topics: BagTopics = BagTopics(), dataset: Datas
                       feat: FeatureConfig = FeatureConfig()) -> List[Episode]:
     """The episodes of one bag file."""
     name = os.path.splitext(os.path.basename(path))[0]
-    return episodes_from_series(name, read_series(path, topics), topics, dataset, feat)
+    events, rejected = read_events(path, topics)
+    if rejected:
+        warnings.warn(f"bag {path!r}: skipped {rejected} messages with NaN/inf or no orientation", stacklevel=2)
+    return episodes_from_events(name, events, topics, dataset, feat)
 
 
 def episodes_from_bags(paths: Sequence[str], **kwargs) -> List[Episode]:

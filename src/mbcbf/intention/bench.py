@@ -1,7 +1,9 @@
 """Benchmark of the intention estimator at run time (one CPU thread): ``python -m mbcbf.intention.bench``.
 
-Prints the median and 90th percentile of (a) one LSTM-DNN evaluation R(Gamma) of a full window and
-(b) one full Predictor step (features + buffer + model + switching law), for the shipped model.
+Prints the median and 90th percentile of (a) one LSTM-DNN evaluation R(Gamma) of a full window,
+(b) one Predictor.push (buffer + model + switching law) and (c) one feature step of the run-time path
+the node and the learned selector run (IntentionEstimator.odometry: features + push + guard), for
+the shipped model.
 Target: median <= 0.5 ms per step.  Figures only; nothing is asserted.
 """
 import argparse
@@ -27,6 +29,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     from .. import Obstacle
     from .model import load_model
     from .predictor import Predictor
+    from .runtime import IntentionEstimator
     from .selector import DEFAULT_MODEL
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -44,14 +47,19 @@ def main(argv: Optional[List[str]] = None) -> int:
     last = pred.buffer[-1].copy()
     t_step = _times(lambda: pred.push(last), args.n)
 
+    est = IntentionEstimator(model)
+    est.command(0.0, [0.5, 0.1])
+    est.obstacles(0.0, obstacles)
+    clock = [0.0]
+
     def full_step():
-        pred._t_next = None  # force a feature step each call
-        pred.step(0.0, [0.0, 0.0, 0.0, 0.1], [0.5, 0.0, 0.0, 0.0], [0.5, 0.1], obstacles)
+        clock[0] += 1.0 / model.dataset.rate  # a feature step is due at every call
+        est.odometry(clock[0], [0.0, 0.0, 0.0, 0.1], [0.5, 0.0, 0.0, 0.0])
 
     t_full = _times(full_step, args.n)
     for name, t in (("R(Gamma) (model only)", t_model), ("Predictor.push (buffer + model + law)", t_step),
-                    ("Predictor.step (features + push)", t_full)):
-        print(f"intention {name:40s} median {np.median(t) * 1e3:.3f} ms   p90 {np.percentile(t, 90) * 1e3:.3f} ms")
+                    ("IntentionEstimator.odometry (features + push)", t_full)):
+        print(f"intention {name:46s} median {np.median(t) * 1e3:.3f} ms   p90 {np.percentile(t, 90) * 1e3:.3f} ms")
     return 0
 
 

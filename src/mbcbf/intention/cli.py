@@ -1,9 +1,11 @@
-"""``mbcbf intent dataset | train | eval``: synthetic or rosbag data, training, evaluation.
+"""``mbcbf intent dataset | train | eval``: simulated or rosbag data, training, evaluation.
 
-    mbcbf intent dataset --source sim --out out/intent/sim.npz
+    mbcbf intent dataset --source sim --out out/intent/sim.npz                      (training family "base")
+    mbcbf intent dataset --source families --out out/intent/families.npz            (the held-out families)
     mbcbf intent dataset --source bags --bags run1.bag run2.bag --out out/intent/robot.npz
-    mbcbf intent train --data out/intent/sim.npz --out models/intent-lstm.pt --plot models/intent-lstm-training.png
-    mbcbf intent eval --model models/intent-lstm.pt --data out/intent/sim.npz --split val
+    mbcbf intent train --data out/intent/sim.npz --out models/intent-lstm.pt --plot models/intent-lstm-training.png \\
+        --card models/intent-lstm.md
+    mbcbf intent eval --model models/intent-lstm.pt --data out/intent/families.npz --card models/intent-lstm.md
 """
 import json
 import os
@@ -11,21 +13,28 @@ import shlex
 import sys
 import time
 
-from .pipeline import DEFAULT_CONFIG
+from .config import DEFAULT_CONFIG
+
+
+def _command() -> str:
+    return "mbcbf " + " ".join(shlex.quote(a) for a in sys.argv[1:])
 
 
 def _cfg(args):
     from dataclasses import replace
 
-    from .pipeline import load_config
+    from .config import load_config
 
     cfg = load_config(args.config)
     if getattr(args, "episodes", None):
-        cfg = replace(cfg, simdata=replace(cfg.simdata, episodes=args.episodes))
+        cfg = replace(cfg, simdata=replace(cfg.simdata, episodes=args.episodes),
+                      families=replace(cfg.families, episodes=args.episodes))
     if getattr(args, "labels", None):
         cfg = replace(cfg, simdata=replace(cfg.simdata, labels=args.labels))
     if getattr(args, "seed", None) is not None:
-        cfg = replace(cfg, simdata=replace(cfg.simdata, seed=args.seed))
+        cfg = replace(cfg, simdata=replace(cfg.simdata, seed=args.seed), families=replace(cfg.families, seed=args.seed))
+    if getattr(args, "families", None):
+        cfg = replace(cfg, families=replace(cfg.families, names=args.families))
     if getattr(args, "epochs", None):
         cfg = replace(cfg, training=replace(cfg.training, epochs=args.epochs))
     return cfg
@@ -34,12 +43,14 @@ def _cfg(args):
 def cmd_dataset(args) -> int:
     import numpy as np
 
-    from .pipeline import bag_windows, sim_windows
+    from .pipeline import bag_windows, family_windows, sim_windows
 
     cfg = _cfg(args)
     t0 = time.perf_counter()
     if args.source == "sim":
         ws = sim_windows(cfg, progress=not args.quiet)
+    elif args.source == "families":
+        ws = family_windows(cfg, progress=not args.quiet)
     else:
         if not args.bags:
             print("mbcbf intent dataset: --source bags needs --bags FILE [FILE ...]", file=sys.stderr)
@@ -50,6 +61,7 @@ def cmd_dataset(args) -> int:
                                                 ("label", args.label_topic), ("obstacles", args.obstacles_topic),
                                                 ("status", args.status_topic)) if v})
         ws = bag_windows(args.bags, cfg, topics)
+    ws.info["command"] = _command()
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     ws.save(args.out)
     counts = np.bincount(ws.y, minlength=cfg.model.n_backups).tolist()
@@ -61,18 +73,20 @@ def cmd_dataset(args) -> int:
 def cmd_train(args) -> int:
     from .dataset import WindowSet
     from .model import save_model
-    from .pipeline import fit, report
+    from .pipeline import fit, model_card, report
     from .train import plot_history
 
     cfg = _cfg(args)
     ws = WindowSet.load(args.data)
-    command = "mbcbf " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if args.record_command else None
+    val = WindowSet.load(args.val_data) if args.val_data else None
+    command = _command() if args.record_command else None
     meta = {"name": os.path.basename(args.out), "data": os.path.basename(args.data), "command": command,
-            "data_info": ws.info}
-    model, hist, tr, va = fit(ws, cfg, progress=not args.quiet, meta=meta)
+            "data_info": ws.info, "val_data": os.path.basename(args.val_data) if args.val_data else None}
+    model, hist, tr, va = fit(ws, cfg, progress=not args.quiet, meta=meta, val=val)
     save_model(model, args.out)
     print(f"trained on {len(tr)} windows ({len(set(tr.episode.tolist()))} episodes), validated on {len(va)} "
-          f"({len(set(va.episode.tolist()))} episodes) in {hist.seconds:.1f} s -> {args.out}")
+          f"({len(set(va.episode.tolist()))} episodes) in {hist.seconds:.1f} s; kept epoch {hist.best_epoch} of "
+          f"{len(hist.val_loss)}{' (stopped early)' if hist.stopped_early else ''} -> {args.out}")
     print(report(model, va))
     if args.plot:
         plot_history(hist, args.plot)
@@ -81,18 +95,18 @@ def cmd_train(args) -> int:
         with open(args.history, "w") as fh:
             json.dump(hist.to_dict(), fh, indent=1)
     if args.card:
-        from .pipeline import model_card
-
+        cmds = [c for c in (ws.info.get("command"), val.info.get("command") if val is not None else None) if c]
+        cmds.append(command or "mbcbf intent train ...")
         with open(args.card, "w") as fh:
-            fh.write(model_card(model, va, hist, meta["command"] or "mbcbf intent train ..."))
+            fh.write(model_card(model, va, hist, cmds, curve=args.plot, val_data=meta["val_data"]))
         print(f"model card -> {args.card}")
     return 0
 
 
 def cmd_eval(args) -> int:
     from .dataset import WindowSet
-    from .model import ModelLoadError, load_model
-    from .pipeline import held_out, report
+    from .model import ModelLoadError, load_model, save_model
+    from .pipeline import card_with_section, check_compatible, family_report, held_out, report
 
     try:
         model = load_model(args.model, threads=args.threads)
@@ -100,10 +114,35 @@ def cmd_eval(args) -> int:
         print(f"mbcbf intent eval: {exc}", file=sys.stderr)
         return 2
     ws = WindowSet.load(args.data)
+    try:
+        check_compatible(model, ws)
+    except ValueError as exc:
+        print(f"mbcbf intent eval: {args.data}: {exc}", file=sys.stderr)
+        return 2
     if args.split == "val":
         ws = held_out(ws, model)
     print(f"{args.model} on {args.data} ({args.split})")
-    print(report(model, ws))
+    families = ws.info.get("source") == "families"
+    if families:
+        text, accs = family_report(model, ws)
+    else:
+        text, accs = report(model, ws), None
+    print(text)
+    if args.card:
+        src = ws.info.get("source")
+        header = "## Accuracy by held-out family" if families else f"## Accuracy on `{os.path.basename(args.data)}`"
+        what = f"({src}: {', '.join(ws.info.get('bags', []))})" if src == "bags" else f"({src})"
+        cmds = "\n".join(c for c in (ws.info.get("command"), _command()) if c)
+        body = f"Data {what}, made and evaluated by\n```\n{cmds}\n```\n\n" + (text if families else f"```\n{text}\n```")
+        with open(args.card) as fh:
+            card = fh.read()
+        with open(args.card, "w") as fh:
+            fh.write(card_with_section(card, header, body))
+        print(f"model card section '{header}' -> {args.card}")
+        if families and args.store:
+            model.meta["family_accuracy"] = accs
+            save_model(model, args.model)
+            print(f"per-family accuracy stored in {args.model}'s metadata")
     return 0
 
 
@@ -112,19 +151,22 @@ def register(subparsers) -> None:
     sub = p.add_subparsers(dest="intent_command", required=True)
 
     d = sub.add_parser("dataset", help="build labelled windows from the simulator or from rosbags")
-    d.add_argument("--source", choices=("sim", "bags"), default="sim")
+    d.add_argument("--source", choices=("sim", "families", "bags"), default="sim",
+                   help="sim: the training family; families: the evaluation families; bags: rosbags")
     d.add_argument("--bags", nargs="*", default=[], help="rosbag files (with --source bags)")
     d.add_argument("--out", required=True, help="output .npz")
-    d.add_argument("--episodes", type=int, help="number of synthetic episodes (default: config simdata.episodes)")
-    d.add_argument("--seed", type=int, help="seed of the first synthetic episode (default: config simdata.seed)")
+    d.add_argument("--episodes", type=int, help="synthetic episodes (per family with --source families)")
+    d.add_argument("--seed", type=int, help="seed of the first synthetic episode (default: config)")
+    d.add_argument("--families", help="held-out | all | comma-separated names (default: config families.names)")
     d.add_argument("--labels", choices=("driver", "hindsight"),
                    help="synthetic labels (default: config simdata.labels)")
     for name in ("odom", "cmd", "label", "obstacles", "status"):
         d.add_argument(f"--{name}-topic", help=f"bag topic of the {name} messages")
     d.set_defaults(func=cmd_dataset)
 
-    t = sub.add_parser("train", help="train the LSTM-DNN on a dataset (split by episode)")
+    t = sub.add_parser("train", help="train the LSTM-DNN on a dataset (split by episode, or --val-data)")
     t.add_argument("--data", required=True, help=".npz from `mbcbf intent dataset`")
+    t.add_argument("--val-data", help="validate on this .npz instead of a split of --data (small data sets)")
     t.add_argument("--out", required=True, help="model file to write (.pt)")
     t.add_argument("--plot", help="learning-curve figure to write (.png)")
     t.add_argument("--history", help="per-epoch curves to write (.json)")
@@ -134,11 +176,14 @@ def register(subparsers) -> None:
                    help="do not store the command line in the model's metadata")
     t.set_defaults(func=cmd_train)
 
-    e = sub.add_parser("eval", help="accuracy and confusion matrix of a model on a dataset")
+    e = sub.add_parser("eval", help="accuracy and confusion matrix of a model on a dataset (per family)")
     e.add_argument("--model", required=True)
     e.add_argument("--data", required=True)
     e.add_argument("--split", choices=("val", "all"), default="all",
                    help="val: only the episodes the model was validated on")
+    e.add_argument("--card", help="write the result as a section of this model card")
+    e.add_argument("--store", action="store_true", help="with --card and families: keep the per-family "
+                   "accuracy in the model file's metadata (the intention node logs it)")
     e.add_argument("--threads", type=int, default=1)
     e.set_defaults(func=cmd_eval)
 

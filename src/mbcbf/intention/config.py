@@ -4,14 +4,16 @@ Every field has its default and its meaning in ``config/intention.yaml``; the se
 ``features``, ``dataset``, ``model``, ``training`` and ``predictor``.
 """
 import math
+import os
 from dataclasses import asdict, dataclass, fields
-from typing import Any, Dict, Mapping, Tuple
+from typing import Any, Dict, Mapping, Optional, Tuple
 
 import yaml
 
 from ..config import FromDict
 
-FRAMES = ("obstacle", "inertial")
+FRAMES = ("robot", "obstacle", "inertial")
+DEFAULT_CONFIG = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "..", "config", "intention.yaml"))
 
 
 def _positive(owner: str, name: str, value, integer: bool = False, allow_zero: bool = False):
@@ -39,7 +41,7 @@ class _Section(FromDict):
 class FeatureConfig(_Section):
     """How one feature vector gamma_t (12,) is computed (paper, "Intention Estimation")."""
 
-    frame: str = "obstacle"  # "obstacle": positions relative to the nearest obstacle; "inertial": as measured
+    frame: str = "robot"  # "robot": world-frame invariant; "obstacle": relative to the nearest obstacle; "inertial"
     goal_horizon: float = 1.0  # horizon over which u_des is integrated to the intermediate goal x_g [s]
     h_clip: float = 10.0  # h(x), h(x_g) are clipped to <= h_clip [m] (and set to it without obstacles)
 
@@ -56,10 +58,11 @@ class DatasetConfig(_Section):
 
     rate: float = 20.0  # feature rate [Hz]; records are resampled to it by zero-order hold
     window: int = 15  # H + 1 steps per window (0.75 s at 20 Hz)
-    stride: int = 1  # steps between the ends of consecutive windows
+    stride: int = 2  # steps between the ends of consecutive windows
     latency: float = 0.1  # labels are shifted back in time by this much [s]
     val_fraction: float = 0.2  # fraction of EPISODES held out for validation
     seed: int = 0  # seed of the episode split
+    min_val_episodes: int = 5  # fewer validation episodes than this -> a warning (the accuracy is not worth much)
 
     def __post_init__(self):
         _positive("DatasetConfig", "rate", self.rate)
@@ -68,6 +71,7 @@ class DatasetConfig(_Section):
         _positive("DatasetConfig", "latency", self.latency, allow_zero=True)
         _fraction("DatasetConfig", "val_fraction", self.val_fraction)
         _positive("DatasetConfig", "seed", self.seed, integer=True, allow_zero=True)
+        _positive("DatasetConfig", "min_val_episodes", self.min_val_episodes, integer=True, allow_zero=True)
 
     @property
     def latency_steps(self) -> int:
@@ -114,10 +118,15 @@ class TrainConfig(_Section):
     weight_decay: float = 0.0
     seed: int = 0
     threads: int = 1  # torch.set_num_threads during training (1: robust on a shared 2-core machine)
+    patience: int = 6  # stop after this many epochs without a better validation loss (0: run every epoch)
+    mirror: bool = True  # flip each training window in y (y, theta, ydot, thetadot, w -> -) with probability 1/2
 
     def __post_init__(self):
         for name in ("epochs", "batch_size", "lr_step", "threads"):
             _positive("TrainConfig", name, getattr(self, name), integer=True)
+        _positive("TrainConfig", "patience", self.patience, integer=True, allow_zero=True)
+        if not isinstance(self.mirror, bool):
+            raise TypeError(f"TrainConfig.mirror must be true or false; got {self.mirror!r}")
         _positive("TrainConfig", "lr", self.lr)
         _positive("TrainConfig", "lr_gamma", self.lr_gamma)
         _positive("TrainConfig", "weight_decay", self.weight_decay, allow_zero=True)
@@ -142,18 +151,18 @@ class PredictorConfig(_Section):
         _positive("PredictorConfig", "initial", self.initial, integer=True, allow_zero=True)
 
 
-DEFAULT_KIND_WEIGHTS = (("pass-left", 1), ("pass-right", 1), ("go-around", 1), ("moving-obstacle", 1),
-                        ("change-mind", 1), ("approach-and-stop", 16), ("reverse-away", 24))
+DEFAULT_KIND_WEIGHTS = (("pass-left", 1), ("pass-right", 1), ("change-mind", 2), ("approach-and-stop", 10),
+                        ("reverse-away", 12), ("plan", 3))
 
 
 @dataclass(frozen=True)
 class SimDataConfig(_Section):
-    """Synthetic episodes from mbcbf.sim's random scenarios and scripted drivers."""
+    """Synthetic training episodes: the ``base`` family of mbcbf.intention.families."""
 
-    episodes: int = 360  # number of episodes
+    episodes: int = 300  # number of episodes
     seed: int = 1000  # episode i uses seed + i (geometry and driver noise); mbcbf eval uses 0..
     duration: float = 15.0  # cap on the episode length [s] (episodes also end at the goal)
-    kinds: Tuple[Tuple[str, int], ...] = DEFAULT_KIND_WEIGHTS  # (random-scenario kind, episodes per cycle)
+    kinds: Tuple[Tuple[str, int], ...] = DEFAULT_KIND_WEIGHTS  # (random-scenario kind or "plan", episodes per cycle)
     labels: str = "driver"  # "driver": the intention's backup; "hindsight": mbcbf.sim.labels' hindsight label
 
     def __post_init__(self):
@@ -179,6 +188,21 @@ class SimDataConfig(_Section):
 
 
 @dataclass(frozen=True)
+class FamiliesConfig(_Section):
+    """Evaluation by held-out family (mbcbf.intention.families): ``mbcbf intent dataset --source families``."""
+
+    names: str = "held-out"  # "held-out", "all" or a comma-separated list of family names
+    episodes: int = 16  # episodes per family
+    seed: int = 50000  # episode i of a family uses seed + i (the training data use simdata.seed ..)
+    duration: float = 15.0  # cap on a random-scenario episode [s] (plans run their legs)
+
+    def __post_init__(self):
+        _positive("FamiliesConfig", "episodes", self.episodes, integer=True)
+        _positive("FamiliesConfig", "seed", self.seed, integer=True, allow_zero=True)
+        _positive("FamiliesConfig", "duration", self.duration)
+
+
+@dataclass(frozen=True)
 class IntentConfig:
     """All sections together, as in ``config/intention.yaml``."""
 
@@ -188,6 +212,7 @@ class IntentConfig:
     training: TrainConfig = TrainConfig()
     predictor: PredictorConfig = PredictorConfig()
     simdata: SimDataConfig = SimDataConfig()
+    families: FamiliesConfig = FamiliesConfig()
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "IntentConfig":
@@ -196,7 +221,8 @@ class IntentConfig:
         if unknown:
             raise ValueError(f"unknown intention config sections {unknown}; known: {sorted(sections)}")
         kinds = {"features": FeatureConfig, "dataset": DatasetConfig, "model": ModelConfig,
-                 "training": TrainConfig, "predictor": PredictorConfig, "simdata": SimDataConfig}
+                 "training": TrainConfig, "predictor": PredictorConfig, "simdata": SimDataConfig,
+                 "families": FamiliesConfig}
         return cls(**{name: kinds[name].from_dict(data[name] or {}) for name in data})
 
     @classmethod
@@ -206,3 +232,8 @@ class IntentConfig:
         if not isinstance(doc, dict):
             raise ValueError(f"{path}: expected a mapping of sections; got {type(doc).__name__}")
         return cls.from_dict(doc)
+
+
+def load_config(path: Optional[str] = None) -> IntentConfig:
+    """config/intention.yaml (or ``path``)."""
+    return IntentConfig.from_yaml(path or DEFAULT_CONFIG)

@@ -12,6 +12,7 @@ are dropped.  ``split_by_episode`` holds whole episodes out for validation, neve
 """
 import json
 import math
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
@@ -128,17 +129,27 @@ def make_windows(episodes: Sequence[Episode], config: DatasetConfig = DatasetCon
     return WindowSet(np.concatenate(Xs), np.concatenate(ys), np.concatenate(eps), [ep.name for ep in episodes])
 
 
-def split_by_episode(ws: WindowSet, val_fraction: float, seed: int = 0) -> Tuple[WindowSet, WindowSet]:
-    """(train, validation): a seeded random ceil(val_fraction * n_episodes) episodes go to validation.
+def split_by_episode(ws: WindowSet, val_fraction: float, seed: int = 0,
+                     min_val_episodes: int = 5) -> Tuple[WindowSet, WindowSet]:
+    """(train, validation): a seeded random round(val_fraction * n_episodes) episodes go to validation.
 
-    Every window of an episode lands on the same side.  Needs >= 2 episodes when val_fraction > 0.
+    Every window of an episode lands on the same side.  The share of episodes is never raised to
+    make a split: with too few episodes for one (round(...) == 0, or no episode left to train on)
+    it raises ValueError and says to pass a separate validation set; fewer than
+    ``min_val_episodes`` validation episodes give a warning.
     """
     ids = np.unique(ws.episode)
     if val_fraction <= 0:
         return ws, ws.subset(np.zeros(len(ws), bool))
-    if len(ids) < 2:
-        raise ValueError(f"splitting by episode needs >= 2 episodes with windows; got {len(ids)}")
-    n_val = min(len(ids) - 1, max(1, int(math.ceil(val_fraction * len(ids)))))
+    n_val = int(round(val_fraction * len(ids)))
+    if n_val < 1 or n_val >= len(ids):
+        raise ValueError(f"val_fraction {val_fraction:g} of {len(ids)} episodes with windows holds out {n_val} "
+                         "episodes: too few episodes to split by episode; record more episodes (a bag can be cut "
+                         "into several), or validate on a separate data set (mbcbf intent train --val-data)")
+    if n_val < min_val_episodes:
+        warnings.warn(f"the validation split holds only {n_val} of {len(ids)} episodes ({n_val / len(ids):.0%}; "
+                      f"fewer than {min_val_episodes}): its accuracy says little about new data; prefer a separate "
+                      "validation set (--val-data) or more episodes", stacklevel=2)
     val_ids = np.random.default_rng(seed).permutation(ids)[:n_val]
     val = np.isin(ws.episode, val_ids)
     return ws.subset(~val), ws.subset(val)

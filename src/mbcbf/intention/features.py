@@ -4,17 +4,30 @@ gamma_t, shape (12,), in this order (``FEATURE_NAMES``):
 
     [x, y, z, theta, xdot, ydot, zdot, thetadot, v_des, w_des, h(x), h(x_g)]
 
-- position [x, y, z, theta] and velocity [xdot, ydot, zdot, thetadot] in the world frame, or, with
-  ``frame="obstacle"`` (default), x, y relative to the centre of the nearest obstacle and xdot, ydot
-  relative to its velocity, so a model carries over to another site; theta is wrapped to (-pi, pi];
+- position [x, y, z, theta] and velocity [xdot, ydot, zdot, thetadot], in one of three frames:
+
+  - ``frame="robot"`` (default): invariant to the world frame (any rotation and translation of the
+    whole scene gives the same gamma).  x, y are the nearest obstacle's centre seen from the robot,
+    R(-theta) (p_o - p) (ahead > 0, left > 0), clipped to length <= ``h_clip``; theta is its bearing
+    atan2(y, x); xdot, ydot the robot's velocity relative to the obstacle's, R(-theta) (pdot - v_o).
+    Without obstacles the obstacle counts as ``h_clip`` straight ahead;
+  - ``frame="obstacle"``: x, y relative to the centre of the nearest obstacle and xdot, ydot relative
+    to its velocity, in the world's axes (invariant to translations only);
+  - ``frame="inertial"``: as measured (the paper);
+
+  theta is wrapped to (-pi, pi];
 - the driver's command u_des = [v, w];
 - h(x) = min_j |p - p_oj| - R_j, and h(x_g) at the intermediate goal x_g: u_des held constant and
   integrated along the unicycle for ``goal_horizon`` seconds (closed form), against the obstacles
   moved on by the same time.  Both are clipped to <= ``h_clip``; without obstacles they equal
   ``h_clip`` and the relative position/velocity are those of the robot itself.
 
+The mirror y -> -y (with w -> -w) is an exact symmetry of the task and of its labels: in every
+frame it flips the sign of y, theta, ydot, thetadot and w_des (``MIRROR_SIGN``, :func:`mirror`);
+training uses it as augmentation.
+
 Training (mbcbf.intention.dataset, .bags) and run time (the intention node, the "learned" selector)
-all call :func:`features` once per step.
+all call :func:`features` once per step, through mbcbf.intention.runtime.FeatureStream.
 """
 import math
 from typing import Optional, Sequence
@@ -26,6 +39,7 @@ from .config import FeatureConfig
 
 FEATURE_NAMES = ("x", "y", "z", "theta", "xdot", "ydot", "zdot", "thetadot", "v_des", "w_des", "h", "h_goal")
 N_FEATURES = len(FEATURE_NAMES)
+MIRROR_SIGN = np.array([1, -1, 1, -1, 1, -1, 1, -1, 1, -1, 1, 1], dtype=float)  # gamma of the scene mirrored in y
 
 
 def wrap_angle(a: float) -> float:
@@ -89,8 +103,34 @@ def features(pose, velocity, u_des, obstacles: Sequence[Obstacle],
     g = np.empty(N_FEATURES)
     g[:4], g[4:8], g[8:10] = pose, vel, u
     g[3] = wrap_angle(pose[3])
-    if near is not None and config.frame == "obstacle":
+    if config.frame == "robot":
+        _robot_frame(g, pose, vel, near, config.h_clip)
+    elif near is not None and config.frame == "obstacle":
         g[0], g[1] = pose[0] - near.x, pose[1] - near.y
         g[4], g[5] = vel[0] - near.vx, vel[1] - near.vy
     g[10], g[11] = min(h, config.h_clip), min(h_g, config.h_clip)
     return g
+
+
+def _robot_frame(g: np.ndarray, pose: np.ndarray, vel: np.ndarray, near: Optional[Obstacle], clip: float) -> None:
+    """g[0], g[1], g[3], g[4], g[5] in the robot's heading frame (see the module docstring)."""
+    c, s = math.cos(pose[3]), math.sin(pose[3])
+    if near is None:
+        dx, dy, ox, oy = clip * c, clip * s, 0.0, 0.0
+    else:
+        dx, dy, ox, oy = near.x - pose[0], near.y - pose[1], near.vx, near.vy
+        d = math.hypot(dx, dy)
+        if d > clip:
+            dx, dy = dx * clip / d, dy * clip / d
+    g[0], g[1] = c * dx + s * dy, -s * dx + c * dy  # R(-theta) (p_o - p)
+    g[3] = math.atan2(g[1], g[0])
+    vx, vy = vel[0] - ox, vel[1] - oy
+    g[4], g[5] = c * vx + s * vy, -s * vx + c * vy  # R(-theta) (pdot - v_o)
+
+
+def mirror(gamma: np.ndarray) -> np.ndarray:
+    """gamma (..., 12) of the scene mirrored in y (y -> -y, w -> -w); theta stays in (-pi, pi]."""
+    out = np.asarray(gamma) * MIRROR_SIGN.astype(np.asarray(gamma).dtype)
+    th = out[..., 3]
+    th[th <= -math.pi] = math.pi
+    return out

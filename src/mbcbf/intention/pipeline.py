@@ -1,36 +1,66 @@
-"""The steps the CLI and the reproduction test share: data -> windows -> split -> train -> evaluate."""
+"""The steps the CLI and the reproduction test share: data -> windows -> split -> train -> evaluate -> card."""
+import hashlib
 import os
 from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .config import IntentConfig
+from .config import DEFAULT_CONFIG, IntentConfig, load_config  # noqa: F401 (re-exported)
 from .dataset import Episode, WindowSet, make_windows, split_by_episode
+from .families import HELD_OUT, TRAIN_FAMILY, family_names, family_of
 from .model import IntentModel
 from .train import History, evaluate_model, train
 
-DEFAULT_CONFIG = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "..", "config", "intention.yaml"))
+
+def _bar(total: int, desc: str, progress: bool):
+    if not progress:
+        return None, None
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, desc=desc, unit="episode")
+    return bar, (lambda i: bar.update(1))
 
 
-def load_config(path: Optional[str] = None) -> IntentConfig:
-    """config/intention.yaml (or ``path``)."""
-    return IntentConfig.from_yaml(path or DEFAULT_CONFIG)
+def _made_with(cfg: IntentConfig) -> Dict:
+    return {"features": cfg.features.to_dict(), "rate": cfg.dataset.rate, "window": cfg.dataset.window}
+
+
+def check_compatible(model: IntentModel, ws: WindowSet) -> None:
+    """ValueError when ws was made with other features, rate or window than the model reads."""
+    made = {k: ws.info[k] for k in ("features", "rate", "window") if k in ws.info}
+    want = {"features": model.features.to_dict(), "rate": model.dataset.rate, "window": model.window}
+    bad = {k: (v, want[k]) for k, v in made.items() if v != want[k]}
+    if bad or ws.X.shape[1:] != (model.window, model.net_features):
+        raise ValueError(f"the data set was made for another model (data vs model: {bad}, windows {ws.X.shape[1:]}); "
+                         "rebuild it with the model's config (mbcbf intent dataset --config ...)")
 
 
 def sim_windows(cfg: IntentConfig, progress: bool = False) -> WindowSet:
-    """Windows of cfg.simdata's synthetic episodes."""
+    """Windows of the training family (cfg.simdata: the ``base`` family of mbcbf.intention.families)."""
     from .simdata import sim_episodes
 
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=cfg.simdata.episodes, desc="simulate", unit="episode")
-    eps = sim_episodes(cfg.simdata, cfg.dataset, cfg.features, progress=(lambda i: bar.update(1)) if bar else None)
+    bar, tick = _bar(cfg.simdata.episodes, "simulate", progress)
+    eps = sim_episodes(cfg.simdata, cfg.dataset, cfg.features, progress=tick)
     if bar:
         bar.close()
     ws = make_windows(eps, cfg.dataset)
-    ws.info = {"source": "sim", "simdata": cfg.simdata.to_dict()}
+    ws.info = {"source": "sim", "families": [TRAIN_FAMILY], "simdata": cfg.simdata.to_dict(), **_made_with(cfg)}
+    return ws
+
+
+def family_windows(cfg: IntentConfig, names: Optional[Sequence[str]] = None, progress: bool = False) -> WindowSet:
+    """Windows of cfg.families' evaluation families (episodes named '<family>/...')."""
+    from .simdata import family_episodes
+
+    fam = cfg.families
+    names = list(names) if names is not None else family_names(fam.names)
+    bar, tick = _bar(fam.episodes * len(names), "simulate families", progress)
+    eps = family_episodes(names, fam.episodes, fam.seed, cfg.dataset, cfg.features, duration=fam.duration,
+                          labels=cfg.simdata.labels, progress=tick)
+    if bar:
+        bar.close()
+    ws = make_windows(eps, cfg.dataset)
+    ws.info = {"source": "families", "families": names, "config": fam.to_dict(), **_made_with(cfg)}
     return ws
 
 
@@ -40,14 +70,21 @@ def bag_windows(paths: Sequence[str], cfg: IntentConfig, topics=None) -> WindowS
 
     eps: List[Episode] = episodes_from_bags(paths, topics=topics or BagTopics(), dataset=cfg.dataset, feat=cfg.features)
     ws = make_windows(eps, cfg.dataset)
-    ws.info = {"source": "bags", "bags": [os.path.basename(p) for p in paths]}
+    ws.info = {"source": "bags", "bags": [os.path.basename(p) for p in paths], **_made_with(cfg)}
     return ws
 
 
-def fit(ws: WindowSet, cfg: IntentConfig, progress: bool = False,
-        meta: Optional[Dict] = None) -> Tuple[IntentModel, History, WindowSet, WindowSet]:
-    """Split ws by episode (cfg.dataset) and train (cfg.model, cfg.training): (model, history, train, val)."""
-    tr, va = split_by_episode(ws, cfg.dataset.val_fraction, cfg.dataset.seed)
+def fit(ws: WindowSet, cfg: IntentConfig, progress: bool = False, meta: Optional[Dict] = None,
+        val: Optional[WindowSet] = None) -> Tuple[IntentModel, History, WindowSet, WindowSet]:
+    """Train on ws (cfg.model, cfg.training): (model, history, train, val).
+
+    Validation is ``val`` when given (a separate data set), else a split of ws by episode (cfg.dataset).
+    """
+    if val is not None:
+        tr, va = ws, val
+    else:
+        d = cfg.dataset
+        tr, va = split_by_episode(ws, d.val_fraction, d.seed, d.min_val_episodes)
     model, hist = train(tr, va, cfg.model, cfg.training, cfg.dataset, cfg.features, progress=progress, meta=meta)
     return model, hist, tr, va
 
@@ -61,6 +98,12 @@ def held_out(ws: WindowSet, model: IntentModel) -> WindowSet:
     return ws.subset(keep)
 
 
+def by_family(ws: WindowSet) -> Dict[str, WindowSet]:
+    """ws split by the family prefix of its episode names (one group 'all' when none has one)."""
+    fam = np.array([family_of(ws.episodes[k]) or "all" for k in ws.episode]) if len(ws) else np.zeros(0, str)
+    return {f: ws.subset(fam == f) for f in dict.fromkeys(fam.tolist())}
+
+
 def report(model: IntentModel, ws: WindowSet) -> str:
     """Accuracy and confusion matrix as text."""
     acc, C = evaluate_model(model, ws)
@@ -72,46 +115,114 @@ def report(model: IntentModel, ws: WindowSet) -> str:
     return "\n".join(lines)
 
 
-def model_card(model: IntentModel, val: WindowSet, hist: History, command: str) -> str:
-    """A markdown card: data, seeds, the reproducing commands and the held-out accuracy."""
+def family_report(model: IntentModel, ws: WindowSet) -> Tuple[str, Dict[str, float]]:
+    """Per-family accuracy table (markdown) and confusion matrices, and {family: accuracy}."""
+    groups = by_family(ws)
+    accs, rows, blocks = {}, ["| family | held out of training | episodes | windows | accuracy |",
+                              "|---|---|---|---|---|"], []
+    for fam, sub in groups.items():
+        acc, _ = evaluate_model(model, sub)
+        accs[fam] = acc
+        held = "no" if fam == TRAIN_FAMILY else "by symmetry (mirror augmentation)" if fam == "mirror" else \
+            "yes" if fam in HELD_OUT else "-"
+        rows.append(f"| {fam} | {held} | {len(np.unique(sub.episode))} | {len(sub)} | {acc * 100:.2f} % |")
+        blocks += [f"{fam}:", report(model, sub), ""]
+    strict = [f for f in accs if f in HELD_OUT and f != "mirror"]
+    if strict:
+        sub = ws.subset(np.isin([family_of(ws.episodes[k]) for k in ws.episode], strict))
+        acc, _ = evaluate_model(model, sub)
+        accs["held-out (pooled)"] = acc
+        rows.append(f"| **all never-seen families pooled** ({', '.join(strict)}) | yes | "
+                    f"{len(np.unique(sub.episode))} | {len(sub)} | **{acc * 100:.2f} %** |")
+    return "\n".join(rows) + "\n\n```\n" + "\n".join(blocks).rstrip() + "\n```", accs
+
+
+def file_hash(path: str, n: int = 12) -> str:
+    """The first n hex digits of the file's sha256."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()[:n]
+
+
+def summary(model: IntentModel) -> str:
+    """One line on what the model was trained on and how it scored (logged by the intention node)."""
     m = model.meta
-    sim = m.get("data_info", {}).get("simdata", {})
-    return "\n".join([
+    info = m.get("data_info", {})
+    src = info.get("source", "?")
+    what = f"bags {', '.join(info.get('bags', []))}" if src == "bags" else f"{src} families {info.get('families')}"
+    fam = m.get("family_accuracy")
+    tail = f"; held-out families {fam.get('held-out (pooled)', float('nan')) * 100:.1f} %" if fam else ""
+    val = m.get("val_accuracy", float("nan")) * 100
+    return f"trained on {what} ({m.get('n_train')} windows), validation {val:.1f} % (epoch {m.get('best_epoch')}){tail}"
+
+
+def _data_lines(m: Dict) -> List[str]:
+    info = m.get("data_info", {})
+    src = info.get("source")
+    if src == "sim":
+        s = info.get("simdata", {})
+        return [f"- Simulated: {s.get('episodes')} episodes of family `base` (mbcbf.intention.families; seeds "
+                f"{s.get('seed')}..{s.get('seed', 0) + s.get('episodes', 1) - 1}, random scenarios at most "
+                f"{s.get('duration')} s, plans by their legs), kinds per cycle {s.get('kinds')}, labels "
+                f"`{s.get('labels', 'driver')}`; file `{m.get('data')}`."]
+    if src == "bags":
+        return [f"- Rosbags: {', '.join(info.get('bags', []))} (file `{m.get('data')}`)."]
+    return [f"- {src}: file `{m.get('data')}`, {info}."]
+
+
+def model_card(model: IntentModel, val: WindowSet, hist: History, commands: Sequence[str],
+               curve: Optional[str] = None, val_data: Optional[str] = None) -> str:
+    """A markdown card written from the run's real inputs: data, split, curve file, commands, accuracy."""
+    m = model.meta
+    c = model.net.config
+    d = model.dataset
+    split = (f"- Validation: the separate data set `{val_data}`" if val_data else
+             f"- Split by episode (seed {d.seed}, {d.val_fraction:.0%} of the episodes held out)")
+    lines = [
         "# Intention model card: `" + m.get("name", "intent-lstm.pt") + "`",
         "",
         "LSTM-DNN of the paper's section \"Intention Estimation\" (mbcbf.intention.model.LstmDnn):",
-        f"{model.net.config.layers} x {model.net.config.hidden} LSTM (dropout {model.net.config.lstm_dropout}), "
-        f"decoder {list(model.net.config.decoder)} ReLU (dropout {model.net.config.decoder_dropout}), "
-        f"{model.n_backups} sigmoid rewards. Features: frame `{model.features.frame}`, goal horizon "
-        f"{model.features.goal_horizon} s; windows of {model.window} steps at {model.dataset.rate:g} Hz, label "
-        f"latency {model.dataset.latency} s.",
+        f"{c.layers} x {c.hidden} LSTM (dropout {c.lstm_dropout}), decoder {list(c.decoder)} ReLU (dropout "
+        f"{c.decoder_dropout}), {model.n_backups} sigmoid rewards. Features: frame `{model.features.frame}`, goal "
+        f"horizon {model.features.goal_horizon} s; windows of {model.window} steps at {d.rate:g} Hz, label latency "
+        f"{d.latency} s.",
         "",
         "## Data",
-        f"- Synthetic: {sim.get('episodes')} mbcbf.sim random-scenario episodes (seeds {sim.get('seed')}.."
-        f"{sim.get('seed', 0) + sim.get('episodes', 1) - 1}, at most {sim.get('duration')} s each), kinds per cycle "
-        f"{sim.get('kinds')}, labels `{sim.get('labels', 'driver')}`.",
-        f"- Split by episode (seed {model.dataset.seed}, {model.dataset.val_fraction:.0%} of the episodes held out): "
-        f"{m['n_train']} training windows (per backup {m['train_counts']}), {m['n_val']} validation windows "
-        f"(per backup {m['val_counts']}) from {len(m.get('val_episodes', []))} held-out episodes.",
+        *_data_lines(m),
+        f"{split}: {m['n_train']} training windows from {m.get('train_episodes')} episodes (per backup "
+        f"{m['train_counts']}), {m['n_val']} validation windows (per backup {m['val_counts']}) from "
+        f"{len(m.get('val_episodes', []))} episodes.",
         "",
         "## Training",
-        f"- Seed {m['seed']}, {m['epochs']} epochs, Adam + StepLR, softmax cross-entropy on the logits, one thread; "
-        f"{m['train_seconds']} s on this machine.",
-        "- Learning curves: `intent-lstm-training.png`.",
+        f"- Seed {m['seed']}, at most {m['epochs']} epochs, {m.get('epochs_run')} run"
+        f"{' (stopped early)' if m.get('stopped_early') else ''}; weights of epoch {m.get('best_epoch')} (lowest "
+        f"validation loss) kept. Adam + StepLR, softmax cross-entropy on the logits, mirror augmentation "
+        f"{'on' if m.get('mirror') else 'off'}, one thread; {m['train_seconds']} s on this machine.",
+        f"- Learning curves: `{os.path.basename(curve)}`." if curve else "- Learning curves: not drawn (no --plot).",
         "",
-        "## Held-out accuracy",
-        f"- Validation (held-out episodes): **{m['val_accuracy'] * 100:.2f} %**",
+        "## Validation accuracy",
+        f"- Validation (best epoch): **{m['val_accuracy'] * 100:.2f} %**",
         "",
         "```",
         report(model, val),
         "```",
         "",
-        "## Reproduce",
+        "## Commands that made this model",
         "```",
-        "mbcbf intent dataset --source sim --out out/intent/sim.npz",
-        command,
-        "mbcbf intent eval --model models/intent-lstm.pt --data out/intent/sim.npz --split val",
+        *commands,
         "```",
-        "`test/test_intent_reproduce.py` does the same in Python and checks the accuracy within 1 point.",
         "",
-    ])
+    ]
+    return "\n".join(lines)
+
+
+def card_with_section(card: str, header: str, body: str) -> str:
+    """The card with the section ``header`` ('## ...') replaced by body, or appended."""
+    lines = card.rstrip("\n").split("\n")
+    if header in lines:
+        i = lines.index(header)
+        j = next((k for k in range(i + 1, len(lines)) if lines[k].startswith("## ")), len(lines))
+        lines = lines[:i] + lines[j:]
+    return "\n".join(lines).rstrip("\n") + "\n\n" + header + "\n\n" + body.rstrip("\n") + "\n"

@@ -1,8 +1,8 @@
 """Run-time intention estimation: a rolling buffer of gamma_t and the switching law.
 
-``Predictor.step(t, pose, velocity, u_des, obstacles)`` is called at the control rate.  At the
-model's feature rate it computes gamma_t (mbcbf.intention.features), pushes it into a buffer of
-the last H+1 steps and, once the buffer is full, evaluates R = LSTM-DNN(Gamma) and applies
+``Predictor.push(gamma)`` is called once per feature step (mbcbf.intention.runtime computes gamma_t
+on the feature-rate grid).  It pushes gamma into a buffer of the last H+1 steps and, once the
+buffer is full, evaluates R = LSTM-DNN(Gamma) and applies
 
     kappa(t+1) = argmax_i R_i                                   (paper, "Intention Estimation")
 
@@ -14,13 +14,11 @@ switch only when it is safe.  Before the buffer is full kappa is ``initial``.
 If no model can be loaded (``ModelLoadError``) the documented fallback is the least-intervention
 selector, ``mbcbf.LEAST_INTERVENTION``; callers choose it explicitly and say so.
 """
-from typing import Optional, Sequence
+from typing import Optional
 
 import numpy as np
 
-from ..obstacles import Obstacle
 from .config import PredictorConfig
-from .features import features
 from .model import IntentModel
 
 
@@ -60,7 +58,6 @@ class Predictor:
     def __init__(self, model: IntentModel, config: PredictorConfig = PredictorConfig()):
         self.model = model
         self.law = SwitchingLaw(model.n_backups, config)
-        self.period = 1.0 / model.dataset.rate
         self.reset()
 
     def reset(self) -> None:
@@ -68,7 +65,6 @@ class Predictor:
         self._ring = np.zeros((2 * W, self.model.net_features), dtype=np.float32)  # each step stored twice
         self._i, self._n = 0, 0  # next write position, steps pushed
         self.rewards: Optional[np.ndarray] = None
-        self._t_next: Optional[float] = None
         self.law.reset()
 
     @property
@@ -91,15 +87,3 @@ class Predictor:
             self.rewards = self.model.rewards(self._ring[self._i:self._i + W])
             self.law.update(self.rewards)
         return self.law.choice
-
-    def due(self, t: float) -> bool:
-        """True when a feature step is due at time t [s] (the feature-rate grid from the first call)."""
-        return self._t_next is None or t >= self._t_next - 1e-9
-
-    def step(self, t: float, pose, velocity, u_des, obstacles: Sequence[Obstacle]) -> int:
-        """Called at any rate >= the feature rate; returns the requested backup kappa."""
-        if not self.due(t):
-            return self.law.choice
-        nxt = t + self.period if self._t_next is None else self._t_next + self.period
-        self._t_next = nxt if nxt > t + 1e-9 else t + self.period  # fell behind: restart the grid at t
-        return self.push(features(pose, velocity, u_des, obstacles, self.model.features))

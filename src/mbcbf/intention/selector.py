@@ -2,11 +2,11 @@
 
 mbcbf.sim.selectors imports this module when a selector named ``"learned"`` is asked for; the
 import calls ``register_selector("learned", learned_factory)``.  ``LearnedSelector.choose`` feeds
-the Predictor with what a robot has at run time: the odometry pose [x, y, 0, theta], the
-world-frame velocity of the previous safe command (``velocity_from_command(state, last.u)``; zero at
-the first step), the driver's u_des and the obstacles.  ``FeatureRecorder`` wraps any selector and
-records the same features on the same feature-rate grid, with the driver's label: that is how
-the synthetic training data are made, so training and run time share one code path.
+mbcbf.intention.runtime.IntentionEstimator -- the same object nodes/intention_node runs -- with
+what the robot's odometry and topics would carry: the pose and the velocity the robot holds (the
+previous safe command, zero at the first step; ``runtime.sim_odometry``), the driver's u_des, the
+obstacles and the filter's last intervention.  mbcbf.intention.simdata's ``FeatureRecorder``
+records the same features on the same grid for the synthetic training data.
 
 Options (``make_selector("learned", ctx, **options)``): ``model`` (path, default
 ``DEFAULT_MODEL``), ``predictor`` (a PredictorConfig or mapping; default the ``predictor`` section
@@ -16,17 +16,15 @@ documented fallback, which warns and requests least intervention instead.
 """
 import os
 import warnings
-from typing import Dict, List, Optional, Tuple
+from typing import Dict, Optional, Tuple
 
 import numpy as np
 
 from .. import LEAST_INTERVENTION
-from .config import DatasetConfig, FeatureConfig, PredictorConfig
-from .dataset import Episode
-from .features import features, velocity_from_command
-from .guard import BlockGuard
+from ..sim.selectors import LeastInterventionSelector, register_selector
+from .config import PredictorConfig, load_config
 from .model import IntentModel, ModelLoadError, load_model
-from .predictor import Predictor
+from .runtime import IntentionEstimator, sim_odometry
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", ".."))
 DEFAULT_MODEL = os.path.join(ROOT, "models", "intent-lstm.pt")
@@ -41,75 +39,34 @@ def cached_model(path: str) -> IntentModel:
     return _CACHE[key]
 
 
-def run_time_inputs(state, last) -> Tuple[np.ndarray, np.ndarray]:
-    """(pose [x, y, 0, theta] (4,), velocity (4,)) from the odometry state (3,) and the last FilterResult."""
-    state = np.asarray(state, dtype=float)
-    u = np.zeros(2) if last is None else np.asarray(last.u, dtype=float)
-    return np.array([state[0], state[1], 0.0, state[2]]), velocity_from_command(state, u)
+def feed_sim_step(stream, t, state, u_des, obstacles, last):
+    """Hand one simulated control step to a FeatureStream or IntentionEstimator, as the node's topics would.
+
+    Returns what ``stream.odometry`` returns (gamma_t or the request on a feature step, else None).
+    """
+    stream.command(t, u_des)
+    stream.obstacles(t, obstacles)
+    if last is not None and hasattr(stream, "intervention"):
+        stream.intervention(float(last.intervention))
+    pose, vel = sim_odometry(state, np.zeros(2) if last is None else last.u)
+    return stream.odometry(t, pose, vel)
 
 
 class LearnedSelector:
-    """Requests kappa = the Predictor's choice each step, or least intervention while blocked.
-
-    See mbcbf.intention.guard: with ``predictor.blocked_intervention > 0``, a previous-step
-    intervention above it requests least intervention for ``blocked_hold`` seconds.
-    """
+    """Requests the IntentionEstimator's choice (kappa, or least intervention while the driver is blocked)."""
 
     name = "learned"
 
     def __init__(self, model: IntentModel, predictor: PredictorConfig = PredictorConfig()):
-        self.predictor = Predictor(model, predictor)
-        self.guard = BlockGuard(predictor.blocked_intervention, predictor.blocked_hold)
+        self.estimator = IntentionEstimator(model, predictor)
         self.initial = predictor.initial
 
     def reset(self) -> None:
-        self.predictor.reset()
-        self.guard.reset()
+        self.estimator.reset()
 
     def choose(self, t, state, u_des, obstacles, last):
-        pose, vel = run_time_inputs(state, last)
-        kappa = self.predictor.step(t, pose, vel, u_des, obstacles)
-        if last is not None and self.guard.blocked(t, last.intervention):
-            return LEAST_INTERVENTION
-        return kappa
-
-
-class FeatureRecorder:
-    """Wraps a selector; records gamma_t and the label on the feature-rate grid.
-
-    The label is the backup the wrapped selector requests at that step -- the simulated driver's
-    button -- so that the recorded run is the one driven under the labelled backups.
-    """
-
-    def __init__(self, inner, dataset: DatasetConfig = DatasetConfig(), feat: FeatureConfig = FeatureConfig()):
-        self.inner = inner
-        self.dataset, self.feat = dataset, feat
-        self.initial = getattr(inner, "initial", 0)
-        self.reset()
-
-    def reset(self) -> None:
-        self.inner.reset()
-        self.t: List[float] = []
-        self.gamma: List[np.ndarray] = []
-        self.label: List[int] = []
-        self._t_next: Optional[float] = None
-
-    def choose(self, t, state, u_des, obstacles, last):
-        request = self.inner.choose(t, state, u_des, obstacles, last)
-        if self._t_next is None or t >= self._t_next - 1e-9:  # the Predictor's grid rule
-            if isinstance(request, bool) or not isinstance(request, (int, np.integer)):
-                raise ValueError(f"FeatureRecorder needs a selector that requests backup indices; got {request!r}")
-            period = 1.0 / self.dataset.rate
-            nxt = t + period if self._t_next is None else self._t_next + period
-            self._t_next = nxt if nxt > t + 1e-9 else t + period
-            pose, vel = run_time_inputs(state, last)
-            self.t.append(float(t))
-            self.gamma.append(features(pose, vel, u_des, obstacles, self.feat))
-            self.label.append(int(request))
-        return request
-
-    def episode(self, name: str) -> Episode:
-        return Episode(name, np.array(self.t), np.array(self.gamma).reshape(-1, 12), np.array(self.label, np.int64))
+        feed_sim_step(self.estimator, t, state, u_des, obstacles, last)
+        return self.estimator.request
 
 
 def learned_factory(context, model: Optional[str] = None, predictor=None, on_error: str = "raise"):
@@ -117,8 +74,6 @@ def learned_factory(context, model: Optional[str] = None, predictor=None, on_err
     if on_error not in ("raise", LEAST_INTERVENTION):
         raise ValueError(f"on_error must be 'raise' or {LEAST_INTERVENTION!r}; got {on_error!r}")
     if predictor is None:
-        from .pipeline import load_config
-
         pcfg = load_config().predictor  # config/intention.yaml's predictor section
     elif isinstance(predictor, PredictorConfig):
         pcfg = predictor
@@ -130,18 +85,10 @@ def learned_factory(context, model: Optional[str] = None, predictor=None, on_err
         if on_error == "raise":
             raise
         warnings.warn(f"{exc}; falling back to the least-intervention selector", stacklevel=2)
-        from ..sim.selectors import LeastInterventionSelector
-
         return LeastInterventionSelector()
     if net.n_backups != context.filter.n_backups:
         raise ModelLoadError(f"model has {net.n_backups} outputs but the filter has {context.filter.n_backups} backups")
     return LearnedSelector(net, pcfg)
 
 
-def _register() -> None:
-    from ..sim.selectors import register_selector
-
-    register_selector("learned", learned_factory)
-
-
-_register()
+register_selector("learned", learned_factory)

@@ -1,11 +1,17 @@
 """Training of the LSTM-DNN: softmax cross-entropy on the logits, Adam, stepped LR, seeded.
 
-``train(train_set, val_set, ...)`` normalises with the training set's statistics, runs
+``train(train_set, val_set, ...)`` normalises with the training set's statistics, runs up to
 ``epochs`` epochs of shuffled mini-batches (tqdm bar), evaluates the validation set after each
-epoch, and returns the trained ``IntentModel`` and a ``History`` (per-epoch loss and accuracy,
-train against validation; ``plot_history`` draws it like the paper's training figure).
+epoch, keeps the weights of the epoch with the lowest validation loss (the best checkpoint, not
+the last) and stops early after ``patience`` epochs without improvement.  With ``mirror`` each
+training window is flipped in y (mbcbf.intention.features.mirror, an exact symmetry of the labels)
+with probability 1/2 per epoch.  It returns the ``IntentModel`` and a ``History`` (per-epoch loss
+and accuracy, train against validation, and the best epoch; ``plot_history`` draws it like the
+paper's training figure).  Without validation windows the last epoch is kept, and a warning says so.
 """
+import copy
 import time
+import warnings
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
@@ -15,6 +21,7 @@ from torch import nn
 
 from .config import DatasetConfig, FeatureConfig, ModelConfig, TrainConfig
 from .dataset import WindowSet, class_counts, normalisation
+from .features import MIRROR_SIGN
 from .model import IntentModel, LstmDnn
 
 
@@ -28,6 +35,8 @@ class History:
     val_acc: List[float] = field(default_factory=list)
     lr: List[float] = field(default_factory=list)
     seconds: float = 0.0
+    best_epoch: int = 0  # 1-based epoch whose weights were kept
+    stopped_early: bool = False
 
     def to_dict(self) -> Dict[str, object]:
         return dict(self.__dict__)
@@ -64,6 +73,11 @@ def train(train_set: WindowSet, val_set: WindowSet, model: ModelConfig = ModelCo
     norm = lambda X: torch.from_numpy(((X - mean) / std).astype(np.float32))  # noqa: E731
     Xtr, ytr = norm(train_set.X), torch.from_numpy(train_set.y.astype(np.int64))
     Xva, yva = norm(val_set.X), torch.from_numpy(val_set.y.astype(np.int64))
+    # the mirror in normalised units: x' = (s x - mean) / std = s xn + (s - 1) mean / std
+    sign = torch.from_numpy(MIRROR_SIGN.astype(np.float32))
+    shift = torch.from_numpy(((MIRROR_SIGN - 1.0) * mean / std).astype(np.float32))
+    if len(yva) == 0:
+        warnings.warn("no validation windows: the last epoch is kept and no accuracy is held out", stacklevel=2)
 
     net = LstmDnn(model)
     opt = torch.optim.Adam(net.parameters(), lr=training.lr, weight_decay=training.weight_decay)
@@ -75,13 +89,19 @@ def train(train_set: WindowSet, val_set: WindowSet, model: ModelConfig = ModelCo
         from tqdm import tqdm
 
         epochs = tqdm(epochs, desc="train", unit="epoch")
-    for _ in epochs:
+    best, best_loss, stale = None, float("inf"), 0
+    for epoch in epochs:
         net.train()
         perm = torch.randperm(len(ytr), generator=gen)
+        flip = torch.rand(len(ytr), generator=gen) < 0.5 if training.mirror else None
         tot_loss, tot_ok = 0.0, 0
         for i in range(0, len(perm), training.batch_size):
             idx = perm[i:i + training.batch_size]
-            logits = net(Xtr[idx])
+            xb = Xtr[idx]
+            if flip is not None:
+                f = flip[i:i + training.batch_size]
+                xb = torch.where(f[:, None, None], xb * sign + shift, xb)
+            logits = net(xb)
             loss = loss_fn(logits, ytr[idx])
             opt.zero_grad()
             loss.backward()
@@ -98,13 +118,24 @@ def train(train_set: WindowSet, val_set: WindowSet, model: ModelConfig = ModelCo
         if progress:
             epochs.set_postfix(loss=f"{hist.train_loss[-1]:.3f}", acc=f"{hist.train_acc[-1]:.3f}",
                                val_acc=f"{va:.3f}")
+        if len(yva) == 0 or vl < best_loss:
+            best, best_loss, stale, hist.best_epoch = copy.deepcopy(net.state_dict()), vl, 0, epoch + 1
+        else:
+            stale += 1
+            if training.patience and stale >= training.patience:
+                hist.stopped_early = True
+                break
+    net.load_state_dict(best)
     hist.seconds = time.perf_counter() - t0
     info = dict(meta or {})
-    info.update(n_train=len(train_set), n_val=len(val_set), val_accuracy=hist.val_acc[-1],
+    info.update(n_train=len(train_set), n_val=len(val_set), val_accuracy=hist.val_acc[hist.best_epoch - 1],
                 train_counts=class_counts(train_set.y, model.n_backups).tolist(),
                 val_counts=class_counts(val_set.y, model.n_backups).tolist(),
+                train_episodes=len(np.unique(train_set.episode)),
                 val_episodes=sorted({val_set.episodes[k] for k in np.unique(val_set.episode)}),
-                seed=training.seed, epochs=training.epochs, train_seconds=round(hist.seconds, 1))
+                seed=training.seed, epochs=training.epochs, epochs_run=len(hist.val_loss),
+                best_epoch=hist.best_epoch, stopped_early=hist.stopped_early, mirror=training.mirror,
+                train_seconds=round(hist.seconds, 1))
     return IntentModel(net, mean, std, feat, dataset, info), hist
 
 
@@ -134,6 +165,9 @@ def plot_history(hist: History, path: str, title: str = "LSTM-DNN training") -> 
     fig, (a, b) = plt.subplots(1, 2, figsize=(9, 3.5))
     a.plot(ep, hist.train_loss, label="train")
     a.plot(ep, hist.val_loss, label="validation")
+    if hist.best_epoch:
+        for axis in (a, b):
+            axis.axvline(hist.best_epoch, color="0.5", ls=":", label="best (kept)" if axis is a else None)
     a.set_xlabel("epoch")
     a.set_ylabel("cross-entropy loss")
     a.legend()

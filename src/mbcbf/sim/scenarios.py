@@ -142,24 +142,25 @@ RANDOM_KINDS = ("pass-left", "pass-right", "go-around", "approach-and-stop", "re
                 "change-mind")
 
 
-def random_scenario(rng: np.random.Generator, duration: float = 25.0, kind: Optional[str] = None) -> Scenario:
+def random_scenario(rng: np.random.Generator, duration: float = 25.0, kind: Optional[str] = None,
+                    radius: Tuple[float, float] = (0.5, 0.8)) -> Scenario:
     """A scenario of a random kind (or ``kind``) with jittered geometry, in the frame of the start.
 
     The robot starts at the origin heading along +x (heading jitter +-0.15 rad); obstacles have radius
-    0.5..0.8 m and lie 3..5 m ahead.  The driver's seed is not part of the scenario.
+    ``radius`` (default 0.5..0.8 m) and lie 3..5 m ahead.  The driver's seed is not part of the scenario.
     """
     kind = kind if kind is not None else RANDOM_KINDS[int(rng.integers(len(RANDOM_KINDS)))]
     if kind not in RANDOM_KINDS:
         raise ValueError(f"unknown random scenario kind {kind!r}; known: {list(RANDOM_KINDS)}")
     u = rng.uniform
     start = (0.0, 0.0, u(-0.15, 0.15))
-    d, r, off = u(3.0, 5.0), u(0.5, 0.8), u(-0.3, 0.3)
+    d, r, off = u(3.0, 5.0), u(*radius), u(-0.3, 0.3)
     obstacle = Obstacle(d, off, radius=r)
     goal = (2.0 * d + u(-0.5, 0.5), u(-0.5, 0.5))
     driver: Dict[str, Any] = {"intention": kind}
     obstacles = [obstacle]
     if kind == "go-around":
-        second = Obstacle(d + u(2.5, 3.5), -math.copysign(u(0.3, 0.8), off), radius=u(0.5, 0.8))
+        second = Obstacle(d + u(2.5, 3.5), -math.copysign(u(0.3, 0.8), off), radius=u(*radius))
         obstacles = [obstacle, second]
         goal = (second.x + u(2.5, 4.0), u(-0.5, 0.5))
     elif kind == "approach-and-stop":

@@ -1,0 +1,173 @@
+"""The one run-time path of the intention estimator (no rospy): inputs -> gamma_t -> R -> request.
+
+Who uses it, with the same inputs:
+
+- ``IntentionEstimator``: the simulator's "learned" selector (mbcbf.intention.selector) and
+  nodes/intention_node, a thin adapter that hands it the messages and publishes the request;
+- ``FeatureStream`` alone: the training data, synthetic (mbcbf.intention.simdata) and from
+  rosbags (mbcbf.intention.bags replays a bag's messages in record order, as the node receives them).
+
+The inputs are those of a robot:
+
+- odometry as nav_msgs/Odometry carries it: position (3,), orientation quaternion (fields x, y, z,
+  w) and the twist (linear (3,), angular (3,)) in the child (body) frame.  :func:`odometry_inputs`
+  rotates the twist into the world with mbcbf.geometry.rotate_by_quaternion (one function for the
+  node, the bags and the simulator).  The simulator reports what its odometry would: the true
+  state's pose and the velocity the robot holds (the last safe command, as nodes/sim_robot's
+  twist), through :func:`sim_odometry`, which builds the same quaternion the ROS robot publishes;
+- the driver's command u_des with its time; one older than ``cmd_timeout`` counts as zero (stale
+  input means stop);
+- the obstacles with their time, moved on at their velocity to the odometry's time;
+- (the estimator) the filter's last intervention |u - u_des|, for the blocked-driver guard.
+
+Feature grid: a feature step is due at the first odometry time >= t_next, and t_next advances by
+1 / rate (it restarts at t when the caller fell behind), whatever the odometry's rate.
+"""
+import math
+from collections import namedtuple
+from typing import List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from ..geometry import quaternion_from_yaw, rotate_by_quaternion, yaw_from_quaternion
+from ..obstacles import Obstacle
+from ..supervisor import LEAST_INTERVENTION
+from .config import FeatureConfig, PredictorConfig
+from .features import features
+from .guard import BlockGuard
+from .model import IntentModel
+from .predictor import Predictor
+
+Quaternion = namedtuple("Quaternion", "x y z w")
+Request = Union[int, str]  # a backup index or LEAST_INTERVENTION
+
+
+def odometry_inputs(position, orientation, linear, angular) -> Tuple[np.ndarray, np.ndarray]:
+    """(pose [x, y, z, theta] (4,), world velocity [xdot, ydot, zdot, thetadot] (4,)) of one odometry reading.
+
+    position (3,); orientation: a quaternion with fields x, y, z, w; linear, angular (3,): the twist
+    in the body frame.  ValueError on a zero or non-finite quaternion or non-finite numbers.
+    """
+    lin = rotate_by_quaternion(orientation, linear)
+    ang = rotate_by_quaternion(orientation, angular)
+    pose = np.array([float(position[0]), float(position[1]), float(position[2]), yaw_from_quaternion(orientation)])
+    vel = np.array([lin[0], lin[1], lin[2], ang[2]])
+    if not (np.all(np.isfinite(pose)) and np.all(np.isfinite(vel))):
+        raise ValueError(f"odometry has NaN/inf: pose {pose.tolist()}, velocity {vel.tolist()}")
+    return pose, vel
+
+
+def odometry_msg_inputs(msg) -> Tuple[np.ndarray, np.ndarray]:
+    """odometry_inputs of a nav_msgs/Odometry (any object laid out like one; no ROS import)."""
+    p, t = msg.pose.pose.position, msg.twist.twist
+    return odometry_inputs((p.x, p.y, p.z), msg.pose.pose.orientation, (t.linear.x, t.linear.y, t.linear.z),
+                           (t.angular.x, t.angular.y, t.angular.z))
+
+
+def sim_odometry(state, u) -> Tuple[np.ndarray, np.ndarray]:
+    """odometry_inputs of the simulated robot at state [x, y, theta] holding u = [v, w] (its odometry twist)."""
+    return odometry_inputs((state[0], state[1], 0.0), Quaternion(*quaternion_from_yaw(float(state[2]))),
+                           (float(u[0]), 0.0, 0.0), (0.0, 0.0, float(u[1])))
+
+
+class FeatureStream:
+    """The latest command and obstacles; ``odometry(t, pose, velocity)`` gives gamma_t when a step is due."""
+
+    def __init__(self, config: FeatureConfig, rate: float, cmd_timeout: float = 0.5):
+        if not (rate > 0 and math.isfinite(rate)) or not (cmd_timeout >= 0 and math.isfinite(cmd_timeout)):
+            raise ValueError(f"FeatureStream needs rate > 0 and cmd_timeout >= 0; got {rate!r}, {cmd_timeout!r}")
+        self.config, self.period, self.cmd_timeout = config, 1.0 / rate, cmd_timeout
+        self.reset()
+
+    def reset(self) -> None:
+        self._u, self._t_cmd = np.zeros(2), -math.inf
+        self._obstacles: List[Obstacle] = []
+        self._t_obs: Optional[float] = None
+        self._t_next: Optional[float] = None
+
+    @property
+    def ready(self) -> bool:
+        """Whether a command and an obstacle list have been seen (training data start there)."""
+        return self._t_obs is not None and self._t_cmd > -math.inf
+
+    def command(self, t: float, u_des) -> None:
+        u = np.asarray(u_des, dtype=float).reshape(-1)
+        if u.shape != (2,) or not np.all(np.isfinite(u)):
+            raise ValueError(f"u_des must be 2 finite numbers; got {u_des!r}")
+        self._u, self._t_cmd = u, float(t)
+
+    def obstacles(self, t: float, obstacles: Sequence[Obstacle]) -> None:
+        self._obstacles, self._t_obs = list(obstacles), float(t)
+
+    def command_at(self, t: float) -> np.ndarray:
+        return self._u if t - self._t_cmd <= self.cmd_timeout else np.zeros(2)
+
+    def obstacles_at(self, t: float) -> List[Obstacle]:
+        return [o.at(t - self._t_obs) for o in self._obstacles] if self._t_obs is not None else []
+
+    def due(self, t: float) -> bool:
+        return self._t_next is None or t >= self._t_next - 1e-9
+
+    def odometry(self, t: float, pose, velocity) -> Optional[np.ndarray]:
+        """gamma_t (12,) when a feature step is due at t [s], else None."""
+        if not self.due(t):
+            return None
+        nxt = t + self.period if self._t_next is None else self._t_next + self.period
+        self._t_next = nxt if nxt > t + 1e-9 else t + self.period  # fell behind: restart the grid at t
+        return features(pose, velocity, self.command_at(t), self.obstacles_at(t), self.config)
+
+
+class IntentionEstimator:
+    """FeatureStream + Predictor (buffer, LSTM-DNN, switching law) + the blocked-driver guard.
+
+    Feed it ``command``, ``obstacles`` and ``intervention`` as they come; ``odometry(t, pose,
+    velocity)`` returns the new request on a feature step (else None); ``request`` holds the
+    latest one (``initial`` before the first step).
+    """
+
+    def __init__(self, model: IntentModel, predictor: PredictorConfig = PredictorConfig(), cmd_timeout: float = 0.5):
+        self.model = model
+        self.stream = FeatureStream(model.features, model.dataset.rate, cmd_timeout)
+        self.predictor = Predictor(model, predictor)
+        self.guard = BlockGuard(predictor.blocked_intervention, predictor.blocked_hold)
+        self.initial = predictor.initial
+        self.reset()
+
+    def reset(self) -> None:
+        self.stream.reset()
+        self.predictor.reset()
+        self.guard.reset()
+        self._intervention = 0.0
+        self.gamma: Optional[np.ndarray] = None
+        self.request: Request = self.initial
+
+    @property
+    def rewards(self) -> Optional[np.ndarray]:
+        """R of the last full window (None until the buffer is full)."""
+        return self.predictor.rewards
+
+    @property
+    def kappa(self) -> int:
+        """argmax R through the switching law, before the guard."""
+        return self.predictor.choice
+
+    def command(self, t: float, u_des) -> None:
+        self.stream.command(t, u_des)
+
+    def obstacles(self, t: float, obstacles: Sequence[Obstacle]) -> None:
+        self.stream.obstacles(t, obstacles)
+
+    def intervention(self, value: float) -> None:
+        """The filter's last |u - u_des| (NaN, as a stop status may carry, is ignored)."""
+        if math.isfinite(value):
+            self._intervention = float(value)
+
+    def odometry(self, t: float, pose, velocity) -> Optional[Request]:
+        gamma = self.stream.odometry(t, pose, velocity)
+        if gamma is None:
+            return None
+        self.gamma = gamma
+        kappa = self.predictor.push(gamma)
+        # the blocked-driver guard's one call site (mbcbf.intention.guard):
+        self.request = LEAST_INTERVENTION if self.guard.blocked(t, self._intervention) else kappa
+        return self.request
