@@ -104,8 +104,9 @@ def test_robot_frame_is_invariant_to_the_world_frame():
     for _ in range(50):
         pose, vel, u, obs = _scene(rng)
         a, shift = rng.uniform(-math.pi, math.pi), rng.uniform(-20, 20, 2)
-        c, s = math.cos(a), math.sin(a)
-        rot = lambda x, y: (c * x - s * y, s * x + c * y)  # noqa: E731
+        def rot(x, y, c=math.cos(a), s=math.sin(a)):
+            return c * x - s * y, s * x + c * y
+
         px, py = rot(pose[0], pose[1])
         pose2 = [px + shift[0], py + shift[1], pose[2], pose[3] + a]
         vel2 = [*rot(vel[0], vel[1]), vel[2], vel[3]]

@@ -6,6 +6,7 @@ from mbcbf.intention.model import ModelLoadError
 from mbcbf.intention.selector import DEFAULT_MODEL, LearnedSelector
 from mbcbf.sim import SelectorContext, make_selector, random_scenario, run_episode
 
+
 class Requests:
     """Wraps a selector and keeps what it requested (the supervisor's own law may change what it runs)."""
 
