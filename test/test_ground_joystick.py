@@ -268,6 +268,24 @@ def test_disconnected_pad_rescans_when_its_arrival_event_was_lost(vpads):
         pad.close()
 
 
+def test_a_failed_reading_closes_the_pad_and_the_next_read_reopens_it(vpads, monkeypatch):
+    vpad = VirtualPad(PAD_NAME)
+    vpads.append(vpad)
+    vpad.attach()
+    pad = Pad(dev_name=PAD_NAME, deadzone=DZ)
+    try:
+        assert pad.read() is not None
+        with monkeypatch.context() as m:
+            m.setattr(pad, "_reading", lambda: (_ for _ in ()).throw(pygame.error("Joystick not initialized")))
+            assert pad.read() is None and not pad.connected
+        assert pad.events[-2].startswith("reading") and pad.events[-1] == f"disconnected {PAD_NAME}"
+        vpad.set_axis("leftx", -32768)
+        state = pad.read()
+        assert state is not None and state[0][0] == 1.0
+    finally:
+        pad.close()
+
+
 # --- autorepeat schedule --------------------------------------------------------------------------------------
 
 class Recorder:

@@ -78,10 +78,17 @@ class Pad:
         if self.dev_name and self.dev_name not in name:
             joystick.quit()  # not ours: give SDL's reference back
             return False
-        self.joystick, self.name = joystick, name
-        if self.prefer_controller and sdl_controller.is_controller(index):
-            self.controller = sdl_controller.Controller(index)
-        axes, buttons = self._reading()
+        try:
+            controller = sdl_controller.Controller(index) if self.prefer_controller \
+                and sdl_controller.is_controller(index) else None
+        except SDL_ERRORS:
+            return False
+        self.joystick, self.name, self.controller = joystick, name, controller
+        try:
+            axes, buttons = self._reading()
+        except SDL_ERRORS:
+            self.joystick = self.controller = None
+            return False
         self._neutral = neutral_state(len(axes), len(buttons), self.controller is not None)
         self.events.append(f"connected {self.name} ({'GameController' if self.controller else 'raw'} mapping)")
         return True
@@ -145,9 +152,19 @@ class Pad:
                          [js.get_hat(i) for i in range(js.get_numhats())], self.deadzone)
 
     def read(self) -> Optional[State]:
-        """Process hot-plug events, then the current (axes, buttons), or None when no pad is connected."""
+        """Process hot-plug events, then the current (axes, buttons), or None when no pad is connected.
+
+        A reading that pygame fails on closes the pad (None now) and scans again on the next read."""
         self._handle_events()
-        return self._reading() if self.connected else None
+        if not self.connected:
+            return None
+        try:
+            return self._reading()
+        except SDL_ERRORS as exc:
+            self.events.append(f"reading {self.name} failed ({type(exc).__name__}: {exc}); closing it")
+            self._close()
+            self._scanned_at = -math.inf  # scan again next cycle
+            return None
 
     def rumble(self, strong: float, weak: float, duration_ms: int) -> bool:
         """Drive the motors (intensities in [0, 1]) for duration_ms; (0, 0) stops them.  False if unsupported."""
