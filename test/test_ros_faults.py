@@ -158,3 +158,15 @@ def test_bridge_takes_commands_only_from_its_sources():
 def test_bridge_sources_validation(bad):
     with pytest.raises(ValueError, match="command_sources"):
         BridgeConfig(command_sources=bad)
+
+
+def test_least_intervention_is_the_cores_string_and_minus_one_only_on_the_wire():
+    conv = pytest.importorskip("mbcbf.ros.conversions")
+    from mbcbf import LEAST_INTERVENTION
+    from mbcbf.ground.labels import LEAST_INTERVENTION as label_li
+
+    assert label_li is LEAST_INTERVENTION == "least-intervention"
+    assert conv.request_from_wire(-1) == LEAST_INTERVENTION and conv.request_from_wire(2) == 2
+    assert conv.request_to_wire(LEAST_INTERVENTION) == -1 and conv.request_to_wire(1) == 1
+    with pytest.raises(ValueError):
+        conv.request_to_wire(-1)  # -1 is no core request

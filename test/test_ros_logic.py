@@ -76,7 +76,7 @@ def test_requests_labels_and_timeouts(filt):
     loop.on_request(2, 2.0)
     assert loop.request(2.5) == 1  # the label overrides
     assert loop.request(5.5) is None
-    loop.on_request(-1, 6.0)
+    loop.on_request(LEAST_INTERVENTION, 6.0)
     assert loop.request(6.1) == LEAST_INTERVENTION
     assert loop_with(filt, least_intervention=True).request(0.0) == LEAST_INTERVENTION
 

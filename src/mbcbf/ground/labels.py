@@ -2,11 +2,12 @@
 
 Used while collecting data (the driver says which backup matches what he or she intends) and, optionally,
 as a manual override of the backup choice.  An optional ``least_intervention_button`` gives
-LEAST_INTERVENTION (-1), the safety filter's request code for its least-intervention selector.
+mbcbf.LEAST_INTERVENTION, the request for the filter's least-intervention selector (on the wire it is
+-1: mbcbf.ros.conversions.request_to_wire).
 """
-from typing import List, Optional, Sequence
+from typing import List, Optional, Sequence, Union
 
-LEAST_INTERVENTION = -1
+from ..supervisor import LEAST_INTERVENTION
 
 
 class LabelButtons:
@@ -23,7 +24,7 @@ class LabelButtons:
         self.least_intervention_button = int(least_intervention_button)
         self._previous: List[int] = []
 
-    def step(self, pressed: Sequence[int]) -> Optional[int]:
+    def step(self, pressed: Sequence[int]) -> Optional[Union[int, str]]:
         """pressed: the Joy buttons.  Returns the backup index newly pressed (the lowest one if several),
         LEAST_INTERVENTION for least_intervention_button, or None."""
         previous = self._previous

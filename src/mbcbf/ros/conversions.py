@@ -6,7 +6,7 @@ obstacle beyond :class:`~mbcbf.ros.inputs.InputLimits`), so a node drops the mes
 (normalised; zero or non-finite raises).
 """
 import math
-from typing import List, Sequence, Tuple
+from typing import List, Sequence, Tuple, Union
 
 import numpy as np
 import rospy
@@ -20,6 +20,7 @@ from mbcbf.msg import Obstacle as ObstacleMsg
 
 from ..geometry import quaternion_from_yaw, yaw_from_quaternion
 from ..obstacles import Obstacle
+from ..supervisor import LEAST_INTERVENTION
 from .frames import BaseInImu
 from .inputs import InputLimits
 from .safety import StepOutput
@@ -81,6 +82,24 @@ def transform_from_state(state, stamp: rospy.Time, frame_id: str, child_frame_id
     tf.transform.translation.x, tf.transform.translation.y = float(state[0]), float(state[1])
     set_yaw(tf.transform.rotation, float(state[2]))
     return tf
+
+
+# ------------------------------------------------------------------ requested backup (std_msgs/Int8)
+WIRE_LEAST_INTERVENTION = -1  # on /mbcbf/requested_backup: the least-intervention selector (the core's string)
+
+
+def request_from_wire(data: int) -> Union[int, str]:
+    """An Int8 request: a backup index (checked by the receiver), or -1 -> mbcbf.LEAST_INTERVENTION."""
+    return LEAST_INTERVENTION if int(data) == WIRE_LEAST_INTERVENTION else int(data)
+
+
+def request_to_wire(request: Union[int, str]) -> int:
+    """A backup index or mbcbf.LEAST_INTERVENTION as the Int8 value."""
+    if request == LEAST_INTERVENTION:
+        return WIRE_LEAST_INTERVENTION
+    if isinstance(request, bool) or not isinstance(request, int) or request < 0:
+        raise ValueError(f"a request is a backup index >= 0 or {LEAST_INTERVENTION!r}; got {request!r}")
+    return request
 
 
 # ------------------------------------------------------------------ commands

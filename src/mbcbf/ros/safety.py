@@ -30,7 +30,9 @@ from .inputs import InputLimits, receipt_stamp
 NO_ODOMETRY = "no_odometry"
 STALE_ODOMETRY = "stale_odometry"
 FILTER_ERROR = "filter_error"
-LEAST_INTERVENTION_REQUEST = -1  # requested_backup value that asks for the least-intervention selector
+# The wire's -1 for LEAST_INTERVENTION is converted in mbcbf.ros.conversions (request_from_wire); this alias
+# is kept only for nodes/intention_node until it calls conversions.request_to_wire.
+LEAST_INTERVENTION_REQUEST = -1
 
 
 @dataclass(frozen=True)
@@ -143,9 +145,9 @@ class SafetyLoop:
         self.obstacles.update(obstacles, stamp)
         return ahead
 
-    def on_request(self, index: int, t: float):
-        """A backup index, or LEAST_INTERVENTION_REQUEST (-1) for the least-intervention selector."""
-        if index == LEAST_INTERVENTION_REQUEST:
+    def on_request(self, index: Union[int, str], t: float):
+        """A backup index, or LEAST_INTERVENTION (the core's request) for the least-intervention selector."""
+        if index == LEAST_INTERVENTION:
             self._request = (LEAST_INTERVENTION, float(t))
             return
         self._request = (self._index("requested backup", index), float(t))
