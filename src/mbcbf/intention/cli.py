@@ -77,11 +77,13 @@ def cmd_train(args) -> int:
     from .train import plot_history
 
     cfg = _cfg(args)
-    ws = WindowSet.load(args.data)
+    parts = [WindowSet.load(p) for p in args.data]
+    ws = WindowSet.concat(parts)
     val = WindowSet.load(args.val_data) if args.val_data else None
     command = _command() if args.record_command else None
-    meta = {"name": os.path.basename(args.out), "data": os.path.basename(args.data), "command": command,
-            "data_info": ws.info, "val_data": os.path.basename(args.val_data) if args.val_data else None}
+    meta = {"name": os.path.basename(args.out), "data": ", ".join(os.path.basename(p) for p in args.data),
+            "command": command, "data_info": ws.info,
+            "val_data": os.path.basename(args.val_data) if args.val_data else None}
     model, hist, tr, va = fit(ws, cfg, progress=not args.quiet, meta=meta, val=val)
     save_model(model, args.out)
     print(f"trained on {len(tr)} windows ({len(set(tr.episode.tolist()))} episodes), validated on {len(va)} "
@@ -95,7 +97,8 @@ def cmd_train(args) -> int:
         with open(args.history, "w") as fh:
             json.dump(hist.to_dict(), fh, indent=1)
     if args.card:
-        cmds = [c for c in (ws.info.get("command"), val.info.get("command") if val is not None else None) if c]
+        made = [p.info.get("command") for p in parts] + [val.info.get("command") if val is not None else None]
+        cmds = [c for c in made if c]
         cmds.append(command or "mbcbf intent train ...")
         with open(args.card, "w") as fh:
             fh.write(model_card(model, va, hist, cmds, curve=args.plot, val_data=meta["val_data"]))
@@ -165,7 +168,7 @@ def register(subparsers) -> None:
     d.set_defaults(func=cmd_dataset)
 
     t = sub.add_parser("train", help="train the LSTM-DNN on a dataset (split by episode, or --val-data)")
-    t.add_argument("--data", required=True, help=".npz from `mbcbf intent dataset`")
+    t.add_argument("--data", required=True, nargs="+", help=".npz file(s) from `mbcbf intent dataset` (joined)")
     t.add_argument("--val-data", help="validate on this .npz instead of a split of --data (small data sets)")
     t.add_argument("--out", required=True, help="model file to write (.pt)")
     t.add_argument("--plot", help="learning-curve figure to write (.png)")

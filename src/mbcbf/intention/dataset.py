@@ -63,6 +63,23 @@ class WindowSet:
                             info=np.array(json.dumps(self.info)))
 
     @classmethod
+    def concat(cls, sets: Sequence["WindowSet"]) -> "WindowSet":
+        """One set of several (episode indices renumbered; info lists the parts under 'parts')."""
+        if not sets:
+            raise ValueError("no window sets given")
+        if len(sets) == 1:
+            return sets[0]
+        shapes = {s.X.shape[1:] for s in sets}
+        if len(shapes) != 1:
+            raise ValueError(f"window sets of different shapes cannot be joined: {sorted(shapes)}")
+        offsets = np.cumsum([0] + [len(s.episodes) for s in sets[:-1]])
+        info = dict(sets[0].info)
+        info["parts"] = [s.info for s in sets]
+        return cls(np.concatenate([s.X for s in sets]), np.concatenate([s.y for s in sets]),
+                   np.concatenate([s.episode + o for s, o in zip(sets, offsets)]),
+                   [name for s in sets for name in s.episodes], info)
+
+    @classmethod
     def load(cls, path: str) -> "WindowSet":
         with np.load(path, allow_pickle=False) as d:
             info = json.loads(str(d["info"])) if "info" in d.files else {}

@@ -150,8 +150,12 @@ def summary(model: IntentModel) -> str:
     """One line on what the model was trained on and how it scored (logged by the intention node)."""
     m = model.meta
     info = m.get("data_info", {})
-    src = info.get("source", "?")
-    what = f"bags {', '.join(info.get('bags', []))}" if src == "bags" else f"{src} families {info.get('families')}"
+
+    def describe(i):
+        src = i.get("source", "?")
+        return f"bags {', '.join(i.get('bags', []))}" if src == "bags" else f"{src} (families {i.get('families')})"
+
+    what = " + ".join(describe(i) for i in info.get("parts", [info]))
     fam = m.get("family_accuracy")
     tail = f"; held-out families {fam.get('held-out (pooled)', float('nan')) * 100:.1f} %" if fam else ""
     val = m.get("val_accuracy", float("nan")) * 100
@@ -160,15 +164,17 @@ def summary(model: IntentModel) -> str:
 
 def _data_lines(m: Dict) -> List[str]:
     info = m.get("data_info", {})
+    if "parts" in info:
+        return [line for part in info["parts"] for line in _data_lines({**m, "data_info": part})]
     src = info.get("source")
     if src == "sim":
         s = info.get("simdata", {})
         return [f"- Simulated: {s.get('episodes')} episodes of family `base` (mbcbf.intention.families; seeds "
                 f"{s.get('seed')}..{s.get('seed', 0) + s.get('episodes', 1) - 1}, random scenarios at most "
                 f"{s.get('duration')} s, plans by their legs), kinds per cycle {s.get('kinds')}, labels "
-                f"`{s.get('labels', 'driver')}`; file `{m.get('data')}`."]
+                f"`{s.get('labels', 'driver')}` (in `{m.get('data')}`)."]
     if src == "bags":
-        return [f"- Rosbags: {', '.join(info.get('bags', []))} (file `{m.get('data')}`)."]
+        return [f"- Rosbags: {', '.join(info.get('bags', []))} (in `{m.get('data')}`)."]
     return [f"- {src}: file `{m.get('data')}`, {info}."]
 
 
