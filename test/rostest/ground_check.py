@@ -34,9 +34,9 @@ class GroundStation(unittest.TestCase):
         rospy.Subscriber("joy/set_feedback", JoyFeedbackArray, cls.got["rumble"].append)
         cls.joy = rospy.Publisher("joy", Joy, queue_size=10)
         cls.status = rospy.Publisher("/mbcbf/safety_status", SafetyStatus, queue_size=10)
-        for pub in (cls.joy, cls.status):
+        for pub, n in ((cls.joy, 2), (cls.status, 1)):  # joy: the teleop and the label buttons
             deadline = rospy.get_time() + 20.0
-            while pub.get_num_connections() < 1 and rospy.get_time() < deadline:
+            while pub.get_num_connections() < n and rospy.get_time() < deadline:
                 rospy.sleep(0.1)
 
     def wait(self, key, pred, timeout=5.0):
