@@ -433,7 +433,10 @@ def test_node_against_a_live_master(tmp_path):
     # real time on a loaded machine: repeats stay on their 50 ms grid, so a 3 s window holds 60 of them
     assert abs(res["held_count_3s"] - 60) <= 2 and res["held_states_ok"], res
     assert res["feedback_connected"] and res["rumble_reached"], res
-    assert [list(map(list, r)) for r in res["after_unplug"]] == [list(map(list, RELEASED))], res
+    # one released Joy, then silence (a held one published before the unplug may still be on its way)
+    after = [[list(a), list(b)] for a, b in res["after_unplug"]]
+    released = [list(RELEASED[0]), list(RELEASED[1])]
+    assert after[-1:] == [released] and after.count(released) == 1 and len(after) <= 2, res
     assert res["replug_joy"] and res["replug_state"][0][1] == 0.0, res  # a fresh pad: stick centred
     assert res["spin_ended"], res
 
