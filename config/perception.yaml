@@ -59,7 +59,7 @@ sim_sensors:                  # nodes/sim_sensors: simulated cameras and laser o
     - {name: cam_front, x: 0.2, y: 0.0, z: 0.3, yaw: 0.0}
     - {name: cam_left, x: 0.0104, y: 0.1997, z: 0.3, yaw: 87.0}
     - {name: cam_right, x: 0.0104, y: -0.1997, z: 0.3, yaw: -87.0}
-  laser: null                 # e.g. {name: laser, z: 0.25, beams: 720, fov: 360.0, noise: 0.01, dropout: 0.02}
+  laser: {}                   # none; e.g. {name: laser, z: 0.25, beams: 720, fov: 360.0, noise: 0.01, dropout: 0.02}
   scene:                      # true cylinders (no buffer) in the odometry frame at t = 0 (node start) [m, m/s]
     - {x: 3.0, y: 0.0, radius: 0.15, height: 0.7}            # the traffic cone
     - {x: 6.5, y: 1.8, vx: 0.0, vy: -0.3, radius: 0.25, height: 1.7}   # a person walking across at 0.3 m/s
