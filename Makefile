@@ -9,6 +9,8 @@ WS := $(ROOT)/.catkin_ws
 STAMPS := $(ROOT)/build/stamps
 RUN := bash $(ROOT)/scripts/with_env.sh
 DURATION ?= 60
+# make demo OBSTACLES=sensed: obstacles from the simulated cameras through the tracker (default: the YAML cone)
+OBSTACLES ?= yaml
 OUT ?= $(ROOT)/out/demo-$(shell date +%Y%m%d-%H%M%S)
 
 APT_PACKAGES := ros-core-dev python3-rospy python3-rostest python3-rosbag python3-roslaunch \
@@ -17,7 +19,8 @@ APT_PACKAGES := ros-core-dev python3-rospy python3-rostest python3-rosbag python
   python3-std-msgs python3-geometry-msgs python3-sensor-msgs python3-nav-msgs \
   python3-visualization-msgs libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev \
   libnav-msgs-dev libvisualization-msgs-dev python3-tf2-ros python3-tf2-msgs ros-tf2-msgs \
-  libtf2-msgs-dev rviz xvfb x11-apps imagemagick python3-venv python3-catkin-pkg \
+  libtf2-msgs-dev python3-tf2-sensor-msgs python3-laser-geometry \
+  rviz xvfb x11-apps imagemagick python3-venv python3-catkin-pkg \
   build-essential cmake
 
 .PHONY: setup apt venv catkin test lint unit rostest launch-check demo bench clean
@@ -70,7 +73,7 @@ test-osqp06: setup  # the QP under osqp 0.6 (ROS Noetic's API) in a throwaway ve
 	bash scripts/test_osqp06.sh
 
 demo: setup
-	$(RUN) bash scripts/demo.sh "$(DURATION)" "$(OUT)"
+	OBSTACLES="$(OBSTACLES)" $(RUN) bash scripts/demo.sh "$(DURATION)" "$(OUT)"
 
 clean:
 	rm -rf build out .pytest_cache

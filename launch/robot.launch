@@ -8,15 +8,31 @@
   <arg name="model_path" default="$(find mbcbf)/models/intent-lstm.pt" doc="trained intention model file"/>
   <arg name="label_override" default="false" doc="a driver's label overrides the requested backup"/>
   <arg name="least_intervention" default="false" doc="ignore requests; least-intervention selector"/>
+  <arg name="obstacles" default="yaml" doc="yaml: nodes/static_obstacles publishes safety_filter/static_obstacles;
+       sensed: nodes/obstacle_tracker tracks them in cloud_topics / scan_topic (config/perception.yaml)"/>
+  <arg name="cloud_topics" default="[/cam_front/depth/color/points, /cam_left/depth/color/points, /cam_right/depth/color/points]"
+       doc="sensor_msgs/PointCloud2 topics of the depth cameras (obstacles:=sensed); [] for none"/>
+  <arg name="scan_topic" default="" doc="sensor_msgs/LaserScan topic (obstacles:=sensed); empty for none"/>
+  <arg name="obstacles_timeout" default="1.0" doc="no obstacle array for this long -> the filter stops [s]"/>
 
   <!-- per-node params: each top-level key of robot.yaml is a node name -->
   <rosparam command="load" file="$(find mbcbf)/config/robot.yaml"/>
+  <rosparam command="load" file="$(find mbcbf)/config/perception.yaml"/>
 
   <node pkg="mbcbf" type="safety_filter" name="safety_filter" output="screen" required="true">
     <rosparam command="load" file="$(find mbcbf)/config/default.yaml"/>
     <param name="label_override" value="$(arg label_override)"/>
     <param name="least_intervention" value="$(arg least_intervention)"/>
+    <!-- exactly one publisher of /mbcbf/obstacles (below) carries every obstacle; the filter only subscribes -->
+    <param name="apply_static_obstacles" value="false"/>
+    <param name="obstacles_timeout" value="$(arg obstacles_timeout)"/>
     <remap from="/mbcbf/odom" to="$(arg odom_topic)"/>
+  </node>
+
+  <node if="$(eval obstacles == 'yaml')" pkg="mbcbf" type="static_obstacles" name="static_obstacles" output="screen"/>
+  <node if="$(eval obstacles == 'sensed')" pkg="mbcbf" type="obstacle_tracker" name="obstacle_tracker" output="screen">
+    <rosparam param="cloud_topics" subst_value="true">$(arg cloud_topics)</rosparam>
+    <param name="scan_topic" value="$(arg scan_topic)"/>
   </node>
 
   <node if="$(arg intention)" pkg="mbcbf" type="intention_node" name="intention_node" output="screen">

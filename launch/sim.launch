@@ -10,6 +10,8 @@
   <arg name="model_path" default="$(find mbcbf)/models/intent-lstm.pt"/>
   <arg name="label_override" default="true" doc="labels (pad buttons) switch the backup in the sim"/>
   <arg name="least_intervention" default="false"/>
+  <arg name="obstacles" default="yaml" doc="yaml: the cone of robot.yaml; sensed: simulated cameras (nodes/sim_sensors,
+       scene in config/perception.yaml: the cone and a person crossing at 0.3 m/s) and the obstacle tracker"/>
 
   <include file="$(find mbcbf)/launch/robot.launch">
     <arg name="odom_topic" value="/mbcbf/odom"/>
@@ -18,7 +20,17 @@
     <arg name="model_path" value="$(arg model_path)"/>
     <arg name="label_override" value="$(arg label_override)"/>
     <arg name="least_intervention" value="$(arg least_intervention)"/>
+    <arg name="obstacles" value="$(arg obstacles)"/>
+    <arg name="cloud_topics" value="[/cam_front/depth/points, /cam_left/depth/points, /cam_right/depth/points]"/>
   </include>
+
+  <group if="$(eval obstacles == 'sensed')">
+    <node pkg="mbcbf" type="sim_sensors" name="sim_sensors" output="screen">
+      <remap from="odom" to="/mbcbf/odom"/>
+    </node>
+    <!-- the simulated cameras render 160 x 120 (a decimation of 4), so every 2nd pixel gives the 80 x 60 of stride 8 -->
+    <param name="/obstacle_tracker/segmenter/stride" value="2"/>
+  </group>
 
   <node pkg="mbcbf" type="sim_robot" name="sim_robot" output="screen">
     <remap from="drive" to="/cmd_vel"/>

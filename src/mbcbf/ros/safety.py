@@ -10,7 +10,8 @@ latest of them into one safe command through the core :class:`~mbcbf.Supervisor`
 - no desired command for ``cmd_timeout`` -> u_des = 0 (the desired command is never passed on
   unfiltered: it always goes through the filter);
 - obstacles from the topic carry a stamp and are moved with their velocity to the odometry time;
-  the static obstacles from the params are always added;
+  the static obstacles from the params are added (``apply_static_obstacles``); with
+  ``obstacles_timeout`` > 0, no ObstacleArray received for that long -> u = 0 (``stale_obstacles``);
 - the requested backup (intention node) older than ``request_timeout`` -> ``request=None``: the
   supervisor keeps the backup it last chose safely (a dead intention node changes nothing);
 - with ``label_override`` a driver's label is the request for ``label_hold`` seconds;
@@ -29,6 +30,7 @@ from .inputs import InputLimits, receipt_stamp
 
 NO_ODOMETRY = "no_odometry"
 STALE_ODOMETRY = "stale_odometry"
+STALE_OBSTACLES = "stale_obstacles"
 FILTER_ERROR = "filter_error"
 # The wire's -1 for LEAST_INTERVENTION is converted in mbcbf.ros.conversions (request_from_wire); this alias
 # is kept only for nodes/intention_node until it calls conversions.request_to_wire.
@@ -49,20 +51,24 @@ class LoopConfig:
     initial_backup: int = 0  # backup active at start
     flow_every: int = 1  # publish the backup flows every this many steps
     frame_id: str = "global"  # frame of the odometry, obstacles and flows
-    static_rate: float = 5.0  # publish the static obstacles on the obstacles topic at this rate [Hz]; 0: never
+    static_rate: float = 5.0  # nodes/static_obstacles publishes the static obstacles at this rate [Hz]; 0: never
+    apply_static_obstacles: bool = True  # merge ~static_obstacles here; false when one publisher puts them on the topic
+    obstacles_timeout: float = 0.0  # no ObstacleArray received for this long -> stop [s]; 0: off
 
     def __post_init__(self):
         for name in ("rate", "odom_timeout", "cmd_timeout", "request_timeout", "label_hold"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
                 raise ValueError(f"LoopConfig.{name} must be a finite number > 0; got {value!r}")
-        if isinstance(self.static_rate, bool) or not 0 <= self.static_rate < math.inf:
-            raise ValueError(f"LoopConfig.static_rate must be a finite number >= 0; got {self.static_rate!r}")
+        for name in ("static_rate", "obstacles_timeout"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < math.inf:
+                raise ValueError(f"LoopConfig.{name} must be a finite number >= 0; got {value!r}")
         for name in ("initial_backup", "flow_every"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < (1 if name == "flow_every" else 0):
                 raise ValueError(f"LoopConfig.{name} must be an integer >= {int(name == 'flow_every')}; got {value!r}")
-        for name in ("label_override", "least_intervention"):
+        for name in ("label_override", "least_intervention", "apply_static_obstacles"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"LoopConfig.{name} must be true or false; got {getattr(self, name)!r}")
 
@@ -116,12 +122,13 @@ class SafetyLoop:
         supervisor.active = config.initial_backup
         self.supervisor = supervisor
         self.config = config
-        self.obstacles = ObstacleTracker(static_obstacles)
+        self.obstacles = ObstacleTracker(static_obstacles if config.apply_static_obstacles else ())
         self.n_backups = supervisor.filter.n_backups
         self._state = None  # (state (3,), stamp)
         self._u_des = None  # (u (2,), time)
         self._request = None  # (index, time)
         self._label = None  # (index, time)
+        self._obstacles_received = None  # receipt time of the last ObstacleArray [s]
 
     # ------------------------------------------------------------ inputs (ValueError on bad values)
     def on_odom(self, state, stamp: float, received: Optional[float] = None) -> float:
@@ -143,6 +150,7 @@ class SafetyLoop:
             self.limits.check_obstacle(f"obstacle {i}", o.x, o.y, o.vx, o.vy, o.radius)
         stamp, ahead = receipt_stamp(float(stamp), float(stamp if received is None else received))
         self.obstacles.update(obstacles, stamp)
+        self._obstacles_received = float(stamp if received is None else received)
         return ahead
 
     def on_request(self, index: Union[int, str], t: float):
@@ -191,6 +199,9 @@ class SafetyLoop:
             return self._stop(f"{FILTER_ERROR}: {exc}", stamp, u_des, request, math.nan, [])
         if now - stamp > self.config.odom_timeout:
             return self._stop(STALE_ODOMETRY, stamp, u_des, request, h, obstacles)
+        timeout = self.config.obstacles_timeout
+        if timeout > 0 and (self._obstacles_received is None or now - self._obstacles_received > timeout):
+            return self._stop(STALE_OBSTACLES, stamp, u_des, request, h, obstacles)  # a dead or blind publisher
         try:
             res = self.supervisor.step(state, u_des, obstacles, request)
         except (ValueError, TypeError, ArithmeticError) as exc:  # defined failure: stop and say why
