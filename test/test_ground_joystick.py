@@ -381,7 +381,7 @@ def run_ros_harness(out_path: str):
         return predicate()
 
     try:
-        out["first_joy"] = wait(lambda: received, 15.0)
+        out["first_joy"] = wait(lambda: bool(received), 15.0)
         vpad.set_axis("lefty", -32768)
         vpad.set_button("leftshoulder", True)
         time.sleep(0.5)
@@ -389,6 +389,7 @@ def run_ros_harness(out_path: str):
         time.sleep(3.2)
         window = [r for r in received if t0 <= r[0] < t0 + 3.0]
         out["held_count_3s"] = len(window)
+        out["held_stamps"] = [r[0] for r in window]
         out["held_states_ok"] = all(r[1][1] == 1.0 and r[2][4] == 1 for r in window)
         out["feedback_connected"] = wait(lambda: feedback.get_num_connections() > 0, 5.0)
         feedback.publish(JoyFeedbackArray(array=[JoyFeedback(type=JoyFeedback.TYPE_RUMBLE, id=0, intensity=0.8),
@@ -430,8 +431,17 @@ def test_node_against_a_live_master(tmp_path):
     assert proc.returncode == 0 and out.exists(), proc.stdout[-3000:] + proc.stderr[-3000:]
     res = json.loads(out.read_text())
     assert res["first_joy"], res
-    # real time on a loaded machine: repeats stay on their 50 ms grid, so a 3 s window holds 60 of them
-    assert abs(res["held_count_3s"] - 60) <= 2 and res["held_states_ok"], res
+    # Real time on a loaded machine: repeats stay on their 50 ms grid (each at most a poll period late), so a
+    # 3 s window holds 60 of them, less any grid slot a stalled loop missed altogether (a gap of k slots
+    # counts k - 1 missed), and their phases on the 50 ms circle agree (mean resultant length near 1).  The
+    # old schedule (from the poll that met the deadline) gave 56-57 messages whose phase drifted all round.
+    stamps = np.array(res["held_stamps"])
+    missed = int(np.sum(np.maximum(0, np.round(np.diff(stamps) / 0.05) - 1)))
+    coherence = float(np.abs(np.mean(np.exp(2j * np.pi * stamps / 0.05))))
+    summary = {k: v for k, v in res.items() if k not in ("first_joy", "held_stamps")}
+    assert res["held_states_ok"] and abs(len(stamps) + missed - 60) <= 2, (len(stamps), missed, summary)
+    assert coherence >= 0.7, (coherence, len(stamps), missed)
+    assert missed <= 12, f"the machine stalled the 200 Hz loop for {missed} autorepeat periods in 3 s"
     assert res["feedback_connected"] and res["rumble_reached"], res
     # one released Joy, then silence (a held one published before the unplug may still be on its way)
     after = [[list(a), list(b)] for a, b in res["after_unplug"]]
