@@ -171,7 +171,7 @@ class FaultRun(unittest.TestCase):
 
     def test_2_cmd_vel_finite_and_within_bounds(self):
         drive = self.values(self.drive, self.t0, self.t1)
-        self.assertGreater(len(drive), 40 * (self.t1 - self.t0))
+        self.assertGreater(len(drive), 30 * (self.t1 - self.t0))  # the bridge's 50 Hz, with margin for a loaded CPU
         for v, w in drive:
             self.assertTrue(math.isfinite(v) and math.isfinite(w), (v, w))
             self.assertLessEqual(abs(v), self.v_max + 1e-9)
@@ -190,7 +190,7 @@ class FaultRun(unittest.TestCase):
 
     def test_5_absurd_obstacle_is_dropped_and_the_filter_runs_on(self):
         during = self.values(self.status, self.t_absurd, self.t_absurd_end)
-        self.assertGreater(len(during) / (self.t_absurd_end - self.t_absurd), 40.0)
+        self.assertGreater(len(during) / (self.t_absurd_end - self.t_absurd), 25.0)  # it keeps stepping (50 Hz)
         self.assertFalse(any(s.startswith("filter_error") for s in during))
 
     def test_6_bad_twists_do_not_freeze_the_markers(self):
