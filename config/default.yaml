@@ -11,3 +11,19 @@ filter:
   osqp_eps: 1.0e-3      # OSQP eps_abs = eps_rel: enough to find the active set, then polished exactly
   osqp_eps_refine: 1.0e-7  # OSQP tolerance of the re-solve when the exact polish cannot certify
   osqp_max_iter: 4000   # OSQP iteration cap per solve
+  # QP objective (u - u_des)^T W (u - u_des), W = diag(w_v, w_w). [1.0, 1.0] is the paper's W = I. The default
+  # makes turning 50x cheaper than braking, so that the filter steers a driver round an obstacle before it slows
+  # them down; the constraints (hence safety) do not depend on W. See README, "Never block the driver".
+  input_weight: [1.0, 0.02]
+  # Never block the driver (mbcbf.Supervisor): when the safe input of the backup in use makes less than
+  # unblock_progress of the driver's progress toward the intermediate goal x_g (u_des held for unblock_horizon),
+  # switch to the backup whose C_E holds x and whose QP input makes the most progress, if it makes unblock_margin
+  # more; keep it unblock_hold seconds. Switches only into a C_E that holds x, like every switch.
+  unblock: true           # false: the requested backup only (the paper's plain switching)
+  unblock_horizon: 1.0    # T_g [s]: x_g = the pose reached holding u_des this long
+  unblock_v_min: 0.3      # the law acts while the driver asks |v_des| >= this [m/s] ...
+  unblock_w_min: 0.5      # ... or |w_des| >= this [rad/s]
+  unblock_heading_scale: 0.5  # progress is measured in the pose distance |dp| + scale * |dtheta| [m/rad]
+  unblock_progress: 0.5   # a backup blocks when its input makes less than this share of the driver's progress
+  unblock_margin: 0.2     # switch only to a backup whose progress share is larger by at least this
+  unblock_hold: 1.0       # keep the backup the law chose this long against other requests (no chatter) [s]

@@ -20,6 +20,8 @@ driver:
   noise_tau: 0.5          # correlation time of that noise [s]
   v_max: 1.0              # full-scale |v| of the pad [m/s]; commands are clipped to it
   w_max: 1.5              # full-scale |w| of the pad [rad/s]
+  steer_at: 0.0           # pass intentions head for the goal until the robot is within this distance of an
+                          # obstacle's edge, then steer for the pass point (a late steerer); 0 = from the start [m]
 
 # Hindsight labels (mbcbf.sim.labels): roll out each backup from the current state with the same driver.
 labels:
@@ -34,3 +36,13 @@ eval:
   seed: 0                 # base seed; scenario i uses seed + i
   selectors: [0, 1, 2, least-intervention, oracle]  # "learned" is added when the intention model is available
   duration: 25.0          # episode length [s]
+
+# The blocked-driver metric (Episode.metrics() blocked_share, blocked_longest; mbcbf eval; the demo's report):
+# a step is blocked when the driver asks to move and the robot does not move, or the driver asks to turn and the
+# robot neither moves nor turns.
+blocked:
+  v_des_min: 0.3          # the driver asks to move: |v_des| >= this [m/s]
+  speed_max: 0.05         # the robot does not move: its odometry speed < this [m/s]
+  w_des_min: 0.5          # the driver asks to turn: |w_des| >= this [rad/s] ...
+  yaw_rate_max: 0.1       # ... and the robot does not turn: its odometry yaw rate < this [rad/s] (nor moves)
+  exclude_labels: [1]     # steps whose driver label is one of these never count (k_b1 = stop near: stopping is meant)

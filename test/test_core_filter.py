@@ -126,8 +126,10 @@ def test_least_intervention_picks_the_smallest_change(filt):
     x, u_des = [1.6, 0.4, 0.3], [1.0, 0.0]
     res = filt.least_intervention(x, u_des, CONE)
     others = [filt.filter(x, u_des, CONE, i) for i in range(3)]
-    best = min(r.intervention for r in others if r.feasible and r.fallback == "")
-    assert res.intervention == pytest.approx(best, abs=1e-6)
+    w = np.array(filt.config.input_weight)  # the QP objective (u - u_des)^T W (u - u_des)
+    cost = lambda r: float(w @ (r.u - u_des) ** 2)  # noqa: E731
+    best = min(cost(r) for r in others if r.feasible and r.fallback == "")
+    assert cost(res) == pytest.approx(best, abs=1e-9)
 
 
 def test_diagnostics_are_complete(filt):

@@ -11,15 +11,17 @@ from mbcbf.qp import BcbfQP
 U_MAX = np.array([1.0, 1.5])
 
 
-def brute_force(G, b, u_des, u_max=U_MAX, tol=1e-9):
-    """Exact argmin |u - u_des|^2 s.t. G u >= b, |u| <= u_max: enumerate all vertex/edge/interior candidates."""
+def brute_force(G, b, u_des, u_max=U_MAX, tol=1e-9, weight=(1.0, 1.0)):
+    """Exact argmin (u - u_des)^T W (u - u_des) s.t. G u >= b, |u| <= u_max, W = diag(weight): enumerate all
+    vertex/edge/interior candidates (the edge candidate is the W-projection of u_des onto the line)."""
     A = np.vstack([G, -np.eye(2), np.eye(2)])
     c = np.concatenate([b, -u_max, -u_max])
+    w_inv = 1.0 / np.asarray(weight, dtype=float)
     cands = [u_des]
     for a, ci in zip(A, c):
-        n2 = a @ a
+        n2 = a @ (w_inv * a)
         if n2 > 0:
-            cands.append(u_des + (ci - a @ u_des) / n2 * a)
+            cands.append(u_des + (ci - a @ u_des) / n2 * (w_inv * a))
     for i, j in itertools.combinations(range(len(c)), 2):
         M = A[[i, j]]
         if abs(np.linalg.det(M)) > 1e-12:
@@ -27,7 +29,7 @@ def brute_force(G, b, u_des, u_max=U_MAX, tol=1e-9):
     feas = [u for u in cands if np.all(A @ u - c >= -tol * (1 + np.abs(c)))]
     if not feas:
         return None
-    return min(feas, key=lambda u: np.sum((u - u_des) ** 2))
+    return min(feas, key=lambda u: np.sum(np.asarray(weight) * (u - u_des) ** 2))
 
 
 def random_problem(rng, m):
@@ -49,6 +51,26 @@ def test_random_qps_match_brute_force(rng):
             assert np.all(np.abs(sol.u) <= U_MAX + 1e-12)
 
 
+@pytest.mark.parametrize("weight", [(1.0, 0.02), (0.3, 2.0)])
+def test_weighted_qps_match_brute_force(rng, weight):
+    """min (u - u_des)^T W (u - u_des): the same exact optimum as enumerating the weighted candidates."""
+    for m in (1, 5, 20, 61):
+        qp = BcbfQP(U_MAX, weight=weight)
+        for _ in range(40):
+            G, b, u_des = random_problem(rng, m)
+            sol = qp.solve(G, b, u_des)
+            ref = brute_force(G, b, u_des, weight=weight)
+            assert sol.solved
+            np.testing.assert_allclose(sol.u, ref, atol=1e-6)
+            assert np.all(np.abs(sol.u) <= U_MAX + 1e-12) and np.all(G @ sol.u >= b - 1e-7 * (1 + np.abs(b)))
+
+
+def test_bad_weight_is_rejected():
+    for bad in ((1.0, 0.0), (1.0, -1.0), (1.0, float("nan")), (1.0,)):
+        with pytest.raises(ValueError, match="weight"):
+            BcbfQP(U_MAX, weight=bad)
+
+
 def test_filter_qps_match_brute_force(filt, rng):
     """The filter's own rows (61 flow rows + terminal) near an obstacle, every backup."""
     obs = [Obstacle(2.0, 0.0, radius=0.6), Obstacle(1.0, 2.0, vx=0.1, radius=0.5)]
@@ -60,7 +82,7 @@ def test_filter_qps_match_brute_force(filt, rng):
         if not res.feasible:
             continue
         d = res.backups[res.backup]
-        ref = brute_force(d.G, d.b, u_des)
+        ref = brute_force(d.G, d.b, u_des, weight=filt.config.input_weight)
         np.testing.assert_allclose(res.u, ref, atol=1e-4)
         checked += 1
     assert checked >= 40

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from mbcbf import BackupFilter, Obstacle, barrier
+from mbcbf import BackupFilter, FilterConfig, Obstacle, barrier
 from mbcbf.model import unicycle_step
 from mbcbf.sim import Scenario, bundled_scenarios, load_scenario, register_selector, run_episode
 from mbcbf.sim import selectors as selectors_mod
@@ -81,7 +81,11 @@ def test_pass_right_passes_on_the_right(episodes):
 def test_approach_and_stop_needs_the_straight_backup(episodes):
     assert episodes[("approach-and-stop", 1)].reached_goal
     assert episodes[("approach-and-stop", "oracle")].reached_goal
-    assert not episodes[("approach-and-stop", 0)].reached_goal  # k_b0 turns the robot away first
+    # With the paper's W = I, k_b0 brakes and turns the robot away before the stop point (the default
+    # W = diag(1, 0.02) steers round instead, so there k_b0 gets there too).
+    paper = BackupFilter(FilterConfig(input_weight=(1.0, 1.0)))
+    assert not run_episode(load_scenario("approach-and-stop"), selector=0, seed=3, filt=paper,
+                           duration=8.0).reached_goal
 
 
 def test_reverse_away_uses_k_b2_without_fallback(episodes):
@@ -111,7 +115,6 @@ def test_moving_obstacle_is_avoided(episodes):
 
 
 def test_learned_without_estimator_raises_a_clear_error(filt, monkeypatch):
-    monkeypatch.setattr(selectors_mod, "LEARNED_PLUGIN", "mbcbf.no_such_module_for_tests")
     monkeypatch.setattr(selectors_mod, "_REGISTRY", {})
     with pytest.raises(ValueError, match="needs the intention estimator"):
         run_episode(load_scenario("pass-left"), selector="learned", filt=filt)

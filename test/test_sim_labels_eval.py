@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from mbcbf import BackupFilter, Obstacle
+from mbcbf import BackupFilter, FilterConfig, Obstacle
 from mbcbf.sim import Episode, LabelConfig, Scenario, World, load_scenario, make_driver, run_episode
 from mbcbf.sim.evaluation import markdown_table, run_eval, summarise, write_tables
 from mbcbf.sim.labels import choose_label, rollout_costs
@@ -34,11 +34,11 @@ def test_rollout_costs_match_a_hand_rollout(filt):
     drv = make_driver(sc.driver, seed=1)
     costs = rollout_costs(sc, drv, filt, World(start, sc.dt), 0.0, 1, cfg)
     for i in range(3):
-        d, x, sup = make_driver(sc.driver, seed=1), start.copy(), Supervisor(filt, initial=1)
+        d, x, sup = make_driver(sc.driver, seed=1), start.copy(), Supervisor(filt, initial=1, unblock=False)
         total, missed = 0.0, 0
         for k in range(50):
             t = k * sc.dt
-            res = sup.step(x, d(t, x, sc), sc.obstacles_at(t), i)
+            res = sup.step(x, d(t, x, sc), sc.obstacles_at(t), i, t=t)
             total += np.linalg.norm(res.u - res.u_des)
             missed += res.backup != i or res.fallback in ("other_backup", "backup_input", "best_flow")
             x = World(x, sc.dt).step(res.u)
@@ -60,7 +60,8 @@ def test_hindsight_selector_reaches_what_k_b0_cannot(filt):
     sc = load_scenario("approach-and-stop")
     ep = run_episode(sc, selector="hindsight", seed=3, filt=filt, duration=8.0)
     assert ep.reached_goal and ep.min_h >= -1e-3 and ep.selector == "hindsight"
-    assert not run_episode(sc, selector=0, seed=3, filt=filt, duration=8.0).reached_goal
+    paper = BackupFilter(FilterConfig(input_weight=(1.0, 1.0)))  # W = I: k_b0 brakes and turns away
+    assert not run_episode(sc, selector=0, seed=3, filt=paper, duration=8.0).reached_goal
 
 
 def test_eval_table_and_figure(filt, tmp_path):

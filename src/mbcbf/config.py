@@ -4,7 +4,7 @@ Every field has its default and its meaning in ``config/default.yaml``.
 """
 import math
 from dataclasses import dataclass, fields
-from typing import Any, Iterable, Mapping, Optional
+from typing import Any, Iterable, Mapping, Optional, Tuple
 
 import yaml
 
@@ -45,6 +45,15 @@ class FilterConfig(FromDict):
     osqp_eps: float = 1e-3  # OSQP eps_abs = eps_rel; finds the active set, then an exact polish
     osqp_eps_refine: float = 1e-7  # tolerance of the re-solve when the polish cannot certify
     osqp_max_iter: int = 4000  # OSQP iteration cap
+    input_weight: Tuple[float, float] = (1.0, 0.02)  # QP objective (u - u_des)^T diag(w_v, w_w) (u - u_des)
+    unblock: bool = True  # the Supervisor's anti-blocking switching law (mbcbf.supervisor)
+    unblock_horizon: float = 1.0  # T_g: the driver's intermediate goal x_g is u_des held for T_g [s]
+    unblock_v_min: float = 0.3  # the law acts while the driver asks |v_des| >= this [m/s] ...
+    unblock_w_min: float = 0.5  # ... or |w_des| >= this [rad/s]
+    unblock_heading_scale: float = 0.5  # pose distance |dp| + scale * |dtheta| of the progress share [m/rad]
+    unblock_progress: float = 0.5  # a backup blocks when its input makes less than this share of the progress
+    unblock_margin: float = 0.2  # switch only to a backup whose progress share is larger by this
+    unblock_hold: float = 1.0  # keep a backup chosen by the law this long against other requests [s]
 
     def __post_init__(self):
         for name in ("v_max", "w_max", "eps", "horizon", "alpha", "alpha_b", "osqp_eps", "osqp_eps_refine"):
@@ -57,6 +66,22 @@ class FilterConfig(FromDict):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"{name} must be an integer >= 1; got {value!r}")
+        try:
+            weight = tuple(float(w) for w in self.input_weight)
+        except (TypeError, ValueError):
+            raise ValueError(f"input_weight must be 2 numbers [w_v, w_w]; got {self.input_weight!r}") from None
+        if len(weight) != 2 or not all(math.isfinite(w) and w > 0 for w in weight):
+            raise ValueError(f"input_weight must be 2 finite numbers > 0; got {self.input_weight!r}")
+        object.__setattr__(self, "input_weight", weight)
+        if not isinstance(self.unblock, bool):
+            raise TypeError(f"unblock must be true or false; got {self.unblock!r}")
+        for name in ("unblock_horizon", "unblock_v_min", "unblock_w_min", "unblock_heading_scale", "unblock_progress",
+                     "unblock_margin", "unblock_hold"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ValueError(f"{name} must be a finite number; got {value!r}")
+            if value < 0 or (name == "unblock_horizon" and value == 0):
+                raise ValueError(f"{name} must be {'> 0' if name == 'unblock_horizon' else '>= 0'}; got {value!r}")
         tol = self.membership_tol
         if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not (0 <= tol < math.inf):
             raise ValueError(f"membership_tol must be finite and >= 0; got {tol!r}")

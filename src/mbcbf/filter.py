@@ -34,8 +34,11 @@ from numba import njit
 
 from .backups import DEFAULT_BACKUPS, BackupController
 from .config import FilterConfig
+from .model import unicycle_step
 from .obstacles import Obstacle, pack, reachable_flow
 from .qp import BcbfQP, QPSolution
+
+FALLBACKS = ("other_backup", "backup_input", "best_flow")  # FilterResult.fallback values that are fallbacks
 
 
 @dataclass
@@ -66,6 +69,7 @@ class FilterResult:
     intervention: float  # |u - u_des|
     solve_time: float  # wall time of the step [s]
     backups: List[BackupDiagnostics]
+    unblocked: bool = False  # chosen by the anti-blocking law (BackupFilter.unblock), not by the request
 
 
 class BackupFilter:
@@ -81,7 +85,9 @@ class BackupFilter:
         c = self.config
         self.u_max = np.array([c.v_max, c.w_max])
         self._params = np.array([c.v_max, c.w_max, c.eps])
+        self._weight = np.array(c.input_weight)  # W = diag(w_v, w_w) of the QP objective
         self._qps = {}  # backup -> BcbfQP (OSQP workspaces set up once)
+
     @property
     def n_backups(self) -> int:
         return len(self.backups)
@@ -133,7 +139,8 @@ class BackupFilter:
         qp = self._qps.get(diag.index)
         if qp is None:
             c = self.config
-            qp = self._qps[diag.index] = BcbfQP(self.u_max, c.osqp_eps, c.osqp_max_iter, c.osqp_eps_refine)
+            qp = self._qps[diag.index] = BcbfQP(self.u_max, c.osqp_eps, c.osqp_max_iter, c.osqp_eps_refine,
+                                                c.input_weight)
         return qp.solve(diag.G, diag.b, u_des)
 
     # ---------------------------------------------------------------- the step
@@ -154,7 +161,8 @@ class BackupFilter:
         return self._decide(t0, x, u_des, obs, backup, h, diags, order)
 
     def least_intervention(self, state, u_des, obstacles: Sequence[Obstacle]) -> FilterResult:
-        """Baseline selector: solve every backup whose C_E holds x and keep the smallest |u - u_des|."""
+        """Baseline selector: solve every backup whose C_E holds x and keep the smallest QP objective
+        (u - u_des)^T W (u - u_des) (|u - u_des|^2 for W = I)."""
         t0 = time.perf_counter()
         x, u_des, obs = self._check(state, u_des, obstacles, 0)
         if len(obs) == 0:
@@ -172,9 +180,70 @@ class BackupFilter:
             if not diags[i].in_ce:
                 continue
             sol = self._solve(diags[i], u_des)
-            if sol.solved and (best is None or np.linalg.norm(sol.u - u_des) < np.linalg.norm(best[1].u - u_des)):
+            if sol.solved and (best is None or self._objective(sol.u, u_des) < self._objective(best[1].u, u_des)):
                 best = (i, sol)
         return best
+
+    def _objective(self, u, u_des) -> float:
+        d = u - u_des
+        return float(self._weight[0] * d[0] * d[0] + self._weight[1] * d[1] * d[1])
+
+    # ---------------------------------------------------------------- never block the driver
+    def progress_share(self, state, u, u_des) -> float:
+        """The share of the driver's progress toward the intermediate goal x_g that u makes.
+
+        x_g is the pose reached by holding u_des for ``unblock_horizon`` (the paper's intermediate
+        goal); with the pose distance d(a, b) = |p_a - p_b| + ``unblock_heading_scale`` |theta_a -
+        theta_b| the share is 1 - d(x_g, x_u) / d(x_g, x), x_u the pose reached holding u: 1 for
+        u = u_des, about 0 for a robot held still, < 0 for one that moves away.
+        """
+        x = np.asarray(state, dtype=float)
+        horizon, scale = self.config.unblock_horizon, self.config.unblock_heading_scale
+        g = unicycle_step(x, u_des, horizon)
+        need = math.hypot(g[0] - x[0], g[1] - x[1]) + scale * abs(g[2] - x[2])
+        if need < 1e-9:
+            return 1.0
+        p = unicycle_step(x, u, horizon)
+        return 1.0 - (math.hypot(g[0] - p[0], g[1] - p[1]) + scale * abs(g[2] - p[2])) / need
+
+    def blocks(self, state, result: FilterResult) -> bool:
+        """Whether ``result`` blocks the driver: the driver asks to move (|v_des| >= unblock_v_min) or to
+        turn (|w_des| >= unblock_w_min) and the safe input makes less than ``unblock_progress`` of the
+        progress toward x_g."""
+        c = self.config
+        wants = abs(result.u_des[0]) >= c.unblock_v_min or abs(result.u_des[1]) >= c.unblock_w_min
+        return wants and self.progress_share(state, result.u, result.u_des) < c.unblock_progress
+
+    def unblock(self, state, result: FilterResult) -> Optional[FilterResult]:
+        """The anti-blocking step: if ``result`` blocks the driver (``blocks``), the result of the other
+        backup whose C_E holds x, whose QP solves and whose input makes the most progress toward x_g,
+        provided it makes ``unblock_margin`` more than ``result``; else None.
+
+        Only backups whose C_E holds x are candidates and each is solved with its own BCBF-QP, so
+        the switch is exactly as safe as any supervisor switch (the paper's rule).
+        """
+        if not result.feasible or not result.backups or not self.blocks(state, result):
+            return None
+        t0 = time.perf_counter() - result.solve_time
+        x, u_des = np.asarray(state, dtype=float), result.u_des
+        share = self.progress_share(x, result.u, u_des)
+        best = None
+        for d in result.backups:
+            if d.index == result.backup or not d.in_ce:
+                continue
+            sol = self._solve(d, u_des)
+            if not sol.solved:
+                continue
+            s = self.progress_share(x, sol.u, u_des)
+            if s > share + self.config.unblock_margin and (best is None or s > best[0]):
+                best = (s, d.index, sol)
+        if best is None:
+            return None
+        _, i, sol = best
+        res = self._result(t0, sol.u, u_des, True, i, result.requested, result.h, "", sol.status, sol.active,
+                           result.backups)
+        res.unblocked = True
+        return res
 
     def _decide(self, t0, x, u_des, obs, requested, h, diags, order, solved=None):
         for i in order:

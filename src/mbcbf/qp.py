@@ -1,8 +1,13 @@
 """The BCBF-QP on u = [v, w], solved with OSQP (set up once, updated every step).
 
-    minimise    |u - u_des|^2                 (P = I, q = -u_des, up to a factor 2)
+    minimise    (u - u_des)^T W (u - u_des)   (W = diag(weight) > 0; the paper's W = I by default here)
     subject to  G u >= b                      (the BCBF rows of mbcbf.flow.constraint_rows)
                 -u_max <= u <= u_max
+
+W enters exactly through the change of variables z = W^(1/2) u: the solver below sees
+min |z - z_des|^2 subject to (G W^(-1/2)) z >= b and |z| <= W^(1/2) u_max, the same problem with
+the same constraints, and hands back u = W^(-1/2) z.  A small weight on w makes steering cheaper
+than braking (FilterConfig.input_weight).
 
 Before OSQP sees them, rows that every admissible u satisfies (min over the input box of
 G_i u >= b_i) are dropped -- exactly, since they cannot be active -- and the rest are scaled to
@@ -55,8 +60,14 @@ class QPSolution:
 class BcbfQP:
     """The BCBF-QP for one backup: OSQP workspaces by row capacity, updated every solve."""
 
-    def __init__(self, u_max, eps: float = 1e-3, max_iter: int = 4000, eps_refine: float = 1e-7):
-        self.u_max = np.asarray(u_max, dtype=float)
+    def __init__(self, u_max, eps: float = 1e-3, max_iter: int = 4000, eps_refine: float = 1e-7,
+                 weight=(1.0, 1.0)):
+        self.weight = np.asarray(weight, dtype=float)
+        if self.weight.shape != (2,) or not np.all(np.isfinite(self.weight)) or np.any(self.weight <= 0):
+            raise ValueError(f"weight must be 2 finite numbers > 0 (W = diag(weight)); got {weight!r}")
+        self._scale = np.sqrt(self.weight)  # z = scale * u
+        self._identity = bool(np.all(self.weight == 1.0))
+        self.u_max = np.asarray(u_max, dtype=float) * self._scale  # the box in z
         self._eps, self._max_iter, self._eps_refine = eps, max_iter, eps_refine
         self._workspaces = {}  # capacity -> _Workspace
 
@@ -66,6 +77,15 @@ class BcbfQP:
         if G.ndim != 2 or G.shape[1] != 2 or b.shape != (G.shape[0],):
             raise ValueError(f"G must have shape (M, 2) and b shape (M,); got {G.shape} and {b.shape}")
         u_des = np.asarray(u_des, dtype=float)
+        if self._identity:
+            return self._solve_z(G, b, u_des)
+        sol = self._solve_z(G / self._scale, b, u_des * self._scale)
+        if sol.status == "unconstrained":
+            return QPSolution(u_des.copy(), True, sol.status, sol.active, sol.iterations)
+        return QPSolution(sol.u / self._scale, sol.solved, sol.status, sol.active, sol.iterations)
+
+    def _solve_z(self, G, b, u_des) -> QPSolution:
+        """The QP with W = I (in z = W^(1/2) u when W is not I)."""
         Gl, bl, live, order, state = _prepare(G, b, self.u_max, u_des)
         if state == _INFEASIBLE_ROW:  # 0 >= b with b > 0
             return QPSolution(np.full(2, np.nan), False, "infeasible_row", np.zeros(0, dtype=int), 0)

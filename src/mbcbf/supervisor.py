@@ -3,7 +3,20 @@
 Paper, "BCBF Modification": a switch from k_bi to k_bj is accepted only when x is in C_E^j
 (the BCBF-QP constraints for k_bj hold), so the QP stays solvable across the switch.  The
 filter's fallback order (requested, then the active backup) implements exactly this rule.
+
+Never block the driver (``FilterConfig.unblock``, on by default): after the requested backup's
+step, if its safe input blocks the driver -- the driver asks |v_des| >= ``unblock_v_min`` and the
+input makes less than ``unblock_progress`` of the progress toward the driver's intermediate goal
+x_g (u_des held for ``unblock_horizon``) -- the supervisor switches to the other backup whose C_E
+holds x and whose QP input makes the most progress, if it makes ``unblock_margin`` more
+(``BackupFilter.unblock``).  That backup is then kept for ``unblock_hold`` seconds whatever is
+requested (hysteresis: no chatter between a blocking request and the law), unless it blocks in
+turn.  A request for a blocking backup therefore never locks the robot in; the constraints are
+the BCBF constraints of the backup used, as for every switch.  ``Supervisor(filt, unblock=False)``
+turns the law off (the single-backup baselines of ``mbcbf eval``).
 """
+import math
+import time
 from typing import Optional, Sequence, Union
 
 from .filter import BackupFilter, FilterResult
@@ -15,24 +28,36 @@ LEAST_INTERVENTION = "least-intervention"
 class Supervisor:
     """Wraps a BackupFilter with the active-backup state and the selector.
 
-    ``step(state, u_des, obstacles, request)`` takes the requested backup index, or
-    ``"least-intervention"`` to solve every backup and take the smallest |u - u_des|.
+    ``step(state, u_des, obstacles, request, t)`` takes the requested backup index, or
+    ``"least-intervention"`` to solve every backup and take the smallest QP objective; ``t`` is
+    the step's time [s] for the hold of the anti-blocking law (default: the monotonic clock).
     """
 
-    def __init__(self, filt: BackupFilter, initial: int = 0):
+    def __init__(self, filt: BackupFilter, initial: int = 0, unblock: Optional[bool] = None):
         filt._check_index(initial)
         self.filter = filt
         self.active = initial
         self.switches = 0
+        self.unblock = filt.config.unblock if unblock is None else bool(unblock)
+        self.unblocks = 0  # switches made by the anti-blocking law
+        self._hold_until = -math.inf
 
     def step(self, state, u_des, obstacles: Sequence[Obstacle],
-             request: Optional[Union[int, str]] = None) -> FilterResult:
+             request: Optional[Union[int, str]] = None, t: Optional[float] = None) -> FilterResult:
         """One control step; ``request=None`` keeps the active backup."""
-        if request == LEAST_INTERVENTION:
+        now = time.monotonic() if t is None else float(t)
+        held = self.unblock and now < self._hold_until
+        if request == LEAST_INTERVENTION and not held:
             res = self.filter.least_intervention(state, u_des, obstacles)
         else:
-            target = self.active if request is None else request
+            target = self.active if request is None or request == LEAST_INTERVENTION or held else request
             res = self.filter.filter(state, u_des, obstacles, target, prefer=self.active)
+        if self.unblock:
+            alt = self.filter.unblock(state, res)
+            if alt is not None:
+                res = alt
+                self.unblocks += 1
+                self._hold_until = now + self.filter.config.unblock_hold
         if res.backup != self.active:
             self.switches += 1
         self.active = res.backup

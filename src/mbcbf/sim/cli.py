@@ -7,6 +7,22 @@ from pathlib import Path
 from .config import CONFIG_DIR, SIM_YAML
 
 
+def register_learned() -> bool:
+    """The composition root: import the intention estimator, which registers the "learned" selector.
+
+    False (and nothing registered) when the intention package is not there.
+    """
+    from .selectors import LEARNED_MODULE
+
+    try:
+        __import__(LEARNED_MODULE)
+    except ModuleNotFoundError as err:
+        if err.name is not None and LEARNED_MODULE.startswith(err.name):
+            return False
+        raise
+    return True
+
+
 def _selector_list(text: str):
     from .selectors import parse_spec
 
@@ -26,6 +42,7 @@ def cmd_sim(args) -> int:
     from .scenarios import load_scenario
     from .selectors import parse_spec
 
+    register_learned()
     sim, drv, labels, _ = load_sim_yaml(args.sim_config)
     scenario = load_scenario(args.scenario)
     ep = run_episode(scenario, selector=parse_spec(args.selector), seed=args.seed,
@@ -64,6 +81,7 @@ def cmd_eval(args) -> int:
     from .evaluation import markdown_table, run_eval, summarise, write_tables
     from .selectors import LEARNED
 
+    register_learned()
     sim, drv, _, ev = load_sim_yaml(args.sim_config)
     if args.selectors:
         selectors = _selector_list(args.selectors)
@@ -73,9 +91,14 @@ def cmd_eval(args) -> int:
             selectors.append(LEARNED)
     n = args.n if args.n is not None else ev.n
     seed = args.seed if args.seed is not None else ev.seed
+    families = None
+    if args.families:
+        from .families import family_names
+
+        families = family_names(args.families)
     rows = run_eval(n, selectors, seed=seed, duration=args.duration if args.duration is not None else ev.duration,
                     filter_config=_filter_config(args.config), sim=sim, driver_params=drv,
-                    progress=not args.no_progress, selector_options=_learned_options(args))
+                    progress=not args.no_progress, selector_options=_learned_options(args), families=families)
     paths = write_tables(rows, args.out)
     sys.stdout.write(markdown_table(summarise(rows)))
     print(f"wrote {', '.join(paths.values())}")
@@ -99,10 +122,15 @@ def register(subparsers) -> None:
     p.add_argument("--hindsight", action="store_true", help="also compute hindsight labels (slow)")
     p.add_argument("--out", default=None, help="output folder (default out/sim-<scenario>-<selector>)")
     p.set_defaults(func=cmd_sim)
-    p = subparsers.add_parser("eval", parents=[common], help="compare selectors on seeded random scenarios",
-                              description="Run N seeded random scenarios for each selector; write summary.md, "
-                                          "summary.csv, episodes.csv and reach.png.")
-    p.add_argument("--n", type=int, default=None, help="number of random scenarios (default: config/sim.yaml)")
+    p = subparsers.add_parser("eval", parents=[common], help="compare selectors on seeded scenarios",
+                              description="Run N seeded random scenarios (or N per named family) for each selector; "
+                                          "write summary.md, summary.csv, episodes.csv, reach.png (random) and "
+                                          "families.png.")
+    p.add_argument("--n", type=int, default=None,
+                   help="number of random scenarios, or of scenarios per family (default: config/sim.yaml)")
+    p.add_argument("--families", default=None,
+                   help="'all' or a comma-separated list of the named families of mbcbf.sim.families "
+                        "(hold-their-line, steer-late, ...) instead of random scenarios")
     p.add_argument("--seed", type=int, default=None, help="base seed (default: config/sim.yaml)")
     p.add_argument("--selectors", default=None, help="comma-separated, e.g. 0,1,2,least-intervention,oracle")
     p.add_argument("--duration", type=float, default=None, help="episode length [s]")

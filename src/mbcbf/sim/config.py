@@ -61,11 +61,12 @@ class DriverParams(FromDict):
     noise_tau: float = 0.5
     v_max: float = 1.0
     w_max: float = 1.5
+    steer_at: float = 0.0
 
     def __post_init__(self):
         for name in ("speed", "k_heading", "k_stop", "noise_tau", "v_max", "w_max"):
             _check_number("DriverParams", name, getattr(self, name), strict=True)
-        for name in ("margin", "capture", "delay", "noise_v", "noise_w"):
+        for name in ("margin", "capture", "delay", "noise_v", "noise_w", "steer_at"):
             _check_number("DriverParams", name, getattr(self, name))
 
 
@@ -86,6 +87,25 @@ class LabelConfig(FromDict):
 
 
 @dataclass(frozen=True)
+class BlockedConfig(FromDict):
+    """When the filter blocks the driver (see ``mbcbf.sim.episode.blocked_mask``)."""
+
+    v_des_min: float = 0.3
+    speed_max: float = 0.05
+    w_des_min: float = 0.5
+    yaw_rate_max: float = 0.1
+    exclude_labels: Tuple = (1,)
+
+    def __post_init__(self):
+        for name in ("v_des_min", "speed_max", "w_des_min", "yaw_rate_max"):
+            _check_number("BlockedConfig", name, getattr(self, name), strict=True)
+        labels = tuple(self.exclude_labels)
+        if any(isinstance(v, bool) or not isinstance(v, int) for v in labels):
+            raise ValueError(f"BlockedConfig.exclude_labels must be integers; got {self.exclude_labels!r}")
+        object.__setattr__(self, "exclude_labels", labels)
+
+
+@dataclass(frozen=True)
 class EvalConfig(FromDict):
     """``mbcbf eval`` defaults."""
 
@@ -103,12 +123,25 @@ class EvalConfig(FromDict):
         _check_number("EvalConfig", "duration", self.duration, strict=True)
 
 
-def load_sim_yaml(path=SIM_YAML) -> Tuple[SimConfig, DriverParams, LabelConfig, EvalConfig]:
-    """The four sections of ``config/sim.yaml`` (each optional)."""
+SECTIONS = ("sim", "driver", "labels", "eval", "blocked")
+
+
+def _read(path):
     with open(path) as fh:
         doc = yaml.safe_load(fh) or {}
-    unknown = sorted(set(doc) - {"sim", "driver", "labels", "eval"})
+    unknown = sorted(set(doc) - set(SECTIONS))
     if unknown:
-        raise ValueError(f"{path}: unknown sections {unknown}; known: sim, driver, labels, eval")
+        raise ValueError(f"{path}: unknown sections {unknown}; known: {', '.join(SECTIONS)}")
+    return doc
+
+
+def load_blocked(path=SIM_YAML) -> BlockedConfig:
+    """The ``blocked`` section of ``config/sim.yaml`` (the blocked-driver metric)."""
+    return BlockedConfig.from_dict(_read(path).get("blocked"))
+
+
+def load_sim_yaml(path=SIM_YAML) -> Tuple[SimConfig, DriverParams, LabelConfig, EvalConfig]:
+    """The sim, driver, labels and eval sections of ``config/sim.yaml`` (each optional)."""
+    doc = _read(path)
     return (SimConfig.from_dict(doc.get("sim")), DriverParams.from_dict(doc.get("driver")),
             LabelConfig.from_dict(doc.get("labels")), EvalConfig.from_dict(doc.get("eval")))

@@ -17,8 +17,10 @@ change-mind    -      ``first`` until time ``at``, then ``then`` (the label swit
 
 Forward intentions steer with a pure-pursuit law, w = k_heading * e (e the heading error to the
 current target), |v| = speed * max(cos e, 0), slowed to k_stop * distance near the final target;
-back-away does the same with the robot's rear.  A pass point lies ``margin`` beside the obstacle's
-edge; it counts as passed once the robot is abeam of the obstacle or within ``capture`` of it.
+back-away does the same with the robot's rear.  With ``steer_at`` > 0 the pass intentions head
+for the goal until the robot is within ``steer_at`` of an obstacle's edge (a late steerer).  A
+pass point lies ``margin`` beside the obstacle's edge; it counts as passed once the robot is abeam
+of the obstacle or within ``capture`` of it.
 The human part: the driver acts on the odometry it saw ``delay`` seconds ago, and adds
 Ornstein-Uhlenbeck noise (std noise_v, noise_w, correlation time noise_tau) scaled by how fast it
 drives, so that it holds still once stopped.  The noise is seeded by ``reset(seed)``; a driver is a
@@ -84,6 +86,7 @@ class ScriptedDriver:
         self._noise = np.zeros(2)
         self._t_noise = None
         self._passed = set()
+        self._steering = set()  # obstacles a late steerer (steer_at > 0) has started to steer round
 
     # ------------------------------------------------------------------ the command
     def __call__(self, t: float, state, scenario: Scenario) -> Tuple[float, float]:
@@ -136,6 +139,11 @@ class ScriptedDriver:
             s, lat = float(np.dot(p_o - start, d)), float(np.dot(p_o - start, perp))
             if j in self._passed or not (0.0 < s < path_len) or abs(lat) > o.radius + self.params.margin + NEAR_PATH:
                 continue
+            late = self.params.steer_at
+            if late > 0 and j not in self._steering:
+                if float(np.hypot(*(x[:2] - p_o))) - o.radius > late:
+                    return goal, True  # a late steerer heads for the goal until the obstacle is close
+                self._steering.add(j)
             side = {"pass-left": 1.0, "pass-right": -1.0}.get(intention, -1.0 if lat > 0 else 1.0)
             point = p_o + side * (o.radius + self.params.margin) * perp
             if float(np.dot(x[:2] - p_o, d)) > 0.0 or float(np.hypot(*(x[:2] - point))) < self.params.capture:

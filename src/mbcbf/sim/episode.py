@@ -18,13 +18,13 @@ from typing import Any, Dict, List, Mapping, Optional
 import numpy as np
 
 from .. import BackupFilter, FilterConfig, Supervisor, barrier
-from .config import DriverParams, LabelConfig, SimConfig
+from ..filter import FALLBACKS  # noqa: F401  (FilterResult.fallback values counted as fallbacks; re-exported)
+from .config import BlockedConfig, DriverParams, LabelConfig, SimConfig
 from .drivers import make_driver
+from .labels import hindsight_label
 from .scenarios import Scenario
 from .selectors import SelectorContext, initial_backup, make_selector, selector_name
 from .world import World
-
-FALLBACKS = ("other_backup", "backup_input", "best_flow")  # FilterResult.fallback values that count as fallbacks
 
 
 @dataclass
@@ -78,14 +78,21 @@ class Episode:
         """Steps on which the filter used a fallback (another backup, a backup input, the best flow)."""
         return int(np.isin(self.fallback, FALLBACKS).sum())
 
+    def blocked(self, config: Optional[BlockedConfig] = None) -> np.ndarray:
+        """(N,) bool: the driver was blocked at each step (see ``blocked_mask``)."""
+        return blocked_mask(self.t, self.states, self.u_des, self.label, config, final_state=self.final_state,
+                            dt=self.scenario.dt)
+
     @property
     def switches(self) -> int:
         return int(np.count_nonzero(np.diff(self.backup))) if len(self.backup) > 1 else 0
 
-    def metrics(self) -> Dict[str, Any]:
-        """Summary numbers, JSON-ready."""
+    def metrics(self, blocked: Optional[BlockedConfig] = None) -> Dict[str, Any]:
+        """Summary numbers, JSON-ready; ``blocked`` is the blocked-driver rule (default config/sim.yaml's)."""
         share = [float(np.mean(self.backup == i)) if len(self.backup) else 0.0 for i in range(self.n_backups)]
         has_label = len(self.label) and np.all(self.label >= 0)
+        mask = self.blocked(blocked)
+        dt = float(np.median(np.diff(self.t))) if len(self.t) > 1 else self.scenario.dt
         return {
             "scenario": self.scenario.name, "selector": self.selector, "seed": self.seed,
             "reached_goal": bool(self.reached_goal), "time_to_goal": self.time_to_goal,
@@ -98,6 +105,8 @@ class Episode:
             "mean_solve_ms": float(np.mean(self.solve_time) * 1e3),
             "max_solve_ms": float(np.max(self.solve_time) * 1e3),
             "v_max": self.v_max, "w_max": self.w_max,
+            "blocked_share": float(np.mean(mask)) if len(mask) else 0.0,
+            "blocked_longest": longest_run(mask) * dt,
         }
 
     def obstacles_at(self, t: float):
@@ -145,6 +154,60 @@ class Episode:
             final_state=states[-1].copy(), reached_goal=time_to_goal is not None, time_to_goal=time_to_goal,
             v_max=float(v_max), w_max=float(w_max), n_backups=int(n_backups), extra={"has_goal": goal is not None},
         )
+
+
+_DEFAULT_BLOCKED: List[BlockedConfig] = []
+
+
+def default_blocked() -> BlockedConfig:
+    """The ``blocked`` section of config/sim.yaml (read once)."""
+    if not _DEFAULT_BLOCKED:
+        from .config import load_blocked
+
+        _DEFAULT_BLOCKED.append(load_blocked())
+    return _DEFAULT_BLOCKED[0]
+
+
+def blocked_mask(t, states, u_des, label=None, config: Optional[BlockedConfig] = None, final_state=None,
+                 dt: Optional[float] = None) -> np.ndarray:
+    """(N,) bool: the driver asks to move and the robot does not (the blocked-driver metric).
+
+    Over step k, [t_k, t_k+1], the odometry speed and yaw rate come from the poses (``final_state``
+    closes the last step).  Step k is blocked when the robot moves slower than ``speed_max`` while
+    the driver asks |v_des| >= ``v_des_min``, or asks |w_des| >= ``w_des_min`` and the robot turns
+    slower than ``yaw_rate_max`` -- unless the driver's label at k is one of ``exclude_labels``
+    (stopping near is meant to stop).
+    """
+    c = config if config is not None else default_blocked()
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(states, dtype=float).reshape(-1, 3)
+    n = len(t)
+    if n == 0:
+        return np.zeros(0, dtype=bool)
+    step = float(np.median(np.diff(t))) if n > 1 else (dt if dt is not None else 0.02)
+    last = np.asarray(final_state, dtype=float).reshape(1, 3) if final_state is not None else x[-1:]
+    x_next = np.vstack([x[1:], last])
+    span = np.maximum(np.append(t[1:], t[-1] + (dt if dt is not None else step)) - t, 1e-9)
+    speed = np.hypot(x_next[:, 0] - x[:, 0], x_next[:, 1] - x[:, 1]) / span
+    yaw_rate = np.abs((x_next[:, 2] - x[:, 2] + np.pi) % (2 * np.pi) - np.pi) / span
+    if final_state is None and n > 1:
+        speed[-1], yaw_rate[-1] = speed[-2], yaw_rate[-2]  # no pose after the last step: hold the last rates
+    u_des = np.asarray(u_des, dtype=float).reshape(-1, 2)
+    still = speed < c.speed_max
+    mask = still & ((np.abs(u_des[:, 0]) >= c.v_des_min) | ((np.abs(u_des[:, 1]) >= c.w_des_min)
+                                                           & (yaw_rate < c.yaw_rate_max)))
+    if label is not None and c.exclude_labels:
+        mask &= ~np.isin(np.asarray(label, dtype=int), c.exclude_labels)
+    return mask
+
+
+def longest_run(mask: np.ndarray) -> int:
+    """Length of the longest run of True in a bool array."""
+    best = run = 0
+    for m in np.asarray(mask, dtype=bool):
+        run = run + 1 if m else 0
+        best = max(best, run)
+    return best
 
 
 def _finite_or_none(x: float) -> Optional[float]:
@@ -209,7 +272,7 @@ def run_episode(scenario: Scenario, driver=None, selector=0, seed: Optional[int]
         driver.reset(driver_seed)
     sel = make_selector(selector, SelectorContext(filt, scenario, driver), **dict(selector_options or {}))
     sel.reset()
-    sup = Supervisor(filt, initial=initial_backup(sel, filt.n_backups))
+    sup = Supervisor(filt, initial=initial_backup(sel, filt.n_backups), unblock=getattr(sel, "unblock", None))
     dt = scenario.dt
     world = World(scenario.start, dt, sim, np.random.default_rng(world_seed))
     n_steps = max(int(round((duration if duration is not None else scenario.duration) * scenario.rate)), 1)
@@ -226,10 +289,8 @@ def run_episode(scenario: Scenario, driver=None, selector=0, seed: Optional[int]
         z = world.measure()
         u_des = _command(driver, t, z, scenario)
         if label_every and k % label_every == 0:
-            from .labels import hindsight_label  # labels builds on this module
-
             hs = hindsight_label(scenario, driver, filt, world, t, sup.active, hindsight, u_des)
-        res = sup.step(z, u_des, obstacles, sel.choose(t, z, u_des, obstacles, last))
+        res = sup.step(z, u_des, obstacles, sel.choose(t, z, u_des, obstacles, last), t=t)
         _record(rec, t, world.state, res, barrier(world.state, obstacles), _label_of(driver, t), hs)
         if flow_every and k % flow_every == 0 and res.backups:
             flow_steps.append(k)

@@ -1,10 +1,12 @@
-"""``mbcbf eval``: N seeded random scenarios x selectors, summarised per selector.
+"""``mbcbf eval``: N seeded scenarios x selectors, summarised per selector (and per family).
 
-Scenario i is ``random_scenario(np.random.default_rng(seed + i))`` and its episodes all use the
-episode seed ``seed + i``, so every selector meets the same scenario and the same driver noise.
-Per selector the summary holds the goal-reach rate, the mean time to goal (over the episodes that
-reached it), the smallest min h over all episodes, the mean intervention |u - u_des| and the mean
-number of fallback steps per episode.
+Random mode: scenario i is ``random_scenario(np.random.default_rng(seed + i))``.  Family mode
+(``run_eval(..., families=[...])``, ``mbcbf eval --families all``): n scenarios of each named
+family of ``mbcbf.sim.families``.  Each scenario's episodes all use the same episode seed, so every
+selector meets the same scenario and the same driver noise.  Per selector (and family) the summary
+holds the goal-reach rate, the mean time to goal (over the episodes that reached it), the smallest
+min h over all episodes, the mean intervention |u - u_des|, the mean number of fallback steps per
+episode, the mean share of the run the driver was blocked and the longest blocked stretch.
 """
 import csv
 from pathlib import Path
@@ -18,30 +20,39 @@ from .episode import run_episode
 from .scenarios import random_scenario
 from .selectors import selector_name
 
-COLUMNS = ("selector", "episodes", "reach_rate", "time_to_goal", "min_h", "mean_intervention", "fallbacks",
-           "switches")
+COLUMNS = ("family", "selector", "episodes", "reach_rate", "time_to_goal", "min_h", "mean_intervention", "fallbacks",
+           "switches", "blocked_share", "blocked_longest")
 
 
 def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
              filter_config: Optional[FilterConfig] = None, sim: Optional[SimConfig] = None,
              driver_params: Optional[DriverParams] = None, progress: bool = True,
-             selector_options: Optional[Dict[str, Any]] = None) -> List[Dict[str, Any]]:
-    """Per-episode metrics rows (Episode.metrics() plus ``kind`` and ``index``) for n scenarios x selectors."""
+             selector_options: Optional[Dict[str, Any]] = None,
+             families: Optional[Sequence[str]] = None) -> List[Dict[str, Any]]:
+    """Per-episode metrics rows (Episode.metrics() plus ``kind``, ``family`` and ``index``).
+
+    n random scenarios x selectors, or with ``families`` n scenarios of each family x selectors.
+    """
+    from .families import family_scenarios
+
     if n < 1:
         raise ValueError(f"n must be >= 1; got {n}")
     if not selectors:
         raise ValueError("at least one selector is needed")
     filt = BackupFilter(filter_config)
-    jobs = [(i, s) for i in range(n) for s in selectors]
+    if families:
+        scenarios = [(f, i, sc) for f in families for i, sc in enumerate(family_scenarios(f, n, seed, duration))]
+    else:
+        scenarios = [("random", i, random_scenario(np.random.default_rng(seed + i), duration=duration))
+                     for i in range(n)]
+    jobs = [(f, i, sc, s) for f, i, sc in scenarios for s in selectors]
     bar = _progress(len(jobs), progress)
     rows = []
-    scenarios = {i: random_scenario(np.random.default_rng(seed + i), duration=duration) for i in range(n)}
-    for i, spec in jobs:
-        sc = scenarios[i]
+    for family, i, sc, spec in jobs:
         ep = run_episode(sc, selector=spec, seed=seed + i, filt=filt, sim=sim, driver_params=driver_params,
                          selector_options=selector_options if spec == "learned" else None)
         row = ep.metrics()
-        row.update(index=i, kind=sc.name)
+        row.update(index=i, kind=sc.name, family=family)
         rows.append(row)
         bar.set_postfix_str(f"{sc.name} {selector_name(spec)}", refresh=False)
         bar.update(1)
@@ -56,53 +67,66 @@ def _progress(total: int, enabled: bool):
 
 
 def summarise(rows: Iterable[Dict[str, Any]]) -> List[Dict[str, Any]]:
-    """One row per selector (in first-seen order) with the COLUMNS."""
-    by: Dict[str, List[Dict[str, Any]]] = {}
+    """One row per (family, selector) (in first-seen order) with the COLUMNS."""
+    by: Dict[Any, List[Dict[str, Any]]] = {}
     for r in rows:
-        by.setdefault(r["selector"], []).append(r)
+        by.setdefault((r.get("family", "random"), r["selector"]), []).append(r)
     out = []
-    for name, rs in by.items():
+    for (family, name), rs in by.items():
         ttg = [r["time_to_goal"] for r in rs if r["reached_goal"]]
         min_h = [r["min_h"] for r in rs if r["min_h"] is not None]
         out.append({
-            "selector": name, "episodes": len(rs),
+            "family": family, "selector": name, "episodes": len(rs),
             "reach_rate": float(np.mean([r["reached_goal"] for r in rs])),
             "time_to_goal": float(np.mean(ttg)) if ttg else float("nan"),
             "min_h": float(min(min_h)) if min_h else float("inf"),
             "mean_intervention": float(np.mean([r["mean_intervention"] for r in rs])),
             "fallbacks": float(np.mean([r["fallbacks"] for r in rs])),
             "switches": float(np.mean([r["switches"] for r in rs])),
+            "blocked_share": float(np.mean([r["blocked_share"] for r in rs])),
+            "blocked_longest": float(max(r["blocked_longest"] for r in rs)),
         })
     return out
 
 
 def markdown_table(summary: Sequence[Dict[str, Any]]) -> str:
-    """The summary as a markdown table (mean intervention = mean over steps of the norm of u - u_des)."""
-    head = ("selector", "episodes", "goal reached", "time to goal [s]", "min h [m]", "mean intervention",
-            "fallback steps / ep.", "switches / ep.")
+    """The summary as a markdown table (mean intervention = mean over steps of the norm of u - u_des;
+    blocked = mean share of the run the driver was blocked, longest = the longest blocked stretch)."""
+    head = ("family", "selector", "episodes", "goal reached", "time to goal [s]", "min h [m]", "mean intervention",
+            "fallback steps / ep.", "switches / ep.", "blocked", "longest blocked [s]")
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in summary:
-        lines.append(f"| {r['selector']} | {r['episodes']} | {100 * r['reach_rate']:.0f}% | {r['time_to_goal']:.2f} | "
-                     f"{r['min_h']:.3f} | {r['mean_intervention']:.3f} | {r['fallbacks']:.1f} | {r['switches']:.1f} |")
+        lines.append(f"| {r['family']} | {r['selector']} | {r['episodes']} | {100 * r['reach_rate']:.0f}% | "
+                     f"{r['time_to_goal']:.2f} | {r['min_h']:.3f} | {r['mean_intervention']:.3f} | "
+                     f"{r['fallbacks']:.1f} | {r['switches']:.1f} | {100 * r['blocked_share']:.1f}% | "
+                     f"{r['blocked_longest']:.2f} |")
     return "\n".join(lines) + "\n"
 
 
 def write_tables(rows: Sequence[Dict[str, Any]], out_dir) -> Dict[str, str]:
-    """summary.md, summary.csv, episodes.csv and reach.png under out_dir; returns their paths."""
-    from .plots import plot_reach, save
+    """summary.md, summary.csv, episodes.csv, reach.png and families.png under out_dir; returns their paths."""
+    from .plots import plot_families, plot_reach, save
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     summary = summarise(rows)
     paths = {"markdown": out / "summary.md", "csv": out / "summary.csv", "episodes": out / "episodes.csv",
              "reach": out / "reach.png"}
-    paths["markdown"].write_text(f"# mbcbf eval: {summary[0]['episodes']} random scenarios per selector\n\n"
+    fams = list(dict.fromkeys(r["family"] for r in summary))
+    what = "random scenarios" if fams == ["random"] else f"scenarios per family ({', '.join(fams)})"
+    paths["markdown"].write_text(f"# mbcbf eval: {summary[0]['episodes']} {what} per selector\n\n"
                                  + markdown_table(summary))
     _write_csv(paths["csv"], summary, COLUMNS)
-    ep_cols = ("index", "kind", "selector", "seed", "reached_goal", "time_to_goal", "min_h", "mean_intervention",
-               "fallbacks", "switches", "steps", "label_agreement", "mean_solve_ms")
+    ep_cols = ("family", "index", "kind", "selector", "seed", "reached_goal", "time_to_goal", "min_h",
+               "mean_intervention", "fallbacks", "switches", "steps", "label_agreement", "mean_solve_ms",
+               "blocked_share", "blocked_longest")
     _write_csv(paths["episodes"], rows, ep_cols)
-    save(plot_reach(summary), paths["reach"])
+    if fams == ["random"]:
+        save(plot_reach(summary), paths["reach"])
+    else:
+        del paths["reach"]
+    paths["families"] = out / "families.png"
+    save(plot_families(summary), paths["families"])
     return {k: str(v) for k, v in paths.items()}
 
 

@@ -20,8 +20,8 @@ from typing import Optional
 import numpy as np
 
 from .. import BackupFilter, Supervisor
+from ..filter import FALLBACKS
 from .config import LabelConfig
-from .episode import FALLBACKS
 from .scenarios import Scenario
 from .world import World
 
@@ -37,12 +37,12 @@ def rollout_costs(scenario: Scenario, driver, filt: BackupFilter, world: World, 
     for i in range(filt.n_backups):
         drv, plant = copy.deepcopy(driver), copy.deepcopy(world)
         plant.config = replace(plant.config, odom_noise_xy=0.0, odom_noise_theta=0.0)
-        sup = Supervisor(filt, initial=active)
+        sup = Supervisor(filt, initial=active, unblock=False)  # each backup on its own
         intervention, missed = 0.0, 0
         for k in range(n_steps):
             tk = t + k * scenario.dt
             cmd = u_des if (k == 0 and u_des is not None) else np.asarray(drv(tk, plant.state.copy(), scenario), float)
-            res = sup.step(plant.state, cmd, scenario.obstacles_at(tk), i)
+            res = sup.step(plant.state, cmd, scenario.obstacles_at(tk), i, t=tk)
             intervention += res.intervention
             missed += int(res.backup != i or res.fallback in FALLBACKS)
             plant.step(res.u)

@@ -250,3 +250,38 @@ def plot_reach(summary: Sequence[Dict], title: str = "goal reached per selector"
     ax.set_title(title)
     ax.grid(True, axis="y", alpha=0.3)
     return fig
+
+
+def _selector_color(name: str, k: int):
+    if name.startswith("k_b") and name[3:].isdigit():
+        return backup_color(int(name[3:]))
+    return ("0.25", "0.55", "tab:blue", "tab:red", "0.75")[k % 5]
+
+
+def plot_families(summary: Sequence[Dict], title: str = "goal reach and blocked share per family and selector"):
+    """Grouped bars per family (x) and selector (bars): goal reached [%] and blocked share of the run [%]."""
+    fams = list(dict.fromkeys(r["family"] for r in summary))
+    sels = list(dict.fromkeys(r["selector"] for r in summary))
+    cell = {(r["family"], r["selector"]): r for r in summary}
+    fig, axes = plt.subplots(2, 1, figsize=(max(6.0, 1.1 * len(fams) * max(len(sels), 3) / 3 + 2.5), 6.4),
+                             sharex=True, constrained_layout=True)
+    width = 0.8 / max(len(sels), 1)
+    x = np.arange(len(fams))
+    for k, sel in enumerate(sels):
+        reach = [100.0 * cell[(f, sel)]["reach_rate"] if (f, sel) in cell else np.nan for f in fams]
+        blocked = [100.0 * cell[(f, sel)]["blocked_share"] if (f, sel) in cell else np.nan for f in fams]
+        pos = x - 0.4 + width * (k + 0.5)
+        color = _selector_color(sel, k)
+        axes[0].bar(pos, reach, width, color=color, label=sel)
+        axes[1].bar(pos, blocked, width, color=color)
+    axes[0].set_ylabel("goal reached [%]")
+    axes[0].set_ylim(0, 105)
+    axes[0].legend(ncol=min(len(sels), 6), fontsize=8, loc="lower left")
+    axes[0].set_title(title)
+    axes[1].set_ylabel("blocked share of the run [%]")
+    axes[1].axhline(5.0, color="k", lw=0.8, ls="--")
+    axes[1].set_xticks(x)
+    axes[1].set_xticklabels(fams, rotation=20, ha="right")
+    for ax in axes:
+        ax.grid(True, axis="y", alpha=0.3)
+    return fig

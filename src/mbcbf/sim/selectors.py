@@ -8,29 +8,33 @@ A selector is any object with
   the previous step's ``mbcbf.FilterResult`` (None at the first step).  ``request`` is a backup
   index, ``"least-intervention"`` or None (keep the active backup).  The Supervisor accepts a
   switch only when it is safe, so a selector never has to check safety;
-- optionally ``initial``: the backup the Supervisor starts with (default 0).
+- optionally ``initial``: the backup the Supervisor starts with (default 0);
+- optionally ``unblock``: False turns the Supervisor's anti-blocking switching law off for the
+  episode (the fixed single-backup baselines do; default: ``FilterConfig.unblock``).
 
 ``make_selector(spec, context)`` resolves a spec: an int (a fixed backup), ``"least-intervention"``,
 ``"oracle"`` (the scripted driver's own label: what a perfect intention estimator would request),
 ``"hindsight"`` (the hindsight label of ``mbcbf.sim.labels``, recomputed online; slow), a name
 registered with ``register_selector``, or a selector object.
 
-The hook for the intention estimator: ``"learned"`` resolves through the registry.  If nothing
-registered it, ``make_selector`` imports the module ``LEARNED_PLUGIN`` (``mbcbf.intention.selector``),
-which must call ``register_selector("learned", factory)`` at import.  A factory is called as
-``factory(context, **options)`` and returns a selector; ``context`` is a ``SelectorContext``
-(filter, scenario, driver).  Without that module, "learned" raises a ValueError that says so.
+The hook for the intention estimator: ``"learned"`` resolves through the registry.  This package
+does not import the intention estimator: ``mbcbf.intention.selector`` calls
+``register_selector("learned", factory)`` when it is imported, and the composition root imports it
+(the ``mbcbf sim`` / ``mbcbf eval`` command line, ``mbcbf.sim.cli.register_learned``; in Python,
+``import mbcbf.intention.selector``).  A factory is called as ``factory(context, **options)`` and
+returns a selector; ``context`` is a ``SelectorContext`` (filter, scenario, driver).  Unregistered,
+"learned" raises a ValueError that says what to import.
 """
-import importlib
 from dataclasses import dataclass
 from typing import Any, Callable, Dict, List, Union
 
 from .. import LEAST_INTERVENTION, BackupFilter
+from .labels import HindsightSelector
 
 LEARNED = "learned"
 ORACLE = "oracle"
 HINDSIGHT = "hindsight"
-LEARNED_PLUGIN = "mbcbf.intention.selector"
+LEARNED_MODULE = "mbcbf.intention.selector"  # registers "learned" when imported (by the composition root)
 
 
 @dataclass
@@ -43,7 +47,10 @@ class SelectorContext:
 
 
 class FixedSelector:
-    """Always requests one backup (the paper's single-backup baselines)."""
+    """Always requests one backup (the paper's single-backup baselines): no switching, so the
+    Supervisor's anti-blocking law is off for it."""
+
+    unblock = False
 
     def __init__(self, index: int):
         self.index = self.initial = index
@@ -96,28 +103,17 @@ def register_selector(name: str, factory: Factory) -> None:
     _REGISTRY[name] = factory
 
 
-def _load_learned() -> None:
-    try:
-        importlib.import_module(LEARNED_PLUGIN)
-    except ModuleNotFoundError as err:
-        if err.name is not None and LEARNED_PLUGIN.startswith(err.name):
-            raise ValueError(f"selector 'learned' needs the intention estimator: module {LEARNED_PLUGIN} "
-                             "is not available yet (use 'least-intervention' or 'oracle' meanwhile)") from None
-        raise
-    if LEARNED not in _REGISTRY:
-        raise ValueError(f"{LEARNED_PLUGIN} did not register_selector('learned', factory)")
+def _not_registered(name: str) -> ValueError:
+    if name == LEARNED:
+        return ValueError(f"selector 'learned' needs the intention estimator: import {LEARNED_MODULE} (which "
+                          "registers it; the mbcbf command line does) or register_selector('learned', factory); "
+                          "meanwhile use 'least-intervention' or 'oracle'")
+    return ValueError(f"selector {name!r} is not registered")
 
 
 def available() -> List[str]:
     """Selector names make_selector resolves now (besides backup indices)."""
-    names = [LEAST_INTERVENTION, ORACLE, HINDSIGHT] + sorted(_REGISTRY)
-    if LEARNED not in _REGISTRY:
-        try:
-            _load_learned()
-            names.append(LEARNED)
-        except ValueError:
-            pass
-    return names
+    return [LEAST_INTERVENTION, ORACLE, HINDSIGHT] + sorted(_REGISTRY)
 
 
 def parse_spec(text: str) -> Union[int, str]:
@@ -141,11 +137,9 @@ def make_selector(spec, context: SelectorContext, **options):
         if spec == ORACLE:
             return OracleSelector(context.driver)
         if spec == HINDSIGHT:
-            from .labels import HindsightSelector  # labels builds on the episode loop
-
             return HindsightSelector(context, **options)
         if spec == LEARNED and spec not in _REGISTRY:
-            _load_learned()
+            raise _not_registered(spec)
         if spec in _REGISTRY:
             return _REGISTRY[spec](context, **options)
         raise ValueError(f"unknown selector {spec!r}; known: 0..{n - 1}, {', '.join(available())}, {LEARNED}")

@@ -1,0 +1,121 @@
+"""Named, seeded scenario families: evaluation that shows where single backups fail.
+
+``family_scenarios(name, n, seed)`` draws n scenarios of one family; scenario i comes from
+``np.random.default_rng([seed, i, family index])``, so a family's scenarios do not change when
+others are added or n grows.  The geometry is in the frame of the start (robot at the origin).
+
+=================  ==================================================================  =======
+family             what the driver does                                                moves?
+=================  ==================================================================  =======
+hold-their-line    aims 0.05-0.35 m beside an obstacle at 1 m/s (left or right) and     yes
+                   holds that line when stopped, as a person who pushes and waits
+steer-late         heads for the goal behind an obstacle and only steers round it       yes
+                   0.6-1.2 m before its edge
+small-clearance    goes straight for a goal whose line grazes the obstacle's edge        yes
+                   (0.02-0.25 m clearance)
+reversed           starts facing away (theta = pi +- 0.6) with the obstacle between     yes
+                   it and the goal; turns and passes
+moving             crosses the path of an obstacle moving at 0.2-0.5 m/s               yes
+two-obstacles      slaloms past two obstacles                                          yes
+stop-near          drives up to the obstacle and stops in front of it (label k_b1)       no
+back-away          reverses from an obstacle just ahead to a goal behind (label k_b2)   yes
+=================  ==================================================================  =======
+
+"moves?" says whether the driver means to move throughout, i.e. whether a blocked stretch is a
+failure (stop-near's stop is what that driver wants; its steps are not counted as blocked).
+"""
+import math
+import zlib
+from typing import Callable, Dict, List, Tuple
+
+import numpy as np
+
+from .. import Obstacle
+from .scenarios import Scenario, random_scenario
+
+Maker = Callable[[np.random.Generator, float], Scenario]
+
+
+def _side(rng) -> Tuple[str, float]:
+    return ("pass-left", 1.0) if rng.random() < 0.5 else ("pass-right", -1.0)
+
+
+def hold_their_line(rng, duration):
+    u = rng.uniform
+    d, r = u(3.0, 5.0), u(0.5, 0.8)
+    intention, _ = _side(rng)
+    obstacle = Obstacle(d, u(-0.2, 0.2), radius=r)
+    goal = (2.0 * d + u(-0.5, 0.5), u(-0.5, 0.5))
+    driver = {"intention": intention, "margin": float(u(0.05, 0.35)), "speed": 1.0}
+    return Scenario(start=(0.0, 0.0, u(-0.1, 0.1)), obstacles=[obstacle], goal=goal, duration=duration,
+                    name="hold-their-line", driver=driver)
+
+
+def steer_late(rng, duration):
+    u = rng.uniform
+    d, r = u(3.5, 5.0), u(0.5, 0.8)
+    intention, _ = _side(rng)
+    obstacle = Obstacle(d, u(-0.2, 0.2), radius=r)
+    goal = (2.0 * d + u(-0.5, 0.5), u(-0.3, 0.3))
+    driver = {"intention": intention, "steer_at": float(u(0.6, 1.2)), "margin": float(u(0.2, 0.4))}
+    return Scenario(start=(0.0, 0.0, u(-0.1, 0.1)), obstacles=[obstacle], goal=goal, duration=duration,
+                    name="steer-late", driver=driver)
+
+
+def small_clearance(rng, duration):
+    u = rng.uniform
+    d, r = u(3.0, 5.0), u(0.5, 0.8)
+    _, side = _side(rng)
+    clearance = u(0.02, 0.25)
+    goal = (2.0 * d, side * 2.0 * (r + clearance))  # the straight line passes x = d at r + clearance
+    theta = math.atan2(goal[1], goal[0]) + u(-0.05, 0.05)
+    return Scenario(start=(0.0, 0.0, theta), obstacles=[Obstacle(d, 0.0, radius=r)], goal=goal, duration=duration,
+                    name="small-clearance", driver={"intention": "go-to-goal"})
+
+
+def reversed_start(rng, duration):
+    u = rng.uniform
+    d, r = u(2.5, 4.0), u(0.5, 0.8)
+    intention, _ = _side(rng)
+    obstacle = Obstacle(d, u(-0.2, 0.2), radius=r)
+    goal = (2.0 * d + u(-0.5, 0.5), u(-0.5, 0.5))
+    return Scenario(start=(0.0, 0.0, math.pi + u(-0.6, 0.6)), obstacles=[obstacle], goal=goal, duration=duration,
+                    name="reversed", driver={"intention": intention})
+
+
+def _kind(kind: str, name: str) -> Maker:
+    def make(rng, duration):
+        sc = random_scenario(rng, duration=duration, kind=kind)
+        return Scenario(start=sc.start, obstacles=sc.obstacles, goal=sc.goal, tolerance=sc.tolerance,
+                        duration=sc.duration, rate=sc.rate, name=name, driver=sc.driver)
+    return make
+
+
+FAMILIES: Dict[str, Maker] = {
+    "hold-their-line": hold_their_line,
+    "steer-late": steer_late,
+    "small-clearance": small_clearance,
+    "reversed": reversed_start,
+    "moving": _kind("moving-obstacle", "moving"),
+    "two-obstacles": _kind("go-around", "two-obstacles"),
+    "stop-near": _kind("approach-and-stop", "stop-near"),
+    "back-away": _kind("reverse-away", "back-away"),
+}
+MOVING_FAMILIES = tuple(f for f in FAMILIES if f != "stop-near")  # families whose driver means to move
+
+
+def family_names(spec: str = "all") -> List[str]:
+    """'all' or a comma-separated list -> family names (checked)."""
+    names = list(FAMILIES) if spec.strip() == "all" else [s.strip() for s in spec.split(",") if s.strip()]
+    unknown = [n for n in names if n not in FAMILIES]
+    if unknown or not names:
+        raise ValueError(f"unknown scenario families {unknown or spec!r}; known: {', '.join(FAMILIES)}")
+    return names
+
+
+def family_scenarios(name: str, n: int, seed: int = 0, duration: float = 25.0) -> List[Scenario]:
+    """n seeded scenarios of the family ``name``."""
+    if name not in FAMILIES:
+        raise ValueError(f"unknown scenario family {name!r}; known: {', '.join(FAMILIES)}")
+    tag = zlib.crc32(name.encode())
+    return [FAMILIES[name](np.random.default_rng([seed, i, tag]), duration) for i in range(n)]

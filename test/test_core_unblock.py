@@ -1,0 +1,115 @@
+"""The anti-blocking switching law (Supervisor + BackupFilter.unblock) against brute-force references."""
+import math
+
+import numpy as np
+import pytest
+
+from mbcbf import BackupFilter, FilterConfig, Supervisor, barrier
+from mbcbf.sim.episode import run_episode
+from mbcbf.sim.families import family_scenarios
+
+
+def rk4_pose(x, u, T, n=400):
+    """The unicycle pose after holding u for T, by fine RK4 (reference for unicycle_step)."""
+    x = np.array(x, dtype=float)
+    f = lambda s: np.array([u[0] * math.cos(s[2]), u[0] * math.sin(s[2]), u[1]])  # noqa: E731
+    h = T / n
+    for _ in range(n):
+        k1 = f(x)
+        k2 = f(x + h / 2 * k1)
+        k3 = f(x + h / 2 * k2)
+        k4 = f(x + h * k3)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return x
+
+
+def share_ref(cfg, x, u, u_des):
+    g, p = rk4_pose(x, u_des, cfg.unblock_horizon), rk4_pose(x, u, cfg.unblock_horizon)
+    s = cfg.unblock_heading_scale
+    need = math.hypot(*(g[:2] - x[:2])) + s * abs(g[2] - x[2])
+    return 1.0 - (math.hypot(*(g[:2] - p[:2])) + s * abs(g[2] - p[2])) / need
+
+
+@pytest.fixture(scope="module")
+def blocked_case(filt):
+    """A hold-their-line driver blocked by k_b0 alone: the state where the robot stands, with its command."""
+    sc = family_scenarios("hold-their-line", 1, seed=0)[0]
+    ep = run_episode(sc, selector=0, seed=0, filt=filt, duration=8.0)
+    k = len(ep.t) - 1
+    assert ep.metrics()["blocked_share"] > 0.2 and not ep.reached_goal  # k_b0 alone blocks this driver
+    return ep.states[k], ep.u_des[k], sc.obstacles_at(ep.t[k])
+
+
+def test_progress_share_matches_integration(filt, rng):
+    cfg = filt.config
+    for _ in range(10):
+        x = rng.uniform([-2, -2, -math.pi], [2, 2, math.pi])
+        u_des = rng.uniform([-1, -1.5], [1, 1.5])
+        u = rng.uniform([-1, -1.5], [1, 1.5])
+        assert filt.progress_share(x, u, u_des) == pytest.approx(share_ref(cfg, x, u, u_des), abs=1e-6)
+        assert filt.progress_share(x, u_des, u_des) == pytest.approx(1.0)
+    x = np.array([0.0, 0.0, 0.3])
+    assert filt.progress_share(x, [0.0, 0.0], [0.8, 0.0]) == pytest.approx(0.0)  # held still: no progress
+
+
+def test_law_switches_to_the_backup_that_lets_the_driver_go(filt, blocked_case):
+    x, u_des, obs = blocked_case
+    res0 = filt.filter(x, u_des, obs, 0)
+    assert res0.backup == 0 and filt.blocks(x, res0)
+    # brute force: every other backup whose C_E holds x, solved on its own, scored by progress share
+    scores = {}
+    for j in (1, 2):
+        if filt.in_backup_set(x, obs, j):
+            r = filt.filter(x, u_des, obs, j)
+            if r.backup == j and r.feasible:
+                scores[j] = filt.progress_share(x, r.u, u_des)
+    best = max(scores, key=scores.get)
+    assert scores[best] > filt.progress_share(x, res0.u, u_des) + filt.config.unblock_margin
+    sup = Supervisor(filt, initial=0)
+    res = sup.step(x, u_des, obs, 0, t=0.0)
+    assert res.unblocked and res.backup == best and res.requested == 0 and sup.active == best
+    d = res.backups[best]
+    assert d.in_ce  # only into a C_E that holds x
+    assert np.all(d.G @ res.u >= d.b - 1e-7 * (1 + np.abs(d.b)))  # exactly that backup's BCBF constraints
+    assert np.all(np.abs(res.u) <= [filt.config.v_max + 1e-12, filt.config.w_max + 1e-12])
+    np.testing.assert_allclose(res.u, filt.filter(x, u_des, obs, best).u, atol=1e-9)
+
+
+def test_law_holds_its_choice_then_resumes_and_can_be_turned_off(filt, blocked_case):
+    x, u_des, obs = blocked_case
+    hold = filt.config.unblock_hold
+    sup = Supervisor(filt, initial=0)
+    chosen = sup.step(x, u_des, obs, 0, t=0.0).backup
+    # within the hold, a request for the blocking backup is not taken (no chatter)
+    res = sup.step(x, u_des, obs, 0, t=0.5 * hold)
+    assert res.backup == chosen and sup.active == chosen
+    # after the hold the request is taken again; here it still blocks, so the law acts again
+    res = sup.step(x, u_des, obs, 0, t=hold + 0.01)
+    assert res.unblocked and res.backup == chosen
+    # a driver who does not ask to move is never "blocked"
+    still = Supervisor(filt, initial=0)
+    assert still.step(x, [0.0, 0.0], obs, 0, t=0.0).backup == 0
+    off = Supervisor(filt, initial=0, unblock=False)
+    res = off.step(x, u_des, obs, 0, t=0.0)
+    assert res.backup == 0 and not res.unblocked
+    assert Supervisor(BackupFilter(FilterConfig(unblock=False)), initial=0).step(x, u_des, obs, 0).backup == 0
+
+
+def test_hold_their_line_closed_loop_is_safe_and_reaches_the_goal(filt):
+    """The driver that k_b0 blocks, now under the oracle (requests k_b0 throughout) with the law."""
+    sc = family_scenarios("hold-their-line", 1, seed=0)[0]
+    ep = run_episode(sc, selector="oracle", seed=0, filt=filt)
+    assert ep.reached_goal and ep.min_h >= 0.0
+    assert np.all(np.abs(ep.u) <= [1.0 + 1e-9, 1.5 + 1e-9])
+    assert ep.metrics()["blocked_longest"] <= 2.0
+    assert all(barrier(s, sc.obstacles_at(t)) >= 0.0 for s, t in zip(ep.states, ep.t))
+
+
+@pytest.mark.parametrize("kw,match", [({"input_weight": (1.0, 0.0)}, "input_weight"),
+                                      ({"input_weight": (1.0,)}, "input_weight"),
+                                      ({"unblock": 1}, "unblock"),
+                                      ({"unblock_horizon": 0.0}, "unblock_horizon"),
+                                      ({"unblock_margin": -0.1}, "unblock_margin")])
+def test_bad_unblock_config_raises(kw, match):
+    with pytest.raises((ValueError, TypeError), match=match):
+        FilterConfig(**kw)
