@@ -12,10 +12,11 @@ features:
 
 # Windows and labels.
 dataset:
-  rate: 20.0              # feature rate [Hz]; runs are resampled to it (zero-order hold)
-  window: 15              # H + 1 steps per window (0.75 s at 20 Hz, the paper's choice)
-  stride: 2               # feature steps between the ends of consecutive windows (2: half the windows, nearly the
-                          # same information: neighbours overlap in 14 of 15 steps)
+  rate: 10.0              # feature rate [Hz]: gamma_t is computed on this grid at the odometry messages
+  window: 15              # H + 1 steps per window: 1.5 s at 10 Hz (the paper: 0.75 s at 20 Hz; the longer window
+                          # sees how a maneuver began, e.g. the U-turn before driving back to stop near the cone,
+                          # at the same LSTM cost per step)
+  stride: 1               # feature steps between the ends of consecutive windows
   latency: 0.1            # labels are shifted back in time by this much [s] (paper: covers the QP's solve time)
   val_fraction: 0.2       # fraction of the EPISODES held out for validation (split by episode, never by window)
   seed: 0                 # seed of that split

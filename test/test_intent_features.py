@@ -76,10 +76,10 @@ def test_bad_config():
 def test_robot_frame_by_hand():
     # robot at (1, 1) heading +y (theta = pi/2) at 0.5 m/s; obstacle at (0, 3) r = 0.5 moving at vx = 0.2.
     # Seen from the robot the obstacle is 2 m ahead and 1 m to the left (-x): (2, 1), bearing atan2(1, 2).
-    # Relative velocity (0 - 0.2, 0.5 - 0) in the world = (-0.2, 0.5) -> body (0.5, 0.2).
+    # The robot's own velocity (0, 0.5) in the world -> (0.5, 0) in its axes (the obstacle's does not enter).
     o = Obstacle(0.0, 3.0, vx=0.2, radius=0.5)
     g = features([1.0, 1.0, 0.0, math.pi / 2], [0.0, 0.5, 0.0, 0.3], [0.5, 0.3], [o], FeatureConfig(frame="robot"))
-    np.testing.assert_allclose(g[[0, 1, 3, 4, 5, 7]], [2.0, 1.0, math.atan2(1.0, 2.0), 0.5, 0.2, 0.3], atol=1e-12)
+    np.testing.assert_allclose(g[[0, 1, 3, 4, 5, 7]], [2.0, 1.0, math.atan2(1.0, 2.0), 0.5, 0.0, 0.3], atol=1e-12)
     assert g[10] == pytest.approx(math.sqrt(5.0) - 0.5)
     # far away (|d| > h_clip) the obstacle's direction is kept and its distance clipped; none = h_clip ahead
     far = features([0, 0, 0, 0], [0, 0, 0, 0], [0, 0], [Obstacle(0.0, 50.0)], FeatureConfig(frame="robot", h_clip=7.0))

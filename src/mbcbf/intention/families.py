@@ -8,11 +8,13 @@ family         episodes                                                         
 =============  ============================================================================  ==========
 base           random_scenario kinds pass-left, pass-right, change-mind, approach-and-stop,  yes
                reverse-away (one obstacle, radius 0.5-0.8 m, static) and random plans:
-               legs of the scripted pad driver (mbcbf.ros.joy_script) round one cone
+               legs of the scripted pad driver (mbcbf.ros.joy_script) round one cone;
+               each episode's driver style drawn: speed 0.65-0.9 m/s, noise x0.5-1.5,
+               reaction delay 0.1-0.3 s (config/sim.yaml's driver: 0.8, x1, 0.2)
 mirror         base mirrored in y (y -> -y, pass-left <-> pass-right)                         by symmetry
-fast           base with a faster driver (speed 1.0 m/s, k_heading 3.0; base 0.8, 2.5)       no
-slow           base with a slower driver (speed 0.5 m/s)                                      no
-noisy-delay    base with twice the noise and a 0.4 s reaction delay (base 0.2 s)              no
+fast           base scenes, a faster driver (speed 1.0 m/s, k_heading 3.0)                   no
+slow           base scenes, a slower driver (speed 0.5 m/s)                                  no
+noisy-delay    base scenes, twice the noise and a 0.4 s reaction delay                       no
 big-radius     base with obstacle radii 0.9-1.2 m                                             no
 moving         kind moving-obstacle; stop and back away from an obstacle drifting sideways   no
                at 0.05-0.15 m/s
@@ -185,6 +187,13 @@ def _beside(rng, obstacles):
     return list(obstacles) + [Obstacle(o.x + rng.uniform(-1.0, 1.0), y, radius=r2)]
 
 
+def _jitter(rng, p: DriverParams) -> DriverParams:
+    """The training family's driver styles (ranges that leave out the held-out styles)."""
+    k = rng.uniform(0.5, 1.5)
+    return replace(p, speed=float(rng.uniform(0.65, 0.9)), noise_v=p.noise_v * k, noise_w=p.noise_w * k,
+                   delay=float(rng.uniform(0.1, 0.3)))
+
+
 def _schedule(kinds) -> List[str]:
     """One cycle of kinds, interleaved (kind k at positions (j + 1/2) / w_k), so that any n episodes mix them."""
     slots = [((j + 0.5) / int(w), n, k) for n, (k, w) in enumerate(kinds) for j in range(int(w))]
@@ -198,7 +207,8 @@ def family_case(family: str, i: int, seed: int, duration: float = 15.0, kinds=BA
         raise ValueError(f"unknown intention family {family!r}; known: {', '.join(FAMILIES)}")
     rng = np.random.default_rng([seed, i, zlib.crc32(family.encode())])
     base = params if params is not None else DriverParams()
-    styled = replace(base, **DRIVER_STYLE.get(family, {}))
+    styled = replace(base, **DRIVER_STYLE[family]) if family in DRIVER_STYLE else \
+        _jitter(rng, base) if family in ("base", "mirror") and params is None else base
     if family in ("base", "mirror", "fast", "slow", "noisy-delay", "big-radius"):
         sched = _schedule(kinds)
         kind = sched[i % len(sched)]

@@ -9,8 +9,10 @@ gamma_t, shape (12,), in this order (``FEATURE_NAMES``):
   - ``frame="robot"`` (default): invariant to the world frame (any rotation and translation of the
     whole scene gives the same gamma).  x, y are the nearest obstacle's centre seen from the robot,
     R(-theta) (p_o - p) (ahead > 0, left > 0), clipped to length <= ``h_clip``; theta is its bearing
-    atan2(y, x); xdot, ydot the robot's velocity relative to the obstacle's, R(-theta) (pdot - v_o).
-    Without obstacles the obstacle counts as ``h_clip`` straight ahead;
+    atan2(y, x); xdot, ydot the robot's own velocity in its axes, R(-theta) pdot (forward, left; an
+    obstacle's motion enters through h(x_g), which moves it on, and through x, y over the window, so
+    that a moving obstacle looks like a static one that shifts).  Without obstacles the obstacle
+    counts as ``h_clip`` straight ahead;
   - ``frame="obstacle"``: x, y relative to the centre of the nearest obstacle and xdot, ydot relative
     to its velocity, in the world's axes (invariant to translations only);
   - ``frame="inertial"``: as measured (the paper);
@@ -116,16 +118,15 @@ def _robot_frame(g: np.ndarray, pose: np.ndarray, vel: np.ndarray, near: Optiona
     """g[0], g[1], g[3], g[4], g[5] in the robot's heading frame (see the module docstring)."""
     c, s = math.cos(pose[3]), math.sin(pose[3])
     if near is None:
-        dx, dy, ox, oy = clip * c, clip * s, 0.0, 0.0
+        dx, dy = clip * c, clip * s
     else:
-        dx, dy, ox, oy = near.x - pose[0], near.y - pose[1], near.vx, near.vy
+        dx, dy = near.x - pose[0], near.y - pose[1]
         d = math.hypot(dx, dy)
         if d > clip:
             dx, dy = dx * clip / d, dy * clip / d
     g[0], g[1] = c * dx + s * dy, -s * dx + c * dy  # R(-theta) (p_o - p)
     g[3] = math.atan2(g[1], g[0])
-    vx, vy = vel[0] - ox, vel[1] - oy
-    g[4], g[5] = c * vx + s * vy, -s * vx + c * vy  # R(-theta) (pdot - v_o)
+    g[4], g[5] = c * vel[0] + s * vel[1], -s * vel[0] + c * vel[1]  # R(-theta) pdot
 
 
 def mirror(gamma: np.ndarray) -> np.ndarray:
