@@ -24,6 +24,8 @@ def test_cloud_roundtrip_organized_and_flat(rng):
     assert back.shape == (6, 5, 3) and np.array_equal(back, pts.astype(float), equal_nan=True)
     flat = rp.cloud_to_array(rp.array_to_cloud(pts.reshape(-1, 3), Header()))
     assert flat.shape == (30, 3)
+    strided = rp.cloud_to_array(msg, stride=2)  # decoded at every 2nd row and column only
+    assert np.array_equal(strided, pts[::2, ::2].astype(float), equal_nan=True)
 
 
 def test_cloud_with_extra_fields_padding_and_bad_fields():

@@ -61,10 +61,11 @@ class Perception:
     def __post_init__(self):
         self.tracker = Tracker(self.config.tracker)
 
-    def prepare(self, cloud: np.ndarray, rotation, translation) -> np.ndarray:
-        """A sensor's cloud (organized (H, W, 3) or (N, 3)) subsampled, range-limited, in the base frame."""
+    def prepare(self, cloud: np.ndarray, rotation, translation, subsampled: bool = False) -> np.ndarray:
+        """A sensor's cloud (organized (H, W, 3) or (N, 3)) subsampled by ``stride`` (unless already
+        ``subsampled``), range-limited, in the base frame."""
         seg = self.config.segmenter
-        pts = in_range(organized_subsample(cloud, seg.stride), seg.range_max)
+        pts = in_range(cloud if subsampled else organized_subsample(cloud, seg.stride), seg.range_max)
         return to_base(pts, rotation, translation)
 
     def frame(self, t: float, points_base: np.ndarray, pose) -> np.ndarray:

@@ -56,10 +56,12 @@ class TrackerNodeConfig:
 
 
 # ------------------------------------------------------------------ clouds
-def cloud_to_array(msg: PointCloud2) -> np.ndarray:
+def cloud_to_array(msg: PointCloud2, stride: int = 1) -> np.ndarray:
     """x, y, z of a PointCloud2 as float64: (H, W, 3) when organized (height > 1), else (N, 3).
 
-    ValueError when x, y or z is missing or not a float field.
+    ``stride`` > 1 keeps every stride-th row and column of an organized cloud (every stride**2-th
+    point of a flat one) before anything is copied.  ValueError when x, y or z is missing or not a
+    float field.
     """
     fields = {f.name: f for f in msg.fields}
     names, formats, offsets = [], [], []
@@ -79,8 +81,11 @@ def cloud_to_array(msg: PointCloud2) -> np.ndarray:
     else:  # padded rows
         buf = np.frombuffer(msg.data, dtype=np.uint8).reshape(msg.height, msg.row_step)[:, :msg.width * msg.point_step]
         rec = np.frombuffer(np.ascontiguousarray(buf).tobytes(), dtype=dtype, count=n)
-    out = np.stack([rec["x"], rec["y"], rec["z"]], axis=-1).astype(float)
-    return out.reshape(msg.height, msg.width, 3) if msg.height > 1 else out
+    if msg.height > 1:
+        rec = rec.reshape(msg.height, msg.width)[::stride, ::stride]
+    else:
+        rec = rec[:: stride * stride]
+    return np.stack([rec["x"], rec["y"], rec["z"]], axis=-1).astype(float)
 
 
 def array_to_cloud(points: np.ndarray, header) -> PointCloud2:
