@@ -23,7 +23,8 @@ filter:
   unblock_horizon: 1.0    # T_g [s]: x_g = the pose reached holding u_des this long
   unblock_v_min: 0.3      # the law acts while the driver asks |v_des| >= this [m/s] ...
   unblock_w_min: 0.5      # ... or |w_des| >= this [rad/s]
-  unblock_heading_scale: 0.5  # progress is measured in the pose distance |dp| + scale * |dtheta| [m/rad]
+  unblock_heading_scale: 0.5  # |v_des| < unblock_v_min: progress in |dp| + scale * |dtheta| [m/rad]
   unblock_progress: 0.5   # a backup blocks when its input makes less than this share of the driver's progress
   unblock_margin: 0.2     # switch only to a backup whose progress share is larger by at least this
   unblock_hold: 1.0       # keep the backup the law chose this long against other requests (no chatter) [s]
+  unblock_assist_gain: 2.5  # no backup helps: steer along the edge of the obstacle the driver heads into [1/s]; 0 off

@@ -25,7 +25,7 @@ def rk4_pose(x, u, T, n=400):
 
 def share_ref(cfg, x, u, u_des):
     g, p = rk4_pose(x, u_des, cfg.unblock_horizon), rk4_pose(x, u, cfg.unblock_horizon)
-    s = cfg.unblock_heading_scale
+    s = cfg.unblock_heading_scale if abs(u_des[0]) < cfg.unblock_v_min else 0.0  # heading counts for turning only
     need = math.hypot(*(g[:2] - x[:2])) + s * abs(g[2] - x[2])
     return 1.0 - (math.hypot(*(g[:2] - p[:2])) + s * abs(g[2] - p[2])) / need
 
@@ -113,3 +113,26 @@ def test_hold_their_line_closed_loop_is_safe_and_reaches_the_goal(filt):
 def test_bad_unblock_config_raises(kw, match):
     with pytest.raises((ValueError, TypeError), match=match):
         FilterConfig(**kw)
+
+
+def test_steering_assist_takes_a_driver_round_the_cone_it_heads_into(filt):
+    """A go-to-goal driver straight at the cone's centre, k_b0 requested (the oracle): switching alone parks the
+    robot at the cone (no backup lets it go on); the steering assist takes it round, h >= 0 throughout."""
+    from mbcbf import Obstacle
+    from mbcbf.sim import Scenario
+
+    sc = Scenario(start=(0.0, 0.0, 0.0), obstacles=[Obstacle(3.0, 0.05, radius=0.6)], goal=(6.0, 0.0), duration=20.0,
+                  driver={"intention": "go-to-goal"})
+    no_assist = BackupFilter(FilterConfig(unblock_assist_gain=0.0))
+    stuck = run_episode(sc, selector="oracle", seed=1, filt=no_assist)
+    assert not stuck.reached_goal and stuck.metrics()["blocked_longest"] > 5.0
+    ep = run_episode(sc, selector="oracle", seed=1, filt=filt)
+    assert ep.reached_goal and ep.min_h >= 0.0 and ep.metrics()["blocked_longest"] <= 2.0
+    assert np.all(np.abs(ep.u) <= [1.0 + 1e-9, 1.5 + 1e-9])
+    # the assist's target: the driver's speed, a turn along the edge on the side of the driver's heading
+    x = np.array([2.2, 0.2, 0.0])
+    target = filt.assist_command(x, [0.8, 0.0], sc.obstacles)
+    assert target[0] == 0.8 and target[1] > 0.5  # the robot is left of the centre line: round the left
+    assert filt.assist_command(x * [1, -1, 1] + [0, 0.1, 0], [0.8, 0.0], sc.obstacles)[1] < -0.5
+    assert filt.assist_command([0.0, 0.0, 0.0], [0.8, 0.0], []) is None
+    assert filt.assist_command([0.0, 0.0, math.pi], [0.8, 0.0], sc.obstacles) is None  # heading away from it

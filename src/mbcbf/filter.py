@@ -69,7 +69,7 @@ class FilterResult:
     intervention: float  # |u - u_des|
     solve_time: float  # wall time of the step [s]
     backups: List[BackupDiagnostics]
-    unblocked: bool = False  # chosen by the anti-blocking law (BackupFilter.unblock), not by the request
+    unblocked: str = ""  # "switch" or "assist" when the anti-blocking law (BackupFilter.unblock) chose u
 
 
 class BackupFilter:
@@ -193,12 +193,14 @@ class BackupFilter:
         """The share of the driver's progress toward the intermediate goal x_g that u makes.
 
         x_g is the pose reached by holding u_des for ``unblock_horizon`` (the paper's intermediate
-        goal); with the pose distance d(a, b) = |p_a - p_b| + ``unblock_heading_scale`` |theta_a -
-        theta_b| the share is 1 - d(x_g, x_u) / d(x_g, x), x_u the pose reached holding u: 1 for
-        u = u_des, about 0 for a robot held still, < 0 for one that moves away.
+        goal); with the distance d(a, b) = |p_a - p_b| (+ ``unblock_heading_scale`` |theta_a - theta_b|
+        when the driver asks to turn rather than to move, |v_des| < ``unblock_v_min``) the share is
+        1 - d(x_g, x_u) / d(x_g, x), x_u the pose reached holding u: 1 for u = u_des, about 0 for a
+        robot held still, < 0 for one that moves away.
         """
         x = np.asarray(state, dtype=float)
-        horizon, scale = self.config.unblock_horizon, self.config.unblock_heading_scale
+        horizon = self.config.unblock_horizon
+        scale = self.config.unblock_heading_scale if abs(u_des[0]) < self.config.unblock_v_min else 0.0
         g = unicycle_step(x, u_des, horizon)
         need = math.hypot(g[0] - x[0], g[1] - x[1]) + scale * abs(g[2] - x[2])
         if need < 1e-9:
@@ -214,36 +216,89 @@ class BackupFilter:
         wants = abs(result.u_des[0]) >= c.unblock_v_min or abs(result.u_des[1]) >= c.unblock_w_min
         return wants and self.progress_share(state, result.u, result.u_des) < c.unblock_progress
 
-    def unblock(self, state, result: FilterResult) -> Optional[FilterResult]:
-        """The anti-blocking step: if ``result`` blocks the driver (``blocks``), the result of the other
-        backup whose C_E holds x, whose QP solves and whose input makes the most progress toward x_g,
-        provided it makes ``unblock_margin`` more than ``result``; else None.
+    def unblock(self, state, result: FilterResult, obstacles: Sequence[Obstacle] = ()) -> Optional[FilterResult]:
+        """The anti-blocking step: None unless ``result`` blocks the driver (``blocks``); then
+
+        1. the result of the other backup whose C_E holds x, whose QP solves and whose input makes
+           the most progress toward x_g, provided it makes ``unblock_margin`` more than ``result``;
+        2. else, with ``unblock_assist_gain`` > 0 and the driver heading into the nearest obstacle
+           (``obstacles``, at the step's time), the steering assist: the QP of a backup whose C_E
+           holds x is solved for the driver's speed with a turn rate that steers the robot along
+           that obstacle's edge, on the side nearer the driver's heading (``assist_command``) --
+           the robot goes round instead of standing, as a person would steer;
+        3. else None.
 
         Only backups whose C_E holds x are candidates and each is solved with its own BCBF-QP, so
-        the switch is exactly as safe as any supervisor switch (the paper's rule).
+        the result is exactly as safe as any supervisor switch (the paper's rule); the assist only
+        moves the QP's target, never its constraints.
         """
         if not result.feasible or not result.backups or not self.blocks(state, result):
             return None
         t0 = time.perf_counter() - result.solve_time
         x, u_des = np.asarray(state, dtype=float), result.u_des
         share = self.progress_share(x, result.u, u_des)
-        best = None
-        for d in result.backups:
-            if d.index == result.backup or not d.in_ce:
-                continue
-            sol = self._solve(d, u_des)
-            if not sol.solved:
-                continue
-            s = self.progress_share(x, sol.u, u_des)
-            if s > share + self.config.unblock_margin and (best is None or s > best[0]):
-                best = (s, d.index, sol)
+        best = self._most_progress(x, u_des, result.backups, exclude=result.backup)
+        if best is not None and best[0] > share + self.config.unblock_margin:
+            _, i, sol = best
+            return self._unblocked(t0, sol, u_des, i, result, assisted=False)
+        target = self.assist_command(x, u_des, obstacles) if self.config.unblock_assist_gain > 0 else None
+        if target is None:
+            return None
+        best = self._most_progress(x, target, result.backups, exclude=None, prefer=result.backup)
         if best is None:
             return None
         _, i, sol = best
-        res = self._result(t0, sol.u, u_des, True, i, result.requested, result.h, "", sol.status, sol.active,
+        return self._unblocked(t0, sol, u_des, i, result, assisted=True)
+
+    def _most_progress(self, x, u_target, diags, exclude=None, prefer=None):
+        """(share, index, QPSolution) of the C_E-holding backup whose QP input for ``u_target`` makes the most
+        progress toward u_target's x_g (``prefer`` wins ties within unblock_margin), or None."""
+        found = []
+        for d in diags:
+            if d.index == exclude or not d.in_ce:
+                continue
+            sol = self._solve(d, u_target)
+            if sol.solved:
+                found.append((self.progress_share(x, sol.u, u_target), d.index, sol))
+        if not found:
+            return None
+        best = max(found, key=lambda f: f[0])
+        for f in found:
+            if f[1] == prefer and f[0] >= best[0] - self.config.unblock_margin:
+                return f
+        return best
+
+    def _unblocked(self, t0, sol, u_des, index, result, assisted):
+        res = self._result(t0, sol.u, u_des, True, index, result.requested, result.h, "", sol.status, sol.active,
                            result.backups)
-        res.unblocked = True
+        res.unblocked = "assist" if assisted else "switch"
         return res
+
+    def assist_command(self, state, u_des, obstacles: Sequence[Obstacle]) -> Optional[np.ndarray]:
+        """The steering assist's target (v_des, w): w = unblock_assist_gain * (heading error to the edge
+        direction of the nearest obstacle on the side nearer the driver's direction of travel), or None when
+        there is no obstacle or the driver is not heading into the nearest one."""
+        if not obstacles:
+            return None
+        x = np.asarray(state, dtype=float)
+        obs = min(obstacles, key=lambda o: math.hypot(x[0] - o.x, x[1] - o.y) - o.radius)
+        n = np.array([x[0] - obs.x, x[1] - obs.y])
+        dist = float(np.hypot(n[0], n[1]))
+        g = unicycle_step(x, u_des, self.config.unblock_horizon)
+        travel = g[:2] - x[:2]
+        if dist < 1e-9 or float(np.hypot(travel[0], travel[1])) < 1e-9:
+            return None
+        n /= dist
+        if float(np.dot(travel, n)) >= 0.0:  # not heading into it: not this obstacle that blocks
+            return None
+        tangent = np.array([-n[1], n[0]])
+        if float(np.dot(tangent, travel)) < 0.0:
+            tangent = -tangent
+        direction = tangent + 0.1 * n  # along the edge, a little outward
+        heading = math.atan2(direction[1], direction[0]) + (math.pi if u_des[0] < 0 else 0.0)
+        err = (heading - x[2] + math.pi) % (2.0 * math.pi) - math.pi
+        w = float(np.clip(self.config.unblock_assist_gain * err, -self.config.w_max, self.config.w_max))
+        return np.array([float(u_des[0]), w])
 
     def _decide(self, t0, x, u_des, obs, requested, h, diags, order, solved=None):
         for i in order:

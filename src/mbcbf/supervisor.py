@@ -11,9 +11,12 @@ x_g (u_des held for ``unblock_horizon``) -- the supervisor switches to the other
 holds x and whose QP input makes the most progress, if it makes ``unblock_margin`` more
 (``BackupFilter.unblock``).  That backup is then kept for ``unblock_hold`` seconds whatever is
 requested (hysteresis: no chatter between a blocking request and the law), unless it blocks in
-turn.  A request for a blocking backup therefore never locks the robot in; the constraints are
-the BCBF constraints of the backup used, as for every switch.  ``Supervisor(filt, unblock=False)``
-turns the law off (the single-backup baselines of ``mbcbf eval``).
+turn.  When no backup helps and the driver heads into the nearest obstacle, the steering assist
+solves a C_E-holding backup's QP for the driver's speed with a turn rate along the obstacle's edge,
+so the robot goes round instead of standing (``unblock_assist_gain``; 0 turns it off).  A request
+for a blocking backup therefore never locks the robot in; the constraints are the BCBF constraints
+of the backup used, as for every switch.  ``Supervisor(filt, unblock=False)`` turns the law off
+(the single-backup baselines of ``mbcbf eval``).
 """
 import math
 import time
@@ -53,11 +56,12 @@ class Supervisor:
             target = self.active if request is None or request == LEAST_INTERVENTION or held else request
             res = self.filter.filter(state, u_des, obstacles, target, prefer=self.active)
         if self.unblock:
-            alt = self.filter.unblock(state, res)
+            alt = self.filter.unblock(state, res, obstacles)
             if alt is not None:
                 res = alt
                 self.unblocks += 1
-                self._hold_until = now + self.filter.config.unblock_hold
+                if res.backup != self.active:
+                    self._hold_until = now + self.filter.config.unblock_hold
         if res.backup != self.active:
             self.switches += 1
         self.active = res.backup

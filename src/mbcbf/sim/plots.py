@@ -178,6 +178,16 @@ def plot_safety(ep):
         ax.axhline(-bound, **BOUND_STYLE)
         ax.set_ylim(-1.15 * bound, 1.15 * bound)
         ax.set_ylabel(f"${name}$ [{unit}]")
+    blocked = ep.blocked() if hasattr(ep, "blocked") else np.zeros(len(ep.t), dtype=bool)
+    if blocked.any():  # the blocked-driver metric: stretches where the driver asks to move and the robot does not
+        dt = float(np.median(np.diff(ep.t))) if len(ep.t) > 1 else ep.scenario.dt
+        edges = np.diff(np.concatenate([[0], blocked.astype(int), [0]]))
+        for k, (s, e) in enumerate(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1))):
+            axes[1].axvspan(ep.t[s], ep.t[e - 1] + dt, color="tab:red", alpha=0.25, lw=0,
+                            label="driver blocked" if k == 0 else None)
+    m = ep.metrics()
+    axes[1].set_title(f"driver blocked {100 * m['blocked_share']:.1f}% of the run, "
+                      f"longest {m['blocked_longest']:.1f} s", fontsize=9)
     for ax in axes:
         _shade_backups(ax, ep)
         ax.grid(True, alpha=0.3)
