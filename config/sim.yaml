@@ -45,4 +45,5 @@ blocked:
   speed_max: 0.05         # the robot does not move: its odometry speed < this [m/s]
   w_des_min: 0.5          # the driver asks to turn: |w_des| >= this [rad/s] ...
   yaw_rate_max: 0.1       # ... and the robot does not turn: its odometry yaw rate < this [rad/s] (nor moves)
+  window: 0.2             # speed and yaw rate of step k from the poses over [t_k, t_k + window] (odometry noise) [s]
   exclude_labels: [1]     # steps whose driver label is one of these never count (k_b1 = stop near: stopping is meant)

@@ -1,5 +1,9 @@
 """`make demo`'s report: a ROS run's bag + its params -> config.yaml, metrics.json and the plots.
 
+metrics.json holds ``Episode.metrics()`` of the run, the blocked-driver metric included
+(``blocked_share``, ``blocked_longest`` [s], with the rule of config/sim.yaml's ``blocked`` section
+in ``blocked_rule``); safety.png shades the blocked stretches.
+
 Reads the bag with Debian's rosbag (no master needed), lines the filter's SafetyStatus up with the
 odometry and the driver's labels, and hands the arrays to the SIM helper's
 ``Episode.from_arrays`` / ``plots.write_report``.  Usage::
@@ -88,6 +92,12 @@ def write(bag: str, params_file: str, out: str) -> Dict[str, str]:
         metrics = json.load(fh)
     status = read_bag(bag)[STATUS]
     metrics["stop_steps"] = sum(1 for _, m in status if len(m.in_backup_set) == 0)
+    from dataclasses import asdict
+
+    from ..sim.episode import default_blocked
+
+    metrics["blocked_rule"] = {k: list(v) if isinstance(v, tuple) else v
+                               for k, v in asdict(default_blocked()).items()}  # config/sim.yaml's blocked section
     with open(paths["metrics"], "w") as fh:
         json.dump(metrics, fh, indent=2)
     return {"config": f"{out}/config.yaml", **paths}

@@ -94,10 +94,11 @@ class BlockedConfig(FromDict):
     speed_max: float = 0.05
     w_des_min: float = 0.5
     yaw_rate_max: float = 0.1
+    window: float = 0.2
     exclude_labels: Tuple = (1,)
 
     def __post_init__(self):
-        for name in ("v_des_min", "speed_max", "w_des_min", "yaw_rate_max"):
+        for name in ("v_des_min", "speed_max", "w_des_min", "yaw_rate_max", "window"):
             _check_number("BlockedConfig", name, getattr(self, name), strict=True)
         labels = tuple(self.exclude_labels)
         if any(isinstance(v, bool) or not isinstance(v, int) for v in labels):

@@ -172,11 +172,11 @@ def blocked_mask(t, states, u_des, label=None, config: Optional[BlockedConfig] =
                  dt: Optional[float] = None) -> np.ndarray:
     """(N,) bool: the driver asks to move and the robot does not (the blocked-driver metric).
 
-    Over step k, [t_k, t_k+1], the odometry speed and yaw rate come from the poses (``final_state``
-    closes the last step).  Step k is blocked when the robot moves slower than ``speed_max`` while
-    the driver asks |v_des| >= ``v_des_min``, or asks |w_des| >= ``w_des_min`` and the robot turns
-    slower than ``yaw_rate_max`` -- unless the driver's label at k is one of ``exclude_labels``
-    (stopping near is meant to stop).
+    The odometry speed and yaw rate at step k come from the poses over [t_k, t_k + ``window``]
+    (``final_state`` closes the last step; near the end the window shrinks).  Step k is blocked
+    when the robot moves slower than ``speed_max`` while the driver asks |v_des| >= ``v_des_min``,
+    or asks |w_des| >= ``w_des_min`` and the robot turns slower than ``yaw_rate_max`` -- unless the
+    driver's label at k is one of ``exclude_labels`` (stopping near is meant to stop).
     """
     c = config if config is not None else default_blocked()
     t = np.asarray(t, dtype=float)
@@ -186,12 +186,16 @@ def blocked_mask(t, states, u_des, label=None, config: Optional[BlockedConfig] =
         return np.zeros(0, dtype=bool)
     step = float(np.median(np.diff(t))) if n > 1 else (dt if dt is not None else 0.02)
     last = np.asarray(final_state, dtype=float).reshape(1, 3) if final_state is not None else x[-1:]
-    x_next = np.vstack([x[1:], last])
-    span = np.maximum(np.append(t[1:], t[-1] + (dt if dt is not None else step)) - t, 1e-9)
-    speed = np.hypot(x_next[:, 0] - x[:, 0], x_next[:, 1] - x[:, 1]) / span
-    yaw_rate = np.abs((x_next[:, 2] - x[:, 2] + np.pi) % (2 * np.pi) - np.pi) / span
+    xs = np.vstack([x, last])
+    ts = np.append(t, t[-1] + (dt if dt is not None else step))
     if final_state is None and n > 1:
-        speed[-1], yaw_rate[-1] = speed[-2], yaw_rate[-2]  # no pose after the last step: hold the last rates
+        xs, ts = xs[:-1], ts[:-1]  # no pose after the last step
+    m = max(int(round(c.window / step)), 1)  # rates over [t_k, t_k+m] (noisy odometry), clipped at the end
+    j = np.minimum(np.arange(n) + m, len(ts) - 1)
+    i = np.minimum(np.arange(n), j - 1) if len(ts) > 1 else np.arange(n)
+    span = np.maximum(ts[j] - ts[i], 1e-9)
+    speed = np.hypot(xs[j, 0] - xs[i, 0], xs[j, 1] - xs[i, 1]) / span
+    yaw_rate = np.abs((xs[j, 2] - xs[i, 2] + np.pi) % (2 * np.pi) - np.pi) / span
     u_des = np.asarray(u_des, dtype=float).reshape(-1, 2)
     still = speed < c.speed_max
     mask = still & ((np.abs(u_des[:, 0]) >= c.v_des_min) | ((np.abs(u_des[:, 1]) >= c.w_des_min)
