@@ -106,3 +106,27 @@ def test_stale_obstacle_topic_stops_the_robot():
     assert out.stop_reason == STALE_OBSTACLES and np.array_equal(out.u, [0.0, 0.0])
     with pytest.raises(ValueError, match="obstacles_timeout"):
         LoopConfig(obstacles_timeout=-1.0)
+
+
+def test_scan_points_through_laser_geometry_and_tf2():
+    """A simulated scan of a cylinder, projected and moved into the base frame by the Debian packages,
+    lands on the cylinder's surface (as the ray caster put it there)."""
+    from laser_geometry import LaserProjection
+
+    from mbcbf.sim.sensors import Cylinder, SensorRig
+
+    laser = LaserConfig(x=0.1, y=-0.05, z=0.25, yaw=30.0, noise=0.0, dropout=0.0, beams=360)
+    rig = SensorRig([], laser)
+    cyl = Cylinder(2.0, 0.5, radius=0.3)
+    ranges = rig.scan([0.0, 0.0, 0.0], 0.0, [cyl])
+    a = laser.angles
+    msg = rp.scan_msg(ranges, a[0], a[1] - a[0], laser.range_min, laser.range_max, Header(frame_id="laser"))
+    tf = TransformStamped()
+    tf.header.frame_id, tf.child_frame_id = "base_link", "laser"
+    tf.transform.translation.x, tf.transform.translation.y, tf.transform.translation.z = laser.x, laser.y, laser.z
+    r = tf.transform.rotation
+    r.x, r.y, r.z, r.w = quaternion_from_matrix(mount_rotation(laser))
+    pts = rp.scan_points(msg, tf, LaserProjection())
+    assert len(pts) == np.isfinite(ranges).sum() > 5
+    assert np.allclose(np.hypot(pts[:, 0] - 2.0, pts[:, 1] - 0.5), 0.3, atol=1e-4)  # float32 cloud
+    assert np.allclose(pts[:, 2], laser.z, atol=1e-6)

@@ -2,8 +2,8 @@
 
 - PointCloud2 -> organized (H, W, 3) or (N, 3) float arrays straight from the message buffer
   (np.frombuffer on the x, y, z fields), and back for the simulated cameras;
-- LaserScan -> points through laser_geometry's LaserProjection (then tf2_sensor_msgs'
-  do_transform_cloud into the base frame: a scan is small);
+- LaserScan -> points through laser_geometry's LaserProjection, then tf2_sensor_msgs'
+  do_transform_cloud into the base frame (a scan is small): :func:`scan_points`;
 - geometry_msgs/TransformStamped (from a tf2 lookup) -> rotation (3, 3) and translation (3,), applied to
   a depth cloud with numpy.  tf2_sensor_msgs.do_transform_cloud transforms point by point in Python
   (PyKDL), about 1000x too slow for 3 x 640 x 480 points at 30 Hz, so clouds take the tf2 transform
@@ -111,6 +111,15 @@ def scan_msg(ranges: np.ndarray, angle_min: float, angle_increment: float, range
     msg.range_min, msg.range_max = float(range_min), float(range_max)
     msg.ranges = [float(r) for r in ranges]
     return msg
+
+
+def scan_points(msg: LaserScan, tf: TransformStamped, projector) -> np.ndarray:
+    """A scan's returns in the transform's target frame (N, 3): laser_geometry's LaserProjection, then
+    tf2_sensor_msgs' do_transform_cloud (per point in Python; fine for a scan's few hundred points)."""
+    from tf2_sensor_msgs.tf2_sensor_msgs import do_transform_cloud
+
+    pts = cloud_to_array(do_transform_cloud(projector.projectLaser(msg), tf)).reshape(-1, 3)
+    return pts[np.isfinite(pts).all(axis=1)]
 
 
 # ------------------------------------------------------------------ transforms
