@@ -51,7 +51,7 @@ class LoopConfig:
     initial_backup: int = 0  # backup active at start
     flow_every: int = 1  # publish the backup flows every this many steps
     frame_id: str = "global"  # frame of the odometry, obstacles and flows
-    static_rate: float = 5.0  # nodes/static_obstacles publishes the static obstacles at this rate [Hz]; 0: never
+    static_rate: float = 5.0  # unused: the filter publishes no obstacles (static_obstacles/rate in perception.yaml)
     apply_static_obstacles: bool = True  # merge ~static_obstacles here; false when one publisher puts them on the topic
     obstacles_timeout: float = 0.0  # no ObstacleArray received for this long -> stop [s]; 0: off
 
