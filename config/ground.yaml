@@ -22,8 +22,8 @@ markers:                      # nodes/markers: the rviz display (rviz/mbcbf.rviz
   obstacle_buffer: 0.45       # [m] part of an obstacle's radius R_o that is the robot's buffer: the solid
                               # cylinder has radius R_o - buffer, the translucent one R_o
   static_obstacles: []        # obstacles always drawn, e.g. [{x: 3.0, y: 0.0, radius: 0.6}] (vx, vy optional)
-  static_obstacles_from: /safety_filter/static_obstacles  # ... or, when static_obstacles is empty, the list in
-                              # this param (the safety filter's own static obstacles; "" = none)
+  static_obstacles_from: ""   # ... or, when static_obstacles is empty, the list in this param ("" = none; the
+                              # filter's obstacles, static ones included, arrive on /mbcbf/obstacles anyway)
   goal_horizon: 1.0           # [s] the driver's intermediate goal x_g: cmd_vel_desired integrated this long
   goal_steps: 20              # integration points of the x_g path
   flow_colors:                # RGBA per backup controller: k_b0 orange, k_b1 green, k_b2 violet

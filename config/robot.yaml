@@ -13,7 +13,6 @@ safety_filter:                # nodes/safety_filter (mbcbf.ros.safety.LoopConfig
   initial_backup: 0           # backup active at start (0 turn away, 1 straight away, 2 turn toward + reverse)
   flow_every: 1               # publish the backup flows (nav_msgs/Path) every this many steps (1 = every step)
   frame_id: global            # frame of the odometry, obstacles and flows (OpenVINS' "global")
-  static_rate: 5.0            # republish static_obstacles on /mbcbf/obstacles (rviz, intention, bags) [Hz]; 0: never
   static_obstacles:           # always present, in frame_id: the traffic cone; radius includes the robot's buffer
     - {x: 3.0, y: 0.0, vx: 0.0, vy: 0.0, radius: 0.6}
   base_in_imu:                # pose of base_link in the odometry's child frame (OpenVINS: the IMU), applied before

@@ -51,7 +51,6 @@ class LoopConfig:
     initial_backup: int = 0  # backup active at start
     flow_every: int = 1  # publish the backup flows every this many steps
     frame_id: str = "global"  # frame of the odometry, obstacles and flows
-    static_rate: float = 5.0  # unused: the filter publishes no obstacles (static_obstacles/rate in perception.yaml)
     apply_static_obstacles: bool = True  # merge ~static_obstacles here; false when one publisher puts them on the topic
     obstacles_timeout: float = 0.0  # no ObstacleArray received for this long -> stop [s]; 0: off
 
@@ -60,7 +59,7 @@ class LoopConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
                 raise ValueError(f"LoopConfig.{name} must be a finite number > 0; got {value!r}")
-        for name in ("static_rate", "obstacles_timeout"):
+        for name in ("obstacles_timeout",):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < math.inf:
                 raise ValueError(f"LoopConfig.{name} must be a finite number >= 0; got {value!r}")
