@@ -44,6 +44,8 @@ training:
   threads: 1              # torch threads while training (2 threads ran slower on the shared 2-core CI machine)
   patience: 6             # early stopping: stop after this many epochs without a lower validation loss (0: off);
                           # the weights of the best epoch are kept either way
+  input_noise: 0.0        # std of Gaussian noise added to every normalised training feature (0.1 and 0.25 were tried
+                          # for the noisy-delay family: no gain, see /work/notes/issue-10.md)
   mirror: true            # flip each training window in y (y, theta, ydot, thetadot, w_des negated) with
                           # probability 1/2 each epoch: the mirror is an exact symmetry of the task and its labels
 

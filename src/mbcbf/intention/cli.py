@@ -84,7 +84,11 @@ def cmd_train(args) -> int:
     meta = {"name": os.path.basename(args.out), "data": ", ".join(os.path.basename(p) for p in args.data),
             "command": command, "data_info": ws.info,
             "val_data": os.path.basename(args.val_data) if args.val_data else None}
-    model, hist, tr, va = fit(ws, cfg, progress=not args.quiet, meta=meta, val=val)
+    try:
+        model, hist, tr, va = fit(ws, cfg, progress=not args.quiet, meta=meta, val=val)
+    except ValueError as exc:  # e.g. too few episodes to split
+        print(f"mbcbf intent train: {exc}", file=sys.stderr)
+        return 2
     save_model(model, args.out)
     print(f"trained on {len(tr)} windows ({len(set(tr.episode.tolist()))} episodes), validated on {len(va)} "
           f"({len(set(va.episode.tolist()))} episodes) in {hist.seconds:.1f} s; kept epoch {hist.best_epoch} of "

@@ -119,12 +119,14 @@ class TrainConfig(_Section):
     seed: int = 0
     threads: int = 1  # torch.set_num_threads during training (1: robust on a shared 2-core machine)
     patience: int = 6  # stop after this many epochs without a better validation loss (0: run every epoch)
+    input_noise: float = 0.0  # std of Gaussian noise added to each normalised training feature (0: none)
     mirror: bool = True  # flip each training window in y (y, theta, ydot, thetadot, w -> -) with probability 1/2
 
     def __post_init__(self):
         for name in ("epochs", "batch_size", "lr_step", "threads"):
             _positive("TrainConfig", name, getattr(self, name), integer=True)
         _positive("TrainConfig", "patience", self.patience, integer=True, allow_zero=True)
+        _positive("TrainConfig", "input_noise", self.input_noise, allow_zero=True)
         if not isinstance(self.mirror, bool):
             raise TypeError(f"TrainConfig.mirror must be true or false; got {self.mirror!r}")
         _positive("TrainConfig", "lr", self.lr)

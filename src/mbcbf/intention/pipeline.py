@@ -1,6 +1,7 @@
 """The steps the CLI and the reproduction test share: data -> windows -> split -> train -> evaluate -> card."""
 import hashlib
 import os
+import warnings
 from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -82,6 +83,10 @@ def fit(ws: WindowSet, cfg: IntentConfig, progress: bool = False, meta: Optional
     """
     if val is not None:
         tr, va = ws, val
+        n_val = len(np.unique(val.episode))
+        if n_val < cfg.dataset.min_val_episodes:
+            warnings.warn(f"the validation set holds only {n_val} episodes (fewer than "
+                          f"{cfg.dataset.min_val_episodes}): its accuracy says little about new data", stacklevel=2)
     else:
         d = cfg.dataset
         tr, va = split_by_episode(ws, d.val_fraction, d.seed, d.min_val_episodes)

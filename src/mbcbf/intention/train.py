@@ -5,9 +5,10 @@
 epoch, keeps the weights of the epoch with the lowest validation loss (the best checkpoint, not
 the last) and stops early after ``patience`` epochs without improvement.  With ``mirror`` each
 training window is flipped in y (mbcbf.intention.features.mirror, an exact symmetry of the labels)
-with probability 1/2 per epoch.  It returns the ``IntentModel`` and a ``History`` (per-epoch loss
-and accuracy, train against validation, and the best epoch; ``plot_history`` draws it like the
-paper's training figure).  Without validation windows the last epoch is kept, and a warning says so.
+with probability 1/2 per epoch; ``input_noise`` adds Gaussian noise of that std to every normalised
+training feature (tried for noisier drivers: it did not help, so it is 0 by default).  It returns
+the ``IntentModel`` and a ``History`` (per-epoch loss and accuracy, train against validation, and
+the best epoch; ``plot_history`` draws it like the paper's training figure).  Without validation windows the last epoch is kept, and a warning says so.
 """
 import copy
 import time
@@ -101,6 +102,8 @@ def train(train_set: WindowSet, val_set: WindowSet, model: ModelConfig = ModelCo
             if flip is not None:
                 f = flip[i:i + training.batch_size]
                 xb = torch.where(f[:, None, None], xb * sign + shift, xb)
+            if training.input_noise > 0:
+                xb = xb + training.input_noise * torch.randn(xb.shape, generator=gen)
             logits = net(xb)
             loss = loss_fn(logits, ytr[idx])
             opt.zero_grad()
@@ -135,6 +138,7 @@ def train(train_set: WindowSet, val_set: WindowSet, model: ModelConfig = ModelCo
                 val_episodes=sorted({val_set.episodes[k] for k in np.unique(val_set.episode)}),
                 seed=training.seed, epochs=training.epochs, epochs_run=len(hist.val_loss),
                 best_epoch=hist.best_epoch, stopped_early=hist.stopped_early, mirror=training.mirror,
+                input_noise=training.input_noise,
                 train_seconds=round(hist.seconds, 1))
     return IntentModel(net, mean, std, feat, dataset, info), hist
 
