@@ -8,7 +8,8 @@ training window is flipped in y (mbcbf.intention.features.mirror, an exact symme
 with probability 1/2 per epoch; ``input_noise`` adds Gaussian noise of that std to every normalised
 training feature (tried for noisier drivers: it did not help, so it is 0 by default).  It returns
 the ``IntentModel`` and a ``History`` (per-epoch loss and accuracy, train against validation, and
-the best epoch; ``plot_history`` draws it like the paper's training figure).  Without validation windows the last epoch is kept, and a warning says so.
+the best epoch; ``plot_history`` draws it like the paper's training figure).  Without validation
+windows the last epoch is kept, and a warning says so.
 """
 import copy
 import time
