@@ -1,7 +1,8 @@
 """``make bench``: timing figures of the filter step, beside a naive baseline in the same run.
 
 A full step = all three backup flows with sensitivities, their C_E checks, and the QP for the
-backup used (BackupFilter.filter).  The naive baseline does the same with scipy's solve_ivp on
+backup used (BackupFilter.filter); then the Supervisor's step, which adds the anti-blocking law
+(extra QP solves while the driver is blocked).  The naive baseline does the same with scipy's solve_ivp on
 state plus sensitivity (per backup) and a fresh OSQP workspace each step.  Then the area
 benchmarks (simulation, intention, ROS latency) that exist are run too.  Figures are printed,
 never asserted: the machine is shared, so compare the ratio, measured side by side.
@@ -106,6 +107,14 @@ def main():
     print(f"  mbcbf  : median {fm:9.1f} us   p99 {fp:9.1f} us   ({len(fast)} steps)")
     print(f"  naive  : median {nm:9.1f} us   p99 {npc:9.1f} us   ({len(naive)} steps; solve_ivp + fresh OSQP)")
     print(f"  ratio naive/mbcbf (median): {nm / fm:.0f}x")
+    sup, full = Supervisor(filt), []
+    for k, (x, u_des, obs, bk) in enumerate(steps):
+        t0 = time.perf_counter()
+        sup.step(x, u_des, obs, bk, t=k / 50.0)
+        full.append(time.perf_counter() - t0)
+    sm, sp = stats(full)
+    print(f"  supervisor step (the same + the anti-blocking law): median {sm:9.1f} us   p99 {sp:9.1f} us   "
+          f"(law acted on {sup.unblocks} of {len(full)} steps)")
     for name in AREA_BENCHES:
         try:
             mod = importlib.import_module(name)
