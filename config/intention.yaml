@@ -61,7 +61,7 @@ predictor:
 # Synthetic training data: family "base" of mbcbf.intention.families (random scenarios with their scripted drivers,
 # and random plans of the scripted pad driver); labels = the driver's intention.
 simdata:
-  episodes: 300           # number of episodes
+  episodes: 420           # number of episodes (about 26k training windows)
   seed: 1000              # episode i uses seed + i (geometry, driver noise); `mbcbf eval` uses seeds 0..n-1
   duration: 15.0          # cap on a random-scenario episode [s]; they also end at the goal (plans run their legs)
   labels: driver          # the simulated button: "driver" = the intention's backup (mbcbf.sim.drivers LABELS);

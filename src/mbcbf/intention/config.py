@@ -161,7 +161,7 @@ DEFAULT_KIND_WEIGHTS = (("pass-left", 1), ("pass-right", 1), ("change-mind", 2),
 class SimDataConfig(_Section):
     """Synthetic training episodes: the ``base`` family of mbcbf.intention.families."""
 
-    episodes: int = 300  # number of episodes
+    episodes: int = 420  # number of episodes
     seed: int = 1000  # episode i uses seed + i (geometry and driver noise); mbcbf eval uses 0..
     duration: float = 15.0  # cap on the episode length [s] (episodes also end at the goal)
     kinds: Tuple[Tuple[str, int], ...] = DEFAULT_KIND_WEIGHTS  # (random-scenario kind or "plan", episodes per cycle)
