@@ -34,7 +34,8 @@ def test_learned_requests_the_reversing_backup_when_backing_away(filt):
     sel = _learned(filt)
     ep = run_episode(sc, selector=sel, seed=7, filt=filt)
     assert ep.min_h >= -1e-3
-    window_steps = int(round(15 / 20.0 * sc.rate))  # before the buffer is full the initial backup is asked for
+    model = sel.inner.estimator.model
+    window_steps = int(round(model.window / model.dataset.rate * sc.rate))  # until the buffer is full: initial
     assert np.mean(np.array(sel.requests[window_steps:]) == 2) > 0.9
     assert ep.reached_goal
 

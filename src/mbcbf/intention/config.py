@@ -56,9 +56,9 @@ class FeatureConfig(_Section):
 class DatasetConfig(_Section):
     """How per-step features and labels become labelled windows."""
 
-    rate: float = 20.0  # feature rate [Hz]; records are resampled to it by zero-order hold
+    rate: float = 20.0  # feature rate [Hz] (the paper's; config/intention.yaml and the shipped model use 10)
     window: int = 15  # H + 1 steps per window (0.75 s at 20 Hz)
-    stride: int = 2  # steps between the ends of consecutive windows
+    stride: int = 1  # steps between the ends of consecutive windows
     latency: float = 0.1  # labels are shifted back in time by this much [s]
     val_fraction: float = 0.2  # fraction of EPISODES held out for validation
     seed: int = 0  # seed of the episode split

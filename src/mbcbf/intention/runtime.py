@@ -20,8 +20,8 @@ The inputs are those of a robot:
 - the obstacles with their time, moved on at their velocity to the odometry's time;
 - (the estimator) the filter's last intervention |u - u_des|, for the blocked-driver guard.
 
-Feature grid: a feature step is due at the first odometry time >= t_next, and t_next advances by
-1 / rate (it restarts at t when the caller fell behind), whatever the odometry's rate.
+Feature grid: a feature step is due at the first odometry time >= t_next - 1 us, and t_next advances
+by 1 / rate (it restarts at t when the caller fell behind), whatever the odometry's rate.
 """
 import math
 from collections import namedtuple
@@ -39,6 +39,7 @@ from .model import IntentModel
 from .predictor import Predictor
 
 Quaternion = namedtuple("Quaternion", "x y z w")
+GRID_TOL = 1e-6  # [s] a step this close before the grid point counts as on it (ROS stamps are cut to 1 ns)
 Request = Union[int, str]  # a backup index or LEAST_INTERVENTION
 
 
@@ -106,14 +107,14 @@ class FeatureStream:
         return [o.at(t - self._t_obs) for o in self._obstacles] if self._t_obs is not None else []
 
     def due(self, t: float) -> bool:
-        return self._t_next is None or t >= self._t_next - 1e-9
+        return self._t_next is None or t >= self._t_next - GRID_TOL
 
     def odometry(self, t: float, pose, velocity) -> Optional[np.ndarray]:
         """gamma_t (12,) when a feature step is due at t [s], else None."""
         if not self.due(t):
             return None
         nxt = t + self.period if self._t_next is None else self._t_next + self.period
-        self._t_next = nxt if nxt > t + 1e-9 else t + self.period  # fell behind: restart the grid at t
+        self._t_next = nxt if nxt > t + GRID_TOL else t + self.period  # fell behind: restart the grid at t
         return features(pose, velocity, self.command_at(t), self.obstacles_at(t), self.config)
 
 
