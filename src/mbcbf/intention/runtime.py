@@ -31,10 +31,8 @@ import numpy as np
 
 from ..geometry import quaternion_from_yaw, rotate_by_quaternion, yaw_from_quaternion
 from ..obstacles import Obstacle
-from ..supervisor import LEAST_INTERVENTION
 from .config import FeatureConfig, PredictorConfig
 from .features import features
-from .guard import BlockGuard
 from .model import IntentModel
 from .predictor import Predictor
 
@@ -130,14 +128,12 @@ class IntentionEstimator:
         self.model = model
         self.stream = FeatureStream(model.features, model.dataset.rate, cmd_timeout)
         self.predictor = Predictor(model, predictor)
-        self.guard = BlockGuard(predictor.blocked_intervention, predictor.blocked_hold)
         self.initial = predictor.initial
         self.reset()
 
     def reset(self) -> None:
         self.stream.reset()
         self.predictor.reset()
-        self.guard.reset()
         self._intervention = 0.0
         self.gamma: Optional[np.ndarray] = None
         self.request: Request = self.initial
@@ -169,6 +165,6 @@ class IntentionEstimator:
             return None
         self.gamma = gamma
         kappa = self.predictor.push(gamma)
-        # the blocked-driver guard's one call site (mbcbf.intention.guard):
-        self.request = LEAST_INTERVENTION if self.guard.blocked(t, self._intervention) else kappa
+        # kappa only: a backup that blocks the driver is handled by the supervisor's anti-blocking law
+        self.request = kappa
         return self.request
