@@ -54,9 +54,6 @@ predictor:
   hysteresis: 0.0         # switch from kappa to j only when R_j - R_kappa exceeds this
   hold_steps: 1           # ... on this many consecutive feature steps
   initial: 0              # kappa(t_0): requested until the buffer holds H + 1 steps
-  blocked_intervention: 0.5  # |u - u_des| above which the driver counts as blocked by the chosen backup;
-                          # then least intervention is requested (mbcbf.intention.guard). 0 turns it off
-  blocked_hold: 1.0       # how long a block hands the choice to least intervention [s]
 
 # Synthetic training data: family "base" of mbcbf.intention.families (random scenarios with their scripted drivers,
 # and random plans of the scripted pad driver); labels = the driver's intention.

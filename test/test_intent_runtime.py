@@ -2,7 +2,7 @@
 conversions, gives the same features and the same requests through
 
 - the simulator's "learned" selector (what ``mbcbf sim``/``mbcbf eval`` run),
-- the intention node's code path (Odometry/Twist/ObstacleArray/SafetyStatus messages -> IntentionEstimator),
+- the intention node's code path (Odometry/Twist/ObstacleArray messages -> IntentionEstimator),
 - the rosbag data set (mbcbf.intention.bags, what training on one's own bags reads).
 """
 import numpy as np
@@ -10,9 +10,8 @@ import pytest
 
 rosbag = pytest.importorskip("rosbag")
 rospy = pytest.importorskip("rospy")
-from mbcbf.msg import BackupLabel, SafetyStatus  # noqa: E402
+from mbcbf.msg import BackupLabel  # noqa: E402
 
-from mbcbf import LEAST_INTERVENTION  # noqa: E402
 from mbcbf.intention.bags import episodes_from_bag  # noqa: E402
 from mbcbf.intention.config import PredictorConfig  # noqa: E402
 from mbcbf.intention.runtime import FeatureStream, IntentionEstimator, odometry_msg_inputs, sim_odometry  # noqa: E402
@@ -21,7 +20,7 @@ from mbcbf.ros import conversions as conv  # noqa: E402
 from mbcbf.sim import random_scenario, run_episode  # noqa: E402
 
 T0 = 1000.0  # the bag's clock starts here (a ROS time); the simulation's at 0
-PREDICTOR = PredictorConfig(blocked_intervention=0.3, blocked_hold=0.5)  # the guard fires on some steps
+PREDICTOR = PredictorConfig(hysteresis=0.05, hold_steps=2)  # a switching law with state
 
 
 class BagWriter:
@@ -41,8 +40,6 @@ class BagWriter:
             self.bag.write("/mbcbf/backup_label", BackupLabel(backup=self.label, source="test"), stamp)
         self.bag.write("/mbcbf/cmd_vel_desired", conv.twist_from_u(u_des), stamp)
         self.bag.write("/mbcbf/obstacles", conv.obstacles_msg(obstacles, stamp, "global"), stamp)
-        if last is not None:
-            self.bag.write("/mbcbf/safety_status", SafetyStatus(intervention=last.intervention), stamp)
         u = np.zeros(2) if last is None else last.u  # what nodes/sim_robot's odometry twist reports
         self.bag.write("/mbcbf/odom", conv.odom_from_state(state, u, stamp, "global", "base_link"), stamp)
         before = self.inner.estimator.gamma
@@ -65,8 +62,6 @@ def replay_as_the_node(path, model):
         elif topic == "/mbcbf/obstacles":
             obstacles, t_obs = conv.obstacles_from_msg(msg)
             est.obstacles(t_obs, obstacles)
-        elif topic == "/mbcbf/safety_status":
-            est.intervention(float(msg.intervention))
         elif topic == "/mbcbf/odom":
             pose, vel = odometry_msg_inputs(msg)
             request = est.odometry(conv.stamp_or_now(msg.header.stamp), pose, vel)
@@ -106,7 +101,7 @@ def test_sim_and_node_paths_give_the_same_features_and_requests(recorded):
     assert [r for _, _, r in node_steps] == [r for _, _, r in sim_steps]
     requests = [r for _, _, r in sim_steps]
     assert set(requests) & {0, 1, 2}
-    print("requests:", requests, "guard:", requests.count(LEAST_INTERVENTION))
+    print("requests:", requests)
 
 
 def test_bag_data_set_has_the_features_the_simulation_saw(recorded):

@@ -92,19 +92,6 @@ def test_hindsight_labels_are_what_the_recorded_run_requested(filt):
         sim_episode(sc, 11, filt, labels="psychic")
 
 
-def test_block_guard_holds_least_intervention_after_a_large_intervention():
-    from mbcbf.intention.guard import BlockGuard
-
-    g = BlockGuard(threshold=0.5, hold=1.0)
-    assert not g.blocked(0.0, 0.4)
-    assert g.blocked(0.1, 0.6)
-    assert g.blocked(1.0, 0.0)  # still inside the hold
-    assert not g.blocked(1.2, 0.0)
-    assert not BlockGuard(0.0, 1.0).blocked(0.0, 5.0)  # threshold 0: off
-    with pytest.raises(ValueError):
-        BlockGuard(-1.0, 1.0)
-
-
 def test_learned_reaches_as_many_goals_as_the_best_single_backup_and_least_intervention():
     """Issue 4's eval target on mbcbf eval's first seeded scenarios, with the shipped config."""
     from mbcbf.sim.evaluation import run_eval, summarise

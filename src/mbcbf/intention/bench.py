@@ -2,7 +2,7 @@
 
 Prints the median and 90th percentile of (a) one LSTM-DNN evaluation R(Gamma) of a full window,
 (b) one Predictor.push (buffer + model + switching law) and (c) one feature step of the run-time path
-the node and the learned selector run (IntentionEstimator.odometry: features + push + guard), for
+the node and the learned selector run (IntentionEstimator.odometry: features + push), for
 the shipped model.
 Target: median <= 0.5 ms per step.  Figures only; nothing is asserted.
 """

@@ -142,13 +142,9 @@ class PredictorConfig(_Section):
     hysteresis: float = 0.0  # switch only when R_j exceeds R_active by more than this
     hold_steps: int = 1  # ... for this many consecutive feature steps
     initial: int = 0  # kappa(t_0), the backup requested before the buffer is full
-    blocked_intervention: float = 0.0  # |u - u_des| above which the driver counts as blocked (0: off)
-    blocked_hold: float = 1.0  # a block hands the choice to least intervention for this long [s]
 
     def __post_init__(self):
         _positive("PredictorConfig", "hysteresis", self.hysteresis, allow_zero=True)
-        _positive("PredictorConfig", "blocked_intervention", self.blocked_intervention, allow_zero=True)
-        _positive("PredictorConfig", "blocked_hold", self.blocked_hold, allow_zero=True)
         _positive("PredictorConfig", "hold_steps", self.hold_steps, integer=True)
         _positive("PredictorConfig", "initial", self.initial, integer=True, allow_zero=True)
 

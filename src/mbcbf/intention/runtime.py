@@ -17,8 +17,10 @@ The inputs are those of a robot:
   twist), through :func:`sim_odometry`, which builds the same quaternion the ROS robot publishes;
 - the driver's command u_des with its time; one older than ``cmd_timeout`` counts as zero (stale
   input means stop);
-- the obstacles with their time, moved on at their velocity to the odometry's time;
-- (the estimator) the filter's last intervention |u - u_des|, for the blocked-driver guard.
+- the obstacles with their time, moved on at their velocity to the odometry's time.
+
+The request is kappa; a backup that blocks the driver is the Supervisor's anti-blocking law's
+business (core, the same in the simulator and on the robot).
 
 Feature grid: a feature step is due at the first odometry time >= t_next - 1 us, and t_next advances
 by 1 / rate (it restarts at t when the caller fell behind), whatever the odometry's rate.
@@ -38,7 +40,7 @@ from .predictor import Predictor
 
 Quaternion = namedtuple("Quaternion", "x y z w")
 GRID_TOL = 1e-6  # [s] a step this close before the grid point counts as on it (ROS stamps are cut to 1 ns)
-Request = Union[int, str]  # a backup index or LEAST_INTERVENTION
+Request = Union[int, str]  # a backup index (the estimator requests kappa)
 
 
 def odometry_inputs(position, orientation, linear, angular) -> Tuple[np.ndarray, np.ndarray]:
@@ -117,9 +119,9 @@ class FeatureStream:
 
 
 class IntentionEstimator:
-    """FeatureStream + Predictor (buffer, LSTM-DNN, switching law) + the blocked-driver guard.
+    """FeatureStream + Predictor (buffer, LSTM-DNN, switching law kappa = argmax R).
 
-    Feed it ``command``, ``obstacles`` and ``intervention`` as they come; ``odometry(t, pose,
+    Feed it ``command`` and ``obstacles`` as they come; ``odometry(t, pose,
     velocity)`` returns the new request on a feature step (else None); ``request`` holds the
     latest one (``initial`` before the first step).
     """
@@ -134,7 +136,6 @@ class IntentionEstimator:
     def reset(self) -> None:
         self.stream.reset()
         self.predictor.reset()
-        self._intervention = 0.0
         self.gamma: Optional[np.ndarray] = None
         self.request: Request = self.initial
 
@@ -145,7 +146,7 @@ class IntentionEstimator:
 
     @property
     def kappa(self) -> int:
-        """argmax R through the switching law, before the guard."""
+        """argmax R through the switching law (the request)."""
         return self.predictor.choice
 
     def command(self, t: float, u_des) -> None:
@@ -153,11 +154,6 @@ class IntentionEstimator:
 
     def obstacles(self, t: float, obstacles: Sequence[Obstacle]) -> None:
         self.stream.obstacles(t, obstacles)
-
-    def intervention(self, value: float) -> None:
-        """The filter's last |u - u_des| (NaN, as a stop status may carry, is ignored)."""
-        if math.isfinite(value):
-            self._intervention = float(value)
 
     def odometry(self, t: float, pose, velocity) -> Optional[Request]:
         gamma = self.stream.odometry(t, pose, velocity)

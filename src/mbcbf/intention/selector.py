@@ -4,8 +4,8 @@ mbcbf.sim.selectors imports this module when a selector named ``"learned"`` is a
 import calls ``register_selector("learned", learned_factory)``.  ``LearnedSelector.choose`` feeds
 mbcbf.intention.runtime.IntentionEstimator -- the same object nodes/intention_node runs -- with
 what the robot's odometry and topics would carry: the pose and the velocity the robot holds (the
-previous safe command, zero at the first step; ``runtime.sim_odometry``), the driver's u_des, the
-obstacles and the filter's last intervention.  mbcbf.intention.simdata's ``FeatureRecorder``
+previous safe command, zero at the first step; ``runtime.sim_odometry``), the driver's u_des and the
+obstacles.  mbcbf.intention.simdata's ``FeatureRecorder``
 records the same features on the same grid for the synthetic training data.
 
 Options (``make_selector("learned", ctx, **options)``): ``model`` (path, default
@@ -46,14 +46,12 @@ def feed_sim_step(stream, t, state, u_des, obstacles, last):
     """
     stream.command(t, u_des)
     stream.obstacles(t, obstacles)
-    if last is not None and hasattr(stream, "intervention"):
-        stream.intervention(float(last.intervention))
     pose, vel = sim_odometry(state, np.zeros(2) if last is None else last.u)
     return stream.odometry(t, pose, vel)
 
 
 class LearnedSelector:
-    """Requests the IntentionEstimator's choice (kappa, or least intervention while the driver is blocked)."""
+    """Requests the IntentionEstimator's choice kappa."""
 
     name = "learned"
 
