@@ -15,7 +15,10 @@ class ScriptedRewards:
         self.n_backups, self.window, self.net_features = 3, window, 12
         self.windows = []
 
-    def rewards(self, window):
+    def normalise(self, gamma):  # identity: the windows the Predictor hands over are the raw steps
+        return np.asarray(gamma, dtype=np.float32)
+
+    def rewards_normalised(self, window):  # what Predictor.push calls (its buffer is kept normalised)
         self.windows.append(np.array(window))
         return np.asarray(window[-1][:3], dtype=float)
 
@@ -58,3 +61,33 @@ def test_buffer_fills_before_the_model_is_asked():
     np.testing.assert_array_equal(model.windows[-1][:, 2], [6, 7, 8])
     np.testing.assert_array_equal(p.buffer[:, 2], [6, 7, 8])
     assert p.choice == 2
+
+
+def test_push_gives_the_rewards_of_the_full_torch_network_on_its_buffer():
+    """The run-time path (normalised buffer, numpy decoder, subnormals flushed during the LSTM) against
+    LstmDnn.forward on the raw buffer; includes an off-distribution step held constant, which saturates
+    the LSTM (the subnormal case).  Afterwards the thread computes subnormals again."""
+    import torch
+
+    from mbcbf.intention.model import load_model
+    from mbcbf.intention.selector import DEFAULT_MODEL
+
+    model = load_model(DEFAULT_MODEL)
+    p = Predictor(model, PredictorConfig(hysteresis=0.05, hold_steps=2))
+    law = SwitchingLaw(model.n_backups, PredictorConfig(hysteresis=0.05, hold_steps=2))
+    rng = np.random.default_rng(3)
+    steps = [rng.normal(size=12) * model.std + model.mean for _ in range(40)]
+    steps += [rng.normal(size=12)] * 30 + [rng.normal(size=12) * model.std + model.mean for _ in range(20)]
+    n = 0
+    for g in steps:
+        kappa = p.push(g)
+        if p.rewards is None:
+            continue
+        x = torch.from_numpy(((p.buffer - model.mean) / model.std).astype(np.float32)[None])
+        with torch.no_grad():
+            ref = torch.sigmoid(model.net(x))[0].numpy()
+        np.testing.assert_allclose(p.rewards, ref, rtol=0, atol=1e-6)
+        assert kappa == law.update(ref)
+        n += 1
+    assert n == len(steps) - model.window + 1
+    assert np.float32(1e-37) * np.float32(1e-3) > 0  # flush-to-zero is off again

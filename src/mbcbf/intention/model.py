@@ -9,7 +9,7 @@ training uses softmax cross-entropy on the logits.
 of the training set, the feature and window settings, and metadata.  ``save_model`` writes one
 torch file; ``load_model(path)`` is the factory that reads it (``weights_only``), and raises
 ``ModelLoadError`` (a ValueError) with the reason when the file is missing, corrupt or of another
-format.  Inference runs under ``torch.no_grad()``.
+format.  Inference runs under ``torch.no_grad()`` (``rewards``: ``torch.inference_mode()``).
 """
 import os
 from typing import Any, Dict, Optional
@@ -83,7 +83,8 @@ class IntentModel:
         return self.net.config.n_backups
 
     def normalise(self, gamma: np.ndarray) -> np.ndarray:
-        return ((np.asarray(gamma, dtype=np.float32) - self.mean) / self.std).astype(np.float32)
+        """(gamma - mean) / std in float32 (elementwise, so a step normalised alone is bit-identical)."""
+        return (np.asarray(gamma, dtype=np.float32) - self.mean) / self.std  # float32 - float32: float32
 
     def logits(self, windows: np.ndarray) -> np.ndarray:
         """Logits for raw windows, shape (batch, H+1, 12) -> (batch, m_k)."""
@@ -100,8 +101,24 @@ class IntentModel:
         if window.shape != (self.window, self.net.config.n_features):
             raise ValueError(f"window must have shape ({self.window}, {self.net.config.n_features}); "
                              f"got {window.shape}")
-        with torch.no_grad():
-            z = self.net.lstm(torch.from_numpy(self.normalise(window)[None]))[0][0, -1].numpy()
+        return self.rewards_normalised(self.normalise(window))
+
+    def rewards_normalised(self, z: np.ndarray) -> np.ndarray:
+        """R for one already normalised float32 window, shape (H+1, 12) -> (m_k,); no checks.
+
+        The run-time path (Predictor.push) keeps its buffer normalised, so each step is normalised
+        once when pushed rather than the whole window at every step.
+        """
+        # A saturated LSTM (e.g. a constant input repeated over the window: the robot standing still)
+        # produces subnormal floats, which the CPU handles about 30 % slower; flush them to zero for
+        # this call only (the change to R is below 1e-37).  The flag is per thread and off by default
+        # (torch has no getter; nothing in mbcbf sets it), so it is switched off again afterwards.
+        torch.set_flush_denormal(True)
+        try:
+            with torch.inference_mode():  # cheaper to enter than no_grad; the output is only read as numpy
+                z = self.net.lstm(torch.from_numpy(z)[None])[0][0, -1].numpy()
+        finally:
+            torch.set_flush_denormal(False)
         for W, b in self._decoder[:-1]:
             z = np.maximum(W @ z + b, 0.0)
         W, b = self._decoder[-1]

@@ -63,6 +63,7 @@ class Predictor:
     def reset(self) -> None:
         W = self.model.window
         self._ring = np.zeros((2 * W, self.model.net_features), dtype=np.float32)  # each step stored twice
+        self._zring = np.zeros_like(self._ring)  # the same steps normalised, each once when pushed
         self._i, self._n = 0, 0  # next write position, steps pushed
         self.rewards: Optional[np.ndarray] = None
         self.law.reset()
@@ -80,10 +81,12 @@ class Predictor:
     def push(self, gamma: np.ndarray) -> int:
         """Add one feature step gamma (12,); update kappa once the buffer holds H+1 steps."""
         W = self.model.window
-        self._ring[self._i] = self._ring[self._i + W] = gamma  # ring[i : i + W] is then the window, oldest first
-        self._i = (self._i + 1) % W
+        i = self._i
+        self._ring[i] = self._ring[i + W] = gamma  # ring[i : i + W] is then the window, oldest first
+        self._zring[i] = self._zring[i + W] = self.model.normalise(self._ring[i])  # elementwise: as model.rewards
+        self._i = i = (i + 1) % W
         self._n += 1
         if self._n >= W:
-            self.rewards = self.model.rewards(self._ring[self._i:self._i + W])
+            self.rewards = self.model.rewards_normalised(self._zring[i:i + W])
             self.law.update(self.rewards)
         return self.law.choice
