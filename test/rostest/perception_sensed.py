@@ -6,7 +6,6 @@ Drives for ``~duration`` seconds after the scripted driver starts, then feeds ba
 |p - c| - (radius + ~buffer) is written out here.
 """
 import math
-import threading
 import unittest
 
 import numpy as np
@@ -19,15 +18,15 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import PointCloud2, PointField
 from std_msgs.msg import Header
+from timed_log import TimedLog
 
 H_TOL = 1e-3  # [m]
 
 
-class SensedRun(unittest.TestCase):
+class SensedRun(TimedLog, unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("perception_sensed")
-        cls.lock = threading.Lock()
         cls.odom, cls.truth, cls.obstacles, cls.status, cls.drive, cls.desired, cls.logs = [], [], [], [], [], [], []
         rospy.Subscriber("/mbcbf/odom", Odometry, lambda m: cls.record(cls.odom, (
             m.header.stamp.to_sec(), m.pose.pose.position.x, m.pose.pose.position.y)))
@@ -74,16 +73,6 @@ class SensedRun(unittest.TestCase):
             rogue.publish(arr)
             rospy.sleep(0.06)
         rospy.sleep(0.5)
-
-    @classmethod
-    def record(cls, store, value):
-        with cls.lock:
-            store.append((rospy.get_time(), value))
-
-    @classmethod
-    def values(cls, store, t0=-math.inf, t1=math.inf):
-        with cls.lock:
-            return [v for (t, v) in store if t0 <= t <= t1]
 
     def true_h(self, t0, t1):
         """(stamp, true h) at every odometry message, the truth moved to its stamp."""

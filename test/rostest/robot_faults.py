@@ -19,7 +19,6 @@ import copy
 import math
 import os
 import subprocess
-import threading
 import unittest
 
 import rospy
@@ -27,13 +26,14 @@ import rostest
 from geometry_msgs.msg import Twist
 from mbcbf.msg import Obstacle, ObstacleArray, SafetyStatus
 from nav_msgs.msg import Odometry
+from timed_log import TimedLog
 from visualization_msgs.msg import MarkerArray
 
 H_TOL = 1e-3  # [m]
 ROSTOPIC = "/usr/bin/rostopic"
 
 
-class FaultRun(unittest.TestCase):
+class FaultRun(TimedLog, unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("robot_faults")
@@ -41,7 +41,6 @@ class FaultRun(unittest.TestCase):
         limits = rospy.get_param("/safety_filter/filter")
         cls.v_max, cls.w_max = limits["v_max"], limits["w_max"]
         cls.odom_timeout = rospy.get_param("/safety_filter/odom_timeout")
-        cls.lock = threading.Lock()
         cls.drive, cls.safe, cls.odom, cls.status, cls.markers, cls.desired = [], [], [], [], [], []
         cls.relay, cls.mangle = True, None  # relay odometry; mangle(msg) -> msg to send instead
         cls.pub_odom = rospy.Publisher("/fault/odom", Odometry, queue_size=1, tcp_nodelay=True)
@@ -59,16 +58,6 @@ class FaultRun(unittest.TestCase):
         cls.t1 = rospy.get_time()
 
     # ---------------------------------------------------------------- plumbing
-    @classmethod
-    def record(cls, store, value):
-        with cls.lock:
-            store.append((rospy.get_time(), value))
-
-    @classmethod
-    def values(cls, store, t0=-math.inf, t1=math.inf):
-        with cls.lock:
-            return [v for (t, v) in store if t0 <= t <= t1]
-
     @staticmethod
     def wait(cond, timeout, what):
         end = rospy.get_time() + timeout

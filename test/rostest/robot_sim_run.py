@@ -7,7 +7,6 @@ h >= 0 from the odometry (h = |p - p_o| - R_o written out here) and in SafetySta
 switched the backup, and that the filter kept filtering (never a stop) after the kill.
 """
 import math
-import threading
 import unittest
 
 import rosnode
@@ -16,16 +15,16 @@ import rostest
 from geometry_msgs.msg import Twist
 from mbcbf.msg import SafetyStatus
 from nav_msgs.msg import Odometry
+from timed_log import TimedLog
 
 H_TOL = 1e-3  # [m]
 
 
-class SimRun(unittest.TestCase):
+class SimRun(TimedLog, unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("robot_sim_run")
         cls.cones = rospy.get_param("/safety_filter/static_obstacles")
-        cls.lock = threading.Lock()
         cls.drive, cls.status, cls.odom, cls.desired = [], [], [], []
         rospy.Subscriber("/cmd_vel", Twist, lambda m: cls.record(cls.drive, (m.linear.x, m.angular.z)))
         rospy.Subscriber("/mbcbf/safety_status", SafetyStatus, lambda m: cls.record(cls.status, m))
@@ -43,16 +42,6 @@ class SimRun(unittest.TestCase):
         cls.killed = rosnode.kill_nodes(["/intention_node"])[0]
         rospy.sleep(rospy.get_param("~duration") - rospy.get_param("~kill_at"))
         cls.t1 = rospy.get_time()
-
-    @classmethod
-    def record(cls, store, value):
-        with cls.lock:
-            store.append((rospy.get_time(), value))
-
-    @classmethod
-    def values(cls, store, t0=-math.inf, t1=math.inf):
-        with cls.lock:
-            return [v for (t, v) in store if t0 <= t <= t1]
 
     def test_drive_rate(self):
         n = len(self.values(self.drive, self.t0, self.t1))
