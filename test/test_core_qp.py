@@ -4,6 +4,7 @@ import itertools
 import numpy as np
 import pytest
 
+import mbcbf.qp
 from mbcbf import Obstacle
 from mbcbf.obstacles import pack
 from mbcbf.qp import BcbfQP
@@ -138,6 +139,7 @@ def test_pack_rejects_non_obstacles():
         pack([(1.0, 2.0)])
 
 
+@pytest.mark.skipif(not mbcbf.qp.OSQP_1, reason="the fast path drives osqp 1.x's compiled solver; 0.6 has none")
 def test_osqp_fast_path_matches_the_public_api(rng):
     """The workspace drives osqp's compiled solver directly; the public API must give the same answer."""
     from mbcbf.qp import _Workspace

@@ -32,9 +32,7 @@ NO_ODOMETRY = "no_odometry"
 STALE_ODOMETRY = "stale_odometry"
 STALE_OBSTACLES = "stale_obstacles"
 FILTER_ERROR = "filter_error"
-# The wire's -1 for LEAST_INTERVENTION is converted in mbcbf.ros.conversions (request_from_wire); this alias
-# is kept only for nodes/intention_node until it calls conversions.request_to_wire.
-LEAST_INTERVENTION_REQUEST = -1
+# The wire's -1 for LEAST_INTERVENTION is converted only in mbcbf.ros.conversions (request_from_wire/_to_wire).
 
 
 @dataclass(frozen=True)
