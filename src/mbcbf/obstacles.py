@@ -95,11 +95,11 @@ def reachable_flow(flow, x0, obs, params, horizon: float, n_samples: int, alpha:
     ``params = [v_max, w_max, eps]``; ``obs`` shape (n_obs, 5).  Rows keep their relative order,
     so QP row indices (``FilterResult.active``) refer to ``obs_used``.
     """
-    if obs.shape[0] < 2:
+    # The usual case, no far obstacle, costs one kernel call returning a bool (no mask, no numpy
+    # reduction on it: this runs for every backup of every step).
+    if obs.shape[0] < 2 or not _any_far(x0, obs, params[0], horizon):
         return (obs,) + tuple(flow(x0, obs, params, horizon, n_samples))
     far = _far_mask(x0, obs, params[0], horizon)
-    if not far.any():
-        return (obs,) + tuple(flow(x0, obs, params, horizon, n_samples))
     near = obs[~far]
     phi, sens = flow(x0, near, params, horizon, n_samples)
     back = _rows_may_live(x0, obs, far, sens, params, alpha, horizon)
@@ -123,6 +123,12 @@ def _far_mask(x0, obs, v_max, horizon):
     for j in range(n):
         far[j] = h0[j] - c[j] * horizon > upper + SKIP_SLACK
     return far
+
+
+@njit(cache=True)
+def _any_far(x0, obs, v_max, horizon):
+    """Whether _far_mask marks any obstacle (the same test)."""
+    return _far_mask(x0, obs, v_max, horizon).any()
 
 
 @njit(cache=True)

@@ -77,30 +77,29 @@ class BcbfQP:
         if G.ndim != 2 or G.shape[1] != 2 or b.shape != (G.shape[0],):
             raise ValueError(f"G must have shape (M, 2) and b shape (M,); got {G.shape} and {b.shape}")
         u_des = np.asarray(u_des, dtype=float)
-        if self._identity:
-            return self._solve_z(G, b, u_des)
-        sol = self._solve_z(G / self._scale, b, u_des * self._scale)
-        if sol.status == "unconstrained":
-            return QPSolution(u_des.copy(), True, sol.status, sol.active, sol.iterations)
+        sol = self._solve_z(G, b, u_des)
+        if self._identity or sol.status == "unconstrained":  # unconstrained: sol.u is u_des itself
+            return sol
         return QPSolution(sol.u / self._scale, sol.solved, sol.status, sol.active, sol.iterations)
 
     def _solve_z(self, G, b, u_des) -> QPSolution:
-        """The QP with W = I (in z = W^(1/2) u when W is not I)."""
-        Gl, bl, live, order, state = _prepare(G, b, self.u_max, u_des)
+        """The QP in z = W^(1/2) u (z = u when W = I); _prepare scales G's columns and u_des in its loop,
+        the same arithmetic as G / scale and u_des * scale without those temporary arrays."""
+        Gl, bl, live, order, state, z_des = _prepare(G, b, self.u_max, u_des, self._scale)
         if state == _INFEASIBLE_ROW:  # 0 >= b with b > 0
             return QPSolution(np.full(2, np.nan), False, "infeasible_row", np.zeros(0, dtype=int), 0)
         if state == _U_DES_FEASIBLE:
             # u_des is feasible, so it is the optimum (KKT with zero multipliers): no solve needed.
             return QPSolution(u_des.copy(), True, "unconstrained", np.zeros(0, dtype=int), 0)
         if live.size == 0:  # only the box: the clipped command is the exact optimum
-            return QPSolution(np.clip(u_des, -self.u_max, self.u_max), True, "box", np.zeros(0, dtype=int), 0)
+            return QPSolution(np.clip(z_des, -self.u_max, self.u_max), True, "box", np.zeros(0, dtype=int), 0)
         # Constraint generation: solve with the rows closest to u_des, add any row the answer
         # violates, repeat.  Each round's answer is the exact optimum of a relaxation, so the
         # first one that satisfies every row is the exact optimum of the full problem.
         work = order[:WORKING_ROWS]
         iters = 0
         while True:
-            sol = self._solve_rows(Gl[work], bl[work], u_des)
+            sol = self._solve_rows(Gl[work], bl[work], z_des)
             iters += sol.iterations
             if not sol.solved:  # a relaxation is infeasible, so the full problem is too
                 return QPSolution(sol.u, False, sol.status, np.zeros(0, dtype=int), iters)
@@ -255,33 +254,38 @@ def _kkt_polish(G, b, u_max, y, u_des, out):
 
 
 @njit(cache=True)
-def _prepare(G, b, u_max, u_des):
-    """The live rows -- those some u in the input box violates -- scaled to unit norm.
+def _prepare(G, b, u_max, u_des, scale):
+    """The live rows -- those some u in the input box violates -- scaled to unit norm, in z = scale * u.
 
-    Returns Gl (k, 2), bl (k,), their indices in G, the order of their slack at u_des
-    (smallest first), and a state: 0, _U_DES_FEASIBLE (u_des satisfies every row and the box)
-    or _INFEASIBLE_ROW (a live row with no gradient, i.e. 0 >= b with b > 0).
+    The rows in z are G[:, c] / scale[c] and z_des = u_des * scale (u_max is the box in z), computed
+    element by element here: the same floats as numpy's G / scale and u_des * scale (scale = 1 gives
+    G and u_des themselves).  Returns Gl (k, 2), bl (k,), their indices in G, the order of their slack
+    at z_des (smallest first), a state: 0, _U_DES_FEASIBLE (z_des satisfies every row and the box)
+    or _INFEASIBLE_ROW (a live row with no gradient, i.e. 0 >= b with b > 0), and z_des.
     """
     m = G.shape[0]
+    z_des = np.empty(2)
+    z_des[0], z_des[1] = u_des[0] * scale[0], u_des[1] * scale[1]
     live = np.empty(m, dtype=np.int64)
     k = 0
     for i in range(m):
-        if b[i] > -(abs(G[i, 0]) * u_max[0] + abs(G[i, 1]) * u_max[1]):
+        if b[i] > -(abs(G[i, 0] / scale[0]) * u_max[0] + abs(G[i, 1] / scale[1]) * u_max[1]):
             live[k] = i
             k += 1
     live = live[:k]
     Gl, bl, slack = np.empty((k, 2)), np.empty(k), np.empty(k)
-    state = _U_DES_FEASIBLE if abs(u_des[0]) <= u_max[0] and abs(u_des[1]) <= u_max[1] else 0
+    state = _U_DES_FEASIBLE if abs(z_des[0]) <= u_max[0] and abs(z_des[1]) <= u_max[1] else 0
     for r in range(k):
         i = live[r]
-        norm = np.hypot(G[i, 0], G[i, 1])
+        g0, g1 = G[i, 0] / scale[0], G[i, 1] / scale[1]
+        norm = np.hypot(g0, g1)
         if norm < 1e-12:
-            return Gl, bl, live, np.argsort(slack), _INFEASIBLE_ROW
-        Gl[r, 0], Gl[r, 1], bl[r] = G[i, 0] / norm, G[i, 1] / norm, b[i] / norm
-        slack[r] = Gl[r, 0] * u_des[0] + Gl[r, 1] * u_des[1] - bl[r]
+            return Gl, bl, live, np.argsort(slack), _INFEASIBLE_ROW, z_des
+        Gl[r, 0], Gl[r, 1], bl[r] = g0 / norm, g1 / norm, b[i] / norm
+        slack[r] = Gl[r, 0] * z_des[0] + Gl[r, 1] * z_des[1] - bl[r]
         if slack[r] < 0.0:
             state = 0 if state == _U_DES_FEASIBLE else state
-    return Gl, bl, live, np.argsort(slack), state
+    return Gl, bl, live, np.argsort(slack), state, z_des
 
 
 @njit(cache=True)
