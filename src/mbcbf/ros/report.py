@@ -2,7 +2,11 @@
 
 metrics.json holds ``Episode.metrics()`` of the run, the blocked-driver metric included
 (``blocked_share``, ``blocked_longest`` [s], with the rule of config/sim.yaml's ``blocked`` section
-in ``blocked_rule``); safety.png shades the blocked stretches.
+in ``blocked_rule``); safety.png shades the blocked stretches.  A run has no single goal (its
+``reached_goal`` is false), so for a run driven by the scripted pad (``scripted_joy/legs`` in the
+params) ``legs`` lists each leg of the looped plan with the closest approach to its goal and
+whether it came within the scenario tolerance (``mbcbf.sim.Scenario.tolerance``, 0.3 m), and
+``legs_reached`` counts the complete legs that did.
 
 Reads the bag with Debian's rosbag (no master needed), lines the filter's SafetyStatus up with the
 odometry and the driver's labels, and hands the arrays to the SIM helper's
@@ -74,6 +78,23 @@ def episode_arrays(series: Dict[str, List]) -> Dict[str, np.ndarray]:
     }
 
 
+def leg_report(t: np.ndarray, states: np.ndarray, legs: List[Dict], t0: float, tolerance: float) -> List[Dict]:
+    """Per leg of the looped plan, started at t0 (the first label press): its window, the closest approach
+    to its goal [m] and whether that is within ``tolerance``; ``complete`` is False for the leg cut by the end."""
+    out, start, i = [], float(t0), 0
+    while legs and start < t[-1]:
+        leg = legs[i % len(legs)]
+        end = start + float(leg["duration"])
+        sel = (t >= start) & (t < end)
+        if sel.any():
+            d = np.hypot(states[sel, 0] - leg["goal"][0], states[sel, 1] - leg["goal"][1])
+            out.append({"leg": i, "intention": leg["intention"], "goal": [float(g) for g in leg["goal"]],
+                        "start": round(start - float(t[0]), 2), "closest": float(d.min()),
+                        "reached": bool(d.min() <= tolerance), "complete": bool(end <= t[-1])})
+        start, i = end, i + 1
+    return out
+
+
 def write(bag: str, params_file: str, out: str) -> Dict[str, str]:
     from ..obstacles import Obstacle
     from ..sim.episode import Episode
@@ -90,7 +111,16 @@ def write(bag: str, params_file: str, out: str) -> Dict[str, str]:
     paths = write_report(ep, out)
     with open(paths["metrics"]) as fh:
         metrics = json.load(fh)
-    status = read_bag(bag)[STATUS]
+    series = read_bag(bag)
+    status = series[STATUS]
+    legs = (all_params.get("scripted_joy") or {}).get("legs")
+    if legs and series[LABEL]:
+        from ..sim.scenarios import Scenario
+
+        tolerance = Scenario.__dataclass_fields__["tolerance"].default
+        metrics["legs"] = leg_report(arrays["t"], arrays["states"], legs, series[LABEL][0][0], tolerance)
+        done = [leg for leg in metrics["legs"] if leg["complete"]]
+        metrics["legs_reached"] = f"{sum(leg['reached'] for leg in done)} of {len(done)} complete legs"
     metrics["stop_steps"] = sum(1 for _, m in status if len(m.in_backup_set) == 0)
     from dataclasses import asdict
 
