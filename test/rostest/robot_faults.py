@@ -26,7 +26,7 @@ import rostest
 from geometry_msgs.msg import Twist
 from mbcbf.msg import Obstacle, ObstacleArray, SafetyStatus
 from nav_msgs.msg import Odometry
-from timed_log import TimedLog
+from timed_log import TimedLog, clearance_and_distance
 from visualization_msgs.msg import MarkerArray
 
 H_TOL = 1e-3  # [m]
@@ -151,12 +151,11 @@ class FaultRun(TimedLog, unittest.TestCase):
     def test_1_true_h_nonnegative_and_the_run_is_real(self):
         pts = self.values(self.odom, self.t0, self.t1)
         self.assertGreater(len(pts), 200)
-        h = [min(math.hypot(x - c["x"], y - c["y"]) - c["radius"] for c in self.cones) for x, y in pts]
-        travelled = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(pts, pts[1:]))
-        print(f"min true h {min(h):.3f} m, travelled {travelled:.2f} m")
+        min_h, travelled = clearance_and_distance(pts, self.cones)
+        print(f"min true h {min_h:.3f} m, travelled {travelled:.2f} m")
         self.assertGreater(travelled, 1.0, "the robot barely moved: the run proves nothing")
-        self.assertLess(min(h), 1.5, "the robot never came near the cone: the run proves nothing")
-        self.assertGreaterEqual(min(h), -H_TOL)
+        self.assertLess(min_h, 1.5, "the robot never came near the cone: the run proves nothing")
+        self.assertGreaterEqual(min_h, -H_TOL)
 
     def test_2_cmd_vel_finite_and_within_bounds(self):
         drive = self.values(self.drive, self.t0, self.t1)

@@ -6,7 +6,6 @@ driver starts, kills the intention node at ``~kill_at`` seconds, and checks: the
 h >= 0 from the odometry (h = |p - p_o| - R_o written out here) and in SafetyStatus, that labels
 switched the backup, and that the filter kept filtering (never a stop) after the kill.
 """
-import math
 import unittest
 
 import rosnode
@@ -15,7 +14,7 @@ import rostest
 from geometry_msgs.msg import Twist
 from mbcbf.msg import SafetyStatus
 from nav_msgs.msg import Odometry
-from timed_log import TimedLog
+from timed_log import TimedLog, clearance_and_distance
 
 H_TOL = 1e-3  # [m]
 
@@ -52,12 +51,11 @@ class SimRun(TimedLog, unittest.TestCase):
     def test_h_nonnegative_from_odometry(self):
         pts = self.values(self.odom, self.t0, self.t1)
         self.assertGreater(len(pts), 100)
-        h = [min(math.hypot(x - c["x"], y - c["y"]) - c["radius"] for c in self.cones) for x, y in pts]
-        travelled = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(pts, pts[1:]))
-        print(f"min h from odometry {min(h):.3f} m, travelled {travelled:.1f} m")
+        min_h, travelled = clearance_and_distance(pts, self.cones)
+        print(f"min h from odometry {min_h:.3f} m, travelled {travelled:.1f} m")
         self.assertGreater(travelled, 3.0, "the robot barely moved: the run proves nothing")
-        self.assertLess(min(h), 0.6, "the robot never came near the cone: the run proves nothing")
-        self.assertGreaterEqual(min(h), -H_TOL)
+        self.assertLess(min_h, 0.6, "the robot never came near the cone: the run proves nothing")
+        self.assertGreaterEqual(min_h, -H_TOL)
 
     def test_h_nonnegative_in_status_and_switches(self):
         status = self.values(self.status, self.t0, self.t1)

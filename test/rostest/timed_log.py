@@ -22,3 +22,9 @@ class TimedLog:
     def values(cls, store, t0=-math.inf, t1=math.inf):
         with cls.lock:
             return [v for (t, v) in store if t0 <= t <= t1]
+
+
+def clearance_and_distance(points, cones):
+    """(min over the points of h = min over the cones of |p - c| - radius, path length) of [(x, y)] odometry."""
+    h = min(min(math.hypot(x - c["x"], y - c["y"]) - c["radius"] for c in cones) for x, y in points)
+    return h, sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(points, points[1:]))
