@@ -4,9 +4,9 @@ import math
 import numpy as np
 import pytest
 
+from mbcbf.geometry import wrap_angle
 from mbcbf.model import unicycle_step
 from mbcbf.sim import SimConfig, World
-from mbcbf.sim.world import wrap_angle
 
 
 def rk4_unicycle(x, v, w, dt, n=2000):

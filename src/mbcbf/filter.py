@@ -34,6 +34,7 @@ from numba import njit
 
 from .backups import DEFAULT_BACKUPS, BackupController
 from .config import FilterConfig
+from .geometry import wrap_angle
 from .model import unicycle_step
 from .obstacles import Obstacle, pack, reachable_flow
 from .qp import BcbfQP, QPSolution
@@ -296,7 +297,7 @@ class BackupFilter:
             tangent = -tangent
         direction = tangent + 0.1 * n  # along the edge, a little outward
         heading = math.atan2(direction[1], direction[0]) + (math.pi if u_des[0] < 0 else 0.0)
-        err = (heading - x[2] + math.pi) % (2.0 * math.pi) - math.pi
+        err = wrap_angle(heading - x[2])
         w = float(np.clip(self.config.unblock_assist_gain * err, -self.config.w_max, self.config.w_max))
         return np.array([float(u_des[0]), w])
 

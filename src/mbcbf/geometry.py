@@ -12,6 +12,11 @@ import numpy as np
 Quaternion = namedtuple("Quaternion", "x y z w")
 
 
+def wrap_angle(a: float) -> float:
+    """a wrapped into [-pi, pi)."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
 def quaternion_norm(q) -> float:
     """|q| (1 for a valid orientation)."""
     return math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)

@@ -34,9 +34,9 @@ from typing import Any, Mapping, Optional, Tuple
 
 import numpy as np
 
+from ..geometry import wrap_angle
 from .config import DriverParams
 from .scenarios import Scenario
-from .world import wrap_angle
 
 LABELS = {"go-to-goal": 0, "pass-left": 0, "pass-right": 0, "go-around": 0, "stop-near": 1, "back-away": 2}
 INTENTIONS = tuple(LABELS) + ("change-mind",)

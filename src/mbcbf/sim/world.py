@@ -13,13 +13,9 @@ from typing import Optional
 
 import numpy as np
 
+from ..geometry import wrap_angle
 from ..model import unicycle_step
 from .config import SimConfig
-
-
-def wrap_angle(a: float) -> float:
-    """a wrapped into [-pi, pi)."""
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 class World:
