@@ -200,7 +200,7 @@ class SafetyLoop:
         if timeout > 0 and (self._obstacles_received is None or now - self._obstacles_received > timeout):
             return self._stop(STALE_OBSTACLES, stamp, u_des, request, h, obstacles)  # a dead or blind publisher
         try:
-            res = self.supervisor.step(state, u_des, obstacles, request)
+            res = self.supervisor.step(state, u_des, obstacles, request, t=now)  # the law's hold on the ROS clock
         except (ValueError, TypeError, ArithmeticError) as exc:  # defined failure: stop and say why
             return self._stop(f"{FILTER_ERROR}: {exc}", stamp, u_des, request, h, obstacles)
         return StepOutput(res.u, u_des, stamp, res.requested, res.backup, h, "", res, obstacles)
