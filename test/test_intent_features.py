@@ -80,6 +80,8 @@ def test_robot_frame_by_hand():
     o = Obstacle(0.0, 3.0, vx=0.2, radius=0.5)
     g = features([1.0, 1.0, 0.0, math.pi / 2], [0.0, 0.5, 0.0, 0.3], [0.5, 0.3], [o], FeatureConfig(frame="robot"))
     np.testing.assert_allclose(g[[0, 1, 3, 4, 5, 7]], [2.0, 1.0, math.atan2(1.0, 2.0), 0.5, 0.0, 0.3], atol=1e-12)
+    up = features([1.0, 1.0, 0.7, math.pi / 2], [0.0, 0.5, 0.05, 0.3], [0.5, 0.3], [o], FeatureConfig(frame="robot"))
+    assert up[2] == 0.0 and up[6] == 0.05  # the odometry's height is a world offset; zdot the vertical speed
     assert g[10] == pytest.approx(math.sqrt(5.0) - 0.5)
     # far away (|d| > h_clip) the obstacle's direction is kept and its distance clipped; none = h_clip ahead
     far = features([0, 0, 0, 0], [0, 0, 0, 0], [0, 0], [Obstacle(0.0, 50.0)], FeatureConfig(frame="robot", h_clip=7.0))
@@ -98,7 +100,7 @@ def _scene(rng):
 
 
 def test_robot_frame_is_invariant_to_the_world_frame():
-    """Rotating and translating the whole scene (robot, its velocity, obstacles) leaves gamma unchanged."""
+    """Rotating and translating the whole scene (robot, its velocity, obstacles; in z too) leaves gamma unchanged."""
     rng = np.random.default_rng(0)
     cfg = FeatureConfig(frame="robot")
     for _ in range(50):
@@ -108,7 +110,7 @@ def test_robot_frame_is_invariant_to_the_world_frame():
             return c * x - s * y, s * x + c * y
 
         px, py = rot(pose[0], pose[1])
-        pose2 = [px + shift[0], py + shift[1], pose[2], pose[3] + a]
+        pose2 = [px + shift[0], py + shift[1], pose[2] + rng.uniform(-2, 2), pose[3] + a]  # and up/down
         vel2 = [*rot(vel[0], vel[1]), vel[2], vel[3]]
         obs2 = [Obstacle(*(np.array(rot(o.x, o.y)) + shift), *rot(o.vx, o.vy), o.radius) for o in obs]
         np.testing.assert_allclose(features(pose2, vel2, u, obs2, cfg), features(pose, vel, u, obs, cfg), atol=1e-9)

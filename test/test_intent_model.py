@@ -118,3 +118,30 @@ def test_no_validation_windows_warns_and_keeps_the_last_epoch():
 def test_confusion_matrix():
     C = confusion_matrix(np.array([0, 0, 1, 2, 2]), np.array([0, 1, 1, 2, 0]), 3)
     np.testing.assert_array_equal(C, [[1, 1, 0], [0, 1, 0], [1, 0, 1]])
+
+
+def test_dead_features_normalise_to_zero_and_old_files_too(tmp_path):
+    """A feature constant in training (z, zdot, side slip of the planar sim) gets std inf: whatever value a real
+    robot's odometry gives it, the network sees 0 (its weights never saw anything else).  Files written before
+    stored the 1e-3 floor; they load the same way."""
+    from mbcbf.intention.dataset import normalisation
+
+    X = np.random.default_rng(0).normal(size=(40, 15, 12))
+    X[..., [2, 6]] = 0.0
+    X[..., 5] = 1e-5 * np.random.default_rng(1).normal(size=(40, 15))
+    mean, std = normalisation(X)
+    assert np.all(np.isinf(std[[2, 5, 6]])) and np.all(np.isfinite(np.delete(std, [2, 5, 6])))
+    old_std = np.where(np.isinf(std), 1e-3, std)  # what the file format held before
+    for m in (IntentModel(LstmDnn(), mean, std, FeatureConfig(), DatasetConfig()),
+              IntentModel(LstmDnn(), mean, old_std, FeatureConfig(), DatasetConfig())):
+        w = X[0].copy()
+        shifted = w.copy()
+        shifted[:, 2] += 0.3
+        shifted[:, 5] += 0.02
+        shifted[:, 6] += 0.05
+        assert np.all(m.normalise(shifted)[:, [2, 5, 6]] == 0.0)
+        np.testing.assert_array_equal(m.rewards(shifted), m.rewards(w))
+        w[:, 0] += 0.5  # a live feature still counts
+        assert not np.array_equal(m.rewards(w), m.rewards(X[0]))
+    save_model(m, str(tmp_path / "m.pt"))
+    assert np.all(np.isinf(load_model(str(tmp_path / "m.pt")).std[[2, 5, 6]]))

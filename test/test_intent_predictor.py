@@ -76,8 +76,9 @@ def test_push_gives_the_rewards_of_the_full_torch_network_on_its_buffer():
     p = Predictor(model, PredictorConfig(hysteresis=0.05, hold_steps=2))
     law = SwitchingLaw(model.n_backups, PredictorConfig(hysteresis=0.05, hold_steps=2))
     rng = np.random.default_rng(3)
-    steps = [rng.normal(size=12) * model.std + model.mean for _ in range(40)]
-    steps += [rng.normal(size=12)] * 30 + [rng.normal(size=12) * model.std + model.mean for _ in range(20)]
+    spread = np.where(np.isfinite(model.std), model.std, 1.0)  # dead features (std inf) get noise too
+    steps = [rng.normal(size=12) * spread + model.mean for _ in range(40)]
+    steps += [rng.normal(size=12)] * 30 + [rng.normal(size=12) * spread + model.mean for _ in range(20)]
     n = 0
     for g in steps:
         kappa = p.push(g)

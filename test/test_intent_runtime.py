@@ -135,3 +135,36 @@ def test_feature_grid_and_stale_command():
     due = [t for t in np.arange(0.0, 1.0, 0.02) if s.odometry(t, [0, 0, 0, 0], [0, 0, 0, 0]) is not None]
     assert len(due) == 20  # 20 Hz over 1 s from 50 Hz odometry
     assert s.odometry(2.0, [0, 0, 0, 0], [0, 0, 0, 0])[8:10].tolist() == [0.0, 0.0]  # 2 s old: stop
+
+
+def test_odometry_height_slope_and_side_slip_do_not_change_the_request():
+    """The shipped model was trained on a planar unicycle: its odometry z, vertical speed and side slip are 0.
+    A real robot's odometry has all three (the odom origin's height, a ramp, track slip); they must not change
+    what is requested (before the dead features were masked, z = 0.05 m changed 67 % of the predictions)."""
+    from mbcbf.geometry import quaternion_from_yaw
+    from mbcbf.intention.runtime import Quaternion, odometry_inputs
+    from mbcbf.obstacles import Obstacle
+
+    model = cached_model(DEFAULT_MODEL)
+    dead = np.flatnonzero(np.isinf(model.std))
+    assert set(dead) == {2, 5, 6}, f"the shipped model's constant training features changed: {dead}"
+    runs = []
+    for real in (False, True):
+        est = IntentionEstimator(model, PREDICTOR)
+        est.obstacles(0.0, [Obstacle(3.0, 0.3, radius=0.6)])
+        state, out = np.array([0.0, 0.0, 0.1]), []
+        for k in range(120):  # 12 s at 10 Hz: towards the cone, then a turn and back
+            t = 0.1 * k
+            u = np.array([0.8 if k < 60 else -0.5, 0.3 * np.sin(0.2 * k)])
+            est.command(t, u)
+            z, slip, climb = (0.35 + 0.01 * k, 0.03 * np.sin(k), 0.04) if real else (0.0, 0.0, 0.0)
+            pose, vel = odometry_inputs((state[0], state[1], z), Quaternion(*quaternion_from_yaw(state[2])),
+                                        (u[0], slip, climb), (0.0, 0.0, u[1]))
+            est.odometry(t, pose, vel)
+            out.append((est.request, None if est.rewards is None else est.rewards.copy()))
+            state = state + 0.1 * np.array([u[0] * np.cos(state[2]), u[0] * np.sin(state[2]), u[1]])
+        runs.append(out)
+    assert len({r for r, _ in runs[0]}) > 1  # the run asks for more than one backup
+    for (r0, w0), (r1, w1) in zip(*runs):
+        assert r0 == r1
+        assert (w0 is None and w1 is None) or np.array_equal(w0, w1)

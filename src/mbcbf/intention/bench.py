@@ -38,7 +38,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = ap.parse_args(argv if argv is not None else [])  # called from mbcbf.bench without arguments
     model = load_model(args.model, threads=1)
     rng = np.random.default_rng(0)
-    window = rng.normal(size=(model.window, 12)) * model.std + model.mean
+    spread = np.where(np.isfinite(model.std), model.std, 0.0)  # dead features (std inf) stay at their mean
+    window = rng.normal(size=(model.window, 12)) * spread + model.mean
     t_model = _times(lambda: model.rewards(window), args.n)
     pred = Predictor(model)
     obstacles = [Obstacle(3.0, 0.5, radius=0.6)]

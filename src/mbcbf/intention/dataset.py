@@ -172,12 +172,22 @@ def split_by_episode(ws: WindowSet, val_fraction: float, seed: int = 0,
     return ws.subset(~val), ws.subset(val)
 
 
-def normalisation(X: np.ndarray, min_std: float = 1e-3) -> Tuple[np.ndarray, np.ndarray]:
-    """Per-feature mean and std over every step of every window, X (N, H+1, F) -> (F,), (F,)."""
+DEAD_STD = 1e-3  # a feature that varies less than this over the training set carries nothing (1 mm, 1 mm/s, 1 mrad)
+
+
+def normalisation(X: np.ndarray, min_std: float = DEAD_STD) -> Tuple[np.ndarray, np.ndarray]:
+    """Per-feature mean and std over every step of every window, X (N, H+1, F) -> (F,), (F,).
+
+    A feature whose std is below ``min_std`` (constant in training: z, zdot and the lateral velocity
+    of a planar unicycle) gets std = inf, so that it normalises to exactly 0 whatever its value at
+    run time.  Its network weights never saw a non-zero input, so a real robot's odometry height,
+    slope or side slip would otherwise enter amplified 1000-fold through untrained weights.
+    """
     flat = np.asarray(X, dtype=np.float64).reshape(-1, X.shape[-1])
     if len(flat) == 0:
         raise ValueError("cannot normalise an empty set of windows")
-    return flat.mean(axis=0), np.maximum(flat.std(axis=0), min_std)
+    std = flat.std(axis=0)
+    return flat.mean(axis=0), np.where(std < min_std, np.inf, std)
 
 
 def class_counts(y: np.ndarray, n_classes: int) -> np.ndarray:

@@ -12,7 +12,8 @@ gamma_t, shape (12,), in this order (``FEATURE_NAMES``):
     atan2(y, x); xdot, ydot the robot's own velocity in its axes, R(-theta) pdot (forward, left; an
     obstacle's motion enters through h(x_g), which moves it on, and through x, y over the window, so
     that a moving obstacle looks like a static one that shifts).  Without obstacles the obstacle
-    counts as ``h_clip`` straight ahead;
+    counts as ``h_clip`` straight ahead.  z is 0 (the obstacles are vertical cylinders, so the
+    odometry's height is only an offset of the world frame) and zdot the world's vertical speed;
   - ``frame="obstacle"``: x, y relative to the centre of the nearest obstacle and xdot, ydot relative
     to its velocity, in the world's axes (invariant to translations only);
   - ``frame="inertial"``: as measured (the paper);
@@ -125,6 +126,7 @@ def _robot_frame(g: np.ndarray, pose: np.ndarray, vel: np.ndarray, near: Optiona
         if d > clip:
             dx, dy = dx * clip / d, dy * clip / d
     g[0], g[1] = c * dx + s * dy, -s * dx + c * dy  # R(-theta) (p_o - p)
+    g[2] = 0.0  # the obstacles are vertical cylinders: the odometry's height is a world-frame offset
     g[3] = math.atan2(g[1], g[0])
     g[4], g[5] = c * vel[0] + s * vel[1], -s * vel[0] + c * vel[1]  # R(-theta) pdot
 

@@ -19,6 +19,7 @@ import torch
 from torch import nn
 
 from .config import DatasetConfig, FeatureConfig, ModelConfig
+from .dataset import DEAD_STD
 
 FORMAT = "mbcbf-intention-v1"
 
@@ -59,7 +60,9 @@ class IntentModel:
             raise ValueError(f"std must be > 0; got {std}")
         self.net = net.eval()
         self.mean = np.asarray(mean, dtype=np.float32)
-        self.std = np.asarray(std, dtype=np.float32)
+        # dead features (std inf; files written before that stored the floor, 1e-3) normalise to 0
+        std = np.asarray(std, dtype=np.float64)
+        self.std = np.where(std <= DEAD_STD * (1.0 + 1e-6), np.inf, std).astype(np.float32)
         self.features = features
         self.dataset = dataset
         self.meta = dict(meta or {})
