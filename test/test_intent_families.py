@@ -76,3 +76,22 @@ def test_family_report_and_card_from_the_real_inputs():
     card3 = card_with_section(card2, "## Accuracy by held-out family", "replaced")
     assert card3.count("## Accuracy by held-out family") == 1 and card3.rstrip().endswith("replaced")
     assert "bags run1.bag, run2.bag" in summary(model)
+
+
+def test_episode_interval_against_a_hand_made_case():
+    from mbcbf.intention.pipeline import episode_interval
+
+    # two episodes: 10 windows all right, 30 windows all wrong; resampling episodes gives 0, 0.25 or 1
+    correct = np.r_[np.ones(10, bool), np.zeros(30, bool)]
+    episode = np.r_[np.zeros(10, int), np.ones(30, int)]
+    lo, hi = episode_interval(correct, episode, n_boot=4000)
+    assert lo == 0.0 and hi == 1.0  # P(both draws wrong) = P(both right) = 1/4 > 2.5 %
+    # many equal episodes: the interval shrinks round the mean and contains it
+    correct = np.tile(np.r_[np.ones(9, bool), np.zeros(1, bool)], 50)
+    lo, hi = episode_interval(correct, np.repeat(np.arange(50), 10))
+    assert lo == hi == pytest.approx(0.9)
+    rng = np.random.default_rng(1)
+    ok = rng.random(2000) < 0.8
+    lo, hi = episode_interval(ok, np.repeat(np.arange(100), 20))
+    assert lo < ok.mean() < hi and hi - lo < 0.06
+    assert np.isnan(episode_interval(np.zeros(0, bool), np.zeros(0, int))[0])

@@ -120,17 +120,39 @@ def report(model: IntentModel, ws: WindowSet) -> str:
     return "\n".join(lines)
 
 
+def episode_interval(correct: np.ndarray, episode: np.ndarray, level: float = 0.95, n_boot: int = 2000,
+                     seed: int = 0) -> Tuple[float, float]:
+    """Bootstrap interval of the window accuracy, resampling whole episodes (windows of one episode are not
+    independent): (low, high) at ``level``; (nan, nan) without windows."""
+    ids, inv = np.unique(np.asarray(episode), return_inverse=True)
+    if len(ids) == 0:
+        return float("nan"), float("nan")
+    ok = np.bincount(inv, weights=np.asarray(correct, dtype=float), minlength=len(ids))
+    n = np.bincount(inv, minlength=len(ids)).astype(float)
+    pick = np.random.default_rng(seed).integers(0, len(ids), size=(n_boot, len(ids)))
+    boot = ok[pick].sum(axis=1) / n[pick].sum(axis=1)
+    return float(np.quantile(boot, (1 - level) / 2)), float(np.quantile(boot, (1 + level) / 2))
+
+
 def family_report(model: IntentModel, ws: WindowSet) -> Tuple[str, Dict[str, float]]:
-    """Per-family accuracy table (markdown) and confusion matrices, and {family: accuracy}."""
+    """Per-family accuracy table (markdown, with a 95 % interval over episodes) and confusion matrices, and
+    {family: accuracy}."""
     groups = by_family(ws)
-    accs, rows, blocks = {}, ["| family | held out of training | episodes | windows | accuracy |",
-                              "|---|---|---|---|---|"], []
+    accs, rows, blocks = {}, ["| family | held out of training | episodes | windows | accuracy | 95 % interval |",
+                              "|---|---|---|---|---|---|"], []
+
+    def interval(sub: WindowSet) -> str:
+        correct = model.logits(sub.X).argmax(axis=1) == sub.y if len(sub) else np.zeros(0, bool)
+        lo, hi = episode_interval(correct, sub.episode)
+        return f"{lo * 100:.1f}-{hi * 100:.1f} %"
+
     for fam, sub in groups.items():
         acc, _ = evaluate_model(model, sub)
         accs[fam] = acc
         held = "no" if fam == TRAIN_FAMILY else "by symmetry (mirror augmentation)" if fam == "mirror" else \
             "yes" if fam in HELD_OUT else "-"
-        rows.append(f"| {fam} | {held} | {len(np.unique(sub.episode))} | {len(sub)} | {acc * 100:.2f} % |")
+        rows.append(f"| {fam} | {held} | {len(np.unique(sub.episode))} | {len(sub)} | {acc * 100:.2f} % | "
+                    f"{interval(sub)} |")
         blocks += [f"{fam}:", report(model, sub), ""]
     strict = [f for f in accs if f in HELD_OUT and f != "mirror"]
     if strict:
@@ -138,7 +160,9 @@ def family_report(model: IntentModel, ws: WindowSet) -> Tuple[str, Dict[str, flo
         acc, _ = evaluate_model(model, sub)
         accs["held-out (pooled)"] = acc
         rows.append(f"| **all never-seen families pooled** ({', '.join(strict)}) | yes | "
-                    f"{len(np.unique(sub.episode))} | {len(sub)} | **{acc * 100:.2f} %** |")
+                    f"{len(np.unique(sub.episode))} | {len(sub)} | **{acc * 100:.2f} %** | {interval(sub)} |")
+    rows += ["", "The interval resamples whole episodes (2000 bootstrap draws): windows of one episode are not "
+                 "independent, so it is wider than a binomial one."]
     return "\n".join(rows) + "\n\n```\n" + "\n".join(blocks).rstrip() + "\n```", accs
 
 
