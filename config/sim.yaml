@@ -22,6 +22,9 @@ driver:
   w_max: 1.5              # full-scale |w| of the pad [rad/s]
   steer_at: 0.0           # pass intentions head for the goal until the robot is within this distance of an
                           # obstacle's edge, then steer for the pass point (a late steerer); 0 = from the start [m]
+  arrive: 0.1             # within this distance of its final target the driver lets go of the stick (v = w = 0):
+                          # without it the heading error to a point a few cm away (seen `delay` late) made the
+                          # driver spin on the spot at every goal; 0 = never lets go [m]
 
 # Hindsight labels (mbcbf.sim.labels): roll out each backup from the current state with the same driver.
 labels:

@@ -142,3 +142,30 @@ def test_driver_spec_overrides_params():
         make_driver({"intention": "pass-left", "sped": 0.5})
     with pytest.raises(ValueError, match="needs an 'intention'"):
         make_driver({})
+
+
+@pytest.mark.parametrize("reverse", [False, True])
+def test_a_slow_reacting_noisy_driver_holds_still_at_its_goal(reverse):
+    """With a 0.4 s reaction delay and twice the noise, the pure pursuit overshoots its goal by a few cm; the
+    heading error to a point that close is arbitrary, and without ``arrive`` the driver spun on the spot at
+    every goal (what a person at the pad does not do; it made up most of the intention errors there)."""
+    from mbcbf.model import unicycle_step
+    from mbcbf.sim.config import DriverParams
+
+    def run(arrive):
+        params = DriverParams(delay=0.4, noise_v=0.1, noise_w=0.3, arrive=arrive)
+        sc = Scenario(start=(0.0, 0.0, np.pi if reverse else 0.0), obstacles=[], goal=(-2.5 if reverse else 2.5, 0.4),
+                      duration=14.0)
+        drv = make_driver({"intention": "back-away" if reverse else "go-to-goal"}, params, seed=3)
+        x, turned, us = np.array(sc.start, float), 0.0, []
+        for k in range(700):  # 14 s at 50 Hz
+            u = drv(k * 0.02, x, sc)
+            us.append(u)
+            x = unicycle_step(x, u, 0.02)
+            turned += abs(u[1]) * 0.02 if k >= 400 else 0.0  # after 8 s: long arrived
+        return np.hypot(x[0] - sc.goal[0], x[1] - sc.goal[1]), turned, np.array(us[400:])
+
+    dist, turned, late = run(DriverParams().arrive)
+    assert dist < 0.15 and turned == 0.0 and np.all(late == 0.0)  # arrived and let go of the stick
+    dist0, turned0, _ = run(0.0)
+    assert dist0 < 0.15 and turned0 > 1.0  # the old pursuit: at the goal, but turning on the spot

@@ -62,11 +62,12 @@ class DriverParams(FromDict):
     v_max: float = 1.0
     w_max: float = 1.5
     steer_at: float = 0.0
+    arrive: float = 0.1
 
     def __post_init__(self):
         for name in ("speed", "k_heading", "k_stop", "noise_tau", "v_max", "w_max"):
             _check_number("DriverParams", name, getattr(self, name), strict=True)
-        for name in ("margin", "capture", "delay", "noise_v", "noise_w", "steer_at"):
+        for name in ("margin", "capture", "delay", "noise_v", "noise_w", "steer_at", "arrive"):
             _check_number("DriverParams", name, getattr(self, name))
 
 

@@ -16,7 +16,8 @@ change-mind    -      ``first`` until time ``at``, then ``then`` (the label swit
 =============  =====  ==========================================================================
 
 Forward intentions steer with a pure-pursuit law, w = k_heading * e (e the heading error to the
-current target), |v| = speed * max(cos e, 0), slowed to k_stop * distance near the final target;
+current target), |v| = speed * max(cos e, 0), slowed to k_stop * distance near the final target
+and (v, w) = 0 within ``arrive`` of it (the driver lets go of the stick there);
 back-away does the same with the robot's rear.  With ``steer_at`` > 0 the pass intentions head
 for the goal until the robot is within ``steer_at`` of an obstacle's edge (a late steerer).  A
 pass point lies ``margin`` beside the obstacle's edge; it counts as passed once the robot is abeam
@@ -166,6 +167,8 @@ class ScriptedDriver:
         dist = float(np.hypot(delta[0], delta[1]))
         heading = x[2] + (math.pi if reverse else 0.0)
         e = wrap_angle(math.atan2(delta[1], delta[0]) - heading)
+        if final and dist < p.arrive:
+            return 0.0, 0.0  # arrived: hands off the stick (the noise scales with |v|, so it is 0 too)
         speed = p.speed * max(math.cos(e), 0.0)
         if final:
             speed = min(speed, p.k_stop * dist)
