@@ -136,3 +136,27 @@ def test_steering_assist_takes_a_driver_round_the_cone_it_heads_into(filt):
     assert filt.assist_command(x * [1, -1, 1] + [0, 0.1, 0], [0.8, 0.0], sc.obstacles)[1] < -0.5
     assert filt.assist_command([0.0, 0.0, 0.0], [0.8, 0.0], []) is None
     assert filt.assist_command([0.0, 0.0, math.pi], [0.8, 0.0], sc.obstacles) is None  # heading away from it
+
+
+def test_steering_assist_turns_a_robot_pressed_against_the_cone(filt):
+    """A go-to-goal driver steering into the cone the robot already touches (h ~ 0.03 m), with k_b1 active: k_b1's
+    input creeps on without turning, as does the assist's QP under k_b1.  Measured by position alone both
+    backups made ~5 % of the assist's progress, so the active one won the tie and the robot stood 7.4 s
+    (two-obstacles family, plan 39 of seed 60000).  Counting the heading, the assist turns it along the edge."""
+    from mbcbf import Obstacle
+    from mbcbf.model import unicycle_step
+
+    obs = [Obstacle(2.8283, 0.2470, radius=0.5145), Obstacle(1.8365, -2.0633, radius=0.6130)]
+    x, u_des = np.array([2.29, 0.34, 0.44]), np.array([0.79, -0.51])
+    res = filt.filter(x, u_des, obs, 1)
+    assert res.backup == 1 and filt.blocks(x, res) and abs(res.u[1]) < 0.1
+    alt = filt.unblock(x, res, obs)
+    assert alt is not None and alt.unblocked == "assist" and alt.u[1] > 1.0 and alt.backups[alt.backup].in_ce
+    sup, path, h_min = Supervisor(filt, initial=1), 0.0, math.inf
+    for k in range(150):  # 3 s at 50 Hz, the driver pushing into the cone all along
+        r = sup.step(x, u_des, obs, None, t=0.02 * k)
+        nxt = unicycle_step(x, r.u, 0.02)
+        path += math.hypot(*(nxt[:2] - x[:2]))
+        x = nxt
+        h_min = min(h_min, min(math.hypot(x[0] - o.x, x[1] - o.y) - o.radius for o in obs))
+    assert h_min >= 0.0 and path > 0.5  # round the edge, not pressed against it

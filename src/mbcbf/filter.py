@@ -190,18 +190,19 @@ class BackupFilter:
         return float(self._weight[0] * d[0] * d[0] + self._weight[1] * d[1] * d[1])
 
     # ---------------------------------------------------------------- never block the driver
-    def progress_share(self, state, u, u_des) -> float:
+    def progress_share(self, state, u, u_des, heading: bool = False) -> float:
         """The share of the driver's progress toward the intermediate goal x_g that u makes.
 
         x_g is the pose reached by holding u_des for ``unblock_horizon`` (the paper's intermediate
         goal); with the distance d(a, b) = |p_a - p_b| (+ ``unblock_heading_scale`` |theta_a - theta_b|
-        when the driver asks to turn rather than to move, |v_des| < ``unblock_v_min``) the share is
-        1 - d(x_g, x_u) / d(x_g, x), x_u the pose reached holding u: 1 for u = u_des, about 0 for a
-        robot held still, < 0 for one that moves away.
+        when the driver asks to turn rather than to move, |v_des| < ``unblock_v_min``, or with
+        ``heading``) the share is 1 - d(x_g, x_u) / d(x_g, x), x_u the pose reached holding u: 1 for
+        u = u_des, about 0 for a robot held still, < 0 for one that moves away.
         """
         x = np.asarray(state, dtype=float)
         horizon = self.config.unblock_horizon
-        scale = self.config.unblock_heading_scale if abs(u_des[0]) < self.config.unblock_v_min else 0.0
+        turn = heading or abs(u_des[0]) < self.config.unblock_v_min
+        scale = self.config.unblock_heading_scale if turn else 0.0
         g = unicycle_step(x, u_des, horizon)
         need = math.hypot(g[0] - x[0], g[1] - x[1]) + scale * abs(g[2] - x[2])
         if need < 1e-9:
@@ -245,13 +246,15 @@ class BackupFilter:
         target = self.assist_command(x, u_des, obstacles) if self.config.unblock_assist_gain > 0 else None
         if target is None:
             return None
-        best = self._most_progress(x, target, result.backups, exclude=None, prefer=result.backup)
+        # the assist's target is a turn along the edge: its progress counts the heading too, or a backup that
+        # creeps on without turning (the robot pressed against the obstacle) would tie with one that turns
+        best = self._most_progress(x, target, result.backups, exclude=None, prefer=result.backup, heading=True)
         if best is None:
             return None
         _, i, sol = best
         return self._unblocked(t0, sol, u_des, i, result, assisted=True)
 
-    def _most_progress(self, x, u_target, diags, exclude=None, prefer=None):
+    def _most_progress(self, x, u_target, diags, exclude=None, prefer=None, heading=False):
         """(share, index, QPSolution) of the C_E-holding backup whose QP input for ``u_target`` makes the most
         progress toward u_target's x_g (``prefer`` wins ties within unblock_margin), or None."""
         found = []
@@ -260,7 +263,7 @@ class BackupFilter:
                 continue
             sol = self._solve(d, u_target)
             if sol.solved:
-                found.append((self.progress_share(x, sol.u, u_target), d.index, sol))
+                found.append((self.progress_share(x, sol.u, u_target, heading), d.index, sol))
         if not found:
             return None
         best = max(found, key=lambda f: f[0])
