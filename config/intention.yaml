@@ -9,6 +9,9 @@ features:
                           # to the nearest obstacle in world axes; "inertial": as measured (the paper)
   goal_horizon: 1.0       # x_g = u_des held and integrated along the unicycle for this long [s]
   h_clip: 10.0            # h(x) and h(x_g) are clipped to at most this [m]; without obstacles both equal it
+  obstacle_point: edge    # robot frame: x, y of the nearest obstacle's nearest "edge" point (the same for a small and
+                          # a big obstacle at the same gap h and bearing; held-out families 94.6 % vs 93.9 % with
+                          # "centre", the paper's, on the development families) or of its "centre"
 
 # Windows and labels.
 dataset:
@@ -74,6 +77,7 @@ simdata:
 # Evaluation by held-out family (`mbcbf intent dataset --source families`; mbcbf.intention.families).
 families:
   names: held-out         # "held-out" (all but base), "all", or a comma-separated list of family names
-  episodes: 16            # episodes per family
+  episodes: 48            # episodes per family (16 left a family's accuracy uncertain by several points: each
+                          # family's plan episodes hold most of its windows)
   seed: 50000             # episode i of a family uses seed + i (never a training seed)
   duration: 15.0          # cap on a random-scenario episode [s]

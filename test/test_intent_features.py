@@ -130,3 +130,21 @@ def test_mirror_is_the_gamma_of_the_mirrored_scene(frame):
         m_obs = [Obstacle(o.x, -o.y, o.vx, -o.vy, o.radius) for o in obs]
         np.testing.assert_allclose(features(m_pose, m_vel, [u[0], -u[1]], m_obs, cfg),
                                    mirror(features(pose, vel, u, obs, cfg)), atol=1e-9)
+
+
+def test_edge_point_is_the_same_for_a_small_and_a_big_obstacle_at_the_same_gap():
+    cfg = FeatureConfig(frame="robot", obstacle_point="edge")
+    pose, vel, u = [1.0, 2.0, 0.0, 0.3], [0.5, 0.0, 0.0, 0.0], [0.5, 0.1]
+    c, s = math.cos(0.7), math.sin(0.7)  # the obstacle's direction in the world
+    small = features(pose, vel, u, [Obstacle(1.0 + 2.0 * c, 2.0 + 2.0 * s, radius=0.5)], cfg)
+    big = features(pose, vel, u, [Obstacle(1.0 + 2.5 * c, 2.0 + 2.5 * s, radius=1.0)], cfg)
+    np.testing.assert_allclose(small[[0, 1, 3, 10]], big[[0, 1, 3, 10]], atol=1e-12)
+    # by hand: 1.5 m to the edge at bearing 0.7 - 0.3 in the robot's axes
+    np.testing.assert_allclose(small[[0, 1, 3]], [1.5 * math.cos(0.4), 1.5 * math.sin(0.4), 0.4], atol=1e-12)
+    centre = features(pose, vel, u, [Obstacle(1.0 + 2.0 * c, 2.0 + 2.0 * s, radius=0.5)], FeatureConfig(frame="robot"))
+    np.testing.assert_allclose(centre[[0, 1]], [2.0 * math.cos(0.4), 2.0 * math.sin(0.4)], atol=1e-12)
+    inside = features([0, 0, 0, 0], [0, 0, 0, 0], [0, 0], [Obstacle(0.2, 0.2, radius=0.5)], cfg)
+    assert inside[0] == inside[1] == 0.0 and inside[3] == pytest.approx(math.pi / 4)  # the centre's bearing
+
+    with pytest.raises(ValueError, match="obstacle_point"):
+        FeatureConfig(obstacle_point="middle")

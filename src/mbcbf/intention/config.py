@@ -44,10 +44,14 @@ class FeatureConfig(_Section):
     frame: str = "robot"  # "robot": world-frame invariant; "obstacle": relative to the nearest obstacle; "inertial"
     goal_horizon: float = 1.0  # horizon over which u_des is integrated to the intermediate goal x_g [s]
     h_clip: float = 10.0  # h(x), h(x_g) are clipped to <= h_clip [m] (and set to it without obstacles)
+    obstacle_point: str = "centre"  # robot frame: x, y of the nearest obstacle's "centre" or of its nearest "edge"
+    #                                 point (the same for a small and a big obstacle at the same h and bearing)
 
     def __post_init__(self):
         if self.frame not in FRAMES:
             raise ValueError(f"FeatureConfig.frame must be one of {FRAMES}; got {self.frame!r}")
+        if self.obstacle_point not in ("centre", "edge"):
+            raise ValueError(f"FeatureConfig.obstacle_point must be 'centre' or 'edge'; got {self.obstacle_point!r}")
         _positive("FeatureConfig", "goal_horizon", self.goal_horizon)
         _positive("FeatureConfig", "h_clip", self.h_clip)
 

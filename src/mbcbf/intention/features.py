@@ -12,7 +12,10 @@ gamma_t, shape (12,), in this order (``FEATURE_NAMES``):
     atan2(y, x); xdot, ydot the robot's own velocity in its axes, R(-theta) pdot (forward, left; an
     obstacle's motion enters through h(x_g), which moves it on, and through x, y over the window, so
     that a moving obstacle looks like a static one that shifts).  Without obstacles the obstacle
-    counts as ``h_clip`` straight ahead.  z is 0 (the obstacles are vertical cylinders, so the
+    counts as ``h_clip`` straight ahead.  With ``obstacle_point="edge"`` (config/intention.yaml) x, y
+    are those of the nearest point of its edge instead, (1 - R/|d|) R(-theta) d, the same for a small
+    and a big obstacle at the same gap h and bearing (the robot itself when inside; theta stays the
+    centre's bearing).  z is 0 (the obstacles are vertical cylinders, so the
     odometry's height is only an offset of the world frame) and zdot the world's vertical speed;
   - ``frame="obstacle"``: x, y relative to the centre of the nearest obstacle and xdot, ydot relative
     to its velocity, in the world's axes (invariant to translations only);
@@ -107,7 +110,7 @@ def features(pose, velocity, u_des, obstacles: Sequence[Obstacle],
     g[:4], g[4:8], g[8:10] = pose, vel, u
     g[3] = wrap_angle(pose[3])
     if config.frame == "robot":
-        _robot_frame(g, pose, vel, near, config.h_clip)
+        _robot_frame(g, pose, vel, near, config.h_clip, config.obstacle_point == "edge")
     elif near is not None and config.frame == "obstacle":
         g[0], g[1] = pose[0] - near.x, pose[1] - near.y
         g[4], g[5] = vel[0] - near.vx, vel[1] - near.vy
@@ -115,19 +118,25 @@ def features(pose, velocity, u_des, obstacles: Sequence[Obstacle],
     return g
 
 
-def _robot_frame(g: np.ndarray, pose: np.ndarray, vel: np.ndarray, near: Optional[Obstacle], clip: float) -> None:
+def _robot_frame(g: np.ndarray, pose: np.ndarray, vel: np.ndarray, near: Optional[Obstacle], clip: float,
+                 edge: bool = False) -> None:
     """g[0], g[1], g[3], g[4], g[5] in the robot's heading frame (see the module docstring)."""
     c, s = math.cos(pose[3]), math.sin(pose[3])
+    k = 1.0
     if near is None:
         dx, dy = clip * c, clip * s
     else:
         dx, dy = near.x - pose[0], near.y - pose[1]
         d = math.hypot(dx, dy)
+        if edge and d > 0.0:  # the nearest point of its edge (the robot itself when inside)
+            k = max(d - near.radius, 0.0) / d
+            d *= k
         if d > clip:
-            dx, dy = dx * clip / d, dy * clip / d
-    g[0], g[1] = c * dx + s * dy, -s * dx + c * dy  # R(-theta) (p_o - p)
+            k *= clip / d
+    bx, by = c * dx + s * dy, -s * dx + c * dy  # R(-theta) (p_o - p)
+    g[0], g[1] = k * bx, k * by
     g[2] = 0.0  # the obstacles are vertical cylinders: the odometry's height is a world-frame offset
-    g[3] = math.atan2(g[1], g[0])
+    g[3] = math.atan2(by, bx)  # the bearing of the centre (defined on the edge too)
     g[4], g[5] = c * vel[0] + s * vel[1], -s * vel[0] + c * vel[1]  # R(-theta) pdot
 
 

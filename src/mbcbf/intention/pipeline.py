@@ -6,7 +6,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .config import DEFAULT_CONFIG, IntentConfig, load_config  # noqa: F401 (re-exported)
+from .config import DEFAULT_CONFIG, FeatureConfig, IntentConfig, load_config  # noqa: F401 (re-exported)
 from .dataset import Episode, WindowSet, make_windows, split_by_episode
 from .families import HELD_OUT, TRAIN_FAMILY, family_names, family_of
 from .model import IntentModel
@@ -29,6 +29,8 @@ def _made_with(cfg: IntentConfig) -> Dict:
 def check_compatible(model: IntentModel, ws: WindowSet) -> None:
     """ValueError when ws was made with other features, rate or window than the model reads."""
     made = {k: ws.info[k] for k in ("features", "rate", "window") if k in ws.info}
+    if "features" in made:  # sets made before a feature option existed hold its default
+        made["features"] = FeatureConfig.from_dict(made["features"]).to_dict()
     want = {"features": model.features.to_dict(), "rate": model.dataset.rate, "window": model.window}
     bad = {k: (v, want[k]) for k, v in made.items() if v != want[k]}
     if bad or ws.X.shape[1:] != (model.window, model.net_features):
