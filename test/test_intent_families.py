@@ -70,6 +70,7 @@ def test_family_report_and_card_from_the_real_inputs():
     card = model_card(model, ws, hist, ["mbcbf intent dataset --source bags", "mbcbf intent train --data robot.npz"],
                       curve="out/mine-training.png", val_data="val.npz")
     assert "run1.bag, run2.bag" in card and "Synthetic" not in card
+    assert "obstacle point `centre`" in card and "masked" in card
     assert "`mine-training.png`" in card and "separate data set `val.npz`" in card
     assert f"epoch {hist.best_epoch}" in card and "mbcbf intent train --data robot.npz" in card
     card2 = card_with_section(card, "## Accuracy by held-out family", table)

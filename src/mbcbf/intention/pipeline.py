@@ -9,6 +9,7 @@ import numpy as np
 from .config import DEFAULT_CONFIG, FeatureConfig, IntentConfig, load_config  # noqa: F401 (re-exported)
 from .dataset import Episode, WindowSet, make_windows, split_by_episode
 from .families import HELD_OUT, TRAIN_FAMILY, family_names, family_of
+from .features import FEATURE_NAMES
 from .model import IntentModel
 from .train import History, evaluate_model, train
 
@@ -215,6 +216,7 @@ def model_card(model: IntentModel, val: WindowSet, hist: History, commands: Sequ
     m = model.meta
     c = model.net.config
     d = model.dataset
+    dead = ", ".join(FEATURE_NAMES[i] for i in np.flatnonzero(np.isinf(model.std)))
     split = (f"- Validation: the separate data set `{val_data}`" if val_data else
              f"- Split by episode (seed {d.seed}, {d.val_fraction:.0%} of the episodes held out)")
     lines = [
@@ -222,9 +224,10 @@ def model_card(model: IntentModel, val: WindowSet, hist: History, commands: Sequ
         "",
         "LSTM-DNN of the paper's section \"Intention Estimation\" (mbcbf.intention.model.LstmDnn):",
         f"{c.layers} x {c.hidden} LSTM (dropout {c.lstm_dropout}), decoder {list(c.decoder)} ReLU (dropout "
-        f"{c.decoder_dropout}), {model.n_backups} sigmoid rewards. Features: frame `{model.features.frame}`, goal "
-        f"horizon {model.features.goal_horizon} s; windows of {model.window} steps at {d.rate:g} Hz, label latency "
-        f"{d.latency} s.",
+        f"{c.decoder_dropout}), {model.n_backups} sigmoid rewards. Features: frame `{model.features.frame}` (obstacle "
+        f"point `{model.features.obstacle_point}`), goal horizon {model.features.goal_horizon} s; windows of "
+        f"{model.window} steps at {d.rate:g} Hz, label latency {d.latency} s. Constant in the training data, so "
+        f"masked (they normalise to 0 whatever a robot reports): {dead or 'none'}.",
         "",
         "## Data",
         *_data_lines(m),
