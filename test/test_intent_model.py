@@ -145,3 +145,4 @@ def test_dead_features_normalise_to_zero_and_old_files_too(tmp_path):
         assert not np.array_equal(m.rewards(w), m.rewards(X[0]))
     save_model(m, str(tmp_path / "m.pt"))
     assert np.all(np.isinf(load_model(str(tmp_path / "m.pt")).std[[2, 5, 6]]))
+    assert m.dead.tolist() == [2, 5, 6]

@@ -143,11 +143,11 @@ def test_odometry_height_slope_and_side_slip_do_not_change_the_request():
     what is requested (before the dead features were masked, z = 0.05 m changed 67 % of the predictions)."""
     from mbcbf.geometry import quaternion_from_yaw
     from mbcbf.intention.runtime import Quaternion, odometry_inputs
+    from mbcbf.model import unicycle_step
     from mbcbf.obstacles import Obstacle
 
     model = cached_model(DEFAULT_MODEL)
-    dead = np.flatnonzero(np.isinf(model.std))
-    assert set(dead) == {2, 5, 6}, f"the shipped model's constant training features changed: {dead}"
+    assert set(model.dead) == {2, 5, 6}, f"the shipped model's constant training features changed: {model.dead}"
     runs = []
     for real in (False, True):
         est = IntentionEstimator(model, PREDICTOR)
@@ -162,7 +162,7 @@ def test_odometry_height_slope_and_side_slip_do_not_change_the_request():
                                         (u[0], slip, climb), (0.0, 0.0, u[1]))
             est.odometry(t, pose, vel)
             out.append((est.request, None if est.rewards is None else est.rewards.copy()))
-            state = state + 0.1 * np.array([u[0] * np.cos(state[2]), u[0] * np.sin(state[2]), u[1]])
+            state = unicycle_step(state, u, 0.1)
         runs.append(out)
     assert len({r for r, _ in runs[0]}) > 1  # the run asks for more than one backup
     for (r0, w0), (r1, w1) in zip(*runs):

@@ -15,8 +15,8 @@ gamma_t, shape (12,), in this order (``FEATURE_NAMES``):
     counts as ``h_clip`` straight ahead.  With ``obstacle_point="edge"`` (config/intention.yaml) x, y
     are those of the nearest point of its edge instead, (1 - R/|d|) R(-theta) d, the same for a small
     and a big obstacle at the same gap h and bearing (the robot itself when inside; theta stays the
-    centre's bearing).  z is 0 (the obstacles are vertical cylinders, so the
-    odometry's height is only an offset of the world frame) and zdot the world's vertical speed;
+    centre's bearing).  z is 0 (the obstacles are vertical cylinders, so the odometry's height is only
+    an offset of the world frame) and zdot the world's vertical speed;
   - ``frame="obstacle"``: x, y relative to the centre of the nearest obstacle and xdot, ydot relative
     to its velocity, in the world's axes (invariant to translations only);
   - ``frame="inertial"``: as measured (the paper);

@@ -72,6 +72,11 @@ class IntentModel:
         self._decoder = [(m.weight.detach().numpy().copy(), m.bias.detach().numpy().copy()) for m in linears]
 
     @property
+    def dead(self) -> np.ndarray:
+        """Indices of the features masked because they were constant in training (std inf)."""
+        return np.flatnonzero(np.isinf(self.std))
+
+    @property
     def window(self) -> int:
         """H + 1, the number of steps the model reads."""
         return self.dataset.window

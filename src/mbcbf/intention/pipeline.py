@@ -11,7 +11,7 @@ from .dataset import Episode, WindowSet, make_windows, split_by_episode
 from .families import HELD_OUT, TRAIN_FAMILY, family_names, family_of
 from .features import FEATURE_NAMES
 from .model import IntentModel
-from .train import History, evaluate_model, train
+from .train import History, confusion_matrix, evaluate_model, predictions, train
 
 
 def _bar(total: int, desc: str, progress: bool):
@@ -106,17 +106,26 @@ def held_out(ws: WindowSet, model: IntentModel) -> WindowSet:
     return ws.subset(keep)
 
 
+def window_families(ws: WindowSet) -> np.ndarray:
+    """The family of each window (N,): its episode name's prefix, 'all' when it has none."""
+    return np.array([family_of(ws.episodes[k]) or "all" for k in ws.episode]) if len(ws) else np.zeros(0, str)
+
+
 def by_family(ws: WindowSet) -> Dict[str, WindowSet]:
     """ws split by the family prefix of its episode names (one group 'all' when none has one)."""
-    fam = np.array([family_of(ws.episodes[k]) or "all" for k in ws.episode]) if len(ws) else np.zeros(0, str)
+    fam = window_families(ws)
     return {f: ws.subset(fam == f) for f in dict.fromkeys(fam.tolist())}
 
 
 def report(model: IntentModel, ws: WindowSet) -> str:
     """Accuracy and confusion matrix as text."""
     acc, C = evaluate_model(model, ws)
-    n = model.n_backups
-    lines = [f"windows: {len(ws)}   accuracy: {acc * 100:.2f} %", "confusion (rows: label k_bi, columns: predicted)",
+    return _report_text(len(ws), acc, C)
+
+
+def _report_text(n_windows: int, acc: float, C: np.ndarray) -> str:
+    n = len(C)
+    lines = [f"windows: {n_windows}   accuracy: {acc * 100:.2f} %", "confusion (rows: label k_bi, columns: predicted)",
              "        " + "".join(f"{'k_b' + str(j):>8}" for j in range(n))]
     for i in range(n):
         lines.append(f"{'k_b' + str(i):>8}" + "".join(f"{C[i, j]:>8d}" for j in range(n)))
@@ -140,30 +149,33 @@ def episode_interval(correct: np.ndarray, episode: np.ndarray, level: float = 0.
 def family_report(model: IntentModel, ws: WindowSet) -> Tuple[str, Dict[str, float]]:
     """Per-family accuracy table (markdown, with a 95 % interval over episodes) and confusion matrices, and
     {family: accuracy}."""
-    groups = by_family(ws)
+    fam_of = window_families(ws)
+    pred = predictions(model, ws)  # once: every figure below is a count over these
     accs, rows, blocks = {}, ["| family | held out of training | episodes | windows | accuracy | 95 % interval |",
                               "|---|---|---|---|---|---|"], []
 
-    def interval(sub: WindowSet) -> str:
-        correct = model.logits(sub.X).argmax(axis=1) == sub.y if len(sub) else np.zeros(0, bool)
-        lo, hi = episode_interval(correct, sub.episode)
-        return f"{lo * 100:.1f}-{hi * 100:.1f} %"
+    def scored(mask: np.ndarray) -> Tuple[float, str]:
+        correct = pred[mask] == ws.y[mask]
+        lo, hi = episode_interval(correct, ws.episode[mask])
+        return float(correct.mean()) if len(correct) else float("nan"), f"{lo * 100:.1f}-{hi * 100:.1f} %"
 
-    for fam, sub in groups.items():
-        acc, _ = evaluate_model(model, sub)
+    for fam in dict.fromkeys(fam_of.tolist()):
+        mask = fam_of == fam
+        acc, interval = scored(mask)
         accs[fam] = acc
         held = "no" if fam == TRAIN_FAMILY else "by symmetry (mirror augmentation)" if fam == "mirror" else \
             "yes" if fam in HELD_OUT else "-"
-        rows.append(f"| {fam} | {held} | {len(np.unique(sub.episode))} | {len(sub)} | {acc * 100:.2f} % | "
-                    f"{interval(sub)} |")
-        blocks += [f"{fam}:", report(model, sub), ""]
+        rows.append(f"| {fam} | {held} | {len(np.unique(ws.episode[mask]))} | {int(mask.sum())} | {acc * 100:.2f} % | "
+                    f"{interval} |")
+        C = confusion_matrix(ws.y[mask], pred[mask], model.n_backups)
+        blocks += [f"{fam}:", _report_text(int(mask.sum()), acc, C), ""]
     strict = [f for f in accs if f in HELD_OUT and f != "mirror"]
     if strict:
-        sub = ws.subset(np.isin([family_of(ws.episodes[k]) for k in ws.episode], strict))
-        acc, _ = evaluate_model(model, sub)
+        mask = np.isin(fam_of, strict)
+        acc, interval = scored(mask)
         accs["held-out (pooled)"] = acc
         rows.append(f"| **all never-seen families pooled** ({', '.join(strict)}) | yes | "
-                    f"{len(np.unique(sub.episode))} | {len(sub)} | **{acc * 100:.2f} %** | {interval(sub)} |")
+                    f"{len(np.unique(ws.episode[mask]))} | {int(mask.sum())} | **{acc * 100:.2f} %** | {interval} |")
     rows += ["", "The interval resamples whole episodes (2000 bootstrap draws): windows of one episode are not "
                  "independent, so it is wider than a binomial one."]
     return "\n".join(rows) + "\n\n```\n" + "\n".join(blocks).rstrip() + "\n```", accs
@@ -216,7 +228,7 @@ def model_card(model: IntentModel, val: WindowSet, hist: History, commands: Sequ
     m = model.meta
     c = model.net.config
     d = model.dataset
-    dead = ", ".join(FEATURE_NAMES[i] for i in np.flatnonzero(np.isinf(model.std)))
+    dead = ", ".join(FEATURE_NAMES[i] for i in model.dead)
     split = (f"- Validation: the separate data set `{val_data}`" if val_data else
              f"- Split by episode (seed {d.seed}, {d.val_fraction:.0%} of the episodes held out)")
     lines = [

@@ -151,11 +151,16 @@ def confusion_matrix(y_true: np.ndarray, y_pred: np.ndarray, n_classes: int) -> 
     return C
 
 
+def predictions(model: IntentModel, ws: WindowSet) -> np.ndarray:
+    """The trained model's predicted backup per raw window, shape (N,) (eval mode)."""
+    X = torch.from_numpy(model.normalise(ws.X))
+    return evaluate(model.net, X, torch.from_numpy(ws.y.astype(np.int64)))[2]
+
+
 def evaluate_model(model: IntentModel, ws: WindowSet):
     """(accuracy, confusion matrix (m_k, m_k)) of a trained model on raw windows."""
-    X = torch.from_numpy(model.normalise(ws.X))
-    _, acc, pred = evaluate(model.net, X, torch.from_numpy(ws.y.astype(np.int64)))
-    model.net.eval()
+    pred = predictions(model, ws)
+    acc = float(np.mean(pred == ws.y)) if len(ws) else float("nan")
     return acc, confusion_matrix(ws.y, pred, model.n_backups)
 
 

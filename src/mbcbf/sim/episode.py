@@ -19,6 +19,7 @@ import numpy as np
 
 from .. import BackupFilter, FilterConfig, Supervisor, barrier
 from ..filter import FALLBACKS  # noqa: F401  (FilterResult.fallback values counted as fallbacks; re-exported)
+from ..geometry import wrap_angle
 from .config import BlockedConfig, DriverParams, LabelConfig, SimConfig
 from .drivers import make_driver
 from .labels import hindsight_label
@@ -195,7 +196,7 @@ def blocked_mask(t, states, u_des, label=None, config: Optional[BlockedConfig] =
     i = np.minimum(np.arange(n), j - 1) if len(ts) > 1 else np.arange(n)
     span = np.maximum(ts[j] - ts[i], 1e-9)
     speed = np.hypot(xs[j, 0] - xs[i, 0], xs[j, 1] - xs[i, 1]) / span
-    yaw_rate = np.abs((xs[j, 2] - xs[i, 2] + np.pi) % (2 * np.pi) - np.pi) / span
+    yaw_rate = np.abs(wrap_angle(xs[j, 2] - xs[i, 2])) / span
     u_des = np.asarray(u_des, dtype=float).reshape(-1, 2)
     still = speed < c.speed_max
     mask = still & ((np.abs(u_des[:, 0]) >= c.v_des_min) | ((np.abs(u_des[:, 1]) >= c.w_des_min)
