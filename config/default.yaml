@@ -28,3 +28,4 @@ filter:
   unblock_margin: 0.2     # switch only to a backup whose progress share is larger by at least this
   unblock_hold: 1.0       # keep the backup the law chose this long against other requests (no chatter) [s]
   unblock_assist_gain: 2.5  # no backup helps: steer along the edge of the obstacle the driver heads into [1/s]; 0 off
+  unblock_assist_outward: 0.1  # the assist's direction: the edge's tangent plus this much of its outward normal

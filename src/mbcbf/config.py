@@ -55,6 +55,7 @@ class FilterConfig(FromDict):
     unblock_margin: float = 0.2  # switch only to a backup whose progress share is larger by this
     unblock_hold: float = 1.0  # keep a backup chosen by the law this long against other requests [s]
     unblock_assist_gain: float = 2.5  # steering assist along the obstacle's edge when no backup helps [1/s]; 0 off
+    unblock_assist_outward: float = 0.1  # the assist steers along the edge plus this much of the outward normal
 
     def __post_init__(self):
         for name in ("v_max", "w_max", "eps", "horizon", "alpha", "alpha_b", "osqp_eps", "osqp_eps_refine"):
@@ -77,7 +78,7 @@ class FilterConfig(FromDict):
         if not isinstance(self.unblock, bool):
             raise TypeError(f"unblock must be true or false; got {self.unblock!r}")
         for name in ("unblock_horizon", "unblock_v_min", "unblock_w_min", "unblock_heading_scale", "unblock_progress",
-                     "unblock_margin", "unblock_hold", "unblock_assist_gain"):
+                     "unblock_margin", "unblock_hold", "unblock_assist_gain", "unblock_assist_outward"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise ValueError(f"{name} must be a finite number; got {value!r}")

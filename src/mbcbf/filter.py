@@ -298,7 +298,7 @@ class BackupFilter:
         tangent = np.array([-n[1], n[0]])
         if float(np.dot(tangent, travel)) < 0.0:
             tangent = -tangent
-        direction = tangent + 0.1 * n  # along the edge, a little outward
+        direction = tangent + self.config.unblock_assist_outward * n  # along the edge, a little outward
         heading = math.atan2(direction[1], direction[0]) + (math.pi if u_des[0] < 0 else 0.0)
         err = wrap_angle(heading - x[2])
         w = float(np.clip(self.config.unblock_assist_gain * err, -self.config.w_max, self.config.w_max))
