@@ -20,7 +20,13 @@ dataset:
                           # sees how a maneuver began, e.g. the U-turn before driving back to stop near the cone,
                           # at the same LSTM cost per step)
   stride: 1               # feature steps between the ends of consecutive windows
-  latency: 0.1            # labels are shifted back in time by this much [s] (paper: covers the QP's solve time)
+  latency: 0.0            # labels are shifted back in time by this much [s] on top of the next-step label (the
+                          # window ending at t is labelled with the backup chosen at t + 1/rate). The paper shifts
+                          # them to cover the time until the QP has solved for the new backup; here that is the
+                          # LSTM step (~0.5 ms), the wait for the next 50 Hz odometry message (<= 20 ms) and the
+                          # filter's step (p99 5.5 ms, `python -m mbcbf.ros.bench`): under 0.03 s, less than the
+                          # 0.1 s the next-step label already looks ahead. 0.1 (used before 2026-12-14) labelled
+                          # 0.2 s ahead: windows that no driver's motion could explain yet
   val_fraction: 0.2       # fraction of the EPISODES held out for validation (split by episode, never by window)
   seed: 0                 # seed of that split
   min_val_episodes: 5     # fewer validation episodes than this -> a warning (its accuracy says little)
@@ -48,7 +54,7 @@ training:
   patience: 6             # early stopping: stop after this many epochs without a lower validation loss (0: off);
                           # the weights of the best epoch are kept either way
   input_noise: 0.0        # std of Gaussian noise added to every normalised training feature (0.1 and 0.25 were tried
-                          # for the noisy-delay family: no gain, see /work/notes/issue-10.md)
+                          # for the noisy-delay family: no gain on the held-out families)
   mirror: true            # flip each training window in y (y, theta, ydot, thetadot, w_des negated) with
                           # probability 1/2 each epoch: the mirror is an exact symmetry of the task and its labels
 

@@ -98,3 +98,46 @@ def test_normalisation_and_save_load(tmp_path):
     back = WindowSet.load(tmp_path / "w.npz")
     np.testing.assert_array_equal(back.X, ws.X)
     assert back.episodes == ["a", "b"] and back.info == ws.info
+
+
+def test_label_latency_is_recorded_and_a_mismatch_is_never_silent(tmp_path, capsys):
+    """Data sets say which label latency they were made with: training refuses labels made with another
+    latency than its config (the model would record a convention its labels do not have); eval says so."""
+    from dataclasses import replace
+
+    from mbcbf.cli import main
+    from mbcbf.intention import pipeline
+    from mbcbf.intention.model import save_model
+    from mbcbf.intention.train import train
+
+    cfg = pipeline.load_config()
+    eps = [_episode(f"e{i}", 40, labels=(np.arange(40) >= 20 + i).astype(int)) for i in range(10)]
+    lat1 = replace(cfg, dataset=replace(cfg.dataset, rate=20.0, latency=0.1))
+    ws = make_windows(eps, lat1.dataset)
+    ws.info = {"source": "test", **pipeline._made_with(lat1)}
+    assert pipeline.label_latency(ws) == pytest.approx(0.1)
+    assert pipeline.check_latency(0.1, ws) is None and "0.1 s" in pipeline.check_latency(0.0, ws)
+    old = ws.subset(np.ones(len(ws), bool))
+    old.info = {"source": "test"}  # made before the latency was recorded: nothing to compare
+    assert pipeline.label_latency(old) is None and pipeline.check_latency(0.0, old) is None
+    lat0 = replace(lat1, dataset=replace(lat1.dataset, latency=0.0))
+    with pytest.raises(ValueError, match="latency 0.1 s.*says 0 s"):
+        pipeline.fit(ws, lat0)
+    other = make_windows(eps, lat0.dataset)
+    other.info = {"source": "test", **pipeline._made_with(lat0)}
+    with pytest.raises(ValueError, match="different latencies"):
+        pipeline.label_latency(WindowSet.concat([ws, other]))
+    # eval of a latency-0 model on latency-0.1 labels: it runs, and warns
+    tr, va = split_by_episode(other, 0.2, min_val_episodes=0)
+    model, _ = train(tr, va, training=replace(cfg.training, epochs=1), dataset=lat0.dataset, feat=cfg.features,
+                     progress=False)
+    save_model(model, str(tmp_path / "m.pt"))
+    ws.save(str(tmp_path / "lat1.npz"))
+    capsys.readouterr()
+    assert main(["intent", "eval", "--model", str(tmp_path / "m.pt"), "--data", str(tmp_path / "lat1.npz")]) == 0
+    err = capsys.readouterr().err
+    assert "warning" in err and "latency 0.1 s" in err and "says 0 s" in err
+    other.save(str(tmp_path / "lat0.npz"))
+    assert main(["intent", "eval", "--model", str(tmp_path / "m.pt"), "--data", str(tmp_path / "lat0.npz")]) == 0
+    assert "latency" not in capsys.readouterr().err
+

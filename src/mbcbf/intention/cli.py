@@ -113,7 +113,7 @@ def cmd_train(args) -> int:
 def cmd_eval(args) -> int:
     from .dataset import WindowSet
     from .model import ModelLoadError, load_model, save_model
-    from .pipeline import card_with_section, check_compatible, family_report, held_out, report
+    from .pipeline import card_with_section, check_compatible, check_latency, family_report, held_out, report
 
     try:
         model = load_model(args.model, threads=args.threads)
@@ -126,6 +126,14 @@ def cmd_eval(args) -> int:
     except ValueError as exc:
         print(f"mbcbf intent eval: {args.data}: {exc}", file=sys.stderr)
         return 2
+    try:
+        differs = check_latency(model.dataset.latency, ws)
+    except ValueError as exc:
+        print(f"mbcbf intent eval: {args.data}: {exc}", file=sys.stderr)
+        return 2
+    if differs:  # allowed (e.g. to compare label conventions), but never silently
+        print(f"mbcbf intent eval: warning: {args.data}: {differs}; the accuracy is under the data's labels",
+              file=sys.stderr)
     if args.split == "val":
         ws = held_out(ws, model)
     print(f"{args.model} on {args.data} ({args.split})")

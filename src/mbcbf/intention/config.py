@@ -63,7 +63,7 @@ class DatasetConfig(_Section):
     rate: float = 20.0  # feature rate [Hz] (the paper's; config/intention.yaml and the shipped model use 10)
     window: int = 15  # H + 1 steps per window (0.75 s at 20 Hz)
     stride: int = 1  # steps between the ends of consecutive windows
-    latency: float = 0.1  # labels are shifted back in time by this much [s]
+    latency: float = 0.0  # labels are shifted back in time by this much [s] (beyond the next-step label)
     val_fraction: float = 0.2  # fraction of EPISODES held out for validation
     seed: int = 0  # seed of the episode split
     min_val_episodes: int = 5  # fewer validation episodes than this -> a warning (the accuracy is not worth much)

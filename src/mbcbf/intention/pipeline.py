@@ -24,7 +24,28 @@ def _bar(total: int, desc: str, progress: bool):
 
 
 def _made_with(cfg: IntentConfig) -> Dict:
-    return {"features": cfg.features.to_dict(), "rate": cfg.dataset.rate, "window": cfg.dataset.window}
+    return {"features": cfg.features.to_dict(), "rate": cfg.dataset.rate, "window": cfg.dataset.window,
+            "latency": cfg.dataset.latency}
+
+
+def label_latency(ws: WindowSet) -> Optional[float]:
+    """The label latency [s] ws's labels were made with; None for sets made before it was recorded.
+
+    ValueError for joined sets whose parts disagree (their labels mean different things)."""
+    parts = ws.info.get("parts") or [ws.info]
+    found = {float(p["latency"]) for p in parts if "latency" in p}
+    if len(found) > 1:
+        raise ValueError(f"the joined data sets were labelled with different latencies {sorted(found)} s")
+    return found.pop() if found else None
+
+
+def check_latency(cfg_latency: float, ws: WindowSet) -> Optional[str]:
+    """None when ws's labels were made with ``cfg_latency`` (or do not say), else what differs."""
+    made = label_latency(ws)
+    if made is None or abs(made - cfg_latency) < 1e-9:
+        return None
+    return (f"the labels were made with latency {made:g} s, the model's config says {cfg_latency:g} s "
+            "(dataset.latency)")
 
 
 def check_compatible(model: IntentModel, ws: WindowSet) -> None:
@@ -83,7 +104,13 @@ def fit(ws: WindowSet, cfg: IntentConfig, progress: bool = False, meta: Optional
     """Train on ws (cfg.model, cfg.training): (model, history, train, val).
 
     Validation is ``val`` when given (a separate data set), else a split of ws by episode (cfg.dataset).
+    ValueError when a set's labels were made with another latency than cfg.dataset's (the model would
+    record a latency its labels do not have).
     """
+    for part in (ws, val) if val is not None else (ws,):
+        bad = check_latency(cfg.dataset.latency, part)
+        if bad:
+            raise ValueError(f"{bad}; rebuild the data set with this config (mbcbf intent dataset --config ...)")
     if val is not None:
         tr, va = ws, val
         n_val = len(np.unique(val.episode))
@@ -238,7 +265,8 @@ def model_card(model: IntentModel, val: WindowSet, hist: History, commands: Sequ
         f"{c.layers} x {c.hidden} LSTM (dropout {c.lstm_dropout}), decoder {list(c.decoder)} ReLU (dropout "
         f"{c.decoder_dropout}), {model.n_backups} sigmoid rewards. Features: frame `{model.features.frame}` (obstacle "
         f"point `{model.features.obstacle_point}`), goal horizon {model.features.goal_horizon} s; windows of "
-        f"{model.window} steps at {d.rate:g} Hz, label latency {d.latency} s. Constant in the training data, so "
+        f"{model.window} steps at {d.rate:g} Hz, each labelled with the backup chosen at the next step, label latency "
+        f"{d.latency} s on top. Constant in the training data, so "
         f"masked (they normalise to 0 whatever a robot reports): {dead or 'none'}.",
         "",
         "## Data",
