@@ -27,5 +27,13 @@ filter:
   unblock_progress: 0.5   # a backup blocks when its input makes less than this share of the driver's progress
   unblock_margin: 0.2     # switch only to a backup whose progress share is larger by at least this
   unblock_hold: 1.0       # keep the backup the law chose this long against other requests (no chatter) [s]
-  unblock_assist_gain: 2.5  # no backup helps: steer along the edge of the obstacle the driver heads into [1/s]; 0 off
-  unblock_assist_outward: 0.1  # the assist's direction: the edge's tangent plus this much of its outward normal
+  unblock_assist_gain: 2.5  # no backup helps: steer round the obstacle the driver heads into [1/s]; 0 off. The way
+                            # round is the one the robot already heads (kept while the assist is on)
+  unblock_assist_outward: 0.1  # the assist's direction: plus this much of the obstacle's outward normal
+  unblock_assist_clearance: 0.05  # the assist's path keeps this far off the edge: a standing obstacle seen from outside
+                                 # this ring is passed on the line that touches it; within it the direction turns
+                                 # outward from the edge's tangent (45 deg at the edge), so h keeps a margin [m]
+  unblock_assist_hold: 1.0  # once on, the assist stays on (same side round) while the driver still heads into the
+                            # obstacle, until this long after its last step, blocked or not [s]
+  unblock_assist_weight: [1.0, 1.0]  # the assist's QP objective diag(w_v, w_w): unlike input_weight it keeps the
+                                     # assist's turn rather than trade it for a little speed

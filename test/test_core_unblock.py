@@ -109,7 +109,10 @@ def test_hold_their_line_closed_loop_is_safe_and_reaches_the_goal(filt):
                                       ({"input_weight": (1.0,)}, "input_weight"),
                                       ({"unblock": 1}, "unblock"),
                                       ({"unblock_horizon": 0.0}, "unblock_horizon"),
-                                      ({"unblock_margin": -0.1}, "unblock_margin")])
+                                      ({"unblock_margin": -0.1}, "unblock_margin"),
+                                      ({"unblock_assist_clearance": 0.0}, "unblock_assist_clearance"),
+                                      ({"unblock_assist_hold": -1.0}, "unblock_assist_hold"),
+                                      ({"unblock_assist_weight": (1.0, 0.0)}, "unblock_assist_weight")])
 def test_bad_unblock_config_raises(kw, match):
     with pytest.raises((ValueError, TypeError), match=match):
         FilterConfig(**kw)
@@ -160,3 +163,39 @@ def test_steering_assist_turns_a_robot_pressed_against_the_cone(filt):
         x = nxt
         h_min = min(h_min, min(math.hypot(x[0] - o.x, x[1] - o.y) - o.radius for o in obs))
     assert h_min >= 0.0 and path > 0.5  # round the edge, not pressed against it
+
+
+def test_a_slow_driver_steering_into_the_cone_is_taken_round_it(filt):
+    """A go-to-goal driver at 0.5 m/s heading for a goal behind the cone (family slow-into-cone, scenario 0).
+    At the edge its pure pursuit asks v ~ 0.25-0.4 with a full turn into the cone.  Before the fix, every step
+    with |v_des| < unblock_v_min counted the heading as progress, so the driver's turn into the cone was not
+    'blocked' and undid the assist's turn: the robot rocked at the edge (oracle 55 % of the run blocked, goal
+    not reached).  Now the assist, once on, stays on (same side round) while the driver heads into the cone."""
+    from mbcbf import Obstacle
+    from mbcbf.model import unicycle_step
+    from mbcbf.sim import Scenario
+
+    obs = [Obstacle(3.0988, -0.0711, radius=0.5290)]
+    # at the edge (h ~ 0.03), facing along it; the driver asks 0.34 m/s and a full turn into the cone: blocked
+    x = np.array([2.54, -0.04, 1.29])
+    sup = Supervisor(filt, initial=1)
+    first = sup.step(x, [0.34, -1.5], obs, 0, t=0.0)
+    assert first.unblocked == "assist" and first.u[1] > 0.0  # turned along the edge, not into the cone
+    x = unicycle_step(x, first.u, 0.02)
+    # the next step the driver has slowed to 0.25 m/s (< unblock_v_min) and still turns into the cone: on its own
+    # that step does not block (turning counts as progress), so the law alone would let the robot turn in ...
+    plain = filt.filter(x, [0.25, -1.5], obs, 1)  # k_b1, the backup in use there in the closed loop
+    assert plain.backup == 1 and not filt.blocks(x, plain) and filt.unblock(x, plain, obs) is None and plain.u[1] < 0.0
+    # ... but the assist is still on: the robot keeps turning along the edge, with a C_E-holding backup's QP
+    second = sup.step(x, [0.25, -1.5], obs, 0, t=0.02)
+    assert second.unblocked == "assist" and second.u[1] > 0.0 and second.backups[second.backup].in_ce
+    d = second.backups[second.backup]
+    assert np.all(d.G @ second.u >= d.b - 1e-7 * (1 + np.abs(d.b)))  # exactly that backup's BCBF constraints
+    # closed loop: the oracle (k_b0 requested throughout) now takes the slow driver round, h >= 0 throughout
+    sc = Scenario(start=(0.0, 0.0, 0.0), obstacles=obs, goal=(6.1488, 0.4547), duration=25.0,
+                  driver={"intention": "go-to-goal", "speed": 0.5})
+    ep = run_episode(sc, selector="oracle", seed=0, filt=filt)
+    m = ep.metrics()
+    assert ep.reached_goal and ep.min_h >= 0.0, m
+    assert m["blocked_share"] <= 0.05 and m["blocked_longest"] <= 2.0, m
+    assert np.all(np.abs(ep.u) <= [1.0 + 1e-9, 1.5 + 1e-9])

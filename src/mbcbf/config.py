@@ -56,6 +56,9 @@ class FilterConfig(FromDict):
     unblock_hold: float = 1.0  # keep a backup chosen by the law this long against other requests [s]
     unblock_assist_gain: float = 2.5  # steering assist along the obstacle's edge when no backup helps [1/s]; 0 off
     unblock_assist_outward: float = 0.1  # the assist steers along the edge plus this much of the outward normal
+    unblock_assist_clearance: float = 0.05  # the assist's path keeps this far off the edge [m]
+    unblock_assist_hold: float = 1.0  # the assist stays on (its side too) this long after its last step [s]
+    unblock_assist_weight: Tuple[float, float] = (1.0, 1.0)  # the assist's QP objective diag(w_v, w_w)
 
     def __post_init__(self):
         for name in ("v_max", "w_max", "eps", "horizon", "alpha", "alpha_b", "osqp_eps", "osqp_eps_refine"):
@@ -75,15 +78,27 @@ class FilterConfig(FromDict):
         if len(weight) != 2 or not all(math.isfinite(w) and w > 0 for w in weight):
             raise ValueError(f"input_weight must be 2 finite numbers > 0; got {self.input_weight!r}")
         object.__setattr__(self, "input_weight", weight)
+        try:
+            weight = tuple(float(w) for w in self.unblock_assist_weight)
+        except (TypeError, ValueError):
+            raise ValueError(f"unblock_assist_weight must be 2 numbers [w_v, w_w]; got {self.unblock_assist_weight!r}"
+                             ) from None
+        if len(weight) != 2 or not all(math.isfinite(w) and w > 0 for w in weight):
+            raise ValueError(f"unblock_assist_weight must be 2 finite numbers > 0; got {self.unblock_assist_weight!r}")
+        object.__setattr__(self, "unblock_assist_weight", weight)
         if not isinstance(self.unblock, bool):
             raise TypeError(f"unblock must be true or false; got {self.unblock!r}")
         for name in ("unblock_horizon", "unblock_v_min", "unblock_w_min", "unblock_heading_scale", "unblock_progress",
-                     "unblock_margin", "unblock_hold", "unblock_assist_gain", "unblock_assist_outward"):
+                     "unblock_margin", "unblock_hold", "unblock_assist_gain", "unblock_assist_outward",
+                     "unblock_assist_hold"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise ValueError(f"{name} must be a finite number; got {value!r}")
             if value < 0 or (name == "unblock_horizon" and value == 0):
                 raise ValueError(f"{name} must be {'> 0' if name == 'unblock_horizon' else '>= 0'}; got {value!r}")
+        value = self.unblock_assist_clearance
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not (0 < value < math.inf):
+            raise ValueError(f"unblock_assist_clearance must be finite and > 0; got {value!r}")
         tol = self.membership_tol
         if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not (0 <= tol < math.inf):
             raise ValueError(f"membership_tol must be finite and >= 0; got {tol!r}")

@@ -71,6 +71,7 @@ class FilterResult:
     solve_time: float  # wall time of the step [s]
     backups: List[BackupDiagnostics]
     unblocked: str = ""  # "switch" or "assist" when the anti-blocking law (BackupFilter.unblock) chose u
+    assist_side: int = 0  # the steering assist's way round the obstacle: +1 counter-clockwise, -1 clockwise
 
 
 class BackupFilter:
@@ -136,12 +137,15 @@ class BackupFilter:
         self.backups[index].control(np.append(x, 0.0), obs, self._params, u, du)
         return np.clip(u, -self.u_max, self.u_max)
 
-    def _solve(self, diag: BackupDiagnostics, u_des) -> QPSolution:
-        qp = self._qps.get(diag.index)
+    def _solve(self, diag: BackupDiagnostics, u_des, assist: bool = False) -> QPSolution:
+        """diag's BCBF-QP for u_des; ``assist``: with the steering assist's objective weight
+        (``unblock_assist_weight``) instead of ``input_weight`` -- the same constraints."""
+        key = (diag.index, assist)
+        qp = self._qps.get(key)
         if qp is None:
             c = self.config
-            qp = self._qps[diag.index] = BcbfQP(self.u_max, c.osqp_eps, c.osqp_max_iter, c.osqp_eps_refine,
-                                                c.input_weight)
+            weight = c.unblock_assist_weight if assist else c.input_weight
+            qp = self._qps[key] = BcbfQP(self.u_max, c.osqp_eps, c.osqp_max_iter, c.osqp_eps_refine, weight)
         return qp.solve(diag.G, diag.b, u_des)
 
     # ---------------------------------------------------------------- the step
@@ -218,21 +222,22 @@ class BackupFilter:
         wants = abs(result.u_des[0]) >= c.unblock_v_min or abs(result.u_des[1]) >= c.unblock_w_min
         return wants and self.progress_share(state, result.u, result.u_des) < c.unblock_progress
 
-    def unblock(self, state, result: FilterResult, obstacles: Sequence[Obstacle] = ()) -> Optional[FilterResult]:
+    def unblock(self, state, result: FilterResult, obstacles: Sequence[Obstacle] = (),
+                side: int = 0) -> Optional[FilterResult]:
         """The anti-blocking step: None unless ``result`` blocks the driver (``blocks``); then
 
         1. the result of the other backup whose C_E holds x, whose QP solves and whose input makes
            the most progress toward x_g, provided it makes ``unblock_margin`` more than ``result``;
         2. else, with ``unblock_assist_gain`` > 0 and the driver heading into the nearest obstacle
-           (``obstacles``, at the step's time), the steering assist: the QP of a backup whose C_E
-           holds x is solved for the driver's speed with a turn rate that steers the robot along
-           that obstacle's edge, on the side nearer the driver's heading (``assist_command``) --
-           the robot goes round instead of standing, as a person would steer;
+           (``obstacles``, at the step's time), the steering assist (``assist``): the QP of a backup
+           whose C_E holds x is solved for the driver's speed with a turn rate that steers the robot
+           round that obstacle (``assist_command``; ``side`` as there) -- the robot goes round
+           instead of standing, as a person would steer;
         3. else None.
 
         Only backups whose C_E holds x are candidates and each is solved with its own BCBF-QP, so
         the result is exactly as safe as any supervisor switch (the paper's rule); the assist only
-        moves the QP's target, never its constraints.
+        moves the QP's target and objective weight, never its constraints.
         """
         if not result.feasible or not result.backups or not self.blocks(state, result):
             return None
@@ -243,25 +248,44 @@ class BackupFilter:
         if best is not None and best[0] > share + self.config.unblock_margin:
             _, i, sol = best
             return self._unblocked(t0, sol, u_des, i, result, assisted=False)
-        target = self.assist_command(x, u_des, obstacles) if self.config.unblock_assist_gain > 0 else None
-        if target is None:
+        return self.assist(state, result, obstacles, side)
+
+    def assist(self, state, result: FilterResult, obstacles: Sequence[Obstacle] = (),
+               side: int = 0) -> Optional[FilterResult]:
+        """The steering assist on its own (step 2 of ``unblock``), whether or not ``result`` blocks: None
+        without a feasible result, with the assist off (``unblock_assist_gain`` = 0) or when the driver
+        does not head into the nearest obstacle; else the C_E-holding backup whose QP input for the
+        assist's target (``assist_command``) makes the most progress toward it.  That QP weighs its
+        input by ``unblock_assist_weight``, so that it keeps the assist's turn rather than trading it
+        for a little speed.  The result's ``assist_side`` is the way round it took (the Supervisor
+        keeps it while the assist is on)."""
+        if not result.feasible or not result.backups or self.config.unblock_assist_gain <= 0:
             return None
+        t0 = time.perf_counter() - result.solve_time
+        x, u_des = np.asarray(state, dtype=float), result.u_des
+        found = self._assist_target(x, u_des, obstacles, side)
+        if found is None:
+            return None
+        target, side = found
         # the assist's target is a turn along the edge: its progress counts the heading too, or a backup that
         # creeps on without turning (the robot pressed against the obstacle) would tie with one that turns
-        best = self._most_progress(x, target, result.backups, exclude=None, prefer=result.backup, heading=True)
+        best = self._most_progress(x, target, result.backups, exclude=None, prefer=result.backup, heading=True,
+                                   assist=True)
         if best is None:
             return None
         _, i, sol = best
-        return self._unblocked(t0, sol, u_des, i, result, assisted=True)
+        res = self._unblocked(t0, sol, u_des, i, result, assisted=True)
+        res.assist_side = side
+        return res
 
-    def _most_progress(self, x, u_target, diags, exclude=None, prefer=None, heading=False):
+    def _most_progress(self, x, u_target, diags, exclude=None, prefer=None, heading=False, assist=False):
         """(share, index, QPSolution) of the C_E-holding backup whose QP input for ``u_target`` makes the most
         progress toward u_target's x_g (``prefer`` wins ties within unblock_margin), or None."""
         found = []
         for d in diags:
             if d.index == exclude or not d.in_ce:
                 continue
-            sol = self._solve(d, u_target)
+            sol = self._solve(d, u_target, assist)
             if sol.solved:
                 found.append((self.progress_share(x, sol.u, u_target, heading), d.index, sol))
         if not found:
@@ -278,31 +302,56 @@ class BackupFilter:
         res.unblocked = "assist" if assisted else "switch"
         return res
 
-    def assist_command(self, state, u_des, obstacles: Sequence[Obstacle]) -> Optional[np.ndarray]:
-        """The steering assist's target (v_des, w): w = unblock_assist_gain * (heading error to the edge
-        direction of the nearest obstacle on the side nearer the driver's direction of travel), or None when
-        there is no obstacle or the driver is not heading into the nearest one."""
+    def assist_command(self, state, u_des, obstacles: Sequence[Obstacle], side: int = 0) -> Optional[np.ndarray]:
+        """The steering assist's target (v_des, w), or None when there is no obstacle or the driver is not
+        heading into the nearest one (its intermediate goal x_g lies nearer that obstacle's centre than x).
+
+        w = ``unblock_assist_gain`` * (heading error to the assist's direction round the nearest obstacle),
+        on the side ``side`` (+1 counter-clockwise, -1 clockwise; 0: the way round the robot already heads,
+        forward or, for a reversing driver, backward -- not the driver's momentary turn, which near the
+        centre line is noise and, for a slow driver steering back at the goal, flips the side).  The
+        direction keeps ``unblock_assist_clearance`` off the edge: for a standing obstacle seen from outside
+        that ring it is the line from x that touches the ring (less of a turn away from the driver's goal
+        than the edge's tangent); otherwise the edge's tangent, turned outward within the ring the more the
+        nearer the edge (45 deg at the edge), so that the robot peels off the edge instead of riding it at
+        h ~ 0 (where 50 Hz sampling dipped h a few 1e-5 m below 0); ``unblock_assist_outward`` of the
+        outward normal is added in every case."""
+        found = self._assist_target(np.asarray(state, dtype=float), u_des, obstacles, side)
+        return None if found is None else found[0]
+
+    def _assist_target(self, x, u_des, obstacles, side):
+        """(target, side) of ``assist_command``, or None."""
         if not obstacles:
             return None
-        x = np.asarray(state, dtype=float)
+        c = self.config
         obs = min(obstacles, key=lambda o: math.hypot(x[0] - o.x, x[1] - o.y) - o.radius)
         n = np.array([x[0] - obs.x, x[1] - obs.y])
         dist = float(np.hypot(n[0], n[1]))
-        g = unicycle_step(x, u_des, self.config.unblock_horizon)
+        g = unicycle_step(x, u_des, c.unblock_horizon)
         travel = g[:2] - x[:2]
         if dist < 1e-9 or float(np.hypot(travel[0], travel[1])) < 1e-9:
             return None
         n /= dist
         if float(np.dot(travel, n)) >= 0.0:  # not heading into it: not this obstacle that blocks
             return None
-        tangent = np.array([-n[1], n[0]])
-        if float(np.dot(tangent, travel)) < 0.0:
-            tangent = -tangent
-        direction = tangent + self.config.unblock_assist_outward * n  # along the edge, a little outward
+        tangent = np.array([-n[1], n[0]])  # counter-clockwise round the obstacle
+        if side == 0:  # the way round the robot already heads (forward or backward, as the driver drives)
+            sign = -1.0 if u_des[0] < 0 else 1.0
+            side = 1 if sign * (tangent[0] * math.cos(x[2]) + tangent[1] * math.sin(x[2])) >= 0.0 else -1
+        tangent = tangent if side > 0 else -tangent
+        ring = obs.radius + c.unblock_assist_clearance
+        if dist > ring and obs.vx == 0.0 and obs.vy == 0.0:
+            # a standing obstacle, seen from outside the ring: the line from x that touches the ring,
+            # asin(ring / dist) off the direction to the centre (a moving one is not passed on a line: along its edge)
+            s = ring / dist
+            direction = math.sqrt(1.0 - s * s) * (-n) + s * tangent
+        else:  # along the edge, turned outward the more the nearer the edge within the ring (45 deg at the edge)
+            direction = tangent + max(0.0, ring - dist) / c.unblock_assist_clearance * n
+        direction = direction + c.unblock_assist_outward * n
         heading = math.atan2(direction[1], direction[0]) + (math.pi if u_des[0] < 0 else 0.0)
         err = wrap_angle(heading - x[2])
-        w = float(np.clip(self.config.unblock_assist_gain * err, -self.config.w_max, self.config.w_max))
-        return np.array([float(u_des[0]), w])
+        w = float(np.clip(c.unblock_assist_gain * err, -c.w_max, c.w_max))
+        return np.array([float(u_des[0]), w]), int(side)
 
     def _decide(self, t0, x, u_des, obs, requested, h, diags, order, solved=None):
         for i in order:

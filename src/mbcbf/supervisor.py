@@ -13,7 +13,12 @@ holds x and whose QP input makes the most progress, if it makes ``unblock_margin
 requested (hysteresis: no chatter between a blocking request and the law), unless it blocks in
 turn.  When no backup helps and the driver heads into the nearest obstacle, the steering assist
 solves a C_E-holding backup's QP for the driver's speed with a turn rate along the obstacle's edge,
-so the robot goes round instead of standing (``unblock_assist_gain``; 0 turns it off).  A request
+so the robot goes round instead of standing (``unblock_assist_gain``; 0 turns it off).  Once on,
+the assist stays on -- and keeps its way round -- while the driver still heads into the obstacle,
+until ``unblock_assist_hold`` seconds after its last step, and goes first on those steps, blocked
+or not: a slow driver (|v_des| < ``unblock_v_min``) who steers back into the obstacle is not
+"blocked" on such a step (turning counts as progress), and taking its turn undid the assist's, so
+the robot rocked at the edge (family slow-into-cone).  A request
 for a blocking backup therefore never locks the robot in; the constraints are the BCBF constraints
 of the backup used, as for every switch.  ``Supervisor(filt, unblock=False)`` turns the law off
 (the single-backup baselines of ``mbcbf eval``).
@@ -44,6 +49,8 @@ class Supervisor:
         self.unblock = filt.config.unblock if unblock is None else bool(unblock)
         self.unblocks = 0  # switches made by the anti-blocking law
         self._hold_until = -math.inf
+        self._assist_until = -math.inf  # the steering assist stays on until then, while the driver heads in
+        self._assist_side = 0  # its way round (FilterResult.assist_side) while it is on
 
     def step(self, state, u_des, obstacles: Sequence[Obstacle],
              request: Optional[Union[int, str]] = None, t: Optional[float] = None) -> FilterResult:
@@ -56,7 +63,18 @@ class Supervisor:
             target = self.active if request is None or request == LEAST_INTERVENTION or held else request
             res = self.filter.filter(state, u_des, obstacles, target, prefer=self.active)
         if self.unblock:
-            alt = self.filter.unblock(state, res, obstacles)
+            # while the assist is on it goes first, blocked or not: a slow driver who steers back into the obstacle
+            # is not blocked on that step (it only turns), and taking its turn (or a switch to a backup that
+            # takes it) undid the assist's, so the robot rocked at the edge
+            alt = self.filter.assist(state, res, obstacles, side=self._assist_side) \
+                if now < self._assist_until else None
+            if alt is None:
+                alt = self.filter.unblock(state, res, obstacles)
+            if alt is not None and alt.unblocked == "assist":
+                self._assist_until = now + self.filter.config.unblock_assist_hold
+                self._assist_side = alt.assist_side
+            elif alt is None:
+                self._assist_until = -math.inf  # the driver no longer heads into the obstacle: the assist is off
             if alt is not None:
                 res = alt
                 self.unblocks += 1

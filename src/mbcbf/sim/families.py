@@ -15,6 +15,8 @@ small-clearance    goes straight for a goal whose line grazes the obstacle's edg
                    (0.02-0.25 m clearance)
 reversed           starts facing away (theta = pi +- 0.6) with the obstacle between     yes
                    it and the goal; turns and passes
+slow-into-cone     a slow driver (0.5 m/s) heads straight for a goal behind an obstacle   yes
+                   and leaves the obstacle to the filter
 moving             crosses the path of an obstacle moving at 0.2-0.5 m/s               yes
 two-obstacles      slaloms past two obstacles                                          yes
 stop-near          drives up to the obstacle and stops in front of it (label k_b1)       no
@@ -83,6 +85,16 @@ def reversed_start(rng, duration):
                     name="reversed", driver={"intention": intention})
 
 
+def slow_into_cone(rng, duration):
+    u = rng.uniform
+    d, r = u(3.0, 4.5), u(0.5, 0.8)
+    obstacle = Obstacle(d, u(-0.3, 0.3), radius=r)
+    goal = (2.0 * d + u(-0.5, 0.5), u(-0.5, 0.5))
+    driver = {"intention": "go-to-goal", "speed": 0.5}
+    return Scenario(start=(0.0, 0.0, u(-0.1, 0.1)), obstacles=[obstacle], goal=goal, duration=duration,
+                    name="slow-into-cone", driver=driver)
+
+
 def _kind(kind: str, name: str) -> Maker:
     def make(rng, duration):
         sc = random_scenario(rng, duration=duration, kind=kind)
@@ -96,6 +108,7 @@ FAMILIES: Dict[str, Maker] = {
     "steer-late": steer_late,
     "small-clearance": small_clearance,
     "reversed": reversed_start,
+    "slow-into-cone": slow_into_cone,
     "moving": _kind("moving-obstacle", "moving"),
     "two-obstacles": _kind("go-around", "two-obstacles"),
     "stop-near": _kind("approach-and-stop", "stop-near"),
