@@ -71,21 +71,15 @@ class FilterConfig(FromDict):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"{name} must be an integer >= 1; got {value!r}")
-        try:
-            weight = tuple(float(w) for w in self.input_weight)
-        except (TypeError, ValueError):
-            raise ValueError(f"input_weight must be 2 numbers [w_v, w_w]; got {self.input_weight!r}") from None
-        if len(weight) != 2 or not all(math.isfinite(w) and w > 0 for w in weight):
-            raise ValueError(f"input_weight must be 2 finite numbers > 0; got {self.input_weight!r}")
-        object.__setattr__(self, "input_weight", weight)
-        try:
-            weight = tuple(float(w) for w in self.unblock_assist_weight)
-        except (TypeError, ValueError):
-            raise ValueError(f"unblock_assist_weight must be 2 numbers [w_v, w_w]; got {self.unblock_assist_weight!r}"
-                             ) from None
-        if len(weight) != 2 or not all(math.isfinite(w) and w > 0 for w in weight):
-            raise ValueError(f"unblock_assist_weight must be 2 finite numbers > 0; got {self.unblock_assist_weight!r}")
-        object.__setattr__(self, "unblock_assist_weight", weight)
+        for name in ("input_weight", "unblock_assist_weight"):  # QP objectives diag(w_v, w_w)
+            value = getattr(self, name)
+            try:
+                weight = tuple(float(w) for w in value)
+            except (TypeError, ValueError):
+                raise ValueError(f"{name} must be 2 numbers [w_v, w_w]; got {value!r}") from None
+            if len(weight) != 2 or not all(math.isfinite(w) and w > 0 for w in weight):
+                raise ValueError(f"{name} must be 2 finite numbers > 0; got {value!r}")
+            object.__setattr__(self, name, weight)
         if not isinstance(self.unblock, bool):
             raise TypeError(f"unblock must be true or false; got {self.unblock!r}")
         for name in ("unblock_horizon", "unblock_v_min", "unblock_w_min", "unblock_heading_scale", "unblock_progress",
