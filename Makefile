@@ -47,7 +47,7 @@ $(STAMPS)/venv: requirements.txt $(STAMPS)/apt
 catkin: $(STAMPS)/catkin
 $(STAMPS)/catkin: $(STAMPS)/venv CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg)
 	mkdir -p $(WS)/src && ln -sfn $(ROOT) $(WS)/src/mbcbf
-	cd $(WS) && PATH=$(VENV)/bin:$$PATH catkin_make --cmake-args -DPYTHON_EXECUTABLE=$(PY) \
+	cd $(WS) && PATH=$(VENV)/bin:$$PATH catkin_make --force-cmake --cmake-args -DPYTHON_EXECUTABLE=$(PY) \
 	  -DCATKIN_ENABLE_TESTING=OFF > $(ROOT)/build/catkin.log 2>&1 || { tail -40 $(ROOT)/build/catkin.log; exit 1; }
 	@touch $@
 

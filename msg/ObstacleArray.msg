@@ -1,3 +1,4 @@
 # Obstacles seen at header.stamp, in header.frame_id.
 Header header
-mbcbf/Obstacle[] obstacles
+mbcbf/Obstacle[] obstacles   # discs moving at constant velocity
+mbcbf/Segment[] segments     # static line segments (walls, box edges)

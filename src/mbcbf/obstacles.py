@@ -1,4 +1,10 @@
-"""Circular obstacles moving at constant velocity and the barrier h(x) = |p - p_o| - R_o."""
+"""Obstacles: discs moving at constant velocity and static line segments (walls, box edges).
+
+Both are packed into one float array of shape (n_obs, 7) with the columns OX, OY, OVX, OVY, OR, OX2, OY2:
+a disc is the zero-length segment from (x, y) to itself; a segment runs from (OX, OY) to (OX2, OY2) and
+does not move.  R (OR) is the clearance kept from the disc's centre or the segment's line.
+h(x) = min_j dist(p, obstacle_j(t)) - R_j.
+"""
 import math
 from dataclasses import dataclass
 from typing import Sequence
@@ -6,8 +12,10 @@ from typing import Sequence
 import numpy as np
 from numba import njit
 
-# Column layout of the packed obstacle array, shape (n_obs, 5).
-OX, OY, OVX, OVY, OR = range(5)
+# Column layout of the packed obstacle array, shape (n_obs, N_COLS).  A disc has OX2, OY2 = OX, OY.
+OX, OY, OVX, OVY, OR, OX2, OY2 = range(7)
+N_COLS = 7
+MIN_SEGMENT_LENGTH = 1e-3  # [m]: a shorter segment is refused (a zero-length "wall" is a typo, not a disc)
 
 
 @dataclass(frozen=True)
@@ -36,13 +44,50 @@ class Obstacle:
         return {"x": self.x, "y": self.y, "vx": self.vx, "vy": self.vy, "radius": self.radius}
 
 
-def pack(obstacles: Sequence[Obstacle]) -> np.ndarray:
-    """Obstacles as a float array, shape (n_obs, 5): x, y, vx, vy, radius."""
-    arr = np.empty((len(obstacles), 5))
+@dataclass(frozen=True)
+class Segment:
+    """A static line segment from (x1, y1) to (x2, y2) [m], e.g. a wall or a box edge; ``margin`` [m] is the
+    clearance kept from it (as a disc's radius)."""
+
+    x1: float
+    y1: float
+    x2: float
+    y2: float
+    margin: float = 0.0
+
+    def __post_init__(self):
+        for name in ("x1", "y1", "x2", "y2", "margin"):
+            value = getattr(self, name)
+            if not math.isfinite(value):
+                raise ValueError(f"Segment.{name} must be finite; got {value!r}")
+        if self.margin < 0:
+            raise ValueError(f"Segment.margin must be >= 0; got {self.margin!r}")
+        if self.length < MIN_SEGMENT_LENGTH:
+            raise ValueError(f"Segment from ({self.x1}, {self.y1}) to ({self.x2}, {self.y2}) has length "
+                             f"{self.length:.3g} m < {MIN_SEGMENT_LENGTH} m")
+
+    @property
+    def length(self) -> float:
+        return math.hypot(self.x2 - self.x1, self.y2 - self.y1)
+
+    def at(self, t: float) -> "Segment":
+        """The segment after t seconds: it does not move."""
+        return self
+
+    def to_dict(self) -> dict:
+        return {"x1": self.x1, "y1": self.y1, "x2": self.x2, "y2": self.y2, "margin": self.margin}
+
+
+def pack(obstacles: Sequence) -> np.ndarray:
+    """Discs (Obstacle) and segments (Segment) as a float array, shape (n_obs, N_COLS), in the given order."""
+    arr = np.empty((len(obstacles), N_COLS))
     for i, o in enumerate(obstacles):
-        if not isinstance(o, Obstacle):
-            raise TypeError(f"obstacles[{i}] must be an Obstacle; got {type(o).__name__}")
-        arr[i] = (o.x, o.y, o.vx, o.vy, o.radius)
+        if isinstance(o, Obstacle):
+            arr[i] = (o.x, o.y, o.vx, o.vy, o.radius, o.x, o.y)
+        elif isinstance(o, Segment):
+            arr[i] = (o.x1, o.y1, 0.0, 0.0, o.margin, o.x2, o.y2)
+        else:
+            raise TypeError(f"obstacles[{i}] must be an Obstacle or a Segment; got {type(o).__name__}")
     return arr
 
 

@@ -17,9 +17,10 @@ from std_msgs.msg import Float64MultiArray
 
 from mbcbf.msg import BackupRewards, ObstacleArray, SafetyStatus
 from mbcbf.msg import Obstacle as ObstacleMsg
+from mbcbf.msg import Segment as SegmentMsg
 
 from ..geometry import quaternion_from_yaw, yaw_from_quaternion
-from ..obstacles import Obstacle
+from ..obstacles import Obstacle, Segment
 from ..supervisor import LEAST_INTERVENTION
 from .frames import BaseInImu
 from .inputs import InputLimits
@@ -125,18 +126,32 @@ def joy_msg(axes: Sequence[float], buttons: Sequence[int], stamp: rospy.Time) ->
 
 
 # ------------------------------------------------------------------ obstacles
-def obstacles_from_msg(msg: ObstacleArray, limits: InputLimits = InputLimits()) -> Tuple[List[Obstacle], float]:
-    """Core obstacles and the stamp [s] they were seen at; ValueError on NaN/inf or beyond ``limits``."""
-    out = []
+def obstacles_from_msg(msg: ObstacleArray, limits: InputLimits = InputLimits()) -> Tuple[list, float]:
+    """Core obstacles -- the discs (Obstacle), then the segments (Segment) -- and the stamp [s] they were seen
+    at; ValueError on NaN/inf, beyond ``limits``, a radius <= 0 or a segment shorter than MIN_SEGMENT_LENGTH."""
+    out: list = []
     for i, o in enumerate(msg.obstacles):
         _finite(f"obstacle {i}", [o.x, o.y, o.vx, o.vy, o.radius])
         limits.check_obstacle(f"obstacle {i}", o.x, o.y, o.vx, o.vy, o.radius)
         out.append(Obstacle(o.x, o.y, o.vx, o.vy, o.radius))  # ValueError on radius <= 0
+    for i, s in enumerate(msg.segments):
+        _finite(f"segment {i}", [s.x1, s.y1, s.x2, s.y2, s.margin])
+        limits.check_pose(f"segment {i} end 1", s.x1, s.y1)
+        limits.check_pose(f"segment {i} end 2", s.x2, s.y2)
+        if not s.margin <= limits.max_radius:
+            raise ValueError(f"segment {i} margin {s.margin!r} is beyond max_radius {limits.max_radius} m")
+        out.append(Segment(s.x1, s.y1, s.x2, s.y2, s.margin))  # ValueError on zero length or margin < 0
     return out, stamp_or_now(msg.header.stamp)
 
 
-def obstacles_msg(obstacles: Sequence[Obstacle], stamp: rospy.Time, frame_id: str) -> ObstacleArray:
-    msg = ObstacleArray(obstacles=[ObstacleMsg(o.x, o.y, o.vx, o.vy, o.radius) for o in obstacles])
+def obstacles_msg(obstacles: Sequence, stamp: rospy.Time, frame_id: str) -> ObstacleArray:
+    """ObstacleArray of core discs (Obstacle) and segments (Segment), each kept in its own array."""
+    msg = ObstacleArray(
+        obstacles=[ObstacleMsg(o.x, o.y, o.vx, o.vy, o.radius) for o in obstacles if isinstance(o, Obstacle)],
+        segments=[SegmentMsg(o.x1, o.y1, o.x2, o.y2, o.margin) for o in obstacles if isinstance(o, Segment)])
+    unknown = [type(o).__name__ for o in obstacles if not isinstance(o, (Obstacle, Segment))]
+    if unknown:
+        raise TypeError(f"obstacles must be Obstacle or Segment; got {unknown}")
     msg.header.stamp, msg.header.frame_id = stamp, frame_id
     return msg
 
