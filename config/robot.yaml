@@ -1,6 +1,14 @@
 # Robot-side node params, loaded at the root namespace by launch/robot.launch and launch/sim.launch:
 # each top-level key is a node's name, so its entries become that node's private params (~name).
 # The filter's own gains (~filter/...) come from config/default.yaml.
+# One key is no node's: base_in_imu (/base_in_imu), read by every node that reads the odometry.
+
+base_in_imu:                  # pose of base_link in the odometry's child frame (OpenVINS: the IMU), applied by
+                              # mbcbf.ros.frames.base_odometry, the one robot pose of the filter, the intention node,
+                              # the markers, the simulated sensors and the scripted pad;
+                              # `rosrun tf tf_echo imu base_link` on the robot (launch/sim.launch: identity)
+  xyz: [0.0, 0.0, 0.0]        # translation [m]; measure on the GVR-Bot
+  quaternion: [0.0, 0.0, 0.0, 1.0]  # rotation [x, y, z, w] (unit)
 
 safety_filter:                # nodes/safety_filter (mbcbf.ros.safety.LoopConfig)
   rate: 50.0                  # control rate [Hz]; a step runs when odometry arrives, at most this often
@@ -13,12 +21,17 @@ safety_filter:                # nodes/safety_filter (mbcbf.ros.safety.LoopConfig
   initial_backup: 0           # backup active at start (0 turn away, 1 straight away, 2 turn toward + reverse)
   flow_every: 1               # publish the backup flows (nav_msgs/Path) every this many steps (1 = every step)
   frame_id: global            # frame of the odometry, obstacles and flows (OpenVINS' "global")
+  obstacle_sources:           # publishers (callerids) whose ObstacleArrays are taken; the filter keeps the latest
+                              # array of each and uses their union; any other publisher is refused and named in the log
+    - /static_obstacles       # nodes/static_obstacles: the map
+    - /obstacle_tracker       # nodes/obstacle_tracker: the sensed obstacles ('*' alone takes anyone: tests only)
+  required_obstacle_sources: []  # no motion before each of these has sent an array (robot.launch: the one it starts)
+  obstacles_timeout: 0.0      # a source silent this long, or none heard yet -> stop [s]; 0: off (robot.launch: 1.0)
+                              # (an empty array is a source that sees nothing, not a silent one)
+  apply_static_obstacles: true  # add static_obstacles below in the filter itself (robot.launch: false, the map
+                              # publisher carries them)
   static_obstacles:           # always present, in frame_id: the traffic cone; radius includes the robot's buffer
     - {x: 3.0, y: 0.0, vx: 0.0, vy: 0.0, radius: 0.6}
-  base_in_imu:                # pose of base_link in the odometry's child frame (OpenVINS: the IMU), applied before
-                              # the unicycle pose (mbcbf.ros.frames); `rosrun tf tf_echo imu base_link` on the robot
-    xyz: [0.0, 0.0, 0.0]      # translation [m]; measure on the GVR-Bot (identity: the simulated robot)
-    quaternion: [0.0, 0.0, 0.0, 1.0]  # rotation [x, y, z, w] (unit)
   input_limits:               # finite values beyond these are faults: the message is dropped and logged (mbcbf.ros.inputs)
     max_position: 10000.0     # |x|, |y| of the odometry and of an obstacle centre [m]
     max_speed: 20.0           # obstacle speed [m/s]

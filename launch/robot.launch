@@ -23,9 +23,12 @@
     <rosparam command="load" file="$(find mbcbf)/config/default.yaml"/>
     <param name="label_override" value="$(arg label_override)"/>
     <param name="least_intervention" value="$(arg least_intervention)"/>
-    <!-- exactly one publisher of /mbcbf/obstacles (below) carries every obstacle; the filter only subscribes -->
+    <!-- the sources below carry every obstacle (obstacle_sources in robot.yaml); the filter only subscribes,
+         and waits for the one this launch starts -->
     <param name="apply_static_obstacles" value="false"/>
     <param name="obstacles_timeout" value="$(arg obstacles_timeout)"/>
+    <rosparam if="$(eval obstacles == 'yaml')" param="required_obstacle_sources">[/static_obstacles]</rosparam>
+    <rosparam if="$(eval obstacles == 'sensed')" param="required_obstacle_sources">[/obstacle_tracker]</rosparam>
     <remap from="/mbcbf/odom" to="$(arg odom_topic)"/>
   </node>
 

@@ -32,6 +32,9 @@
     <param name="/obstacle_tracker/segmenter/stride" value="2"/>
   </group>
 
+  <!-- the simulated robot's odometry is base_link's own: no lever arm, whatever robot.yaml says for the GVR-Bot -->
+  <rosparam param="/base_in_imu">{xyz: [0.0, 0.0, 0.0], quaternion: [0.0, 0.0, 0.0, 1.0]}</rosparam>
+
   <node pkg="mbcbf" type="sim_robot" name="sim_robot" output="screen">
     <remap from="drive" to="/cmd_vel"/>
     <remap from="odom" to="/mbcbf/odom"/>

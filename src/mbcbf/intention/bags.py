@@ -19,9 +19,16 @@ input means stop) and the latest obstacles moved on to the odometry's time.  Ste
 command and obstacles have both been seen are dropped.  A gap in the odometry longer than
 ``max_gap`` splits the bag into several episodes (named ``<bag>#<k>``).  The odometry twist is
 rotated into the world by runtime.odometry_msg_inputs (mbcbf.geometry.rotate_by_quaternion), the
-node's own conversion; a message it rejects is skipped and counted in a warning.
+node's own conversion, with ``BagTopics.base`` (config/robot.yaml's base_in_imu, the filter's) applied;
+a message it rejects is skipped and counted in a warning.
+
+A recorder killed mid-run (SIGKILL, power loss) leaves a bag without its index (``<name>.bag.active``
+while ``rosbag record`` runs): it cannot be read until ``rosbag reindex`` rebuilds the index from
+the chunks on disk, which recovers every message up to the last chunk written.  Such a bag is
+refused with the exact command to run (:func:`reindex_hint`); nothing is changed behind the user's back.
 """
 import os
+import shlex
 import warnings
 from dataclasses import dataclass
 from typing import Any, Dict, List, Sequence, Tuple
@@ -29,6 +36,7 @@ from typing import Any, Dict, List, Sequence, Tuple
 import numpy as np
 
 from ..obstacles import Obstacle
+from ..ros.frames import IDENTITY, BaseInImu
 from .config import DatasetConfig, FeatureConfig
 from .dataset import NO_LABEL, Episode, labels_from_presses
 from .features import N_FEATURES
@@ -46,11 +54,24 @@ class BagTopics:
     status: str = "/mbcbf/safety_status"
     cmd_timeout: float = 0.5  # [s]
     max_gap: float = 1.0  # [s]
+    base: BaseInImu = IDENTITY  # base_link in the odometry's child frame (config/robot.yaml base_in_imu)
 
 
-def _value(key: str, msg):
+def reindex_hint(path: str) -> str:
+    """What to run to make the unindexed bag ``path`` readable (a recorder killed before it closed it)."""
+    q = shlex.quote(path)
+    if path.endswith(".bag.active"):
+        done = shlex.quote(path[:-len(".active")])
+        return (f"bag {path!r} has no index: its recorder was killed before closing it.  Recover the messages up "
+                f"to its last chunk with:  rosbag reindex {q} && mv {q} {done}   then pass {done}")
+    return (f"bag {path!r} has no index: its recorder was killed before closing it.  Recover the messages up to "
+            f"its last chunk with:  rosbag reindex {q}   (the original is kept as "
+            f"{shlex.quote(os.path.splitext(path)[0] + '.orig.bag')}), then pass {q} again")
+
+
+def _value(key: str, msg, topics: BagTopics):
     if key == "odom":
-        return odometry_msg_inputs(msg)
+        return odometry_msg_inputs(msg, topics.base)
     if key == "cmd":
         u = np.array([msg.linear.x, msg.angular.z], dtype=float)
         if not np.all(np.isfinite(u)):
@@ -74,12 +95,14 @@ def read_events(path: str, topics: BagTopics = BagTopics()) -> Tuple[List[Event]
     rejected = 0
     try:
         bag = rosbag.Bag(path)
+    except rosbag.ROSBagUnindexedException as exc:
+        raise ValueError(reindex_hint(path)) from exc
     except Exception as exc:  # rosbag raises ROSBagException, IOError, ...
         raise ValueError(f"cannot open bag {path!r}: {exc}") from exc
     with bag:
         for topic, msg, stamp in bag.read_messages(topics=list(names)):
             try:
-                events.append((stamp.to_sec(), names[topic], _value(names[topic], msg)))
+                events.append((stamp.to_sec(), names[topic], _value(names[topic], msg, topics)))
             except ValueError:
                 rejected += 1
     events.sort(key=lambda e: (e[0], e[1] == "odom"))  # stable: bag order within a time, odometry last

@@ -15,6 +15,8 @@ import time
 
 from .config import DEFAULT_CONFIG
 
+ROBOT_CONFIG = os.path.join(os.path.dirname(DEFAULT_CONFIG), "robot.yaml")  # base_in_imu for --source bags
+
 
 def _command() -> str:
     return "mbcbf " + " ".join(shlex.quote(a) for a in sys.argv[1:])
@@ -40,6 +42,16 @@ def _cfg(args):
     return cfg
 
 
+def _base_in_imu(args):
+    """The base_in_imu of --robot-config (config/robot.yaml): the pose the filter used on the robot."""
+    import yaml
+
+    from ..ros.params import base_in_imu
+
+    with open(args.robot_config) as f:
+        return base_in_imu((yaml.safe_load(f) or {}).get("base_in_imu"))
+
+
 def cmd_dataset(args) -> int:
     import numpy as np
 
@@ -59,8 +71,12 @@ def cmd_dataset(args) -> int:
 
         topics = BagTopics(**{k: v for k, v in (("odom", args.odom_topic), ("cmd", args.cmd_topic),
                                                 ("label", args.label_topic), ("obstacles", args.obstacles_topic),
-                                                ("status", args.status_topic)) if v})
-        ws = bag_windows(args.bags, cfg, topics)
+                                                ("status", args.status_topic)) if v}, base=_base_in_imu(args))
+        try:
+            ws = bag_windows(args.bags, cfg, topics)
+        except ValueError as exc:  # an unreadable bag (e.g. unindexed: the command that recovers it)
+            print(f"mbcbf intent dataset: {exc}", file=sys.stderr)
+            return 2
     ws.info["command"] = _command()
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     ws.save(args.out)
@@ -177,6 +193,8 @@ def register(subparsers) -> None:
                    help="synthetic labels (default: config simdata.labels)")
     for name in ("odom", "cmd", "label", "obstacles", "status"):
         d.add_argument(f"--{name}-topic", help=f"bag topic of the {name} messages")
+    d.add_argument("--robot-config", default=ROBOT_CONFIG,
+                   help="YAML whose base_in_imu is applied to the bags' odometry, as the filter did (default: %(default)s)")
     d.set_defaults(func=cmd_dataset)
 
     t = sub.add_parser("train", help="train the LSTM-DNN on a dataset (split by episode, or --val-data)")

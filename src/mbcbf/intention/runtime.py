@@ -11,8 +11,8 @@ The inputs are those of a robot:
 
 - odometry as nav_msgs/Odometry carries it: position (3,), orientation quaternion (fields x, y, z,
   w) and the twist (linear (3,), angular (3,)) in the child (body) frame.  :func:`odometry_inputs`
-  rotates the twist into the world with mbcbf.geometry.rotate_by_quaternion (one function for the
-  node, the bags and the simulator).  The simulator reports what its odometry would: the true
+  turns them into base_link's pose and world velocity with the filter's own function
+  (mbcbf.ros.frames.BaseInImu, base_in_imu applied), for the node, the bags and the simulator.  The simulator reports what its odometry would: the true
   state's pose and the velocity the robot holds (the last safe command, as nodes/sim_robot's
   twist), through :func:`sim_odometry`, which builds the same quaternion the ROS robot publishes;
 - the driver's command u_des with its time; one older than ``cmd_timeout`` counts as zero (stale
@@ -31,8 +31,9 @@ from typing import List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from ..geometry import quaternion_from_yaw, rotate_by_quaternion, yaw_from_quaternion
+from ..geometry import quaternion_from_yaw
 from ..obstacles import Obstacle
+from ..ros.frames import IDENTITY, BaseInImu, base_odometry
 from .config import FeatureConfig, PredictorConfig
 from .features import features
 from .model import IntentModel
@@ -43,26 +44,21 @@ GRID_TOL = 1e-6  # [s] a step this close before the grid point counts as on it (
 Request = Union[int, str]  # a backup index (the estimator requests kappa)
 
 
-def odometry_inputs(position, orientation, linear, angular) -> Tuple[np.ndarray, np.ndarray]:
-    """(pose [x, y, z, theta] (4,), world velocity [xdot, ydot, zdot, thetadot] (4,)) of one odometry reading.
+def odometry_inputs(position, orientation, linear, angular, base: BaseInImu = IDENTITY
+                    ) -> Tuple[np.ndarray, np.ndarray]:
+    """(pose [x, y, z, theta] (4,), world velocity [xdot, ydot, zdot, thetadot] (4,)) of base_link.
 
     position (3,); orientation: a quaternion with fields x, y, z, w; linear, angular (3,): the twist
-    in the body frame.  ValueError on a zero or non-finite quaternion or non-finite numbers.
+    in the body (child) frame; ``base``: the pose of base_link in that frame (mbcbf.ros.frames, the
+    filter's own conversion).  ValueError on a zero or non-finite quaternion or non-finite numbers.
     """
-    lin = rotate_by_quaternion(orientation, linear)
-    ang = rotate_by_quaternion(orientation, angular)
-    pose = np.array([float(position[0]), float(position[1]), float(position[2]), yaw_from_quaternion(orientation)])
-    vel = np.array([lin[0], lin[1], lin[2], ang[2]])
-    if not (np.all(np.isfinite(pose)) and np.all(np.isfinite(vel))):
-        raise ValueError(f"odometry has NaN/inf: pose {pose.tolist()}, velocity {vel.tolist()}")
-    return pose, vel
+    return base.odometry(position, orientation, linear, angular)
 
 
-def odometry_msg_inputs(msg) -> Tuple[np.ndarray, np.ndarray]:
-    """odometry_inputs of a nav_msgs/Odometry (any object laid out like one; no ROS import)."""
-    p, t = msg.pose.pose.position, msg.twist.twist
-    return odometry_inputs((p.x, p.y, p.z), msg.pose.pose.orientation, (t.linear.x, t.linear.y, t.linear.z),
-                           (t.angular.x, t.angular.y, t.angular.z))
+def odometry_msg_inputs(msg, base: BaseInImu = IDENTITY) -> Tuple[np.ndarray, np.ndarray]:
+    """odometry_inputs of a nav_msgs/Odometry (any object laid out like one; no ROS import):
+    mbcbf.ros.frames.base_odometry, the one pose every node uses."""
+    return base_odometry(msg, base)
 
 
 def sim_odometry(state, u) -> Tuple[np.ndarray, np.ndarray]:

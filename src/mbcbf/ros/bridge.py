@@ -29,10 +29,12 @@ class Refused(Exception):
     """A message from a publisher that may not send it (see the module docstring)."""
 
 
-def _sources(name: str, value) -> Tuple[str, ...]:
-    if isinstance(value, str) or not isinstance(value, Sequence) or not value \
+def source_list(name: str, value, empty: bool = False) -> Tuple[str, ...]:
+    """A list of publisher names (callerids, or '*') as a tuple; ValueError naming ``name`` otherwise."""
+    if isinstance(value, str) or not isinstance(value, Sequence) or (not value and not empty) \
             or not all(isinstance(s, str) and s for s in value):
-        raise ValueError(f"BridgeConfig.{name} must be a non-empty list of node names (or '*'); got {value!r}")
+        raise ValueError(f"{name} must be a {'' if empty else 'non-empty '}list of node names (or '*'); "
+                         f"got {value!r}")
     return tuple(value)
 
 
@@ -61,7 +63,7 @@ class BridgeConfig:
         if not isinstance(self.publish_tracks, bool):
             raise ValueError(f"BridgeConfig.publish_tracks must be true or false; got {self.publish_tracks!r}")
         for name in ("command_sources", "estop_release_sources"):
-            object.__setattr__(self, name, _sources(name, getattr(self, name)))
+            object.__setattr__(self, name, source_list(f"BridgeConfig.{name}", getattr(self, name)))
 
 
 def track_speeds(u, separation: float, slip: float = 1.0) -> Tuple[float, float]:

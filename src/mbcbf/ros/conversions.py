@@ -19,18 +19,18 @@ from mbcbf.msg import BackupRewards, ObstacleArray, SafetyStatus
 from mbcbf.msg import Obstacle as ObstacleMsg
 from mbcbf.msg import Segment as SegmentMsg
 
-from ..geometry import quaternion_from_yaw, yaw_from_quaternion
+from ..geometry import quaternion_from_yaw
 from ..obstacles import Obstacle, Segment
 from ..supervisor import LEAST_INTERVENTION
-from .frames import BaseInImu
-from .inputs import InputLimits
+from .frames import IDENTITY, BaseInImu, base_odometry
+from .inputs import BAD_RADIUS, NAN, OUT_OF_RANGE, BadInput, InputLimits
 from .safety import StepOutput
 
 
 def _finite(name: str, values) -> np.ndarray:
     arr = np.asarray(values, dtype=float)
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} has NaN/inf: {arr.tolist()}")
+        raise BadInput(NAN, f"{name} has NaN/inf: {arr.tolist()}")
     return arr
 
 
@@ -39,32 +39,25 @@ def stamp_or_now(stamp) -> float:
     return stamp.to_sec() if not stamp.is_zero() else rospy.get_time()
 
 
+def callerid(msg) -> str:
+    """The publisher of a received message (its connection header's callerid; "" when it has none)."""
+    return str(getattr(msg, "_connection_header", None) and msg._connection_header.get("callerid", "") or "")
+
+
 # ------------------------------------------------------------------ pose / odometry
 def set_yaw(q, theta: float):
     q.x, q.y, q.z, q.w = quaternion_from_yaw(theta)
 
 
-def state_from_odom(msg: Odometry, base: BaseInImu = BaseInImu()) -> Tuple[np.ndarray, float]:
+def state_from_odom(msg: Odometry, base: BaseInImu = IDENTITY) -> Tuple[np.ndarray, float]:
     """The base's [x, y, theta] (3,) and the stamp [s] of an Odometry (OpenVINS or the simulated robot).
 
-    ``base`` is the pose of base_link in the odometry's child frame (OpenVINS: the IMU; mbcbf.ros.frames).
+    ``base`` is the pose of base_link in the odometry's child frame (OpenVINS: the IMU); the pose is
+    mbcbf.ros.frames.base_odometry's, the one every node uses.  BadInput (a ValueError) on NaN/inf or
+    a zero quaternion.
     """
-    p, q = msg.pose.pose.position, msg.pose.pose.orientation
-    _finite("odometry pose", [p.x, p.y, p.z, q.x, q.y, q.z, q.w])
-    return base.state(p, q), stamp_or_now(msg.header.stamp)
-
-
-def pose_velocity_from_odom(msg: Odometry) -> Tuple[np.ndarray, np.ndarray, float]:
-    """World-frame pose [x, y, z, theta] (4,), velocity [xdot, ydot, zdot, thetadot] (4,) and stamp [s].
-
-    The Odometry twist is in the child (body) frame, as OpenVINS and the simulated robot publish it.
-    """
-    p, q, t = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
-    _finite("odometry", [p.x, p.y, p.z, q.x, q.y, q.z, q.w, t.linear.x, t.linear.y, t.linear.z, t.angular.z])
-    th = yaw_from_quaternion(q)
-    c, s = math.cos(th), math.sin(th)
-    vel = [c * t.linear.x - s * t.linear.y, s * t.linear.x + c * t.linear.y, t.linear.z, t.angular.z]
-    return np.array([p.x, p.y, p.z, th]), np.array(vel), stamp_or_now(msg.header.stamp)
+    pose, _ = base_odometry(msg, base)
+    return pose[[0, 1, 3]], stamp_or_now(msg.header.stamp)
 
 
 def odom_from_state(state, u, stamp: rospy.Time, frame_id: str, child_frame_id: str) -> Odometry:

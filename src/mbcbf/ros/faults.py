@@ -10,6 +10,8 @@ import time
 import traceback
 from typing import Callable, Dict, Hashable, Optional, Tuple
 
+from .inputs import fault_kind
+
 
 class FaultLog:
     """Rate-limited fault reports: a cause is logged the first time, then at most every ``every`` s.
@@ -42,6 +44,15 @@ class FaultLog:
     def count(self, cause: Hashable) -> int:
         """Reports of ``cause`` suppressed since its last line (0 when unknown)."""
         return self._seen.get(cause, (0.0, 0))[1]
+
+
+def report_dropped(faults: FaultLog, node: str, what: str, exc: BaseException, source: str = "") -> bool:
+    """Log a dropped input: each kind of fault (``exc.kind``: NaN/inf, out of range, bad radius, ...) on
+    each input is its own cause, so a new kind is named at once even while another repeats; repeats
+    of a cause are counted and reported every ``faults.every`` s.  True when a line was logged."""
+    kind = fault_kind(exc)
+    where = f" from {source}" if source else ""
+    return faults.report(("dropped", what, kind), f"{node}: dropped a {what}{where} ({kind}): {exc}")
 
 
 def cause_of(exc: BaseException) -> Tuple[str, str, int]:

@@ -12,6 +12,24 @@ from typing import Sequence, Tuple
 
 from ..config import FromDict
 
+# The kinds of input fault, each its own cause in the fault log (mbcbf.ros.faults.FaultLog): the first of
+# each kind is logged at once, whatever came before it on the same topic.
+NAN, OUT_OF_RANGE, BAD_RADIUS, BAD_QUATERNION, BAD_FRAME, INVALID = (
+    "NaN/inf", "out of range", "bad radius", "bad quaternion", "bad frame", "invalid")
+
+
+class BadInput(ValueError):
+    """A ValueError that says its kind (NAN, OUT_OF_RANGE, ...): the fault log's cause."""
+
+    def __init__(self, kind: str, text: str):
+        super().__init__(text)
+        self.kind = kind
+
+
+def fault_kind(exc: BaseException) -> str:
+    """The kind of an input fault: a BadInput's own, else INVALID (e.g. a segment of zero length)."""
+    return getattr(exc, "kind", INVALID)
+
 
 @dataclass(frozen=True)
 class InputLimits(FromDict):
@@ -31,18 +49,19 @@ class InputLimits(FromDict):
 
     def check_pose(self, what: str, x: float, y: float):
         if not (abs(x) <= self.max_position and abs(y) <= self.max_position):
-            raise ValueError(f"{what} position ({x!r}, {y!r}) is beyond max_position {self.max_position} m")
+            raise BadInput(OUT_OF_RANGE, f"{what} position ({x!r}, {y!r}) is beyond max_position "
+                                         f"{self.max_position} m")
 
     def check_command(self, what: str, u: Sequence[float]):
         if not all(abs(float(c)) <= self.max_command for c in u):
-            raise ValueError(f"{what} {list(u)!r} is beyond max_command {self.max_command}")
+            raise BadInput(OUT_OF_RANGE, f"{what} {list(u)!r} is beyond max_command {self.max_command}")
 
     def check_obstacle(self, what: str, x: float, y: float, vx: float, vy: float, radius: float):
         self.check_pose(what, x, y)
         if not math.hypot(vx, vy) <= self.max_speed:
-            raise ValueError(f"{what} speed ({vx!r}, {vy!r}) is beyond max_speed {self.max_speed} m/s")
+            raise BadInput(OUT_OF_RANGE, f"{what} speed ({vx!r}, {vy!r}) is beyond max_speed {self.max_speed} m/s")
         if not 0 < radius <= self.max_radius:
-            raise ValueError(f"{what} radius {radius!r} is not in (0, max_radius {self.max_radius}] m")
+            raise BadInput(BAD_RADIUS, f"{what} radius {radius!r} is not in (0, max_radius {self.max_radius}] m")
 
 
 def receipt_stamp(stamp: float, received: float) -> Tuple[float, float]:

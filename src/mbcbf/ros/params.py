@@ -7,9 +7,18 @@ from typing import Any, List, Mapping, Optional, Sequence, Type, TypeVar
 
 from ..config import FilterConfig, from_mapping
 from ..obstacles import Obstacle
+from .frames import BaseInImu
 
 T = TypeVar("T")
 OBSTACLE_KEYS = ("x", "y", "vx", "vy", "radius")
+BASE_IN_IMU = "/base_in_imu"  # the one place of the odometry-child-frame -> base_link pose (config/robot.yaml)
+
+
+def base_in_imu(value: Optional[Mapping[str, Any]]) -> BaseInImu:
+    """The BaseInImu of the global param BASE_IN_IMU (identity when absent): every node reads it."""
+    if value is not None and not isinstance(value, Mapping):
+        raise ValueError(f"param '{BASE_IN_IMU}' must be a mapping {{xyz, quaternion}}; got {value!r}")
+    return BaseInImu.from_dict(dict(value or {}))
 
 
 def section(params: Mapping[str, Any], name: str) -> dict:

@@ -9,9 +9,15 @@ latest of them into one safe command through the core :class:`~mbcbf.Supervisor`
   NaN does: the node drops the message and logs it;
 - no desired command for ``cmd_timeout`` -> u_des = 0 (the desired command is never passed on
   unfiltered: it always goes through the filter);
-- obstacles from the topic carry a stamp and are moved with their velocity to the odometry time;
-  the static obstacles from the params are added (``apply_static_obstacles``); with
-  ``obstacles_timeout`` > 0, no ObstacleArray received for that long -> u = 0 (``stale_obstacles``);
+- obstacles come from sources (:class:`ObstacleSources`, docs/obstacle-sources.md): the filter keeps
+  the latest array of each publisher in ``obstacle_sources`` (the map, the tracker) and uses their
+  union, each moved with its velocity from its own stamp to the odometry time; an array from any
+  other publisher is refused (:class:`~mbcbf.ros.bridge.Refused`), and no source's array removes
+  another's obstacles.  An empty array is a source that sees nothing; silence is staleness: with
+  ``obstacles_timeout`` > 0, a source that sent an array and then none for that long, no array
+  from any source yet, or none yet from a source in ``required_obstacle_sources`` -> u = 0
+  (``stale_obstacles: <source>``).  The static obstacles from the params are added
+  (``apply_static_obstacles``);
 - the requested backup (intention node) older than ``request_timeout`` -> ``request=None``: the
   supervisor keeps the backup it last chose safely (a dead intention node changes nothing);
 - with ``label_override`` a driver's label is the request for ``label_hold`` seconds;
@@ -19,13 +25,14 @@ latest of them into one safe command through the core :class:`~mbcbf.Supervisor`
 """
 import math
 from dataclasses import dataclass, field
-from typing import List, Optional, Sequence, Union
+from typing import Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from ..filter import FilterResult
 from ..obstacles import Obstacle, barrier
 from ..supervisor import LEAST_INTERVENTION, Supervisor
+from .bridge import ANY_SOURCE, Refused, source_list
 from .inputs import InputLimits, receipt_stamp
 
 NO_ODOMETRY = "no_odometry"
@@ -50,7 +57,9 @@ class LoopConfig:
     flow_every: int = 1  # publish the backup flows every this many steps
     frame_id: str = "global"  # frame of the odometry, obstacles and flows
     apply_static_obstacles: bool = True  # merge ~static_obstacles here; false when one publisher puts them on the topic
-    obstacles_timeout: float = 0.0  # no ObstacleArray received for this long -> stop [s]; 0: off
+    obstacles_timeout: float = 0.0  # a source silent for this long (or none heard yet) -> stop [s]; 0: off
+    obstacle_sources: Tuple[str, ...] = ("/static_obstacles", "/obstacle_tracker")  # callerids taken ('*': any)
+    required_obstacle_sources: Tuple[str, ...] = ()  # no step drives before each of these has sent an array
 
     def __post_init__(self):
         for name in ("rate", "odom_timeout", "cmd_timeout", "request_timeout", "label_hold"):
@@ -68,6 +77,17 @@ class LoopConfig:
         for name in ("label_override", "least_intervention", "apply_static_obstacles"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"LoopConfig.{name} must be true or false; got {getattr(self, name)!r}")
+        object.__setattr__(self, "obstacle_sources", source_list("LoopConfig.obstacle_sources",
+                                                                 self.obstacle_sources))
+        object.__setattr__(self, "required_obstacle_sources", source_list(
+            "LoopConfig.required_obstacle_sources", self.required_obstacle_sources, empty=True))
+        if ANY_SOURCE in self.required_obstacle_sources:
+            raise ValueError("LoopConfig.required_obstacle_sources lists node names; '*' is not one")
+        if ANY_SOURCE not in self.obstacle_sources:
+            missing = sorted(set(self.required_obstacle_sources) - set(self.obstacle_sources))
+            if missing:
+                raise ValueError(f"LoopConfig.required_obstacle_sources {missing} are not in obstacle_sources "
+                                 f"{list(self.obstacle_sources)}: their arrays would be refused")
 
 
 @dataclass
@@ -85,21 +105,65 @@ class StepOutput:
     obstacles: List[Obstacle] = field(default_factory=list)  # obstacles at the odometry time
 
 
-class ObstacleTracker:
-    """Static obstacles plus the latest ObstacleArray, moved from its stamp to any time."""
+class ObstacleSources:
+    """Static obstacles plus the latest array of each source, each moved from its own stamp to any time.
 
-    def __init__(self, static_obstacles: Sequence[Obstacle] = ()):
+    ``sources`` are the publishers taken (``'*'``: any); ``timeout`` > 0 makes a source that has sent
+    an array and then none for that long stale (0: never).  An array replaces only its own source's
+    obstacles, and an empty one is a source that sees nothing, not a stale one.
+    """
+
+    def __init__(self, static_obstacles: Sequence = (), sources: Sequence[str] = (ANY_SOURCE,),
+                 timeout: float = 0.0, required: Sequence[str] = ()):
         self.static = list(static_obstacles)
-        self.moving: List[Obstacle] = []
-        self.stamp = 0.0
+        self.sources, self.timeout, self.required = tuple(sources), float(timeout), tuple(required)
+        self._latest: Dict[str, Tuple[list, float, float]] = {}  # source -> (obstacles, stamp, receipt time)
 
-    def update(self, obstacles: Sequence[Obstacle], stamp: float):
-        self.moving, self.stamp = list(obstacles), float(stamp)
+    def allowed(self, source: Optional[str]) -> bool:
+        """An in-process caller (None) always; a publisher when it is listed (or '*' is)."""
+        return source is None or ANY_SOURCE in self.sources or source in self.sources
 
-    def at(self, t: float) -> List[Obstacle]:
-        """Static obstacles plus the topic's obstacles moved with their velocity to time t [s]."""
-        dt = t - self.stamp
-        return self.static + [o.at(dt) for o in self.moving]
+    def check(self, source: Optional[str]):
+        """Refused, naming the publisher, unless ``source`` is allowed."""
+        if not self.allowed(source):
+            raise Refused(f"ObstacleArray from {source or 'an unknown publisher'!r} refused "
+                          f"(obstacle_sources: {list(self.sources)})")
+
+    def update(self, obstacles: Sequence, stamp: float, received: Optional[float] = None,
+               source: Optional[str] = None):
+        """``source``'s latest array (Refused when it is not a listed source); the others are untouched."""
+        self.check(source)
+        stamp = float(stamp)
+        self._latest["" if source is None else source] = (list(obstacles), stamp,
+                                                         stamp if received is None else float(received))
+
+    def heard(self) -> List[str]:
+        """The sources that have sent an array, in name order."""
+        return sorted(self._latest)
+
+    def stale(self, now: float) -> str:
+        """Why the obstacles cannot be trusted at ``now`` ("" when they can): the stale source named."""
+        if self.timeout <= 0:
+            return ""
+        missing = [s for s in self.required if s not in self._latest]
+        if missing:
+            return f"no array yet from {', '.join(missing)}"
+        if not self._latest:
+            return f"no array yet from any of {', '.join(self.sources)}"
+        for source in self.heard():
+            age = now - self._latest[source][2]
+            if age > self.timeout:
+                return f"{source or 'the in-process source'} silent for more than {self.timeout:g} s"
+        return ""
+
+    def at(self, t: float) -> list:
+        """Static obstacles plus every source's obstacles moved with their velocity to time t [s]."""
+        out = list(self.static)
+        for source in self.heard():
+            obstacles, stamp, _ = self._latest[source]
+            dt = t - stamp
+            out.extend(o.at(dt) for o in obstacles)
+        return out
 
 
 def _finite(name: str, values, shape) -> np.ndarray:
@@ -119,13 +183,14 @@ class SafetyLoop:
         supervisor.active = config.initial_backup
         self.supervisor = supervisor
         self.config = config
-        self.obstacles = ObstacleTracker(static_obstacles if config.apply_static_obstacles else ())
+        self.obstacles = ObstacleSources(static_obstacles if config.apply_static_obstacles else (),
+                                         config.obstacle_sources, config.obstacles_timeout,
+                                         config.required_obstacle_sources)
         self.n_backups = supervisor.filter.n_backups
         self._state = None  # (state (3,), stamp)
         self._u_des = None  # (u (2,), time)
         self._request = None  # (index, time)
         self._label = None  # (index, time)
-        self._obstacles_received = None  # receipt time of the last ObstacleArray [s]
 
     # ------------------------------------------------------------ inputs (ValueError on bad values)
     def on_odom(self, state, stamp: float, received: Optional[float] = None) -> float:
@@ -141,13 +206,17 @@ class SafetyLoop:
         self.limits.check_command("desired command", u)
         self._u_des = (u, float(t))
 
-    def on_obstacles(self, obstacles: Sequence[Obstacle], stamp: float, received: Optional[float] = None) -> float:
-        """Obstacles seen at ``stamp`` that arrived at ``received`` [s]; returns how far the stamp was ahead."""
+    def on_obstacles(self, obstacles: Sequence, stamp: float, received: Optional[float] = None,
+                     source: Optional[str] = None) -> float:
+        """Obstacles seen at ``stamp`` that arrived at ``received`` [s] from publisher ``source`` (None: this
+        process); returns how far the stamp was ahead.  Refused from a publisher not in obstacle_sources."""
+        self.obstacles.check(source)  # before any work on a stranger's array
         for i, o in enumerate(obstacles):
-            self.limits.check_obstacle(f"obstacle {i}", o.x, o.y, o.vx, o.vy, o.radius)
-        stamp, ahead = receipt_stamp(float(stamp), float(stamp if received is None else received))
-        self.obstacles.update(obstacles, stamp)
-        self._obstacles_received = float(stamp if received is None else received)
+            if isinstance(o, Obstacle):
+                self.limits.check_obstacle(f"obstacle {i}", o.x, o.y, o.vx, o.vy, o.radius)
+        received = float(stamp if received is None else received)
+        stamp, ahead = receipt_stamp(float(stamp), received)
+        self.obstacles.update(obstacles, stamp, received, source)
         return ahead
 
     def on_request(self, index: Union[int, str], t: float):
@@ -196,9 +265,9 @@ class SafetyLoop:
             return self._stop(f"{FILTER_ERROR}: {exc}", stamp, u_des, request, math.nan, [])
         if now - stamp > self.config.odom_timeout:
             return self._stop(STALE_ODOMETRY, stamp, u_des, request, h, obstacles)
-        timeout = self.config.obstacles_timeout
-        if timeout > 0 and (self._obstacles_received is None or now - self._obstacles_received > timeout):
-            return self._stop(STALE_OBSTACLES, stamp, u_des, request, h, obstacles)  # a dead or blind publisher
+        stale = self.obstacles.stale(now)
+        if stale:  # a dead or silent source: what it saw last is no longer the world
+            return self._stop(f"{STALE_OBSTACLES}: {stale}", stamp, u_des, request, h, obstacles)
         try:
             res = self.supervisor.step(state, u_des, obstacles, request, t=now)  # the law's hold on the ROS clock
         except (ValueError, TypeError, ArithmeticError) as exc:  # defined failure: stop and say why
