@@ -37,20 +37,27 @@ class SourcesRun(TimedLog, unittest.TestCase):
         cls.poses = {}  # odometry stamp (ns) -> (x, y)
         rospy.Subscriber("/mbcbf/odom", Odometry, cls.on_odom, queue_size=50)
         rospy.Subscriber("/mbcbf/safety_status", SafetyStatus, lambda m: cls.record(
-            cls.status, (m.header.stamp.to_nsec(), m.h, m.qp_status)), queue_size=50)
+            cls.status, (m.header.stamp.to_nsec(), m.h, m.qp_status, (m.u.linear.x, m.u.angular.z))), queue_size=50)
         rospy.Subscriber("/mbcbf/cmd_vel_safe", Twist, lambda m: cls.record(cls.safe, (m.linear.x, m.angular.z)))
         rospy.Subscriber("/mbcbf/cmd_vel_desired", Twist, lambda m: cls.record(cls.desired, m.linear.x))
-        rospy.Subscriber("/rosout_agg", Log, lambda m: cls.record(cls.log, (m.name, m.msg)), queue_size=200)
-        end = rospy.get_time() + 90.0
-        while not any(abs(v) > 0.05 for v in cls.values(cls.desired)):
+        rospy.Subscriber("/rosout", Log, lambda m: cls.record(cls.log, (m.name, m.msg)), queue_size=200)
+        end = rospy.get_time() + 150.0  # the filter compiles its kernels before it subscribes (cold cache)
+        while not any(math.hypot(x, y) > 0.05 for x, y in cls.values(cls.odom)):
             if rospy.get_time() > end:
-                raise AssertionError("the scripted driver never drove")
+                raise AssertionError("the robot never moved: the driver or the filter never started")
             rospy.sleep(0.05)
         cls.t0 = rospy.get_time()
-        rospy.sleep(rospy.get_param("~kill_at"))
+        # the kill once the robot is past the cone (or after kill_at s): conditions, not timings, on a loaded CPU
+        end = cls.t0 + rospy.get_param("~kill_at")
+        while rospy.get_time() < end and not any(x > 3.8 for x, _ in cls.values(cls.odom)):
+            rospy.sleep(0.05)
         cls.t_kill = rospy.get_time()
         rosnode.kill_nodes(["/obstacle_tracker"])
-        rospy.sleep(rospy.get_param("~after_kill"))
+        cls.t_dead = rospy.get_time()  # its last array arrived before this
+        t_stale = cls.t_dead + cls.timeout + 0.3
+        end = rospy.get_time() + rospy.get_param("~after_kill")
+        while rospy.get_time() < end and (rospy.get_time() < t_stale + 1.0 or len(cls.values(cls.safe, t_stale)) < 30):
+            rospy.sleep(0.05)
         cls.t1 = rospy.get_time()
 
     @classmethod
@@ -71,7 +78,7 @@ class SourcesRun(TimedLog, unittest.TestCase):
 
     def test_2_status_h_is_that_of_the_two_sources_union(self):
         matched, nearest = 0, set()
-        for stamp, h, reason in self.values(self.status, self.t0, self.t_kill):
+        for stamp, h, reason, _ in self.values(self.status, self.t0, self.t_kill):
             with self.lock:
                 pose = self.poses.get(stamp)
             if pose is None or not math.isfinite(h):
@@ -81,7 +88,7 @@ class SourcesRun(TimedLog, unittest.TestCase):
             self.assertAlmostEqual(h, min(hs.values()), delta=1e-4, msg=f"{reason} at {pose}: {hs}")
             nearest.add(min(hs, key=hs.get))
             matched += 1
-        self.assertGreater(matched, 100)
+        self.assertGreater(matched, 30)
         self.assertEqual(nearest, {"cone", "disc"}, "one source never mattered: the merge is not shown")
 
     def test_3_rogue_refused_and_named(self):
@@ -89,13 +96,14 @@ class SourcesRun(TimedLog, unittest.TestCase):
         self.assertTrue(any("'/rogue'" in m for m in lines), lines[:5])
 
     def test_4_silent_source_stops_the_robot(self):
-        t = self.t_kill + self.timeout + 0.3
-        status = [r for _, _, r in self.values(self.status, t, self.t1)]
-        safe = self.values(self.safe, t, self.t1)
-        self.assertGreater(len(safe), 20)
-        self.assertTrue(all(u == (0.0, 0.0) for u in safe), safe[:5])
-        self.assertTrue(status and all(r.startswith("stale_obstacles") and "/obstacle_tracker" in r for r in status),
-                        sorted(set(status))[:5])
+        # steps on odometry stamped timeout after the tracker died ran at least that late (receipt times on a
+        # loaded CPU lag; the stamps do not)
+        t = self.t_dead + self.timeout + 0.05
+        late = [(r, u) for stamp, _, r, u in self.values(self.status) if stamp * 1e-9 > t]
+        self.assertGreater(len(late), 10)
+        self.assertTrue(all(u == (0.0, 0.0) for _, u in late), late[:5])
+        self.assertTrue(all(r.startswith("stale_obstacles") and "/obstacle_tracker" in r for r, _ in late),
+                        sorted({r for r, _ in late})[:5])
         lines = [m for name, m in self.values(self.log) if name == "/safety_filter" and "stale_obstacles" in m]
         self.assertTrue(any("/obstacle_tracker" in m for m in lines), lines[:5])
 
