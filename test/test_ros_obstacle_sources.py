@@ -181,3 +181,78 @@ def test_intention_features_equal_those_of_the_filters_state_with_a_lever_arm_an
         assert np.max(np.abs(unapplied - node)) > 0.05
         checked += 1
     assert checked == 3
+
+
+# ------------------------------------------------------------------ the vectorized decoders
+def _array(n_discs=500, n_segments=3, seed=1):
+    from mbcbf.msg import Obstacle as ObstacleMsg
+    from mbcbf.msg import ObstacleArray
+    from mbcbf.msg import Segment as SegmentMsg
+
+    rng = np.random.default_rng(seed)
+    msg = ObstacleArray(
+        obstacles=[ObstacleMsg(*rng.uniform(-20, 20, 2), *rng.uniform(-1, 1, 2), rng.uniform(0.1, 1.0))
+                   for _ in range(n_discs)],
+        segments=[SegmentMsg(*rng.uniform(-20, 20, 4), 0.2) for _ in range(n_segments)])
+    msg.header.frame_id, msg.header.stamp.secs, msg.header.stamp.nsecs = "global", 12, 345678901
+    return msg
+
+
+def _bytes(msg):
+    import io
+
+    buf = io.BytesIO()
+    msg.serialize(buf)
+    return buf.getvalue()
+
+
+def test_decoders_equal_the_checked_construction_one_by_one():
+    conv = pytest.importorskip("mbcbf.ros.conversions")
+    msg = _array()
+    ref = [Obstacle(o.x, o.y, o.vx, o.vy, o.radius) for o in msg.obstacles] + \
+        [Segment(s.x1, s.y1, s.x2, s.y2, s.margin) for s in msg.segments]  # the dataclasses' own checks
+    obs, stamp = conv.obstacles_from_msg(msg)
+    assert obs == ref and hash(tuple(obs)) == hash(tuple(ref)) and stamp == msg.header.stamp.to_sec()
+    raw_obs, raw_stamp, frame = conv.obstacles_from_bytes(_bytes(msg))
+    assert raw_obs == ref and raw_stamp == stamp and frame == "global"
+    assert [type(o) for o in raw_obs] == [type(o) for o in ref]
+    assert obs[0].at(2.0) == ref[0].at(2.0)
+    with pytest.raises(Exception, match="cannot assign"):
+        obs[0].x = 1.0  # still frozen
+    empty = _array(0, 0)
+    assert conv.obstacles_from_bytes(_bytes(empty))[0] == []
+
+
+@pytest.mark.parametrize("field, value, kind", [
+    ("x", math.nan, NAN), ("radius", -0.5, BAD_RADIUS), ("radius", 0.0, BAD_RADIUS), ("vx", 1e308, OUT_OF_RANGE),
+    ("y", 2e4, OUT_OF_RANGE)])
+def test_decoders_reject_one_bad_disc_among_500_naming_it(field, value, kind):
+    conv = pytest.importorskip("mbcbf.ros.conversions")
+    msg = _array()
+    setattr(msg.obstacles[321], field, value)
+    for decode in (conv.obstacles_from_msg, lambda m: conv.obstacles_from_bytes(_bytes(m))):
+        with pytest.raises(ValueError, match="obstacle 321") as info:
+            decode(msg)
+        assert info.value.kind == kind
+
+
+def test_byte_decoder_refuses_malformed_buffers_and_other_types():
+    conv = pytest.importorskip("mbcbf.ros.conversions")
+    from mbcbf.ros.inputs import MALFORMED, WRONG_TYPE
+
+    raw = _bytes(_array(5, 1))
+    for bad in (raw[:-8], raw + b"\0", raw[:10]):
+        with pytest.raises(ValueError, match="malformed") as info:
+            conv.obstacles_from_bytes(bad)
+        assert info.value.kind == MALFORMED
+
+    class Any:
+        _buff = raw
+        _connection_header = {"md5sum": "0" * 32, "type": "nav_msgs/Odometry", "callerid": "/x"}
+
+    with pytest.raises(ValueError, match="nav_msgs/Odometry is no mbcbf/ObstacleArray") as info:
+        conv.obstacles_from_any(Any())
+    assert info.value.kind == WRONG_TYPE
+    from mbcbf.msg import ObstacleArray
+    Any._connection_header = {"md5sum": ObstacleArray._md5sum, "type": "mbcbf/ObstacleArray", "callerid": "/x"}
+    assert len(conv.obstacles_from_any(Any())[0]) == 6

@@ -4,6 +4,12 @@ Starts a master on a free port and nodes/safety_filter (config/robot.yaml + conf
 publishes Odometry at 50 Hz on a path toward the cone with a desired command, and times each
 /mbcbf/cmd_vel_safe against the odometry message that triggered it.  Prints p50/p99/max; asserts
 nothing (target p99 <= 5 ms).  ``bash scripts/with_env.sh python -m mbcbf.ros.bench [--seconds 20]``
+
+``--obstacles N --obstacles-rate R`` adds the fault probe's load (issue 20): an obstacle source (this
+process, listed in obstacle_sources) publishing N still discs scattered over 40 m x 40 m at R Hz, and
+prints the safe-command rate and the largest gap between two safe commands (target with N = 500,
+R = 50: >= 49 Hz, gaps <= 60 ms).  ``--profile`` prints the CPU time of each part of that load in
+this process instead (decode, dataclasses, per-step propagation, h, pack, the filter step).
 """
 import argparse
 import os
@@ -23,7 +29,7 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def _start(port: int) -> List[subprocess.Popen]:
+def _start(port: int, sources: Optional[str] = None) -> List[subprocess.Popen]:
     env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}")
     logs = open(os.devnull, "w")
     procs = [subprocess.Popen(["roscore", "-p", str(port)], env=env, stdout=logs, stderr=logs)]
@@ -31,19 +37,59 @@ def _start(port: int) -> List[subprocess.Popen]:
     subprocess.run(["rosparam", "load", os.path.join(ROOT, "config", "robot.yaml")], env=env, check=True)
     subprocess.run(["rosparam", "load", os.path.join(ROOT, "config", "default.yaml"), "/safety_filter"], env=env,
                    check=True)
+    if sources:
+        subprocess.run(["rosparam", "set", "/safety_filter/obstacle_sources", sources], env=env, check=True)
     procs.append(subprocess.Popen([os.path.join(ROOT, "nodes", "safety_filter")], env=env, stdout=logs, stderr=logs))
     os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]
     return procs
 
 
-def measure(seconds: float, rate: float = 50.0) -> np.ndarray:
-    """Latencies [s] of odometry publish -> safe command receive, one per filter step."""
+def obstacle_array(n: int, seed: int = 0):
+    """N still discs (radius 0.3 m) scattered over [-20, 20] m x [-20, 20] m, off the bench's path (|y| > 1.5 m)."""
+    from mbcbf.msg import Obstacle as ObstacleMsg
+    from mbcbf.msg import ObstacleArray
+
+    rng = np.random.default_rng(seed)
+    xy = rng.uniform(-20.0, 20.0, size=(4 * n, 2))
+    xy = xy[np.abs(xy[:, 1]) > 1.5][:n]
+    msg = ObstacleArray(obstacles=[ObstacleMsg(float(x), float(y), 0.0, 0.0, 0.3) for x, y in xy])
+    msg.header.frame_id = "global"
+    return msg
+
+
+def _obstacle_source(n: int, rate: float, rospy):
+    """A thread publishing obstacle_array(n) at ``rate`` Hz (the cone too) until rospy shuts down."""
+    import threading
+
+    from mbcbf.msg import Obstacle as ObstacleMsg
+    from mbcbf.msg import ObstacleArray
+
+    pub = rospy.Publisher("/mbcbf/obstacles", ObstacleArray, queue_size=1)
+    msg = obstacle_array(n)
+    msg.obstacles.append(ObstacleMsg(3.0, 0.0, 0.0, 0.0, 0.6))
+
+    def run():
+        period = 1.0 / rate
+        while not rospy.is_shutdown():
+            t0 = time.perf_counter()
+            msg.header.stamp = rospy.Time.now()
+            pub.publish(msg)
+            time.sleep(max(0.0, period - (time.perf_counter() - t0)))
+
+    threading.Thread(target=run, daemon=True).start()
+
+
+def measure(seconds: float, rate: float = 50.0, obstacles: int = 0, obstacles_rate: float = 50.0):
+    """(latencies [s] of odometry publish -> safe command receive, one per filter step; receive times [s] of
+    every safe command in the measured window)."""
     import rospy
     from geometry_msgs.msg import Twist
     from nav_msgs.msg import Odometry
 
     rospy.init_node("mbcbf_latency_bench")
     got = []  # receive times of the safe commands
+    if obstacles:
+        _obstacle_source(obstacles, obstacles_rate, rospy)
 
     rospy.Subscriber("/mbcbf/cmd_vel_safe", Twist, lambda _m: got.append(time.perf_counter()), queue_size=100,
                      tcp_nodelay=True)
@@ -56,7 +102,8 @@ def measure(seconds: float, rate: float = 50.0) -> np.ndarray:
         _publish(pub, cmd, 0.0, rospy)
         time.sleep(0.1)
     lat, x, period = [], 0.0, 1.0 / rate
-    t_end = time.perf_counter() + seconds
+    t_start = time.perf_counter()
+    t_end = t_start + seconds
     while time.perf_counter() < t_end:
         n_before = len(got)
         t_pub = time.perf_counter()
@@ -67,7 +114,7 @@ def measure(seconds: float, rate: float = 50.0) -> np.ndarray:
             lat.append(got[n_before] - t_pub)
         x = (x + 0.02) % 2.0
         time.sleep(max(0.0, period - (time.perf_counter() - t_pub)))
-    return np.array(lat)
+    return np.array(lat), np.array([t for t in got if t_start <= t <= t_end])
 
 
 def _publish(pub, cmd, x, rospy):
@@ -83,21 +130,75 @@ def _publish(pub, cmd, x, rospy):
     pub.publish(msg)
 
 
+def profile(n: int = 500, repeats: int = 100) -> None:
+    """CPU time [ms] of each part of an n-obstacle array's cost, in this process (no master needed)."""
+    import io
+
+    import rospy
+
+    from mbcbf import BackupFilter, FilterConfig, Supervisor
+    from mbcbf.msg import ObstacleArray
+    from mbcbf.obstacles import barrier, pack
+    from mbcbf.ros import conversions as conv
+    from mbcbf.ros.safety import LoopConfig, SafetyLoop
+
+    msg = obstacle_array(n)
+    msg.header.stamp = rospy.Time(10, 0)
+    buf = io.BytesIO()
+    msg.serialize(buf)
+    raw = buf.getvalue()
+    loop = SafetyLoop(Supervisor(BackupFilter(FilterConfig())), LoopConfig(obstacle_sources=("/bench",)))
+    decoded, _ = conv.obstacles_from_msg(msg)
+    loop.on_obstacles(decoded, 10.0, 10.0, "/bench")
+    loop.on_odom([0.0, 0.0, 0.0], 10.0, 10.0)
+    loop.on_desired([0.6, 0.0], 10.0)
+    now = loop.obstacles.at(10.0)
+    parts = [("genpy deserialize (per message; the filter skips it)", lambda: ObstacleArray().deserialize(raw)),
+             ("obstacles_from_msg: checks + dataclasses (per message)", lambda: conv.obstacles_from_msg(msg)),
+             ("obstacles_from_bytes: the filter's whole decode (per message)", lambda: conv.obstacles_from_bytes(raw)),
+             ("SafetyLoop.on_obstacles (per message)", lambda: loop.on_obstacles(decoded, 10.0, 10.0, "/bench")),
+             ("ObstacleSources.at (per step)", lambda: loop.obstacles.at(10.0)),
+             ("core barrier h(x) (per step)", lambda: barrier([0.0, 0.0, 0.0], now)),
+             ("core pack (per step, inside the filter)", lambda: pack(now)),
+             ("core Supervisor.step (per step)", lambda: loop.supervisor.step([0.0, 0.0, 0.0], [0.6, 0.0], now,
+                                                                            None, t=10.0)),
+             ("SafetyLoop.step, all of it (per step)", lambda: loop.step(10.0))]
+    print(f"CPU time per call with {n} obstacles (process_time, {repeats} repeats):")
+    for name, f in parts:
+        f()
+        t0 = time.process_time()
+        for _ in range(repeats):
+            f()
+        print(f"  {name:58s} {(time.process_time() - t0) / repeats * 1e3:8.3f} ms")
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     ap = argparse.ArgumentParser(description="odometry -> safe command latency of nodes/safety_filter")
     ap.add_argument("--seconds", type=float, default=20.0)
+    ap.add_argument("--obstacles", type=int, default=0, help="an obstacle source's array size (0: none)")
+    ap.add_argument("--obstacles-rate", type=float, default=50.0, help="its rate [Hz]")
+    ap.add_argument("--profile", action="store_true", help="CPU time of each part of the obstacles' cost")
     args = ap.parse_args(argv)
-    procs = _start(_free_port())
+    if args.profile:
+        profile(args.obstacles or 500)
+        return 0
+    procs = _start(_free_port(), "[/mbcbf_latency_bench]" if args.obstacles else None)
     try:
-        lat = measure(args.seconds) * 1e3
+        lat, got = measure(args.seconds, obstacles=args.obstacles, obstacles_rate=args.obstacles_rate)
+        lat = lat * 1e3
     finally:
         for p in reversed(procs):
             p.terminate()
         for p in procs:
             p.wait(timeout=10)
     p50, p99 = np.percentile(lat, [50, 99])
-    print(f"ros latency odom->cmd_vel_safe at 50 Hz: n={len(lat)} p50={p50:.2f} ms p99={p99:.2f} ms "
+    load = f" with {args.obstacles} obstacles at {args.obstacles_rate:g} Hz" if args.obstacles else ""
+    print(f"ros latency odom->cmd_vel_safe at 50 Hz{load}: n={len(lat)} p50={p50:.2f} ms p99={p99:.2f} ms "
           f"max={lat.max():.2f} ms (target p99 <= 5 ms)")
+    if len(got) > 1:
+        gaps = np.diff(got) * 1e3
+        print(f"safe commands{load}: {(len(got) - 1) / (got[-1] - got[0]):.1f} Hz, largest gap {gaps.max():.1f} ms, "
+              f"p99 gap {np.percentile(gaps, 99):.1f} ms (target >= 49 Hz, gaps <= 60 ms)")
     return 0
 
 

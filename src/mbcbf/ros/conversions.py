@@ -6,6 +6,7 @@ obstacle beyond :class:`~mbcbf.ros.inputs.InputLimits`), so a node drops the mes
 (normalised; zero or non-finite raises).
 """
 import math
+import struct
 from typing import List, Sequence, Tuple, Union
 
 import numpy as np
@@ -23,7 +24,7 @@ from ..geometry import quaternion_from_yaw
 from ..obstacles import Obstacle, Segment
 from ..supervisor import LEAST_INTERVENTION
 from .frames import IDENTITY, BaseInImu, base_odometry
-from .inputs import BAD_RADIUS, NAN, OUT_OF_RANGE, BadInput, InputLimits
+from .inputs import MALFORMED, NAN, WRONG_TYPE, BadInput, InputLimits
 from .safety import StepOutput
 
 
@@ -121,20 +122,74 @@ def joy_msg(axes: Sequence[float], buttons: Sequence[int], stamp: rospy.Time) ->
 # ------------------------------------------------------------------ obstacles
 def obstacles_from_msg(msg: ObstacleArray, limits: InputLimits = InputLimits()) -> Tuple[list, float]:
     """Core obstacles -- the discs (Obstacle), then the segments (Segment) -- and the stamp [s] they were seen
-    at; ValueError on NaN/inf, beyond ``limits``, a radius <= 0 or a segment shorter than MIN_SEGMENT_LENGTH."""
-    out: list = []
-    for i, o in enumerate(msg.obstacles):
-        _finite(f"obstacle {i}", [o.x, o.y, o.vx, o.vy, o.radius])
-        limits.check_obstacle(f"obstacle {i}", o.x, o.y, o.vx, o.vy, o.radius)
-        out.append(Obstacle(o.x, o.y, o.vx, o.vy, o.radius))  # ValueError on radius <= 0
-    for i, s in enumerate(msg.segments):
-        _finite(f"segment {i}", [s.x1, s.y1, s.x2, s.y2, s.margin])
-        limits.check_pose(f"segment {i} end 1", s.x1, s.y1)
-        limits.check_pose(f"segment {i} end 2", s.x2, s.y2)
-        if not s.margin <= limits.max_radius:
-            raise ValueError(f"segment {i} margin {s.margin!r} is beyond max_radius {limits.max_radius} m")
-        out.append(Segment(s.x1, s.y1, s.x2, s.y2, s.margin))  # ValueError on zero length or margin < 0
+    at; BadInput (a ValueError) on NaN/inf, beyond ``limits`` or a bad radius, ValueError on a segment shorter
+    than MIN_SEGMENT_LENGTH.  The checks run on whole arrays (InputLimits.check_discs/check_segments): a
+    500-obstacle array costs one numpy pass plus the 500 dataclasses."""
+    discs = np.array([(o.x, o.y, o.vx, o.vy, o.radius) for o in msg.obstacles], dtype=float).reshape(-1, 5)
+    segments = np.array([(s.x1, s.y1, s.x2, s.y2, s.margin) for s in msg.segments], dtype=float).reshape(-1, 5)
+    limits.check_discs(discs)  # finite, within the limits, radius > 0: what Obstacle.__post_init__ checks, and more
+    limits.check_segments(segments)
+    out = _checked(Obstacle, DISC_FIELDS, discs)
+    out.extend(Segment(*row) for row in segments.tolist())  # ValueError on zero length
     return out, stamp_or_now(msg.header.stamp)
+
+
+DISC_FIELDS = ("x", "y", "vx", "vy", "radius")
+_U32 = struct.Struct("<I")
+_HEADER = struct.Struct("<III")  # std_msgs/Header: seq, stamp.secs, stamp.nsecs (then frame_id)
+
+
+def obstacles_from_any(msg, limits: InputLimits = InputLimits()) -> Tuple[list, float, str]:
+    """obstacles_from_bytes of a rospy.AnyMsg whose publisher declared mbcbf/ObstacleArray (BadInput
+    WRONG_TYPE otherwise: AnyMsg takes any type, so the connection header's md5sum is checked here)."""
+    header = getattr(msg, "_connection_header", None) or {}
+    if header.get("md5sum") != ObstacleArray._md5sum:
+        raise BadInput(WRONG_TYPE, f"a {header.get('type', 'message of unknown type')} is no mbcbf/ObstacleArray")
+    return obstacles_from_bytes(msg._buff, limits)
+
+
+def obstacles_from_bytes(buff: bytes, limits: InputLimits = InputLimits()) -> Tuple[list, float, str]:
+    """obstacles_from_msg of a serialized ObstacleArray (rospy.AnyMsg's ``_buff``), plus its frame_id.
+
+    The wire layout (ROS 1, little-endian): Header (uint32 seq, uint32 secs, uint32 nsecs, uint32 length +
+    frame_id), uint32 n + n discs of 5 float64 (x, y, vx, vy, radius), uint32 m + m segments of 5 float64
+    (x1, y1, x2, y2, margin).  The two blocks are read with np.frombuffer in one pass each, without genpy's
+    500 message objects; the checks and the result are obstacles_from_msg's.  BadInput on a malformed buffer.
+    """
+    try:
+        _, secs, nsecs = _HEADER.unpack_from(buff, 0)
+        (n_frame,) = _U32.unpack_from(buff, 12)
+        frame_id = bytes(buff[16:16 + n_frame]).decode("utf-8")
+        off = 16 + n_frame
+        blocks = []
+        for _ in range(2):
+            (n,) = _U32.unpack_from(buff, off)
+            blocks.append(np.frombuffer(buff, dtype="<f8", count=5 * n, offset=off + 4).reshape(n, 5))
+            off += 4 + 40 * n
+    except (struct.error, ValueError, UnicodeDecodeError) as exc:
+        raise BadInput(MALFORMED, f"malformed ObstacleArray ({len(buff)} bytes): {exc}") from exc
+    if off != len(buff):
+        raise BadInput(MALFORMED, f"malformed ObstacleArray: {len(buff) - off} bytes beyond its segments")
+    discs, segments = blocks
+    limits.check_discs(discs)
+    limits.check_segments(segments)
+    out = _checked(Obstacle, DISC_FIELDS, discs)
+    out.extend(Segment(*row) for row in segments.tolist())  # ValueError on zero length
+    stamp = float(secs) + float(nsecs) / 1e9 if secs or nsecs else rospy.get_time()  # a zero stamp means now
+    return out, stamp, frame_id
+
+
+def _checked(cls, fields: Sequence[str], rows: np.ndarray) -> list:
+    """``[cls(*row) for row in rows]`` for rows that have passed a superset of cls's own checks as a whole: the
+    frozen dataclasses are filled without re-running their per-field checks (10 us -> 1 us each; a
+    500-obstacle array at 50 Hz).  test_ros_obstacle_sources holds them equal to the checked construction."""
+    out = []
+    new = object.__new__
+    for row in rows.tolist():
+        o = new(cls)
+        o.__dict__.update(zip(fields, row))
+        out.append(o)
+    return out
 
 
 def obstacles_msg(obstacles: Sequence, stamp: rospy.Time, frame_id: str) -> ObstacleArray:

@@ -52,7 +52,8 @@ def report_dropped(faults: FaultLog, node: str, what: str, exc: BaseException, s
     of a cause are counted and reported every ``faults.every`` s.  True when a line was logged."""
     kind = fault_kind(exc)
     where = f" from {source}" if source else ""
-    return faults.report(("dropped", what, kind), f"{node}: dropped a {what}{where} ({kind}): {exc}")
+    article = "an" if what[:1].lower() in "aeiou" else "a"
+    return faults.report(("dropped", what, kind), f"{node}: dropped {article} {what}{where} ({kind}): {exc}")
 
 
 def cause_of(exc: BaseException) -> Tuple[str, str, int]:

@@ -117,7 +117,8 @@ class ObstacleSources:
                  timeout: float = 0.0, required: Sequence[str] = ()):
         self.static = list(static_obstacles)
         self.sources, self.timeout, self.required = tuple(sources), float(timeout), tuple(required)
-        self._latest: Dict[str, Tuple[list, float, float]] = {}  # source -> (obstacles, stamp, receipt time)
+        # source -> (obstacles, indices of the moving ones, stamp, receipt time)
+        self._latest: Dict[str, Tuple[list, List[int], float, float]] = {}
 
     def allowed(self, source: Optional[str]) -> bool:
         """An in-process caller (None) always; a publisher when it is listed (or '*' is)."""
@@ -133,8 +134,9 @@ class ObstacleSources:
                source: Optional[str] = None):
         """``source``'s latest array (Refused when it is not a listed source); the others are untouched."""
         self.check(source)
-        stamp = float(stamp)
-        self._latest["" if source is None else source] = (list(obstacles), stamp,
+        stamp, items = float(stamp), list(obstacles)
+        moving = [i for i, o in enumerate(items) if isinstance(o, Obstacle) and (o.vx != 0.0 or o.vy != 0.0)]
+        self._latest["" if source is None else source] = (items, moving, stamp,
                                                          stamp if received is None else float(received))
 
     def heard(self) -> List[str]:
@@ -151,7 +153,7 @@ class ObstacleSources:
         if not self._latest:
             return f"no array yet from any of {', '.join(self.sources)}"
         for source in self.heard():
-            age = now - self._latest[source][2]
+            age = now - self._latest[source][3]
             if age > self.timeout:
                 return f"{source or 'the in-process source'} silent for more than {self.timeout:g} s"
         return ""
@@ -160,9 +162,11 @@ class ObstacleSources:
         """Static obstacles plus every source's obstacles moved with their velocity to time t [s]."""
         out = list(self.static)
         for source in self.heard():
-            obstacles, stamp, _ = self._latest[source]
-            dt = t - stamp
-            out.extend(o.at(dt) for o in obstacles)
+            obstacles, moving, stamp, _ = self._latest[source]
+            part = list(obstacles)  # still discs and segments are their own position at any time: no new objects
+            for i in moving:
+                part[i] = obstacles[i].at(t - stamp)
+            out.extend(part)
         return out
 
 
@@ -211,7 +215,7 @@ class SafetyLoop:
         """Obstacles seen at ``stamp`` that arrived at ``received`` [s] from publisher ``source`` (None: this
         process); returns how far the stamp was ahead.  Refused from a publisher not in obstacle_sources."""
         self.obstacles.check(source)  # before any work on a stranger's array
-        for i, o in enumerate(obstacles):
+        for i, o in enumerate(obstacles):  # already checked when decoded from a message; this is the loop's own
             if isinstance(o, Obstacle):
                 self.limits.check_obstacle(f"obstacle {i}", o.x, o.y, o.vx, o.vy, o.radius)
         received = float(stamp if received is None else received)
