@@ -109,3 +109,40 @@ def test_gap_splits_episodes_and_missing_topic(tmp_path):
     bad.write_bytes(b"not a bag")
     with pytest.raises(ValueError, match="cannot open bag"):
         episodes_from_bag(str(bad))
+
+
+def test_obstacle_sources_in_a_bag_are_merged_as_the_filter_merges_them(tmp_path):
+    """The map's cone (sent once) and a tracker's person (then an empty array): h is that of their union; the
+    tracker's empty array removes only its own person, never the map's cone (issue 20).  rosbag record keeps
+    a connection per publisher; rosbag's Python writer only one per topic, so the read is checked on one
+    source and the replay on events of two."""
+    from mbcbf.intention.bags import episodes_from_events, read_events
+
+    path = tmp_path / "sources.bag"
+    stamp = lambda t: genpy.Time.from_sec(T0 + t)  # noqa: E731
+    header = {"topic": "/mbcbf/obstacles", "type": ObstacleArray._type, "md5sum": ObstacleArray._md5sum,
+              "message_definition": ObstacleArray._full_text, "callerid": "/static_obstacles"}
+    with rosbag.Bag(str(path), "w") as bag:
+        cmd = Twist()
+        cmd.linear.x = 0.5
+        for t in np.arange(0.0, 2.0, 0.04):
+            bag.write("/mbcbf/cmd_vel_desired", cmd, stamp(t))
+        cone = ObstacleArray(obstacles=[ObstacleMsg(x=9.0, y=0.0, vx=0.0, vy=0.0, radius=0.5)])
+        bag.write("/mbcbf/obstacles", cone, stamp(0.0), connection_header=header)
+        for t in np.arange(0.0, 2.0, 0.02):
+            bag.write("/mbcbf/odom", _odom(t), stamp(t))
+    events, rejected = read_events(str(path))
+    obstacle_events = [e for e in events if e[1] == "obstacles"]
+    assert rejected == 0 and [(t, v[0]) for t, _, v in obstacle_events] == [(T0, "/static_obstacles")]
+    near = [Obstacle(1.0, 1.0, radius=0.5)]
+    events += [(T0, "obstacles", ("/obstacle_tracker", near)), (T0 + 1.0, "obstacles", ("/obstacle_tracker", []))]
+    events.sort(key=lambda e: (e[0], e[1] == "odom"))
+    (ep,) = episodes_from_events("sources", events, dataset=DatasetConfig(rate=20.0))
+    t = ep.t - T0
+    for k in range(len(t)):
+        x, y = _pose(t[k])[:2]
+        h_cone = math.hypot(x - 9.0, y) - 0.5
+        h_near = math.hypot(x - 1.0, y - 1.0) - 0.5
+        want = min(h_cone, h_near) if t[k] < 1.0 - 1e-9 else h_cone
+        assert ep.gamma[k, 10] == pytest.approx(min(want, FeatureConfig().h_clip), abs=1e-9), t[k]
+    assert (t < 1.0).any() and (t > 1.0).any() and (ep.gamma[:, 10] < FeatureConfig().h_clip).any()

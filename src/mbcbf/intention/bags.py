@@ -6,7 +6,8 @@ Topics (``BagTopics``, configurable; defaults as recorded by launch/collect.laun
 /mbcbf/odom            nav_msgs/Odometry             pose [x, y, z, yaw]; twist in the child (body) frame,
                                                      rotated by the orientation into the world frame
 /mbcbf/cmd_vel_desired geometry_msgs/Twist           the driver's u_des = [linear.x, angular.z]
-/mbcbf/obstacles       mbcbf/ObstacleArray           obstacles at the message time, moved on at their velocity
+/mbcbf/obstacles       mbcbf/ObstacleArray           each publisher's latest array (callerid), their union, each
+                                                     moved on at its velocity from its own time (the filter's)
 /mbcbf/backup_label    mbcbf/BackupLabel             button presses: the label is held until the next press
 /mbcbf/safety_status   mbcbf/SafetyStatus            the active backup kappa(t) (kept in Episode.active)
 =====================  ============================  ===================================================
@@ -37,12 +38,14 @@ import numpy as np
 
 from ..obstacles import Obstacle
 from ..ros.frames import IDENTITY, BaseInImu
+from ..ros.safety import ObstacleSources
 from .config import DatasetConfig, FeatureConfig
 from .dataset import NO_LABEL, Episode, labels_from_presses
 from .features import N_FEATURES
 from .runtime import FeatureStream, odometry_msg_inputs
 
-Event = Tuple[float, str, Any]  # (record time [s], "odom" | "cmd" | "obstacles" | "label" | "status", value)
+Event = Tuple[float, str, Any]  # (record time [s], "odom" | "cmd" | "obstacles" | "label" | "status", value);
+# an obstacles value is (callerid, [Obstacle]) (a bare list: one unnamed source)
 
 
 @dataclass(frozen=True)
@@ -81,7 +84,7 @@ def _value(key: str, msg, topics: BagTopics):
         vals = [(o.x, o.y, o.vx, o.vy, o.radius) for o in msg.obstacles]
         if not np.all(np.isfinite(np.array(vals, dtype=float))):
             raise ValueError("obstacles have NaN/inf")
-        return [Obstacle(*v) for v in vals]
+        return [Obstacle(*v) for v in vals]  # (segments: the features read discs only, as at run time)
     return int(msg.backup) if key == "label" else int(msg.active_backup)
 
 
@@ -100,11 +103,16 @@ def read_events(path: str, topics: BagTopics = BagTopics()) -> Tuple[List[Event]
     except Exception as exc:  # rosbag raises ROSBagException, IOError, ...
         raise ValueError(f"cannot open bag {path!r}: {exc}") from exc
     with bag:
-        for topic, msg, stamp in bag.read_messages(topics=list(names)):
+        for topic, msg, stamp, header in bag.read_messages(topics=list(names), return_connection_header=True):
             try:
-                events.append((stamp.to_sec(), names[topic], _value(names[topic], msg, topics)))
+                value = _value(names[topic], msg, topics)
             except ValueError:
                 rejected += 1
+                continue
+            if names[topic] == "obstacles":  # per source (the recorder keeps a connection per publisher)
+                source = (header or {}).get("callerid", b"")
+                value = (source.decode() if isinstance(source, bytes) else str(source), value)
+            events.append((stamp.to_sec(), names[topic], value))
     events.sort(key=lambda e: (e[0], e[1] == "odom"))  # stable: bag order within a time, odometry last
     return events, rejected
 
@@ -121,6 +129,7 @@ def episodes_from_events(name: str, events: Sequence[Event], topics: BagTopics =
             raise ValueError(f"bag {name!r} has no messages on the {key} topic ({getattr(topics, key)!r}); "
                              f"found: {counts}")
     stream = FeatureStream(feat, dataset.rate, topics.cmd_timeout)
+    sources = ObstacleSources()  # every publisher in the bag, each its own source (the union is what the filter used)
     segments: List[List[Tuple[float, np.ndarray, int]]] = [[]]
     press_t, press_b = [], []
     active, last_odom = NO_LABEL, None
@@ -128,7 +137,9 @@ def episodes_from_events(name: str, events: Sequence[Event], topics: BagTopics =
         if key == "cmd":
             stream.command(t, value)
         elif key == "obstacles":
-            stream.obstacles(t, value)
+            source, obstacles = value if isinstance(value, tuple) else ("", value)
+            sources.update(obstacles, t, t, source)
+            stream.obstacles(t, sources.at(t))
         elif key == "label":
             press_t.append(t)
             press_b.append(value)
