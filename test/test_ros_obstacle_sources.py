@@ -14,8 +14,7 @@ import pytest
 from mbcbf import BackupFilter, FilterConfig, Obstacle, Supervisor
 from mbcbf.obstacles import Segment
 from mbcbf.ros.bridge import Refused
-from mbcbf.ros.faults import FaultLog
-from mbcbf.ros.faults import report_dropped
+from mbcbf.ros.faults import FaultLog, report_dropped
 from mbcbf.ros.inputs import BAD_QUATERNION, BAD_RADIUS, NAN, OUT_OF_RANGE, InputLimits
 from mbcbf.ros.safety import STALE_OBSTACLES, LoopConfig, ObstacleSources, SafetyLoop
 

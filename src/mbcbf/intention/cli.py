@@ -194,7 +194,8 @@ def register(subparsers) -> None:
     for name in ("odom", "cmd", "label", "obstacles", "status"):
         d.add_argument(f"--{name}-topic", help=f"bag topic of the {name} messages")
     d.add_argument("--robot-config", default=ROBOT_CONFIG,
-                   help="YAML whose base_in_imu is applied to the bags' odometry, as the filter did (default: %(default)s)")
+                   help="YAML whose base_in_imu is applied to the bags' odometry, as the filter did "
+                        "(default: %(default)s)")
     d.set_defaults(func=cmd_dataset)
 
     t = sub.add_parser("train", help="train the LSTM-DNN on a dataset (split by episode, or --val-data)")

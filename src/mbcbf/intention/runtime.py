@@ -12,9 +12,10 @@ The inputs are those of a robot:
 - odometry as nav_msgs/Odometry carries it: position (3,), orientation quaternion (fields x, y, z,
   w) and the twist (linear (3,), angular (3,)) in the child (body) frame.  :func:`odometry_inputs`
   turns them into base_link's pose and world velocity with the filter's own function
-  (mbcbf.ros.frames.BaseInImu, base_in_imu applied), for the node, the bags and the simulator.  The simulator reports what its odometry would: the true
-  state's pose and the velocity the robot holds (the last safe command, as nodes/sim_robot's
-  twist), through :func:`sim_odometry`, which builds the same quaternion the ROS robot publishes;
+  (mbcbf.ros.frames.BaseInImu, base_in_imu applied), for the node, the bags and the simulator.
+  The simulator reports what its odometry would: the true state's pose and the velocity the robot
+  holds (the last safe command, as nodes/sim_robot's twist), through :func:`sim_odometry`, which
+  builds the same quaternion the ROS robot publishes;
 - the driver's command u_des with its time; one older than ``cmd_timeout`` counts as zero (stale
   input means stop);
 - the obstacles with their time, moved on at their velocity to the odometry's time.

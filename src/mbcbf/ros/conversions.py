@@ -7,7 +7,7 @@ obstacle beyond :class:`~mbcbf.ros.inputs.InputLimits`), so a node drops the mes
 """
 import math
 import struct
-from typing import List, Sequence, Tuple, Union
+from typing import Sequence, Tuple, Union
 
 import numpy as np
 import rospy
