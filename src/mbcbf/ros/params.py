@@ -3,15 +3,25 @@
 A node reads its private namespace once (``rospy.get_param("~")``, a dict) and hands the dict
 to these functions, which reject unknown keys and bad values by name.
 """
-from typing import Any, List, Mapping, Optional, Sequence, Type, TypeVar
+from typing import Any, List, Mapping, Optional, Sequence, Tuple, Type, TypeVar
 
 from ..config import FilterConfig, from_mapping
 from ..obstacles import Obstacle
+from .bridge import source_list
 from .frames import BaseInImu
 
 T = TypeVar("T")
 OBSTACLE_KEYS = ("x", "y", "vx", "vy", "radius")
 BASE_IN_IMU = "/base_in_imu"  # the one place of the odometry-child-frame -> base_link pose (config/robot.yaml)
+FILTER_OBSTACLE_SOURCES = "/safety_filter/obstacle_sources"  # the filter's sources; its readers draw/learn the same
+DEFAULT_OBSTACLE_SOURCES = ("/static_obstacles", "/obstacle_tracker")  # mbcbf.ros.safety.LoopConfig's default
+
+
+def obstacle_sources(own: Any, filters: Any, where: str) -> Tuple[str, ...]:
+    """A node's obstacle_sources: its own param if set, else the filter's (FILTER_OBSTACLE_SOURCES), else the
+    default; ValueError naming ``where`` on a bad list."""
+    value = own if own is not None else filters if filters is not None else DEFAULT_OBSTACLE_SOURCES
+    return source_list(f"{where} obstacle_sources", value)
 
 
 def base_in_imu(value: Optional[Mapping[str, Any]]) -> BaseInImu:

@@ -34,6 +34,7 @@ from ..obstacles import Obstacle, barrier
 from ..supervisor import LEAST_INTERVENTION, Supervisor
 from .bridge import ANY_SOURCE, Refused, source_list
 from .inputs import InputLimits, receipt_stamp
+from .params import DEFAULT_OBSTACLE_SOURCES
 
 NO_ODOMETRY = "no_odometry"
 STALE_ODOMETRY = "stale_odometry"
@@ -58,7 +59,7 @@ class LoopConfig:
     frame_id: str = "global"  # frame of the odometry, obstacles and flows
     apply_static_obstacles: bool = True  # merge ~static_obstacles here; false when one publisher puts them on the topic
     obstacles_timeout: float = 0.0  # a source silent for this long (or none heard yet) -> stop [s]; 0: off
-    obstacle_sources: Tuple[str, ...] = ("/static_obstacles", "/obstacle_tracker")  # callerids taken ('*': any)
+    obstacle_sources: Tuple[str, ...] = DEFAULT_OBSTACLE_SOURCES  # callerids taken ('*': any)
     required_obstacle_sources: Tuple[str, ...] = ()  # no step drives before each of these has sent an array
 
     def __post_init__(self):
