@@ -12,6 +12,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -121,5 +122,94 @@ def test_the_dataset_command_says_what_to_run(tmp_path, capsys):
     assert f"rosbag reindex {path}" in err and "Traceback" not in err
 
 
+def publisher(seconds):
+    """A driver's topics at 50 Hz for ``seconds`` (the child of the rosbag-record test); odometry x = k / 100."""
+    import rospy
+    from geometry_msgs.msg import Twist
+    from mbcbf.msg import ObstacleArray
+    from nav_msgs.msg import Odometry
+
+    rospy.init_node("killed_recorder_pub")
+    pubs = {t: rospy.Publisher(t, c, queue_size=50) for t, c in (
+        ("/mbcbf/odom", Odometry), ("/mbcbf/cmd_vel_desired", Twist), ("/mbcbf/obstacles", ObstacleArray))}
+    print("up", flush=True)
+    rate, k = rospy.Rate(50), 0
+    end = time.monotonic() + float(seconds)
+    while time.monotonic() < end and not rospy.is_shutdown():
+        for topic, msg, _ in _messages((k + 1) / 50.0, k / 50.0):
+            if hasattr(msg, "header"):
+                msg.header.stamp = rospy.Time.now()
+            pubs[topic].publish(msg)
+        k += 1
+        rate.sleep()
+
+
+def test_rosbag_record_killed_mid_run_is_recovered_as_printed(tmp_path):
+    """The real recorder: roscore, `rosbag record` of the driver's topics, SIGKILL while they are published."""
+    if not all(shutil.which(c) for c in ("roscore", "rosbag")):
+        pytest.skip("no roscore / rosbag on PATH")
+    import socket
+
+    import rosgraph
+    from mbcbf.intention.bags import episodes_from_bag, read_events
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+    env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}", ROS_HOME=str(tmp_path / "ros"))
+    procs = []
+
+    def start(*cmd, **kw):
+        procs.append(subprocess.Popen(list(cmd), env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                      cwd=str(tmp_path), **kw))
+        return procs[-1]
+
+    try:
+        start("roscore", "-p", str(port))
+        master = rosgraph.Master("/killed_recorder_test", master_uri=env["ROS_MASTER_URI"])
+        deadline = time.monotonic() + 60.0
+        while not master.is_online():
+            assert time.monotonic() < deadline, "roscore did not come up"
+            time.sleep(0.2)
+        recorder = start("rosbag", "record", "--chunksize=1", "-O", "rec.bag", "/mbcbf/odom",
+                         "/mbcbf/cmd_vel_desired", "/mbcbf/obstacles")
+        pub = subprocess.Popen([sys.executable, __file__, "--publish", "60"], env=env, stdout=subprocess.PIPE,
+                               text=True)
+        procs.append(pub)
+        assert pub.stdout.readline().strip() == "up"
+        active = tmp_path / "rec.bag.active"
+        deadline = time.monotonic() + 60.0
+        while not (active.exists() and active.stat().st_size > 64 * 1024):  # several 1 KB chunks written
+            assert time.monotonic() < deadline and pub.poll() is None, "the recorder wrote nothing"
+            time.sleep(0.1)
+        recorder.send_signal(signal.SIGKILL)  # mid-run: the publisher goes on
+        recorder.wait(30)
+    finally:
+        for p in reversed(procs):
+            if p.poll() is None:
+                p.terminate()
+        for p in procs:
+            try:
+                p.wait(30)
+            except subprocess.TimeoutExpired:
+                p.kill()
+    assert not (tmp_path / "rec.bag").exists() and active.exists()
+    with pytest.raises(ValueError, match="has no index") as info:
+        episodes_from_bag(str(active))
+    command = re.search(r"with:\s+(.*?)\s+then pass (\S+)", str(info.value))
+    run = subprocess.run(["bash", "-c", command.group(1)], capture_output=True, text=True, timeout=120,
+                         cwd=str(tmp_path))
+    assert run.returncode == 0, run.stdout + run.stderr
+    events, rejected = read_events(command.group(2))
+    xs = [v[0][0] for _, key, v in events if key == "odom"]
+    assert rejected == 0 and len(xs) > 50
+    k = np.round(np.array(xs) * 100).astype(int)  # the publisher's x = k / 100, in order; what the transport
+    assert np.all(np.diff(k) >= 1) and (k[-1] - k[0] + 1) < 1.1 * len(k)  # delivered reached the bag
+    assert episodes_from_bag(command.group(2))
+
+
 if __name__ == "__main__":
-    child(sys.argv[1])
+    if sys.argv[1] == "--publish":
+        publisher(sys.argv[2])
+    else:
+        child(sys.argv[1])
