@@ -151,6 +151,7 @@ def test_rosbag_record_killed_mid_run_is_recovered_as_printed(tmp_path):
     import socket
 
     import rosgraph
+
     from mbcbf.intention.bags import episodes_from_bag, read_events
 
     with socket.socket() as sock:
