@@ -33,7 +33,13 @@ def _start(port: int, sources: Optional[str] = None) -> List[subprocess.Popen]:
     env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}")
     logs = open(os.devnull, "w")
     procs = [subprocess.Popen(["roscore", "-p", str(port)], env=env, stdout=logs, stderr=logs)]
-    time.sleep(3.0)
+    import rosgraph
+
+    master, deadline = rosgraph.Master("/mbcbf_bench", master_uri=env["ROS_MASTER_URI"]), time.time() + 60.0
+    while not master.is_online():  # a loaded machine takes longer than a fixed wait
+        if time.time() > deadline:
+            raise RuntimeError("roscore did not come up within 60 s")
+        time.sleep(0.2)
     subprocess.run(["rosparam", "load", os.path.join(ROOT, "config", "robot.yaml")], env=env, check=True)
     subprocess.run(["rosparam", "load", os.path.join(ROOT, "config", "default.yaml"), "/safety_filter"], env=env,
                    check=True)

@@ -212,13 +212,15 @@ class SafetyLoop:
         self._u_des = (u, float(t))
 
     def on_obstacles(self, obstacles: Sequence, stamp: float, received: Optional[float] = None,
-                     source: Optional[str] = None) -> float:
+                     source: Optional[str] = None, checked: bool = False) -> float:
         """Obstacles seen at ``stamp`` that arrived at ``received`` [s] from publisher ``source`` (None: this
-        process); returns how far the stamp was ahead.  Refused from a publisher not in obstacle_sources."""
+        process); returns how far the stamp was ahead.  Refused from a publisher not in obstacle_sources.
+        ``checked``: decoded by mbcbf.ros.conversions against these same ``limits`` (not checked twice)."""
         self.obstacles.check(source)  # before any work on a stranger's array
-        for i, o in enumerate(obstacles):  # already checked when decoded from a message; this is the loop's own
-            if isinstance(o, Obstacle):
-                self.limits.check_obstacle(f"obstacle {i}", o.x, o.y, o.vx, o.vy, o.radius)
+        if not checked:
+            for i, o in enumerate(obstacles):
+                if isinstance(o, Obstacle):
+                    self.limits.check_obstacle(f"obstacle {i}", o.x, o.y, o.vx, o.vy, o.radius)
         received = float(stamp if received is None else received)
         stamp, ahead = receipt_stamp(float(stamp), received)
         self.obstacles.update(obstacles, stamp, received, source)
