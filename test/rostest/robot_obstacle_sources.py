@@ -9,7 +9,8 @@ obstacles on the robot's way, in turn, at 10 Hz.  Checks:
 2. every SafetyStatus h before the kill equals min(h_cone, h_disc) at its odometry (the union of the
    two sources and nothing of the rogue's), and each of the two was the nearest at some time;
 3. the rogue is refused and named in the filter's log;
-4. the tracker killed mid-run: a silent source, the filter stops (u = 0, stale_obstacles naming it).
+4. the tracker killed mid-run: a silent source, the filter stops (u = 0, stale_obstacles naming it);
+5. every /cmd_vel finite and within v_max, w_max.
 """
 import math
 import unittest
@@ -33,13 +34,16 @@ class SourcesRun(TimedLog, unittest.TestCase):
         rospy.init_node("robot_obstacle_sources")
         cls.cones = rospy.get_param("/safety_filter/static_obstacles")
         cls.timeout = rospy.get_param("/safety_filter/obstacles_timeout")
-        cls.odom, cls.status, cls.safe, cls.log, cls.desired = [], [], [], [], []
+        cls.odom, cls.status, cls.safe, cls.log, cls.desired, cls.drive = [], [], [], [], [], []
+        limits = rospy.get_param("/safety_filter/filter")
+        cls.v_max, cls.w_max = limits["v_max"], limits["w_max"]
         cls.poses = {}  # odometry stamp (ns) -> (x, y)
         rospy.Subscriber("/mbcbf/odom", Odometry, cls.on_odom, queue_size=50)
         rospy.Subscriber("/mbcbf/safety_status", SafetyStatus, lambda m: cls.record(
             cls.status, (m.header.stamp.to_nsec(), m.h, m.qp_status, (m.u.linear.x, m.u.angular.z))), queue_size=50)
         rospy.Subscriber("/mbcbf/cmd_vel_safe", Twist, lambda m: cls.record(cls.safe, (m.linear.x, m.angular.z)))
         rospy.Subscriber("/mbcbf/cmd_vel_desired", Twist, lambda m: cls.record(cls.desired, m.linear.x))
+        rospy.Subscriber("/cmd_vel", Twist, lambda m: cls.record(cls.drive, (m.linear.x, m.angular.z)))
         rospy.Subscriber("/rosout", Log, lambda m: cls.record(cls.log, (m.name, m.msg)), queue_size=200)
         end = rospy.get_time() + 150.0  # the filter compiles its kernels before it subscribes (cold cache)
         while not any(math.hypot(x, y) > 0.05 for x, y in cls.values(cls.odom)):
@@ -106,6 +110,16 @@ class SourcesRun(TimedLog, unittest.TestCase):
                         sorted({r for r, _ in late})[:5])
         lines = [m for name, m in self.values(self.log) if name == "/safety_filter" and "stale_obstacles" in m]
         self.assertTrue(any("/obstacle_tracker" in m for m in lines), lines[:5])
+
+    def test_5_cmd_vel_finite_and_within_bounds(self):
+        drive = self.values(self.drive, self.t0, self.t1)
+        self.assertGreater(len(drive), 100)
+        for v, w in drive:
+            self.assertTrue(math.isfinite(v) and math.isfinite(w), (v, w))
+            self.assertLessEqual(abs(v), self.v_max + 1e-9)
+            self.assertLessEqual(abs(w), self.w_max + 1e-9)
+        print(f"/cmd_vel: {len(drive)} commands, max |v| {max(abs(v) for v, _ in drive):.3f}, "
+              f"max |w| {max(abs(w) for _, w in drive):.3f}")
 
 
 if __name__ == "__main__":
