@@ -15,25 +15,28 @@ filter:
   # makes turning 50x cheaper than braking, so that the filter steers a driver round an obstacle before it slows
   # them down; the constraints (hence safety) do not depend on W. See README, "Never block the driver".
   input_weight: [1.0, 0.02]
-  # Never block the driver (mbcbf.Supervisor): when the safe input of the backup in use makes less than
-  # unblock_progress of the driver's progress toward the intermediate goal x_g (u_des held for unblock_horizon),
-  # switch to the backup whose C_E holds x and whose QP input makes the most progress, if it makes unblock_margin
-  # more; keep it unblock_hold seconds. Switches only into a C_E that holds x, like every switch.
-  unblock: true           # false: the requested backup only (the paper's plain switching)
-  unblock_horizon: 1.0    # T_g [s]: x_g = the pose reached holding u_des this long
-  unblock_v_min: 0.3      # the law acts while the driver asks |v_des| >= this [m/s] ...
-  unblock_w_min: 0.5      # ... or |w_des| >= this [rad/s]
-  unblock_heading_scale: 0.5  # |v_des| < unblock_v_min: progress in |dp| + scale * |dtheta| [m/rad]
-  unblock_progress: 0.5   # a backup blocks when its input makes less than this share of the driver's progress
-  unblock_margin: 0.2     # switch only to a backup whose progress share is larger by at least this
-  unblock_hold: 1.0       # keep the backup the law chose this long against other requests (no chatter) [s]
-  unblock_assist_gain: 2.5  # no backup helps: steer round the obstacle the driver heads into [1/s]; 0 off. The way
-                            # round is the one the robot already heads (kept while the assist is on)
-  unblock_assist_outward: 0.1  # the assist's direction: plus this much of the obstacle's outward normal
-  unblock_assist_clearance: 0.05  # the assist's path keeps this far off the edge: a standing obstacle seen from outside
-                                 # this ring is passed on the line that touches it; within it the direction turns
-                                 # outward from the edge's tangent (45 deg at the edge), so h keeps a margin [m]
-  unblock_assist_hold: 1.0  # once on, the assist stays on (same side round) while the driver still heads into the
-                            # obstacle, until this long after its last step, blocked or not [s]
-  unblock_assist_weight: [1.0, 1.0]  # the assist's QP objective diag(w_v, w_w): unlike input_weight it keeps the
-                                     # assist's turn rather than trade it for a little speed
+  # Never block the driver (mbcbf.unblock.NeverBlock, run by mbcbf.Supervisor after each BCBF step; docs/never-block.md):
+  # when the safe input of the backup in use makes less than `progress` of the driver's progress toward the
+  # intermediate goal x_g (u_des held for `horizon`), switch to the backup whose C_E holds x and whose QP input makes
+  # the most progress, if it makes `margin` more; keep it `hold` seconds. Switches only into a C_E that holds x, like
+  # every switch; the assist only moves a QP's target and objective, never its constraints.
+  unblock:
+    enabled: true       # false: the requested backup only (the paper's plain switching)
+    horizon: 1.0        # T_g [s]: x_g = the pose reached holding u_des this long
+    v_min: 0.3          # the law acts while the driver asks |v_des| >= this [m/s] ...
+    w_min: 0.5          # ... or |w_des| >= this [rad/s]
+    heading_scale: 0.5  # |v_des| < v_min: progress in |dp| + scale * |dtheta| [m/rad]
+    progress: 0.5       # a backup blocks when its input makes less than this share of the driver's progress
+    margin: 0.2         # switch only to a backup whose progress share is larger by at least this
+    hold: 1.0           # keep the backup the law chose this long against other requests (no chatter) [s]
+    assist:             # no backup helps and the driver heads into the nearest obstacle: steer round it
+      gain: 2.5         # turn rate per rad of heading error [1/s]; 0 off. The way round is the one the robot
+                        # already heads (kept while the assist is on)
+      outward: 0.1      # the assist's direction: plus this much of the obstacle's outward normal
+      clearance: 0.05   # the assist's path keeps this far off the edge: a standing obstacle seen from outside this
+                        # ring is passed on the line that touches it; within it the direction turns outward from the
+                        # edge's tangent (45 deg at the edge), so h keeps a margin [m]
+      hold: 1.0         # once on, the assist stays on (same side round) while the driver still heads into the
+                        # obstacle, until this long after its last step, blocked or not [s]
+      weight: [1.0, 1.0]  # the assist's QP objective diag(w_v, w_w): unlike input_weight it keeps the assist's
+                          # turn rather than trade it for a little speed

@@ -1,12 +1,14 @@
-"""The anti-blocking switching law (Supervisor + BackupFilter.unblock) against brute-force references."""
+"""The never-block law (mbcbf.unblock.NeverBlock, run by the Supervisor) against brute-force references."""
 import math
 
 import numpy as np
 import pytest
 
 from mbcbf import BackupFilter, FilterConfig, Supervisor, barrier
+from mbcbf.config import AssistConfig, UnblockConfig
 from mbcbf.sim.episode import run_episode
 from mbcbf.sim.families import family_scenarios
+from mbcbf.unblock import NeverBlock
 
 
 def rk4_pose(x, u, T, n=400):
@@ -24,10 +26,15 @@ def rk4_pose(x, u, T, n=400):
 
 
 def share_ref(cfg, x, u, u_des):
-    g, p = rk4_pose(x, u_des, cfg.unblock_horizon), rk4_pose(x, u, cfg.unblock_horizon)
-    s = cfg.unblock_heading_scale if abs(u_des[0]) < cfg.unblock_v_min else 0.0  # heading counts for turning only
+    g, p = rk4_pose(x, u_des, cfg.horizon), rk4_pose(x, u, cfg.horizon)
+    s = cfg.heading_scale if abs(u_des[0]) < cfg.v_min else 0.0  # heading counts for turning only
     need = math.hypot(*(g[:2] - x[:2])) + s * abs(g[2] - x[2])
     return 1.0 - (math.hypot(*(g[:2] - p[:2])) + s * abs(g[2] - p[2])) / need
+
+
+@pytest.fixture()
+def law(filt):
+    return NeverBlock(filt)
 
 
 @pytest.fixture(scope="module")
@@ -40,31 +47,31 @@ def blocked_case(filt):
     return ep.states[k], ep.u_des[k], sc.obstacles_at(ep.t[k])
 
 
-def test_progress_share_matches_integration(filt, rng):
-    cfg = filt.config
+def test_progress_share_matches_integration(law, rng):
+    cfg = law.config
     for _ in range(10):
         x = rng.uniform([-2, -2, -math.pi], [2, 2, math.pi])
         u_des = rng.uniform([-1, -1.5], [1, 1.5])
         u = rng.uniform([-1, -1.5], [1, 1.5])
-        assert filt.progress_share(x, u, u_des) == pytest.approx(share_ref(cfg, x, u, u_des), abs=1e-6)
-        assert filt.progress_share(x, u_des, u_des) == pytest.approx(1.0)
+        assert law.progress_share(x, u, u_des) == pytest.approx(share_ref(cfg, x, u, u_des), abs=1e-6)
+        assert law.progress_share(x, u_des, u_des) == pytest.approx(1.0)
     x = np.array([0.0, 0.0, 0.3])
-    assert filt.progress_share(x, [0.0, 0.0], [0.8, 0.0]) == pytest.approx(0.0)  # held still: no progress
+    assert law.progress_share(x, [0.0, 0.0], [0.8, 0.0]) == pytest.approx(0.0)  # held still: no progress
 
 
-def test_law_switches_to_the_backup_that_lets_the_driver_go(filt, blocked_case):
+def test_law_switches_to_the_backup_that_lets_the_driver_go(filt, law, blocked_case):
     x, u_des, obs = blocked_case
     res0 = filt.filter(x, u_des, obs, 0)
-    assert res0.backup == 0 and filt.blocks(x, res0)
+    assert res0.backup == 0 and law.blocks(x, res0)
     # brute force: every other backup whose C_E holds x, solved on its own, scored by progress share
     scores = {}
     for j in (1, 2):
         if filt.in_backup_set(x, obs, j):
             r = filt.filter(x, u_des, obs, j)
             if r.backup == j and r.feasible:
-                scores[j] = filt.progress_share(x, r.u, u_des)
+                scores[j] = law.progress_share(x, r.u, u_des)
     best = max(scores, key=scores.get)
-    assert scores[best] > filt.progress_share(x, res0.u, u_des) + filt.config.unblock_margin
+    assert scores[best] > law.progress_share(x, res0.u, u_des) + law.config.margin
     sup = Supervisor(filt, initial=0)
     res = sup.step(x, u_des, obs, 0, t=0.0)
     assert res.unblocked and res.backup == best and res.requested == 0 and sup.active == best
@@ -75,9 +82,9 @@ def test_law_switches_to_the_backup_that_lets_the_driver_go(filt, blocked_case):
     np.testing.assert_allclose(res.u, filt.filter(x, u_des, obs, best).u, atol=1e-9)
 
 
-def test_law_holds_its_choice_then_resumes_and_can_be_turned_off(filt, blocked_case):
+def test_law_holds_its_choice_then_resumes_and_can_be_turned_off(filt, law, blocked_case):
     x, u_des, obs = blocked_case
-    hold = filt.config.unblock_hold
+    hold = law.config.hold
     sup = Supervisor(filt, initial=0)
     chosen = sup.step(x, u_des, obs, 0, t=0.0).backup
     # within the hold, a request for the blocking backup is not taken (no chatter)
@@ -92,7 +99,8 @@ def test_law_holds_its_choice_then_resumes_and_can_be_turned_off(filt, blocked_c
     off = Supervisor(filt, initial=0, unblock=False)
     res = off.step(x, u_des, obs, 0, t=0.0)
     assert res.backup == 0 and not res.unblocked
-    assert Supervisor(BackupFilter(FilterConfig(unblock=False)), initial=0).step(x, u_des, obs, 0).backup == 0
+    plain = BackupFilter(FilterConfig(unblock=UnblockConfig(enabled=False)))
+    assert Supervisor(plain, initial=0).step(x, u_des, obs, 0).backup == 0
 
 
 def test_hold_their_line_closed_loop_is_safe_and_reaches_the_goal(filt):
@@ -108,17 +116,29 @@ def test_hold_their_line_closed_loop_is_safe_and_reaches_the_goal(filt):
 @pytest.mark.parametrize("kw,match", [({"input_weight": (1.0, 0.0)}, "input_weight"),
                                       ({"input_weight": (1.0,)}, "input_weight"),
                                       ({"unblock": 1}, "unblock"),
-                                      ({"unblock_horizon": 0.0}, "unblock_horizon"),
-                                      ({"unblock_margin": -0.1}, "unblock_margin"),
-                                      ({"unblock_assist_clearance": 0.0}, "unblock_assist_clearance"),
-                                      ({"unblock_assist_hold": -1.0}, "unblock_assist_hold"),
-                                      ({"unblock_assist_weight": (1.0, 0.0)}, "unblock_assist_weight")])
+                                      ({"unblock": {"enabled": 1}}, "enabled"),
+                                      ({"unblock": {"horizon": 0.0}}, "horizon"),
+                                      ({"unblock": {"margin": -0.1}}, "margin"),
+                                      ({"unblock": {"hold": math.nan}}, "hold"),
+                                      ({"unblock": {"holdd": 1.0}}, "holdd"),
+                                      ({"unblock": {"assist": {"clearance": 0.0}}}, "clearance"),
+                                      ({"unblock": {"assist": {"hold": -1.0}}}, "hold"),
+                                      ({"unblock": {"assist": {"weight": (1.0, 0.0)}}}, "weight"),
+                                      ({"unblock": {"assist": 2.5}}, "assist")])
 def test_bad_unblock_config_raises(kw, match):
     with pytest.raises((ValueError, TypeError), match=match):
-        FilterConfig(**kw)
+        FilterConfig.from_dict(kw)
 
 
-def test_steering_assist_takes_a_driver_round_the_cone_it_heads_into(filt):
+def test_nested_unblock_config_and_the_flat_keys_of_earlier_releases():
+    cfg = FilterConfig.from_dict({"unblock": {"hold": 2.0, "assist": {"gain": 0.0}}})
+    assert cfg.unblock.hold == 2.0 and cfg.unblock.assist == AssistConfig(gain=0.0)
+    assert cfg.unblock.horizon == UnblockConfig().horizon
+    with pytest.raises(ValueError, match=r"moved into the nested section filter\.unblock"):
+        FilterConfig.from_dict({"unblock_hold": 1.0})
+
+
+def test_steering_assist_takes_a_driver_round_the_cone_it_heads_into(filt, law):
     """A go-to-goal driver straight at the cone's centre, k_b0 requested (the oracle): switching alone parks the
     robot at the cone (no backup lets it go on); the steering assist takes it round, h >= 0 throughout."""
     from mbcbf import Obstacle
@@ -126,7 +146,7 @@ def test_steering_assist_takes_a_driver_round_the_cone_it_heads_into(filt):
 
     sc = Scenario(start=(0.0, 0.0, 0.0), obstacles=[Obstacle(3.0, 0.05, radius=0.6)], goal=(6.0, 0.0), duration=20.0,
                   driver={"intention": "go-to-goal"})
-    no_assist = BackupFilter(FilterConfig(unblock_assist_gain=0.0))
+    no_assist = BackupFilter(FilterConfig(unblock={"assist": {"gain": 0.0}}))
     stuck = run_episode(sc, selector="oracle", seed=1, filt=no_assist)
     assert not stuck.reached_goal and stuck.metrics()["blocked_longest"] > 5.0
     ep = run_episode(sc, selector="oracle", seed=1, filt=filt)
@@ -134,14 +154,14 @@ def test_steering_assist_takes_a_driver_round_the_cone_it_heads_into(filt):
     assert np.all(np.abs(ep.u) <= [1.0 + 1e-9, 1.5 + 1e-9])
     # the assist's target: the driver's speed, a turn along the edge on the side of the driver's heading
     x = np.array([2.2, 0.2, 0.0])
-    target = filt.assist_command(x, [0.8, 0.0], sc.obstacles)
+    target = law.assist_command(x, [0.8, 0.0], sc.obstacles)
     assert target[0] == 0.8 and target[1] > 0.5  # the robot is left of the centre line: round the left
-    assert filt.assist_command(x * [1, -1, 1] + [0, 0.1, 0], [0.8, 0.0], sc.obstacles)[1] < -0.5
-    assert filt.assist_command([0.0, 0.0, 0.0], [0.8, 0.0], []) is None
-    assert filt.assist_command([0.0, 0.0, math.pi], [0.8, 0.0], sc.obstacles) is None  # heading away from it
+    assert law.assist_command(x * [1, -1, 1] + [0, 0.1, 0], [0.8, 0.0], sc.obstacles)[1] < -0.5
+    assert law.assist_command([0.0, 0.0, 0.0], [0.8, 0.0], []) is None
+    assert law.assist_command([0.0, 0.0, math.pi], [0.8, 0.0], sc.obstacles) is None  # heading away from it
 
 
-def test_steering_assist_turns_a_robot_pressed_against_the_cone(filt):
+def test_steering_assist_turns_a_robot_pressed_against_the_cone(filt, law):
     """A go-to-goal driver steering into the cone the robot already touches (h ~ 0.03 m), with k_b1 active: k_b1's
     input creeps on without turning, as does the assist's QP under k_b1.  Measured by position alone both
     backups made ~5 % of the assist's progress, so the active one won the tie and the robot stood 7.4 s
@@ -152,8 +172,8 @@ def test_steering_assist_turns_a_robot_pressed_against_the_cone(filt):
     obs = [Obstacle(2.8283, 0.2470, radius=0.5145), Obstacle(1.8365, -2.0633, radius=0.6130)]
     x, u_des = np.array([2.29, 0.34, 0.44]), np.array([0.79, -0.51])
     res = filt.filter(x, u_des, obs, 1)
-    assert res.backup == 1 and filt.blocks(x, res) and abs(res.u[1]) < 0.1
-    alt = filt.unblock(x, res, obs)
+    assert res.backup == 1 and law.blocks(x, res) and abs(res.u[1]) < 0.1
+    alt = law.unblock(x, res, obs)
     assert alt is not None and alt.unblocked == "assist" and alt.u[1] > 1.0 and alt.backups[alt.backup].in_ce
     sup, path, h_min = Supervisor(filt, initial=1), 0.0, math.inf
     for k in range(150):  # 3 s at 50 Hz, the driver pushing into the cone all along
@@ -165,7 +185,7 @@ def test_steering_assist_turns_a_robot_pressed_against_the_cone(filt):
     assert h_min >= 0.0 and path > 0.5  # round the edge, not pressed against it
 
 
-def test_a_slow_driver_steering_into_the_cone_is_taken_round_it(filt):
+def test_a_slow_driver_steering_into_the_cone_is_taken_round_it(filt, law):
     """A go-to-goal driver at 0.5 m/s heading for a goal behind the cone (family slow-into-cone, scenario 0).
     At the edge its pure pursuit asks v ~ 0.25-0.4 with a full turn into the cone.  Before the fix, every step
     with |v_des| < unblock_v_min counted the heading as progress, so the driver's turn into the cone was not
@@ -185,7 +205,7 @@ def test_a_slow_driver_steering_into_the_cone_is_taken_round_it(filt):
     # the next step the driver has slowed to 0.25 m/s (< unblock_v_min) and still turns into the cone: on its own
     # that step does not block (turning counts as progress), so the law alone would let the robot turn in ...
     plain = filt.filter(x, [0.25, -1.5], obs, 1)  # k_b1, the backup in use there in the closed loop
-    assert plain.backup == 1 and not filt.blocks(x, plain) and filt.unblock(x, plain, obs) is None and plain.u[1] < 0.0
+    assert plain.backup == 1 and not law.blocks(x, plain) and law.unblock(x, plain, obs) is None and plain.u[1] < 0.0
     # ... but the assist is still on: the robot keeps turning along the edge, with a C_E-holding backup's QP
     second = sup.step(x, [0.25, -1.5], obs, 0, t=0.02)
     assert second.unblocked == "assist" and second.u[1] > 0.0 and second.backups[second.backup].in_ce

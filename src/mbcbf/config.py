@@ -30,6 +30,71 @@ class FromDict:
         return from_mapping(cls, data)
 
 
+def check_number(owner: str, name: str, value, low: float = 0.0, strict: bool = False, integer: bool = False):
+    """Validate one number of a config dataclass: finite, >= ``low`` (> ``low`` when ``strict``), an int when
+    ``integer``; TypeError for a non-number (bools included), ValueError otherwise.  Returns it unchanged."""
+    kinds = (int,) if integer else (int, float)
+    if isinstance(value, bool) or not isinstance(value, kinds):
+        raise TypeError(f"{owner}.{name} must be {'an integer' if integer else 'a number'}; got {value!r}")
+    if not math.isfinite(value) or value < low or (strict and value == low):
+        raise ValueError(f"{owner}.{name} must be finite and {'>' if strict else '>='} {low:g}; got {value!r}")
+    return value
+
+
+def check_weight(owner: str, name: str, value) -> Tuple[float, float]:
+    """A QP objective weight diag(w_v, w_w): 2 finite numbers > 0, returned as a tuple of floats."""
+    try:
+        weight = tuple(float(w) for w in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{owner}.{name} must be 2 numbers [w_v, w_w]; got {value!r}") from None
+    if len(weight) != 2 or not all(math.isfinite(w) and w > 0 for w in weight):
+        raise ValueError(f"{owner}.{name} must be 2 finite numbers > 0; got {value!r}")
+    return weight
+
+
+@dataclass(frozen=True)
+class AssistConfig(FromDict):
+    """The steering assist of the never-block law (mbcbf.unblock); config/default.yaml, filter.unblock.assist."""
+
+    gain: float = 2.5  # steering assist along the obstacle's edge when no backup helps [1/s]; 0 off
+    outward: float = 0.1  # the assist steers along the edge plus this much of the outward normal
+    clearance: float = 0.05  # the assist's path keeps this far off the edge [m]
+    hold: float = 1.0  # the assist stays on (its side too) this long after its last step [s]
+    weight: Tuple[float, float] = (1.0, 1.0)  # the assist's QP objective diag(w_v, w_w)
+
+    def __post_init__(self):
+        for name in ("gain", "outward", "hold"):
+            check_number("assist", name, getattr(self, name))
+        check_number("assist", "clearance", self.clearance, strict=True)
+        object.__setattr__(self, "weight", check_weight("assist", "weight", self.weight))
+
+
+@dataclass(frozen=True)
+class UnblockConfig(FromDict):
+    """The never-block law (mbcbf.unblock); config/default.yaml, section filter.unblock."""
+
+    enabled: bool = True  # the Supervisor's anti-blocking law
+    horizon: float = 1.0  # T_g: the driver's intermediate goal x_g is u_des held for T_g [s]
+    v_min: float = 0.3  # the law acts while the driver asks |v_des| >= this [m/s] ...
+    w_min: float = 0.5  # ... or |w_des| >= this [rad/s]
+    heading_scale: float = 0.5  # pose distance |dp| + scale * |dtheta| of the progress share [m/rad]
+    progress: float = 0.5  # a backup blocks when its input makes less than this share of the progress
+    margin: float = 0.2  # switch only to a backup whose progress share is larger by this
+    hold: float = 1.0  # keep a backup chosen by the law this long against other requests [s]
+    assist: AssistConfig = AssistConfig()
+
+    def __post_init__(self):
+        if not isinstance(self.enabled, bool):
+            raise TypeError(f"unblock.enabled must be true or false; got {self.enabled!r}")
+        check_number("unblock", "horizon", self.horizon, strict=True)
+        for name in ("v_min", "w_min", "heading_scale", "progress", "margin", "hold"):
+            check_number("unblock", name, getattr(self, name))
+        if isinstance(self.assist, Mapping):
+            object.__setattr__(self, "assist", AssistConfig.from_dict(self.assist))
+        if not isinstance(self.assist, AssistConfig):
+            raise TypeError(f"unblock.assist must be a mapping of AssistConfig fields; got {self.assist!r}")
+
+
 @dataclass(frozen=True)
 class FilterConfig(FromDict):
     """Parameters of the BCBF-QP safety filter (paper, "BCBF" and "Backup Controllers")."""
@@ -46,56 +111,28 @@ class FilterConfig(FromDict):
     osqp_eps_refine: float = 1e-7  # tolerance of the re-solve when the polish cannot certify
     osqp_max_iter: int = 4000  # OSQP iteration cap
     input_weight: Tuple[float, float] = (1.0, 0.02)  # QP objective (u - u_des)^T diag(w_v, w_w) (u - u_des)
-    unblock: bool = True  # the Supervisor's anti-blocking switching law (mbcbf.supervisor)
-    unblock_horizon: float = 1.0  # T_g: the driver's intermediate goal x_g is u_des held for T_g [s]
-    unblock_v_min: float = 0.3  # the law acts while the driver asks |v_des| >= this [m/s] ...
-    unblock_w_min: float = 0.5  # ... or |w_des| >= this [rad/s]
-    unblock_heading_scale: float = 0.5  # pose distance |dp| + scale * |dtheta| of the progress share [m/rad]
-    unblock_progress: float = 0.5  # a backup blocks when its input makes less than this share of the progress
-    unblock_margin: float = 0.2  # switch only to a backup whose progress share is larger by this
-    unblock_hold: float = 1.0  # keep a backup chosen by the law this long against other requests [s]
-    unblock_assist_gain: float = 2.5  # steering assist along the obstacle's edge when no backup helps [1/s]; 0 off
-    unblock_assist_outward: float = 0.1  # the assist steers along the edge plus this much of the outward normal
-    unblock_assist_clearance: float = 0.05  # the assist's path keeps this far off the edge [m]
-    unblock_assist_hold: float = 1.0  # the assist stays on (its side too) this long after its last step [s]
-    unblock_assist_weight: Tuple[float, float] = (1.0, 1.0)  # the assist's QP objective diag(w_v, w_w)
+    unblock: UnblockConfig = UnblockConfig()  # the never-block law (mbcbf.unblock)
 
     def __post_init__(self):
         for name in ("v_max", "w_max", "eps", "horizon", "alpha", "alpha_b", "osqp_eps", "osqp_eps_refine"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise TypeError(f"{name} must be a number; got {value!r}")
-            if not math.isfinite(value) or value <= 0:
-                raise ValueError(f"{name} must be finite and > 0; got {value!r}")
+            check_number("FilterConfig", name, getattr(self, name), strict=True)
         for name in ("n_samples", "osqp_max_iter"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ValueError(f"{name} must be an integer >= 1; got {value!r}")
-        for name in ("input_weight", "unblock_assist_weight"):  # QP objectives diag(w_v, w_w)
-            value = getattr(self, name)
-            try:
-                weight = tuple(float(w) for w in value)
-            except (TypeError, ValueError):
-                raise ValueError(f"{name} must be 2 numbers [w_v, w_w]; got {value!r}") from None
-            if len(weight) != 2 or not all(math.isfinite(w) and w > 0 for w in weight):
-                raise ValueError(f"{name} must be 2 finite numbers > 0; got {value!r}")
-            object.__setattr__(self, name, weight)
-        if not isinstance(self.unblock, bool):
-            raise TypeError(f"unblock must be true or false; got {self.unblock!r}")
-        for name in ("unblock_horizon", "unblock_v_min", "unblock_w_min", "unblock_heading_scale", "unblock_progress",
-                     "unblock_margin", "unblock_hold", "unblock_assist_gain", "unblock_assist_outward",
-                     "unblock_assist_hold"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ValueError(f"{name} must be a finite number; got {value!r}")
-            if value < 0 or (name == "unblock_horizon" and value == 0):
-                raise ValueError(f"{name} must be {'> 0' if name == 'unblock_horizon' else '>= 0'}; got {value!r}")
-        value = self.unblock_assist_clearance
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not (0 < value < math.inf):
-            raise ValueError(f"unblock_assist_clearance must be finite and > 0; got {value!r}")
-        tol = self.membership_tol
-        if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not (0 <= tol < math.inf):
-            raise ValueError(f"membership_tol must be finite and >= 0; got {tol!r}")
+            check_number("FilterConfig", name, getattr(self, name), low=1, integer=True)
+        check_number("FilterConfig", "membership_tol", self.membership_tol)
+        object.__setattr__(self, "input_weight", check_weight("FilterConfig", "input_weight", self.input_weight))
+        if isinstance(self.unblock, Mapping):
+            object.__setattr__(self, "unblock", UnblockConfig.from_dict(self.unblock))
+        if not isinstance(self.unblock, UnblockConfig):
+            raise TypeError(f"FilterConfig.unblock must be a mapping of UnblockConfig fields; got {self.unblock!r}")
+
+    @classmethod
+    def from_dict(cls, data: Optional[Mapping[str, Any]]):
+        moved = sorted(k for k in (data or {}) if str(k).startswith("unblock_"))
+        if moved:  # the flat keys of earlier releases: say where they went
+            raise ValueError(f"FilterConfig keys {moved} moved into the nested section filter.unblock "
+                             f"(e.g. unblock_hold -> unblock: {{hold: ...}}, unblock_assist_gain -> "
+                             f"unblock: {{assist: {{gain: ...}}}}); see config/default.yaml")
+        return from_mapping(cls, data)
 
     @property
     def dt_flow(self) -> float:

@@ -26,7 +26,7 @@ applies: the backup input whose flow best increases h drives it out.
 """
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import List, Optional, Sequence
 
 import numpy as np
@@ -34,8 +34,6 @@ from numba import njit
 
 from .backups import DEFAULT_BACKUPS, BackupController
 from .config import FilterConfig
-from .geometry import wrap_angle
-from .model import unicycle_step
 from .obstacles import Obstacle, pack, reachable_flow
 from .qp import BcbfQP, QPSolution
 
@@ -70,7 +68,7 @@ class FilterResult:
     intervention: float  # |u - u_des|
     solve_time: float  # wall time of the step [s]
     backups: List[BackupDiagnostics]
-    unblocked: str = ""  # "switch" or "assist" when the anti-blocking law (BackupFilter.unblock) chose u
+    unblocked: str = ""  # "switch" or "assist" when the never-block law (mbcbf.unblock.NeverBlock) chose u
     assist_side: int = 0  # the steering assist's way round the obstacle: +1 counter-clockwise, -1 clockwise
 
 
@@ -137,16 +135,17 @@ class BackupFilter:
         self.backups[index].control(np.append(x, 0.0), obs, self._params, u, du)
         return np.clip(u, -self.u_max, self.u_max)
 
-    def _solve(self, diag: BackupDiagnostics, u_des, assist: bool = False) -> QPSolution:
-        """diag's BCBF-QP for u_des; ``assist``: with the steering assist's objective weight
-        (``unblock_assist_weight``) instead of ``input_weight`` -- the same constraints."""
-        key = (diag.index, assist)
+    def solve(self, diag: BackupDiagnostics, u_target, weight=None) -> QPSolution:
+        """diag's BCBF-QP for the target u_target with the objective weight ``weight`` (diag(w_v, w_w);
+        default ``input_weight``): the never-block law's assist changes the target and weight, never
+        the constraints.  The OSQP workspace of each (backup, weight) is set up once."""
+        weight = self.config.input_weight if weight is None else tuple(weight)
+        key = (diag.index, weight)
         qp = self._qps.get(key)
         if qp is None:
             c = self.config
-            weight = c.unblock_assist_weight if assist else c.input_weight
             qp = self._qps[key] = BcbfQP(self.u_max, c.osqp_eps, c.osqp_max_iter, c.osqp_eps_refine, weight)
-        return qp.solve(diag.G, diag.b, u_des)
+        return qp.solve(diag.G, diag.b, u_target)
 
     # ---------------------------------------------------------------- the step
     def filter(self, state, u_des, obstacles: Sequence[Obstacle], backup: int,
@@ -158,8 +157,9 @@ class BackupFilter:
             self._check_index(prefer)
         if len(obs) == 0:
             u = np.clip(u_des, -self.u_max, self.u_max)
-            return self._result(t0, u, u_des, True, backup, backup, math.inf, "no_obstacles", "unconstrained",
-                                np.zeros(0, dtype=int), [])
+            return self._result(t0, u=u, u_des=u_des, feasible=True, backup=backup, requested=backup, h=math.inf,
+                                fallback="no_obstacles", qp_status="unconstrained", active=np.zeros(0, dtype=int),
+                                backups=[])
         diags = [self.diagnose(x, obs, i) for i in range(self.n_backups)]
         h = diags[0].h_x
         order = [backup] + ([prefer] if prefer is not None and prefer != backup else [])
@@ -184,7 +184,7 @@ class BackupFilter:
         for i in candidates:
             if not diags[i].in_ce:
                 continue
-            sol = self._solve(diags[i], u_des)
+            sol = self.solve(diags[i], u_des)
             if sol.solved and (best is None or self._objective(sol.u, u_des) < self._objective(best[1].u, u_des)):
                 best = (i, sol)
         return best
@@ -193,186 +193,29 @@ class BackupFilter:
         d = u - u_des
         return float(self._weight[0] * d[0] * d[0] + self._weight[1] * d[1] * d[1])
 
-    # ---------------------------------------------------------------- never block the driver
-    def progress_share(self, state, u, u_des, heading: bool = False) -> float:
-        """The share of the driver's progress toward the intermediate goal x_g that u makes.
-
-        x_g is the pose reached by holding u_des for ``unblock_horizon`` (the paper's intermediate
-        goal); with the distance d(a, b) = |p_a - p_b| (+ ``unblock_heading_scale`` |theta_a - theta_b|
-        when the driver asks to turn rather than to move, |v_des| < ``unblock_v_min``, or with
-        ``heading``) the share is 1 - d(x_g, x_u) / d(x_g, x), x_u the pose reached holding u: 1 for
-        u = u_des, about 0 for a robot held still, < 0 for one that moves away.
-        """
-        x = np.asarray(state, dtype=float)
-        horizon = self.config.unblock_horizon
-        turn = heading or abs(u_des[0]) < self.config.unblock_v_min
-        scale = self.config.unblock_heading_scale if turn else 0.0
-        g = unicycle_step(x, u_des, horizon)
-        need = math.hypot(g[0] - x[0], g[1] - x[1]) + scale * abs(g[2] - x[2])
-        if need < 1e-9:
-            return 1.0
-        p = unicycle_step(x, u, horizon)
-        return 1.0 - (math.hypot(g[0] - p[0], g[1] - p[1]) + scale * abs(g[2] - p[2])) / need
-
-    def blocks(self, state, result: FilterResult) -> bool:
-        """Whether ``result`` blocks the driver: the driver asks to move (|v_des| >= unblock_v_min) or to
-        turn (|w_des| >= unblock_w_min) and the safe input makes less than ``unblock_progress`` of the
-        progress toward x_g."""
-        c = self.config
-        wants = abs(result.u_des[0]) >= c.unblock_v_min or abs(result.u_des[1]) >= c.unblock_w_min
-        return wants and self.progress_share(state, result.u, result.u_des) < c.unblock_progress
-
-    def unblock(self, state, result: FilterResult, obstacles: Sequence[Obstacle] = (),
-                side: int = 0) -> Optional[FilterResult]:
-        """The anti-blocking step: None unless ``result`` blocks the driver (``blocks``); then
-
-        1. the result of the other backup whose C_E holds x, whose QP solves and whose input makes
-           the most progress toward x_g, provided it makes ``unblock_margin`` more than ``result``;
-        2. else, with ``unblock_assist_gain`` > 0 and the driver heading into the nearest obstacle
-           (``obstacles``, at the step's time), the steering assist (``assist``): the QP of a backup
-           whose C_E holds x is solved for the driver's speed with a turn rate that steers the robot
-           round that obstacle (``assist_command``; ``side`` as there) -- the robot goes round
-           instead of standing, as a person would steer;
-        3. else None.
-
-        Only backups whose C_E holds x are candidates and each is solved with its own BCBF-QP, so
-        the result is exactly as safe as any supervisor switch (the paper's rule); the assist only
-        moves the QP's target and objective weight, never its constraints.
-        """
-        if not result.feasible or not result.backups or not self.blocks(state, result):
-            return None
-        t0 = time.perf_counter() - result.solve_time
-        x, u_des = np.asarray(state, dtype=float), result.u_des
-        share = self.progress_share(x, result.u, u_des)
-        best = self._most_progress(x, u_des, result.backups, exclude=result.backup)
-        if best is not None and best[0] > share + self.config.unblock_margin:
-            _, i, sol = best
-            return self._unblocked(t0, sol, u_des, i, result, assisted=False)
-        return self.assist(state, result, obstacles, side)
-
-    def assist(self, state, result: FilterResult, obstacles: Sequence[Obstacle] = (),
-               side: int = 0) -> Optional[FilterResult]:
-        """The steering assist on its own (step 2 of ``unblock``), whether or not ``result`` blocks: None
-        without a feasible result, with the assist off (``unblock_assist_gain`` = 0) or when the driver
-        does not head into the nearest obstacle; else the C_E-holding backup whose QP input for the
-        assist's target (``assist_command``) makes the most progress toward it.  That QP weighs its
-        input by ``unblock_assist_weight``, so that it keeps the assist's turn rather than trading it
-        for a little speed.  The result's ``assist_side`` is the way round it took (the Supervisor
-        keeps it while the assist is on)."""
-        if not result.feasible or not result.backups or self.config.unblock_assist_gain <= 0:
-            return None
-        t0 = time.perf_counter() - result.solve_time
-        x, u_des = np.asarray(state, dtype=float), result.u_des
-        found = self._assist_target(x, u_des, obstacles, side)
-        if found is None:
-            return None
-        target, side = found
-        # the assist's target is a turn along the edge: its progress counts the heading too, or a backup that
-        # creeps on without turning (the robot pressed against the obstacle) would tie with one that turns
-        best = self._most_progress(x, target, result.backups, exclude=None, prefer=result.backup, heading=True,
-                                   assist=True)
-        if best is None:
-            return None
-        _, i, sol = best
-        res = self._unblocked(t0, sol, u_des, i, result, assisted=True)
-        res.assist_side = side
-        return res
-
-    def _most_progress(self, x, u_target, diags, exclude=None, prefer=None, heading=False, assist=False):
-        """(share, index, QPSolution) of the C_E-holding backup whose QP input for ``u_target`` makes the most
-        progress toward u_target's x_g (``prefer`` wins ties within unblock_margin), or None."""
-        found = []
-        for d in diags:
-            if d.index == exclude or not d.in_ce:
-                continue
-            sol = self._solve(d, u_target, assist)
-            if sol.solved:
-                found.append((self.progress_share(x, sol.u, u_target, heading), d.index, sol))
-        if not found:
-            return None
-        best = max(found, key=lambda f: f[0])
-        for f in found:
-            if f[1] == prefer and f[0] >= best[0] - self.config.unblock_margin:
-                return f
-        return best
-
-    def _unblocked(self, t0, sol, u_des, index, result, assisted):
-        res = self._result(t0, sol.u, u_des, True, index, result.requested, result.h, "", sol.status, sol.active,
-                           result.backups)
-        res.unblocked = "assist" if assisted else "switch"
-        return res
-
-    def assist_command(self, state, u_des, obstacles: Sequence[Obstacle], side: int = 0) -> Optional[np.ndarray]:
-        """The steering assist's target (v_des, w), or None when there is no obstacle or the driver is not
-        heading into the nearest one (its intermediate goal x_g lies nearer that obstacle's centre than x).
-
-        w = ``unblock_assist_gain`` * (heading error to the assist's direction round the nearest obstacle),
-        on the side ``side`` (+1 counter-clockwise, -1 clockwise; 0: the way round the robot already heads,
-        forward or, for a reversing driver, backward -- not the driver's momentary turn, which near the
-        centre line is noise and, for a slow driver steering back at the goal, flips the side).  The
-        direction keeps ``unblock_assist_clearance`` off the edge: for a standing obstacle seen from outside
-        that ring it is the line from x that touches the ring (less of a turn away from the driver's goal
-        than the edge's tangent); otherwise the edge's tangent, turned outward within the ring the more the
-        nearer the edge (45 deg at the edge), so that the robot peels off the edge instead of riding it at
-        h ~ 0 (where 50 Hz sampling dipped h a few 1e-5 m below 0); ``unblock_assist_outward`` of the
-        outward normal is added in every case."""
-        found = self._assist_target(np.asarray(state, dtype=float), u_des, obstacles, side)
-        return None if found is None else found[0]
-
-    def _assist_target(self, x, u_des, obstacles, side):
-        """(target, side) of ``assist_command``, or None."""
-        if not obstacles:
-            return None
-        c = self.config
-        obs = min(obstacles, key=lambda o: math.hypot(x[0] - o.x, x[1] - o.y) - o.radius)
-        n = np.array([x[0] - obs.x, x[1] - obs.y])
-        dist = float(np.hypot(n[0], n[1]))
-        g = unicycle_step(x, u_des, c.unblock_horizon)
-        travel = g[:2] - x[:2]
-        if dist < 1e-9 or float(np.hypot(travel[0], travel[1])) < 1e-9:
-            return None
-        n /= dist
-        if float(np.dot(travel, n)) >= 0.0:  # not heading into it: not this obstacle that blocks
-            return None
-        tangent = np.array([-n[1], n[0]])  # counter-clockwise round the obstacle
-        if side == 0:  # the way round the robot already heads (forward or backward, as the driver drives)
-            sign = -1.0 if u_des[0] < 0 else 1.0
-            side = 1 if sign * (tangent[0] * math.cos(x[2]) + tangent[1] * math.sin(x[2])) >= 0.0 else -1
-        tangent = tangent if side > 0 else -tangent
-        ring = obs.radius + c.unblock_assist_clearance
-        if dist > ring and obs.vx == 0.0 and obs.vy == 0.0:
-            # a standing obstacle, seen from outside the ring: the line from x that touches the ring,
-            # asin(ring / dist) off the direction to the centre (a moving one is not passed on a line: along its edge)
-            s = ring / dist
-            direction = math.sqrt(1.0 - s * s) * (-n) + s * tangent
-        else:  # along the edge, turned outward the more the nearer the edge within the ring (45 deg at the edge)
-            direction = tangent + max(0.0, ring - dist) / c.unblock_assist_clearance * n
-        direction = direction + c.unblock_assist_outward * n
-        heading = math.atan2(direction[1], direction[0]) + (math.pi if u_des[0] < 0 else 0.0)
-        err = wrap_angle(heading - x[2])
-        w = float(np.clip(c.unblock_assist_gain * err, -c.w_max, c.w_max))
-        return np.array([float(u_des[0]), w]), int(side)
-
     def _decide(self, t0, x, u_des, obs, requested, h, diags, order, solved=None):
         for i in order:
             if not diags[i].in_ce:
                 continue
-            sol = solved[1] if solved is not None and solved[0] == i else self._solve(diags[i], u_des)
+            sol = solved[1] if solved is not None and solved[0] == i else self.solve(diags[i], u_des)
             if sol.solved:
                 reason = "" if i == requested else "other_backup"
-                return self._result(t0, sol.u, u_des, True, i, requested, h, reason, sol.status, sol.active, diags)
+                return self._result(t0, u=sol.u, u_des=u_des, feasible=True, backup=i, requested=requested, h=h,
+                                    fallback=reason, qp_status=sol.status, active=sol.active, backups=diags)
         rest = [i for i in range(self.n_backups) if i not in order]
         best = self._best_qp(diags, u_des, rest)
         if best is not None:
             i, sol = best
-            return self._result(t0, sol.u, u_des, True, i, requested, h, "other_backup", sol.status, sol.active, diags)
+            return self._result(t0, u=sol.u, u_des=u_des, feasible=True, backup=i, requested=requested, h=h,
+                                fallback="other_backup", qp_status=sol.status, active=sol.active, backups=diags)
         holders = [i for i in order + rest if diags[i].in_ce]
         if holders:
             i, reason = holders[0], "backup_input"
             u = self._backup_input(x, obs, i)
         else:
             i, u, reason = *self._best_flow(x, obs, diags), "best_flow"
-        return self._result(t0, u, u_des, False, i, requested, h, reason, reason, np.zeros(0, dtype=int), diags)
+        return self._result(t0, u=u, u_des=u_des, feasible=False, backup=i, requested=requested, h=h,
+                            fallback=reason, qp_status=reason, active=np.zeros(0, dtype=int), backups=diags)
 
     def _best_flow(self, x, obs, diags):
         """(backup, k_b(x)) of fallback 4, lexicographic over the obstacles x is outside of first."""
@@ -394,13 +237,21 @@ class BackupFilter:
         i, against = best
         return i, self._backup_input(x, against, i)
 
-    def _result(self, t0, u, u_des, feasible, used, requested, h, reason, status, active, diags):
-        return FilterResult(
-            u=u, u_des=u_des, feasible=feasible, backup=int(used), requested=int(requested), h=h,
-            fallback=reason, qp_status=status, active=active, intervention=math.hypot(u[0] - u_des[0], u[1] - u_des[1]),
-            solve_time=time.perf_counter() - t0, backups=diags,
-        )
+    @staticmethod
+    def _result(t0, **fields) -> FilterResult:
+        """A FilterResult from keyword fields; intervention and solve_time (since ``t0``) are computed."""
+        u, u_des = fields["u"], fields["u_des"]
+        fields["backup"], fields["requested"] = int(fields["backup"]), int(fields["requested"])
+        return FilterResult(intervention=math.hypot(u[0] - u_des[0], u[1] - u_des[1]),
+                            solve_time=time.perf_counter() - t0, **fields)
 
+    @staticmethod
+    def rebuild(result: FilterResult, **changes) -> FilterResult:
+        """``result`` with ``changes`` (e.g. another backup's QP input chosen by the never-block law); the
+        intervention follows u."""
+        res = replace(result, **changes)
+        res.intervention = math.hypot(res.u[0] - res.u_des[0], res.u[1] - res.u_des[1])
+        return res
 
 def _h_along(flow, tau, obs):
     """h_j(phi(tau_i)) of each flow sample i and obstacle j, shape (N+1, n_obs); flow (N+1, >=2), tau (N+1, 1)."""

@@ -10,7 +10,7 @@ A selector is any object with
   switch only when it is safe, so a selector never has to check safety;
 - optionally ``initial``: the backup the Supervisor starts with (default 0);
 - optionally ``unblock``: False turns the Supervisor's anti-blocking switching law off for the
-  episode (the fixed single-backup baselines do; default: ``FilterConfig.unblock``).
+  episode (the fixed single-backup baselines do; default: ``FilterConfig.unblock.enabled``).
 
 ``make_selector(spec, context)`` resolves a spec: an int (a fixed backup), ``"least-intervention"``,
 ``"oracle"`` (the scripted driver's own label: what a perfect intention estimator would request),

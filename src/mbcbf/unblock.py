@@ -1,0 +1,219 @@
+"""Never block the driver: the anti-blocking law and the steering assist, run after each BCBF step.
+
+The BCBF step (mbcbf.filter.BackupFilter) keeps the robot in C_E of the backup it uses.  It may still
+hold a driver still who could safely move on with another backup.  ``NeverBlock.step`` then, after the
+requested backup's step (docs/never-block.md):
+
+1. **blocks?** The driver asks to move (|v_des| >= ``v_min``) or to turn (|w_des| >= ``w_min``) and the
+   safe input makes less than ``progress`` of the progress toward the driver's intermediate goal x_g
+   (u_des held for ``horizon``, ``progress_share``).
+2. **switch.** The other backup whose C_E holds x, whose QP solves and whose input makes the most
+   progress is used, if it makes ``margin`` more; the Supervisor then keeps it for ``hold`` seconds
+   whatever is requested (no chatter between a blocking request and the law).
+3. **assist.** Else, when the driver heads into the nearest obstacle, a C_E-holding backup's QP is
+   solved for the driver's speed with a turn rate along that obstacle's edge (``assist_command``), so
+   the robot goes round instead of standing.  Once on, the assist stays on -- with its way round --
+   while the driver still heads into the obstacle, until ``assist.hold`` seconds after its last step,
+   and goes first on those steps, blocked or not: a slow driver who steers back into the obstacle is
+   not "blocked" on such a step (turning counts as progress), and taking its turn undid the assist's.
+
+Every candidate is a backup whose C_E holds x, solved with its own BCBF-QP: the law changes which
+backup is used and the QP's target and objective weight, never the constraints, so its result is
+exactly as safe as any supervisor switch (the paper's rule).  Parameters: ``UnblockConfig``
+(config/default.yaml, section filter.unblock).
+"""
+import math
+import time
+from dataclasses import replace
+from typing import Optional, Sequence
+
+import numpy as np
+
+from .config import UnblockConfig
+from .filter import BackupFilter, FilterResult
+from .geometry import wrap_angle
+from .model import unicycle_step
+from .obstacles import Obstacle
+
+
+class NeverBlock:
+    """The never-block law over a BackupFilter, with its own state: the hold of a backup it chose and the
+    steering assist's hold and way round."""
+
+    def __init__(self, filt: BackupFilter, config: Optional[UnblockConfig] = None):
+        self.filter = filt
+        self.config = filt.config.unblock if config is None else config
+        if not isinstance(self.config, UnblockConfig):
+            raise TypeError(f"config must be an UnblockConfig; got {type(self.config).__name__}")
+        self.unblocks = 0  # steps on which the law chose u
+        self._hold_until = -math.inf  # keep the backup the law chose until then
+        self._assist_until = -math.inf  # the steering assist stays on until then, while the driver heads in
+        self._assist_side = 0  # its way round (FilterResult.assist_side) while it is on
+
+    def holds(self, now: float) -> bool:
+        """Whether the backup the law last chose is still held against other requests at ``now`` [s]."""
+        return now < self._hold_until
+
+    def step(self, state, result: FilterResult, obstacles: Sequence[Obstacle], active: int,
+             now: float) -> FilterResult:
+        """``result`` (the BCBF step of the requested backup) after the law, at time ``now`` [s];
+        ``active`` is the backup the supervisor used on the previous step."""
+        # while the assist is on it goes first, blocked or not (module docstring, step 3)
+        alt = self.assist(state, result, obstacles, side=self._assist_side) if now < self._assist_until else None
+        if alt is None:
+            alt = self.unblock(state, result, obstacles)
+        if alt is None:
+            self._assist_until = -math.inf  # the driver no longer heads into the obstacle: the assist is off
+            return result
+        if alt.unblocked == "assist":
+            self._assist_until = now + self.config.assist.hold
+            self._assist_side = alt.assist_side
+        self.unblocks += 1
+        if alt.backup != active:
+            self._hold_until = now + self.config.hold
+        return alt
+
+    # ---------------------------------------------------------------- progress toward x_g
+    def progress_share(self, state, u, u_des, heading: bool = False) -> float:
+        """The share of the driver's progress toward the intermediate goal x_g that u makes.
+
+        x_g is the pose reached by holding u_des for ``horizon`` (the paper's intermediate goal); with
+        the distance d(a, b) = |p_a - p_b| (+ ``heading_scale`` |theta_a - theta_b| when the driver asks
+        to turn rather than to move, |v_des| < ``v_min``, or with ``heading``) the share is
+        1 - d(x_g, x_u) / d(x_g, x), x_u the pose reached holding u: 1 for u = u_des, about 0 for a
+        robot held still, < 0 for one that moves away.
+        """
+        c = self.config
+        x = np.asarray(state, dtype=float)
+        turn = heading or abs(u_des[0]) < c.v_min
+        scale = c.heading_scale if turn else 0.0
+        g = unicycle_step(x, u_des, c.horizon)
+        need = math.hypot(g[0] - x[0], g[1] - x[1]) + scale * abs(g[2] - x[2])
+        if need < 1e-9:
+            return 1.0
+        p = unicycle_step(x, u, c.horizon)
+        return 1.0 - (math.hypot(g[0] - p[0], g[1] - p[1]) + scale * abs(g[2] - p[2])) / need
+
+    def blocks(self, state, result: FilterResult) -> bool:
+        """Whether ``result`` blocks the driver (module docstring, step 1)."""
+        c = self.config
+        wants = abs(result.u_des[0]) >= c.v_min or abs(result.u_des[1]) >= c.w_min
+        return wants and self.progress_share(state, result.u, result.u_des) < c.progress
+
+    # ---------------------------------------------------------------- the law's two moves
+    def unblock(self, state, result: FilterResult, obstacles: Sequence[Obstacle] = (),
+                side: int = 0) -> Optional[FilterResult]:
+        """None unless ``result`` blocks the driver; then the switch of step 2 if one makes ``margin`` more
+        progress, else the assist of step 3 (``assist``; ``side`` as there), else None."""
+        if not result.feasible or not result.backups or not self.blocks(state, result):
+            return None
+        t0 = time.perf_counter()
+        x, u_des = np.asarray(state, dtype=float), result.u_des
+        share = self.progress_share(x, result.u, u_des)
+        best = self._most_progress(x, u_des, result.backups, exclude=result.backup)
+        if best is not None and best[0] > share + self.config.margin:
+            _, i, sol = best
+            return self._unblocked(t0, sol, i, result, "switch")
+        alt = self.assist(state, result, obstacles, side)
+        return None if alt is None else replace(alt, solve_time=result.solve_time + time.perf_counter() - t0)
+
+    def assist(self, state, result: FilterResult, obstacles: Sequence[Obstacle] = (),
+               side: int = 0) -> Optional[FilterResult]:
+        """The steering assist on its own, whether or not ``result`` blocks: None without a feasible result,
+        with the assist off (``assist.gain`` = 0) or when the driver does not head into the nearest
+        obstacle; else the C_E-holding backup whose QP input for the assist's target (``assist_command``)
+        makes the most progress toward it.  That QP weighs its input by ``assist.weight``, so that it
+        keeps the assist's turn rather than trading it for a little speed.  The result's ``assist_side``
+        is the way round it took."""
+        if not result.feasible or not result.backups or self.config.assist.gain <= 0:
+            return None
+        t0 = time.perf_counter()
+        x = np.asarray(state, dtype=float)
+        found = self._assist_target(x, result.u_des, obstacles, side)
+        if found is None:
+            return None
+        target, side = found
+        # the assist's target is a turn along the edge: its progress counts the heading too, or a backup that
+        # creeps on without turning (the robot pressed against the obstacle) would tie with one that turns
+        best = self._most_progress(x, target, result.backups, prefer=result.backup, heading=True,
+                                   weight=self.config.assist.weight)
+        if best is None:
+            return None
+        _, i, sol = best
+        return replace(self._unblocked(t0, sol, i, result, "assist"), assist_side=side)
+
+    def _most_progress(self, x, u_target, diags, exclude=None, prefer=None, heading=False, weight=None):
+        """(share, index, QPSolution) of the C_E-holding backup whose QP input for ``u_target`` (objective
+        ``weight``, default the filter's) makes the most progress toward u_target's x_g (``prefer`` wins
+        ties within ``margin``), or None."""
+        found = []
+        for d in diags:
+            if d.index == exclude or not d.in_ce:
+                continue
+            sol = self.filter.solve(d, u_target, weight)
+            if sol.solved:
+                found.append((self.progress_share(x, sol.u, u_target, heading), d.index, sol))
+        if not found:
+            return None
+        best = max(found, key=lambda f: f[0])
+        for f in found:
+            if f[1] == prefer and f[0] >= best[0] - self.config.margin:
+                return f
+        return best
+
+    def _unblocked(self, t0, sol, index, result, how):
+        """``result`` with the law's choice; its solve_time includes the law's time since ``t0``."""
+        return self.filter.rebuild(result, u=sol.u, feasible=True, backup=index, fallback="", qp_status=sol.status,
+                                   active=sol.active, unblocked=how,
+                                   solve_time=result.solve_time + time.perf_counter() - t0)
+
+    # ---------------------------------------------------------------- the assist's target
+    def assist_command(self, state, u_des, obstacles: Sequence[Obstacle], side: int = 0) -> Optional[np.ndarray]:
+        """The steering assist's target (v_des, w), or None when there is no obstacle or the driver is not
+        heading into the nearest one (its intermediate goal x_g lies nearer that obstacle's centre than x).
+
+        w = ``assist.gain`` * (heading error to the assist's direction round the nearest obstacle), on the
+        side ``side`` (+1 counter-clockwise, -1 clockwise; 0: the way round the robot already heads,
+        forward or, for a reversing driver, backward -- not the driver's momentary turn, which near the
+        centre line is noise and, for a slow driver steering back at the goal, flips the side).  The
+        direction keeps ``assist.clearance`` off the edge: for a standing obstacle seen from outside that
+        ring it is the line from x that touches the ring (less of a turn away from the driver's goal than
+        the edge's tangent); otherwise the edge's tangent, turned outward within the ring the more the
+        nearer the edge (45 deg at the edge), so that the robot peels off the edge instead of riding it at
+        h ~ 0; ``assist.outward`` of the outward normal is added in every case."""
+        found = self._assist_target(np.asarray(state, dtype=float), u_des, obstacles, side)
+        return None if found is None else found[0]
+
+    def _assist_target(self, x, u_des, obstacles, side):
+        """(target, side) of ``assist_command``, or None."""
+        if not obstacles:
+            return None
+        c, a, w_max = self.config, self.config.assist, self.filter.config.w_max
+        obs = min(obstacles, key=lambda o: math.hypot(x[0] - o.x, x[1] - o.y) - o.radius)
+        n = np.array([x[0] - obs.x, x[1] - obs.y])
+        dist = float(np.hypot(n[0], n[1]))
+        g = unicycle_step(x, u_des, c.horizon)
+        travel = g[:2] - x[:2]
+        if dist < 1e-9 or float(np.hypot(travel[0], travel[1])) < 1e-9:
+            return None
+        n /= dist
+        if float(np.dot(travel, n)) >= 0.0:  # not heading into it: not this obstacle that blocks
+            return None
+        tangent = np.array([-n[1], n[0]])  # counter-clockwise round the obstacle
+        if side == 0:  # the way round the robot already heads (forward or backward, as the driver drives)
+            sign = -1.0 if u_des[0] < 0 else 1.0
+            side = 1 if sign * (tangent[0] * math.cos(x[2]) + tangent[1] * math.sin(x[2])) >= 0.0 else -1
+        tangent = tangent if side > 0 else -tangent
+        ring = obs.radius + a.clearance
+        if dist > ring and obs.vx == 0.0 and obs.vy == 0.0:
+            # a standing obstacle, seen from outside the ring: the line from x that touches the ring,
+            # asin(ring / dist) off the direction to the centre (a moving one is not passed on a line: along its edge)
+            s = ring / dist
+            direction = math.sqrt(1.0 - s * s) * (-n) + s * tangent
+        else:  # along the edge, turned outward the more the nearer the edge within the ring (45 deg at the edge)
+            direction = tangent + max(0.0, ring - dist) / a.clearance * n
+        direction = direction + a.outward * n
+        heading = math.atan2(direction[1], direction[0]) + (math.pi if u_des[0] < 0 else 0.0)
+        err = wrap_angle(heading - x[2])
+        w = float(np.clip(a.gain * err, -w_max, w_max))
+        return np.array([float(u_des[0]), w]), int(side)
