@@ -1,5 +1,5 @@
 <!-- Data collection for the intention estimator: the robot side with labels switching the backup
-     (the driver's pad buttons) and a rosbag of every topic the dataset reads (mbcbf.intention.bags).
+     (the driver's pad buttons) and a rosbag of every topic the dataset reads (mbcbf.intention.training.bags).
        roslaunch mbcbf collect.launch prefix:=/data/mbcbf/run          (on the robot, with the ground station)
        roslaunch mbcbf collect.launch sim:=true headless:=true bag:=/tmp/run.bag duration:=60 seed:=7 \
                  plan:=/path/to/plan.yaml                              (simulated robot, scripted driver, headless)
@@ -32,7 +32,7 @@
     <rosparam ns="scripted_joy" command="load" file="$(arg plan)"/>
     <param name="scripted_joy/seed" value="$(arg seed)" type="int"/>
   </group>
-  <!-- on the robot the odometry is OpenVINS' topic: read such bags with mbcbf.intention.bags.BagTopics(odom=...) -->
+  <!-- on the robot the odometry is OpenVINS' topic: read such bags with mbcbf.intention.training.bags.BagTopics(odom=...) -->
   <arg name="topics" value="/mbcbf/odom $(arg odom_topic) /mbcbf/cmd_vel_desired /mbcbf/cmd_vel_safe /mbcbf/obstacles /mbcbf/backup_label /mbcbf/safety_status /mbcbf/requested_backup /mbcbf/rewards /cmd_vel joy"/>
   <node pkg="rosbag" type="record" name="collect_record" output="screen" required="true"
         args="$(eval ('-O ' + bag if bag else '-o ' + prefix) + (' --duration=%s' % duration if float(duration) &gt; 0 else '') + ' ' + topics)"/>

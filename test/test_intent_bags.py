@@ -1,4 +1,4 @@
-"""The rosbag converter on a small bag written here with rosbag's Python API (mbcbf.intention.bags)."""
+"""The rosbag converter on a small bag written here with rosbag's Python API (mbcbf.intention.training.bags)."""
 import math
 
 import numpy as np
@@ -12,9 +12,9 @@ from mbcbf.msg import Obstacle as ObstacleMsg  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 
 from mbcbf import Obstacle  # noqa: E402
-from mbcbf.intention.bags import BagTopics, episodes_from_bag  # noqa: E402
 from mbcbf.intention.config import DatasetConfig, FeatureConfig  # noqa: E402
 from mbcbf.intention.features import features  # noqa: E402
+from mbcbf.intention.training.bags import BagTopics, episodes_from_bag  # noqa: E402
 
 T0 = 100.0
 YAW = math.pi / 2  # the robot heads along +y

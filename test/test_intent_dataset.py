@@ -1,9 +1,9 @@
-"""Windows, label latency, labels from presses and the split by episode (mbcbf.intention.dataset)."""
+"""Windows, label latency, labels from presses and the split by episode (mbcbf.intention.training.dataset)."""
 import numpy as np
 import pytest
 
 from mbcbf.intention.config import DatasetConfig
-from mbcbf.intention.dataset import (
+from mbcbf.intention.training.dataset import (
     Episode,
     WindowSet,
     labels_from_presses,
@@ -106,9 +106,9 @@ def test_label_latency_is_recorded_and_a_mismatch_is_never_silent(tmp_path, caps
     from dataclasses import replace
 
     from mbcbf.cli import main
-    from mbcbf.intention import pipeline
     from mbcbf.intention.model import save_model
-    from mbcbf.intention.train import train
+    from mbcbf.intention.training import pipeline
+    from mbcbf.intention.training.train import train
 
     cfg = pipeline.load_config()
     eps = [_episode(f"e{i}", 40, labels=(np.arange(40) >= 20 + i).astype(int)) for i in range(10)]

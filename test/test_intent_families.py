@@ -1,15 +1,15 @@
-"""Held-out families (mbcbf.intention.families), per-family reports and the model card from the run's inputs."""
+"""Held-out families (mbcbf.intention.training.families), per-family reports and the model card."""
 import numpy as np
 import pytest
 
 from mbcbf import BackupFilter
 from mbcbf.intention.config import DatasetConfig, FeatureConfig, TrainConfig
-from mbcbf.intention.dataset import WindowSet
-from mbcbf.intention.families import FAMILIES, HELD_OUT, PlanDriver, family_case, family_names, mirror_case
 from mbcbf.intention.features import mirror
-from mbcbf.intention.pipeline import by_family, card_with_section, family_report, model_card, summary
-from mbcbf.intention.simdata import case_episode
-from mbcbf.intention.train import train
+from mbcbf.intention.training.dataset import WindowSet
+from mbcbf.intention.training.families import FAMILIES, HELD_OUT, PlanDriver, family_case, family_names, mirror_case
+from mbcbf.intention.training.pipeline import by_family, card_with_section, family_report, model_card, summary
+from mbcbf.intention.training.simdata import case_episode
+from mbcbf.intention.training.train import train
 from mbcbf.sim.config import DriverParams
 
 QUIET = DriverParams(noise_v=0.0, noise_w=0.0)  # no noise: the mirrored run is the mirror image of the run
@@ -80,7 +80,7 @@ def test_family_report_and_card_from_the_real_inputs():
 
 
 def test_episode_interval_against_a_hand_made_case():
-    from mbcbf.intention.pipeline import episode_interval
+    from mbcbf.intention.training.pipeline import episode_interval
 
     # two episodes: 10 windows all right, 30 windows all wrong; resampling episodes gives 0, 0.25 or 1
     correct = np.r_[np.ones(10, bool), np.zeros(30, bool)]

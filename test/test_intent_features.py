@@ -5,8 +5,10 @@ import numpy as np
 import pytest
 
 from mbcbf import Obstacle
+from mbcbf.geometry import wrap_angle
 from mbcbf.intention.config import FeatureConfig
-from mbcbf.intention.features import FEATURE_NAMES, features, unicycle_goal, velocity_from_command, wrap_angle
+from mbcbf.intention.features import FEATURE_NAMES, features, velocity_from_command
+from mbcbf.model import unicycle_step
 
 
 def test_names_and_order():
@@ -26,7 +28,7 @@ def test_straight_goal_relative_to_nearest_obstacle():
 def test_arc_goal_and_inertial_frame():
     # v = 1, w = pi/2 for 1 s from the origin heading +x: a quarter circle of radius 2/pi to (2/pi, 2/pi).
     r = 2.0 / math.pi
-    np.testing.assert_allclose(unicycle_goal([0, 0, 0], [1.0, math.pi / 2], 1.0), [r, r, math.pi / 2], atol=1e-12)
+    np.testing.assert_allclose(unicycle_step([0, 0, 0], [1.0, math.pi / 2], 1.0), [r, r, math.pi / 2], atol=1e-12)
     o = Obstacle(0.0, 3.0, radius=0.5)
     cfg = FeatureConfig(frame="inertial", goal_horizon=1.0)
     g = features([0, 0, 0, 0], [0, 0, 0, 0], [1.0, math.pi / 2], [o], cfg)
@@ -47,11 +49,11 @@ def test_moving_obstacle_velocity_and_goal_time():
 def test_no_obstacles_clip_and_wrap():
     g = features([1, 2, 0, 3 * math.pi], [0, 0, 0, 0], [0, 0], [], FeatureConfig(frame="obstacle", h_clip=7.0))
     assert g[0] == 1.0 and g[1] == 2.0
-    assert g[3] == pytest.approx(math.pi)
+    assert abs(g[3]) == pytest.approx(math.pi)  # 3 pi wraps onto the branch cut (mbcbf.geometry: [-pi, pi))
     assert g[10] == 7.0 and g[11] == 7.0
     far = features([0, 0, 0, 0], [0, 0, 0, 0], [0, 0], [Obstacle(100.0, 0.0)], FeatureConfig(h_clip=7.0))
     assert far[10] == 7.0
-    assert wrap_angle(-math.pi) == pytest.approx(math.pi)
+    assert wrap_angle(math.pi) == pytest.approx(-math.pi) and wrap_angle(-math.pi) == pytest.approx(-math.pi)
     assert wrap_angle(0.25) == pytest.approx(0.25)
 
 

@@ -4,9 +4,9 @@ import pytest
 import torch
 
 from mbcbf.intention.config import DatasetConfig, FeatureConfig, ModelConfig, TrainConfig
-from mbcbf.intention.dataset import WindowSet
 from mbcbf.intention.model import IntentModel, LstmDnn, ModelLoadError, load_model, save_model
-from mbcbf.intention.train import confusion_matrix, evaluate_model, train
+from mbcbf.intention.training.dataset import WindowSet
+from mbcbf.intention.training.train import confusion_matrix, evaluate_model, train
 
 
 def _model(seed=0):
@@ -92,7 +92,7 @@ def test_best_checkpoint_is_kept_and_training_stops_early():
     """Validation labels that contradict training: validation loss grows as training learns, so the kept weights
     are those of the best epoch (their validation loss, recomputed, is the curve's minimum) and training stops
     ``patience`` epochs after it."""
-    from mbcbf.intention.train import evaluate
+    from mbcbf.intention.training.train import evaluate
 
     rng = np.random.default_rng(2)
     tr, va = _toy(600, rng), _toy(200, rng, episode0=1000)
@@ -124,7 +124,7 @@ def test_dead_features_normalise_to_zero_and_old_files_too(tmp_path):
     """A feature constant in training (z, zdot, side slip of the planar sim) gets std inf: whatever value a real
     robot's odometry gives it, the network sees 0 (its weights never saw anything else).  Files written before
     stored the 1e-3 floor; they load the same way."""
-    from mbcbf.intention.dataset import normalisation
+    from mbcbf.intention.training.dataset import normalisation
 
     X = np.random.default_rng(0).normal(size=(40, 15, 12))
     X[..., [2, 6]] = 0.0

@@ -70,7 +70,7 @@ def test_push_gives_the_rewards_of_the_full_torch_network_on_its_buffer():
     import torch
 
     from mbcbf.intention.model import load_model
-    from mbcbf.intention.selector import DEFAULT_MODEL
+    from mbcbf.intention.training.selector import DEFAULT_MODEL
 
     model = load_model(DEFAULT_MODEL)
     p = Predictor(model, PredictorConfig(hysteresis=0.05, hold_steps=2))

@@ -8,12 +8,12 @@ import os
 
 import pytest
 
-from mbcbf.intention.dataset import make_windows
-from mbcbf.intention.families import HELD_OUT
 from mbcbf.intention.model import load_model
-from mbcbf.intention.pipeline import family_report, fit, load_config, sim_windows
-from mbcbf.intention.selector import DEFAULT_MODEL
-from mbcbf.intention.simdata import family_episodes
+from mbcbf.intention.training.dataset import make_windows
+from mbcbf.intention.training.families import HELD_OUT
+from mbcbf.intention.training.pipeline import family_report, fit, load_config, sim_windows
+from mbcbf.intention.training.selector import DEFAULT_MODEL
+from mbcbf.intention.training.simdata import family_episodes
 
 CARD = os.path.splitext(DEFAULT_MODEL)[0] + ".md"
 pytestmark = pytest.mark.skipif(not os.path.isfile(DEFAULT_MODEL), reason="no shipped model")

@@ -3,7 +3,7 @@ conversions, gives the same features and the same requests through
 
 - the simulator's "learned" selector (what ``mbcbf sim``/``mbcbf eval`` run),
 - the intention node's code path (Odometry/Twist/ObstacleArray messages -> IntentionEstimator),
-- the rosbag data set (mbcbf.intention.bags, what training on one's own bags reads).
+- the rosbag data set (mbcbf.intention.training.bags, what training on one's own bags reads).
 """
 import numpy as np
 import pytest
@@ -12,10 +12,10 @@ rosbag = pytest.importorskip("rosbag")
 rospy = pytest.importorskip("rospy")
 from mbcbf.msg import BackupLabel  # noqa: E402
 
-from mbcbf.intention.bags import episodes_from_bag  # noqa: E402
 from mbcbf.intention.config import PredictorConfig  # noqa: E402
 from mbcbf.intention.runtime import FeatureStream, IntentionEstimator, odometry_msg_inputs, sim_odometry  # noqa: E402
-from mbcbf.intention.selector import DEFAULT_MODEL, LearnedSelector, cached_model  # noqa: E402
+from mbcbf.intention.training.bags import episodes_from_bag  # noqa: E402
+from mbcbf.intention.training.selector import DEFAULT_MODEL, LearnedSelector, cached_model  # noqa: E402
 from mbcbf.ros import conversions as conv  # noqa: E402
 from mbcbf.sim import random_scenario, run_episode  # noqa: E402
 

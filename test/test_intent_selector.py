@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from mbcbf.intention.model import ModelLoadError
-from mbcbf.intention.selector import DEFAULT_MODEL, LearnedSelector
+from mbcbf.intention.training.selector import DEFAULT_MODEL, LearnedSelector
 from mbcbf.sim import SelectorContext, make_selector, random_scenario, run_episode
 
 
@@ -66,7 +66,7 @@ def test_recorder_features_match_the_episode_arrays(filt):
     """The recorded gamma_t is features() of what the run-time selector sees at that control step."""
     from mbcbf.intention.features import features
     from mbcbf.intention.runtime import sim_odometry
-    from mbcbf.intention.simdata import FeatureRecorder
+    from mbcbf.intention.training.simdata import FeatureRecorder
     from mbcbf.sim.selectors import FixedSelector
 
     sc = random_scenario(np.random.default_rng(5), duration=3.0, kind="pass-right")
@@ -83,7 +83,7 @@ def test_recorder_features_match_the_episode_arrays(filt):
 
 
 def test_hindsight_labels_are_what_the_recorded_run_requested(filt):
-    from mbcbf.intention.simdata import sim_episode
+    from mbcbf.intention.training.simdata import sim_episode
 
     sc = random_scenario(np.random.default_rng(11), duration=2.0, kind="reverse-away")
     ep = sim_episode(sc, 11, filt, labels="hindsight")

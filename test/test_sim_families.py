@@ -58,7 +58,7 @@ def test_families_are_named_seeded_and_valid():
 def test_learned_reaches_as_many_goals_as_each_single_backup_per_family(tmp_path):
     """Per family: learned (the shipped model + the Supervisor's anti-blocking law) reaches at least as many
     goals as each single backup; h >= 0 and input bounds throughout; learned's driver is not blocked."""
-    import mbcbf.intention.selector  # noqa: F401  (registers "learned")
+    import mbcbf.intention.training.selector  # noqa: F401  (registers "learned")
 
     n = 2
     rows = run_eval(n, [0, 1, 2, "learned"], seed=0, duration=20.0, progress=False, families=list(FAMILIES))

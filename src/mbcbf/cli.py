@@ -7,7 +7,7 @@ import argparse
 import sys
 from typing import List, Optional
 
-AREAS: List[str] = ["mbcbf.intention.cli", "mbcbf.sim.cli"]  # modules with register(subparsers), e.g. "mbcbf.sim.cli"
+AREAS: List[str] = ["mbcbf.intention.training.cli", "mbcbf.sim.cli"]  # modules with register(subparsers)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -3,10 +3,19 @@
 Every field has its default and its meaning in ``config/default.yaml``.
 """
 import math
+import os
 from dataclasses import dataclass, fields
 from typing import Any, Iterable, Mapping, Optional, Tuple
 
 import yaml
+
+# The repository root (src/mbcbf/config.py -> ../..): the one place that knows the layout of the checkout.
+REPO_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def repo_path(*parts: str) -> str:
+    """A path inside the repository, e.g. repo_path("config", "default.yaml")."""
+    return os.path.join(REPO_ROOT, *parts)
 
 
 def from_mapping(cls, data: Optional[Mapping[str, Any]], ignore: Iterable[str] = (), what: str = "keys"):

@@ -27,10 +27,9 @@ def _times(fn, n: int, warmup: int = 50) -> np.ndarray:
 
 def main(argv: Optional[List[str]] = None) -> int:
     from .. import Obstacle
-    from .model import load_model
+    from .model import DEFAULT_MODEL, load_model
     from .predictor import Predictor
     from .runtime import IntentionEstimator
-    from .selector import DEFAULT_MODEL
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--model", default=DEFAULT_MODEL)

@@ -4,16 +4,15 @@ Every field has its default and its meaning in ``config/intention.yaml``; the se
 ``features``, ``dataset``, ``model``, ``training`` and ``predictor``.
 """
 import math
-import os
 from dataclasses import asdict, dataclass, fields
 from typing import Any, Dict, Mapping, Optional, Tuple
 
 import yaml
 
-from ..config import FromDict
+from ..config import FromDict, repo_path
 
 FRAMES = ("robot", "obstacle", "inertial")
-DEFAULT_CONFIG = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "..", "config", "intention.yaml"))
+DEFAULT_CONFIG = repo_path("config", "intention.yaml")
 
 
 def _positive(owner: str, name: str, value, integer: bool = False, allow_zero: bool = False):
@@ -159,7 +158,7 @@ DEFAULT_KIND_WEIGHTS = (("pass-left", 1), ("pass-right", 1), ("change-mind", 2),
 
 @dataclass(frozen=True)
 class SimDataConfig(_Section):
-    """Synthetic training episodes: the ``base`` family of mbcbf.intention.families."""
+    """Synthetic training episodes: the ``base`` family of mbcbf.intention.training.families."""
 
     episodes: int = 420  # number of episodes
     seed: int = 1000  # episode i uses seed + i (geometry and driver noise); mbcbf eval uses 0..
@@ -191,7 +190,7 @@ class SimDataConfig(_Section):
 
 @dataclass(frozen=True)
 class FamiliesConfig(_Section):
-    """Evaluation by held-out family (mbcbf.intention.families): ``mbcbf intent dataset --source families``."""
+    """Evaluation by held-out family (mbcbf.intention.training.families): ``mbcbf intent dataset --source families``."""
 
     names: str = "held-out"  # "held-out", "all" or a comma-separated list of family names
     episodes: int = 16  # episodes per family

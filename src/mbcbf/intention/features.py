@@ -32,7 +32,7 @@ The mirror y -> -y (with w -> -w) is an exact symmetry of the task and of its la
 frame it flips the sign of y, theta, ydot, thetadot and w_des (``MIRROR_SIGN``, :func:`mirror`);
 training uses it as augmentation.
 
-Training (mbcbf.intention.dataset, .bags) and run time (the intention node, the "learned" selector)
+Training (mbcbf.intention.training.dataset, .bags) and run time (the intention node, the "learned" selector)
 all call :func:`features` once per step, through mbcbf.intention.runtime.FeatureStream.
 """
 import math
@@ -40,30 +40,14 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from ..geometry import wrap_angle
+from ..model import unicycle_step
 from ..obstacles import Obstacle
 from .config import FeatureConfig
 
 FEATURE_NAMES = ("x", "y", "z", "theta", "xdot", "ydot", "zdot", "thetadot", "v_des", "w_des", "h", "h_goal")
 N_FEATURES = len(FEATURE_NAMES)
 MIRROR_SIGN = np.array([1, -1, 1, -1, 1, -1, 1, -1, 1, -1, 1, 1], dtype=float)  # gamma of the scene mirrored in y
-
-
-def wrap_angle(a: float) -> float:
-    """a wrapped to (-pi, pi]."""
-    w = math.fmod(a + math.pi, 2.0 * math.pi)
-    if w <= 0.0:
-        w += 2.0 * math.pi
-    return w - math.pi
-
-
-def unicycle_goal(state, u, horizon: float) -> np.ndarray:
-    """x_g: the unicycle state after ``horizon`` s of constant u = [v, w] from state [x, y, theta], shape (3,)."""
-    x, y, th = (float(s) for s in state[:3])
-    v, w = float(u[0]), float(u[1])
-    th_g = th + w * horizon
-    if abs(w) < 1e-9:
-        return np.array([x + v * horizon * math.cos(th), y + v * horizon * math.sin(th), th_g])
-    return np.array([x + v / w * (math.sin(th_g) - math.sin(th)), y - v / w * (math.cos(th_g) - math.cos(th)), th_g])
 
 
 def nearest_obstacle(state, obstacles: Sequence[Obstacle]) -> Optional[Obstacle]:
@@ -99,7 +83,7 @@ def features(pose, velocity, u_des, obstacles: Sequence[Obstacle],
     vel = _check("velocity", velocity, 4)
     u = _check("u_des", u_des, 2)
     T = config.goal_horizon
-    x_g = unicycle_goal(pose[[0, 1, 3]], u, T)
+    x_g = unicycle_step(pose[[0, 1, 3]], u, T)  # the driver's intermediate goal: the one plant integrator
     h, h_g, near = math.inf, math.inf, None
     for o in obstacles:  # plain floats: a handful of obstacles, called every feature step
         h_o = math.hypot(pose[0] - o.x, pose[1] - o.y) - o.radius  # h(x) = |p - p_o| - R_o

@@ -11,6 +11,7 @@ torch file; ``load_model(path)`` is the factory that reads it (``weights_only``)
 ``ModelLoadError`` (a ValueError) with the reason when the file is missing, corrupt or of another
 format.  Inference runs under ``torch.no_grad()`` (``rewards``: ``torch.inference_mode()``).
 """
+import hashlib
 import os
 from typing import Any, Dict, Optional
 
@@ -18,8 +19,11 @@ import numpy as np
 import torch
 from torch import nn
 
+from ..config import repo_path
 from .config import DatasetConfig, FeatureConfig, ModelConfig
-from .dataset import DEAD_STD
+
+DEAD_STD = 1e-3  # a feature that varies less than this over the training set carries nothing (1 mm, 1 mm/s, 1 mrad)
+DEFAULT_MODEL = repo_path("models", "intent-lstm.pt")  # the shipped model
 
 FORMAT = "mbcbf-intention-v1"
 
@@ -174,3 +178,28 @@ def load_model(path: str, threads: Optional[int] = 1) -> IntentModel:
                            blob.get("meta"))
     except (KeyError, TypeError, ValueError, RuntimeError) as exc:
         raise ModelLoadError(f"intention model file {path!r} does not match the model: {exc}") from exc
+
+
+def file_hash(path: str, n: int = 12) -> str:
+    """The first n hex digits of the file's sha256 (logged by the intention node with the model's summary)."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()[:n]
+
+
+def summary(model: IntentModel) -> str:
+    """One line on what the model was trained on and how it scored (logged by the intention node)."""
+    m = model.meta
+    info = m.get("data_info", {})
+
+    def describe(i):
+        src = i.get("source", "?")
+        return f"bags {', '.join(i.get('bags', []))}" if src == "bags" else f"{src} (families {i.get('families')})"
+
+    what = " + ".join(describe(i) for i in info.get("parts", [info]))
+    fam = m.get("family_accuracy")
+    tail = f"; held-out families {fam.get('held-out (pooled)', float('nan')) * 100:.1f} %" if fam else ""
+    val = m.get("val_accuracy", float("nan")) * 100
+    return f"trained on {what} ({m.get('n_train')} windows), validation {val:.1f} % (epoch {m.get('best_epoch')}){tail}"

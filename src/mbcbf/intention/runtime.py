@@ -2,10 +2,10 @@
 
 Who uses it, with the same inputs:
 
-- ``IntentionEstimator``: the simulator's "learned" selector (mbcbf.intention.selector) and
+- ``IntentionEstimator``: the simulator's "learned" selector (mbcbf.intention.training.selector) and
   nodes/intention_node, a thin adapter that hands it the messages and publishes the request;
-- ``FeatureStream`` alone: the training data, synthetic (mbcbf.intention.simdata) and from
-  rosbags (mbcbf.intention.bags replays a bag's messages in record order, as the node receives them).
+- ``FeatureStream`` alone: the training data, synthetic (mbcbf.intention.training.simdata) and from
+  rosbags (mbcbf.intention.training.bags replays a bag's messages in record order, as the node receives them).
 
 The inputs are those of a robot:
 

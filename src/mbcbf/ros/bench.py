@@ -14,7 +14,9 @@ from typing import List, Optional
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+from ..config import REPO_ROOT
+
+ROOT = REPO_ROOT
 
 
 def _free_port() -> int:

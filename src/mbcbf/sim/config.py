@@ -9,9 +9,9 @@ from typing import Tuple
 
 import yaml
 
-from ..config import FromDict
+from ..config import REPO_ROOT, FromDict
 
-ROOT = Path(__file__).resolve().parents[3]  # the repository root (src/mbcbf/sim/ -> ../../..)
+ROOT = Path(REPO_ROOT)  # the repository root
 CONFIG_DIR = ROOT / "config"
 SCENARIO_DIR = CONFIG_DIR / "scenarios"
 SIM_YAML = CONFIG_DIR / "sim.yaml"

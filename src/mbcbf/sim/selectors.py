@@ -18,10 +18,10 @@ A selector is any object with
 registered with ``register_selector``, or a selector object.
 
 The hook for the intention estimator: ``"learned"`` resolves through the registry.  This package
-does not import the intention estimator: ``mbcbf.intention.selector`` calls
+does not import the intention estimator: ``mbcbf.intention.training.selector`` calls
 ``register_selector("learned", factory)`` when it is imported, and the composition root imports it
 (the ``mbcbf sim`` / ``mbcbf eval`` command line, ``mbcbf.sim.cli.register_learned``; in Python,
-``import mbcbf.intention.selector``).  A factory is called as ``factory(context, **options)`` and
+``import mbcbf.intention.training.selector``).  A factory is called as ``factory(context, **options)`` and
 returns a selector; ``context`` is a ``SelectorContext`` (filter, scenario, driver).  Unregistered,
 "learned" raises a ValueError that says what to import.
 """
@@ -34,7 +34,7 @@ from .labels import HindsightSelector
 LEARNED = "learned"
 ORACLE = "oracle"
 HINDSIGHT = "hindsight"
-LEARNED_MODULE = "mbcbf.intention.selector"  # registers "learned" when imported (by the composition root)
+LEARNED_MODULE = "mbcbf.intention.training.selector"  # registers "learned" when imported (by the composition root)
 
 
 @dataclass

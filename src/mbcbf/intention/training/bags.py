@@ -28,11 +28,11 @@ from typing import Any, Dict, List, Sequence, Tuple
 
 import numpy as np
 
-from ..obstacles import Obstacle
-from .config import DatasetConfig, FeatureConfig
+from ...obstacles import Obstacle
+from ..config import DatasetConfig, FeatureConfig
+from ..features import N_FEATURES
+from ..runtime import FeatureStream, odometry_msg_inputs
 from .dataset import NO_LABEL, Episode, labels_from_presses
-from .features import N_FEATURES
-from .runtime import FeatureStream, odometry_msg_inputs
 
 Event = Tuple[float, str, Any]  # (record time [s], "odom" | "cmd" | "obstacles" | "label" | "status", value)
 

@@ -21,10 +21,10 @@ import numpy as np
 import torch
 from torch import nn
 
-from .config import DatasetConfig, FeatureConfig, ModelConfig, TrainConfig
+from ..config import DatasetConfig, FeatureConfig, ModelConfig, TrainConfig
+from ..features import MIRROR_SIGN
+from ..model import IntentModel, LstmDnn
 from .dataset import WindowSet, class_counts, normalisation
-from .features import MIRROR_SIGN
-from .model import IntentModel, LstmDnn
 
 
 @dataclass

@@ -18,9 +18,10 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from ..obstacles import Obstacle
-from .config import DatasetConfig, FeatureConfig
-from .features import N_FEATURES, features
+from ...obstacles import Obstacle
+from ..config import DatasetConfig, FeatureConfig
+from ..features import N_FEATURES, features
+from ..model import DEAD_STD
 
 NO_LABEL = -1
 ObstacleSource = Union[Sequence[Obstacle], Callable[[float], Sequence[Obstacle]]]
@@ -172,7 +173,6 @@ def split_by_episode(ws: WindowSet, val_fraction: float, seed: int = 0,
     return ws.subset(~val), ws.subset(val)
 
 
-DEAD_STD = 1e-3  # a feature that varies less than this over the training set carries nothing (1 mm, 1 mm/s, 1 mrad)
 
 
 def normalisation(X: np.ndarray, min_std: float = DEAD_STD) -> Tuple[np.ndarray, np.ndarray]:

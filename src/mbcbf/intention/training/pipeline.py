@@ -1,16 +1,15 @@
 """The steps the CLI and the reproduction test share: data -> windows -> split -> train -> evaluate -> card."""
-import hashlib
 import os
 import warnings
 from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .config import DEFAULT_CONFIG, FeatureConfig, IntentConfig, load_config  # noqa: F401 (re-exported)
+from ..config import DEFAULT_CONFIG, FeatureConfig, IntentConfig, load_config  # noqa: F401 (re-exported)
+from ..features import FEATURE_NAMES
+from ..model import IntentModel, file_hash, summary  # noqa: F401 (re-exported)
 from .dataset import Episode, WindowSet, make_windows, split_by_episode
 from .families import HELD_OUT, TRAIN_FAMILY, family_names, family_of
-from .features import FEATURE_NAMES
-from .model import IntentModel
 from .train import History, confusion_matrix, evaluate_model, predictions, train
 
 
@@ -61,7 +60,7 @@ def check_compatible(model: IntentModel, ws: WindowSet) -> None:
 
 
 def sim_windows(cfg: IntentConfig, progress: bool = False) -> WindowSet:
-    """Windows of the training family (cfg.simdata: the ``base`` family of mbcbf.intention.families)."""
+    """Windows of the training family (cfg.simdata: the ``base`` family of mbcbf.intention.training.families)."""
     from .simdata import sim_episodes
 
     bar, tick = _bar(cfg.simdata.episodes, "simulate", progress)
@@ -90,7 +89,7 @@ def family_windows(cfg: IntentConfig, names: Optional[Sequence[str]] = None, pro
 
 
 def bag_windows(paths: Sequence[str], cfg: IntentConfig, topics=None) -> WindowSet:
-    """Windows of the episodes in rosbags (see mbcbf.intention.bags)."""
+    """Windows of the episodes in rosbags (see mbcbf.intention.training.bags)."""
     from .bags import BagTopics, episodes_from_bags
 
     eps: List[Episode] = episodes_from_bags(paths, topics=topics or BagTopics(), dataset=cfg.dataset, feat=cfg.features)
@@ -208,31 +207,6 @@ def family_report(model: IntentModel, ws: WindowSet) -> Tuple[str, Dict[str, flo
     return "\n".join(rows) + "\n\n```\n" + "\n".join(blocks).rstrip() + "\n```", accs
 
 
-def file_hash(path: str, n: int = 12) -> str:
-    """The first n hex digits of the file's sha256."""
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()[:n]
-
-
-def summary(model: IntentModel) -> str:
-    """One line on what the model was trained on and how it scored (logged by the intention node)."""
-    m = model.meta
-    info = m.get("data_info", {})
-
-    def describe(i):
-        src = i.get("source", "?")
-        return f"bags {', '.join(i.get('bags', []))}" if src == "bags" else f"{src} (families {i.get('families')})"
-
-    what = " + ".join(describe(i) for i in info.get("parts", [info]))
-    fam = m.get("family_accuracy")
-    tail = f"; held-out families {fam.get('held-out (pooled)', float('nan')) * 100:.1f} %" if fam else ""
-    val = m.get("val_accuracy", float("nan")) * 100
-    return f"trained on {what} ({m.get('n_train')} windows), validation {val:.1f} % (epoch {m.get('best_epoch')}){tail}"
-
-
 def _data_lines(m: Dict) -> List[str]:
     info = m.get("data_info", {})
     if "parts" in info:
@@ -240,7 +214,7 @@ def _data_lines(m: Dict) -> List[str]:
     src = info.get("source")
     if src == "sim":
         s = info.get("simdata", {})
-        return [f"- Simulated: {s.get('episodes')} episodes of family `base` (mbcbf.intention.families; seeds "
+        return [f"- Simulated: {s.get('episodes')} episodes of family `base` (mbcbf.intention.training.families; seeds "
                 f"{s.get('seed')}..{s.get('seed', 0) + s.get('episodes', 1) - 1}, random scenarios at most "
                 f"{s.get('duration')} s, plans by their legs), kinds per cycle {s.get('kinds')}, labels "
                 f"`{s.get('labels', 'driver')}` (in `{m.get('data')}`)."]

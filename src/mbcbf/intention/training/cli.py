@@ -13,7 +13,7 @@ import shlex
 import sys
 import time
 
-from .config import DEFAULT_CONFIG
+from ..config import DEFAULT_CONFIG
 
 
 def _command() -> str:
@@ -23,7 +23,7 @@ def _command() -> str:
 def _cfg(args):
     from dataclasses import replace
 
-    from .config import load_config
+    from ..config import load_config
 
     cfg = load_config(args.config)
     if getattr(args, "episodes", None):
@@ -71,8 +71,8 @@ def cmd_dataset(args) -> int:
 
 
 def cmd_train(args) -> int:
+    from ..model import save_model
     from .dataset import WindowSet
-    from .model import save_model
     from .pipeline import fit, model_card, report
     from .train import plot_history
 
@@ -111,8 +111,8 @@ def cmd_train(args) -> int:
 
 
 def cmd_eval(args) -> int:
+    from ..model import ModelLoadError, load_model, save_model
     from .dataset import WindowSet
-    from .model import ModelLoadError, load_model, save_model
     from .pipeline import card_with_section, check_compatible, check_latency, family_report, held_out, report
 
     try:

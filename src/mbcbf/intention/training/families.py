@@ -27,7 +27,6 @@ plans          the shipped plan of config/scripted_joy.yaml and its mirror, cone
 (TrainConfig.mirror), so the model sees the mirrored world by symmetry.  Episode i of a family
 comes from ``np.random.default_rng([seed, i, crc32(family)])``; its driver's noise from seed + i.
 """
-import os
 import zlib
 from dataclasses import dataclass, replace
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
@@ -35,10 +34,11 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 import yaml
 
-from ..obstacles import Obstacle
-from ..ros.joy_script import Leg, ScriptedPad, legs_from
-from ..sim.config import DriverParams
-from ..sim.scenarios import Scenario, random_scenario
+from ...config import repo_path
+from ...obstacles import Obstacle
+from ...ros.joy_script import Leg, ScriptedPad, legs_from
+from ...sim.config import DriverParams
+from ...sim.scenarios import Scenario, random_scenario
 
 TRAIN_FAMILY = "base"
 FAMILIES = ("base", "mirror", "fast", "slow", "noisy-delay", "big-radius", "moving", "two-obstacles", "plans")
@@ -49,7 +49,7 @@ DRIVER_STYLE: Dict[str, Dict[str, float]] = {
     "slow": {"speed": 0.5},
     "noisy-delay": {"noise_v": 0.1, "noise_w": 0.3, "delay": 0.4},
 }
-PLAN_FILE = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "..", "config", "scripted_joy.yaml"))
+PLAN_FILE = repo_path("config", "scripted_joy.yaml")
 FAR_GOAL = (1.0e4, 1.0e4)  # plan episodes end by time, never at the scenario's goal
 SWAP_SIDE = {"pass-left": "pass-right", "pass-right": "pass-left"}
 
@@ -169,7 +169,7 @@ def _kind_case(rng, kind: str, i: int, family: str, duration: float, params: Dri
 
 
 def _spec_driver(spec, params):
-    from ..sim.drivers import make_driver
+    from ...sim.drivers import make_driver
 
     return make_driver(spec, params)
 

@@ -5,7 +5,7 @@ import calls ``register_selector("learned", learned_factory)``.  ``LearnedSelect
 mbcbf.intention.runtime.IntentionEstimator -- the same object nodes/intention_node runs -- with
 what the robot's odometry and topics would carry: the pose and the velocity the robot holds (the
 previous safe command, zero at the first step; ``runtime.sim_odometry``), the driver's u_des and the
-obstacles.  mbcbf.intention.simdata's ``FeatureRecorder``
+obstacles.  mbcbf.intention.training.simdata's ``FeatureRecorder``
 records the same features on the same grid for the synthetic training data.
 
 Options (``make_selector("learned", ctx, **options)``): ``model`` (path, default
@@ -20,14 +20,12 @@ from typing import Dict, Optional, Tuple
 
 import numpy as np
 
-from .. import LEAST_INTERVENTION
-from ..sim.selectors import LeastInterventionSelector, register_selector
-from .config import PredictorConfig, load_config
-from .model import IntentModel, ModelLoadError, load_model
-from .runtime import IntentionEstimator, sim_odometry
+from ... import LEAST_INTERVENTION
+from ...sim.selectors import LeastInterventionSelector, register_selector
+from ..config import PredictorConfig, load_config
+from ..model import DEFAULT_MODEL, IntentModel, ModelLoadError, load_model
+from ..runtime import IntentionEstimator, sim_odometry
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", ".."))
-DEFAULT_MODEL = os.path.join(ROOT, "models", "intent-lstm.pt")
 _CACHE: Dict[Tuple[str, float], IntentModel] = {}
 
 

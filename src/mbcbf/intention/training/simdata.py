@@ -1,4 +1,4 @@
-"""Synthetic training and evaluation data: mbcbf.sim episodes of the families in mbcbf.intention.families.
+"""Synthetic training and evaluation data: mbcbf.sim episodes of the families in mbcbf.intention.training.families.
 
 Each episode is driven by its scripted driver (a random-scenario driver, or the scripted pad
 driver's plan).  The simulated button press is, with ``labels: driver``, the backup the driver's
@@ -7,19 +7,19 @@ mbcbf.sim.labels (the backup whose rollout lets the driver's maneuver go on with
 intervention; the driver's own choice on ties).  It is both requested from the Supervisor (data
 are recorded while the filter runs the chosen backup, as in the paper) and recorded as the label.
 ``FeatureRecorder`` records gamma_t through mbcbf.intention.runtime.FeatureStream with the inputs
-the "learned" selector hands the IntentionEstimator at run time (mbcbf.intention.selector.feed_sim_step).
+the "learned" selector hands the IntentionEstimator at run time (mbcbf.intention.training.selector.feed_sim_step).
 """
 from typing import Callable, List, Optional, Sequence
 
 import numpy as np
 
-from .. import BackupFilter, FilterConfig
-from ..sim.episode import run_episode
-from ..sim.selectors import OracleSelector, SelectorContext
-from .config import DatasetConfig, FeatureConfig, SimDataConfig
+from ... import BackupFilter, FilterConfig
+from ...sim.episode import run_episode
+from ...sim.selectors import OracleSelector, SelectorContext
+from ..config import DatasetConfig, FeatureConfig, SimDataConfig
+from ..runtime import FeatureStream
 from .dataset import Episode
 from .families import TRAIN_FAMILY, Case, family_case
-from .runtime import FeatureStream
 from .selector import feed_sim_step
 
 LABEL_SOURCES = ("driver", "hindsight")
@@ -67,13 +67,13 @@ def sim_episode(scenario, seed: int, filt: BackupFilter, dataset: DatasetConfig 
 
     labels: "driver" (the intention's backup, as pressed) or "hindsight" (mbcbf.sim.labels).
     """
-    from ..sim.drivers import make_driver
+    from ...sim.drivers import make_driver
 
     driver = driver if driver is not None else make_driver(scenario.driver)
     if labels == "driver":
         inner = OracleSelector(driver)
     elif labels == "hindsight":
-        from ..sim.labels import HindsightSelector
+        from ...sim.labels import HindsightSelector
 
         inner = HindsightSelector(SelectorContext(filt, scenario, driver))
     else:
