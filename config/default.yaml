@@ -13,7 +13,7 @@ filter:
   osqp_max_iter: 4000   # OSQP iteration cap per solve
   # QP objective (u - u_des)^T W (u - u_des), W = diag(w_v, w_w). [1.0, 1.0] is the paper's W = I. The default
   # makes turning 50x cheaper than braking, so that the filter steers a driver round an obstacle before it slows
-  # them down; the constraints (hence safety) do not depend on W. See README, "Never block the driver".
+  # them down; the constraints (hence safety) do not depend on W. See docs/never-block.md.
   input_weight: [1.0, 0.02]
   # Never block the driver (mbcbf.Supervisor): when the safe input of the backup in use makes less than
   # unblock_progress of the driver's progress toward the intermediate goal x_g (u_des held for unblock_horizon),

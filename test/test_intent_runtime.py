@@ -5,6 +5,8 @@ conversions, gives the same features and the same requests through
 - the intention node's code path (Odometry/Twist/ObstacleArray messages -> IntentionEstimator),
 - the rosbag data set (mbcbf.intention.bags, what training on one's own bags reads).
 """
+import os
+
 import numpy as np
 import pytest
 
@@ -21,6 +23,8 @@ from mbcbf.sim import random_scenario, run_episode  # noqa: E402
 
 T0 = 1000.0  # the bag's clock starts here (a ROS time); the simulation's at 0
 PREDICTOR = PredictorConfig(hysteresis=0.05, hold_steps=2)  # a switching law with state
+# Only the tests that run the shipped model skip without it; the feature-path tests need no model.
+needs_model = pytest.mark.skipif(not os.path.isfile(DEFAULT_MODEL), reason=f"no shipped model at {DEFAULT_MODEL}")
 
 
 class BagWriter:
@@ -88,9 +92,7 @@ def filt_module():
     return BackupFilter()
 
 
-pytestmark = pytest.mark.skipif(not __import__("os").path.isfile(DEFAULT_MODEL), reason="no shipped model")
-
-
+@needs_model
 def test_sim_and_node_paths_give_the_same_features_and_requests(recorded):
     model, path, sim_steps, ep = recorded
     node_steps = replay_as_the_node(path, model)
@@ -104,6 +106,7 @@ def test_sim_and_node_paths_give_the_same_features_and_requests(recorded):
     print("requests:", requests)
 
 
+@needs_model
 def test_bag_data_set_has_the_features_the_simulation_saw(recorded):
     model, path, sim_steps, _ = recorded
     (bag_ep,) = episodes_from_bag(str(path), dataset=model.dataset, feat=model.features)
@@ -137,6 +140,7 @@ def test_feature_grid_and_stale_command():
     assert s.odometry(2.0, [0, 0, 0, 0], [0, 0, 0, 0])[8:10].tolist() == [0.0, 0.0]  # 2 s old: stop
 
 
+@needs_model
 def test_odometry_height_slope_and_side_slip_do_not_change_the_request():
     """The shipped model was trained on a planar unicycle: its odometry z, vertical speed and side slip are 0.
     A real robot's odometry has all three (the odom origin's height, a ramp, track slip); they must not change

@@ -6,7 +6,7 @@ import pytest
 
 from mbcbf.perception import Perception, PerceptionConfig, SegmenterConfig, Tracker, TrackerConfig, detect, load_config
 from mbcbf.perception.evaluate import moving_cylinder
-from mbcbf.perception.segment import band, clusters, fit_circle, voxel_xy
+from mbcbf.perception.segment import band, circle_of, clusters, fit_circle, voxel_xy
 
 
 def arc(cx, cy, r, a0, a1, n=50):
@@ -20,7 +20,22 @@ def test_circle_fit_recovers_exact_arcs(rng):
         a0 = rng.uniform(-math.pi, math.pi)
         fit = fit_circle(arc(cx, cy, r, a0, a0 + rng.uniform(0.8, 3.0)))
         assert np.allclose(fit, (cx, cy, r), atol=1e-8)
-    assert fit_circle(np.column_stack([np.linspace(0, 1, 10), np.zeros(10)])) is None or True  # no exception
+
+
+def test_collinear_points_get_no_fitted_circle():
+    """Points on a straight line (a flat face) have no circle.  fit_circle raises nothing and gives either None
+    (an axis-aligned line, where the algebraic fit is exactly singular) or a circle far larger than the points'
+    1 m span (a slanted line, where rounding leaves the fit barely regular); either way circle_of falls back to
+    the enclosing circle, centred on the segment's midpoint."""
+    cfg = SegmenterConfig()
+    t = np.linspace(0.0, 1.0, 10)
+    assert fit_circle(np.column_stack([t, np.zeros(10)])) is None
+    for a in (0.0, 0.3, math.pi / 2, 2.0):
+        line = np.column_stack([1.0 + t * math.cos(a), -2.0 + t * math.sin(a)])
+        fit = fit_circle(line)
+        assert fit is None or fit[2] > 100.0, (a, fit)
+        mid = (1.0 + 0.5 * math.cos(a), -2.0 + 0.5 * math.sin(a))
+        np.testing.assert_allclose(circle_of(line, cfg), (*mid, 0.5 + 0.5 * cfg.voxel), atol=1e-12)
 
 
 def test_band_voxel_and_clusters():

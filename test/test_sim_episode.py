@@ -104,9 +104,20 @@ def test_change_mind_switches_backup_with_the_oracle(episodes):
 
 
 def test_least_intervention_intervenes_least(episodes):
+    """Closed loop, every bundled scenario: least intervention changes the driver's command, on average over the
+    run, no more than any fixed backup or the oracle does, and clearly less where one backup does not fit the
+    whole run (change-mind: the driver stops, then passes).  Measured at seed 3 (mean |u - u_des|): change-mind
+    0.0034 vs 0.0155 for the next best (k_b0), two-obstacles 0.0004 vs 0.0030 (k_b2); the other scenarios tie
+    with a fixed backup within 4e-5, which the 1e-4 slack absorbs."""
+    means = {}
     for name in bundled_scenarios():
         li = episodes[(name, "least-intervention")]
         assert li.reached_goal, name
+        means[name] = {sel: float(episodes[(name, sel)].intervention.mean()) for sel in SELECTORS}
+        for sel in (0, 1, 2, "oracle"):
+            assert means[name]["least-intervention"] <= means[name][sel] + 1e-4, (name, sel, means[name])
+    cm = means["change-mind"]
+    assert cm["least-intervention"] < 0.5 * min(cm[0], cm[1], cm[2], cm["oracle"]), cm
 
 
 def test_moving_obstacle_is_avoided(episodes):

@@ -13,7 +13,7 @@ commands only from the publishers named in ``command_sources`` (the filter node)
 the e-stop only from ``estop_release_sources``; anyone may engage the e-stop.  The publisher is the
 ``callerid`` of the message's connection header, which a hostile node on the network can forge:
 this keeps a stray or misconfigured node (a second teleop, a replayed bag) off the drive, it is
-no protection against an attacker (README, "Security").
+no protection against an attacker (docs/robot.md, "Security").
 """
 import math
 from dataclasses import dataclass
