@@ -64,7 +64,7 @@ predictor:
   hold_steps: 1           # ... on this many consecutive feature steps
   initial: 0              # kappa(t_0): requested until the buffer holds H + 1 steps
 
-# Synthetic training data: family "base" of mbcbf.intention.training.families (random scenarios with their scripted drivers,
+# Synthetic training data: family "base" of mbcbf.intention.training.data_families (random scenarios with their scripted drivers,
 # and random plans of the scripted pad driver); labels = the driver's intention.
 simdata:
   episodes: 420           # number of episodes (about 26k training windows)
@@ -80,7 +80,7 @@ simdata:
     reverse-away: 12
     plan: 3
 
-# Evaluation by held-out family (`mbcbf intent dataset --source families`; mbcbf.intention.training.families).
+# Evaluation by held-out family (`mbcbf intent dataset --source families`; mbcbf.intention.training.data_families).
 families:
   names: held-out         # "held-out" (all but base), "all", or a comma-separated list of family names
   episodes: 48            # episodes per family (16 left a family's accuracy uncertain by several points: each

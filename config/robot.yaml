@@ -31,7 +31,7 @@ intention_node:               # nodes/intention_node (the INTENT helper's predic
   cmd_timeout: 0.5            # no desired command for this long -> u_des = 0 in the features [s]
   on_missing_model: least-intervention   # no usable model: request least-intervention (-1), or "hold" (request nothing)
 
-sim_robot:                    # nodes/sim_robot (mbcbf.ros.unicycle.SimRobotConfig)
+sim_robot:                    # nodes/sim_robot (mbcbf.ros.sim_robot.SimRobotConfig)
   rate: 50.0                  # integration and odometry rate [Hz]
   x0: 0.0                     # initial pose [m]
   y0: 0.0                     # [m]

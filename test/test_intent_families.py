@@ -1,12 +1,19 @@
-"""Held-out families (mbcbf.intention.training.families), per-family reports and the model card."""
+"""Held-out families (mbcbf.intention.training.data_families), per-family reports and the model card."""
 import numpy as np
 import pytest
 
 from mbcbf import BackupFilter
 from mbcbf.intention.config import DatasetConfig, FeatureConfig, TrainConfig
 from mbcbf.intention.features import mirror
+from mbcbf.intention.training.data_families import (
+    FAMILIES,
+    HELD_OUT,
+    PlanDriver,
+    family_case,
+    family_names,
+    mirror_case,
+)
 from mbcbf.intention.training.dataset import WindowSet
-from mbcbf.intention.training.families import FAMILIES, HELD_OUT, PlanDriver, family_case, family_names, mirror_case
 from mbcbf.intention.training.pipeline import by_family, card_with_section, family_report, model_card, summary
 from mbcbf.intention.training.simdata import case_episode
 from mbcbf.intention.training.train import train

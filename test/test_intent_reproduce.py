@@ -9,8 +9,8 @@ import os
 import pytest
 
 from mbcbf.intention.model import load_model
+from mbcbf.intention.training.data_families import HELD_OUT
 from mbcbf.intention.training.dataset import make_windows
-from mbcbf.intention.training.families import HELD_OUT
 from mbcbf.intention.training.pipeline import family_report, fit, load_config, sim_windows
 from mbcbf.intention.training.selector import DEFAULT_MODEL
 from mbcbf.intention.training.simdata import family_episodes

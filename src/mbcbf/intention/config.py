@@ -158,7 +158,7 @@ DEFAULT_KIND_WEIGHTS = (("pass-left", 1), ("pass-right", 1), ("change-mind", 2),
 
 @dataclass(frozen=True)
 class SimDataConfig(_Section):
-    """Synthetic training episodes: the ``base`` family of mbcbf.intention.training.families."""
+    """Synthetic training episodes: the ``base`` family of mbcbf.intention.training.data_families."""
 
     episodes: int = 420  # number of episodes
     seed: int = 1000  # episode i uses seed + i (geometry and driver noise); mbcbf eval uses 0..
@@ -190,7 +190,9 @@ class SimDataConfig(_Section):
 
 @dataclass(frozen=True)
 class FamiliesConfig(_Section):
-    """Evaluation by held-out family (mbcbf.intention.training.families): ``mbcbf intent dataset --source families``."""
+    """Evaluation by held-out family (mbcbf.intention.training.data_families).
+
+    ``mbcbf intent dataset --source families``."""
 
     names: str = "held-out"  # "held-out", "all" or a comma-separated list of family names
     episodes: int = 16  # episodes per family

@@ -8,8 +8,8 @@ import numpy as np
 from ..config import DEFAULT_CONFIG, FeatureConfig, IntentConfig, load_config  # noqa: F401 (re-exported)
 from ..features import FEATURE_NAMES
 from ..model import IntentModel, file_hash, summary  # noqa: F401 (re-exported)
+from .data_families import HELD_OUT, TRAIN_FAMILY, family_names, family_of
 from .dataset import Episode, WindowSet, make_windows, split_by_episode
-from .families import HELD_OUT, TRAIN_FAMILY, family_names, family_of
 from .train import History, confusion_matrix, evaluate_model, predictions, train
 
 
@@ -60,7 +60,7 @@ def check_compatible(model: IntentModel, ws: WindowSet) -> None:
 
 
 def sim_windows(cfg: IntentConfig, progress: bool = False) -> WindowSet:
-    """Windows of the training family (cfg.simdata: the ``base`` family of mbcbf.intention.training.families)."""
+    """Windows of the training family (cfg.simdata: the ``base`` family of mbcbf.intention.training.data_families)."""
     from .simdata import sim_episodes
 
     bar, tick = _bar(cfg.simdata.episodes, "simulate", progress)
@@ -214,7 +214,8 @@ def _data_lines(m: Dict) -> List[str]:
     src = info.get("source")
     if src == "sim":
         s = info.get("simdata", {})
-        return [f"- Simulated: {s.get('episodes')} episodes of family `base` (mbcbf.intention.training.families; seeds "
+        return [f"- Simulated: {s.get('episodes')} episodes of family `base` "
+                f"(mbcbf.intention.training.data_families; seeds "
                 f"{s.get('seed')}..{s.get('seed', 0) + s.get('episodes', 1) - 1}, random scenarios at most "
                 f"{s.get('duration')} s, plans by their legs), kinds per cycle {s.get('kinds')}, labels "
                 f"`{s.get('labels', 'driver')}` (in `{m.get('data')}`)."]

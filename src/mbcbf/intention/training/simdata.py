@@ -1,4 +1,4 @@
-"""Synthetic training and evaluation data: mbcbf.sim episodes of the families in mbcbf.intention.training.families.
+"""Synthetic training and evaluation data: mbcbf.sim episodes of the families in mbcbf.intention.training.data_families.
 
 Each episode is driven by its scripted driver (a random-scenario driver, or the scripted pad
 driver's plan).  The simulated button press is, with ``labels: driver``, the backup the driver's
@@ -18,8 +18,8 @@ from ...sim.episode import run_episode
 from ...sim.selectors import OracleSelector, SelectorContext
 from ..config import DatasetConfig, FeatureConfig, SimDataConfig
 from ..runtime import FeatureStream
+from .data_families import TRAIN_FAMILY, Case, family_case
 from .dataset import Episode
-from .families import TRAIN_FAMILY, Case, family_case
 from .selector import feed_sim_step
 
 LABEL_SOURCES = ("driver", "hindsight")
