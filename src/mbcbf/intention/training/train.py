@@ -59,15 +59,70 @@ def evaluate(net: nn.Module, X: torch.Tensor, y: torch.Tensor, batch: int = 2048
     return loss / len(y), float((pred == y).float().mean()), pred.numpy()
 
 
-def train(train_set: WindowSet, val_set: WindowSet, model: ModelConfig = ModelConfig(),
-          training: TrainConfig = TrainConfig(), dataset: DatasetConfig = DatasetConfig(),
-          feat: FeatureConfig = FeatureConfig(), progress: bool = True, meta: Optional[dict] = None):
-    """Train on train_set, validate on val_set; returns (IntentModel, History)."""
+class _Mirror:
+    """The scene mirrored in y, in normalised units: x' = (s x - mean) / std = s xn + (s - 1) mean / std."""
+
+    def __init__(self, mean, std):
+        self.sign = torch.from_numpy(MIRROR_SIGN.astype(np.float32))
+        self.shift = torch.from_numpy(((MIRROR_SIGN - 1.0) * mean / std).astype(np.float32))
+
+    def __call__(self, xb, flip):
+        return torch.where(flip[:, None, None], xb * self.sign + self.shift, xb)
+
+
+def _epoch(net, opt, loss_fn, Xtr, ytr, training: TrainConfig, gen, mirror: _Mirror):
+    """One pass over the shuffled training windows (each mirrored with probability 1/2 when
+    ``training.mirror``, plus input noise); returns (mean loss, accuracy)."""
+    net.train()
+    perm = torch.randperm(len(ytr), generator=gen)
+    flip = torch.rand(len(ytr), generator=gen) < 0.5 if training.mirror else None
+    tot_loss, tot_ok = 0.0, 0
+    for i in range(0, len(perm), training.batch_size):
+        idx = perm[i:i + training.batch_size]
+        xb = Xtr[idx]
+        if flip is not None:
+            xb = mirror(xb, flip[i:i + training.batch_size])
+        if training.input_noise > 0:
+            xb = xb + training.input_noise * torch.randn(xb.shape, generator=gen)
+        logits = net(xb)
+        loss = loss_fn(logits, ytr[idx])
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        tot_loss += loss.item() * len(idx)
+        tot_ok += int((logits.detach().argmax(dim=1) == ytr[idx]).sum())
+    return tot_loss / len(ytr), tot_ok / len(ytr)
+
+
+def _check_windows(train_set: WindowSet, model: ModelConfig, dataset: DatasetConfig):
     if len(train_set) == 0:
         raise ValueError("the training set is empty")
     if train_set.X.shape[1:] != (dataset.window, model.n_features):
         raise ValueError(f"windows have shape {train_set.X.shape[1:]}; the config says "
                          f"({dataset.window}, {model.n_features})")
+
+
+def _run_info(meta, train_set, val_set, model: ModelConfig, training: TrainConfig, hist: History) -> dict:
+    """What the model's metadata records of its training run."""
+    info = dict(meta or {})
+    info.update(n_train=len(train_set), n_val=len(val_set), val_accuracy=hist.val_acc[hist.best_epoch - 1],
+                train_counts=class_counts(train_set.y, model.n_backups).tolist(),
+                val_counts=class_counts(val_set.y, model.n_backups).tolist(),
+                train_episodes=len(np.unique(train_set.episode)),
+                val_episodes=sorted({val_set.episodes[k] for k in np.unique(val_set.episode)}),
+                seed=training.seed, epochs=training.epochs, epochs_run=len(hist.val_loss),
+                best_epoch=hist.best_epoch, stopped_early=hist.stopped_early, mirror=training.mirror,
+                input_noise=training.input_noise,
+                train_seconds=round(hist.seconds, 1))
+    return info
+
+
+def train(train_set: WindowSet, val_set: WindowSet, model: ModelConfig = ModelConfig(),
+          training: TrainConfig = TrainConfig(), dataset: DatasetConfig = DatasetConfig(),
+          feat: FeatureConfig = FeatureConfig(), progress: bool = True, meta: Optional[dict] = None):
+    """Train on train_set, validate on val_set; returns (IntentModel, History).  The epoch with the
+    lowest validation loss is kept; ``training.patience`` epochs without improvement stop early."""
+    _check_windows(train_set, model, dataset)
     torch.set_num_threads(training.threads)
     torch.manual_seed(training.seed)
     gen = torch.Generator().manual_seed(training.seed)
@@ -75,12 +130,9 @@ def train(train_set: WindowSet, val_set: WindowSet, model: ModelConfig = ModelCo
     norm = lambda X: torch.from_numpy(((X - mean) / std).astype(np.float32))  # noqa: E731
     Xtr, ytr = norm(train_set.X), torch.from_numpy(train_set.y.astype(np.int64))
     Xva, yva = norm(val_set.X), torch.from_numpy(val_set.y.astype(np.int64))
-    # the mirror in normalised units: x' = (s x - mean) / std = s xn + (s - 1) mean / std
-    sign = torch.from_numpy(MIRROR_SIGN.astype(np.float32))
-    shift = torch.from_numpy(((MIRROR_SIGN - 1.0) * mean / std).astype(np.float32))
+    mirror = _Mirror(mean, std)
     if len(yva) == 0:
         warnings.warn("no validation windows: the last epoch is kept and no accuracy is held out", stacklevel=2)
-
     net = LstmDnn(model)
     opt = torch.optim.Adam(net.parameters(), lr=training.lr, weight_decay=training.weight_decay)
     sched = torch.optim.lr_scheduler.StepLR(opt, step_size=training.lr_step, gamma=training.lr_gamma)
@@ -93,35 +145,16 @@ def train(train_set: WindowSet, val_set: WindowSet, model: ModelConfig = ModelCo
         epochs = tqdm(epochs, desc="train", unit="epoch")
     best, best_loss, stale = None, float("inf"), 0
     for epoch in epochs:
-        net.train()
-        perm = torch.randperm(len(ytr), generator=gen)
-        flip = torch.rand(len(ytr), generator=gen) < 0.5 if training.mirror else None
-        tot_loss, tot_ok = 0.0, 0
-        for i in range(0, len(perm), training.batch_size):
-            idx = perm[i:i + training.batch_size]
-            xb = Xtr[idx]
-            if flip is not None:
-                f = flip[i:i + training.batch_size]
-                xb = torch.where(f[:, None, None], xb * sign + shift, xb)
-            if training.input_noise > 0:
-                xb = xb + training.input_noise * torch.randn(xb.shape, generator=gen)
-            logits = net(xb)
-            loss = loss_fn(logits, ytr[idx])
-            opt.zero_grad()
-            loss.backward()
-            opt.step()
-            tot_loss += loss.item() * len(idx)
-            tot_ok += int((logits.detach().argmax(dim=1) == ytr[idx]).sum())
+        loss, acc = _epoch(net, opt, loss_fn, Xtr, ytr, training, gen, mirror)
         hist.lr.append(opt.param_groups[0]["lr"])
         sched.step()
-        hist.train_loss.append(tot_loss / len(ytr))
-        hist.train_acc.append(tot_ok / len(ytr))
+        hist.train_loss.append(loss)
+        hist.train_acc.append(acc)
         vl, va, _ = evaluate(net, Xva, yva)
         hist.val_loss.append(vl)
         hist.val_acc.append(va)
         if progress:
-            epochs.set_postfix(loss=f"{hist.train_loss[-1]:.3f}", acc=f"{hist.train_acc[-1]:.3f}",
-                               val_acc=f"{va:.3f}")
+            epochs.set_postfix(loss=f"{loss:.3f}", acc=f"{acc:.3f}", val_acc=f"{va:.3f}")
         if len(yva) == 0 or vl < best_loss:
             best, best_loss, stale, hist.best_epoch = copy.deepcopy(net.state_dict()), vl, 0, epoch + 1
         else:
@@ -131,17 +164,7 @@ def train(train_set: WindowSet, val_set: WindowSet, model: ModelConfig = ModelCo
                 break
     net.load_state_dict(best)
     hist.seconds = time.perf_counter() - t0
-    info = dict(meta or {})
-    info.update(n_train=len(train_set), n_val=len(val_set), val_accuracy=hist.val_acc[hist.best_epoch - 1],
-                train_counts=class_counts(train_set.y, model.n_backups).tolist(),
-                val_counts=class_counts(val_set.y, model.n_backups).tolist(),
-                train_episodes=len(np.unique(train_set.episode)),
-                val_episodes=sorted({val_set.episodes[k] for k in np.unique(val_set.episode)}),
-                seed=training.seed, epochs=training.epochs, epochs_run=len(hist.val_loss),
-                best_epoch=hist.best_epoch, stopped_early=hist.stopped_early, mirror=training.mirror,
-                input_noise=training.input_noise,
-                train_seconds=round(hist.seconds, 1))
-    return IntentModel(net, mean, std, feat, dataset, info), hist
+    return IntentModel(net, mean, std, feat, dataset, _run_info(meta, train_set, val_set, model, training, hist)), hist
 
 
 def confusion_matrix(y_true: np.ndarray, y_pred: np.ndarray, n_classes: int) -> np.ndarray:
