@@ -339,6 +339,138 @@ def test_autorepeat_skips_deadlines_a_stalled_loop_missed():
     assert gate.should_publish(0.251, "s")       # after an unplug the first reading goes out at once
 
 
+# --- unplug through the loop: one released Joy, then silence; a replug resumes ---------------------------------
+# PadLoop on an injected clock, one cycle per 5 ms (poll_rate 200 Hz, the default), the left stick and the
+# deadman held when the pad goes.  SDL marks a removed pad detached (and recentres its axes) inside the pump that
+# notices the removal, and queues JOYDEVICEREMOVED then; "lost" takes that event off the queue again in the same
+# pump, as when it never reaches the driver's read.  The driver must not wait for the event.
+
+POLL_DT = 0.005
+
+
+class LoopRig:
+    """The PumpHook, a Pad that opens PAD_NAME only, and a PadLoop whose publications are recorded with the
+    cycle they were made in (``published``: (cycle, state) pairs)."""
+
+    def __init__(self, hook, prefer_controller=True):
+        self.hook = hook
+        self.cycle = 0
+        self.pad = Pad(dev_name=PAD_NAME, deadzone=DZ, prefer_controller=prefer_controller,
+                       clock=lambda: self.t)  # rescans on the loop's clock
+        self.published, self.logs = [], []
+        self.loop = PadLoop(self.pad, PublishGate(20.0, 0.001), 1000, self._publish, self.logs.append,
+                            self.logs.append)
+
+    def _publish(self, state):
+        self.published.append((self.cycle, state))
+
+    @property
+    def t(self):
+        return self.cycle * POLL_DT
+
+    def step(self, n=1):
+        for _ in range(n):
+            self.loop.step(self.t)
+            self.cycle += 1
+
+    def step_until_fired(self, max_cycles=8):
+        """Step until the hook's action has run; the cycle whose read held the pump it ran in."""
+        for _ in range(max_cycles):
+            self.step()
+            if not self.hook.armed:
+                if self.hook.error is not None:
+                    raise self.hook.error
+                return self.cycle - 1
+        raise AssertionError("the hook never fired")
+
+    def since(self, cycle):
+        return [state for c, state in self.published if c >= cycle]
+
+
+@pytest.fixture()
+def loop_rig(vpads):
+    """make(prefer_controller=True) -> (LoopRig, vpads); closed afterwards."""
+    rigs = []
+
+    def make(prefer_controller=True):
+        rigs.append(LoopRig(PumpHook(), prefer_controller))
+        return rigs[-1], vpads
+
+    yield make
+    for rig in rigs:
+        rig.hook.close()
+        rig.pad.close()
+
+
+def plug_held(vpads, **buttons):
+    """A virtual PAD_NAME plugged in, the left stick full forward and the given buttons pressed."""
+    vpad = VirtualPad(PAD_NAME)
+    vpads.append(vpad)
+    vpad.attach()
+    vpad.set_axis("lefty", -32768)
+    for name, pressed in buttons.items():
+        vpad.set_button(name, pressed)
+    return vpad
+
+
+def assert_replug_resumes(rig, vpads):
+    vpad = VirtualPad(PAD_NAME)
+    vpads.append(vpad)
+    vpad.attach()
+    vpad.set_button("b", True)
+    start = rig.cycle
+    rig.step(4)
+    live = rig.since(start)
+    assert live and live[0][1][1] == 1 and live[0][0][1] == 0.0, (live, rig.logs)
+
+
+@pytest.mark.parametrize("mapping", ["GameController", "raw"])
+@pytest.mark.parametrize("event", ["delivered", "lost"])
+@pytest.mark.parametrize("where", ["inside pump 1", "inside pump 2", "between pumps"])
+def test_unplug_with_the_stick_held_gives_one_released_joy_then_silence(loop_rig, where, event, mapping):
+    """Wherever SDL notices the unplug (inside the pump of the driver's event read, or between two reads) and
+    whether or not its JOYDEVICEREMOVED reaches that read: from the cycle of the unplug on, exactly one released
+    Joy and then nothing (no stale full-stick reading, no repeats); a pad plugged in again is read at once."""
+    rig, vpads = loop_rig(prefer_controller=mapping == "GameController")
+    vpad = plug_held(vpads, leftshoulder=True)
+    rig.step(20)
+    held = rig.since(0)
+    assert held and all(s[0][1] == 1.0 and sum(s[1]) == 1 for s in held), held
+    released = rig.pad.neutral
+    assert released == (RELEASED if mapping == "GameController" else ([0.0] * 6, [0] * 15))
+    lose = event == "lost"
+    if where == "between pumps":
+        vpad.unplug(lose_event=lose)
+        unplugged_at = rig.cycle
+    else:
+        rig.hook.arm(int(where[-1]), lambda: vpad.unplug(lose_event=lose))
+        unplugged_at = rig.step_until_fired()
+    rig.step(100)  # 0.5 s, ten autorepeat periods
+    assert rig.since(unplugged_at) == [released], (rig.since(unplugged_at)[:3], rig.logs)
+    disconnects = [line for line in rig.logs if line.startswith("disconnected")]
+    assert len(disconnects) == 1 and disconnects[0].startswith(f"disconnected {PAD_NAME}"), rig.logs
+    vpad.release()
+    assert_replug_resumes(rig, vpads)
+
+
+def test_a_device_error_gives_one_released_joy_then_silence_and_the_pad_returns(loop_rig, monkeypatch):
+    """A reading that pygame fails on, cycle after cycle: the pad is closed, one released Joy goes out, the
+    re-opens fail quietly (no Joy), and once the pad reads again it is opened at the next rescan."""
+    rig, vpads = loop_rig()
+    plug_held(vpads)
+    rig.step(20)
+    failing_from = rig.cycle
+    with monkeypatch.context() as m:
+        m.setattr(rig.pad, "_reading", lambda: (_ for _ in ()).throw(pygame.error("Joystick not initialized")))
+        rig.step(100)
+    assert rig.since(failing_from) == [RELEASED], rig.since(failing_from)[:3]
+    assert sum(line.startswith("disconnected") for line in rig.logs) == 1, rig.logs
+    recovered_from = rig.cycle
+    rig.step(int(rig.pad.rescan_interval / POLL_DT) + 1)
+    back = rig.since(recovered_from)
+    assert back and back[0][0][1] == 1.0, (back[:3], rig.logs)  # the stick is still held
+
+
 # --- the node against a live master ---------------------------------------------------------------------------
 
 def free_port() -> int:

@@ -50,6 +50,7 @@ def pygame_sdl() -> ctypes.CDLL:
     lib.SDL_JoystickClose.argtypes = [ctypes.c_void_p]
     lib.SDL_JoystickSetVirtualAxis.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_int16]
     lib.SDL_JoystickSetVirtualButton.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_uint8]
+    lib.SDL_FlushEvent.argtypes = [ctypes.c_uint32]
     lib.SDL_GetError.restype = ctypes.c_char_p
     return lib
 
@@ -108,13 +109,20 @@ class VirtualPad:
         self.plug()
         self.open()
 
-    def unplug(self):
-        """Detach the device: SDL queues JOYDEVICEREMOVED.  Our handle stays open until release()."""
+    def unplug(self, lose_event: bool = False):
+        """Detach the device: SDL marks it detached and queues JOYDEVICEREMOVED (and CONTROLLERDEVICEREMOVED).
+        Our handle stays open until release().
+
+        lose_event: then take every queued device-removed event off SDL's queue again, as when the event
+        never reaches the driver's read (another reader of the queue, an event pygame failed to convert)."""
         if self.plugged:
             index = device_index(self.lib, self.instance_id)
             if index >= 0:
                 self.lib.SDL_JoystickDetachVirtual(index)
             self.instance_id = -1
+            if lose_event:
+                self.lib.SDL_FlushEvent(pygame.JOYDEVICEREMOVED)
+                self.lib.SDL_FlushEvent(pygame.CONTROLLERDEVICEREMOVED)
 
     def release(self):
         if self._handle is not None:
