@@ -188,7 +188,7 @@ def test_pad_plugged_inside_a_pump_is_opened_and_unplugs_cleanly(hook_rig, k):
     vpad.set_button("y", True)
     assert pad.read()[1][3] == 1
     vpad.detach()  # the old driver died here: SystemError from KeyError in pygame's device map
-    assert pad.read() is None and pad.events[-1] == f"disconnected {PAD_NAME}"
+    assert pad.read() is None and pad.events[-1] == f"disconnected {PAD_NAME} (SDL removed it)"
 
 
 @pytest.mark.parametrize("k", [1, 2, 3])
@@ -201,7 +201,7 @@ def test_pad_unplugged_inside_a_pump_is_noticed_and_the_next_one_opened(hook_rig
     assert pad.read()[0][1] == 1.0 and pad.connected
     hook.arm(k, vpad.unplug)
     assert read_until_fired(hook, pad) is None, f"pad unplugged in pump {k} still read: {pad.events}"
-    assert pad.events[-1] == f"disconnected {PAD_NAME}"
+    assert pad.events[-1] == f"disconnected {PAD_NAME} (SDL removed it)"
     vpad.release()
     second = VirtualPad(PAD_NAME)
     pads.append(second)
@@ -234,7 +234,7 @@ def test_pad_survives_pygame_device_map_error_and_rescans(hook_rig):
     vpad.detach()         # removed in the same read as the event pygame chokes on
     assert pad.read() is None and not pad.connected
     assert any(e.startswith("SDL event read failed (SystemError") for e in pad.events), pad.events
-    assert pad.events[-1] == f"disconnected {PAD_NAME}"
+    assert pad.events[-1].startswith(f"disconnected {PAD_NAME} (SDL has it detached"), pad.events
     vpad.attach()
     vpad.set_axis("rightx", 32767)
     state = pad.read()
@@ -278,7 +278,7 @@ def test_a_failed_reading_closes_the_pad_and_the_next_read_reopens_it(vpads, mon
         with monkeypatch.context() as m:
             m.setattr(pad, "_reading", lambda: (_ for _ in ()).throw(pygame.error("Joystick not initialized")))
             assert pad.read() is None and not pad.connected
-        assert pad.events[-2].startswith("reading") and pad.events[-1] == f"disconnected {PAD_NAME}"
+        assert pad.events[-1] == f"disconnected {PAD_NAME} (reading it failed: error: Joystick not initialized)"
         vpad.set_axis("leftx", -32768)
         state = pad.read()
         assert state is not None and state[0][0] == 1.0
@@ -492,6 +492,7 @@ def run_ros_harness(out_path: str):
     pygame.init()
     vpad = VirtualPad(PAD_NAME)
     vpad.attach()
+    hook = PumpHook()  # before the node's thread starts pumping
     rospy.init_node("joystick")
     rospy.set_param("~dev_name", PAD_NAME)
     loader = importlib.machinery.SourceFileLoader("joystick_node", os.path.join(ROOT, "nodes", "joystick"))
@@ -505,6 +506,7 @@ def run_ros_harness(out_path: str):
     spin = threading.Thread(target=node.spin, daemon=True)
     spin.start()
     out = {}
+    released = [list(RELEASED[0]), list(RELEASED[1])]
 
     def wait(predicate, timeout):
         deadline = time.monotonic() + timeout
@@ -535,6 +537,20 @@ def run_ros_harness(out_path: str):
         vpad.attach()
         out["replug_joy"] = wait(lambda: len(received) > n, 5.0)
         out["replug_state"] = list(received[n][1:]) if len(received) > n else None
+        # unplugged inside the node's own event read, its removal event lost, the stick and the deadman held
+        vpad.set_axis("lefty", -32768)
+        vpad.set_button("leftshoulder", True)
+        time.sleep(0.3)
+        n, fired_at = len(received), []
+        hook.arm(1, lambda: (vpad.unplug(lose_event=True), fired_at.append(rospy.get_time())))
+        out["pump_unplug_fired"] = wait(lambda: bool(fired_at), 5.0)
+        time.sleep(0.6)
+        out["after_pump_unplug"] = [r[1:] for r in received[n:]]
+        # the node stamps each Joy as it publishes, in the thread that runs the pump: a stale reading
+        # published after the unplug is stamped after it, whatever the delivery delay
+        out["stale_after_pump_unplug"] = sum(r[0] >= fired_at[0] and [r[1], r[2]] != released for r in
+                                             received[n:]) if fired_at else None
+        vpad.release()
     finally:
         rospy.signal_shutdown("harness done")
         spin.join(5.0)
@@ -580,6 +596,9 @@ def test_node_against_a_live_master(tmp_path):
     released = [list(RELEASED[0]), list(RELEASED[1])]
     assert after[-1:] == [released] and after.count(released) == 1 and len(after) <= 2, res
     assert res["replug_joy"] and res["replug_state"][0][1] == 0.0, res  # a fresh pad: stick centred
+    after = [[list(a), list(b)] for a, b in res["after_pump_unplug"]]
+    assert res["pump_unplug_fired"] and res["stale_after_pump_unplug"] == 0, res
+    assert after[-1:] == [released] and after.count(released) == 1 and len(after) <= 2, res
     assert res["spin_ended"], res
 
 

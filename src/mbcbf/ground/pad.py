@@ -8,10 +8,14 @@ device detection) and queues JOYDEVICEADDED/REMOVED then.  Each cycle makes exac
 ``pygame.event.get()``: one pump, then every queued event taken and looked at.  There is no second pump
 followed by a clear, so no device event can be queued by a pump and then thrown away unread.  pygame's own
 bookkeeping can still fail on a device event (``SystemError`` from a ``KeyError`` in its instance map when
-it never saw the device arrive); the read is then logged, whatever else that read held is lost, and the pad
-list is checked directly instead: ours still attached, or else a scan for a new one.  While no pad is open
-the device list is scanned again whenever its count changes, a device arrives, or ``rescan_interval`` has
-passed.
+it never saw the device arrive); the read is then logged and whatever else that read held is lost.
+
+So the driver does not rely on the removal event: after every read, whatever it held or lost, it asks SDL
+whether the open pad is still attached.  SDL marks a pad detached in the very pump that notices its removal
+(wherever in SDL_JoystickUpdate that happens), so an unplug is seen in the cycle whose read made that pump.
+The cycle that closes the pad reads nothing (``read()`` gives None), so that the loop publishes the released
+state once even when another pad is opened in the same cycle.  While no pad is open the device list is scanned
+again whenever its count changes, a device arrives, a read failed, or ``rescan_interval`` has passed.
 """
 import math
 import os
@@ -35,7 +39,8 @@ class Pad:
     """The first SDL joystick whose name contains ``dev_name`` ("" matches any).
 
     read() returns the joy-convention (axes, buttons) or None while no pad is connected; ``events`` collects
-    "connected <name>" / "disconnected <name>" / "SDL event read failed ..." strings for the node to log.
+    "connected <name> ..." / "disconnected <name> (<why>)" (one per unplug) / "SDL event read failed ..."
+    strings for the node to log.
     clock: monotonic seconds, for rescan_interval.
     """
 
@@ -87,16 +92,21 @@ class Pad:
         try:
             axes, buttons = self._reading()
         except SDL_ERRORS:
+            if controller is not None:
+                controller.quit()
             self.joystick = self.controller = None
             return False
         self._neutral = neutral_state(len(axes), len(buttons), self.controller is not None)
         self.events.append(f"connected {self.name} ({'GameController' if self.controller else 'raw'} mapping)")
         return True
 
-    def _close(self):
-        self.events.append(f"disconnected {self.name}")
+    def _close(self, why: str):
+        self.events.append(f"disconnected {self.name} ({why})")
         if self.controller is not None:
-            self.controller.quit()
+            try:
+                self.controller.quit()
+            except SDL_ERRORS:
+                pass  # already gone on SDL's side: nothing left to give back
         self.joystick = self.controller = None
 
     def _scan(self):
@@ -108,38 +118,44 @@ class Pad:
                 return
 
     def _attached(self) -> bool:
-        """Whether SDL still lists our pad (asked directly, for when its events may have been lost)."""
-        if self.controller is not None:
-            return bool(self.controller.attached())
-        ours = self.joystick.get_instance_id()
+        """Whether SDL still has our pad attached (asked directly: its removal event may not reach us).
+
+        A GameController is asked SDL_GameControllerGetAttached (about 2 us); a raw joystick is looked for
+        in SDL's device list by instance id (about 20 us with five devices)."""
         try:
+            if self.controller is not None:
+                return bool(self.controller.attached())
+            ours = self.joystick.get_instance_id()
             return any(pygame.joystick.Joystick(i).get_instance_id() == ours
                        for i in range(pygame.joystick.get_count()))
         except SDL_ERRORS:
             return False
 
-    def _handle_events(self):
-        """The one read of SDL's queue this cycle (see the module docstring), then hot-plug bookkeeping."""
+    def _handle_events(self) -> bool:
+        """The one read of SDL's queue this cycle (see the module docstring), then hot-plug bookkeeping.
+        True when it closed the open pad."""
+        closed = False
         try:
             events = pygame.event.get()  # one SDL_PumpEvents, then every queued event
         except SDL_ERRORS as exc:
             self.events.append(f"SDL event read failed ({type(exc).__name__}: {exc}; cause "
                                f"{exc.__cause__ or exc.__context__!r}); checking the pad list directly")
-            if self.connected and not self._attached():
-                self._close()
-            if not self.connected:
-                self._scan()
-            return
-        arrived = False
-        for event in events:
+            events = None
+        arrived = events is None  # a failed read may have held an arrival
+        for event in events or ():
             if event.type == pygame.JOYDEVICEREMOVED and self.connected \
                     and event.instance_id == self.joystick.get_instance_id():
-                self._close()
+                self._close("SDL removed it")
+                closed = True
             elif event.type == pygame.JOYDEVICEADDED:
                 arrived = True
+        if self.connected and not self._attached():
+            self._close("SDL has it detached; its removal event did not reach this read")
+            closed = True
         if not self.connected and (arrived or pygame.joystick.get_count() != self._scanned_count
                                    or self.clock() - self._scanned_at >= self.rescan_interval):
             self._scan()
+        return closed
 
     def _reading(self) -> State:
         if self.controller is not None:
@@ -152,17 +168,16 @@ class Pad:
                          [js.get_hat(i) for i in range(js.get_numhats())], self.deadzone)
 
     def read(self) -> Optional[State]:
-        """Process hot-plug events, then the current (axes, buttons), or None when no pad is connected.
+        """Process hot-plug events, then the current (axes, buttons), or None when no pad is connected or
+        the open one was closed in this read (a pad opened in the same read is read from the next one on).
 
         A reading that pygame fails on closes the pad (None now) and scans again on the next read."""
-        self._handle_events()
-        if not self.connected:
+        if self._handle_events() or not self.connected:
             return None
         try:
             return self._reading()
         except SDL_ERRORS as exc:
-            self.events.append(f"reading {self.name} failed ({type(exc).__name__}: {exc}); closing it")
-            self._close()
+            self._close(f"reading it failed: {type(exc).__name__}: {exc}")
             self._scanned_at = -math.inf  # scan again next cycle
             return None
 
@@ -180,7 +195,7 @@ class Pad:
 
     def close(self):
         if self.connected:
-            self._close()
+            self._close("driver shut down")
         sdl_controller.quit()
         pygame.joystick.quit()
 
@@ -188,8 +203,9 @@ class Pad:
 class PadLoop:
     """One poll cycle of the pad driver, without rospy (nodes/joystick calls step() at poll_rate).
 
-    publish(state) sends a Joy; info(text) and warn(text) log.  Unplugged: the released reading is published
-    once and the loop waits for a pad.  Rumble requests (request_rumble, from any thread) are applied in
+    publish(state) sends a Joy; info(text) and warn(text) log.  Unplugged (however the pad went: see Pad): the
+    released reading is published once, in the cycle that noticed it, one warning says so, and nothing is
+    published until a pad is read again.  Rumble requests (request_rumble, from any thread) are applied in
     step(), so that SDL is used from one thread only.
     """
 
@@ -210,8 +226,14 @@ class PadLoop:
             self._rumble_pending = True
 
     def _log_events(self):
+        """One line per event; an unplug's line also says what was published for it."""
         for event in self.pad.events:
-            (self.info if event.startswith("connected") else self.warn)(event)
+            if event.startswith("connected"):
+                self.info(event)
+            elif event.startswith("disconnected"):
+                self.warn(f"{event}: published the released state once; waiting for a pad")
+            else:
+                self.warn(event)
         self.pad.events.clear()
 
     def _apply_rumble(self):
@@ -226,16 +248,16 @@ class PadLoop:
     def step(self, t: float) -> Optional[State]:
         """t: time [s] (the node's clock).  Returns the state published this cycle, or None."""
         state = self.pad.read()
-        self._log_events()
         if state is None:
             published = None
             if self.was_connected and self.pad.neutral is not None:
-                self.warn("pad unplugged; published the released state, waiting for it to return")
                 published = self.pad.neutral
                 self.publish(published)
             self.was_connected = False
             self.gate.reset()
+            self._log_events()
             return published
+        self._log_events()
         self.was_connected = True
         self._apply_rumble()
         if self.gate.should_publish(t, state):
