@@ -453,6 +453,25 @@ def test_unplug_with_the_stick_held_gives_one_released_joy_then_silence(loop_rig
     assert_replug_resumes(rig, vpads)
 
 
+def test_unplug_with_a_second_pad_present_gives_the_released_joy_before_the_second_pads_readings(loop_rig):
+    """The second matching pad is opened in the cycle of the unplug; the released Joy still goes out first."""
+    rig, vpads = loop_rig()
+    first = plug_held(vpads, leftshoulder=True)
+    rig.step(20)
+    second = VirtualPad(PAD_NAME)
+    vpads.append(second)
+    second.attach()
+    second.set_button("b", True)
+    rig.step(20)
+    assert all(s[0][1] == 1.0 and s[1][1] == 0 for s in rig.since(0))  # still the first pad
+    rig.hook.arm(1, first.unplug)
+    unplugged_at = rig.step_until_fired()
+    rig.step(3)
+    after = rig.since(unplugged_at)
+    assert len(after) == 2 and after[0] == RELEASED, (after, rig.logs)
+    assert after[1][1][1] == 1 and after[1][0][1] == 0.0, after  # the second pad: B pressed, stick centred
+
+
 def test_a_device_error_gives_one_released_joy_then_silence_and_the_pad_returns(loop_rig, monkeypatch):
     """A reading that pygame fails on, cycle after cycle: the pad is closed, one released Joy goes out, the
     re-opens fail quietly (no Joy), and once the pad reads again it is opened at the next rescan."""

@@ -10,12 +10,18 @@ followed by a clear, so no device event can be queued by a pump and then thrown 
 bookkeeping can still fail on a device event (``SystemError`` from a ``KeyError`` in its instance map when
 it never saw the device arrive); the read is then logged and whatever else that read held is lost.
 
-So the driver does not rely on the removal event: after every read, whatever it held or lost, it asks SDL
+So the driver does not rely on the removal event: after a read, whatever it held or lost, it asks SDL
 whether the open pad is still attached.  SDL marks a pad detached in the very pump that notices its removal
 (wherever in SDL_JoystickUpdate that happens), so an unplug is seen in the cycle whose read made that pump.
+A GameController is asked after every read (SDL_GameControllerGetAttached, about 2 us).  A raw joystick can
+only be looked for in SDL's device list, and pygame's ``Joystick(i)`` takes an SDL reference each time it is
+called, so it is looked for only when that read failed, held a device event, or the device count changed
+since the previous read (an unplug lowers it; the one case left is a removal and an arrival in one pump with
+both events lost).
 The cycle that closes the pad reads nothing (``read()`` gives None), so that the loop publishes the released
-state once even when another pad is opened in the same cycle.  While no pad is open the device list is scanned
-again whenever its count changes, a device arrives, a read failed, or ``rescan_interval`` has passed.
+state once even when another pad (one already plugged in) is opened in the same cycle.  While no pad is open
+the device list is scanned again whenever its count changes, a device arrives, a read failed, or
+``rescan_interval`` has passed.
 """
 import math
 import os
@@ -60,6 +66,7 @@ class Pad:
         self._neutral: Optional[State] = None
         self._scanned_count = -1
         self._scanned_at = -math.inf
+        self._read_count = -1  # device count at the previous read
         pygame.init()
         pygame.joystick.init()
         sdl_controller.init()
@@ -119,9 +126,7 @@ class Pad:
 
     def _attached(self) -> bool:
         """Whether SDL still has our pad attached (asked directly: its removal event may not reach us).
-
-        A GameController is asked SDL_GameControllerGetAttached (about 2 us); a raw joystick is looked for
-        in SDL's device list by instance id (about 20 us with five devices)."""
+        A raw joystick is looked for in SDL's device list by instance id (see the module docstring)."""
         try:
             if self.controller is not None:
                 return bool(self.controller.attached())
@@ -142,17 +147,22 @@ class Pad:
                                f"{exc.__cause__ or exc.__context__!r}); checking the pad list directly")
             events = None
         arrived = events is None  # a failed read may have held an arrival
+        device_event = events is None
         for event in events or ():
-            if event.type == pygame.JOYDEVICEREMOVED and self.connected \
-                    and event.instance_id == self.joystick.get_instance_id():
-                self._close("SDL removed it")
-                closed = True
+            if event.type == pygame.JOYDEVICEREMOVED:
+                device_event = True
+                if self.connected and event.instance_id == self.joystick.get_instance_id():
+                    self._close("SDL removed it")
+                    closed = True
             elif event.type == pygame.JOYDEVICEADDED:
-                arrived = True
-        if self.connected and not self._attached():
+                arrived = device_event = True
+        count = pygame.joystick.get_count()
+        count_changed, self._read_count = count != self._read_count, count
+        if self.connected and (self.controller is not None or device_event or count_changed) \
+                and not self._attached():
             self._close("SDL has it detached; its removal event did not reach this read")
             closed = True
-        if not self.connected and (arrived or pygame.joystick.get_count() != self._scanned_count
+        if not self.connected and (closed or arrived or count != self._scanned_count
                                    or self.clock() - self._scanned_at >= self.rescan_interval):
             self._scan()
         return closed
