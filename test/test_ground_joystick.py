@@ -549,9 +549,11 @@ def run_ros_harness(out_path: str):
                                                  JoyFeedback(type=JoyFeedback.TYPE_RUMBLE, id=1, intensity=0.4)]))
         out["rumble_reached"] = wait(lambda: (52428, 26214) in vpad.rumbles, 3.0)
         n = len(received)
+        out["unplug_at"] = rospy.get_time()
         vpad.detach()
         time.sleep(0.6)
         out["after_unplug"] = [r[1:] for r in received[n:]]
+        out["after_unplug_stamps"] = [r[0] for r in received[n:]]
         n = len(received)
         vpad.attach()
         out["replug_joy"] = wait(lambda: len(received) > n, 5.0)
@@ -565,6 +567,8 @@ def run_ros_harness(out_path: str):
         out["pump_unplug_fired"] = wait(lambda: bool(fired_at), 5.0)
         time.sleep(0.6)
         out["after_pump_unplug"] = [r[1:] for r in received[n:]]
+        out["pump_unplug_at"] = fired_at[0] if fired_at else None
+        out["after_pump_unplug_stamps"] = [r[0] for r in received[n:]]
         # the node stamps each Joy as it publishes, in the thread that runs the pump: a stale reading
         # published after the unplug is stamped after it, whatever the delivery delay
         out["stale_after_pump_unplug"] = sum(r[0] >= fired_at[0] and [r[1], r[2]] != released for r in
