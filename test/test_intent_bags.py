@@ -1,4 +1,4 @@
-"""The rosbag converter on a small bag written here with rosbag's Python API (mbcbf.intention.bags)."""
+"""The rosbag converter on a small bag written here with rosbag's Python API (mbcbf.intention.training.bags)."""
 import math
 
 import numpy as np
@@ -12,9 +12,9 @@ from mbcbf.msg import Obstacle as ObstacleMsg  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 
 from mbcbf import Obstacle  # noqa: E402
-from mbcbf.intention.bags import BagTopics, episodes_from_bag  # noqa: E402
 from mbcbf.intention.config import DatasetConfig, FeatureConfig  # noqa: E402
 from mbcbf.intention.features import features  # noqa: E402
+from mbcbf.intention.training.bags import BagTopics, episodes_from_bag  # noqa: E402
 
 T0 = 100.0
 YAW = math.pi / 2  # the robot heads along +y
@@ -116,7 +116,7 @@ def test_obstacle_sources_in_a_bag_are_merged_as_the_filter_merges_them(tmp_path
     tracker's empty array removes only its own person, never the map's cone (issue 20).  rosbag record keeps
     a connection per publisher; rosbag's Python writer only one per topic, so the read is checked on one
     source and the replay on events of two."""
-    from mbcbf.intention.bags import episodes_from_events, read_events
+    from mbcbf.intention.training.bags import episodes_from_events, read_events
 
     path = tmp_path / "sources.bag"
     stamp = lambda t: genpy.Time.from_sec(T0 + t)  # noqa: E731

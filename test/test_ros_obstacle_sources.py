@@ -15,7 +15,7 @@ from mbcbf import BackupFilter, FilterConfig, Obstacle, Supervisor
 from mbcbf.obstacles import Segment
 from mbcbf.ros.bridge import Refused
 from mbcbf.ros.faults import FaultLog, report_dropped
-from mbcbf.ros.inputs import BAD_QUATERNION, BAD_RADIUS, NAN, OUT_OF_RANGE, InputLimits
+from mbcbf.ros.inputs import BAD_QUATERNION, BAD_RADIUS, NAN, OUT_OF_RANGE, InputLimits, fault_kind
 from mbcbf.ros.safety import STALE_OBSTACLES, LoopConfig, ObstacleSources, SafetyLoop
 
 CONE = Obstacle(3.0, 0.0, radius=0.6)
@@ -120,7 +120,7 @@ def test_each_kind_of_fault_is_named_at_once():
             decode(msg)
         except ValueError as exc:
             report_dropped(faults, "safety_filter", type(msg).__name__, exc, "/x")
-            return exc.kind
+            return fault_kind(exc)
         raise AssertionError("not dropped")
 
     def array(*o):

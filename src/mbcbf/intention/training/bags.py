@@ -36,13 +36,13 @@ from typing import Any, Dict, List, Sequence, Tuple
 
 import numpy as np
 
-from ..obstacles import Obstacle
-from ..ros.frames import IDENTITY, BaseInImu
-from ..ros.safety import ObstacleSources
-from .config import DatasetConfig, FeatureConfig
+from ...frames import IDENTITY, BaseInImu
+from ...obstacles import Obstacle
+from ...ros.safety import ObstacleSources
+from ..config import DatasetConfig, FeatureConfig
+from ..features import N_FEATURES
+from ..runtime import FeatureStream, odometry_msg_inputs
 from .dataset import NO_LABEL, Episode, labels_from_presses
-from .features import N_FEATURES
-from .runtime import FeatureStream, odometry_msg_inputs
 
 Event = Tuple[float, str, Any]  # (record time [s], "odom" | "cmd" | "obstacles" | "label" | "status", value);
 # an obstacles value is (callerid, [Obstacle]) (a bare list: one unnamed source)

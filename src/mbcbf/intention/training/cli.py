@@ -13,7 +13,7 @@ import shlex
 import sys
 import time
 
-from .config import DEFAULT_CONFIG
+from ..config import DEFAULT_CONFIG
 
 ROBOT_CONFIG = os.path.join(os.path.dirname(DEFAULT_CONFIG), "robot.yaml")  # base_in_imu for --source bags
 
@@ -25,7 +25,7 @@ def _command() -> str:
 def _cfg(args):
     from dataclasses import replace
 
-    from .config import load_config
+    from ..config import load_config
 
     cfg = load_config(args.config)
     if getattr(args, "episodes", None):
@@ -46,10 +46,10 @@ def _base_in_imu(args):
     """The base_in_imu of --robot-config (config/robot.yaml): the pose the filter used on the robot."""
     import yaml
 
-    from ..ros.params import base_in_imu
+    from ...frames import BaseInImu
 
     with open(args.robot_config) as f:
-        return base_in_imu((yaml.safe_load(f) or {}).get("base_in_imu"))
+        return BaseInImu.from_dict((yaml.safe_load(f) or {}).get("base_in_imu") or {})
 
 
 def cmd_dataset(args) -> int:
@@ -87,8 +87,8 @@ def cmd_dataset(args) -> int:
 
 
 def cmd_train(args) -> int:
+    from ..model import save_model
     from .dataset import WindowSet
-    from .model import save_model
     from .pipeline import fit, model_card, report
     from .train import plot_history
 
@@ -127,8 +127,8 @@ def cmd_train(args) -> int:
 
 
 def cmd_eval(args) -> int:
+    from ..model import ModelLoadError, load_model, save_model
     from .dataset import WindowSet
-    from .model import ModelLoadError, load_model, save_model
     from .pipeline import card_with_section, check_compatible, check_latency, family_report, held_out, report
 
     try:
