@@ -140,6 +140,15 @@ def test_each_kind_of_fault_is_named_at_once():
     now[0] = 10.5
     drop(array(math.nan, 0.0, 0.0, 0.0, 0.5), decode)
     assert len(lines) == 5 and "(1 more since the last report)" in lines[-1]
+    for t in (11.0, 12.0, 13.0):  # NaN repeats, then stops: its count comes with the flush 10 s after its line
+        now[0] = t
+        drop(array(math.nan, 0.0, 0.0, 0.0, 0.5), decode)
+    now[0] = 20.0
+    assert faults.flush() == 0 and len(lines) == 5  # 9.5 s after the line: not yet
+    now[0] = 21.0
+    assert faults.flush() == 1 and "(3 more in the last 10 s)" in lines[-1] and NAN in lines[-1]
+    now[0] = 40.0
+    assert faults.flush() == 0 and len(lines) == 6  # nothing repeated since: nothing to say
 
 
 # ------------------------------------------------------------------ one robot pose

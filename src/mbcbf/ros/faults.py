@@ -17,33 +17,50 @@ class FaultLog:
     """Rate-limited fault reports: a cause is logged the first time, then at most every ``every`` s.
 
     ``log`` is e.g. rospy.logerr; ``clock`` a monotonic clock [s].  A repeated report says how many
-    were suppressed since the last line, so nothing is silent and nothing floods the log.
+    were suppressed since the last line, so nothing is silent and nothing floods the log; a node that
+    calls :meth:`flush` regularly (the filter: every step) gets that count every ``every`` s even when
+    the repeats have stopped.
     """
 
     def __init__(self, log: Callable[[str], None], every: float = 10.0, clock: Callable[[], float] = time.monotonic):
         if not 0 < every < math.inf:
             raise ValueError(f"every must be a finite number > 0; got {every!r}")
         self.log, self.every, self.clock = log, float(every), clock
-        self._seen: Dict[Hashable, Tuple[float, int]] = {}  # cause -> (time of the last line, suppressed)
+        # cause -> (time of the last line, suppressed since, the latest text)
+        self._seen: Dict[Hashable, Tuple[float, int, str]] = {}
+        self._next_flush = -math.inf
 
     def report(self, cause: Hashable, text: str) -> bool:
         """Log ``text`` if ``cause`` is new or its last line is ``every`` s old; True when logged."""
         now = self.clock()
         last = self._seen.get(cause)
         if last is not None and now - last[0] < self.every:
-            self._seen[cause] = (last[0], last[1] + 1)
+            self._seen[cause] = (last[0], last[1] + 1, text)
             return False
         suppressed = f" ({last[1]} more since the last report)" if last is not None and last[1] else ""
-        self._seen[cause] = (now, 0)
+        self._seen[cause] = (now, 0, text)
         self.log(text + suppressed)
         return True
+
+    def flush(self) -> int:
+        """Log the count of every cause repeated since its last line, once that line is ``every`` s old
+        (at most one pass per second); returns the number of lines logged."""
+        now = self.clock()
+        if now < self._next_flush:
+            return 0
+        self._next_flush = now + min(1.0, self.every)
+        due = [(c, v) for c, v in self._seen.items() if v[1] and now - v[0] >= self.every]
+        for cause, (t, n, text) in due:
+            self._seen[cause] = (now, 0, text)
+            self.log(f"{text} ({n} more in the last {now - t:.0f} s)")
+        return len(due)
 
     def seen(self, cause: Hashable) -> bool:
         return cause in self._seen
 
     def count(self, cause: Hashable) -> int:
         """Reports of ``cause`` suppressed since its last line (0 when unknown)."""
-        return self._seen.get(cause, (0.0, 0))[1]
+        return self._seen.get(cause, (0.0, 0, ""))[1]
 
 
 def report_dropped(faults: FaultLog, node: str, what: str, exc: BaseException, source: str = "") -> bool:
