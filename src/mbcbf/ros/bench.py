@@ -186,11 +186,14 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument("--obstacles", type=int, default=0, help="an obstacle source's array size (0: none)")
     ap.add_argument("--obstacles-rate", type=float, default=50.0, help="its rate [Hz]")
     ap.add_argument("--profile", action="store_true", help="CPU time of each part of the obstacles' cost")
+    ap.add_argument("--rogue", action="store_true",
+                    help="the obstacle source is not in obstacle_sources: the cost of a refused flood")
     args = ap.parse_args(argv)
     if args.profile:
         profile(args.obstacles or 500)
         return 0
-    procs = _start(_free_port(), "[/mbcbf_latency_bench]" if args.obstacles else None)
+    listed = "[/static_obstacles]" if args.rogue else "[/mbcbf_latency_bench]"
+    procs = _start(_free_port(), listed if args.obstacles else None)
     try:
         lat, got = measure(args.seconds, obstacles=args.obstacles, obstacles_rate=args.obstacles_rate)
         lat = lat * 1e3
@@ -201,6 +204,7 @@ def main(argv: Optional[List[str]] = None) -> int:
             p.wait(timeout=10)
     p50, p99 = np.percentile(lat, [50, 99])
     load = f" with {args.obstacles} obstacles at {args.obstacles_rate:g} Hz" if args.obstacles else ""
+    load += " (refused: a rogue)" if args.obstacles and args.rogue else ""
     print(f"ros latency odom->cmd_vel_safe at 50 Hz{load}: n={len(lat)} p50={p50:.2f} ms p99={p99:.2f} ms "
           f"max={lat.max():.2f} ms (target p99 <= 5 ms)")
     if len(got) > 1:
