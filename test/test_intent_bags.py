@@ -116,7 +116,7 @@ def test_obstacle_sources_in_a_bag_are_merged_as_the_filter_merges_them(tmp_path
     tracker's empty array removes only its own person, never the map's cone (issue 20).  rosbag record keeps
     a connection per publisher; rosbag's Python writer only one per topic, so the read is checked on one
     source and the replay on events of two."""
-    from mbcbf.intention.bags import episodes_from_events, read_events
+    from mbcbf.intention.training.bags import episodes_from_events, read_events
 
     path = tmp_path / "sources.bag"
     stamp = lambda t: genpy.Time.from_sec(T0 + t)  # noqa: E731

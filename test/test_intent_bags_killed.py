@@ -68,7 +68,7 @@ def child(path):
 def test_killed_recorder_bag_is_refused_with_the_command_that_recovers_it(tmp_path):
     if shutil.which("rosbag") is None:
         pytest.skip("no rosbag command on PATH")
-    from mbcbf.intention.bags import episodes_from_bag
+    from mbcbf.intention.training.bags import episodes_from_bag
 
     active = tmp_path / "run.bag.active"
     proc = subprocess.Popen([sys.executable, __file__, str(active)], stdout=subprocess.PIPE, text=True)
@@ -104,7 +104,7 @@ def test_killed_recorder_bag_is_refused_with_the_command_that_recovers_it(tmp_pa
 
 def test_the_dataset_command_says_what_to_run(tmp_path, capsys):
     """`mbcbf intent dataset --source bags` on an unindexed bag: exit 2 and the reindex command, no traceback."""
-    from mbcbf.intention import cli
+    from mbcbf.intention.training import cli
 
     path = tmp_path / "cut.bag"
     with rosbag.Bag(str(path), "w") as bag:
@@ -152,7 +152,7 @@ def test_rosbag_record_killed_mid_run_is_recovered_as_printed(tmp_path):
 
     import rosgraph
 
-    from mbcbf.intention.bags import episodes_from_bag, read_events
+    from mbcbf.intention.training.bags import episodes_from_bag, read_events
 
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
