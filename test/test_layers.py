@@ -64,8 +64,14 @@ def test_the_core_imports_no_outer_layer():
     assert not {m: i for m, i in bad.items() if i}, bad
 
 
+# The one robot pose (base_in_imu applied to an Odometry) and its input checks are pure Python in mbcbf.ros.frames
+# and mbcbf.ros.inputs (no rospy): the inference layer may use them, so that it sees the filter's state.
+ROS_PURE = ("mbcbf.ros.frames", "mbcbf.ros.inputs")
+
+
 def test_the_intention_inference_layer_imports_no_training_simulator_or_ros_code():
-    bad = {m: sorted(i for i in imps if in_layer(i, ("mbcbf.intention.training", "mbcbf.sim", "mbcbf.ros")))
+    bad = {m: sorted(i for i in imps if in_layer(i, ("mbcbf.intention.training", "mbcbf.sim", "mbcbf.ros"))
+                     and not in_layer(i, ROS_PURE))
            for m, imps in graph().items() if m in INFERENCE}
     assert not {m: i for m, i in bad.items() if i}, bad
 
@@ -86,6 +92,15 @@ def test_the_intention_node_loads_no_training_or_simulator_module():
     if "No module named 'rospy'" in run.stderr or "No module named 'mbcbf.msg'" in run.stderr:
         pytest.skip("needs the ROS environment (scripts/with_env.sh)")
     assert run.returncode == 0, (mods, run.stdout, run.stderr[-2000:])
+
+
+def test_the_pure_ros_modules_import_no_rospy():
+    for m in ROS_PURE:
+        path = os.path.join(SRC, *m.split(".")) + ".py"
+        tree = ast.parse(open(path).read())
+        names = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+        names |= {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
+        assert not {x for x in names if x.split(".")[0] in ("rospy", "geometry_msgs", "nav_msgs")}, (m, names)
 
 
 def test_the_graph_reader_sees_a_violation():

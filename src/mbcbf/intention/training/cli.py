@@ -46,7 +46,7 @@ def _base_in_imu(args):
     """The base_in_imu of --robot-config (config/robot.yaml): the pose the filter used on the robot."""
     import yaml
 
-    from ..ros.params import base_in_imu
+    from ...ros.params import base_in_imu
 
     with open(args.robot_config) as f:
         return base_in_imu((yaml.safe_load(f) or {}).get("base_in_imu"))
