@@ -46,10 +46,10 @@ def _base_in_imu(args):
     """The base_in_imu of --robot-config (config/robot.yaml): the pose the filter used on the robot."""
     import yaml
 
-    from ...frames import BaseInImu
+    from ...ros.params import base_in_imu
 
     with open(args.robot_config) as f:
-        return BaseInImu.from_dict((yaml.safe_load(f) or {}).get("base_in_imu") or {})
+        return base_in_imu((yaml.safe_load(f) or {}).get("base_in_imu"))
 
 
 def cmd_dataset(args) -> int:
