@@ -12,14 +12,6 @@ import numpy as np
 Quaternion = namedtuple("Quaternion", "x y z w")
 
 
-class NonFinite(ValueError):
-    """NaN or inf where a measurement was needed (the ROS edge names it as its own fault kind)."""
-
-
-class NoOrientation(ValueError):
-    """A quaternion of norm zero (or non-finite): it has no orientation."""
-
-
 def wrap_angle(a: float) -> float:
     """a wrapped into [-pi, pi)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
@@ -33,7 +25,7 @@ def quaternion_norm(q) -> float:
 def _unit(q):
     n = quaternion_norm(q)
     if not math.isfinite(n) or n < 1e-9:
-        raise NoOrientation(f"quaternion has no orientation (|q| = {n!r}): {[q.x, q.y, q.z, q.w]}")
+        raise ValueError(f"quaternion has no orientation (|q| = {n!r}): {[q.x, q.y, q.z, q.w]}")
     return q.x / n, q.y / n, q.z / n, q.w / n
 
 

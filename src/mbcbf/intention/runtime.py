@@ -12,7 +12,7 @@ The inputs are those of a robot:
 - odometry as nav_msgs/Odometry carries it: position (3,), orientation quaternion (fields x, y, z,
   w) and the twist (linear (3,), angular (3,)) in the child (body) frame.  :func:`odometry_inputs`
   turns them into base_link's pose and world velocity with the filter's own function
-  (mbcbf.frames.BaseInImu, base_in_imu applied), for the node, the bags and the simulator.
+  (mbcbf.ros.frames.BaseInImu, base_in_imu applied), for the node, the bags and the simulator.
   The simulator reports what its odometry would: the true state's pose and the velocity the robot
   holds (the last safe command, as nodes/sim_robot's twist), through :func:`sim_odometry`, which
   builds the same quaternion the ROS robot publishes;
@@ -32,9 +32,9 @@ from typing import List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from ..frames import IDENTITY, BaseInImu, base_odometry
 from ..geometry import quaternion_from_yaw
 from ..obstacles import Obstacle
+from ..ros.frames import IDENTITY, BaseInImu, base_odometry
 from .config import FeatureConfig, PredictorConfig
 from .features import features
 from .model import IntentModel
@@ -50,7 +50,7 @@ def odometry_inputs(position, orientation, linear, angular, base: BaseInImu = ID
     """(pose [x, y, z, theta] (4,), world velocity [xdot, ydot, zdot, thetadot] (4,)) of base_link.
 
     position (3,); orientation: a quaternion with fields x, y, z, w; linear, angular (3,): the twist
-    in the body (child) frame; ``base``: the pose of base_link in that frame (mbcbf.frames, the
+    in the body (child) frame; ``base``: the pose of base_link in that frame (mbcbf.ros.frames, the
     filter's own conversion).  ValueError on a zero or non-finite quaternion or non-finite numbers.
     """
     return base.odometry(position, orientation, linear, angular)
@@ -58,7 +58,7 @@ def odometry_inputs(position, orientation, linear, angular, base: BaseInImu = ID
 
 def odometry_msg_inputs(msg, base: BaseInImu = IDENTITY) -> Tuple[np.ndarray, np.ndarray]:
     """odometry_inputs of a nav_msgs/Odometry (any object laid out like one; no ROS import):
-    mbcbf.frames.base_odometry, the one pose every node uses."""
+    mbcbf.ros.frames.base_odometry, the one pose every node uses."""
     return base_odometry(msg, base)
 
 

@@ -54,8 +54,8 @@ def state_from_odom(msg: Odometry, base: BaseInImu = IDENTITY) -> Tuple[np.ndarr
     """The base's [x, y, theta] (3,) and the stamp [s] of an Odometry (OpenVINS or the simulated robot).
 
     ``base`` is the pose of base_link in the odometry's child frame (OpenVINS: the IMU); the pose is
-    mbcbf.frames.base_odometry's, the one every node uses.  NonFinite / NoOrientation (ValueErrors)
-    on NaN/inf or a zero quaternion.
+    mbcbf.ros.frames.base_odometry's, the one every node uses.  BadInput (a ValueError) on NaN/inf or
+    a zero quaternion.
     """
     pose, _ = base_odometry(msg, base)
     return pose[[0, 1, 3]], stamp_or_now(msg.header.stamp)

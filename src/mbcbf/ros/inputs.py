@@ -13,7 +13,6 @@ from typing import Sequence, Tuple
 import numpy as np
 
 from ..config import FromDict
-from ..geometry import NonFinite, NoOrientation
 
 # The kinds of input fault, each its own cause in the fault log (mbcbf.ros.faults.FaultLog): the first of
 # each kind is logged at once, whatever came before it on the same topic.
@@ -30,12 +29,7 @@ class BadInput(ValueError):
 
 
 def fault_kind(exc: BaseException) -> str:
-    """The kind of an input fault: a BadInput's own, the core's NonFinite / NoOrientation (mbcbf.geometry),
-    else INVALID (e.g. a segment of zero length)."""
-    if isinstance(exc, NoOrientation):
-        return BAD_QUATERNION
-    if isinstance(exc, NonFinite):
-        return NAN
+    """The kind of an input fault: a BadInput's own, else INVALID (e.g. a segment of zero length)."""
     return getattr(exc, "kind", INVALID)
 
 

@@ -36,8 +36,8 @@ from typing import Any, Dict, List, Sequence, Tuple
 
 import numpy as np
 
-from ...frames import IDENTITY, BaseInImu
 from ...obstacles import Obstacle
+from ...ros.frames import IDENTITY, BaseInImu
 from ...ros.safety import ObstacleSources
 from ..config import DatasetConfig, FeatureConfig
 from ..features import N_FEATURES
