@@ -2,6 +2,15 @@
 
 Detections are found in the base frame (the height band is relative to the robot's base) and
 moved rigidly into the filter's frame with the base pose (x, y, yaw), where the tracker runs.
+
+- :meth:`Perception.frame`: clouds (depth cameras), unordered: band, clusters, circles; a cluster too
+  large for a disc becomes segments (mbcbf.perception.segment.detect_parts).
+- :meth:`Perception.scan_frame`: ordered laser scans (one or several, each already in the base
+  frame): segments and objects (mbcbf.perception.scan), the local static map
+  (mbcbf.perception.staticmap) that tells structure from motion, and the free-space test that ends
+  a coasting track the laser sees through.
+:meth:`Perception.obstacles` publishes the tracks as discs and the frame's segments as
+mbcbf.obstacles.Segment with ``segment_margin``.
 """
 import math
 from dataclasses import dataclass, field
@@ -10,32 +19,40 @@ from typing import Any, Mapping, Optional, Sequence
 import numpy as np
 import yaml
 
-from .segment import SegmenterConfig, detect, in_range, organized_subsample
+from ..obstacles import Segment
+from .scan import Scan, ScanConfig, detect_scan, free_space
+from .segment import SegmenterConfig, detect_parts, in_range, organized_subsample
+from .staticmap import StaticMap, StaticMapConfig
 from .tracker import Tracker, TrackerConfig
+
+SECTIONS = ("segmenter", "scan", "static_map", "tracker")
 
 
 @dataclass(frozen=True)
 class PerceptionConfig:
-    """Sections ``segmenter`` and ``tracker`` of config/perception.yaml."""
+    """Sections ``segmenter``, ``scan``, ``static_map`` and ``tracker`` of config/perception.yaml."""
 
     segmenter: SegmenterConfig = field(default_factory=SegmenterConfig)
     tracker: TrackerConfig = field(default_factory=TrackerConfig)
+    scan: ScanConfig = field(default_factory=ScanConfig)
+    static_map: StaticMapConfig = field(default_factory=StaticMapConfig)
 
     @classmethod
     def from_dict(cls, data: Optional[Mapping[str, Any]], ignore: Sequence[str] = ()) -> "PerceptionConfig":
         data = dict(data or {})
-        unknown = sorted(set(data) - {"segmenter", "tracker"} - set(ignore))
+        unknown = sorted(set(data) - set(SECTIONS) - set(ignore))
         if unknown:
-            raise ValueError(f"unknown perception sections {unknown}; known: ['segmenter', 'tracker']")
-        return cls(SegmenterConfig.from_dict(data.get("segmenter")), TrackerConfig.from_dict(data.get("tracker")))
+            raise ValueError(f"unknown perception sections {unknown}; known: {list(SECTIONS)}")
+        return cls(SegmenterConfig.from_dict(data.get("segmenter")), TrackerConfig.from_dict(data.get("tracker")),
+                   ScanConfig.from_dict(data.get("scan")), StaticMapConfig.from_dict(data.get("static_map")))
 
 
 def load_config(path: str, section: str = "obstacle_tracker") -> PerceptionConfig:
-    """The segmenter and tracker of ``section`` in a YAML file (config/perception.yaml layout)."""
+    """The perception sections of ``section`` in a YAML file (config/perception.yaml layout)."""
     with open(path) as fh:
         doc = yaml.safe_load(fh) or {}
     params = doc.get(section) or {}
-    return PerceptionConfig.from_dict({k: params.get(k) for k in ("segmenter", "tracker")})
+    return PerceptionConfig.from_dict({k: params.get(k) for k in SECTIONS})
 
 
 def to_base(points: np.ndarray, rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
@@ -60,6 +77,9 @@ class Perception:
 
     def __post_init__(self):
         self.tracker = Tracker(self.config.tracker)
+        self.static_map = StaticMap(self.config.static_map)
+        self.segments = np.zeros((0, 4))  # the last frame's segments in the filter frame (x1, y1, x2, y2)
+        self._last_pose = None  # (t, pose) of the last scan frame, for the sensor's velocity
 
     def prepare(self, cloud: np.ndarray, rotation, translation, subsampled: bool = False) -> np.ndarray:
         """A sensor's cloud (organized (H, W, 3) or (N, 3)) subsampled by ``stride`` (unless already
@@ -70,6 +90,59 @@ class Perception:
 
     def frame(self, t: float, points_base: np.ndarray, pose) -> np.ndarray:
         """Detect in the base-frame points (N, 3), update the tracks at t; returns the detections (filter frame)."""
-        det = to_frame(detect(points_base, self.config.segmenter), pose)
+        circles, segments = detect_parts(points_base, self.config.segmenter, self.config.scan)
+        det = to_frame(circles, pose)
+        self.segments = segments_to_frame(segments, pose)
         self.tracker.update(t, det)
         return det
+
+    def scan_frame(self, t: float, scans: Sequence[Scan], pose) -> np.ndarray:
+        """Laser scans (each in the base frame) at t with the base pose [x, y, yaw] in the filter frame:
+        segments, objects, static map, tracks.  Returns the objects (K, 3) in the filter frame."""
+        cfg = self.config.scan
+        dets = [detect_scan(s, cfg) for s in scans]
+        objects = to_frame(np.concatenate([d.objects for d in dets]) if dets else np.zeros((0, 3)), pose)
+        boxes = np.concatenate([np.column_stack([d.shape, d.boxes]) for d in dets]) if dets else np.zeros((0, 5))
+        boxes[:, 1] += pose[2]
+        members = [to_frame_xy(m, pose) for d in dets for m in d.members]
+        dynamic = 1.0 - self.static_map.static_fraction(members, t)
+        self.static_map.add(np.concatenate([to_frame_xy(d.returns, pose) for d in dets]) if dets else [], t)
+        self.segments = segments_to_frame(np.concatenate([d.segments for d in dets]) if dets else [], pose)
+        inverse = inverse_pose(pose)
+
+        def seen_free(xy):
+            return free_space(list(scans), to_frame_xy(xy, inverse), cfg.free_margin, cfg.range_max)
+
+        ego = None
+        if self._last_pose is not None and t - self._last_pose[0] > 1e-3:
+            ego = (np.asarray(pose[:2], dtype=float) - self._last_pose[1][:2]) / (t - self._last_pose[0])
+        self._last_pose = (t, np.asarray(pose, dtype=float))
+        sensor = to_frame_xy(scans[0].origin, pose)[0] if scans else None
+        self._ego, self._sensor = ego, sensor
+        self.tracker.update(t, objects, boxes, dynamic, seen_free, ego, sensor)
+        return objects
+
+    def obstacles(self, t: float) -> list:
+        """The tracks (discs, mbcbf.obstacles.Obstacle) and the last frame's segments (Segment) to publish."""
+        margin = self.config.scan.segment_margin
+        segs = [Segment(*map(float, s), margin=margin) for s in self.segments
+                if math.hypot(s[2] - s[0], s[3] - s[1]) >= 1e-3]
+        return self.tracker.obstacles(t) + segs
+
+
+def to_frame_xy(xy, pose) -> np.ndarray:
+    """Base-frame points (n, 2) -> the filter frame for base pose [x, y, yaw]."""
+    p = np.asarray(xy, dtype=float).reshape(-1, 2)
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    return np.column_stack([pose[0] + c * p[:, 0] - s * p[:, 1], pose[1] + s * p[:, 0] + c * p[:, 1]])
+
+
+def inverse_pose(pose) -> np.ndarray:
+    """The pose [x, y, yaw] of the filter frame in the base frame."""
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    return np.array([-c * pose[0] - s * pose[1], s * pose[0] - c * pose[1], -pose[2]])
+
+
+def segments_to_frame(segments, pose) -> np.ndarray:
+    seg = np.asarray(segments, dtype=float).reshape(-1, 4)
+    return np.column_stack([to_frame_xy(seg[:, :2], pose), to_frame_xy(seg[:, 2:], pose)]).reshape(-1, 4)

@@ -12,6 +12,9 @@
    enclosing circle about the centroid, which is conservative.  The reported radius is never
    smaller than the largest distance of a cluster point from the centre, so the circle covers
    every point seen.
+5. A cluster whose circle would be larger than ``max_radius`` (a wall) is no disc: its points, ordered
+   by bearing from the base origin as a laser would see them, are split into line segments
+   (:func:`detect_parts`, mbcbf.perception.scan.segments_of).  No disc is ever larger than max_radius.
 """
 import math
 from dataclasses import dataclass
@@ -145,8 +148,29 @@ def detect(points_base: np.ndarray, config: SegmenterConfig) -> np.ndarray:
     """Circle detections (K, 3) = (x, y, r) in the base frame from points (N, 3) in the base frame.
 
     Clusters are found on the voxel cells; each circle is fitted to the band points of its cells
-    (all of them, so the fit does not jitter with the grid as an obstacle moves).
+    (all of them, so the fit does not jitter with the grid as an obstacle moves).  Circles of any
+    size (see :func:`detect_parts` for walls as segments).
     """
+    return np.array([c for c, _ in _cluster_points(points_base, config)], dtype=float).reshape(-1, 3)
+
+
+def detect_parts(points_base: np.ndarray, config: SegmenterConfig, scan_config=None):
+    """(circles (K, 3), segments (M, 4)) in the base frame: step 5 of the module docstring."""
+    from .scan import ScanConfig, segments_of
+
+    sc = scan_config if scan_config is not None else ScanConfig()
+    circles, segments = [], []
+    for circle, pts in _cluster_points(points_base, config):
+        if circle[2] <= config.max_radius:
+            circles.append(circle)
+            continue
+        order = np.argsort(np.arctan2(pts[:, 1], pts[:, 0]))
+        segments += segments_of(pts[order], sc)
+    return np.array(circles, dtype=float).reshape(-1, 3), np.array(segments, dtype=float).reshape(-1, 4)
+
+
+def _cluster_points(points_base: np.ndarray, config: SegmenterConfig):
+    """(circle (x, y, r), band points (n, 2)) per cluster."""
     xy = band(points_base, config.z_min, config.z_max)
     cells, inverse = voxel_xy(xy, config.voxel, return_inverse=True)
     groups = clusters(cells, config.cluster_tolerance, config.min_points)
@@ -156,8 +180,8 @@ def detect(points_base: np.ndarray, config: SegmenterConfig) -> np.ndarray:
     point_label = label[inverse]
     order = np.argsort(point_label, kind="stable")
     bounds = np.searchsorted(point_label[order], np.arange(len(groups) + 1))
-    found = [circle_of(xy[order[bounds[k]:bounds[k + 1]]], config) for k in range(len(groups))]
-    return np.array(found, dtype=float).reshape(-1, 3)
+    parts = [xy[order[bounds[k]:bounds[k + 1]]] for k in range(len(groups))]
+    return [(circle_of(p, config), p) for p in parts]
 
 
 def organized_subsample(cloud: np.ndarray, stride: int) -> np.ndarray:

@@ -19,13 +19,27 @@ Each frame:
 5. death: a track with no detection for ``lost_time`` is dropped (a tentative one after one missed
    frame).  Until then it is kept and published, predicted at constant velocity: its growing
    position uncertainty enlarges its radius (see below), so an obstacle that leaves the field of
-   view, or is hidden for a moment, stays in the filter.
+   view, or is hidden for a moment, stays in the filter.  Coasting is bounded: a missed track whose
+   predicted centre a laser sees through (``seen_free``, mbcbf.perception.scan.free_space) is dropped
+   at once, so it never drifts into space the laser sees as free.
+
+Boxes (a 2D laser sees one or two faces of a car): a box detection carries its visible rectangle
+(yaw, extents l1, l2, and which side the sensor is on).  A track remembers the largest extents it has
+shown (``box_memory`` detections, a high quantile), and the detection's centre is moved away from the
+sensor along each axis by half the hidden extent, so the centre is the box's, not the visible face's.
+The long axis is the one nearer the track's velocity when it moves, else the longer visible extent.
+
+Static versus moving: a track is *moving* when its speed exceeds ``moving_speed`` and its detections
+are mostly not on static structure (``dynamic``: an average of the fraction of each detection's returns
+that fall on cells the local map has seen occupied for long, mbcbf.perception.staticmap); it stays
+moving until its speed falls below half that.  Only moving tracks are published with a velocity;
+the others are published still (v = 0): structure stays still in the fixed frame.
 
 The published obstacle (:meth:`Tracker.obstacles`): centre and velocity of the track, and
 
-    radius = r_track + robot_buffer + min(k_sigma sqrt(lambda_max(P_xy)), max_margin)
+    radius = min(r_track, max_object_radius) + robot_buffer + min(k_sigma sqrt(lambda_max(P_xy)), max_margin)
 
-where r_track is an exponential average (``radius_smoothing``) of the detections' radii, the robot
+(never above the configured limit max_object_radius + robot_buffer + max_margin), where r_track is an exponential average (``radius_smoothing``) of the detections' radii, the robot
 buffer stands for half the robot's length (as in the YAML obstacles) and the last term covers the
 position uncertainty (k_sigma standard deviations along the worst axis, capped so that a long-lost
 track cannot grow to contain the robot).  Velocities above ``max_speed`` are clipped to it.
@@ -59,18 +73,43 @@ class TrackerConfig(FromDict):
     k_sigma: float = 2.0  # position-uncertainty margin, in standard deviations
     max_margin: float = 0.3  # cap of that margin [m]
     max_speed: float = 2.0  # published velocities are clipped to this [m/s]
+    gate_distance: float = 0.0  # detections within this of a track's centre are always gated in [m] (0 = none)
+    max_jump: float = 0.6  # ... and detections farther than this never are, whatever the covariance [m]
+    tentative_time: float = 0.15  # a tentative track not seen for longer than this is dropped [s]
+    ego_match: float = 0.25  # a flat face moving as the sensor's foot on it moves (within this) is still [m/s]
+    flat_width: float = 0.1  # a box detection at most this deep is a flat face [m]
+    normal_incidence: float = 0.25  # ... seen at normal incidence when |cos(ray, face)| is below this
+    prove_frames: int = 8  # a track moving this many frames in a row unexplained by the sensor's motion
+                           # is a proven mover: the sensor-motion test no longer stills it
+    moving_speed: float = 0.15  # a track faster than this (and not on static structure) is moving [m/s]
+    dynamic_threshold: float = 0.5  # ... "not on static structure": average dynamic fraction above this
+    dynamic_smoothing: float = 0.3  # weight of a new detection's dynamic fraction in that average
+    box_memory: int = 40  # box extents remembered per track (detections)
+    max_object_radius: float = 1.0  # published radius = min(r_track, this) + robot_buffer + margin [m]
 
     def __post_init__(self):
         for name in ("meas_std", "accel_std", "init_vel_std", "gate", "lost_time", "max_speed"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
                 raise ValueError(f"TrackerConfig.{name} must be a finite number > 0; got {value!r}")
-        for name in ("robot_buffer", "k_sigma", "max_margin"):
+        for name in ("robot_buffer", "k_sigma", "max_margin", "gate_distance", "moving_speed", "max_jump",
+                     "tentative_time", "ego_match", "flat_width"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < math.inf:
                 raise ValueError(f"TrackerConfig.{name} must be a finite number >= 0; got {value!r}")
         if not 0 < self.radius_smoothing <= 1:
             raise ValueError(f"TrackerConfig.radius_smoothing must be in (0, 1]; got {self.radius_smoothing!r}")
+        for name in ("dynamic_threshold", "dynamic_smoothing"):
+            if not 0 <= getattr(self, name) <= 1:
+                raise ValueError(f"TrackerConfig.{name} must be in [0, 1]; got {getattr(self, name)!r}")
+        if not 0 <= self.normal_incidence <= 1:
+            raise ValueError(f"TrackerConfig.normal_incidence must be in [0, 1]; got {self.normal_incidence!r}")
+        if not 0 < self.max_object_radius < math.inf:
+            raise ValueError(f"TrackerConfig.max_object_radius must be > 0; got {self.max_object_radius!r}")
+        if isinstance(self.prove_frames, bool) or not isinstance(self.prove_frames, int) or self.prove_frames < 1:
+            raise ValueError(f"TrackerConfig.prove_frames must be an integer >= 1; got {self.prove_frames!r}")
+        if isinstance(self.box_memory, bool) or not isinstance(self.box_memory, int) or self.box_memory < 1:
+            raise ValueError(f"TrackerConfig.box_memory must be an integer >= 1; got {self.box_memory!r}")
         if isinstance(self.min_hits, bool) or not isinstance(self.min_hits, int) or self.min_hits < 1:
             raise ValueError(f"TrackerConfig.min_hits must be an integer >= 1; got {self.min_hits!r}")
 
@@ -85,11 +124,18 @@ class Track:
     last_seen: float  # time of the last detection [s]
     hits: int = 1
     misses: int = 0  # frames in a row without a detection
+    dynamic: float = 1.0  # average fraction of a detection's returns off static structure
+    moving: bool = False  # published with its velocity (module docstring: static versus moving)
+    extents: list = field(default_factory=list)  # box: recent (long, short) visible extents [m]
+    dims: tuple = (0.0, 0.0)  # box: remembered (long, short) extents [m] (Tracker._shape)
+    face: tuple = (0.0, 0.0, 0.0, 0.0)  # last detection: (shape, yaw, l1, l2)
+    moved: int = 0  # frames in a row it moved in a way the sensor's motion does not explain (<= prove_frames)
 
     @property
     def sigma(self) -> float:
         """sqrt of the largest eigenvalue of the position covariance [m]."""
-        return math.sqrt(max(float(np.linalg.eigvalsh(self.P[:2, :2])[-1]), 0.0))
+        a, b, d = self.P[0, 0], self.P[0, 1], self.P[1, 1]  # largest eigenvalue of a symmetric 2 x 2
+        return math.sqrt(max(0.5 * (a + d) + math.sqrt(0.25 * (a - d) ** 2 + b * b), 0.0))
 
 
 @dataclass
@@ -119,42 +165,152 @@ class Tracker:
         tr.P = F @ tr.P @ F.T + self._q(dt)
         tr.t = t
 
-    def update(self, t: float, detections) -> None:
+    def update(self, t: float, detections, boxes=None, dynamic=None, seen_free=None, ego_velocity=None,
+               sensor=None) -> None:
         """One frame at time t [s]: detections (K, 3) = (x, y, r) in the filter's frame.
 
+        boxes (K, 5) = (shape, yaw, l1, l2, side) per detection (mbcbf.perception.scan; None: all round);
+        dynamic (K,) = fraction of each detection's returns off static structure (None: 1, unknown);
+        seen_free(xy (n, 2)) -> bool (n,): the laser sees through these points (None: never);
+        ego_velocity (2,), sensor (2,): the sensor's velocity and position in the filter's frame (None: unknown).
         A frame older than the last one is ignored (out-of-order message); NaN rows are dropped.
         """
         t = float(t)
         if not math.isfinite(t) or t < self.t:
             return
         z = np.asarray(detections, dtype=float).reshape(-1, 3)
-        z = z[np.isfinite(z).all(axis=1) & (z[:, 2] > 0)]
+        bx = np.zeros((len(z), 5)) if boxes is None else np.asarray(boxes, dtype=float).reshape(-1, 5)
+        dyn = np.ones(len(z)) if dynamic is None else np.asarray(dynamic, dtype=float).reshape(-1)
+        keep = np.isfinite(z).all(axis=1) & (z[:, 2] > 0) & np.isfinite(bx).all(axis=1) & np.isfinite(dyn)
+        z, bx, dyn = z[keep], bx[keep], dyn[keep]
         self.t = t
         c = self.config
-        for tr in self.tracks:
-            self._predict(tr, t)
+        self._predict_all(t)
         R = np.eye(2) * c.meas_std ** 2
-        assigned = {}
+        assigned, centred = {}, None
         if self.tracks and len(z):
-            cost = np.full((len(self.tracks), len(z)), NO_MATCH)
-            for i, tr in enumerate(self.tracks):
-                Sinv = np.linalg.inv(tr.P[:2, :2] + R)
-                nu = z[:, :2] - tr.s[:2]
-                d2 = np.einsum("ki,ij,kj->k", nu, Sinv, nu)
-                cost[i] = np.where(d2 <= c.gate, d2, NO_MATCH)
+            centred = self.box_centres(z, bx)  # (T, K, 3)
+            pos = np.array([tr.s[:2] for tr in self.tracks])
+            S = np.array([tr.P[:2, :2] for tr in self.tracks]) + R
+            nu = centred[:, :, :2] - pos[:, None, :]
+            det = S[:, 0, 0] * S[:, 1, 1] - S[:, 0, 1] * S[:, 1, 0]  # d^2 = nu^T S^-1 nu, 2 x 2 inverse written out
+            d2 = (S[:, None, 1, 1] * nu[..., 0] ** 2 - 2 * S[:, None, 0, 1] * nu[..., 0] * nu[..., 1]
+                  + S[:, None, 0, 0] * nu[..., 1] ** 2) / det[:, None]
+            dist = np.hypot(nu[..., 0], nu[..., 1])
+            ok = ((d2 <= c.gate) | (dist <= c.gate_distance)) & (dist <= c.max_jump)
+            cost = np.where(ok, d2, NO_MATCH)
             rows, cols = linear_sum_assignment(cost)
             assigned = {int(i): int(k) for i, k in zip(rows, cols) if cost[i, k] < NO_MATCH}
+        missed = []
         for i, tr in enumerate(self.tracks):
             if i in assigned:
-                self._correct(tr, z[assigned[i]], R)
+                k = assigned[i]
+                self._correct(tr, centred[i, k], R)
+                self._shape(tr, bx[k])
+                a = c.dynamic_smoothing
+                tr.dynamic = (1.0 - a) * tr.dynamic + a * float(dyn[k])
                 tr.last_seen, tr.hits, tr.misses = t, tr.hits + 1, 0
             else:
                 tr.misses += 1
-        self.tracks = [tr for tr in self.tracks if self._alive(tr, t)]
+                missed.append(i)
+            self._classify(tr, ego_velocity, sensor)
+        gone = set()
+        if seen_free is not None and missed:
+            free = seen_free(np.array([self.tracks[i].s[:2] for i in missed]))
+            gone = {i for i, f in zip(missed, free) if f}
+        self.tracks = [tr for i, tr in enumerate(self.tracks) if i not in gone and self._alive(tr, t)]
         used = set(assigned.values())
         for k in range(len(z)):
             if k not in used:
                 self._birth(z[k], t)
+                self._shape(self.tracks[-1], bx[k])
+                self.tracks[-1].dynamic = float(dyn[k])
+
+    def _predict_all(self, t: float):
+        """Every track predicted to t (they share the last frame's time; see :meth:`_predict`)."""
+        late = [tr for tr in self.tracks if t > tr.t]
+        if not late:
+            return
+        dts = {tr.t for tr in late}
+        if len(dts) > 1:
+            for tr in late:
+                self._predict(tr, t)
+            return
+        dt = t - late[0].t
+        F = np.eye(4)
+        F[0, 2] = F[1, 3] = dt
+        Q = self._q(dt)
+        s = np.array([tr.s for tr in late]) @ F.T
+        P = np.einsum("ij,njk,lk->nil", F, np.array([tr.P for tr in late]), F) + Q
+        for k, tr in enumerate(late):
+            tr.s, tr.P, tr.t = s[k], P[k], t
+
+    def box_centres(self, z: np.ndarray, bx: np.ndarray) -> np.ndarray:
+        """Detections (K, 3) as each track (T) would see them, shape (T, K, 3): each box completed to the
+        track's remembered extents (module docstring); round detections unchanged."""
+        T = len(self.tracks)
+        out = np.broadcast_to(z, (T,) + z.shape).copy()
+        box = bx[:, 0] == 1
+        if not box.any() or T == 0:
+            return out
+        dims = np.array([tr.dims for tr in self.tracks])  # (T, 2)
+        L, W = dims[:, 0:1], dims[:, 1:2]
+        vel = np.array([tr.s[2:] for tr in self.tracks])
+        use_v = np.array([tr.moving for tr in self.tracks])[:, None] & (np.hypot(vel[:, 0], vel[:, 1]) > 0)[:, None]
+        heading = np.arctan2(vel[:, 1], vel[:, 0])[:, None]
+        yaw, l1, l2, side = bx[box, 1][None], bx[box, 2][None], bx[box, 3][None], bx[box, 4].astype(int)[None]
+        long1 = np.where(use_v, np.abs(np.cos(yaw - heading)) >= np.abs(np.sin(yaw - heading)), l1 >= l2)
+        e1 = np.where(long1, np.maximum(l1, L), np.maximum(l1, W))
+        e2 = np.where(long1, np.maximum(l2, W), np.maximum(l2, L))
+        s1 = np.where(side & 1, -0.5, 0.5) * (e1 - l1)
+        s2 = np.where(side & 2, -0.5, 0.5) * (e2 - l2)
+        cs, sn = np.cos(yaw), np.sin(yaw)
+        out[:, box, 0] += s1 * cs - s2 * sn
+        out[:, box, 1] += s1 * sn + s2 * cs
+        out[:, box, 2] = np.maximum(z[box, 2][None] + np.hypot(s1, s2), 0.5 * np.hypot(e1, e2))
+        return out
+
+    def _shape(self, tr: Track, box):
+        """Remember a box detection's (long, short) extents; the track's dims: their 0.9 quantiles."""
+        tr.face = (box[0], box[1], box[2], box[3])
+        if box[0] == 1:
+            tr.extents.append((max(box[2], box[3]), min(box[2], box[3])))
+            del tr.extents[:-self.config.box_memory]
+            k = int(0.9 * (len(tr.extents) - 1))
+            tr.dims = (sorted(e[0] for e in tr.extents)[k], sorted(e[1] for e in tr.extents)[k])
+
+    def ego_induced(self, tr: Track, ego_velocity, sensor) -> bool:
+        """A flat face whose motion is the sensor's own along it: the foot of the laser's view on a long
+        wall (the only part a dark or shiny wall returns: near normal incidence) slides with the sensor
+        at (v_e . u) u, u the face's direction.  True when the face is seen at normal incidence (within
+        ``normal_incidence`` of cos) and the track moves so, within ``ego_match``."""
+        c = self.config
+        shape, yaw, l1, l2 = tr.face
+        if ego_velocity is None or sensor is None or shape != 1 or min(l1, l2) > c.flat_width:
+            return False
+        u = np.array([math.cos(yaw), math.sin(yaw)]) if l1 >= l2 else np.array([-math.sin(yaw), math.cos(yaw)])
+        ray = tr.s[:2] - np.asarray(sensor, dtype=float)
+        dist = float(np.hypot(*ray))
+        if dist < 1e-6 or abs(float(ray @ u)) / dist > c.normal_incidence:
+            return False
+        along = float(np.dot(ego_velocity, u))
+        return abs(along) > c.ego_match and float(np.hypot(*(tr.s[2:] - along * u))) <= c.ego_match
+
+    def _classify(self, tr: Track, ego_velocity=None, sensor=None):
+        c = self.config
+        speed = math.hypot(tr.s[2], tr.s[3])
+        induced = tr.moved < c.prove_frames and self.ego_induced(tr, ego_velocity, sensor)
+        if tr.dynamic < c.dynamic_threshold or induced:
+            tr.moving = False
+        elif tr.moving:
+            tr.moving = speed > 0.5 * c.moving_speed
+        else:
+            tr.moving = speed > c.moving_speed
+        if not tr.moving:
+            tr.moved = 0
+        elif not induced:
+            tr.moved = min(tr.moved + 1, c.prove_frames)
+
 
     def _correct(self, tr: Track, zk, R):
         S = tr.P[:2, :2] + R
@@ -167,7 +323,7 @@ class Tracker:
 
     def _alive(self, tr: Track, t: float) -> bool:
         if tr.hits < self.config.min_hits:
-            return tr.misses == 0
+            return t - tr.last_seen <= self.config.tentative_time
         return t - tr.last_seen <= self.config.lost_time
 
     def _birth(self, zk, t: float):
@@ -182,14 +338,14 @@ class Tracker:
     def radius(self, tr: Track) -> float:
         """Published radius: r_track + robot_buffer + min(k_sigma sigma, max_margin) (module docstring)."""
         c = self.config
-        return tr.radius + c.robot_buffer + min(c.k_sigma * tr.sigma, c.max_margin)
+        return min(tr.radius, c.max_object_radius) + c.robot_buffer + min(c.k_sigma * tr.sigma, c.max_margin)
 
     def obstacles(self, t: float) -> List[Obstacle]:
-        """Confirmed tracks as core obstacles predicted to time t [s] (no state change)."""
+        """Confirmed tracks as core obstacles predicted to time t [s] (no state change); still ones with v = 0."""
         out = []
         for tr in self.confirmed():
             dt = max(t - tr.t, 0.0)
-            v = tr.s[2:].copy()
+            v = tr.s[2:].copy() if tr.moving else np.zeros(2)
             speed = float(np.hypot(*v))
             if speed > self.config.max_speed:
                 v *= self.config.max_speed / speed
