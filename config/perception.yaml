@@ -1,18 +1,19 @@
-# Perception: the robot's sensors -> tracked, moving circular obstacles for the filter (issue 12).
+# Perception: the robot's sensors -> tracked discs (moving or still) and wall segments for the filter (issues 12, 19).
 # Loaded at the root namespace by launch/robot.launch (obstacles:=sensed) and launch/sim.launch: each
 # top-level key is a node's name. The core reads the same sections (mbcbf.perception.load_config).
 
 obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.TrackerNodeConfig)
   frame_id: global            # the filter's frame: obstacles are published in it (tf2 from each sensor frame)
   base_frame: base_link       # the robot's base: the height band is applied in it
-  rate: 30.0                  # tracker frames per second: each uses the newest message of every sensor [Hz]
-  sensor_timeout: 0.5         # a sensor message older than this is not used [s]
+  rate: 30.0                  # tracker frames per second: each uses the messages that came since the last [Hz]
+  sensor_timeout: 0.5         # a sensor whose newest usable message is older than this is stale: warned by
+                              # name, and nothing is published until it is fresh again (the filter stops) [s]
   tf_timeout: 0.05            # wait at most this long for a transform at a message's stamp [s]
   cloud_topics: [cam_front/depth/points, cam_left/depth/points, cam_right/depth/points]  # PointCloud2 (set by the launch args)
-  scan_topic: ""              # sensor_msgs/LaserScan, "" = none
-  markers: true               # publish the tracks (velocity arrows, uncertainty) on ~markers for rviz
+  scan_topics: []             # sensor_msgs/LaserScan topics, each with its own frame and tf (e.g. [front_scan, rear_scan])
+  markers: true               # publish the tracks (velocity arrows, uncertainty) and segments on ~markers for rviz
   static_obstacles: []        # merged into every published array, in frame_id (same form as robot.yaml)
-  segmenter:                  # mbcbf.perception.segment.SegmenterConfig
+  segmenter:                  # depth clouds: mbcbf.perception.segment.SegmenterConfig
     z_min: 0.05               # height band in base_frame: lower edge [m] (removes the ground)
     z_max: 1.8                # upper edge [m] (removes overhead points the robot passes under)
     range_max: 6.0            # points farther than this from their sensor are dropped [m]
@@ -21,19 +22,54 @@ obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.Tra
     cluster_tolerance: 0.15   # cells closer than this are one obstacle [m]
     min_points: 4             # clusters with fewer cells are noise
     min_radius: 0.05          # fitted radii outside [min_radius, max_radius] -> enclosing circle [m]
-    max_radius: 1.0           # [m]
+    max_radius: 0.6           # a cluster whose circle would be larger is a wall: published as segments [m]
+  scan:                       # laser scans (ordered beams): mbcbf.perception.scan.ScanConfig; names as obstacle_detector
+    range_max: 8.0            # returns farther than this are dropped (also the laser's own range_max) [m]
+    min_group_points: 3       # groups of fewer consecutive returns are noise
+    max_group_distance: 0.1   # neighbouring returns closer than this ...
+    distance_proportion: 2.5  # ... + this x the beam spacing at their range (r x increment) are one group
+    max_split_distance: 0.05  # a return farther than this from its piece's chord splits the piece (walls -> segments) [m]
+    max_merge_separation: 0.2 # consecutive segments with a gap below this ...
+    max_merge_spread: 0.05    # ... whose joint line leaves every return within this are merged [m]
+    max_object_size: 0.8      # a group of at most this diameter is an object (disc); larger ones are segments [m]
+    max_circle_radius: 0.4    # largest radius accepted from a circle fit (legs, poles); else a box [m]
+    min_radius: 0.05          # smallest object radius reported [m]
+    segment_margin: 0.45      # clearance kept from a published segment (the robot's half length, as robot_buffer) [m]
+    free_margin: 0.3          # a coasting track is dropped when a beam returns this far beyond it [m]
+  static_map:                 # local map of static structure (fixed frame): mbcbf.perception.staticmap.StaticMapConfig
+    cell: 0.1                 # [m]
+    static_age: 0.8           # a cell occupied this long is static structure [s]
+    forget: 2.5               # a cell not hit for this long is free again [s]
   tracker:                    # mbcbf.perception.tracker.TrackerConfig
     meas_std: 0.03            # std of a detected centre [m]
     accel_std: 0.5            # white-acceleration std of the constant-velocity model [m/s^2]
     init_vel_std: 1.0         # velocity std of a new track [m/s]
     gate: 9.21                # chi-square gate on the squared Mahalanobis distance (2 dof, 99 %)
+    gate_distance: 0.0        # detections this close to a track are gated in whatever the covariance [m]
+    max_jump: 0.6             # detections farther than this from a track never are [m]
     min_hits: 2               # detections before a track is published
-    lost_time: 2.0            # a track not seen for this long is dropped; until then it is predicted and kept [s]
+    tentative_time: 0.15      # a track not yet published is dropped when not seen for this long [s]
+    lost_time: 0.5            # a published track not seen for this long is dropped; until then it coasts
+                              # (and is dropped at once when a laser sees through it) [s]
     radius_smoothing: 0.2     # weight of a new detection's radius in the track's average radius
     robot_buffer: 0.45        # added to every radius: half the robot's length, as in the YAML obstacles [m]
     k_sigma: 2.0              # + k_sigma x the worst-axis position std of the track ...
     max_margin: 0.3           # ... capped at this [m]
+    max_object_radius: 0.6    # the track's own radius is capped at this: no disc is published larger than
+                              # max_object_radius + robot_buffer + max_margin [m]
     max_speed: 2.0            # published velocities are clipped to this [m/s]
+    moving_speed: 0.15        # a track is published moving (with its velocity) when faster than this ...
+    moving_gate: 4.0          # ... with a significant velocity (v^T P_v^-1 v above this) ...
+    moving_hits: 5            # ... seen this often ...
+    dynamic_threshold: 0.5    # ... and its returns mostly off static structure (average fraction above this)
+    dynamic_smoothing: 0.3    # weight of a new detection in that average
+    ego_match: 0.25           # a flat face that moves as the sensor's view slides along it (within this) is
+                              # a wall, not a mover [m/s] ...
+    flat_width: 0.1           # ... flat: at most this deep [m] ...
+    normal_incidence: 0.25    # ... seen at normal incidence: |cos(ray, face)| below this
+    prove_frames: 8           # frames of motion unexplained by the sensor's that make a track a proven mover
+    box_memory: 40            # box extents remembered per track (detections)
+    depth_prior: 0.5          # a box whose depth was never seen is taken this fraction of its length deep
 
 static_obstacles:             # nodes/static_obstacles: publishes the YAML obstacles when nothing is sensed
   rate: 5.0                   # [Hz]

@@ -9,10 +9,10 @@
   <arg name="label_override" default="false" doc="a driver's label overrides the requested backup"/>
   <arg name="least_intervention" default="false" doc="ignore requests; least-intervention selector"/>
   <arg name="obstacles" default="yaml" doc="yaml: nodes/static_obstacles publishes safety_filter/static_obstacles;
-       sensed: nodes/obstacle_tracker tracks them in cloud_topics / scan_topic (config/perception.yaml)"/>
+       sensed: nodes/obstacle_tracker tracks them in cloud_topics / scan_topics (config/perception.yaml)"/>
   <arg name="cloud_topics" default="[/cam_front/depth/color/points, /cam_left/depth/color/points, /cam_right/depth/color/points]"
        doc="sensor_msgs/PointCloud2 topics of the depth cameras (obstacles:=sensed); [] for none"/>
-  <arg name="scan_topic" default="" doc="sensor_msgs/LaserScan topic (obstacles:=sensed); empty for none"/>
+  <arg name="scan_topics" default="[]" doc="sensor_msgs/LaserScan topics, each with its own tf (obstacles:=sensed); [] for none"/>
   <arg name="obstacles_timeout" default="1.0" doc="no obstacle array for this long -> the filter stops [s]"/>
 
   <!-- per-node params: each top-level key of robot.yaml is a node name -->
@@ -32,7 +32,7 @@
   <node if="$(eval obstacles == 'yaml')" pkg="mbcbf" type="static_obstacles" name="static_obstacles" output="screen"/>
   <node if="$(eval obstacles == 'sensed')" pkg="mbcbf" type="obstacle_tracker" name="obstacle_tracker" output="screen">
     <rosparam param="cloud_topics" subst_value="true">$(arg cloud_topics)</rosparam>
-    <param name="scan_topic" value="$(arg scan_topic)"/>
+    <rosparam param="scan_topics" subst_value="true">$(arg scan_topics)</rosparam>
   </node>
 
   <node if="$(arg intention)" pkg="mbcbf" type="intention_node" name="intention_node" output="screen">

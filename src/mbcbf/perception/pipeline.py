@@ -78,7 +78,8 @@ class Perception:
     def __post_init__(self):
         self.tracker = Tracker(self.config.tracker)
         self.static_map = StaticMap(self.config.static_map)
-        self.segments = np.zeros((0, 4))  # the last frame's segments in the filter frame (x1, y1, x2, y2)
+        self.cloud_segments = np.zeros((0, 4))  # the last cloud frame's segments, filter frame (x1, y1, x2, y2)
+        self.scan_segments = np.zeros((0, 4))  # the last scan frame's segments
         self._last_pose = None  # (t, pose) of the last scan frame, for the sensor's velocity
 
     def prepare(self, cloud: np.ndarray, rotation, translation, subsampled: bool = False) -> np.ndarray:
@@ -92,7 +93,7 @@ class Perception:
         """Detect in the base-frame points (N, 3), update the tracks at t; returns the detections (filter frame)."""
         circles, segments = detect_parts(points_base, self.config.segmenter, self.config.scan)
         det = to_frame(circles, pose)
-        self.segments = segments_to_frame(segments, pose)
+        self.cloud_segments = segments_to_frame(segments, pose)
         self.tracker.update(t, det)
         return det
 
@@ -107,7 +108,7 @@ class Perception:
         members = [to_frame_xy(m, pose) for d in dets for m in d.members]
         dynamic = 1.0 - self.static_map.static_fraction(members, t)
         self.static_map.add(np.concatenate([to_frame_xy(d.returns, pose) for d in dets]) if dets else [], t)
-        self.segments = segments_to_frame(np.concatenate([d.segments for d in dets]) if dets else [], pose)
+        self.scan_segments = segments_to_frame(np.concatenate([d.segments for d in dets]) if dets else [], pose)
         inverse = inverse_pose(pose)
 
         def seen_free(xy):
@@ -118,9 +119,13 @@ class Perception:
             ego = (np.asarray(pose[:2], dtype=float) - self._last_pose[1][:2]) / (t - self._last_pose[0])
         self._last_pose = (t, np.asarray(pose, dtype=float))
         sensor = to_frame_xy(scans[0].origin, pose)[0] if scans else None
-        self._ego, self._sensor = ego, sensor
         self.tracker.update(t, objects, boxes, dynamic, seen_free, ego, sensor)
         return objects
+
+    @property
+    def segments(self) -> np.ndarray:
+        """The segments to publish (M, 4): the last cloud frame's and the last scan frame's."""
+        return np.concatenate([self.cloud_segments, self.scan_segments])
 
     def obstacles(self, t: float) -> list:
         """The tracks (discs, mbcbf.obstacles.Obstacle) and the last frame's segments (Segment) to publish."""

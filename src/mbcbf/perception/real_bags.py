@@ -18,7 +18,9 @@ Figures (:class:`BagFigures`):
   mocap position differenced over +-0.1 s.  A frame has the car tracked when a published disc lies
   within 0.3 m of that centre (the nearest is the car's track); position and velocity RMS over those
   frames, against the published centre and velocity (zero for a track published still); ids on the car;
-  the longest time any other track was published faster than 0.3 m/s;
+  the longest time a track on static structure (cells that returns farther than 0.5 m from the car hit
+  in at least 10 scans: walls, furniture, people standing) was published faster than 0.3 m/s, and the
+  same for any track not on the car;
 - time per frame: median and 99th percentile [ms].
 Nothing is asserted here (test/test_perception_real.py asserts loosely; ``make bench`` prints).
 """
@@ -70,11 +72,13 @@ BAGS: Dict[str, BagSpec] = {
                               "/red_pose"),
     "leg_tracker_demo_stationary_simple": BagSpec(
         "leg_tracker_demo_stationary_simple", "demo_stationary_simple_environment.bag", (Laser("/scan"),),
-        still=((0.0, 9.0),)),
+        still=((0.0, 7.0),)),  # people enter at about 7-8 s (beams start to change then)
     "obstacle_detector_scans_demo": BagSpec(
         "obstacle_detector_scans_demo", "scans_demo.bag",
         (Laser("/front_scan", 0.23565, -0.0005, 0.06795, 0.0), Laser("/rear_scan", -0.23832, 0.00542, 0.09888, 3.141592)),
-        still=((0.0, 9.0), (17.0, 33.0))),
+        # the person passes the front laser at 10-16 s; a second one passes 0.5 m behind the rear laser at
+        # 6.5-9 s, and one walks 1-2.5 m behind it at 16.5-23.5 s (the rear laser sees motion again after)
+        still=((0.0, 6.0),)),
 }
 
 
@@ -98,6 +102,7 @@ class BagFigures:
     car_ids: int = 0
     car_box: Tuple[float, float, float, float] = (math.nan,) * 4  # visible box: length, width, centre offset x, y
     other_fast_longest: float = math.nan  # longest time one other track was published faster than 0.3 m/s [s]
+    wall_fast_longest: float = math.nan  # ... of those on static structure (:func:`structure_cells`) [s]
     notes: List[str] = field(default_factory=list)
 
     def lines(self) -> List[str]:
@@ -115,7 +120,8 @@ class BagFigures:
                     f"(target <= 3)",
                     f"  car position RMS {self.car_pos_rms:.3f} m (target <= 0.10)   velocity RMS "
                     f"{self.car_vel_rms:.3f} m/s (target <= 0.15)",
-                    f"  other tracks faster than 0.3 m/s: longest {self.other_fast_longest:.2f} s (target <= 0.5)"]
+                    f"  tracks on static structure faster than 0.3 m/s: longest {self.wall_fast_longest:.2f} s "
+                    f"(target <= 0.5); any other track: {self.other_fast_longest:.2f} s"]
         return out + [f"  note: {n}" for n in self.notes]
 
 
@@ -234,6 +240,30 @@ def _target_truth(target, t: float, box) -> Tuple[np.ndarray, np.ndarray]:
     return centre, (b[:2] - a[:2]) / 0.2
 
 
+def structure_cells(scans, spec: BagSpec, base, target, cell: float = 0.1, min_frames: int = 10) -> set:
+    """Cells (cell x cell, fixed frame) of static structure: hit by returns farther than 0.5 m from the
+    target's mocap pose in at least ``min_frames`` scans (what stays put: walls, furniture, people who stand)."""
+    lasers = {las.topic: las for las in spec.lasers}
+    counts: Dict[Tuple[int, int], int] = {}
+    for t, topic, m in scans:
+        las = lasers[topic]
+        sc = scan_from_laser(m.ranges, m.angle_min, m.angle_increment, las.rotation(), (las.x, las.y, las.z),
+                             m.range_min)
+        keep = sc.valid(m.range_max)
+        w = _to_world(sc.points(keep), interp_pose(*base, t) if base is not None else np.zeros(3))
+        if target is not None:
+            tp = interp_pose(*target, t)
+            w = w[np.hypot(w[:, 0] - tp[0], w[:, 1] - tp[1]) > 0.5]
+        for key in set(map(tuple, np.floor(w / cell).astype(int).tolist())):
+            counts[key] = counts.get(key, 0) + 1
+    return {k for k, n in counts.items() if n >= min_frames}
+
+
+def _on_structure(cells: set, xy, cell: float = 0.1) -> bool:
+    ix, iy = int(math.floor(xy[0] / cell)), int(math.floor(xy[1] / cell))
+    return any((ix + dx, iy + dy) in cells for dx in (-1, 0, 1) for dy in (-1, 0, 1))
+
+
 def measure(spec: BagSpec, config: Optional[PerceptionConfig] = None, rate: float = 30.0,
             data: str = DATA) -> BagFigures:
     """Replay one bag through the perception pipeline and compute its figures (module docstring)."""
@@ -246,6 +276,9 @@ def measure(spec: BagSpec, config: Optional[PerceptionConfig] = None, rate: floa
     fig = BagFigures(spec.name, len(batches), len(scans),
                      disc_limit=tc.max_object_radius + tc.robot_buffer + tc.max_margin)
     box = target_box(data) if target is not None else None
+    walls = structure_cells(scans, spec, base, target) if target is not None else set()
+    wall_since: Dict[int, float] = {}
+    wall_longest = 0.0
     times, n_tracks, n_moving, n_segs, still_moving, still_frames = [], [], [], [], 0, 0
     car_pos, car_vel, car_ids, car_frames, fast_since, fast_longest = [], [], set(), 0, {}, 0.0
     for batch in batches:
@@ -292,8 +325,13 @@ def measure(spec: BagSpec, config: Optional[PerceptionConfig] = None, rate: floa
             if tr.moving and math.hypot(tr.s[2], tr.s[3]) > 0.3:
                 start = fast_since.setdefault(tr.id, t)
                 fast_longest = max(fast_longest, t - start)
+                if _on_structure(walls, tr.s[:2]):
+                    wall_longest = max(wall_longest, t - wall_since.setdefault(tr.id, t))
+                else:
+                    wall_since.pop(tr.id, None)
             else:
                 fast_since.pop(tr.id, None)
+                wall_since.pop(tr.id, None)
     fig.tracks_per_frame, fig.moving_per_frame = float(np.mean(n_tracks)), float(np.mean(n_moving))
     fig.segments_per_frame = float(np.mean(n_segs))
     if still_frames:
@@ -305,7 +343,7 @@ def measure(spec: BagSpec, config: Optional[PerceptionConfig] = None, rate: floa
         fig.car_tracked = car_frames / len(batches)
         fig.car_pos_rms = float(np.sqrt(np.mean(np.square(car_pos)))) if car_pos else math.nan
         fig.car_vel_rms = float(np.sqrt(np.mean(np.square(car_vel)))) if car_vel else math.nan
-        fig.car_ids, fig.other_fast_longest = len(car_ids), fast_longest
+        fig.car_ids, fig.other_fast_longest, fig.wall_fast_longest = len(car_ids), fast_longest, wall_longest
     return fig
 
 

@@ -26,8 +26,8 @@ class StaticMapConfig(FromDict):
     """Parameters of the local static map (config/perception.yaml, section static_map)."""
 
     cell: float = 0.1  # cell size [m]
-    static_age: float = 1.5  # a cell occupied for this long is static structure [s]
-    forget: float = 1.0  # a cell not hit for this long is free again [s]
+    static_age: float = 0.8  # a cell occupied for this long is static structure [s]
+    forget: float = 2.5  # a cell not hit for this long is free again [s]
 
     def __post_init__(self):
         for name in ("cell", "static_age", "forget"):

@@ -29,7 +29,9 @@ shown (``box_memory`` detections, a high quantile), and the detection's centre i
 sensor along each axis by half the hidden extent, so the centre is the box's, not the visible face's.
 The long axis is the one nearer the track's velocity when it moves, else the longer visible extent.
 
-Static versus moving: a track is *moving* when its speed exceeds ``moving_speed`` and its detections
+Static versus moving: a track is *moving* when its speed exceeds ``moving_speed``, its velocity is
+significant (v^T P_v^-1 v > ``moving_gate``: two jittery detections of a new track are no motion), it
+has ``moving_hits`` detections, its detections
 are mostly not on static structure (``dynamic``: an average of the fraction of each detection's returns
 that fall on cells the local map has seen occupied for long, mbcbf.perception.staticmap); it stays
 moving until its speed falls below half that.  Only moving tracks are published with a velocity;
@@ -67,7 +69,7 @@ class TrackerConfig(FromDict):
     init_vel_std: float = 1.0  # velocity std of a new track [m/s]
     gate: float = 9.21  # chi-square gate on d^2 (2 dof; 9.21 = 99 %)
     min_hits: int = 2  # detections before a track is published
-    lost_time: float = 2.0  # a confirmed track with no detection for this long is dropped [s]
+    lost_time: float = 0.5  # a confirmed track with no detection for this long is dropped [s]
     radius_smoothing: float = 0.2  # weight of a new detection's radius in the track's average
     robot_buffer: float = 0.45  # added to every radius: half the robot's length [m]
     k_sigma: float = 2.0  # position-uncertainty margin, in standard deviations
@@ -82,30 +84,36 @@ class TrackerConfig(FromDict):
     prove_frames: int = 8  # a track moving this many frames in a row unexplained by the sensor's motion
                            # is a proven mover: the sensor-motion test no longer stills it
     moving_speed: float = 0.15  # a track faster than this (and not on static structure) is moving [m/s]
+    moving_gate: float = 4.0  # ... and its velocity significant: v^T P_v^-1 v above this (chi-square, 2 dof: 86 %)
+    moving_hits: int = 5  # ... and it has been detected this often
     dynamic_threshold: float = 0.5  # ... "not on static structure": average dynamic fraction above this
     dynamic_smoothing: float = 0.3  # weight of a new detection's dynamic fraction in that average
     box_memory: int = 40  # box extents remembered per track (detections)
-    max_object_radius: float = 1.0  # published radius = min(r_track, this) + robot_buffer + margin [m]
+    depth_prior: float = 0.5  # a box is taken at least this fraction of its length deep (its far faces are
+                              # hidden from a 2D laser; a car is about half as wide as long)
+    max_object_radius: float = 0.6  # published radius = min(r_track, this) + robot_buffer + margin [m]
 
     def __post_init__(self):
         for name in ("meas_std", "accel_std", "init_vel_std", "gate", "lost_time", "max_speed"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
                 raise ValueError(f"TrackerConfig.{name} must be a finite number > 0; got {value!r}")
-        for name in ("robot_buffer", "k_sigma", "max_margin", "gate_distance", "moving_speed", "max_jump",
+        for name in ("robot_buffer", "k_sigma", "max_margin", "gate_distance", "moving_speed", "max_jump", "moving_gate",
                      "tentative_time", "ego_match", "flat_width"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < math.inf:
                 raise ValueError(f"TrackerConfig.{name} must be a finite number >= 0; got {value!r}")
         if not 0 < self.radius_smoothing <= 1:
             raise ValueError(f"TrackerConfig.radius_smoothing must be in (0, 1]; got {self.radius_smoothing!r}")
-        for name in ("dynamic_threshold", "dynamic_smoothing"):
+        for name in ("dynamic_threshold", "dynamic_smoothing", "depth_prior"):
             if not 0 <= getattr(self, name) <= 1:
                 raise ValueError(f"TrackerConfig.{name} must be in [0, 1]; got {getattr(self, name)!r}")
         if not 0 <= self.normal_incidence <= 1:
             raise ValueError(f"TrackerConfig.normal_incidence must be in [0, 1]; got {self.normal_incidence!r}")
         if not 0 < self.max_object_radius < math.inf:
             raise ValueError(f"TrackerConfig.max_object_radius must be > 0; got {self.max_object_radius!r}")
+        if isinstance(self.moving_hits, bool) or not isinstance(self.moving_hits, int) or self.moving_hits < 1:
+            raise ValueError(f"TrackerConfig.moving_hits must be an integer >= 1; got {self.moving_hits!r}")
         if isinstance(self.prove_frames, bool) or not isinstance(self.prove_frames, int) or self.prove_frames < 1:
             raise ValueError(f"TrackerConfig.prove_frames must be an integer >= 1; got {self.prove_frames!r}")
         if isinstance(self.box_memory, bool) or not isinstance(self.box_memory, int) or self.box_memory < 1:
@@ -223,8 +231,14 @@ class Tracker:
         for k in range(len(z)):
             if k not in used:
                 self._birth(z[k], t)
-                self._shape(self.tracks[-1], bx[k])
-                self.tracks[-1].dynamic = float(dyn[k])
+                tr = self.tracks[-1]
+                self._shape(tr, bx[k])
+                tr.dynamic = float(dyn[k])
+                if bx[k, 0] == 1:  # the box completed from its first view, as later views will be
+                    saved, self.tracks = self.tracks, [tr]
+                    zc = self.box_centres(z[k:k + 1], bx[k:k + 1])[0, 0]
+                    self.tracks = saved
+                    tr.s[:2], tr.radius = zc[:2], float(zc[2])
 
     def _predict_all(self, t: float):
         """Every track predicted to t (they share the last frame's time; see :meth:`_predict`)."""
@@ -271,13 +285,18 @@ class Tracker:
         return out
 
     def _shape(self, tr: Track, box):
-        """Remember a box detection's (long, short) extents; the track's dims: their 0.9 quantiles."""
+        """Remember a box detection's (long, short) extents.  The track's dims: the 0.9 quantile of the
+        long extents, and of the short ones among detections that showed two faces (deeper than
+        ``flat_width``): one face says nothing of the depth behind it."""
         tr.face = (box[0], box[1], box[2], box[3])
         if box[0] == 1:
             tr.extents.append((max(box[2], box[3]), min(box[2], box[3])))
             del tr.extents[:-self.config.box_memory]
-            k = int(0.9 * (len(tr.extents) - 1))
-            tr.dims = (sorted(e[0] for e in tr.extents)[k], sorted(e[1] for e in tr.extents)[k])
+            longs = sorted(e[0] for e in tr.extents)
+            shorts = sorted(e[1] for e in tr.extents if e[1] > self.config.flat_width)
+            L = longs[int(0.9 * (len(longs) - 1))]
+            W = shorts[int(0.9 * (len(shorts) - 1))] if shorts else 0.0
+            tr.dims = (L, min(max(W, self.config.depth_prior * L), L))
 
     def ego_induced(self, tr: Track, ego_velocity, sensor) -> bool:
         """A flat face whose motion is the sensor's own along it: the foot of the laser's view on a long
@@ -305,7 +324,10 @@ class Tracker:
         elif tr.moving:
             tr.moving = speed > 0.5 * c.moving_speed
         else:
-            tr.moving = speed > c.moving_speed
+            v, Pv = tr.s[2:], tr.P[2:, 2:]
+            det = Pv[0, 0] * Pv[1, 1] - Pv[0, 1] * Pv[1, 0]
+            d2 = (Pv[1, 1] * v[0] ** 2 - 2 * Pv[0, 1] * v[0] * v[1] + Pv[0, 0] * v[1] ** 2) / det if det > 0 else 0.0
+            tr.moving = speed > c.moving_speed and d2 > c.moving_gate and tr.hits >= c.moving_hits
         if not tr.moving:
             tr.moved = 0
         elif not induced:

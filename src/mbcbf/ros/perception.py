@@ -2,8 +2,10 @@
 
 - PointCloud2 -> organized (H, W, 3) or (N, 3) float arrays straight from the message buffer
   (np.frombuffer on the x, y, z fields), and back for the simulated cameras;
-- LaserScan -> points through laser_geometry's LaserProjection, then tf2_sensor_msgs'
-  do_transform_cloud into the base frame (a scan is small): :func:`scan_points`;
+- LaserScan + its tf2 transform -> mbcbf.perception.scan.Scan in the base frame with numpy
+  (:func:`scan_to_base`: beam directions rotated, the ranges kept in beam order for segmentation);
+  :func:`scan_points` (laser_geometry's LaserProjection, then tf2_sensor_msgs' do_transform_cloud, per
+  point in Python) is the reference it is tested against;
 - geometry_msgs/TransformStamped (from a tf2 lookup) -> rotation (3, 3) and translation (3,), applied to
   a depth cloud with numpy.  tf2_sensor_msgs.do_transform_cloud transforms point by point in Python
   (PyKDL), about 1000x too slow for 3 x 640 x 480 points at 30 Hz, so clouds take the tf2 transform
@@ -37,7 +39,7 @@ class TrackerNodeConfig:
     sensor_timeout: float = 0.5  # sensor messages older than this are not used [s]
     tf_timeout: float = 0.05  # wait for a transform at most this long [s]
     cloud_topics: Tuple[str, ...] = ()  # sensor_msgs/PointCloud2 topics
-    scan_topic: str = ""  # sensor_msgs/LaserScan topic; "" = none
+    scan_topics: Tuple[str, ...] = ()  # sensor_msgs/LaserScan topics, each with its own frame
     markers: bool = True  # publish the tracks as rviz markers on ~markers
     static_obstacles: list = field(default_factory=list)  # merged into every array (params.obstacles form)
 
@@ -46,11 +48,16 @@ class TrackerNodeConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
                 raise ValueError(f"obstacle_tracker {name} must be a finite number > 0; got {value!r}")
-        if isinstance(self.cloud_topics, str) or not all(isinstance(t, str) and t for t in self.cloud_topics):
-            raise ValueError(f"obstacle_tracker cloud_topics must be a list of topic names; got {self.cloud_topics!r}")
-        object.__setattr__(self, "cloud_topics", tuple(self.cloud_topics))
-        if not self.cloud_topics and not self.scan_topic:
-            raise ValueError("obstacle_tracker needs cloud_topics or a scan_topic")
+        for name in ("cloud_topics", "scan_topics"):
+            value = getattr(self, name)
+            if isinstance(value, str) or not all(isinstance(t, str) and t for t in value):
+                raise ValueError(f"obstacle_tracker {name} must be a list of topic names; got {value!r}")
+            object.__setattr__(self, name, tuple(value))
+        if not self.cloud_topics and not self.scan_topics:
+            raise ValueError("obstacle_tracker needs cloud_topics or scan_topics")
+        both = set(self.cloud_topics) & set(self.scan_topics)
+        if both:
+            raise ValueError(f"obstacle_tracker: topics {sorted(both)} are in both cloud_topics and scan_topics")
         if not self.frame_id or not self.base_frame:
             raise ValueError("obstacle_tracker frame_id and base_frame must be frame names")
 
@@ -122,6 +129,14 @@ def scan_points(msg: LaserScan, tf: TransformStamped, projector) -> np.ndarray:
     return pts[np.isfinite(pts).all(axis=1)]
 
 
+def scan_to_base(msg: LaserScan, tf: TransformStamped):
+    """A LaserScan in the base frame (mbcbf.perception.scan.Scan) by its sensor's tf2 transform (numpy)."""
+    from ..perception.scan import scan_from_laser
+
+    R, t = rigid(tf)
+    return scan_from_laser(msg.ranges, msg.angle_min, msg.angle_increment, R, t, msg.range_min)
+
+
 # ------------------------------------------------------------------ transforms
 def rigid(tf: TransformStamped) -> Tuple[np.ndarray, np.ndarray]:
     """Rotation (3, 3) and translation (3,) of a tf2 transform (ValueError on a zero/NaN quaternion)."""
@@ -149,11 +164,17 @@ def nan_fraction(points: np.ndarray) -> float:
 
 
 # ------------------------------------------------------------------ rviz
-def track_markers(frame: str, tracker: Tracker, t: float, lifetime: float = 0.3) -> List[Marker]:
-    """Per confirmed track: the published obstacle disc, its 2-sigma position ellipse, a velocity arrow and its id."""
+def track_markers(frame: str, tracker: Tracker, t: float, lifetime: float = 0.3, segments=()) -> List[Marker]:
+    """Per confirmed track: the published obstacle disc, its 2-sigma position ellipse, a velocity arrow and its
+    id; and the segments (M, 4) as one line list."""
     out = []
     for tr in tracker.confirmed():
         out += _track(frame, tr, tracker.radius(tr), t, lifetime)
+    seg = np.asarray(segments, dtype=float).reshape(-1, 4)
+    if len(seg):
+        m = _marker(frame, "segments", 0, Marker.LINE_LIST, (1.0, 0.4, 0.1, 1.0), (0.04, 0.0, 0.0), lifetime)
+        m.points = [Point(float(a), float(b), 0.05) for x1, y1, x2, y2 in seg for a, b in ((x1, y1), (x2, y2))]
+        out.append(m)
     return out
 
 
