@@ -78,10 +78,15 @@ def test_track_markers_and_nan_fraction():
 def test_tracker_node_config_validates():
     cfg = rp.TrackerNodeConfig(cloud_topics=["a", "b"])
     assert cfg.cloud_topics == ("a", "b")
-    with pytest.raises(ValueError, match="cloud_topics or a scan_topic"):
+    with pytest.raises(ValueError, match="cloud_topics or scan_topics"):
         rp.TrackerNodeConfig()
     with pytest.raises(ValueError, match="list of topic names"):
         rp.TrackerNodeConfig(cloud_topics="a")
+    with pytest.raises(ValueError, match="scan_topics must be a list"):
+        rp.TrackerNodeConfig(scan_topics="/scan")
+    assert rp.TrackerNodeConfig(scan_topics=["/front_scan", "/rear_scan"]).scan_topics == ("/front_scan", "/rear_scan")
+    with pytest.raises(ValueError, match="both"):
+        rp.TrackerNodeConfig(cloud_topics=["/a"], scan_topics=["/a"])
 
 
 def loop(**kw):
@@ -130,3 +135,8 @@ def test_scan_points_through_laser_geometry_and_tf2():
     assert len(pts) == np.isfinite(ranges).sum() > 5
     assert np.allclose(np.hypot(pts[:, 0] - 2.0, pts[:, 1] - 0.5), 0.3, atol=1e-4)  # float32 cloud
     assert np.allclose(pts[:, 2], laser.z, atol=1e-6)
+    # the node's numpy path (scan_to_base) against laser_geometry + tf2 as the reference
+    scan = rp.scan_to_base(msg, tf)
+    keep = scan.valid(laser.range_max)
+    assert np.allclose(scan.points(keep), pts[:, :2], atol=1e-4)
+    assert np.allclose(scan.origin, [laser.x, laser.y])

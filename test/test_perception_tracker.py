@@ -6,7 +6,7 @@ import pytest
 
 from mbcbf.perception import Perception, PerceptionConfig, SegmenterConfig, Tracker, TrackerConfig, detect, load_config
 from mbcbf.perception.evaluate import moving_cylinder
-from mbcbf.perception.segment import band, clusters, fit_circle, voxel_xy
+from mbcbf.perception.segment import band, clusters, detect_parts, fit_circle, voxel_xy
 
 
 def arc(cx, cy, r, a0, a1, n=50):
@@ -41,10 +41,15 @@ def test_band_voxel_and_clusters():
     assert np.all(det[:, 2] >= 0.2 - 1e-9) and np.all(det[:, 2] < 0.21)
 
 
-def test_wall_gets_an_enclosing_circle():
+def test_wall_is_segments_not_a_disc():
+    """detect gives any cluster its covering circle; detect_parts turns one larger than max_radius into
+    segments that run along the wall (issue 19: no disc of several metres reaching into free space)."""
     wall = np.column_stack([np.full(60, 3.0), np.linspace(-1.5, 1.5, 60), np.full(60, 0.5)])
     (x, y, r), = detect(wall, SegmenterConfig(max_radius=1.0))
-    assert np.all(np.hypot(wall[:, 0] - x, wall[:, 1] - y) <= r)
+    assert np.all(np.hypot(wall[:, 0] - x, wall[:, 1] - y) <= r + 1e-9)
+    circles, segments = detect_parts(wall, SegmenterConfig(max_radius=1.0))
+    assert len(circles) == 0 and len(segments) == 1
+    assert np.allclose(segments[0, [0, 2]], 3.0, atol=0.03) and abs(segments[0, 3] - segments[0, 1]) > 2.8
 
 
 def cv_detections(rng, t, p0, v, r=0.2, std=0.02):
@@ -63,6 +68,7 @@ def test_kalman_tracks_a_constant_velocity_target(rng):
     (o,) = tr.obstacles(track.t + 0.5)
     assert o.y == pytest.approx(track.s[1] + 0.5 * track.s[3])
     assert o.radius == pytest.approx(track.radius + 0.45 + 2.0 * track.sigma)
+    assert track.moving and (o.vx, o.vy) == pytest.approx(tuple(track.s[2:]))
 
 
 def test_gating_birth_lost_time_and_death(rng):
@@ -73,7 +79,8 @@ def test_gating_birth_lost_time_and_death(rng):
     assert len(tr.confirmed()) == 1
     tr.update(10 / 30, [[4.0, 0.0, 0.2]])  # far outside the gate: a new tentative track, the old one coasts
     assert len(tr.tracks) == 2 and len(tr.confirmed()) == 1
-    tr.update(11 / 30, [])  # the tentative one dies after one missed frame
+    tr.update(11 / 30, [])
+    tr.update(15 / 30, [])  # the tentative one dies when unseen for tentative_time
     assert len(tr.tracks) == 1
     t_seen = 9 / 30
     tr.update(t_seen + 0.9, [])

@@ -9,6 +9,9 @@
    three clouds, then band, voxel grid, clusters, circle fits and the Kalman update.
 3. Tracking accuracy: a cylinder crossing at 0.3 m/s in front of the cameras (noise and dropouts
    on), RMS errors after 1 s of tracking, 3 seeds.
+4. The real laser bags (../shared/data/real, mbcbf.perception.real_bags): per-frame time of the
+   node's path (message -> base frame, segmentation, static map, tracker, published obstacles) and
+   the figures against motion capture; skipped when the bags or rosbag are absent.
 Figures are printed, never asserted.
 """
 import time
@@ -134,11 +137,31 @@ def accuracy():
               f"   ({e.frames} frames; targets 5 cm, 5 cm/s)")
 
 
+def real_bags():
+    import os
+
+    try:
+        from .real_bags import BAGS, available, measure
+        names = available()
+    except ImportError as exc:
+        print(f"real laser bags: skipped ({exc})")
+        return
+    if not names:
+        print("real laser bags: skipped (none under ../shared/data/real)")
+        return
+    config = load_config("config/perception.yaml") if os.path.exists("config/perception.yaml") else None
+    print("real laser bags (targets: per frame median <= 2 ms, both lasers <= 3 ms)")
+    for name in names:
+        for line in measure(BAGS[name], config).lines():
+            print("  " + line)
+
+
 def main():
     filter_100()
     tracker_step()
     tracker_step_from_messages()
     accuracy()
+    real_bags()
 
 
 if __name__ == "__main__":

@@ -105,7 +105,9 @@ class Perception:
         objects = to_frame(np.concatenate([d.objects for d in dets]) if dets else np.zeros((0, 3)), pose)
         boxes = np.concatenate([np.column_stack([d.shape, d.boxes]) for d in dets]) if dets else np.zeros((0, 5))
         boxes[:, 1] += pose[2]
-        members = [to_frame_xy(m, pose) for d in dets for m in d.members]
+        parts = [m for d in dets for m in d.members]
+        members = np.split(to_frame_xy(np.concatenate(parts), pose), np.cumsum([len(m) for m in parts])[:-1]) \
+            if parts else []
         dynamic = 1.0 - self.static_map.static_fraction(members, t)
         self.static_map.add(np.concatenate([to_frame_xy(d.returns, pose) for d in dets]) if dets else [], t)
         self.scan_segments = segments_to_frame(np.concatenate([d.segments for d in dets]) if dets else [], pose)

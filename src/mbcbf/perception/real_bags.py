@@ -37,7 +37,10 @@ from ..geometry import yaw_from_quaternion
 from .pipeline import Perception, PerceptionConfig, load_config
 from .scan import scan_from_laser
 
-DATA = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "..", "..", "shared", "data", "real"))
+# ../shared/data/real beside the repository (the real file's location: catkin links src/ into its workspace);
+# MBCBF_REAL_DATA overrides it
+DATA = os.environ.get("MBCBF_REAL_DATA") or os.path.normpath(os.path.join(
+    os.path.dirname(os.path.realpath(__file__)), "..", "..", "..", "..", "shared", "data", "real"))
 
 
 @dataclass(frozen=True)
@@ -95,6 +98,7 @@ class BagFigures:
     disc_limit: float = math.nan  # max_object_radius + robot_buffer + max_margin [m]
     time_median_ms: float = math.nan
     time_p99_ms: float = math.nan
+    cpu_median_ms: float = math.nan  # process CPU time per frame (wall time counts other processes' turns)
     # with a target (datmo)
     car_tracked: float = math.nan  # fraction of frames
     car_pos_rms: float = math.nan  # [m]
@@ -110,7 +114,8 @@ class BagFigures:
                f"  tracks/frame {self.tracks_per_frame:.2f}   moving/frame {self.moving_per_frame:.2f}   "
                f"segments/frame {self.segments_per_frame:.1f}   largest disc {self.largest_disc:.2f} m "
                f"(limit {self.disc_limit:.2f} m)",
-               f"  time/frame median {self.time_median_ms:.2f} ms   p99 {self.time_p99_ms:.2f} ms"]
+               f"  time/frame median {self.time_median_ms:.2f} ms   p99 {self.time_p99_ms:.2f} ms   "
+               f"(CPU time median {self.cpu_median_ms:.2f} ms)"]
         if not math.isnan(self.moving_per_frame_still):
             out.append(f"  still windows: moving tracks/frame {self.moving_per_frame_still:.3f} (target <= 0.2)")
         if not math.isnan(self.car_tracked):
@@ -279,12 +284,12 @@ def measure(spec: BagSpec, config: Optional[PerceptionConfig] = None, rate: floa
     walls = structure_cells(scans, spec, base, target) if target is not None else set()
     wall_since: Dict[int, float] = {}
     wall_longest = 0.0
-    times, n_tracks, n_moving, n_segs, still_moving, still_frames = [], [], [], [], 0, 0
+    times, cpu, n_tracks, n_moving, n_segs, still_moving, still_frames = [], [], [], [], [], 0, 0
     car_pos, car_vel, car_ids, car_frames, fast_since, fast_longest = [], [], set(), 0, {}, 0.0
     for batch in batches:
         t = max(s[0] for s in batch)
         pose = interp_pose(*base, t) if base is not None else np.zeros(3)
-        w0 = time.perf_counter()
+        w0, c0 = time.perf_counter(), time.process_time()
         ss = []
         for _, topic, m in batch:
             las = lasers[topic]
@@ -293,6 +298,7 @@ def measure(spec: BagSpec, config: Optional[PerceptionConfig] = None, rate: floa
         perception.scan_frame(t, ss, pose)
         published = perception.obstacles(t)
         times.append(time.perf_counter() - w0)
+        cpu.append(time.process_time() - c0)
         discs = [o for o in published if hasattr(o, "radius")]
         n_tracks.append(len(discs))
         moving = [o for o in discs if o.vx != 0.0 or o.vy != 0.0]
@@ -338,6 +344,7 @@ def measure(spec: BagSpec, config: Optional[PerceptionConfig] = None, rate: floa
         fig.moving_per_frame_still = still_moving / still_frames
     fig.time_median_ms = 1000 * float(np.median(times))
     fig.time_p99_ms = 1000 * float(np.percentile(times, 99))
+    fig.cpu_median_ms = 1000 * float(np.median(cpu))
     if box is not None:
         fig.car_box = box
         fig.car_tracked = car_frames / len(batches)

@@ -292,6 +292,8 @@ class Tracker:
         if box[0] == 1:
             tr.extents.append((max(box[2], box[3]), min(box[2], box[3])))
             del tr.extents[:-self.config.box_memory]
+            if len(tr.extents) > 10 and len(tr.extents) % 4:
+                return  # the quantiles move slowly: refreshed every 4th detection once there are 10
             longs = sorted(e[0] for e in tr.extents)
             shorts = sorted(e[1] for e in tr.extents if e[1] > self.config.flat_width)
             L = longs[int(0.9 * (len(longs) - 1))]
@@ -305,7 +307,8 @@ class Tracker:
         ``normal_incidence`` of cos) and the track moves so, within ``ego_match``."""
         c = self.config
         shape, yaw, l1, l2 = tr.face
-        if ego_velocity is None or sensor is None or shape != 1 or min(l1, l2) > c.flat_width:
+        if (ego_velocity is None or sensor is None or shape != 1 or min(l1, l2) > c.flat_width
+                or math.hypot(ego_velocity[0], ego_velocity[1]) <= c.ego_match):
             return False
         u = np.array([math.cos(yaw), math.sin(yaw)]) if l1 >= l2 else np.array([-math.sin(yaw), math.cos(yaw)])
         ray = tr.s[:2] - np.asarray(sensor, dtype=float)
@@ -336,7 +339,8 @@ class Tracker:
 
     def _correct(self, tr: Track, zk, R):
         S = tr.P[:2, :2] + R
-        K = tr.P[:, :2] @ np.linalg.inv(S)
+        det = S[0, 0] * S[1, 1] - S[0, 1] * S[1, 0]
+        K = tr.P[:, :2] @ (np.array([[S[1, 1], -S[0, 1]], [-S[1, 0], S[0, 0]]]) / det)  # S^-1 of a 2 x 2
         tr.s = tr.s + K @ (zk[:2] - tr.s[:2])
         IKH = np.eye(4) - K @ H
         tr.P = IKH @ tr.P @ IKH.T + K @ R @ K.T
