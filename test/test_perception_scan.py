@@ -6,8 +6,19 @@ import numpy as np
 import pytest
 
 from mbcbf.perception import Perception, PerceptionConfig, Tracker, TrackerConfig
-from mbcbf.perception.scan import (BOX, ROUND, Scan, ScanConfig, detect_scan, free_space, groups, kasa, lshape,
-                                   scan_from_laser, split)
+from mbcbf.perception.scan import (
+    BOX,
+    ROUND,
+    Scan,
+    ScanConfig,
+    detect_scan,
+    free_space,
+    groups,
+    kasa,
+    lshape,
+    scan_from_laser,
+    split,
+)
 from mbcbf.perception.segment import SegmenterConfig, detect_parts
 from mbcbf.perception.staticmap import StaticMap, StaticMapConfig
 

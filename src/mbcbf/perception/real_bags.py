@@ -14,8 +14,8 @@ Figures (:class:`BagFigures`):
 - datmo (motion capture of the second car, "red"): the car's *visible box* is calibrated from the
   returns themselves: the returns within 0.45 m of the mocap pose, in the car's mocap frame, pooled
   over both datmo bags, binned at 2.5 cm; the bounding box of the bins holding at least 10 % of the
-  fullest one (the car's faces, not the odd return beside it).  Its centre is the truth for position.  Velocity truth: the
-  mocap position differenced over +-0.1 s.  A frame has the car tracked when a published disc lies
+  fullest one (the car's faces, not the odd return beside it).  Its centre is the truth for position.
+  Velocity truth: the mocap position differenced over +-0.1 s.  A frame has the car tracked when a published disc lies
   within 0.3 m of that centre (the nearest is the car's track); position and velocity RMS over those
   frames, against the published centre and velocity (zero for a track published still); ids on the car;
   the longest time a track on static structure (cells that returns farther than 0.5 m from the car hit
@@ -78,7 +78,8 @@ BAGS: Dict[str, BagSpec] = {
         still=((0.0, 7.0),)),  # people enter at about 7-8 s (beams start to change then)
     "obstacle_detector_scans_demo": BagSpec(
         "obstacle_detector_scans_demo", "scans_demo.bag",
-        (Laser("/front_scan", 0.23565, -0.0005, 0.06795, 0.0), Laser("/rear_scan", -0.23832, 0.00542, 0.09888, 3.141592)),
+        (Laser("/front_scan", 0.23565, -0.0005, 0.06795, 0.0),
+         Laser("/rear_scan", -0.23832, 0.00542, 0.09888, 3.141592)),
         # the person passes the front laser at 10-16 s; a second one passes 0.5 m behind the rear laser at
         # 6.5-9 s, and one walks 1-2.5 m behind it at 16.5-23.5 s (the rear laser sees motion again after)
         still=((0.0, 6.0),)),

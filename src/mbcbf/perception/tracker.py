@@ -41,10 +41,11 @@ The published obstacle (:meth:`Tracker.obstacles`): centre and velocity of the t
 
     radius = min(r_track, max_object_radius) + robot_buffer + min(k_sigma sqrt(lambda_max(P_xy)), max_margin)
 
-(never above the configured limit max_object_radius + robot_buffer + max_margin), where r_track is an exponential average (``radius_smoothing``) of the detections' radii, the robot
-buffer stands for half the robot's length (as in the YAML obstacles) and the last term covers the
-position uncertainty (k_sigma standard deviations along the worst axis, capped so that a long-lost
-track cannot grow to contain the robot).  Velocities above ``max_speed`` are clipped to it.
+(never above the configured limit max_object_radius + robot_buffer + max_margin), where r_track is an
+exponential average (``radius_smoothing``) of the detections' radii, the robot buffer stands for half
+the robot's length (as in the YAML obstacles) and the last term covers the position uncertainty
+(k_sigma standard deviations along the worst axis, capped so that a long-lost track cannot grow to
+contain the robot).  Velocities above ``max_speed`` are clipped to it.
 """
 import math
 from dataclasses import dataclass, field
@@ -98,8 +99,8 @@ class TrackerConfig(FromDict):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
                 raise ValueError(f"TrackerConfig.{name} must be a finite number > 0; got {value!r}")
-        for name in ("robot_buffer", "k_sigma", "max_margin", "gate_distance", "moving_speed", "max_jump", "moving_gate",
-                     "tentative_time", "ego_match", "flat_width"):
+        for name in ("robot_buffer", "k_sigma", "max_margin", "gate_distance", "moving_speed", "max_jump",
+                     "moving_gate", "tentative_time", "ego_match", "flat_width"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < math.inf:
                 raise ValueError(f"TrackerConfig.{name} must be a finite number >= 0; got {value!r}")
