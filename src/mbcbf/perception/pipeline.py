@@ -109,7 +109,6 @@ class Perception:
         members = np.split(to_frame_xy(np.concatenate(parts), pose), np.cumsum([len(m) for m in parts])[:-1]) \
             if parts else []
         dynamic = 1.0 - self.static_map.static_fraction(members, t)
-        self.static_map.add(np.concatenate([to_frame_xy(d.returns, pose) for d in dets]) if dets else [], t)
         self.scan_segments = segments_to_frame(np.concatenate([d.segments for d in dets]) if dets else [], pose)
         inverse = inverse_pose(pose)
 
@@ -122,6 +121,18 @@ class Perception:
         self._last_pose = (t, np.asarray(pose, dtype=float))
         sensor = to_frame_xy(scans[0].origin, pose)[0] if scans else None
         self.tracker.update(t, objects, boxes, dynamic, seen_free, ego, sensor)
+        # the map learns from every return but those of moving tracks: a mover (even a slow one, whose body
+        # overlaps its last footprint) never makes its own cells static
+        keep, k0 = [], 0
+        moving = set(self.tracker.moving_detections)
+        for d in dets:
+            mask = np.ones(len(d.returns), dtype=bool)
+            for j, idx in enumerate(d.member_index):
+                if k0 + j in moving:
+                    mask[idx] = False
+            keep.append(d.returns[mask])
+            k0 += len(d.member_index)
+        self.static_map.add(to_frame_xy(np.concatenate(keep), pose) if keep else [], t)
         return objects
 
     @property

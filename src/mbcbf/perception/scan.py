@@ -134,11 +134,12 @@ class ScanDetections:
     origin: np.ndarray
     members: list  # per object, its returns (n, 2)
     returns: np.ndarray  # every valid return (N, 2)
+    member_index: list = None  # per object, the indices of its returns in ``returns``
 
     @classmethod
     def empty(cls, origin=(0.0, 0.0)):
         return cls(np.zeros((0, 3)), np.zeros(0, dtype=int), np.zeros((0, 4)), np.zeros((0, 4)),
-                   np.asarray(origin, dtype=float), [], np.zeros((0, 2)))
+                   np.asarray(origin, dtype=float), [], np.zeros((0, 2)), [])
 
 
 def groups(points: np.ndarray, ranges: np.ndarray, config: ScanConfig, full_circle: bool = False,
@@ -300,13 +301,14 @@ def detect_scan(scan: Scan, config: ScanConfig) -> ScanDetections:
     if not keep.any():
         return ScanDetections.empty(scan.origin)
     pts, rng = scan.points(keep), scan.ranges[keep]
-    objs, segs, pieces, members = [], [], [], []
+    objs, segs, pieces, members, index = [], [], [], [], []
     for g in groups(pts, rng, config, scan.full_circle, scan.increment, np.flatnonzero(keep)):
         p = pts[g]
         c = p.sum(axis=0) / len(p)
         if 2.0 * float(np.sqrt(((p - c) ** 2).sum(axis=1).max())) <= config.max_object_size:
             objs.append(object_of(p, scan.origin, config))
             members.append(p)
+            index.append(g)
         else:
             for sl in split(p, config):
                 if sl.stop - sl.start >= 2:
@@ -315,7 +317,7 @@ def detect_scan(scan: Scan, config: ScanConfig) -> ScanDetections:
     segs = merge(segs, pieces, config)
     o = np.array(objs, dtype=float).reshape(-1, 8)
     return ScanDetections(o[:, :3].copy(), o[:, 3].astype(int), o[:, 4:].copy(),
-                          np.array(segs, dtype=float).reshape(-1, 4), scan.origin.copy(), members, pts)
+                          np.array(segs, dtype=float).reshape(-1, 4), scan.origin.copy(), members, pts, index)
 
 
 def free_space(scans: List[Scan], xy: np.ndarray, margin: float, range_max: float) -> np.ndarray:

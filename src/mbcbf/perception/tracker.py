@@ -155,6 +155,7 @@ class Tracker:
     tracks: List[Track] = field(default_factory=list)
     next_id: int = 0
     t: float = -math.inf  # time of the last frame [s]
+    moving_detections: list = field(default_factory=list)  # the last frame's detections given to moving tracks
 
     def _q(self, dt):
         a2 = self.config.accel_std ** 2
@@ -185,6 +186,7 @@ class Tracker:
         A frame older than the last one is ignored (out-of-order message); NaN rows are dropped.
         """
         t = float(t)
+        self.moving_detections = []
         if not math.isfinite(t) or t < self.t:
             return
         z = np.asarray(detections, dtype=float).reshape(-1, 3)
@@ -223,6 +225,8 @@ class Tracker:
                 tr.misses += 1
                 missed.append(i)
             self._classify(tr, ego_velocity, sensor)
+        index = np.flatnonzero(keep)  # detections as given (rows dropped above are not counted)
+        self.moving_detections = sorted(int(index[k]) for i, k in assigned.items() if self.tracks[i].moving)
         gone = set()
         if seen_free is not None and missed:
             free = seen_free(np.array([self.tracks[i].s[:2] for i in missed]))
