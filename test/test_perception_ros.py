@@ -71,6 +71,8 @@ def test_track_markers_and_nan_fraction():
     markers = rp.track_markers("global", tr, 5 / 30)
     assert [m.ns for m in markers] == ["track_obstacle", "track_uncertainty", "track_velocity", "track_id"]
     assert markers[0].scale.x == pytest.approx(2 * tr.radius(tr.confirmed()[0]))
+    with_walls = rp.track_markers("global", tr, 5 / 30, segments=[[0.0, 1.0, 2.0, 1.0]])
+    assert with_walls[-1].ns == "segments" and [(p.x, p.y) for p in with_walls[-1].points] == [(0.0, 1.0), (2.0, 1.0)]
     assert rp.nan_fraction(np.zeros((0, 3))) == 1.0
     assert rp.nan_fraction(np.array([[np.nan, 0, 0], [1, 1, 1]])) == 0.5
 
