@@ -187,7 +187,7 @@ def test_wall_patch_sliding_with_the_sensor_is_still_but_a_proven_mover_stays_mo
         ego = (0.0, 0.0) if k < 30 else (0.8, 0.0)
         x = 0.8 * t if k < 30 else 0.8 * 3.0 + 0.8 * (t - 3.0)
         sensor = (0.0, 0.0) if k < 30 else (0.8 * (t - 3.0) + 2.4, 0.0)
-        car.update(t, [[x, 1.0, 0.1]], [[BOX, 0.0, 0.4, 0.0, 2]], ego_velocity=ego, sensor=sensor)
+        car.update(t, [[x, 2.0, 0.1]], [[BOX, 0.0, 0.4, 0.0, 2]], ego_velocity=ego, sensor=sensor)
     (c,) = car.confirmed()
     assert c.moving and c.s[2] == pytest.approx(0.8, abs=0.05)
 

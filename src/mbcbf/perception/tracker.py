@@ -82,6 +82,7 @@ class TrackerConfig(FromDict):
     ego_match: float = 0.25  # a flat face moving as the sensor's foot on it moves (within this) is still [m/s]
     flat_width: float = 0.1  # a box detection at most this deep is a flat face [m]
     normal_incidence: float = 0.25  # ... seen at normal incidence when |cos(ray, face)| is below this
+    induced_min_range: float = 1.5  # ... and farther than this (a near wall returns at any incidence: a segment) [m]
     prove_frames: int = 8  # a track moving this many frames in a row unexplained by the sensor's motion
                            # is a proven mover: the sensor-motion test no longer stills it
     moving_speed: float = 0.15  # a track faster than this (and not on static structure) is moving [m/s]
@@ -100,6 +101,7 @@ class TrackerConfig(FromDict):
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
                 raise ValueError(f"TrackerConfig.{name} must be a finite number > 0; got {value!r}")
         for name in ("robot_buffer", "k_sigma", "max_margin", "gate_distance", "moving_speed", "max_jump",
+                     "induced_min_range",
                      "moving_gate", "tentative_time", "ego_match", "flat_width"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < math.inf:
@@ -309,7 +311,8 @@ class Tracker:
         """A flat face whose motion is the sensor's own along it: the foot of the laser's view on a long
         wall (the only part a dark or shiny wall returns: near normal incidence) slides with the sensor
         at (v_e . u) u, u the face's direction.  True when the face is seen at normal incidence (within
-        ``normal_incidence`` of cos) and the track moves so, within ``ego_match``."""
+        ``normal_incidence`` of cos), farther than ``induced_min_range`` (a near wall returns at every
+        incidence, so it is a long segment, not a patch), and the track moves so, within ``ego_match``."""
         c = self.config
         shape, yaw, l1, l2 = tr.face
         if (ego_velocity is None or sensor is None or shape != 1 or min(l1, l2) > c.flat_width
@@ -318,7 +321,7 @@ class Tracker:
         u = np.array([math.cos(yaw), math.sin(yaw)]) if l1 >= l2 else np.array([-math.sin(yaw), math.cos(yaw)])
         ray = tr.s[:2] - np.asarray(sensor, dtype=float)
         dist = float(np.hypot(*ray))
-        if dist < 1e-6 or abs(float(ray @ u)) / dist > c.normal_incidence:
+        if dist < c.induced_min_range or abs(float(ray @ u)) / dist > c.normal_incidence:
             return False
         along = float(np.dot(ego_velocity, u))
         return abs(along) > c.ego_match and float(np.hypot(*(tr.s[2:] - along * u))) <= c.ego_match
