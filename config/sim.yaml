@@ -50,3 +50,14 @@ blocked:
   yaw_rate_max: 0.1       # ... and the robot does not turn: its odometry yaw rate < this [rad/s] (nor moves)
   window: 0.2             # speed and yaw rate of step k from the poses over [t_k, t_k + window] (odometry noise) [s]
   exclude_labels: [1]     # steps whose driver label is one of these never count (k_b1 = stop near: stopping is meant)
+
+# Driver metrics (mbcbf.sim.driver_metrics; `mbcbf eval` writes driver.md, driver.csv, paired.md and driver.png).
+driver_metrics:
+  lookahead: 1.0          # lateral/heading deviation: the driver's next this many seconds of u_des, integrated
+                          # open loop from the robot's pose, against where the robot got to [s]
+  stride: 0.1             # one such window starts every this many seconds [s]
+  w_turn: 0.1             # "turns against the driver": both |w_des| and |w| at least this, opposite signs [rad/s]
+  min_path: 0.5           # path ratio only when the driver's own path is at least this long [m]
+  n_boot: 2000            # bootstrap resamples of the episodes for each interval
+  confidence: 0.95        # the intervals' confidence level
+  seed: 0                 # seeds the bootstrap (each cell's generator also hashes its family, selector, metric)

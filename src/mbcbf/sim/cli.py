@@ -77,12 +77,13 @@ def _learned_ready(config_path, options=None) -> bool:
 
 
 def cmd_eval(args) -> int:
-    from .config import load_sim_yaml
+    from .config import load_driver_metrics, load_sim_yaml
     from .evaluation import markdown_table, run_eval, summarise, write_tables
     from .selectors import LEARNED
 
     register_learned()
     sim, drv, _, ev = load_sim_yaml(args.sim_config)
+    dmc = load_driver_metrics(args.sim_config)
     if args.selectors:
         selectors = _selector_list(args.selectors)
     else:
@@ -98,8 +99,9 @@ def cmd_eval(args) -> int:
         families = family_names(args.families)
     rows = run_eval(n, selectors, seed=seed, duration=args.duration if args.duration is not None else ev.duration,
                     filter_config=_filter_config(args.config), sim=sim, driver_params=drv,
-                    progress=not args.no_progress, selector_options=_learned_options(args), families=families)
-    paths = write_tables(rows, args.out)
+                    progress=not args.no_progress, selector_options=_learned_options(args), families=families,
+                    metrics_config=dmc)
+    paths = write_tables(rows, args.out, dmc)
     sys.stdout.write(markdown_table(summarise(rows)))
     print(f"wrote {', '.join(paths.values())}")
     return 0
@@ -124,8 +126,8 @@ def register(subparsers) -> None:
     p.set_defaults(func=cmd_sim)
     p = subparsers.add_parser("eval", parents=[common], help="compare selectors on seeded scenarios",
                               description="Run N seeded random scenarios (or N per named family) for each selector; "
-                                          "write summary.md, summary.csv, episodes.csv, reach.png (random) and "
-                                          "families.png.")
+                                          "write summary.md, summary.csv, episodes.csv, reach.png (random), "
+                                          "families.png and the driver metrics driver.md, driver.csv, driver.png.")
     p.add_argument("--n", type=int, default=None,
                    help="number of random scenarios, or of scenarios per family (default: config/sim.yaml)")
     p.add_argument("--families", default=None,

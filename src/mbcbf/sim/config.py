@@ -125,7 +125,33 @@ class EvalConfig(FromDict):
         _check_number("EvalConfig", "duration", self.duration, strict=True)
 
 
-SECTIONS = ("sim", "driver", "labels", "eval", "blocked")
+@dataclass(frozen=True)
+class DriverMetricsConfig(FromDict):
+    """The driver metrics and their intervals (see ``mbcbf.sim.driver_metrics``)."""
+
+    lookahead: float = 1.0
+    stride: float = 0.1
+    w_turn: float = 0.1
+    min_path: float = 0.5
+    n_boot: int = 2000
+    confidence: float = 0.95
+    seed: int = 0
+
+    def __post_init__(self):
+        for name in ("lookahead", "stride"):
+            _check_number("DriverMetricsConfig", name, getattr(self, name), strict=True)
+        for name in ("w_turn", "min_path"):
+            _check_number("DriverMetricsConfig", name, getattr(self, name))
+        if isinstance(self.n_boot, bool) or not isinstance(self.n_boot, int) or self.n_boot < 1:
+            raise ValueError(f"DriverMetricsConfig.n_boot must be an integer >= 1; got {self.n_boot!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int):
+            raise ValueError(f"DriverMetricsConfig.seed must be an integer; got {self.seed!r}")
+        _check_number("DriverMetricsConfig", "confidence", self.confidence, strict=True)
+        if self.confidence >= 1.0:
+            raise ValueError(f"DriverMetricsConfig.confidence must be < 1; got {self.confidence!r}")
+
+
+SECTIONS = ("sim", "driver", "labels", "eval", "blocked", "driver_metrics")
 
 
 def _read(path):
@@ -140,6 +166,11 @@ def _read(path):
 def load_blocked(path=SIM_YAML) -> BlockedConfig:
     """The ``blocked`` section of ``config/sim.yaml`` (the blocked-driver metric)."""
     return BlockedConfig.from_dict(_read(path).get("blocked"))
+
+
+def load_driver_metrics(path=SIM_YAML) -> DriverMetricsConfig:
+    """The ``driver_metrics`` section of ``config/sim.yaml`` (what the driver feels, and its intervals)."""
+    return DriverMetricsConfig.from_dict(_read(path).get("driver_metrics"))
 
 
 def load_sim_yaml(path=SIM_YAML) -> Tuple[SimConfig, DriverParams, LabelConfig, EvalConfig]:

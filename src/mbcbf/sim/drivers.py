@@ -153,6 +153,11 @@ class ScriptedDriver:
             return point, False
         return goal, True
 
+    def stop_point(self, scenario: Scenario, t: float = 0.0) -> Optional[np.ndarray]:
+        """Where the stop-near intention means to stop at time t, shape (2,); None without obstacles."""
+        obstacles = scenario.obstacles_at(t)
+        return self._stop_point(scenario, obstacles) if obstacles else None
+
     def _stop_point(self, sc: Scenario, obstacles) -> np.ndarray:
         """In front of the obstacle nearest the start, ``margin`` from its edge on the start's side."""
         start = np.array(sc.start[:2])

@@ -15,7 +15,9 @@ from typing import Any, Dict, Iterable, List, Optional, Sequence
 import numpy as np
 
 from .. import BackupFilter, FilterConfig
-from .config import DriverParams, SimConfig
+from .config import DriverMetricsConfig, DriverParams, SimConfig
+from .driver_metrics import METRIC_KEYS as DRIVER_METRIC_KEYS
+from .drivers import make_driver
 from .episode import run_episode
 from .scenarios import random_scenario
 from .selectors import selector_name
@@ -24,12 +26,17 @@ COLUMNS = ("family", "selector", "episodes", "reach_rate", "time_to_goal", "min_
            "switches", "blocked_share", "blocked_longest")
 
 
+DRIVER_COLUMNS = DRIVER_METRIC_KEYS + ("request_accuracy",)
+
+
 def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
              filter_config: Optional[FilterConfig] = None, sim: Optional[SimConfig] = None,
              driver_params: Optional[DriverParams] = None, progress: bool = True,
              selector_options: Optional[Dict[str, Any]] = None,
-             families: Optional[Sequence[str]] = None) -> List[Dict[str, Any]]:
-    """Per-episode metrics rows (Episode.metrics() plus ``kind``, ``family`` and ``index``).
+             families: Optional[Sequence[str]] = None,
+             metrics_config: Optional[DriverMetricsConfig] = None) -> List[Dict[str, Any]]:
+    """Per-episode metrics rows (Episode.metrics(), the driver metrics of ``mbcbf.sim.driver_metrics``
+    and ``request_accuracy``, plus ``kind``, ``family`` and ``index``).
 
     n random scenarios x selectors, or with ``families`` n scenarios of each family x selectors.
     """
@@ -53,11 +60,26 @@ def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
                          selector_options=selector_options if spec == "learned" else None)
         row = ep.metrics()
         row.update(index=i, kind=sc.name, family=family)
+        row.update(_driver_row(ep, sc, driver_params, metrics_config))
         rows.append(row)
         bar.set_postfix_str(f"{sc.name} {selector_name(spec)}", refresh=False)
         bar.update(1)
     bar.close()
     return rows
+
+
+def _driver_row(ep, scenario, driver_params, config) -> Dict[str, Any]:
+    """The driver metrics of one episode, and ``request_accuracy``: the share of steps on which the
+    selector requested the driver's own label (None when the driver has no label)."""
+    from .driver_metrics import driver_stop_point, episode_driver_metrics
+
+    stop = None
+    if scenario.driver is not None:
+        stop = driver_stop_point(ep, make_driver(scenario.driver, driver_params))
+    row = episode_driver_metrics(ep, stop, config)
+    has_label = len(ep.label) and np.all(ep.label >= 0)
+    row["request_accuracy"] = float(np.mean(ep.requested == ep.label)) if has_label else None
+    return row
 
 
 def _progress(total: int, enabled: bool):
@@ -103,8 +125,10 @@ def markdown_table(summary: Sequence[Dict[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_tables(rows: Sequence[Dict[str, Any]], out_dir) -> Dict[str, str]:
-    """summary.md, summary.csv, episodes.csv, reach.png and families.png under out_dir; returns their paths."""
+def write_tables(rows: Sequence[Dict[str, Any]], out_dir,
+                 metrics_config: Optional[DriverMetricsConfig] = None) -> Dict[str, str]:
+    """summary.md, summary.csv, episodes.csv, reach.png, families.png and the driver tables
+    (``write_driver_tables``) under out_dir; returns their paths."""
     from .plots import plot_families, plot_reach, save
 
     out = Path(out_dir)
@@ -120,14 +144,42 @@ def write_tables(rows: Sequence[Dict[str, Any]], out_dir) -> Dict[str, str]:
     ep_cols = ("family", "index", "kind", "selector", "seed", "reached_goal", "time_to_goal", "min_h",
                "mean_intervention", "fallbacks", "switches", "steps", "label_agreement", "mean_solve_ms",
                "blocked_share", "blocked_longest")
-    _write_csv(paths["episodes"], rows, ep_cols)
+    _write_csv(paths["episodes"], rows, ep_cols + DRIVER_COLUMNS)
     if fams == ["random"]:
         save(plot_reach(summary), paths["reach"])
     else:
         del paths["reach"]
     paths["families"] = out / "families.png"
     save(plot_families(summary), paths["families"])
+    paths.update(write_driver_tables(rows, out, metrics_config))
     return {k: str(v) for k, v in paths.items()}
+
+
+PAIRS = (("learned", "least-intervention"), ("oracle", "least-intervention"))  # paired comparisons, when both ran
+
+
+def write_driver_tables(rows: Sequence[Dict[str, Any]], out_dir,
+                        config: Optional[DriverMetricsConfig] = None) -> Dict[str, Path]:
+    """driver.md (per family and selector: each driver metric's mean and bootstrap interval, then the paired
+    differences of PAIRS), driver.csv and driver.png under out_dir; returns their paths."""
+    from .driver_metrics import driver_markdown, paired_differences, paired_markdown, summarise_driver
+    from .plots import plot_driver_metrics, save
+
+    out = Path(out_dir)
+    dsum = summarise_driver(rows, config)
+    sels = {r["selector"] for r in rows}
+    text = "# What the driver feels: mean [95 % bootstrap interval] over episodes (lower is better)\n\n"
+    text += driver_markdown(dsum)
+    for a, b in PAIRS:
+        if a in sels and b in sels:
+            text += f"\n## Paired: {a} - {b}, per family\n\n" + paired_markdown(paired_differences(rows, a, b, config))
+    paths = {"driver": out / "driver.md", "driver_csv": out / "driver.csv", "driver_plot": out / "driver.png"}
+    paths["driver"].write_text(text)
+    cols = ("family", "selector", "episodes") + tuple(f"{k}{s}" for k in DRIVER_METRIC_KEYS
+                                                      for s in ("", "_lo", "_hi", "_n"))
+    _write_csv(paths["driver_csv"], dsum, cols)
+    save(plot_driver_metrics(dsum), paths["driver_plot"])
+    return paths
 
 
 def _write_csv(path: Path, rows: Sequence[Dict[str, Any]], columns: Sequence[str]) -> None:

@@ -114,7 +114,14 @@ FAMILIES: Dict[str, Maker] = {
     "stop-near": _kind("approach-and-stop", "stop-near"),
     "back-away": _kind("reverse-away", "back-away"),
 }
-MOVING_FAMILIES = tuple(f for f in FAMILIES if f != "stop-near")  # families whose driver means to move
+
+# ---- issue 22: families where the choice of backup changes what the driver gets (mbcbf.sim.choice_families)
+from .choice_families import CHOICE_FAMILIES, STOP_FAMILIES  # noqa: E402
+
+FAMILIES.update(CHOICE_FAMILIES)
+# ---- end of issue 22's block
+
+MOVING_FAMILIES = tuple(f for f in FAMILIES if f not in ("stop-near",) + STOP_FAMILIES)  # the driver means to move
 
 
 def family_names(spec: str = "all") -> List[str]:

@@ -295,3 +295,35 @@ def plot_families(summary: Sequence[Dict], title: str = "goal reach and blocked 
     for ax in axes:
         ax.grid(True, axis="y", alpha=0.3)
     return fig
+
+
+def plot_driver_metrics(summary: Sequence[Dict], title: str = "what the driver feels (mean, 95 % bootstrap interval)"):
+    """One panel per driver metric (``mbcbf.sim.driver_metrics.METRICS``): families on x, selectors side by
+    side, each bar with its bootstrap interval (``summarise_driver`` rows)."""
+    from .driver_metrics import METRICS
+
+    fams = list(dict.fromkeys(r["family"] for r in summary))
+    sels = list(dict.fromkeys(r["selector"] for r in summary))
+    cell = {(r["family"], r["selector"]): r for r in summary}
+    cols = 3
+    rows = int(math.ceil(len(METRICS) / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(max(11.0, 0.5 * len(fams) * len(sels) + 4.0), 3.0 * rows),
+                             constrained_layout=True, squeeze=False)
+    width = 0.8 / max(len(sels), 1)
+    x = np.arange(len(fams))
+    for ax, (key, name, unit, _) in zip(axes.flat, METRICS):
+        for k, sel in enumerate(sels):
+            mean, lo, hi = (np.array([cell[(f, sel)][key + s] if (f, sel) in cell else np.nan for f in fams],
+                                     dtype=float) for s in ("", "_lo", "_hi"))
+            err = np.vstack([np.clip(mean - lo, 0, None), np.clip(hi - mean, 0, None)])
+            ax.bar(x - 0.4 + width * (k + 0.5), mean, width, yerr=np.nan_to_num(err), capsize=2,
+                   color=_selector_color(sel, k), label=sel, error_kw={"lw": 0.8})
+        ax.set_title(f"{name} [{unit}]", fontsize=9)
+        ax.set_xticks(x)
+        ax.set_xticklabels(fams, rotation=30, ha="right", fontsize=7)
+        ax.grid(True, axis="y", alpha=0.3)
+    for ax in list(axes.flat)[len(METRICS):]:
+        ax.axis("off")
+    axes.flat[0].legend(fontsize=7, ncol=min(len(sels), 3))
+    fig.suptitle(title)
+    return fig
