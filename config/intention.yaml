@@ -87,3 +87,12 @@ families:
                           # family's plan episodes hold most of its windows)
   seed: 50000             # episode i of a family uses seed + i (never a training seed)
   duration: 15.0          # cap on a random-scenario episode [s]
+
+# The late-label check of a recorded data set (`mbcbf intent dataset --source bags` reports it;
+# mbcbf.intention.training.dataset.late_labels): a press that comes well after the motion it labels began.
+label_check:
+  v_move: 0.15            # the driver's |v_des| at or above this is "forward" or "reverse", below it "still" [m/s]
+  smooth: 0.3             # v_des is averaged over this long (centred) before it is classed [s]
+  max_lag: 1.0            # a press more than this long after its motion began is flagged as late [s]
+  motion: [forward, still, reverse]   # the motion each backup's label means: k_b0 drive on, k_b1 stop near,
+                                      # k_b2 back away

@@ -203,6 +203,28 @@ class FamiliesConfig(_Section):
         _positive("FamiliesConfig", "duration", self.duration)
 
 
+MOTIONS = ("forward", "still", "reverse")
+
+
+@dataclass(frozen=True)
+class LabelCheckConfig(_Section):
+    """The late-label check of a labelled data set (mbcbf.intention.training.dataset.late_labels)."""
+
+    v_move: float = 0.15  # the driver's |v_des| at or above this is "forward" / "reverse", below it "still" [m/s]
+    smooth: float = 0.3  # v_des is averaged over this long (centred) before it is classed [s]
+    max_lag: float = 1.0  # a press more than this long after the motion it labels began is "late" [s]
+    motion: Tuple[str, ...] = ("forward", "still", "reverse")  # the motion each backup's label means (k_b0, k_b1, k_b2)
+
+    def __post_init__(self):
+        _positive("LabelCheckConfig", "v_move", self.v_move)
+        _positive("LabelCheckConfig", "smooth", self.smooth, allow_zero=True)
+        _positive("LabelCheckConfig", "max_lag", self.max_lag)
+        motion = tuple(self.motion)
+        if not motion or any(m not in MOTIONS for m in motion):
+            raise ValueError(f"LabelCheckConfig.motion must list one of {MOTIONS} per backup; got {self.motion!r}")
+        object.__setattr__(self, "motion", motion)
+
+
 @dataclass(frozen=True)
 class IntentConfig:
     """All sections together, as in ``config/intention.yaml``."""
@@ -214,6 +236,7 @@ class IntentConfig:
     predictor: PredictorConfig = PredictorConfig()
     simdata: SimDataConfig = SimDataConfig()
     families: FamiliesConfig = FamiliesConfig()
+    label_check: LabelCheckConfig = LabelCheckConfig()
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "IntentConfig":
@@ -223,7 +246,7 @@ class IntentConfig:
             raise ValueError(f"unknown intention config sections {unknown}; known: {sorted(sections)}")
         kinds = {"features": FeatureConfig, "dataset": DatasetConfig, "model": ModelConfig,
                  "training": TrainConfig, "predictor": PredictorConfig, "simdata": SimDataConfig,
-                 "families": FamiliesConfig}
+                 "families": FamiliesConfig, "label_check": LabelCheckConfig}
         return cls(**{name: kinds[name].from_dict(data[name] or {}) for name in data})
 
     @classmethod

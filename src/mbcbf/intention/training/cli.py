@@ -64,6 +64,13 @@ def cmd_dataset(args) -> int:
     ws.info["command"] = _command()
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     ws.save(args.out)
+    late = ws.info.get("late_labels") or []
+    for flag in late:
+        print(f"late label: {flag}", file=sys.stderr)
+    if late:
+        print(f"mbcbf intent dataset: {len(late)} label press(es) came more than {cfg.label_check.max_lag:g} s after "
+              "the motion they label began (config/intention.yaml, label_check): check the bag, or relabel",
+              file=sys.stderr)
     counts = np.bincount(ws.y, minlength=cfg.model.n_backups).tolist()
     print(f"{len(ws)} windows from {len(ws.episodes)} episodes (labels per backup {counts}) "
           f"in {time.perf_counter() - t0:.1f} s -> {args.out}")

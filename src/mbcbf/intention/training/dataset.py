@@ -19,8 +19,8 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from ...obstacles import Obstacle
-from ..config import DatasetConfig, FeatureConfig
-from ..features import N_FEATURES, features
+from ..config import DatasetConfig, FeatureConfig, LabelCheckConfig
+from ..features import FEATURE_NAMES, N_FEATURES, features
 from ..model import DEAD_STD
 
 NO_LABEL = -1
@@ -209,3 +209,67 @@ def labels_from_presses(t: np.ndarray, press_t: Sequence[float], press_backup: S
     if initial is not None:
         out[k < 0] = initial
     return out.astype(np.int64)
+
+
+V_DES = FEATURE_NAMES.index("v_des")
+MOTION_CODE = {"forward": 1, "still": 0, "reverse": -1}
+
+
+@dataclass(frozen=True)
+class LateLabel:
+    """A label change that came ``lag`` seconds after the motion it labels began (``late_labels``)."""
+
+    episode: str
+    t_press: float  # when the label changed [s, episode time]
+    t_motion: float  # when the driver's motion of the new label began [s]
+    label: int  # the new label
+    previous: int  # the label before (-1: none yet)
+
+    @property
+    def lag(self) -> float:
+        return self.t_press - self.t_motion
+
+    def __str__(self) -> str:
+        return (f"{self.episode}: label {self.previous} -> {self.label} at t = {self.t_press:.2f} s, "
+                f"{self.lag:.2f} s after the motion began (t = {self.t_motion:.2f} s)")
+
+
+def motion_class(v_des: np.ndarray, rate: float, config: LabelCheckConfig = LabelCheckConfig()) -> np.ndarray:
+    """(n,) int: +1 forward, 0 still, -1 reverse, from the driver's v_des (n,) on a grid of ``rate`` Hz,
+    averaged over ``config.smooth`` seconds (centred, shrinking at the ends) and classed by ``config.v_move``."""
+    v = np.asarray(v_des, dtype=float)
+    half = int(round(config.smooth * rate / 2))
+    if half > 0 and len(v):
+        c = np.concatenate([[0.0], np.cumsum(v)])
+        i = np.arange(len(v))
+        lo, hi = np.maximum(i - half, 0), np.minimum(i + half + 1, len(v))
+        v = (c[hi] - c[lo]) / (hi - lo)
+    return np.where(v >= config.v_move, 1, np.where(v <= -config.v_move, -1, 0)).astype(int)
+
+
+def late_labels(ep: Episode, config: LabelCheckConfig = LabelCheckConfig()) -> List[LateLabel]:
+    """Label changes pressed late: the label changes well after the motion did.
+
+    At each step k where the label changes to b (>= 0), walk back from k over the steps whose
+    motion class (``motion_class`` of the episode's v_des feature) is already the one b means
+    (``config.motion[b]``); the first of them is when that motion began.  A change whose motion
+    began more than ``config.max_lag`` before it is returned.  A press made before its motion (a
+    driver who presses, then stops or reverses) is never late; neither is a change whose motion
+    class at the press is not b's (nothing to compare with).
+    """
+    if len(ep.t) < 2:
+        return []
+    rate = 1.0 / float(np.median(np.diff(ep.t)))
+    cls = motion_class(ep.gamma[:, V_DES], rate, config)
+    want = [MOTION_CODE[m] for m in config.motion]
+    out = []
+    for k in np.flatnonzero(np.diff(ep.label) != 0) + 1:
+        b = int(ep.label[k])
+        if b < 0 or b >= len(want) or cls[k] != want[b]:
+            continue
+        j = k
+        while j > 0 and cls[j - 1] == want[b]:
+            j -= 1
+        if ep.t[k] - ep.t[j] > config.max_lag + 1e-9:
+            out.append(LateLabel(ep.name, float(ep.t[k]), float(ep.t[j]), b, int(ep.label[k - 1])))
+    return out

@@ -8,7 +8,7 @@ import numpy as np
 from ..config import DEFAULT_CONFIG, FeatureConfig, IntentConfig, load_config  # noqa: F401 (re-exported)
 from ..features import FEATURE_NAMES
 from ..model import IntentModel, file_hash, summary  # noqa: F401 (re-exported)
-from .dataset import Episode, WindowSet, make_windows, split_by_episode
+from .dataset import Episode, WindowSet, late_labels, make_windows, split_by_episode
 from .families import HELD_OUT, TRAIN_FAMILY, family_names, family_of
 from .train import History, confusion_matrix, evaluate_model, predictions, train
 
@@ -94,7 +94,9 @@ def bag_windows(paths: Sequence[str], cfg: IntentConfig, topics=None) -> WindowS
 
     eps: List[Episode] = episodes_from_bags(paths, topics=topics or BagTopics(), dataset=cfg.dataset, feat=cfg.features)
     ws = make_windows(eps, cfg.dataset)
-    ws.info = {"source": "bags", "bags": [os.path.basename(p) for p in paths], **_made_with(cfg)}
+    late = [str(flag) for ep in eps for flag in late_labels(ep, cfg.label_check)]
+    ws.info = {"source": "bags", "bags": [os.path.basename(p) for p in paths], **_made_with(cfg),
+               "late_labels": late}
     return ws
 
 
