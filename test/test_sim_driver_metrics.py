@@ -150,9 +150,12 @@ def test_choice_families_registered_seeded_and_stop_goal_is_the_drivers_stop_poi
             np.testing.assert_allclose(drv.stop_point(sc), sc.goal, atol=1e-12)
             o = sc.obstacles[0]
             assert math.hypot(sc.goal[0] - o.x, sc.goal[1] - o.y) == pytest.approx(o.radius + sc.driver["margin"])
-    for sc in family_scenarios("back-away-close", 6):
-        assert sc.driver["intention"] == "back-away" and sc.goal[0] < 0
-        assert sc.obstacles[0].x - sc.obstacles[0].radius <= 0.3 + 1e-9  # the cone is close ahead
+    for sc in family_scenarios("back-away-fast", 6):
+        assert sc.driver["intention"] == "back-away" and sc.goal[0] < 0 and sc.driver["speed"] == 1.0
+        assert sc.obstacles[0].x - sc.obstacles[0].radius <= 0.4 + 1e-9  # the cone is close ahead
+    for sc in family_scenarios("stop-then-pass", 6):
+        drv = make_driver(sc.driver)
+        assert drv.label(0.0) == 1 and drv.label(sc.driver["at"] + 0.01) == 0
 
 
 def test_driver_stop_point_only_for_a_stop_near_driver():
@@ -168,3 +171,17 @@ def test_driver_stop_point_only_for_a_stop_near_driver():
     o = Obstacle(3.0, 0.0, radius=0.5)
     np.testing.assert_allclose(other.stop_point(type(sc)(start=(0, 0, 0), obstacles=[o], goal=(1, 0))),
                                [3.0 - 0.5 - other.params.margin, 0.0])
+
+
+def test_eval_writes_the_driver_tables(tmp_path):
+    """A short closed-loop eval: every row carries the driver metrics; driver.md, driver.csv, driver.png."""
+    from mbcbf.sim.evaluation import run_eval, write_tables
+
+    rows = run_eval(1, ["least-intervention", "oracle"], families=["stop-fast"], duration=4.0, progress=False)
+    assert all(set(METRIC_KEYS) <= set(r) for r in rows)
+    oracle = [r for r in rows if r["selector"] == "oracle"][0]
+    assert oracle["request_accuracy"] == 1.0 and oracle["stop_error"] is not None
+    paths = write_tables(rows, tmp_path)
+    text = (tmp_path / "driver.md").read_text()
+    assert "Paired: oracle - least-intervention" in text and "| stop-fast | oracle | 1 |" in text
+    assert (tmp_path / "driver.png").stat().st_size > 0 and paths["driver_csv"].endswith("driver.csv")

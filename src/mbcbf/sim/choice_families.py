@@ -6,18 +6,26 @@ so a selector that asks for the driver's backup should serve it better than leas
 picks the smallest |u - u_des| of the moment:
 
 =================  ====================================================================================
-family             what the driver does, and what the wrong backup does
+family             what the driver does, and what the wrong backup does (n = 4, seed 0, `mbcbf eval`)
 =================  ====================================================================================
 stop-fast          drives at 1 m/s straight at a cone and brakes late (k_stop 2.0) to stop ``margin``
-                   in front of it (label k_b1).  The goal is that stop point (tolerance 0.15 m), so
-                   reaching it means stopping where the driver wanted; turn-away (k_b0) steers the robot
-                   off its line to keep a way round open
+                   (0.3-0.5 m) in front of it (label k_b1).  The goal is that stop point (tolerance
+                   0.15 m), so reaching it means stopping where the driver wanted.  Turn-away (k_b0)
+                   swerves the robot off its line to keep a way round open: k_b0 alone reaches 0 %
+                   (k_b1, k_b2: 100 %)
 stop-angled        the same at 0.8 m/s with the cone 0.3-0.7 m off the start's heading line, so the
-                   driver turns into its stop point as it brakes; k_b0 turns it away from the cone
-back-away-close    reverses (label k_b2) from a cone 0.1-0.3 m ahead to a goal behind and to the side;
-                   turn-away (k_b0) and straight-away (k_b1) fight the reverse turn toward the goal
-back-away-fast     reverses at 1 m/s from a cone 0.2-0.4 m ahead to a goal 2.5-3.5 m straight behind
+                   driver turns into its stop point as it brakes; k_b0 alone reaches 25 %
+stop-then-pass     stops in front of a cone (k_b1) 2.5-3.5 m ahead, then after 4-5 s passes it left or
+                   right to a goal behind it (k_b0): the right backup changes mid-run.  k_b0 alone
+                   reaches 50 %, k_b1 0 %, k_b2 25 % (blocked 37-69 % of the run)
+back-away-fast     reverses at 1 m/s (label k_b2) from a cone 0.2-0.4 m ahead to a goal 2.5-3.5 m
+                   behind; k_b0 intervenes (integrated 0.43 s vs 0), the others do not: a weak case
 =================  ====================================================================================
+
+Tried and dropped because no backup changed anything there (every selector and single backup gave the
+same run): reversing from a cone 0.1-0.3 m ahead to a goal behind and to the side, and the same with the
+goal on the cone's side so that the front swings toward it.  In this plant (a unicycle without
+acceleration limits) stopping and reversing away are free, so no backup's set pulls a reversing driver.
 
 The stop families end after ``STOP_DURATION`` s at most (a stopped driver has nothing left to do).
 """
@@ -53,16 +61,6 @@ def stop_angled(rng, duration):
     return _stop_scenario(rng, duration, "stop-angled", 0.8, 1.5, (0.3, 0.7))
 
 
-def back_away_close(rng, duration):
-    u = rng.uniform
-    r, gap = u(0.5, 0.8), u(0.1, 0.3)
-    side = 1.0 if rng.random() < 0.5 else -1.0
-    cone = Obstacle(r + gap, u(-0.15, 0.15), radius=r)
-    goal = (-u(1.5, 2.5), side * u(1.5, 2.5))
-    return Scenario(start=(0.0, 0.0, u(-0.1, 0.1)), obstacles=[cone], goal=goal, duration=duration,
-                    name="back-away-close", driver={"intention": "back-away", "speed": 0.8})
-
-
 def back_away_fast(rng, duration):
     u = rng.uniform
     r, gap = u(0.5, 0.8), u(0.2, 0.4)
@@ -72,11 +70,22 @@ def back_away_fast(rng, duration):
                     name="back-away-fast", driver={"intention": "back-away", "speed": 1.0})
 
 
+def stop_then_pass(rng, duration):
+    u = rng.uniform
+    d, r = u(2.5, 3.5), u(0.5, 0.8)
+    then = "pass-left" if rng.random() < 0.5 else "pass-right"
+    cone = Obstacle(d, u(-0.1, 0.1), radius=r)
+    goal = (2.0 * d + u(-0.5, 0.5), u(-0.5, 0.5))
+    driver = {"intention": "change-mind", "first": "stop-near", "then": then, "at": float(u(4.0, 5.0))}
+    return Scenario(start=(0.0, 0.0, u(-0.05, 0.05)), obstacles=[cone], goal=goal, duration=duration,
+                    name="stop-then-pass", driver=driver)
+
+
 CHOICE_FAMILIES: Dict[str, Callable[[np.random.Generator, float], Scenario]] = {
     "stop-fast": stop_fast,
     "stop-angled": stop_angled,
-    "back-away-close": back_away_close,
     "back-away-fast": back_away_fast,
+    "stop-then-pass": stop_then_pass,
 }
 STOP_FAMILIES = ("stop-fast", "stop-angled")  # the driver means to stop: its stop is not "blocked"
 
