@@ -8,9 +8,21 @@ import pytest
 from mbcbf import Obstacle
 from mbcbf.sim.choice_families import CHOICE_FAMILIES, STOP_FAMILIES, STOP_TOLERANCE
 from mbcbf.sim.config import DriverMetricsConfig, load_driver_metrics
-from mbcbf.sim.driver_metrics import (METRIC_KEYS, against_share, bootstrap_mean, command_jerk, driver_markdown,
-                                      driver_path, driver_stop_point, episode_driver_metrics, paired_differences,
-                                      paired_markdown, path_length, steering_deviation, summarise_driver)
+from mbcbf.sim.driver_metrics import (
+    METRIC_KEYS,
+    against_share,
+    bootstrap_mean,
+    command_jerk,
+    driver_markdown,
+    driver_path,
+    driver_stop_point,
+    episode_driver_metrics,
+    paired_differences,
+    paired_markdown,
+    path_length,
+    steering_deviation,
+    summarise_driver,
+)
 from mbcbf.sim.drivers import make_driver
 from mbcbf.sim.episode import Episode
 from mbcbf.sim.families import FAMILIES, MOVING_FAMILIES, family_scenarios
