@@ -91,9 +91,10 @@ def test_episode_metrics_by_hand():
     u_des = np.tile([1.0, 0.0], (n, 1))
     ep = _episode(u, u_des, dt)
     m = episode_driver_metrics(ep)
-    assert set(m) == set(METRIC_KEYS)
+    assert set(m) == set(METRIC_KEYS) | {"path_ratio"}
     # the poses stop one step short of the final state here (from_arrays takes the last pose as final)
     assert m["path_ratio"] == pytest.approx(0.5 * (n - 1) * dt / (1.0 * n * dt))
+    assert m["path_error"] == pytest.approx(1.0 - m["path_ratio"])
     assert m["integrated_intervention"] == pytest.approx(0.5 * n * dt)
     assert m["lateral_deviation"] == pytest.approx(0.0, abs=1e-12)
     assert m["heading_deviation"] == pytest.approx(0.0, abs=1e-12)
@@ -102,7 +103,8 @@ def test_episode_metrics_by_hand():
     m = episode_driver_metrics(ep, stop_point=(0.0, 0.0))
     assert m["stop_error"] == pytest.approx(0.5 * (n - 1) * dt)
     # a driver who barely asks to move has no path ratio
-    assert episode_driver_metrics(_episode(u * 0.0, u_des * 0.001, dt))["path_ratio"] is None
+    short = episode_driver_metrics(_episode(u * 0.0, u_des * 0.001, dt))
+    assert short["path_ratio"] is None and short["path_error"] is None
 
 
 def test_bootstrap_matches_the_normal_interval_and_is_seeded():
@@ -197,3 +199,14 @@ def test_eval_writes_the_driver_tables(tmp_path):
     text = (tmp_path / "driver.md").read_text()
     assert "Paired: oracle - least-intervention" in text and "| stop-fast | oracle | 1 |" in text
     assert (tmp_path / "driver.png").stat().st_size > 0 and paths["driver_csv"].endswith("driver.csv")
+    # the episodes.csv reads back to the same driver tables (mbcbf eval --from-episodes)
+    from mbcbf.sim.evaluation import read_episodes, write_driver_tables
+
+    again = read_episodes(paths["episodes"])
+    assert [(r["family"], r["selector"], r["index"]) for r in again] == \
+        [(r["family"], r["selector"], r["index"]) for r in rows]
+    for a, b in zip(again, rows):
+        for key in METRIC_KEYS:
+            assert (a[key] is None) == (b[key] is None) and (a[key] is None or a[key] == pytest.approx(b[key]))
+    write_driver_tables(again, tmp_path / "again")
+    assert (tmp_path / "again" / "driver.md").read_text() == text

@@ -81,9 +81,15 @@ def cmd_eval(args) -> int:
     from .evaluation import markdown_table, run_eval, summarise, write_tables
     from .selectors import LEARNED
 
+    dmc = load_driver_metrics(args.sim_config)
+    if args.from_episodes:
+        from .evaluation import read_episodes, write_driver_tables
+
+        paths = write_driver_tables(read_episodes(args.from_episodes), Path(args.out), dmc)
+        print(f"wrote {', '.join(str(p) for p in paths.values())}")
+        return 0
     register_learned()
     sim, drv, _, ev = load_sim_yaml(args.sim_config)
-    dmc = load_driver_metrics(args.sim_config)
     if args.selectors:
         selectors = _selector_list(args.selectors)
     else:
@@ -137,5 +143,8 @@ def register(subparsers) -> None:
     p.add_argument("--selectors", default=None, help="comma-separated, e.g. 0,1,2,least-intervention,oracle")
     p.add_argument("--duration", type=float, default=None, help="episode length [s]")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--from-episodes", default=None, metavar="CSV",
+                   help="run nothing: write the driver tables (driver.md, driver.csv, driver.png) of an "
+                        "episodes.csv an earlier eval wrote")
     p.add_argument("--out", default="out/eval", help="output folder (default out/eval)")
     p.set_defaults(func=cmd_eval)

@@ -7,11 +7,14 @@ label and final_state; dt = the scenario's control period) and is defined exactl
 key                           definition
 ============================  ====================================================================
 ``time_to_goal``              first time the robot is within the goal's tolerance [s]; None if never
-``path_ratio``                L_robot / L_driver: the robot's path length (the chords between its
-                              poses at every step and the final pose) over the length of the
-                              driver's own path (u_des integrated open loop from the same start:
-                              its length is exactly sum |v_des| dt, whatever the turns); None when
-                              the driver asks for less than ``min_path`` of travel
+``path_error``                |L_robot / L_driver - 1|: L_robot is the robot's path length (the
+                              chords between its poses at every step and the final pose), L_driver
+                              the length of the driver's own path (u_des integrated open loop from
+                              the same start: its length is exactly sum |v_des| dt, whatever the
+                              turns); 0 when the robot went as far as the driver asked, whether it
+                              was held back (ratio < 1) or sent round (> 1).  None when the driver
+                              asks for less than ``min_path`` of travel.  The ratio itself is kept
+                              per episode as ``path_ratio``
 ``integrated_intervention``   sum_k |u_k - u_des,k| dt: the intervention integrated over the run
                               (the norm of the (v, w) difference, as Episode.intervention) [s-weighted]
 ``lateral_deviation``         where the driver steers: from the robot's pose x_k, integrate the
@@ -54,7 +57,7 @@ from .config import DriverMetricsConfig
 # key, display name, unit, which way is better (-1: lower is better)
 METRICS: Tuple[Tuple[str, str, str, int], ...] = (
     ("time_to_goal", "time to goal", "s", -1),
-    ("path_ratio", "path / driver's path", "-", -1),
+    ("path_error", "|path / driver's path - 1|", "-", -1),
     ("integrated_intervention", "integrated intervention", "s", -1),
     ("lateral_deviation", "lateral deviation", "m", -1),
     ("heading_deviation", "heading deviation", "rad", -1),
@@ -136,9 +139,10 @@ def episode_driver_metrics(ep, stop_point=None, config: Optional[DriverMetricsCo
     stop_error = None
     if stop_point is not None:
         stop_error = float(np.hypot(*(np.asarray(ep.final_state[:2]) - np.asarray(stop_point, dtype=float))))
+    ratio = path_length(poses) / l_driver if l_driver >= c.min_path else None
     return {
         "time_to_goal": ep.time_to_goal,
-        "path_ratio": path_length(poses) / l_driver if l_driver >= c.min_path else None,
+        "path_ratio": ratio, "path_error": abs(ratio - 1.0) if ratio is not None else None,
         "integrated_intervention": float(np.sum(ep.intervention)) * dt,
         "lateral_deviation": lat, "heading_deviation": head,
         "jerk": command_jerk(ep.u, dt, ep.v_max, ep.w_max),

@@ -26,7 +26,7 @@ COLUMNS = ("family", "selector", "episodes", "reach_rate", "time_to_goal", "min_
            "switches", "blocked_share", "blocked_longest")
 
 
-DRIVER_COLUMNS = DRIVER_METRIC_KEYS + ("request_accuracy",)
+DRIVER_COLUMNS = DRIVER_METRIC_KEYS + ("path_ratio", "request_accuracy")
 
 
 def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
@@ -166,6 +166,7 @@ def write_driver_tables(rows: Sequence[Dict[str, Any]], out_dir,
     from .plots import plot_driver_metrics, save
 
     out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
     dsum = summarise_driver(rows, config)
     sels = {r["selector"] for r in rows}
     text = "# What the driver feels: mean [95 % bootstrap interval] over episodes (lower is better)\n\n"
@@ -180,6 +181,30 @@ def write_driver_tables(rows: Sequence[Dict[str, Any]], out_dir,
     _write_csv(paths["driver_csv"], dsum, cols)
     save(plot_driver_metrics(dsum), paths["driver_plot"])
     return paths
+
+
+def read_episodes(path) -> List[Dict[str, Any]]:
+    """The rows of an episodes.csv that write_tables wrote (numbers as floats, empty cells as None), to
+    summarise again (``mbcbf eval --from-episodes``).  A row with a ``path_ratio`` but no ``path_error``
+    (written before that metric) gets path_error = |path_ratio - 1|."""
+    rows = []
+    with open(path, newline="") as fh:
+        for raw in csv.DictReader(fh):
+            row: Dict[str, Any] = {}
+            for k, v in raw.items():
+                if k in ("family", "kind", "selector"):
+                    row[k] = v
+                elif v in ("", "None"):
+                    row[k] = None
+                elif v in ("True", "False"):
+                    row[k] = v == "True"
+                else:
+                    row[k] = float(v)
+            row["index"] = int(row["index"])
+            if row.get("path_error") is None and row.get("path_ratio") is not None:
+                row["path_error"] = abs(row["path_ratio"] - 1.0)
+            rows.append(row)
+    return rows
 
 
 def _write_csv(path: Path, rows: Sequence[Dict[str, Any]], columns: Sequence[str]) -> None:
