@@ -198,6 +198,7 @@ def test_eval_writes_the_driver_tables(tmp_path):
     paths = write_tables(rows, tmp_path)
     text = (tmp_path / "driver.md").read_text()
     assert "Paired: oracle - least-intervention" in text and "| stop-fast | oracle | 1 |" in text
+    assert "## What the driver feels" in (tmp_path / "summary.md").read_text()  # in the eval summary too
     assert (tmp_path / "driver.png").stat().st_size > 0 and paths["driver_csv"].endswith("driver.csv")
     # the episodes.csv reads back to the same driver tables (mbcbf eval --from-episodes)
     from mbcbf.sim.evaluation import read_episodes, write_driver_tables

@@ -152,6 +152,8 @@ def write_tables(rows: Sequence[Dict[str, Any]], out_dir,
     paths["families"] = out / "families.png"
     save(plot_families(summary), paths["families"])
     paths.update(write_driver_tables(rows, out, metrics_config))
+    with open(paths["markdown"], "a") as fh:  # the driver metrics belong to the summary too
+        fh.write("\n" + paths["driver"].read_text().replace("# What the driver feels", "## What the driver feels", 1))
     return {k: str(v) for k, v in paths.items()}
 
 
