@@ -45,7 +45,26 @@ def test_learned_goes_forward_when_passing(filt):
     sel = _learned(filt)
     ep = run_episode(sc, selector=sel, seed=3, filt=filt)
     assert ep.min_h >= -1e-3
-    assert np.mean(np.array(sel.requests) == 0) > 0.9
+    model = sel.inner.estimator.model
+    window_steps = int(round(model.window / model.dataset.rate * sc.rate))  # until the buffer is full: the warm-up
+    assert np.mean(np.array(sel.requests[window_steps:]) == 0) > 0.9
+
+
+def test_warmup_requests_least_intervention_until_the_window_is_full(filt):
+    """predictor.warmup: "least-intervention" until the LSTM's window holds H + 1 steps, then kappa;
+    "initial": the initial backup until then."""
+    from mbcbf import LEAST_INTERVENTION
+    from mbcbf.intention import runtime
+
+    assert runtime.LEAST_INTERVENTION == LEAST_INTERVENTION
+    sc = random_scenario(np.random.default_rng(7), duration=4.0, kind="reverse-away")
+    for warmup, first in (("least-intervention", LEAST_INTERVENTION), ("initial", 0)):
+        sel = Requests(make_selector("learned", SelectorContext(filt), predictor={"warmup": warmup, "initial": 0}))
+        run_episode(sc, selector=sel, seed=7, filt=filt)
+        model = sel.inner.estimator.model
+        full = int(round((model.window - 1) / model.dataset.rate * sc.rate))  # the window's last step
+        assert set(sel.requests[:full - 5]) == {first}
+        assert all(isinstance(r, int) for r in sel.requests[full + 5:])
 
 
 def test_missing_model_is_a_clear_error_and_the_fallback_is_explicit(filt, tmp_path):

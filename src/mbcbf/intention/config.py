@@ -138,6 +138,9 @@ class TrainConfig(_Section):
         _positive("TrainConfig", "seed", self.seed, integer=True, allow_zero=True)
 
 
+WARMUPS = ("initial", "least-intervention")  # what the estimator requests until its window is full
+
+
 @dataclass(frozen=True)
 class PredictorConfig(_Section):
     """Run-time switching law kappa(t+1) = argmax R, with optional hysteresis."""
@@ -145,11 +148,14 @@ class PredictorConfig(_Section):
     hysteresis: float = 0.0  # switch only when R_j exceeds R_active by more than this
     hold_steps: int = 1  # ... for this many consecutive feature steps
     initial: int = 0  # kappa(t_0), the backup requested before the buffer is full
+    warmup: str = "initial"  # before the buffer is full request "initial" or "least-intervention"
 
     def __post_init__(self):
         _positive("PredictorConfig", "hysteresis", self.hysteresis, allow_zero=True)
         _positive("PredictorConfig", "hold_steps", self.hold_steps, integer=True)
         _positive("PredictorConfig", "initial", self.initial, integer=True, allow_zero=True)
+        if self.warmup not in WARMUPS:
+            raise ValueError(f"PredictorConfig.warmup must be one of {WARMUPS}; got {self.warmup!r}")
 
 
 DEFAULT_KIND_WEIGHTS = (("pass-left", 1), ("pass-right", 1), ("change-mind", 2), ("approach-and-stop", 10),

@@ -40,6 +40,7 @@ from .predictor import Predictor
 
 Quaternion = namedtuple("Quaternion", "x y z w")
 GRID_TOL = 1e-6  # [s] a step this close before the grid point counts as on it (ROS stamps are cut to 1 ns)
+LEAST_INTERVENTION = "least-intervention"  # mbcbf.supervisor's request name (not imported: the node stays light)
 Request = Union[int, str]  # a backup index (the estimator requests kappa)
 
 
@@ -131,13 +132,15 @@ class IntentionEstimator:
         self.stream = FeatureStream(model.features, model.dataset.rate, cmd_timeout)
         self.predictor = Predictor(model, predictor)
         self.initial = predictor.initial
+        # until the window is full: the initial backup, or least intervention (predictor.warmup)
+        self.warmup_request: Request = LEAST_INTERVENTION if predictor.warmup == LEAST_INTERVENTION else self.initial
         self.reset()
 
     def reset(self) -> None:
         self.stream.reset()
         self.predictor.reset()
         self.gamma: Optional[np.ndarray] = None
-        self.request: Request = self.initial
+        self.request: Request = self.warmup_request
 
     @property
     def rewards(self) -> Optional[np.ndarray]:
@@ -162,5 +165,5 @@ class IntentionEstimator:
         self.gamma = gamma
         kappa = self.predictor.push(gamma)
         # kappa only: a backup that blocks the driver is handled by the supervisor's anti-blocking law
-        self.request = kappa
+        self.request = kappa if self.predictor.rewards is not None else self.warmup_request
         return self.request
