@@ -65,9 +65,10 @@ predictor:
   initial: 0              # kappa(t_0): the backup the filter starts with (and requested until the buffer holds H + 1
                           # steps when warmup is "initial")
   warmup: least-intervention  # until the buffer holds H + 1 steps (1.5 s) request "least-intervention" or the
-                          # "initial" backup. least-intervention: on 8 families x 10 scenarios (issue 22, docs/simulation.md)
-                          # it cut the integrated intervention by 0.03-0.84 s in 7 of them with no driver metric worse
-                          # than "initial" except 1-3 more backup switches per episode in the stop families
+                          # "initial" backup. least-intervention: on 13 families x 10 scenarios (issue 22,
+                          # docs/simulation.md) it cut the integrated intervention by 0.03-0.84 s in 10 of them, no
+                          # driver metric worse than "initial" except 1-3 more backup switches per episode where the
+                          # driver starts with a stop or a reverse
 
 # Synthetic training data: family "base" of mbcbf.intention.training.families (random scenarios with their scripted drivers,
 # and random plans of the scripted pad driver); labels = the driver's intention.
