@@ -62,7 +62,13 @@ training:
 predictor:
   hysteresis: 0.0         # switch from kappa to j only when R_j - R_kappa exceeds this
   hold_steps: 1           # ... on this many consecutive feature steps
-  initial: 0              # kappa(t_0): requested until the buffer holds H + 1 steps
+  initial: 0              # kappa(t_0): the backup the filter starts with (and requested until the buffer holds H + 1
+                          # steps when warmup is "initial")
+  warmup: least-intervention  # until the buffer holds H + 1 steps (1.5 s) request "least-intervention" or the
+                          # "initial" backup. least-intervention: on 13 families x 10 scenarios (issue 22,
+                          # docs/simulation.md) it cut the integrated intervention by 0.03-0.84 s in 10 of them, no
+                          # driver metric worse than "initial" except 1-3 more backup switches per episode where the
+                          # driver starts with a stop or a reverse
 
 # Synthetic training data: family "base" of mbcbf.intention.training.data_families (random scenarios with their scripted drivers,
 # and random plans of the scripted pad driver); labels = the driver's intention.
@@ -87,3 +93,12 @@ families:
                           # family's plan episodes hold most of its windows)
   seed: 50000             # episode i of a family uses seed + i (never a training seed)
   duration: 15.0          # cap on a random-scenario episode [s]
+
+# The late-label check of a recorded data set (`mbcbf intent dataset --source bags` reports it;
+# mbcbf.intention.training.dataset.late_labels): a press that comes well after the motion it labels began.
+label_check:
+  v_move: 0.15            # the driver's |v_des| at or above this is "forward" or "reverse", below it "still" [m/s]
+  smooth: 0.3             # v_des is averaged over this long (centred) before it is classed [s]
+  max_lag: 1.0            # a press more than this long after its motion began is flagged as late [s]
+  motion: [forward, still, reverse]   # the motion each backup's label means: k_b0 drive on, k_b1 stop near,
+                                      # k_b2 back away

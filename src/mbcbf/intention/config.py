@@ -138,6 +138,9 @@ class TrainConfig(_Section):
         _positive("TrainConfig", "seed", self.seed, integer=True, allow_zero=True)
 
 
+WARMUPS = ("initial", "least-intervention")  # what the estimator requests until its window is full
+
+
 @dataclass(frozen=True)
 class PredictorConfig(_Section):
     """Run-time switching law kappa(t+1) = argmax R, with optional hysteresis."""
@@ -145,11 +148,14 @@ class PredictorConfig(_Section):
     hysteresis: float = 0.0  # switch only when R_j exceeds R_active by more than this
     hold_steps: int = 1  # ... for this many consecutive feature steps
     initial: int = 0  # kappa(t_0), the backup requested before the buffer is full
+    warmup: str = "initial"  # before the buffer is full request "initial" or "least-intervention"
 
     def __post_init__(self):
         _positive("PredictorConfig", "hysteresis", self.hysteresis, allow_zero=True)
         _positive("PredictorConfig", "hold_steps", self.hold_steps, integer=True)
         _positive("PredictorConfig", "initial", self.initial, integer=True, allow_zero=True)
+        if self.warmup not in WARMUPS:
+            raise ValueError(f"PredictorConfig.warmup must be one of {WARMUPS}; got {self.warmup!r}")
 
 
 DEFAULT_KIND_WEIGHTS = (("pass-left", 1), ("pass-right", 1), ("change-mind", 2), ("approach-and-stop", 10),
@@ -205,6 +211,28 @@ class FamiliesConfig(_Section):
         _positive("FamiliesConfig", "duration", self.duration)
 
 
+MOTIONS = ("forward", "still", "reverse")
+
+
+@dataclass(frozen=True)
+class LabelCheckConfig(_Section):
+    """The late-label check of a labelled data set (mbcbf.intention.training.dataset.late_labels)."""
+
+    v_move: float = 0.15  # the driver's |v_des| at or above this is "forward" / "reverse", below it "still" [m/s]
+    smooth: float = 0.3  # v_des is averaged over this long (centred) before it is classed [s]
+    max_lag: float = 1.0  # a press more than this long after the motion it labels began is "late" [s]
+    motion: Tuple[str, ...] = ("forward", "still", "reverse")  # the motion each backup's label means (k_b0, k_b1, k_b2)
+
+    def __post_init__(self):
+        _positive("LabelCheckConfig", "v_move", self.v_move)
+        _positive("LabelCheckConfig", "smooth", self.smooth, allow_zero=True)
+        _positive("LabelCheckConfig", "max_lag", self.max_lag)
+        motion = tuple(self.motion)
+        if not motion or any(m not in MOTIONS for m in motion):
+            raise ValueError(f"LabelCheckConfig.motion must list one of {MOTIONS} per backup; got {self.motion!r}")
+        object.__setattr__(self, "motion", motion)
+
+
 @dataclass(frozen=True)
 class IntentConfig:
     """All sections together, as in ``config/intention.yaml``."""
@@ -216,6 +244,7 @@ class IntentConfig:
     predictor: PredictorConfig = PredictorConfig()
     simdata: SimDataConfig = SimDataConfig()
     families: FamiliesConfig = FamiliesConfig()
+    label_check: LabelCheckConfig = LabelCheckConfig()
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "IntentConfig":
@@ -225,7 +254,7 @@ class IntentConfig:
             raise ValueError(f"unknown intention config sections {unknown}; known: {sorted(sections)}")
         kinds = {"features": FeatureConfig, "dataset": DatasetConfig, "model": ModelConfig,
                  "training": TrainConfig, "predictor": PredictorConfig, "simdata": SimDataConfig,
-                 "families": FamiliesConfig}
+                 "families": FamiliesConfig, "label_check": LabelCheckConfig}
         return cls(**{name: kinds[name].from_dict(data[name] or {}) for name in data})
 
     @classmethod
