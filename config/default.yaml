@@ -7,6 +7,12 @@ filter:
   n_samples: 60         # N_tau: flow constraints at tau_i = i T / N_tau, i = 0..N_tau
   alpha: 1.0            # class-K gain of the flow constraints, alpha(h) = alpha * h [1/s]
   alpha_b: 1.0          # class-K gain of the terminal backup-set constraint [1/s]
+  # The backup set, k_b0 first (mbcbf.backups.BACKUPS; docs/backups.md). The paper's three come first, in this
+  # order: they are the intention model's three outputs. "stop" (k_b3, u = 0, safe for all time while nobody walks
+  # into the standing robot) is the backup of confined space: the model never asks for it; the filter uses it only
+  # when no evasive backup can (fallback order), and the anti-blocking law when the others block the driver.
+  # [turn_away, straight_away, turn_toward_reverse] runs the paper's three alone.
+  backups: [turn_away, straight_away, turn_toward_reverse, stop]
   membership_tol: 1.0e-4  # x counts as in C_E when min h >= -tol and h_b >= -tol [m]
   osqp_eps: 1.0e-3      # OSQP eps_abs = eps_rel: enough to find the active set, then polished exactly
   osqp_eps_refine: 1.0e-7  # OSQP tolerance of the re-solve when the exact polish cannot certify

@@ -16,7 +16,7 @@ markers:                      # nodes/markers: the rviz display (rviz/mbcbf.rviz
   frame: global               # fixed frame of every marker (OpenVINS' world frame)
   rate: 10.0                  # [Hz] MarkerArray publish rate
   lifetime: 0.5               # [s] a marker not renewed for this long disappears (stale data vanishes)
-  n_backups: 3                # backup flows subscribed: /mbcbf/backup_flow/k0 .. k{n-1}
+  n_backups: 4                # backup flows subscribed: /mbcbf/backup_flow/k0 .. k{n-1} (filter.backups' length)
   robot_length: 0.9           # [m] footprint drawn for the robot (GVR-Bot about 0.9 x 0.55 m)
   robot_width: 0.55           # [m]
   obstacle_buffer: 0.45       # [m] part of an obstacle's radius R_o that is the robot's buffer: the solid
@@ -26,10 +26,11 @@ markers:                      # nodes/markers: the rviz display (rviz/mbcbf.rviz
                               # filter's obstacles, static ones included, arrive on /mbcbf/obstacles anyway)
   goal_horizon: 1.0           # [s] the driver's intermediate goal x_g: cmd_vel_desired integrated this long
   goal_steps: 20              # integration points of the x_g path
-  flow_colors:                # RGBA per backup controller: k_b0 orange, k_b1 green, k_b2 violet
-    - [1.0, 0.5, 0.0, 1.0]
+  flow_colors:                # RGBA per backup controller: k_b0 orange, k_b1 green, k_b2 violet, k_b3 (stop) red;
+    - [1.0, 0.5, 0.0, 1.0]    # k_b3's flow stands still: it shows as its end sphere on the robot
     - [0.2, 0.8, 0.2, 1.0]
     - [0.7, 0.3, 1.0, 1.0]
+    - [0.9, 0.15, 0.15, 1.0]
   flow_width: 0.04            # [m] line width of an inactive flow (the active one is 3x, and opaque)
   dial_radius: 0.6            # [m] radius of the tanh(h) dial (the per-backup tanh(min h along flow) dials: half)
   dial_offset: [-0.6, 1.9]    # [m] dial centre relative to the robot, in the global frame

@@ -59,6 +59,8 @@ class FilterConfig(FromDict):
     unblock_assist_clearance: float = 0.05  # the assist's path keeps this far off the edge [m]
     unblock_assist_hold: float = 1.0  # the assist stays on (its side too) this long after its last step [s]
     unblock_assist_weight: Tuple[float, float] = (1.0, 1.0)  # the assist's QP objective diag(w_v, w_w)
+    # the backup set by name (mbcbf.backups.BACKUPS), k_b0 first; the paper's three come first, in order
+    backups: Tuple[str, ...] = ("turn_away", "straight_away", "turn_toward_reverse", "stop")
 
     def __post_init__(self):
         for name in ("v_max", "w_max", "eps", "horizon", "alpha", "alpha_b", "osqp_eps", "osqp_eps_refine"):
@@ -93,6 +95,11 @@ class FilterConfig(FromDict):
         value = self.unblock_assist_clearance
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not (0 < value < math.inf):
             raise ValueError(f"unblock_assist_clearance must be finite and > 0; got {value!r}")
+        names = self.backups
+        if isinstance(names, str) or not isinstance(names, (list, tuple)) or not names \
+                or not all(isinstance(n, str) for n in names):
+            raise ValueError(f"backups must be a non-empty list of backup names; got {names!r}")
+        object.__setattr__(self, "backups", tuple(names))  # the names are checked by mbcbf.backups.backup_set
         tol = self.membership_tol
         if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not (0 <= tol < math.inf):
             raise ValueError(f"membership_tol must be finite and >= 0; got {tol!r}")

@@ -7,9 +7,12 @@ the BCBF-QP (mbcbf.qp).  The desired command is never passed through unfiltered:
 1. x in C_E of the requested backup and its QP solved: use that QP's u.
 2. Otherwise: the backups whose C_E holds x are tried, the ``prefer``-red one first (the
    supervisor passes the active backup), then the others by least intervention.  The first
-   whose QP solves is used (``fallback = "other_backup"``).
-3. x in some C_E but no QP solved: apply that backup's input k_b(x) itself, which keeps the
-   robot safe by the definition of C_E (``fallback = "backup_input"``).
+   whose QP solves is used (``fallback = "other_backup"``).  Holding backups (k_b3, stop:
+   ``evasive = False``, mbcbf.backups.stop) come after every evasive one, also as ``prefer``
+   and in ``least_intervention``: they are the last resort of confined space, so that where an
+   evasive backup works the filter does what the paper's three do.
+3. x in some C_E but no QP solved: apply that backup's input k_b(x) itself (evasive ones
+   first), which keeps the robot safe by the definition of C_E (``fallback = "backup_input"``).
 4. x in no C_E: apply the backup input whose flow does least harm (``fallback = "best_flow"``).
    Obstacles that contain x (h_j(x) < -membership_tol, e.g. a perception ghost or a radius typo)
    are never served at the cost of the others: the rule is lexicographic, (a) the flow's depth
@@ -32,7 +35,7 @@ from typing import List, Optional, Sequence
 import numpy as np
 from numba import njit
 
-from .backups import DEFAULT_BACKUPS, BackupController
+from .backups import BackupController, backup_set, evasive
 from .config import FilterConfig
 from .geometry import wrap_angle
 from .model import unicycle_step
@@ -75,15 +78,18 @@ class FilterResult:
 
 
 class BackupFilter:
-    """Safety filter over a set of backup controllers (default: the paper's k_b0, k_b1, k_b2)."""
+    """Safety filter over a set of backup controllers (default: ``config.backups``, the paper's k_b0, k_b1,
+    k_b2 and k_b3 stop)."""
 
-    def __init__(self, config: Optional[FilterConfig] = None, backups: Sequence[BackupController] = DEFAULT_BACKUPS):
+    def __init__(self, config: Optional[FilterConfig] = None, backups: Optional[Sequence[BackupController]] = None):
         self.config = config if config is not None else FilterConfig()
         if not isinstance(self.config, FilterConfig):
             raise TypeError(f"config must be a FilterConfig; got {type(self.config).__name__}")
+        backups = backup_set(self.config.backups) if backups is None else backups
         if not backups:
             raise ValueError("at least one backup controller is needed")
         self.backups = tuple(backups)
+        self.holding = tuple(i for i, b in enumerate(self.backups) if not evasive(b))  # tried after the others
         c = self.config
         self.u_max = np.array([c.v_max, c.w_max])
         self._params = np.array([c.v_max, c.w_max, c.eps])
@@ -113,8 +119,13 @@ class BackupFilter:
     def diagnose(self, x: np.ndarray, obs: np.ndarray, index: int) -> BackupDiagnostics:
         """Flow, sensitivity rows and C_E membership of one backup from state x."""
         c, bk = self.config, self.backups[index]
-        # obstacles no flow can reach within T are skipped exactly (mbcbf.obstacles.reachable_flow)
-        obs, phi, sens = reachable_flow(bk.flow, x, obs, self._params, c.horizon, c.n_samples, c.alpha)
+        # obstacles no flow can reach within T are skipped exactly (mbcbf.obstacles.reachable_flow, or the
+        # controller's own exact skip, e.g. mbcbf.backups.stop.reachable)
+        reach = getattr(bk, "reachable", None)
+        if reach is not None:
+            obs, phi, sens = reach(bk.flow, x, obs, self._params, c)
+        else:
+            obs, phi, sens = reachable_flow(bk.flow, x, obs, self._params, c.horizon, c.n_samples, c.alpha)
         G, b, hs, hb = bk.rows(x, phi, sens, obs, self._params, c.alpha, c.alpha_b)
         min_h, h_x = _flow_minima(hs, obs.shape[0])
         tol = c.membership_tol
@@ -162,7 +173,7 @@ class BackupFilter:
                                 np.zeros(0, dtype=int), [])
         diags = [self.diagnose(x, obs, i) for i in range(self.n_backups)]
         h = diags[0].h_x
-        order = [backup] + ([prefer] if prefer is not None and prefer != backup else [])
+        order = [backup] + ([prefer] if prefer is not None and prefer != backup and prefer not in self.holding else [])
         return self._decide(t0, x, u_des, obs, backup, h, diags, order)
 
     def least_intervention(self, state, u_des, obstacles: Sequence[Obstacle]) -> FilterResult:
@@ -174,7 +185,8 @@ class BackupFilter:
             return self.filter(state, u_des, obstacles, 0)
         diags = [self.diagnose(x, obs, i) for i in range(self.n_backups)]
         h = diags[0].h_x
-        best = self._best_qp(diags, u_des, range(self.n_backups))
+        best = self._best_qp(diags, u_des, self._evasive(range(self.n_backups))) \
+            or self._best_qp(diags, u_des, self.holding)
         requested = best[0] if best else 0
         return self._decide(t0, x, u_des, obs, requested, h, diags, [requested], solved=best)
 
@@ -188,6 +200,12 @@ class BackupFilter:
             if sol.solved and (best is None or self._objective(sol.u, u_des) < self._objective(best[1].u, u_des)):
                 best = (i, sol)
         return best
+
+    def _evasive(self, indices):
+        return [i for i in indices if i not in self.holding]
+
+    def _holding(self, indices):
+        return [i for i in indices if i in self.holding]
 
     def _objective(self, u, u_des) -> float:
         d = u - u_des
@@ -362,11 +380,11 @@ class BackupFilter:
                 reason = "" if i == requested else "other_backup"
                 return self._result(t0, sol.u, u_des, True, i, requested, h, reason, sol.status, sol.active, diags)
         rest = [i for i in range(self.n_backups) if i not in order]
-        best = self._best_qp(diags, u_des, rest)
+        best = self._best_qp(diags, u_des, self._evasive(rest)) or self._best_qp(diags, u_des, self._holding(rest))
         if best is not None:
             i, sol = best
             return self._result(t0, sol.u, u_des, True, i, requested, h, "other_backup", sol.status, sol.active, diags)
-        holders = [i for i in order + rest if diags[i].in_ce]
+        holders = [i for i in self._evasive(order + rest) + self._holding(order + rest) if diags[i].in_ce]
         if holders:
             i, reason = holders[0], "backup_input"
             u = self._backup_input(x, obs, i)

@@ -50,6 +50,16 @@ def feed_sim_step(stream, t, state, u_des, obstacles, last):
     return stream.odometry(t, pose, vel)
 
 
+def check_outputs(n_outputs: int, filt) -> None:
+    """The model's outputs are the filter's first backups, evasive ones (the paper's k_b0-k_b2); a holding
+    backup after them (k_b3 stop) is never requested by the model, only reached by the filter's fallbacks and
+    the anti-blocking law."""
+    holding = [i for i in range(min(n_outputs, filt.n_backups)) if i in filt.holding]
+    if n_outputs > filt.n_backups or holding:
+        raise ModelLoadError(f"model has {n_outputs} outputs, which must be the filter's first backups and evasive "
+                             f"ones; the filter has {filt.n_backups} ({', '.join(b.name for b in filt.backups)})")
+
+
 class LearnedSelector:
     """Requests the IntentionEstimator's choice kappa."""
 
@@ -84,8 +94,7 @@ def learned_factory(context, model: Optional[str] = None, predictor=None, on_err
             raise
         warnings.warn(f"{exc}; falling back to the least-intervention selector", stacklevel=2)
         return LeastInterventionSelector()
-    if net.n_backups != context.filter.n_backups:
-        raise ModelLoadError(f"model has {net.n_backups} outputs but the filter has {context.filter.n_backups} backups")
+    check_outputs(net.n_backups, context.filter)
     return LearnedSelector(net, pcfg)
 
 

@@ -2,7 +2,8 @@
 
 The rule (``hindsight_label``), evaluated at time t from the true state:
 
-1. For each backup i, fork the driver and the plant and roll the closed loop out for ``horizon``
+1. For each evasive backup i (the paper's k_b0-k_b2; a holding one such as k_b3 stop costs inf: the
+   labels are the intention model's outputs), fork the driver and the plant and roll the closed loop out for ``horizon``
    seconds with the Supervisor (started from the active backup) asked for i at every step.
 2. cost_i = mean over the rollout of |u - u_des| + ``fallback_cost`` * (seconds in which the
    filter could not use i: a fallback, or another backup in use) / horizon.
@@ -33,8 +34,8 @@ def rollout_costs(scenario: Scenario, driver, filt: BackupFilter, world: World, 
     ``u_des`` is the driver's command already taken at t (so the fork does not call it twice).
     """
     n_steps = max(int(round(config.horizon * scenario.rate)), 1)
-    costs = np.zeros(filt.n_backups)
-    for i in range(filt.n_backups):
+    costs = np.full(filt.n_backups, np.inf)  # a holding backup (k_b3 stop) is no label: the model never outputs it
+    for i in (i for i in range(filt.n_backups) if i not in filt.holding):
         drv, plant = copy.deepcopy(driver), copy.deepcopy(world)
         plant.config = replace(plant.config, odom_noise_xy=0.0, odom_noise_theta=0.0)
         sup = Supervisor(filt, initial=active, unblock=False)  # each backup on its own

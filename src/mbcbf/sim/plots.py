@@ -23,8 +23,9 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
-# k_b0 orange, k_b1 green, k_b2 violet: the same as the rviz flows (config/ground.yaml, markers.flow_colors)
-BACKUP_COLORS = ("#ff8000", "#33cc33", "#b34dff", "tab:brown", "tab:pink")
+# k_b0 orange, k_b1 green, k_b2 violet, k_b3 (stop) red: the same as the rviz flows (config/ground.yaml,
+# markers.flow_colors)
+BACKUP_COLORS = ("#ff8000", "#33cc33", "#b34dff", "#e62626", "tab:pink")
 BOUND_STYLE = {"color": "0.5", "linestyle": "--", "linewidth": 1.0}
 
 

@@ -1,0 +1,151 @@
+"""k_b3: stop and hold (u = 0), the backup for confined space.
+
+    k_b3 = [0, 0],   h_3(X) = min_j min_{t >= s} h_j(p, t)        (X = [x, y, theta, s])
+
+The paper's backups (k_b0 turn away, k_b1 straight away, k_b2 turn toward and reverse) each react to the
+nearest obstacle and, between two walls, lead into the other one, so their C_E is nearly empty in a
+corridor.  A kinematic robot can stop at once, and a standing robot keeps h constant against static
+structure.  k_b3 is that maneuver.
+
+Backup set.  For a disc j at constant velocity v_j, with d = p - p_j(s), |d| = dist and n = d / dist,
+the distance |p - p_j(t)| = |d - v_j (t - s)| is the norm of an affine function of t, hence convex in t.
+Its smallest value over t >= s is therefore
+
+    receding or static (d . v_j <= 0):  dist                              (d/dt dist = -n . v_j >= 0)
+    approaching        (d . v_j > 0):  |e|, e = d - (d . v_j / |v_j|^2) v_j  (the closest approach)
+
+and h_3,j is that minus R_j; h_3 is the smallest over all obstacles (not only the nearest: a person who
+is not the nearest obstacle now may be the one who walks into a standing robot later).  Its gradient is
+[n, 0, -n . v_j] on the first branch and [e / |e|, 0, 0] on the second (e does not change with s); on the
+switching line d . v_j = 0 both are [n, 0, 0], so h_3,j is C^1.  Against a static obstacle h_3,j = h_j,
+which is 0 on the boundary of the safe set, as the paper's heading set -n . v_o of a robot with v = 0
+(turn_away._heading_set with sign 0) is; the difference is what happens with a moving person: that set
+is >= 0 only while the person recedes and says nothing about a person walking past.
+
+Why C_B^3 = {X : h_3(X) >= 0} is a backup set in the paper's sense (forward invariant under k_b3 and
+inside the safe set C_S = {h >= 0}):
+
+1. C_B^3 is in C_S: the minimum over t >= s includes t = s, so h_3(X) <= h(X).
+2. Under k_b3 the state is X(r) = [p, theta, s + r] (only time moves), and h_3(X(r)) is a minimum over
+   the shrinking set t >= s + r, so it never decreases: C_B^3 is forward invariant, exactly, and
+   not only along the horizon T.  Beyond T a standing robot is therefore safe for ever: against static
+   structure (h constant) and against people who keep their velocity (the convexity above).
+3. Hence C_E^3 (every sampled h >= 0 along the standing flow on [0, T] and h_3(phi(T)) >= 0) holds
+   exactly the states from which standing still is safe for all time (up to the sampling of tau_i,
+   as for every backup).  A person who walks straight at the robot leaves C_E^3 (h_3 < 0 however far
+   away that person is), and the filter must use an evasive backup: that is the case the paper's
+   three stay for.  A person who keeps walking (constant velocity) is the model here, as in the flow
+   rows; one who turns toward the robot later is a new obstacle state at that step.
+
+The BCBF rows of k_b3 (mbcbf.flow.constraint_rows): the flow is phi(tau) = [p, theta, s + tau] and
+S = I, so row i of obstacle j reads (n_j . q) v >= -alpha h_j(p, s + tau_i) + n_j . v_j, a plain CBF
+row for a static obstacle and its time-shifted copy for a moving one.  Against static structure alone
+the QP is the plain CBF-QP on h, which lets the robot drive along a wall at any h > 0.
+
+Exact skip of far obstacles (``reachable``): mbcbf.obstacles.reachable_flow's skip is exact for
+controllers that use the nearest obstacle only; h_3 uses every moving one, so it is not used here.
+Instead every moving obstacle and the nearest one are kept, and a static obstacle j is left out when
+min(alpha, alpha_b) h_j(x) >= v_max (plus slack): with S = I its flow rows (n . q) v >= -alpha h_j and,
+were it the argmin of h_3, its terminal row (|grad_p| = 1, Lf h_3 >= 0) hold for every admissible u,
+and h_3 and min h are decided by a nearer obstacle, so C_E membership, the rows that can be active, and
+hence u, are those with every obstacle.
+"""
+import math
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+import numpy as np
+from numba import njit
+
+from ..flow import backup_flow, constraint_rows
+from ..model import unicycle
+from ..obstacles import OR, OVX, OVY, OX, OY, SKIP_SLACK
+from .base import BackupController
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def control_b3(X, obs, params, u, du):
+    u[0], u[1] = 0.0, 0.0
+    for a in range(4):
+        du[0, a], du[1, a] = 0.0, 0.0
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def set_b3(X, obs, params, grad):
+    """h_3(X) = min_j (min over t >= s of |p - p_j(t)|) - R_j and its gradient (see the module docstring)."""
+    best = np.inf
+    grad[0], grad[1], grad[2], grad[3] = 0.0, 0.0, 0.0, 0.0
+    for j in range(obs.shape[0]):
+        vx, vy = obs[j, OVX], obs[j, OVY]
+        dx = X[0] - (obs[j, OX] + vx * X[3])
+        dy = X[1] - (obs[j, OY] + vy * X[3])
+        dist = max(math.sqrt(dx * dx + dy * dy), 1e-9)
+        dv, vv = dx * vx + dy * vy, vx * vx + vy * vy
+        if dv > 0.0 and vv > 0.0:  # approaching: the closest approach, e = d - (d.v / |v|^2) v
+            ex, ey = dx - dv / vv * vx, dy - dv / vv * vy
+            e = math.sqrt(ex * ex + ey * ey)
+            h = e - obs[j, OR]
+            if h < best:
+                best = h
+                if e > 1e-9:
+                    grad[0], grad[1] = ex / e, ey / e
+                else:  # heading straight at the robot: any side is as good (h_3 = -R < 0 here)
+                    grad[0], grad[1] = -vy / math.sqrt(vv), vx / math.sqrt(vv)
+                grad[3] = 0.0
+        else:  # static or receding: the distance now
+            h = dist - obs[j, OR]
+            if h < best:
+                best = h
+                nx, ny = dx / dist, dy / dist
+                grad[0], grad[1], grad[3] = nx, ny, -(nx * vx + ny * vy)
+    return best
+
+
+@njit(cache=True)
+def flow_b3(x0, obs, params, horizon, n_samples):
+    return backup_flow(unicycle, control_b3, x0, obs, params, horizon, n_samples)
+
+
+@njit(cache=True)
+def rows_b3(x0, phi, sens, obs, params, alpha, alpha_b):
+    return constraint_rows(unicycle, set_b3, x0, phi, sens, obs, params, alpha, alpha_b)
+
+
+@njit(cache=True)
+def _keep_mask(x0, obs, v_max, gain):
+    """Obstacles whose rows may matter for k_b3: every moving one, the nearest, and the static ones with
+    gain * h_j(x0) < v_max (+ slack); gain = min(alpha, alpha_b)."""
+    n = obs.shape[0]
+    keep = np.zeros(n, dtype=np.bool_)
+    best, best_h = 0, np.inf
+    for j in range(n):
+        h = math.hypot(x0[0] - obs[j, OX], x0[1] - obs[j, OY]) - obs[j, OR]
+        if h < best_h:
+            best, best_h = j, h
+        moving = obs[j, OVX] != 0.0 or obs[j, OVY] != 0.0
+        keep[j] = moving or not gain * (h - SKIP_SLACK) >= v_max * (1.0 + 1e-9) + SKIP_SLACK
+    if n:
+        keep[best] = True
+    return keep
+
+
+def reachable(flow, x0, obs, params, config):
+    """``(obs_used, phi, S)`` for k_b3 (the exact skip of the module docstring); rows keep their order."""
+    phi, sens = flow(x0, obs[:0], params, config.horizon, config.n_samples)  # u = 0: the flow needs no obstacle
+    if obs.shape[0] < 2:
+        return obs, phi, sens
+    keep = _keep_mask(x0, obs, params[0], min(config.alpha, config.alpha_b))
+    return (obs if keep.all() else obs[keep]), phi, sens
+
+
+@dataclass(frozen=True)
+class HoldingController(BackupController):
+    """A backup that holds the robot where it is: ``reachable`` replaces mbcbf.obstacles.reachable_flow's
+    skip (called as ``reachable(flow, x0, obs, params, config)``), and ``evasive = False`` puts it after the
+    evasive backups in the filter's fallback order (mbcbf.filter)."""
+
+    reachable: Optional[Callable] = None
+    evasive: bool = False
+
+
+STOP = HoldingController("stop and hold", control_b3, set_b3, flow_b3, rows_b3, reachable=reachable)
