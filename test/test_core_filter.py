@@ -134,7 +134,7 @@ def test_least_intervention_picks_the_smallest_change(filt):
 
 def test_diagnostics_are_complete(filt):
     res = filt.filter([0.5, 0.5, 0.2], [0.8, 0.1], CONE + [Obstacle(1.0, 3.0, vx=0.1, radius=0.5)], 0)
-    assert len(res.backups) == 3
+    assert len(res.backups) == filt.n_backups == len(FilterConfig().backups)
     for d in res.backups:
         assert d.flow.shape == (61, 3)
         assert d.G.shape == (2 * 61 + 1, 2)

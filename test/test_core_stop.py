@@ -218,3 +218,30 @@ def test_corridor_drive_needs_stop():
         assert hs.min() >= 0.0
         dist[name] = states[-1, 0]
     assert dist["four"] > 2.0 and dist["four"] > dist["three"] + 1.0
+
+
+def test_a_person_walking_at_a_standing_robot_in_a_corridor_is_evaded():
+    """2.4 m corridor of wall discs; the driver lets go (u_des = 0); a person (R = 0.7 m) walks down the middle
+    at the robot at 0.6 m/s and cannot pass.  Standing is no way out (C_E^3 never holds x: h_3 < 0 however far
+    the person is), so the filter must use the evasive backups: the robot backs off ahead of the person, and the
+    true h (walls and person) stays >= 0."""
+    walls = wall_discs(2.4, -5.0, 7.0)
+    person = Obstacle(6.0, 0.0, vx=-0.6, radius=0.7)
+    states, results, hs = run(Supervisor(BackupFilter()), [0.0, 0.0, 0.0], lambda t: walls + [person.at(t)],
+                              lambda t, x: np.zeros(2), 12.0)
+    assert hs.min() >= 0.0
+    assert not any(r.backups[3].in_ce for r in results)
+    assert {r.backup for r in results} <= {0, 1, 2}
+    assert states[-1, 0] < -1.5  # it did back off (the person reached x = -1.2)
+
+
+def test_stop_is_available_while_people_walk_away():
+    """The same corridor: a person walking away (ahead or behind) leaves C_E^3 holding the standing robot; one
+    walking toward it does not, however far away."""
+    walls = wall_discs(2.4, -5.0, 7.0)
+    four, x = BackupFilter(), np.array([0.0, 0.0, 0.0])
+    cases = ((Obstacle(3.0, 0.0, vx=0.6, radius=0.7), True), (Obstacle(-3.0, 0.0, vx=-0.6, radius=0.7), True),
+             (Obstacle(6.5, 0.0, vx=-0.6, radius=0.7), False), (Obstacle(-4.5, 0.1, vx=0.3, radius=0.7), False))
+    assert four.in_backup_set(x, walls, 3)
+    for person, expected in cases:
+        assert four.in_backup_set(x, walls + [person], 3) == expected

@@ -44,6 +44,7 @@ def test_rollout_costs_match_a_hand_rollout(filt):
             x = World(x, sc.dt).step(res.u)
         assert costs[i] == pytest.approx(total / 50 + cfg.fallback_cost * missed / 50)
     assert costs[0] > costs[1] + cfg.tie_tol  # heading at the cone, k_b0 has to turn away
+    assert costs.shape == (filt.n_backups,) and np.all(np.isinf(costs[3:]))  # k_b3 stop is never a label
 
 
 def test_hindsight_labels_in_an_episode(filt):
