@@ -122,7 +122,7 @@ def test_the_skip_of_far_obstacles_is_exact(filt, rng):
             skipped += d.G.shape[0] < ref.G.shape[0]
             assert (d.in_ce, d.min_h, d.h_x) == (ref.in_ce, pytest.approx(ref.min_h), pytest.approx(ref.h_x))
             assert d.h_b == pytest.approx(ref.h_b)
-            a, r = filt._solve(d, u_des), filt._solve(ref, u_des)
+            a, r = filt.solve(d, u_des), filt.solve(ref, u_des)
             assert a.solved == r.solved
             if a.solved:
                 np.testing.assert_allclose(a.u, r.u, atol=1e-7)
