@@ -50,8 +50,8 @@ def main(argv=None) -> int:
     base = FilterConfig.from_yaml(str(CONFIG_DIR / "default.yaml"))
     sets = {"3": PAPER_BACKUPS, "4": PAPER_BACKUPS + ("stop",)}
     rows = []
-    print("| width [m] | backups | selector | seed | reached end | time [s] | blocked | longest blocked [s] | min h [m] "
-          "| stop share | mean step [ms] |")
+    print("| width [m] | backups | selector | seed | reached end | time [s] | blocked | longest blocked [s] "
+          "| min h [m] | stop share | mean step [ms] |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for width in (float(w) for w in args.widths.split(",")):
         sc = corridor(width, args.length, duration=args.duration)

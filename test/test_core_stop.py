@@ -182,7 +182,7 @@ def test_backup_set_config():
 
 def test_learned_selector_outputs_must_be_the_evasive_backups():
     from mbcbf.intention.model import ModelLoadError
-    from mbcbf.intention.selector import check_outputs
+    from mbcbf.intention.training.selector import check_outputs
 
     check_outputs(3, BackupFilter())
     check_outputs(3, BackupFilter(PAPER))
