@@ -13,6 +13,12 @@ filter:
   # when no evasive backup can (fallback order), and the anti-blocking law when the others block the driver.
   # [turn_away, straight_away, turn_toward_reverse] runs the paper's three alone.
   backups: [turn_away, straight_away, turn_toward_reverse, stop]
+  # true: a holding backup (stop) is used only where no evasive backup's C_E holds x with a solvable QP -- as the
+  # fallback, in least intervention, and as the active backup -- so that in the open field the filter does what the
+  # paper's three do. false: stop is one more backup (least intervention then takes it wherever its plain CBF-QP
+  # changes u_des least: in the corridors of issue 18 that drives the robot on, in the open field it departs from
+  # the paper's three wherever stop's constraints are looser). docs/backups.md has the measurements.
+  holding_last: true
   membership_tol: 1.0e-4  # x counts as in C_E when min h >= -tol and h_b >= -tol [m]
   osqp_eps: 1.0e-3      # OSQP eps_abs = eps_rel: enough to find the active set, then polished exactly
   osqp_eps_refine: 1.0e-7  # OSQP tolerance of the re-solve when the exact polish cannot certify

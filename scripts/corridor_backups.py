@@ -38,7 +38,8 @@ def corridor(width: float, length: float = 12.0, disc: float = 0.05, spacing: fl
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--widths", default="1.6,1.3")
-    ap.add_argument("--sets", default="3,4", help="3: the paper's three backups; 4: with k_b3 stop")
+    ap.add_argument("--sets", default="3,4", help="3: the paper's three backups; 4: with k_b3 stop; "
+                    "4a: with k_b3 stop and holding_last false (stop one more backup)")
     ap.add_argument("--selectors", default="learned,least-intervention")
     ap.add_argument("--seeds", default="0,1")
     ap.add_argument("--length", type=float, default=12.0)
@@ -48,7 +49,8 @@ def main(argv=None) -> int:
     register_learned()
     sim, drv, _, _ = load_sim_yaml()
     base = FilterConfig.from_yaml(str(CONFIG_DIR / "default.yaml"))
-    sets = {"3": PAPER_BACKUPS, "4": PAPER_BACKUPS + ("stop",)}
+    four = PAPER_BACKUPS + ("stop",)
+    sets = {"3": (PAPER_BACKUPS, True), "4": (four, True), "4a": (four, False)}
     rows = []
     print("| width [m] | backups | selector | seed | reached end | time [s] | blocked | longest blocked [s] "
           "| min h [m] | stop share | mean step [ms] |")
@@ -56,14 +58,15 @@ def main(argv=None) -> int:
     for width in (float(w) for w in args.widths.split(",")):
         sc = corridor(width, args.length, duration=args.duration)
         for key in args.sets.split(","):
-            cfg = dataclasses.replace(base, backups=sets[key])
+            names, last = sets[key]
+            cfg = dataclasses.replace(base, backups=names, holding_last=last)
             for sel in args.selectors.split(","):
                 for seed in (int(s) for s in args.seeds.split(",")):
                     t0 = time.time()
                     ep = run_episode(sc, selector=sel, seed=seed, filter_config=cfg, sim=sim, driver_params=drv)
                     m = ep.metrics()
                     share = m["backup_share"][3] if len(m["backup_share"]) > 3 else 0.0
-                    row = {"width": width, "backups": len(sets[key]), "selector": sel, "seed": seed,
+                    row = {"width": width, "backups": key, "selector": sel, "seed": seed,
                            "reached": m["reached_goal"], "time_to_goal": m["time_to_goal"],
                            "blocked_share": m["blocked_share"], "blocked_longest": m["blocked_longest"],
                            "min_h": m["min_h"], "stop_share": share, "mean_solve_ms": m["mean_solve_ms"],

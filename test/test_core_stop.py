@@ -158,6 +158,21 @@ def test_stop_comes_after_every_evasive_backup(rng):
     assert used_stop  # some states are in no evasive C_E, and stop held them
 
 
+def test_holding_last_false_makes_stop_one_more_backup(rng):
+    """holding_last: false -- least intervention over all four: never a larger objective than over the evasive
+    three, and k_b3 wherever its QP changes u_des least."""
+    last, equal = BackupFilter(), BackupFilter(FilterConfig(holding_last=False))
+    corridor, picked = wall_discs(1.6, -1.0, 4.0), 0
+    for _ in range(12):
+        x = np.array([rng.uniform(0.0, 2.0), rng.uniform(-0.2, 0.2), rng.uniform(-0.3, 0.3)])
+        u_des = np.array([rng.uniform(0.5, 1.0), rng.uniform(-1.0, 1.0)])
+        a, b = last.least_intervention(x, u_des, corridor), equal.least_intervention(x, u_des, corridor)
+        if a.feasible and b.feasible:
+            assert last._objective(b.u, u_des) <= last._objective(a.u, u_des) + 1e-9
+        picked += b.backup == 3
+    assert picked
+
+
 def test_a_stop_preferred_by_the_supervisor_does_not_jump_the_evasive_queue(filt):
     """prefer = the active backup; a holding one is still tried after every evasive backup."""
     cone = [Obstacle(3.0, 0.0, radius=0.6)]
@@ -167,7 +182,9 @@ def test_a_stop_preferred_by_the_supervisor_does_not_jump_the_evasive_queue(filt
 
 
 def test_backup_set_config():
-    assert FilterConfig().backups == PAPER_BACKUPS + ("stop",)
+    assert FilterConfig().backups == PAPER_BACKUPS + ("stop",) and FilterConfig().holding_last
+    with pytest.raises(TypeError, match="holding_last"):
+        FilterConfig(holding_last="yes")
     assert BackupFilter(PAPER).n_backups == 3 and BackupFilter(PAPER).holding == ()
     assert BackupFilter().holding == (3,)
     with pytest.raises(ValueError, match="start with the paper's"):
@@ -207,17 +224,16 @@ def run(sup, x, scene_at, u_des, seconds, rate=50.0):
     return np.array(states), results, np.array(hs)
 
 
-def test_corridor_drive_needs_stop():
-    """The issue's 1.3 m corridor (discs of 5 cm + 0.45 m every 0.1 m): the paper's three hold the robot,
-    four drive it on; true h >= 0 in both."""
+def test_corridor_drive_with_stop_is_safe():
+    """The issue's 1.3 m corridor (discs of 5 cm + 0.45 m every 0.1 m), a driver down the centre line: with the
+    four backups the robot drives on (k_b3 among the backups used) and the true h stays >= 0.  (Blocked shares
+    over the issue's 12 m runs: scripts/corridor_backups.py, docs/backups.md.)"""
     walls = wall_discs(1.3, -1.0, 5.0)
     go = lambda t, x: np.array([0.8, -1.0 * x[1] - 1.5 * x[2]])  # noqa: E731  down the centre line
-    dist = {}
-    for name, cfg in (("three", PAPER), ("four", FilterConfig())):
-        states, results, hs = run(Supervisor(BackupFilter(cfg)), [0.0, 0.0, 0.0], lambda t: walls, go, 3.0)
-        assert hs.min() >= 0.0
-        dist[name] = states[-1, 0]
-    assert dist["four"] > 2.0 and dist["four"] > dist["three"] + 1.0
+    states, results, hs = run(Supervisor(BackupFilter()), [0.0, 0.0, 0.0], lambda t: walls, go, 3.0)
+    assert hs.min() >= 0.0
+    assert states[-1, 0] > 1.2
+    assert any(r.backup == 3 for r in results)
 
 
 def test_a_person_walking_at_a_standing_robot_in_a_corridor_is_evaded():

@@ -123,6 +123,7 @@ class FilterConfig(FromDict):
     unblock: UnblockConfig = UnblockConfig()  # the never-block law (mbcbf.unblock)
     # the backup set by name (mbcbf.backups.BACKUPS), k_b0 first; the paper's three come first, in order
     backups: Tuple[str, ...] = ("turn_away", "straight_away", "turn_toward_reverse", "stop")
+    holding_last: bool = True  # holding backups (stop) only where no evasive one works; false: one more backup
 
     def __post_init__(self):
         for name in ("v_max", "w_max", "eps", "horizon", "alpha", "alpha_b", "osqp_eps", "osqp_eps_refine"):
@@ -135,6 +136,8 @@ class FilterConfig(FromDict):
                 or not all(isinstance(n, str) for n in names):
             raise ValueError(f"FilterConfig.backups must be a non-empty list of backup names; got {names!r}")
         object.__setattr__(self, "backups", tuple(names))  # the names are checked by mbcbf.backups.backup_set
+        if not isinstance(self.holding_last, bool):
+            raise TypeError(f"FilterConfig.holding_last must be true or false; got {self.holding_last!r}")
         object.__setattr__(self, "input_weight", check_weight("FilterConfig", "input_weight", self.input_weight))
         if isinstance(self.unblock, Mapping):
             object.__setattr__(self, "unblock", UnblockConfig.from_dict(self.unblock))

@@ -10,7 +10,8 @@ the BCBF-QP (mbcbf.qp).  The desired command is never passed through unfiltered:
    whose QP solves is used (``fallback = "other_backup"``).  Holding backups (k_b3, stop:
    ``evasive = False``, mbcbf.backups.stop) come after every evasive one, also as ``prefer``
    and in ``least_intervention``: they are the last resort of confined space, so that where an
-   evasive backup works the filter does what the paper's three do.
+   evasive backup works the filter does what the paper's three do (``holding_last``; false makes
+   k_b3 one more backup among the others).
 3. x in some C_E but no QP solved: apply that backup's input k_b(x) itself (evasive ones
    first), which keeps the robot safe by the definition of C_E (``fallback = "backup_input"``).
 4. x in no C_E: apply the backup input whose flow does least harm (``fallback = "best_flow"``).
@@ -87,7 +88,8 @@ class BackupFilter:
         if not backups:
             raise ValueError("at least one backup controller is needed")
         self.backups = tuple(backups)
-        self.holding = tuple(i for i, b in enumerate(self.backups) if not evasive(b))  # tried after the others
+        self.holding = tuple(i for i, b in enumerate(self.backups) if not evasive(b))  # k_b3 stop: no label
+        self._last = self.holding if self.config.holding_last else ()  # tried after every evasive backup
         c = self.config
         self.u_max = np.array([c.v_max, c.w_max])
         self._params = np.array([c.v_max, c.w_max, c.eps])
@@ -173,7 +175,7 @@ class BackupFilter:
                                 backups=[])
         diags = [self.diagnose(x, obs, i) for i in range(self.n_backups)]
         h = diags[0].h_x
-        order = [backup] + ([prefer] if prefer is not None and prefer != backup and prefer not in self.holding else [])
+        order = [backup] + ([prefer] if prefer is not None and prefer != backup and prefer not in self._last else [])
         return self._decide(t0, x, u_des, obs, backup, h, diags, order)
 
     def least_intervention(self, state, u_des, obstacles: Sequence[Obstacle]) -> FilterResult:
@@ -186,7 +188,7 @@ class BackupFilter:
         diags = [self.diagnose(x, obs, i) for i in range(self.n_backups)]
         h = diags[0].h_x
         best = self._best_qp(diags, u_des, self._evasive(range(self.n_backups))) \
-            or self._best_qp(diags, u_des, self.holding)
+            or self._best_qp(diags, u_des, self._last)
         requested = best[0] if best else 0
         return self._decide(t0, x, u_des, obs, requested, h, diags, [requested], solved=best)
 
@@ -202,10 +204,10 @@ class BackupFilter:
         return best
 
     def _evasive(self, indices):
-        return [i for i in indices if i not in self.holding]
+        return [i for i in indices if i not in self._last]
 
     def _holding(self, indices):
-        return [i for i in indices if i in self.holding]
+        return [i for i in indices if i in self._last]
 
     def _objective(self, u, u_des) -> float:
         d = u - u_des
