@@ -53,8 +53,8 @@ def main(argv=None) -> int:
     sets = {"3": (PAPER_BACKUPS, True), "4": (four, True), "4a": (four, False)}
     rows = []
     print("| width [m] | backups | selector | seed | reached end | time [s] | blocked | longest blocked [s] "
-          "| min h [m] | stop share | mean step [ms] |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "| min h [m] | stop share | x at the end [m] | mean step [ms] |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for width in (float(w) for w in args.widths.split(",")):
         sc = corridor(width, args.length, duration=args.duration)
         for key in args.sets.split(","):
@@ -69,13 +69,15 @@ def main(argv=None) -> int:
                     row = {"width": width, "backups": key, "selector": sel, "seed": seed,
                            "reached": m["reached_goal"], "time_to_goal": m["time_to_goal"],
                            "blocked_share": m["blocked_share"], "blocked_longest": m["blocked_longest"],
-                           "min_h": m["min_h"], "stop_share": share, "mean_solve_ms": m["mean_solve_ms"],
+                           "min_h": m["min_h"], "stop_share": share, "x_end": float(ep.final_state[0]),
+                           "mean_solve_ms": m["mean_solve_ms"],
                            "wall_s": time.time() - t0}
                     rows.append(row)
                     ttg = f"{row['time_to_goal']:.1f}" if row["time_to_goal"] is not None else "-"
                     print(f"| {width:g} | {row['backups']} | {sel} | {seed} | {'yes' if row['reached'] else 'no'} "
                           f"| {ttg} | {100 * row['blocked_share']:.1f} % | {row['blocked_longest']:.2f} "
-                          f"| {row['min_h']:.3f} | {100 * share:.0f} % | {row['mean_solve_ms']:.1f} |", flush=True)
+                          f"| {row['min_h']:.3f} | {100 * share:.0f} % | {row['x_end']:.2f} "
+                          f"| {row['mean_solve_ms']:.1f} |", flush=True)
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(rows, fh, indent=1)

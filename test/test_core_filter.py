@@ -68,9 +68,9 @@ def test_no_obstacles_is_clipped_u_des(filt):
     assert filt.in_backup_set([0, 0, 0], [], 1)
 
 
-@pytest.mark.parametrize("state,u_des,backup", [
+@pytest.mark.parametrize("state,u_des,backup", [  # backup 4: out of range for the four backups
     ([np.nan, 0, 0], [0, 0], 0), ([0, np.inf, 0], [0, 0], 0), ([0, 0], [0, 0], 0),
-    ([0, 0, 0], [np.nan, 0], 0), ([0, 0, 0], [0, -np.inf], 0), ([0, 0, 0], [0, 0], 3), ([0, 0, 0], [0, 0], -1),
+    ([0, 0, 0], [np.nan, 0], 0), ([0, 0, 0], [0, -np.inf], 0), ([0, 0, 0], [0, 0], 4), ([0, 0, 0], [0, 0], -1),
     ([0, 0, 0], [0, 0], True),
 ])
 def test_bad_input_raises(filt, state, u_des, backup):
