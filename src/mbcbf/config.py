@@ -121,6 +121,9 @@ class FilterConfig(FromDict):
     osqp_max_iter: int = 4000  # OSQP iteration cap
     input_weight: Tuple[float, float] = (1.0, 0.02)  # QP objective (u - u_des)^T diag(w_v, w_w) (u - u_des)
     unblock: UnblockConfig = UnblockConfig()  # the never-block law (mbcbf.unblock)
+    # the backup set by name (mbcbf.backups.BACKUPS), k_b0 first; the paper's three come first, in order
+    backups: Tuple[str, ...] = ("turn_away", "straight_away", "turn_toward_reverse", "stop")
+    holding_last: bool = True  # holding backups (stop) only where no evasive one works; false: one more backup
 
     def __post_init__(self):
         for name in ("v_max", "w_max", "eps", "horizon", "alpha", "alpha_b", "osqp_eps", "osqp_eps_refine"):
@@ -128,6 +131,13 @@ class FilterConfig(FromDict):
         for name in ("n_samples", "osqp_max_iter"):
             check_number("FilterConfig", name, getattr(self, name), low=1, integer=True)
         check_number("FilterConfig", "membership_tol", self.membership_tol)
+        names = self.backups
+        if isinstance(names, str) or not isinstance(names, (list, tuple)) or not names \
+                or not all(isinstance(n, str) for n in names):
+            raise ValueError(f"FilterConfig.backups must be a non-empty list of backup names; got {names!r}")
+        object.__setattr__(self, "backups", tuple(names))  # the names are checked by mbcbf.backups.backup_set
+        if not isinstance(self.holding_last, bool):
+            raise TypeError(f"FilterConfig.holding_last must be true or false; got {self.holding_last!r}")
         object.__setattr__(self, "input_weight", check_weight("FilterConfig", "input_weight", self.input_weight))
         if isinstance(self.unblock, Mapping):
             object.__setattr__(self, "unblock", UnblockConfig.from_dict(self.unblock))
