@@ -8,6 +8,14 @@ filter:
   alpha: 1.0            # class-K gain of the flow constraints, alpha(h) = alpha * h [1/s]
   alpha_b: 1.0          # class-K gain of the terminal backup-set constraint [1/s]
   membership_tol: 1.0e-4  # x counts as in C_E when min h >= -tol and h_b >= -tol [m]
+  # The robot's footprint (mbcbf.footprint): circles [offset along the heading from the odometry's base_link [m],
+  # radius [m]]; h = min over circles k and obstacles j of dist(circle centre, obstacle) - R_j - r_k.
+  # [[0.0, 0.0]] is the point robot: every obstacle's radius (and a wall's margin) then carries the robot's size
+  # too, as the paper's scenarios do (the traffic cone: 0.15 m + 0.45 m, half the GVR-Bot's length). The GVR-Bot's
+  # own footprint (PackBot 510 hull, 0.89 m x 0.52 m, flippers stowed, covered exactly by three circles:
+  # mbcbf.footprint.GVR_BOT) is [[-0.2967, 0.2993], [0.0, 0.2993], [0.2967, 0.2993]]; with it, radii and margins
+  # mean the obstacle's own size plus a safety margin only.
+  footprint: [[0.0, 0.0]]
   osqp_eps: 1.0e-3      # OSQP eps_abs = eps_rel: enough to find the active set, then polished exactly
   osqp_eps_refine: 1.0e-7  # OSQP tolerance of the re-solve when the exact polish cannot certify
   osqp_max_iter: 4000   # OSQP iteration cap per solve

@@ -17,7 +17,8 @@ from scipy import sparse
 from scipy.integrate import solve_ivp
 
 from . import BackupFilter, FilterConfig, Obstacle, Supervisor
-from .obstacles import pack
+from .footprint import GVR_BOT
+from .obstacles import Segment, pack
 
 AREA_BENCHES = ["mbcbf.sim.bench", "mbcbf.intention.bench", "mbcbf.ros.bench", "mbcbf.perception.bench"]
 
@@ -35,6 +36,53 @@ def trajectory(filt, n=1500):
         v, w = res.u
         x = x + 0.02 * np.array([v * math.cos(x[2]), v * math.sin(x[2]), w])
     return out
+
+
+def building(margin: float):
+    """40 wall segments (a 1.6 m corridor with a doorway, two rooms, three boxes) and 5 walking people, at t = 0;
+    ``margin``: each wall's and box's clearance [m] (0.5 for the point robot, 0.05 beside a footprint)."""
+    walls = []
+    for y in (-0.8, 0.8):  # the corridor, 20 m in 2 m pieces, a 0.9 m doorway on the left at x = 8
+        for x in range(-2, 18, 2):
+            if y > 0 and x == 8:
+                walls += [(x, y, x + 0.55, y), (x + 1.45, y, x + 2, y)]
+            else:
+                walls.append((x, y, x + 2, y))
+    walls += [(8.55, 0.8, 8.55, 4.8), (9.45, 0.8, 9.45, 4.8), (8.55, 4.8, 5.0, 4.8), (9.45, 4.8, 13.0, 4.8),
+              (5.0, 4.8, 5.0, 0.8), (13.0, 4.8, 13.0, 0.8)]  # a room through the door
+    for cx, cy, w, d in ((6.0, 3.5, 0.8, 0.6), (11.5, 2.5, 1.2, 0.8), (4.0, -0.5, 0.5, 0.4)):  # boxes: their edges
+        c = [(cx - w / 2, cy - d / 2), (cx + w / 2, cy - d / 2), (cx + w / 2, cy + d / 2), (cx - w / 2, cy + d / 2)]
+        walls += [(*c[i], *c[(i + 1) % 4]) for i in range(4)]
+    walls = walls[:40]
+    assert len(walls) == 40, len(walls)
+    people = [Obstacle(12.0, 0.3, vx=-0.5, radius=margin + 0.25), Obstacle(16.0, -0.3, vx=-0.3, radius=margin + 0.25),
+              Obstacle(9.0, 3.5, vx=0.2, vy=-0.1, radius=margin + 0.25), Obstacle(-1.0, 0.0, vx=0.4, radius=margin + 0.25),
+              Obstacle(20.0, 0.0, vx=-0.6, radius=margin + 0.25)]
+    return [Segment(*w, margin=margin) for w in walls], people
+
+
+def building_trajectory(filt, margin, n=1500):
+    """States of a closed-loop run down the building's corridor, weaving into the walls, among the people."""
+    walls, people = building(margin)
+    sup, x, out = Supervisor(filt), np.array([0.0, 0.0, 0.0]), []
+    for k in range(n):
+        t = k / 50.0
+        now = walls + [o.at(t) for o in people]
+        u_des = np.array([0.8, 1.2 * math.sin(0.7 * t) - 1.0 * x[1]])
+        out.append((x.copy(), u_des, now, k // 250 % 3))
+        res = sup.step(x, u_des, now, request=k // 250 % 3, t=t)
+        v, w = res.u
+        x = x + 0.02 * np.array([v * math.cos(x[2]), v * math.sin(x[2]), w])
+    return out
+
+
+def timed_steps(filt, steps):
+    times = []
+    for x, u_des, obs, bk in steps:
+        t0 = time.perf_counter()
+        filt.filter(x, u_des, obs, bk)
+        times.append(time.perf_counter() - t0)
+    return times
 
 
 def naive_step(filt, x, u_des, obstacles, backup):
@@ -115,6 +163,17 @@ def main():
     sm, sp = stats(full)
     print(f"  supervisor step (the same + the anti-blocking law): median {sm:9.1f} us   p99 {sp:9.1f} us   "
           f"(law acted on {sup.unblocks} of {len(full)} steps)")
+    print("filter step, open field vs a building (40 wall segments + 5 people), side by side")
+    rows = [("open field, 2 discs, point robot", filt, steps)]
+    for label, margin, fp in (("building, point robot (margins 0.5 m)", 0.5, None),
+                              ("building, GVR-Bot footprint (margins 0.05 m)", 0.05, GVR_BOT)):
+        bf = filt if fp is None else BackupFilter(FilterConfig(footprint=fp))
+        rows.append((label, bf, building_trajectory(bf, margin)))
+    for label, bf, st in rows:
+        timed_steps(bf, st[:20])  # warm the QP workspaces of this filter
+        m, p = stats(timed_steps(bf, st))
+        x_end = st[-1][0]
+        print(f"  {label:45s}: median {m:8.1f} us   p99 {p:8.1f} us   ({len(st)} steps, ends at x = {x_end[0]:.1f} m)")
     for name in AREA_BENCHES:
         try:
             mod = importlib.import_module(name)

@@ -8,6 +8,8 @@ from typing import Any, Iterable, Mapping, Optional, Tuple
 
 import yaml
 
+from .footprint import POINT, Footprint
+
 
 def from_mapping(cls, data: Optional[Mapping[str, Any]], ignore: Iterable[str] = (), what: str = "keys"):
     """``cls(**data)`` for a dataclass ``cls``, rejecting keys that are not its fields by name.
@@ -28,6 +30,14 @@ class FromDict:
     @classmethod
     def from_dict(cls, data: Optional[Mapping[str, Any]]):
         return from_mapping(cls, data)
+
+
+def _pairs(value):
+    """A footprint's circles from YAML ([[offset, radius], ...]), as tuples; Footprint validates them."""
+    try:
+        return tuple(tuple(c) for c in value)
+    except TypeError:
+        raise ValueError(f"footprint must be a list of [offset, radius] pairs; got {value!r}") from None
 
 
 @dataclass(frozen=True)
@@ -59,6 +69,9 @@ class FilterConfig(FromDict):
     unblock_assist_clearance: float = 0.05  # the assist's path keeps this far off the edge [m]
     unblock_assist_hold: float = 1.0  # the assist stays on (its side too) this long after its last step [s]
     unblock_assist_weight: Tuple[float, float] = (1.0, 1.0)  # the assist's QP objective diag(w_v, w_w)
+    # the robot's footprint: circles (offset along the heading [m], radius [m]); the default is the point robot,
+    # whose obstacles' radii carry the robot's size (mbcbf.footprint)
+    footprint: Footprint = POINT
 
     def __post_init__(self):
         for name in ("v_max", "w_max", "eps", "horizon", "alpha", "alpha_b", "osqp_eps", "osqp_eps_refine"):
@@ -93,6 +106,8 @@ class FilterConfig(FromDict):
         value = self.unblock_assist_clearance
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not (0 < value < math.inf):
             raise ValueError(f"unblock_assist_clearance must be finite and > 0; got {value!r}")
+        if not isinstance(self.footprint, Footprint):  # YAML: a list of [offset, radius] pairs
+            object.__setattr__(self, "footprint", Footprint(_pairs(self.footprint)))
         tol = self.membership_tol
         if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not (0 <= tol < math.inf):
             raise ValueError(f"membership_tol must be finite and >= 0; got {tol!r}")

@@ -11,7 +11,8 @@ the BCBF-QP (mbcbf.qp).  The desired command is never passed through unfiltered:
 3. x in some C_E but no QP solved: apply that backup's input k_b(x) itself, which keeps the
    robot safe by the definition of C_E (``fallback = "backup_input"``).
 4. x in no C_E: apply the backup input whose flow does least harm (``fallback = "best_flow"``).
-   Obstacles that contain x (h_j(x) < -membership_tol, e.g. a perception ghost or a radius typo)
+   Obstacles that contain x (h_j(x) < -membership_tol, e.g. a perception ghost, a radius typo or a
+   wall whose margin the robot is inside)
    are never served at the cost of the others: the rule is lexicographic, (a) the flow's depth
    into obstacles x is outside of, min(0, min_tau h_j), (b) then min_tau h_j over the obstacles
    containing x, (c) then min_tau h_j over the obstacles x is outside of.  The candidates are
@@ -36,7 +37,8 @@ from .backups import DEFAULT_BACKUPS, BackupController
 from .config import FilterConfig
 from .geometry import wrap_angle
 from .model import unicycle_step
-from .obstacles import Obstacle, pack, reachable_flow
+from .footprint import kernel_params
+from .obstacles import Obstacle, h_each, pack, reachable_flow
 from .qp import BcbfQP, QPSolution
 
 FALLBACKS = ("other_backup", "backup_input", "best_flow")  # FilterResult.fallback values that are fallbacks
@@ -86,7 +88,7 @@ class BackupFilter:
         self.backups = tuple(backups)
         c = self.config
         self.u_max = np.array([c.v_max, c.w_max])
-        self._params = np.array([c.v_max, c.w_max, c.eps])
+        self._params = kernel_params(c.v_max, c.w_max, c.eps, c.footprint)  # the kernels' vector, footprint included
         self._weight = np.array(c.input_weight)  # W = diag(w_v, w_w) of the QP objective
         self._qps = {}  # backup -> BcbfQP (OSQP workspaces set up once)
 
@@ -377,8 +379,8 @@ class BackupFilter:
     def _best_flow(self, x, obs, diags):
         """(backup, k_b(x)) of fallback 4, lexicographic over the obstacles x is outside of first."""
         c = self.config
-        tau = np.linspace(0.0, c.horizon, c.n_samples + 1)[:, None]
-        inside = _h_along(x[None, :], np.zeros((1, 1)), obs)[0] < -c.membership_tol
+        tau = np.linspace(0.0, c.horizon, c.n_samples + 1)
+        inside = h_each(x[None, :], np.zeros(1), obs, self._params)[0] < -c.membership_tol
         outside_obs = obs[~inside]
         candidates = [(d.index, d.flow, obs) for d in diags]
         if inside.any() and len(outside_obs):
@@ -386,7 +388,7 @@ class BackupFilter:
                            (self.diagnose(x, outside_obs, i) for i in range(self.n_backups))]
         best, best_key = None, None
         for i, flow, against in candidates:
-            h_min = _h_along(flow, tau, obs).min(axis=0)  # min over the flow of each h_j, shape (n_obs,)
+            h_min = h_each(flow, tau, obs, self._params).min(axis=0)  # min over the flow of each h_j, (n_obs,)
             out_min = h_min[~inside].min() if (~inside).any() else math.inf
             key = (min(0.0, out_min), h_min[inside].min() if inside.any() else 0.0, out_min)
             if best_key is None or key > best_key:
@@ -400,13 +402,6 @@ class BackupFilter:
             fallback=reason, qp_status=status, active=active, intervention=math.hypot(u[0] - u_des[0], u[1] - u_des[1]),
             solve_time=time.perf_counter() - t0, backups=diags,
         )
-
-
-def _h_along(flow, tau, obs):
-    """h_j(phi(tau_i)) of each flow sample i and obstacle j, shape (N+1, n_obs); flow (N+1, >=2), tau (N+1, 1)."""
-    dx = flow[:, 0:1] - (obs[:, 0] + obs[:, 2] * tau)
-    dy = flow[:, 1:2] - (obs[:, 1] + obs[:, 3] * tau)
-    return np.hypot(dx, dy) - obs[:, 4]
 
 
 @njit(cache=True)

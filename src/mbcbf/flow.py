@@ -5,7 +5,8 @@ constant-velocity obstacles exactly.  With F(X) = [f(x) + g(x) k_b(X); 1] the se
 the variational equation dS/dtau = J(phi) S, S(0) = I, with J = dF/dX.  Both are integrated
 together by RK4 with the fixed step T / N_tau, and sampled at tau_i = i T / N_tau, i = 0..N_tau.
 
-Constraint rows (paper, eq. bcf_fin, discretised), written G u >= b:
+Constraint rows (paper, eq. bcf_fin, discretised), written G u >= b, one per sample and obstacle j
+with h_j = min_k over the footprint's circles (mbcbf.obstacles.obstacle_h: discs and segments):
     Lf h_tau_i + Lg h_tau_i u >= -alpha h(phi(tau_i))          for every sample i and obstacle j
     Lf h_b     + Lg h_b     u >= -alpha_b h_b(phi(T))
 with Lf = dh/dphi S [f(x); 1] and Lg = dh/dphi S [g(x); 0].
@@ -22,7 +23,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .obstacles import OR, OVX, OVY, OX, OY
+from .obstacles import OVX, OVY, circle, obstacle_h
 
 NX = 4  # time-augmented state dimension
 
@@ -103,20 +104,19 @@ def constraint_rows(dynamics, backup_set, x0, phi, sens, obs, params, alpha, alp
             for c in range(2):
                 sg[a, c] = S[a, 0] * G[0, c] + S[a, 1] * G[1, c] + S[a, 2] * G[2, c]
         X = phi[i]
+        cth, sth = math.cos(X[2]), math.sin(X[2])
         for j in range(n_obs):
-            dx = X[0] - (obs[j, OX] + obs[j, OVX] * X[3])
-            dy = X[1] - (obs[j, OY] + obs[j, OVY] * X[3])
-            dist = math.sqrt(dx * dx + dy * dy)
-            h = dist - obs[j, OR]
+            h, dx, dy, dist, k, _ = obstacle_h(X, cth, sth, obs, params, j)
             if dist > 0.0:
                 nx, ny = dx / dist, dy / dist
             else:
                 nx, ny = 0.0, 0.0
+            # dh/dX = [n, d_k n . r(theta), -n . v_o] (mbcbf.obstacles; 0 in theta for the point robot)
+            dth = circle(params, k)[0] * (ny * cth - nx * sth)
             ds = -(nx * obs[j, OVX] + ny * obs[j, OVY])
-            # dh/dX = [n, 0, -n . v_o]
             for c in range(2):
-                Gq[row, c] = nx * sg[0, c] + ny * sg[1, c] + ds * sg[3, c]
-            b[row] = -alpha * h - (nx * sf[0] + ny * sf[1] + ds * sf[3])
+                Gq[row, c] = nx * sg[0, c] + ny * sg[1, c] + dth * sg[2, c] + ds * sg[3, c]
+            b[row] = -alpha * h - (nx * sf[0] + ny * sf[1] + dth * sf[2] + ds * sf[3])
             hs[row] = h
             row += 1
     grad = np.zeros(NX)

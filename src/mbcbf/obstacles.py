@@ -2,15 +2,24 @@
 
 Both are packed into one float array of shape (n_obs, 7) with the columns OX, OY, OVX, OVY, OR, OX2, OY2:
 a disc is the zero-length segment from (x, y) to itself; a segment runs from (OX, OY) to (OX2, OY2) and
-does not move.  R (OR) is the clearance kept from the disc's centre or the segment's line.
-h(x) = min_j dist(p, obstacle_j(t)) - R_j.
+does not move.  R (OR) is the clearance kept from the disc's centre or the segment's line.  Both are one
+primitive, a capsule: the distance from a point to the segment [a + v s, b + v s] minus R, with the closest
+point c on it (``closest_point``); n = (p - c)/|p - c|, dh/dp = n, dh/ds = -n . v.  With the robot's
+footprint (mbcbf.footprint: circles k at p_k = p + d_k q(theta), radii r_k)
+
+    h(x) = min_{k, j} dist(p_k, obstacle_j(t)) - R_j - r_k,   dh/dtheta = n . d_k r(theta).
+
+``nearest_point`` / ``barrier`` are the one Python-side h and nearest obstacle point; ``nearest`` and
+``obstacle_h`` are the kernels' (the flows, the BCBF rows and the far-obstacle skip all call them).
 """
 import math
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Optional, Sequence
 
 import numpy as np
 from numba import njit
+
+from .footprint import N_BASE_PARAMS, Footprint, kernel_params
 
 # Column layout of the packed obstacle array, shape (n_obs, N_COLS).  A disc has OX2, OY2 = OX, OY.
 OX, OY, OVX, OVY, OR, OX2, OY2 = range(7)
@@ -91,26 +100,151 @@ def pack(obstacles: Sequence) -> np.ndarray:
     return arr
 
 
+# ---------------------------------------------------------------- h and the nearest obstacle point (kernels)
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
-def nearest(X, obs):
-    """Index of the obstacle with the smallest h at X (time X[3])."""
-    best, best_h = 0, np.inf
-    for j in range(obs.shape[0]):
-        dx = X[0] - (obs[j, OX] + obs[j, OVX] * X[3])
-        dy = X[1] - (obs[j, OY] + obs[j, OVY] * X[3])
-        h = math.sqrt(dx * dx + dy * dy) - obs[j, OR]
+def closest_point(px, py, s, obs, j):
+    """The point of obstacle j's core nearest to (px, py) at time s, as (cx, cy, interior).
+
+    The core is the segment [a + v s, b + v s] with a = (OX, OY), b = (OX2, OY2), v = (OVX, OVY): a
+    disc's centre (a = b) or a wall.  ``interior``: c lies strictly inside a segment, where
+    n = (p - c)/|p - c| is the segment's constant normal (dn/dp = 0); elsewhere c is an end point or a
+    disc's centre and dn/dp = (I - n n^T)/|p - c|.  The one closest-point routine of the stack.
+    """
+    ax = obs[j, OX] + obs[j, OVX] * s
+    ay = obs[j, OY] + obs[j, OVY] * s
+    ex, ey = obs[j, OX2] - obs[j, OX], obs[j, OY2] - obs[j, OY]
+    ee = ex * ex + ey * ey
+    if ee > 0.0:
+        t = ((px - ax) * ex + (py - ay) * ey) / ee
+        if t >= 1.0:
+            return ax + ex, ay + ey, False
+        if t > 0.0:
+            return ax + t * ex, ay + t * ey, True
+    return ax, ay, False
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def n_circles(params):
+    """K, the footprint's circle count in the kernels' parameter vector (mbcbf.footprint.kernel_params)."""
+    return int(params[N_BASE_PARAMS]) if params.shape[0] > N_BASE_PARAMS else 1
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def circle(params, k):
+    """(offset d_k [m], radius r_k [m]) of footprint circle k; (0, 0) for a 3-vector (the point robot)."""
+    if params.shape[0] > N_BASE_PARAMS:
+        return params[N_BASE_PARAMS + 1 + 2 * k], params[N_BASE_PARAMS + 2 + 2 * k]
+    return 0.0, 0.0
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def obstacle_h(X, c, s, obs, params, j):
+    """h_j(X) = min_k |p_k - c_kj| - R_j - r_k at time X[3], with (c, s) = (cos, sin) of X[2].
+
+    Returns (h, dx, dy, dist, k, interior) of the nearest circle k: (dx, dy) = p_k - c_kj, its length
+    dist, and whether c_kj is interior to a segment (see closest_point).
+    """
+    best_h, bdx, bdy, bdist, bk, binner = np.inf, 0.0, 0.0, 0.0, 0, False
+    for k in range(n_circles(params)):
+        d, r = circle(params, k)
+        px, py = X[0] + d * c, X[1] + d * s
+        cx, cy, inner = closest_point(px, py, X[3], obs, j)
+        dx, dy = px - cx, py - cy
+        dist = math.sqrt(dx * dx + dy * dy)
+        h = dist - obs[j, OR] - r
         if h < best_h:
-            best, best_h = j, h
+            best_h, bdx, bdy, bdist, bk, binner = h, dx, dy, dist, k, inner
+    return best_h, bdx, bdy, bdist, bk, binner
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def nearest(X, obs, params):
+    """The obstacle j with the smallest h_j at X (time X[3]): (j, h, dx, dy, dist, k, interior) as obstacle_h."""
+    c, s = math.cos(X[2]), math.sin(X[2])
+    best = (0, np.inf, 0.0, 0.0, 0.0, 0, False)
+    for j in range(obs.shape[0]):
+        h, dx, dy, dist, k, inner = obstacle_h(X, c, s, obs, params, j)
+        if h < best[1]:
+            best = (j, h, dx, dy, dist, k, inner)
     return best
 
 
-def barrier(state, obstacles: Sequence[Obstacle], t: float = 0.0) -> float:
-    """h(x) = min_j |p - p_oj(t)| - R_j; +inf without obstacles."""
-    p = np.asarray(state, dtype=float)[:2]
-    return min(
-        (float(np.hypot(*(p - (o.x + o.vx * t, o.y + o.vy * t)))) - o.radius for o in obstacles),
-        default=math.inf,
-    )
+@njit(cache=True)
+def h_each(states, times, obs, params):
+    """h_j at each (states[i, :3], times[i]), shape (N, n_obs)."""
+    out = np.empty((states.shape[0], obs.shape[0]))
+    X = np.zeros(4)
+    for i in range(states.shape[0]):
+        X[0], X[1], X[2], X[3] = states[i, 0], states[i, 1], states[i, 2], times[i]
+        c, s = math.cos(X[2]), math.sin(X[2])
+        for j in range(obs.shape[0]):
+            out[i, j] = obstacle_h(X, c, s, obs, params, j)[0]
+    return out
+
+
+@njit(cache=True)
+def _nearest_at(X, obs, params):
+    return nearest(X, obs, params)
+
+
+@dataclass(frozen=True)
+class NearestPoint:
+    """The nearest (footprint circle, obstacle) pair at one state and time."""
+
+    index: int  # j: the obstacle, in the given order
+    circle: int  # k: the footprint circle (0 for the point robot)
+    h: float  # h(x) = |centre - point| - clearance [m]
+    point: np.ndarray  # c: the nearest point of obstacle j's core (a disc's centre, a point of a segment), (2,)
+    centre: np.ndarray  # p_k: the circle's centre (the robot's position for the point robot), (2,)
+    clearance: float  # R_j + r_k: the obstacle's radius or margin plus the circle's radius [m]
+    velocity: np.ndarray  # v_j, the obstacle's velocity (0 for a segment), (2,)
+    interior: bool  # c lies inside a segment (not an end point, not a disc's centre)
+
+    @property
+    def normal(self) -> np.ndarray:
+        """n = (p_k - c)/|p_k - c|, shape (2,); zero when they coincide."""
+        d = self.centre - self.point
+        dist = float(np.hypot(d[0], d[1]))
+        return d / dist if dist > 0.0 else np.zeros(2)
+
+
+def _as_packed(obstacles) -> np.ndarray:
+    if isinstance(obstacles, np.ndarray):
+        return np.ascontiguousarray(obstacles, dtype=float)
+    return pack(obstacles)
+
+
+def _footprint_params(footprint) -> np.ndarray:
+    return np.zeros(N_BASE_PARAMS) if footprint is None else kernel_params(0.0, 0.0, 0.0, footprint)
+
+
+def nearest_point(state, obstacles, t: float = 0.0, footprint: Optional[Footprint] = None) -> Optional[NearestPoint]:
+    """The nearest obstacle point at state [x, y(, theta)] and time t [s]; None without obstacles.
+
+    The one Python-side function for h and the nearest obstacle (mbcbf.obstacles.closest_point inside):
+    ``obstacles`` are Obstacle/Segment objects or a packed array (``pack``); ``footprint`` None is the
+    point robot (then theta may be left out).
+    """
+    obs = _as_packed(obstacles)
+    if obs.shape[0] == 0:
+        return None
+    s = np.asarray(state, dtype=float).reshape(-1)
+    theta = float(s[2]) if s.size >= 3 else 0.0
+    if footprint is not None and s.size < 3:
+        raise ValueError(f"a footprint needs the heading: state must be [x, y, theta]; got {state!r}")
+    params = _footprint_params(footprint)
+    X = np.array([s[0], s[1], theta, float(t)])
+    j, h, dx, dy, _, k, inner = _nearest_at(X, obs, params)
+    d, r = circle(params, k)
+    centre = np.array([X[0] + d * math.cos(theta), X[1] + d * math.sin(theta)])
+    return NearestPoint(int(j), int(k), float(h), centre - (dx, dy), centre, float(obs[j, OR] + r),
+                        obs[j, OVX:OVY + 1].copy(), bool(inner))
+
+
+def barrier(state, obstacles, t: float = 0.0, footprint: Optional[Footprint] = None) -> float:
+    """h(x) = min_{k, j} dist(p_k, obstacle_j(t)) - R_j - r_k; +inf without obstacles (footprint None: the point)."""
+    near = nearest_point(state, obstacles, t, footprint)
+    return math.inf if near is None else near.h
 
 
 # ---------------------------------------------------------------- obstacles no flow can reach (issue 12)
@@ -121,30 +255,37 @@ def reachable_flow(flow, x0, obs, params, horizon: float, n_samples: int, alpha:
     """A backup's flow on the obstacles that can matter within T: ``(obs_used, phi, S)``.
 
     Obstacles far from x0 are skipped exactly: the flow, its sensitivity, min h, h(x) and the QP
-    (hence u) are the same as with every obstacle.  Any flow point (RK4 stages included) at time
-    tau lies within v_max tau of p(x0), since |v| <= v_max, and obstacle j within |v_j| tau of its
-    start, so with c_j = v_max + |v_j| and h_j = |p - p_j| - R_j at x0:
+    (hence u) are the same as with every obstacle.  Let rho_j = dist(p, obstacle_j) - R_j be the
+    point robot's h_j (p the reference point; the distance to a disc's centre or to a segment).
+    Any flow point (RK4 stages included) at time tau lies within v_max tau of p(x0), since
+    |v| <= v_max, and obstacle j within |v_j| tau of its start (a segment does not move); a point's
+    distance to a set is 1-Lipschitz, so with c_j = v_max + |v_j|
 
-        h_j(tau) >= h_j - c_j tau   and   min_k h_k(tau) <= min_k (h_k + c_k T).
+        rho_j(tau) >= rho_j - c_j tau   and   rho_j(tau) <= rho_j + c_j tau   (rho_j at x0).
 
-    1. Obstacle j with h_j - c_j T > min_k (h_k + c_k T) is never the nearest along any flow, so
-       the controllers and the backup set (which use the nearest obstacle only) never see it:
-       the flow computed without it is identical, and so are min h and h(x).
+    The footprint's circle k lies |d_k| from p, so rho_j - D <= h_j <= rho_j + D' with
+    D = max_k (|d_k| + r_k) and D' = min_k (|d_k| - r_k) (D = D' = 0 for the point robot;
+    Delta = D + D' >= 0 is 0 for one circle at p).
+
+    1. Obstacle j with rho_j - c_j T > min_k (rho_k + c_k T) + Delta is never the nearest along
+       any flow, so the controllers and the backup set (which use the nearest obstacle only)
+       never see it: the flow computed without it is identical, and so are min h and h(x).
     2. Its QP rows are never live (see mbcbf.qp: a row some admissible u violates): for the
-       unicycle (f = 0, S's time row [0, 0, 0, 1]) row i of obstacle j satisfies
-       b <= -(|G_v| v_max + |G_w| w_max) whenever
-       alpha (h_j - c_j tau_i) >= |S_i[:2, 3]| + |v_j| + sum_c |S_i[:2, :3] g_c(x0)| u_max_c,
+       unicycle (f = 0, S's time row [0, 0, 0, 1]) and dh_j/dX = [n, d_k n . r, -n . v_j],
+       row i of obstacle j satisfies b <= -(|G_v| v_max + |G_w| w_max) whenever
+       alpha (rho_j - D - c_j tau_i) >= |S_i[:2, 3]| + d |S_i[2, 3]| + |v_j|
+       + sum_c (|S_i[:2, :3] g_c(x0)| + d |S_i[2, :3] g_c(x0)|) u_max_c,  d = max_k |d_k|,
        which is checked at its worst over i (the largest right side, tau_i = T).
        An obstacle of step 1 that fails this bound is put back (its rows might
        be live), so the skip stays exact even where the sensitivities are large.
-    ``params = [v_max, w_max, eps]``; ``obs`` shape (n_obs, 5).  Rows keep their relative order,
-    so QP row indices (``FilterResult.active``) refer to ``obs_used``.
+    ``params``: the kernels' vector (mbcbf.footprint.kernel_params); ``obs`` shape (n_obs, N_COLS).
+    Rows keep their relative order, so QP row indices (``FilterResult.active``) refer to ``obs_used``.
     """
     # The usual case, no far obstacle, costs one kernel call returning a bool (no mask, no numpy
     # reduction on it: this runs for every backup of every step).
-    if obs.shape[0] < 2 or not _any_far(x0, obs, params[0], horizon):
+    if obs.shape[0] < 2 or not _any_far(x0, obs, params, horizon):
         return (obs,) + tuple(flow(x0, obs, params, horizon, n_samples))
-    far = _far_mask(x0, obs, params[0], horizon)
+    far = _far_mask(x0, obs, params, horizon)
     near = obs[~far]
     phi, sens = flow(x0, near, params, horizon, n_samples)
     back = _rows_may_live(x0, obs, far, sens, params, alpha, horizon)
@@ -153,50 +294,70 @@ def reachable_flow(flow, x0, obs, params, horizon: float, n_samples: int, alpha:
     return near, phi, sens
 
 
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def _footprint_bounds(params):
+    """(D, D', d) of reachable_flow: max_k |d_k| + r_k, min_k |d_k| - r_k, max_k |d_k|."""
+    big, small, off = -np.inf, np.inf, 0.0
+    for k in range(n_circles(params)):
+        d, r = circle(params, k)
+        big, small, off = max(big, abs(d) + r), min(small, abs(d) - r), max(off, abs(d))
+    return big, small, off
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def _rho0(x0, obs, j):
+    """rho_j at x0 (time 0): the reference point's distance to obstacle j minus R_j."""
+    cx, cy, _ = closest_point(x0[0], x0[1], 0.0, obs, j)
+    return math.hypot(x0[0] - cx, x0[1] - cy) - obs[j, OR]
+
 
 @njit(cache=True)
-def _far_mask(x0, obs, v_max, horizon):
+def _far_mask(x0, obs, params, horizon):
     """Obstacles that are never the nearest along any flow of length ``horizon`` from x0."""
     n = obs.shape[0]
+    big, small, _ = _footprint_bounds(params)
     h0, c = np.empty(n), np.empty(n)
     upper = np.inf
     for j in range(n):
-        h0[j] = math.hypot(x0[0] - obs[j, OX], x0[1] - obs[j, OY]) - obs[j, OR]
-        c[j] = v_max + math.hypot(obs[j, OVX], obs[j, OVY])
+        h0[j] = _rho0(x0, obs, j)
+        c[j] = params[0] + math.hypot(obs[j, OVX], obs[j, OVY])
         upper = min(upper, h0[j] + c[j] * horizon)
     far = np.zeros(n, dtype=np.bool_)
     for j in range(n):
-        far[j] = h0[j] - c[j] * horizon > upper + SKIP_SLACK
+        far[j] = h0[j] - c[j] * horizon > upper + (big + small) + SKIP_SLACK
     return far
 
 
 @njit(cache=True)
-def _any_far(x0, obs, v_max, horizon):
+def _any_far(x0, obs, params, horizon):
     """Whether _far_mask marks any obstacle (the same test)."""
-    return _far_mask(x0, obs, v_max, horizon).any()
+    return _far_mask(x0, obs, params, horizon).any()
 
 
 @njit(cache=True)
 def _rows_may_live(x0, obs, far, sens, params, alpha, horizon):
     """The far obstacles whose QP rows the bound of reachable_flow (step 2) cannot rule out.
 
-    The bound is taken at its worst over the samples: with B = max_i (|S_i[:2, 3]| + sum_c
-    |S_i[:2, :3] g_c| u_max_c), alpha (h_j - c_j T) >= B + |v_j| implies it at every tau_i <= T.
+    The bound is taken at its worst over the samples: with B = max_i (|S_i[:2, 3]| + d |S_i[2, 3]|
+    + sum_c (|S_i[:2, :3] g_c| + d |S_i[2, :3] g_c|) u_max_c), alpha (rho_j - D - c_j T) >= B + |v_j|
+    implies it at every tau_i <= T.
     """
+    big, _, off = _footprint_bounds(params)
     cth, sth = math.cos(x0[2]), math.sin(x0[2])
     worst = 0.0
     for i in range(sens.shape[0]):
         S = sens[i]
         gv0, gv1 = S[0, 0] * cth + S[0, 1] * sth, S[1, 0] * cth + S[1, 1] * sth  # S g_v, g_v = [c, s, 0]
-        b = (math.hypot(S[0, 3], S[1, 3]) + math.hypot(gv0, gv1) * params[0]
-             + math.hypot(S[0, 2], S[1, 2]) * params[1])  # S g_w, g_w = [0, 0, 1]
+        gv2 = S[2, 0] * cth + S[2, 1] * sth
+        b = (math.hypot(S[0, 3], S[1, 3]) + off * abs(S[2, 3])
+             + (math.hypot(gv0, gv1) + off * abs(gv2)) * params[0]
+             + (math.hypot(S[0, 2], S[1, 2]) + off * abs(S[2, 2])) * params[1])  # S g_w, g_w = [0, 0, 1]
         if not b <= worst:  # NaN/inf sensitivities make every obstacle come back
             worst = b if b == b else np.inf
     back = np.zeros(obs.shape[0], dtype=np.bool_)
     for j in range(obs.shape[0]):
         if far[j]:
             speed = math.hypot(obs[j, OVX], obs[j, OVY])
-            h0 = math.hypot(x0[0] - obs[j, OX], x0[1] - obs[j, OY]) - obs[j, OR]
-            lhs = alpha * (h0 - (params[0] + speed) * horizon - SKIP_SLACK)
+            lhs = alpha * (_rho0(x0, obs, j) - big - (params[0] + speed) * horizon - SKIP_SLACK)
             back[j] = not lhs >= (worst + speed) * (1.0 + 1e-9) + SKIP_SLACK
     return back

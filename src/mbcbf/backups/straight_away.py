@@ -1,6 +1,6 @@
 """k_b1: drive straight away from the obstacle without turning.
 
-k_b1 = [v_max tanh(n.q / eps), 0],  h_1 = |p - p_o| - R_o
+k_b1 = [v_max tanh(n.q / eps), 0],  h_1 = h = |p_k - c| - R_o - r_k  (the nearest pair, mbcbf.backups.base.radial)
 """
 import math
 
@@ -8,17 +8,17 @@ from numba import njit
 
 from ..flow import backup_flow, constraint_rows
 from ..model import unicycle
-from .base import BackupController, grad_n_dot, radial
+from .base import BackupController, grad_h, grad_n_dot, radial
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def control_b1(X, obs, params, u, du):
     v_max, eps = params[0], params[2]
-    nx, ny, dist, vox, voy, _ = radial(X, obs)
+    nx, ny, kappa, vox, voy, _, off = radial(X, obs, params)
     c, s = math.cos(X[2]), math.sin(X[2])
     th = math.tanh((nx * c + ny * s) / eps)
     u[0], u[1] = v_max * th, 0.0
-    g0, g1, g2, g3 = grad_n_dot(c, s, -s, c, nx, ny, dist, vox, voy)
+    g0, g1, g2, g3 = grad_n_dot(c, s, -s, c, nx, ny, kappa, vox, voy, off, X[2])
     k = v_max * (1.0 - th * th) / eps
     du[0, 0], du[0, 1], du[0, 2], du[0, 3] = k * g0, k * g1, k * g2, k * g3
     du[1, 0], du[1, 1], du[1, 2], du[1, 3] = 0.0, 0.0, 0.0, 0.0
@@ -26,8 +26,8 @@ def control_b1(X, obs, params, u, du):
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def set_b1(X, obs, params, grad):
-    nx, ny, dist, vox, voy, h = radial(X, obs)
-    grad[0], grad[1], grad[2], grad[3] = nx, ny, 0.0, -(nx * vox + ny * voy)
+    nx, ny, _, vox, voy, h, off = radial(X, obs, params)
+    grad[0], grad[1], grad[2], grad[3] = grad_h(nx, ny, vox, voy, off, X[2])
     return h
 
 

@@ -16,11 +16,11 @@ from .base import BackupController, grad_n_dot, radial
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def _turn_away(X, obs, params, u, du, sign):
     v_max, w_max, eps = params[0], params[1], params[2]
-    nx, ny, dist, vox, voy, _ = radial(X, obs)
+    nx, ny, kappa, vox, voy, _, off = radial(X, obs, params)
     c, s = math.cos(X[2]), math.sin(X[2])
     th = math.tanh((-nx * s + ny * c) / eps)
     u[0], u[1] = sign * v_max, sign * w_max * th
-    g0, g1, g2, g3 = grad_n_dot(-s, c, -c, -s, nx, ny, dist, vox, voy)
+    g0, g1, g2, g3 = grad_n_dot(-s, c, -c, -s, nx, ny, kappa, vox, voy, off, X[2])
     k = sign * w_max * (1.0 - th * th) / eps
     du[0, 0], du[0, 1], du[0, 2], du[0, 3] = 0.0, 0.0, 0.0, 0.0
     du[1, 0], du[1, 1], du[1, 2], du[1, 3] = k * g0, k * g1, k * g2, k * g3
@@ -29,10 +29,11 @@ def _turn_away(X, obs, params, u, du, sign):
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def _heading_set(X, obs, params, grad, sign):
     v_max = params[0]
-    nx, ny, dist, vox, voy, _ = radial(X, obs)
+    nx, ny, kappa, vox, voy, _, off = radial(X, obs, params)
     c, s = math.cos(X[2]), math.sin(X[2])
     ax, ay = sign * v_max * c - vox, sign * v_max * s - voy
-    grad[0], grad[1], grad[2], grad[3] = grad_n_dot(ax, ay, -sign * v_max * s, sign * v_max * c, nx, ny, dist, vox, voy)
+    grad[0], grad[1], grad[2], grad[3] = grad_n_dot(ax, ay, -sign * v_max * s, sign * v_max * c, nx, ny, kappa,
+                                                    vox, voy, off, X[2])
     return nx * ax + ny * ay
 
 

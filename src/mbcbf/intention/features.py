@@ -7,7 +7,8 @@ gamma_t, shape (12,), in this order (``FEATURE_NAMES``):
 - position [x, y, z, theta] and velocity [xdot, ydot, zdot, thetadot], in one of three frames:
 
   - ``frame="robot"`` (default): invariant to the world frame (any rotation and translation of the
-    whole scene gives the same gamma).  x, y are the nearest obstacle's centre seen from the robot,
+    whole scene gives the same gamma).  x, y are the nearest obstacle's centre seen from the robot
+    (for a wall, a segment, the nearest point of the segment: mbcbf.obstacles.nearest_point),
     R(-theta) (p_o - p) (ahead > 0, left > 0), clipped to length <= ``h_clip``; theta is its bearing
     atan2(y, x); xdot, ydot the robot's own velocity in its axes, R(-theta) pdot (forward, left; an
     obstacle's motion enters through h(x_g), which moves it on, and through x, y over the window, so
@@ -23,7 +24,7 @@ gamma_t, shape (12,), in this order (``FEATURE_NAMES``):
 
   theta is wrapped to (-pi, pi];
 - the driver's command u_des = [v, w];
-- h(x) = min_j |p - p_oj| - R_j, and h(x_g) at the intermediate goal x_g: u_des held constant and
+- h(x) = min_j dist(p, obstacle_j) - R_j (|p - p_oj| - R_j for a disc), and h(x_g) at the intermediate goal x_g: u_des held constant and
   integrated along the unicycle for ``goal_horizon`` seconds (closed form), against the obstacles
   moved on by the same time.  Both are clipped to <= ``h_clip``; without obstacles they equal
   ``h_clip`` and the relative position/velocity are those of the robot itself.
@@ -40,7 +41,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from ..obstacles import Obstacle
+from ..obstacles import NearestPoint, Obstacle, barrier, nearest_point, pack
 from .config import FeatureConfig
 
 FEATURE_NAMES = ("x", "y", "z", "theta", "xdot", "ydot", "zdot", "thetadot", "v_des", "w_des", "h", "h_goal")
@@ -64,14 +65,6 @@ def unicycle_goal(state, u, horizon: float) -> np.ndarray:
     if abs(w) < 1e-9:
         return np.array([x + v * horizon * math.cos(th), y + v * horizon * math.sin(th), th_g])
     return np.array([x + v / w * (math.sin(th_g) - math.sin(th)), y - v / w * (math.cos(th_g) - math.cos(th)), th_g])
-
-
-def nearest_obstacle(state, obstacles: Sequence[Obstacle]) -> Optional[Obstacle]:
-    """The obstacle with the smallest h at state (None without obstacles)."""
-    if not obstacles:
-        return None
-    p = np.asarray(state, dtype=float)[:2]
-    return min(obstacles, key=lambda o: math.hypot(p[0] - o.x, p[1] - o.y) - o.radius)
 
 
 def velocity_from_command(state, u) -> np.ndarray:
@@ -100,25 +93,23 @@ def features(pose, velocity, u_des, obstacles: Sequence[Obstacle],
     u = _check("u_des", u_des, 2)
     T = config.goal_horizon
     x_g = unicycle_goal(pose[[0, 1, 3]], u, T)
-    h, h_g, near = math.inf, math.inf, None
-    for o in obstacles:  # plain floats: a handful of obstacles, called every feature step
-        h_o = math.hypot(pose[0] - o.x, pose[1] - o.y) - o.radius  # h(x) = |p - p_o| - R_o
-        if h_o < h:
-            h, near = h_o, o
-        h_g = min(h_g, math.hypot(x_g[0] - o.x - o.vx * T, x_g[1] - o.y - o.vy * T) - o.radius)  # obstacle at t + T
+    obs = pack(obstacles)
+    near = nearest_point(pose[:2], obs)  # h(x) = min_j dist(p, obstacle_j) - R_j, the point robot
+    h = math.inf if near is None else near.h
+    h_g = barrier(x_g, obs, T)  # at x_g, against the obstacles moved on by T
     g = np.empty(N_FEATURES)
     g[:4], g[4:8], g[8:10] = pose, vel, u
     g[3] = wrap_angle(pose[3])
     if config.frame == "robot":
         _robot_frame(g, pose, vel, near, config.h_clip, config.obstacle_point == "edge")
     elif near is not None and config.frame == "obstacle":
-        g[0], g[1] = pose[0] - near.x, pose[1] - near.y
-        g[4], g[5] = vel[0] - near.vx, vel[1] - near.vy
+        g[0], g[1] = pose[0] - near.point[0], pose[1] - near.point[1]
+        g[4], g[5] = vel[0] - near.velocity[0], vel[1] - near.velocity[1]
     g[10], g[11] = min(h, config.h_clip), min(h_g, config.h_clip)
     return g
 
 
-def _robot_frame(g: np.ndarray, pose: np.ndarray, vel: np.ndarray, near: Optional[Obstacle], clip: float,
+def _robot_frame(g: np.ndarray, pose: np.ndarray, vel: np.ndarray, near: Optional[NearestPoint], clip: float,
                  edge: bool = False) -> None:
     """g[0], g[1], g[3], g[4], g[5] in the robot's heading frame (see the module docstring)."""
     c, s = math.cos(pose[3]), math.sin(pose[3])
@@ -126,10 +117,10 @@ def _robot_frame(g: np.ndarray, pose: np.ndarray, vel: np.ndarray, near: Optiona
     if near is None:
         dx, dy = clip * c, clip * s
     else:
-        dx, dy = near.x - pose[0], near.y - pose[1]
+        dx, dy = near.point[0] - pose[0], near.point[1] - pose[1]
         d = math.hypot(dx, dy)
         if edge and d > 0.0:  # the nearest point of its edge (the robot itself when inside)
-            k = max(d - near.radius, 0.0) / d
+            k = max(d - near.clearance, 0.0) / d
             d *= k
         if d > clip:
             k *= clip / d
