@@ -289,8 +289,11 @@ def test_qp_with_segments_matches_brute_force(rng):
             if not res.feasible:
                 continue
             d = res.backups[res.backup]
-            np.testing.assert_allclose(res.u, brute_force(d.G, d.b, u_des, weight=filt.config.input_weight),
-                                       atol=1e-4)
+            # rows that no admissible u can violate (b_i <= -|G_i| u_max) cannot be active: dropped before the
+            # brute force enumerates all pairs of the rest
+            live = d.b > -(np.abs(d.G) @ filt.u_max)
+            np.testing.assert_allclose(res.u, brute_force(d.G[live], d.b[live], u_des,
+                                                          weight=filt.config.input_weight), atol=1e-4)
             checked += 1
         assert checked >= 10
 

@@ -61,7 +61,7 @@ def test_skip_is_exact_against_the_full_computation(monkeypatch, rng):
         same(a, b)
         same(b_li, b_ref_li)
         obs = pack(obstacles)
-        far = _far_mask(x, obs, 1.0, 3.0)
+        far = _far_mask(x, obs, fast._params, 3.0)
         used = [reachable_flow(bk.flow, x, obs, fast._params, 3.0, 60, 1.0)[0].shape[0] for bk in fast.backups]
         skipped += sum(len(obs) - n for n in used)
         put_back += sum(n - int((~far).sum()) for n in used)
@@ -107,5 +107,5 @@ def test_near_obstacles_are_kept(filt):
 def test_moving_far_obstacle_that_can_close_in_is_kept(filt, speed):
     """An obstacle 12 m away is skipped when static, kept when it can close 3 x 2 m in T."""
     obs = pack([Obstacle(2.0, 0.0, radius=0.6), Obstacle(-12.0, 0.0, vx=speed)])
-    far = _far_mask(np.zeros(3), obs, 1.0, 3.0)
+    far = _far_mask(np.zeros(3), obs, filt._params, 3.0)
     assert far.tolist() == [False, speed == 0.0]
