@@ -18,7 +18,7 @@ from mbcbf.backups import DEFAULT_BACKUPS
 from mbcbf.flow import backup_flow, constraint_rows
 from mbcbf.footprint import GVR_BOT, POINT, Footprint, kernel_params
 from mbcbf.model import UNICYCLE, unicycle_step
-from mbcbf.obstacles import Segment, _far_mask, h_each, nearest_point, pack, reachable_flow
+from mbcbf.obstacles import Segment, _far_mask, nearest_point, pack, reachable_flow
 
 OFFSET = Footprint(((0.3, 0.2),))  # one circle ahead of the reference point
 FOOTPRINTS = {"point": POINT, "offset": OFFSET, "gvr": GVR_BOT}
@@ -60,7 +60,7 @@ def brute_h(state, obstacles, footprint, n=20001):
             pts, R = np.array([o.x1, o.y1]) + s * np.array([o.x2 - o.x1, o.y2 - o.y1]), o.margin
         else:
             pts, R = np.array([[o.x, o.y]]), o.radius
-        for (d, r), c in zip(footprint.circles, centres):
+        for (_, r), c in zip(footprint.circles, centres):
             best = min(best, float(np.min(np.hypot(*(c - pts).T))) - R - r)
     return best
 
@@ -133,7 +133,7 @@ def test_gradient_where_the_nearest_wall_switches(fp, rng):
             # so find it along a line through p by bisection on which wall is nearest
             direction = np.array([1.0, -1.0]) / math.sqrt(2) if walls is corner else np.array([0.0, 1.0])
 
-            def which(s, p=p, th=th, direction=direction):
+            def which(s, p=p, th=th, direction=direction, obs=obs):
                 return nearest_point([*(p + s * direction), th], obs, footprint=FOOTPRINTS[fp]).index
 
             lo, hi = -0.6, 0.6
@@ -195,10 +195,10 @@ def test_controller_jacobians_with_segments(bk, fp, rng):
         obs = pack([seg, Obstacle(-8.0, 5.0, vx=0.3, radius=0.3)])
         for p in region_points(seg, rng, n=8):
             X = np.array([p[0], p[1], rng.uniform(-math.pi, math.pi), 0.3])
-            np.testing.assert_allclose(u_of(X, obs)[1], fd(lambda z: u_of(z, obs)[0], X, 1e-7), atol=2e-5)
+            np.testing.assert_allclose(u_of(X, obs)[1], fd(lambda z, o=obs: u_of(z, o)[0], X, 1e-7), atol=2e-5)
             grad = np.zeros(4)
             bk.backup_set(X, obs, params, grad)
-            ref = fd(lambda z: np.array([bk.backup_set(z, obs, params, np.zeros(4))]), X, 1e-7)[0]
+            ref = fd(lambda z, o=obs: np.array([bk.backup_set(z, o, params, np.zeros(4))]), X, 1e-7)[0]
             np.testing.assert_allclose(grad, ref, atol=2e-6)
 
 
@@ -259,7 +259,7 @@ def test_rows_are_the_time_derivative_of_h_along_the_flow(bk, scene, fp):
         G, b, hs, hb = constraint_rows(UNICYCLE.dynamics, bk.backup_set, x, phi, sens, obs, params, 1.0, 1.0)
         xdot = np.array([np.cos(x[2]) * u[0], np.sin(x[2]) * u[0], u[1]])
 
-        def h_rows(dt, x=x):
+        def h_rows(dt, x=x, xdot=xdot):
             moved = obs.copy()
             moved[:, [0, 5]] += obs[:, 2:3] * dt
             moved[:, [1, 6]] += obs[:, 3:4] * dt
@@ -324,7 +324,7 @@ def test_skip_is_exact_with_segments(monkeypatch, rng, fp):
     fast = BackupFilter(FilterConfig(footprint=FOOTPRINTS[fp]))
     ref = BackupFilter(FilterConfig(footprint=FOOTPRINTS[fp]))
     skipped = 0
-    for k in range(25):
+    for _ in range(25):
         obstacles = building(rng)
         x = np.array([*rng.uniform([-0.5, -0.3], [1.5, 0.6]), rng.uniform(-np.pi, np.pi)])
         u_des = rng.uniform([-1.0, -1.5], [1.0, 1.5])

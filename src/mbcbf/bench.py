@@ -55,9 +55,10 @@ def building(margin: float):
         walls += [(*c[i], *c[(i + 1) % 4]) for i in range(4)]
     walls = walls[:40]
     assert len(walls) == 40, len(walls)
-    people = [Obstacle(12.0, 0.3, vx=-0.5, radius=margin + 0.25), Obstacle(16.0, -0.3, vx=-0.3, radius=margin + 0.25),
-              Obstacle(9.0, 3.5, vx=0.2, vy=-0.1, radius=margin + 0.25), Obstacle(-1.0, 0.0, vx=0.4, radius=margin + 0.25),
-              Obstacle(20.0, 0.0, vx=-0.6, radius=margin + 0.25)]
+    r = margin + 0.25  # a person's own size 0.25 m
+    people = [Obstacle(12.0, 0.3, vx=-0.5, radius=r), Obstacle(16.0, -0.3, vx=-0.3, radius=r),
+              Obstacle(9.0, 3.5, vx=0.2, vy=-0.1, radius=r), Obstacle(-1.0, 0.0, vx=0.4, radius=r),
+              Obstacle(20.0, 0.0, vx=-0.6, radius=r)]
     return [Segment(*w, margin=margin) for w in walls], people
 
 

@@ -10,7 +10,8 @@ preallocated arrays so that the flow's inner loop never allocates:
 - ``control(X, obs, params, u, du)``: fills u = k_b(X), shape (2,), and du = dk_b/dX, (2, 4);
 - ``backup_set(X, obs, params, grad) -> h_b``: returns h_b(X) and fills grad = dh_b/dX, (4,).
 
-Both reference the (footprint circle, obstacle) pair nearest to X (``radial``).  A new controller is a module with these two
+Both reference the (footprint circle, obstacle) pair nearest to X (``radial``).  A new controller
+is a module with these two
 functions, two cached njit wrappers that bind them and the model into mbcbf.flow's kernels:
 
 - ``flow(x0, obs, params, horizon, n_samples) -> (phi, S)`` = backup_flow(model, control, ...);

@@ -24,16 +24,16 @@ gamma_t, shape (12,), in this order (``FEATURE_NAMES``):
 
   theta is wrapped to (-pi, pi];
 - the driver's command u_des = [v, w];
-- h(x) = min_j dist(p, obstacle_j) - R_j (|p - p_oj| - R_j for a disc), and h(x_g) at the intermediate goal x_g: u_des held constant and
-  integrated along the unicycle for ``goal_horizon`` seconds (closed form), against the obstacles
-  moved on by the same time.  Both are clipped to <= ``h_clip``; without obstacles they equal
+- h(x) = min_j dist(p, obstacle_j) - R_j (|p - p_oj| - R_j for a disc), and h(x_g) at the
+  intermediate goal x_g: u_des held constant and integrated along the unicycle for ``goal_horizon``
+  seconds (closed form), against the obstacles moved on by the same time.  Both are clipped to <= ``h_clip``; without obstacles they equal
   ``h_clip`` and the relative position/velocity are those of the robot itself.
 
 The mirror y -> -y (with w -> -w) is an exact symmetry of the task and of its labels: in every
 frame it flips the sign of y, theta, ydot, thetadot and w_des (``MIRROR_SIGN``, :func:`mirror`);
 training uses it as augmentation.
 
-Training (mbcbf.intention.dataset, .bags) and run time (the intention node, the "learned" selector)
+Training (mbcbf.intention.training.dataset, .bags) and run time (the intention node, the "learned" selector)
 all call :func:`features` once per step, through mbcbf.intention.runtime.FeatureStream.
 """
 import math
@@ -41,30 +41,14 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from ..geometry import wrap_angle
+from ..model import unicycle_step
 from ..obstacles import NearestPoint, Obstacle, barrier, nearest_point, pack
 from .config import FeatureConfig
 
 FEATURE_NAMES = ("x", "y", "z", "theta", "xdot", "ydot", "zdot", "thetadot", "v_des", "w_des", "h", "h_goal")
 N_FEATURES = len(FEATURE_NAMES)
 MIRROR_SIGN = np.array([1, -1, 1, -1, 1, -1, 1, -1, 1, -1, 1, 1], dtype=float)  # gamma of the scene mirrored in y
-
-
-def wrap_angle(a: float) -> float:
-    """a wrapped to (-pi, pi]."""
-    w = math.fmod(a + math.pi, 2.0 * math.pi)
-    if w <= 0.0:
-        w += 2.0 * math.pi
-    return w - math.pi
-
-
-def unicycle_goal(state, u, horizon: float) -> np.ndarray:
-    """x_g: the unicycle state after ``horizon`` s of constant u = [v, w] from state [x, y, theta], shape (3,)."""
-    x, y, th = (float(s) for s in state[:3])
-    v, w = float(u[0]), float(u[1])
-    th_g = th + w * horizon
-    if abs(w) < 1e-9:
-        return np.array([x + v * horizon * math.cos(th), y + v * horizon * math.sin(th), th_g])
-    return np.array([x + v / w * (math.sin(th_g) - math.sin(th)), y - v / w * (math.cos(th_g) - math.cos(th)), th_g])
 
 
 def velocity_from_command(state, u) -> np.ndarray:
@@ -92,7 +76,7 @@ def features(pose, velocity, u_des, obstacles: Sequence[Obstacle],
     vel = _check("velocity", velocity, 4)
     u = _check("u_des", u_des, 2)
     T = config.goal_horizon
-    x_g = unicycle_goal(pose[[0, 1, 3]], u, T)
+    x_g = unicycle_step(pose[[0, 1, 3]], u, T)  # the driver's intermediate goal: the one plant integrator
     obs = pack(obstacles)
     near = nearest_point(pose[:2], obs)  # h(x) = min_j dist(p, obstacle_j) - R_j, the point robot
     h = math.inf if near is None else near.h
