@@ -26,8 +26,9 @@ gamma_t, shape (12,), in this order (``FEATURE_NAMES``):
 - the driver's command u_des = [v, w];
 - h(x) = min_j dist(p, obstacle_j) - R_j (|p - p_oj| - R_j for a disc), and h(x_g) at the
   intermediate goal x_g: u_des held constant and integrated along the unicycle for ``goal_horizon``
-  seconds (closed form), against the obstacles moved on by the same time.  Both are clipped to <= ``h_clip``; without obstacles they equal
-  ``h_clip`` and the relative position/velocity are those of the robot itself.
+  seconds (closed form), against the obstacles moved on by the same time.  Both are clipped to
+  <= ``h_clip``; without obstacles they equal ``h_clip`` and the relative position/velocity are
+  those of the robot itself.
 
 The mirror y -> -y (with w -> -w) is an exact symmetry of the task and of its labels: in every
 frame it flips the sign of y, theta, ydot, thetadot and w_des (``MIRROR_SIGN``, :func:`mirror`);
