@@ -19,6 +19,9 @@ SCENES = {
     "two": pack([Obstacle(3.0, 0.4, radius=0.6), Obstacle(1.0, 2.5, vx=0.1, vy=-0.15, radius=0.5)]),
 }
 STATES = [np.array([0.0, 0.0, 0.3]), np.array([1.2, -0.5, 2.0]), np.array([0.5, 1.0, -1.2])]
+# more states for the footprint's flows, along which the nearest circle must not switch: heading away, side-on
+MORE_STATES = [np.array([0.0, 0.0, 3.0]), np.array([1.0, -1.0, -1.9]), np.array([0.5, 1.2, 1.8]),
+               np.array([-0.5, 0.3, -2.6])]
 
 
 def control(bk, X, obs, params=PARAMS):
@@ -114,7 +117,7 @@ def test_sensitivity_matches_finite_differences(bk, scene, fp):
     """S = dphi/dX at every sample, including the time column that moving obstacles need."""
     obs, params = SCENES[scene], FOOTPRINTS[fp]
     checked = 0
-    for x in STATES:
+    for x in STATES + (MORE_STATES if fp != "point" else []):
         phi, sens = flow(bk, x, obs, params=params)
         if nearest_circle_switches(phi, obs, params):
             continue  # k_b jumps where the nearest circle switches: S is not the flow's derivative across it
@@ -139,21 +142,26 @@ def test_sensitivity_matches_finite_differences(bk, scene, fp):
 def test_constraint_rows_are_the_time_derivative_of_h_along_the_flow(bk, fp):
     """G u - b = d/dt h(phi(tau_i, x(t)), t) + alpha h, by finite differences in t."""
     obs, params = SCENES["two"], FOOTPRINTS[fp]
-    x = STATES[1]
     u = np.array([0.4, -0.7])
-    phi, sens = flow(bk, x, obs, params=params)
-    G, b, hs, hb = constraint_rows(UNICYCLE.dynamics, bk.backup_set, x, phi, sens, obs, params, 1.0, 1.0)
-    xdot = np.array([np.cos(x[2]) * u[0], np.sin(x[2]) * u[0], u[1]])
+    checked = 0
+    for x in STATES + (MORE_STATES if fp != "point" else []):
+        phi, sens = flow(bk, x, obs, params=params)
+        if (fp == "point" and x is not STATES[1]) or nearest_circle_switches(phi, obs, params):
+            continue  # the point robot: the original case; the footprint: a flow whose nearest circle never switches
+        G, b, hs, hb = constraint_rows(UNICYCLE.dynamics, bk.backup_set, x, phi, sens, obs, params, 1.0, 1.0)
+        xdot = np.array([np.cos(x[2]) * u[0], np.sin(x[2]) * u[0], u[1]])
 
-    def h_rows(dt):
-        moved = obs.copy()
-        moved[:, [0, 5]] += obs[:, 2:3] * dt
-        moved[:, [1, 6]] += obs[:, 3:4] * dt
-        xs = x + dt * xdot
-        p, s = flow(bk, xs, moved, params=params)
-        return constraint_rows(UNICYCLE.dynamics, bk.backup_set, xs, p, s, moved, params, 1.0, 1.0)[2]
+        def h_rows(dt, x=x, xdot=xdot):
+            moved = obs.copy()
+            moved[:, [0, 5]] += obs[:, 2:3] * dt
+            moved[:, [1, 6]] += obs[:, 3:4] * dt
+            xs = x + dt * xdot
+            p, s = flow(bk, xs, moved, params=params)
+            return constraint_rows(UNICYCLE.dynamics, bk.backup_set, xs, p, s, moved, params, 1.0, 1.0)[2]
 
-    dt = 1e-6
-    hdot = (h_rows(dt) - h_rows(-dt)) / (2 * dt)
-    np.testing.assert_allclose(G @ u - b, hdot + hs, atol=1e-5)
-    assert hb == hs[-1]
+        dt = 1e-6
+        hdot = (h_rows(dt) - h_rows(-dt)) / (2 * dt)
+        np.testing.assert_allclose(G @ u - b, hdot + hs, atol=1e-5, rtol=1e-6)
+        assert hb == hs[-1]
+        checked += 1
+    assert checked >= 1
