@@ -531,3 +531,21 @@ def test_footprint_config_from_yaml_and_bad_values(tmp_path):
     for bad in ([], [[0.0]], [[0.0, -0.1]], [[math.nan, 0.2]], "big", 3):
         with pytest.raises(ValueError, match="footprint"):
             FilterConfig(footprint=bad)
+
+
+def test_intention_features_see_the_nearest_point_of_a_wall():
+    """The features' obstacle point and h come from the one nearest_point: with a wall beside a disc, the wall's
+    nearest point (not its first end point) is the obstacle seen from the robot."""
+    from mbcbf.intention.config import FeatureConfig
+    from mbcbf.intention.features import features
+
+    wall = Segment(-3.0, 1.0, 5.0, 1.0, margin=0.2)
+    cone = Obstacle(4.0, -2.0, radius=0.6)
+    pose, vel, u = np.array([0.5, 0.0, 0.0, 0.0]), np.zeros(4), np.array([1.0, 0.0])
+    g = features(pose, vel, u, [cone, wall], FeatureConfig())
+    assert g[0] == pytest.approx(0.0) and g[1] == pytest.approx(1.0)  # straight to the left, 1 m
+    assert g[10] == pytest.approx(1.0 - 0.2)  # h: the perpendicular distance minus the margin
+    x_g = unicycle_step([0.5, 0.0, 0.0], u, FeatureConfig().goal_horizon)
+    assert g[11] == pytest.approx(min(barrier(x_g, [cone, wall]), FeatureConfig().h_clip))
+    disc_only = features(pose, vel, u, [cone], FeatureConfig())
+    assert disc_only[10] == pytest.approx(math.hypot(3.5, 2.0) - 0.6)
