@@ -9,6 +9,8 @@ from typing import Any, Iterable, Mapping, Optional, Tuple
 
 import yaml
 
+from .footprint import POINT, Footprint
+
 # The repository root (src/mbcbf/config.py -> ../..): the one place that knows the layout of the checkout.
 REPO_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -104,6 +106,14 @@ class UnblockConfig(FromDict):
             raise TypeError(f"unblock.assist must be a mapping of AssistConfig fields; got {self.assist!r}")
 
 
+def _pairs(value):
+    """A footprint's circles from YAML ([[offset, radius], ...]), as tuples; Footprint validates them."""
+    try:
+        return tuple(tuple(c) for c in value)
+    except TypeError:
+        raise ValueError(f"footprint must be a list of [offset, radius] pairs; got {value!r}") from None
+
+
 @dataclass(frozen=True)
 class FilterConfig(FromDict):
     """Parameters of the BCBF-QP safety filter (paper, "BCBF" and "Backup Controllers")."""
@@ -124,6 +134,9 @@ class FilterConfig(FromDict):
     # the backup set by name (mbcbf.backups.BACKUPS), k_b0 first; the paper's three come first, in order
     backups: Tuple[str, ...] = ("turn_away", "straight_away", "turn_toward_reverse", "stop")
     holding_last: bool = True  # holding backups (stop) only where no evasive one works; false: one more backup
+    # the robot's footprint: circles (offset along the heading [m], radius [m]); the default is the point robot,
+    # whose obstacles' radii carry the robot's size (mbcbf.footprint)
+    footprint: Footprint = POINT
 
     def __post_init__(self):
         for name in ("v_max", "w_max", "eps", "horizon", "alpha", "alpha_b", "osqp_eps", "osqp_eps_refine"):
@@ -143,6 +156,8 @@ class FilterConfig(FromDict):
             object.__setattr__(self, "unblock", UnblockConfig.from_dict(self.unblock))
         if not isinstance(self.unblock, UnblockConfig):
             raise TypeError(f"FilterConfig.unblock must be a mapping of UnblockConfig fields; got {self.unblock!r}")
+        if not isinstance(self.footprint, Footprint):  # YAML: a list of [offset, radius] pairs
+            object.__setattr__(self, "footprint", Footprint(_pairs(self.footprint)))
 
     @classmethod
     def from_dict(cls, data: Optional[Mapping[str, Any]]):

@@ -33,7 +33,7 @@ from .config import UnblockConfig
 from .filter import BackupFilter, FilterResult
 from .geometry import wrap_angle
 from .model import unicycle_step
-from .obstacles import Obstacle
+from .obstacles import Obstacle, nearest_point
 
 
 class NeverBlock:
@@ -186,11 +186,13 @@ class NeverBlock:
 
     def _assist_target(self, x, u_des, obstacles, side):
         """(target, side) of ``assist_command``, or None."""
-        if not obstacles:
-            return None
         c, a, w_max = self.config, self.config.assist, self.filter.config.w_max
-        obs = min(obstacles, key=lambda o: math.hypot(x[0] - o.x, x[1] - o.y) - o.radius)
-        n = np.array([x[0] - obs.x, x[1] - obs.y])
+        # the nearest (footprint circle, obstacle) pair: a disc's centre or the nearest point of a wall, and the
+        # circle's centre (the robot's position for the point robot)
+        near = nearest_point(x, obstacles, footprint=self.filter.config.footprint)
+        if near is None:
+            return None
+        n = near.centre - near.point
         dist = float(np.hypot(n[0], n[1]))
         g = unicycle_step(x, u_des, c.horizon)
         travel = g[:2] - x[:2]
@@ -204,8 +206,8 @@ class NeverBlock:
             sign = -1.0 if u_des[0] < 0 else 1.0
             side = 1 if sign * (tangent[0] * math.cos(x[2]) + tangent[1] * math.sin(x[2])) >= 0.0 else -1
         tangent = tangent if side > 0 else -tangent
-        ring = obs.radius + a.clearance
-        if dist > ring and obs.vx == 0.0 and obs.vy == 0.0:
+        ring = near.clearance + a.clearance
+        if dist > ring and not near.velocity.any():
             # a standing obstacle, seen from outside the ring: the line from x that touches the ring,
             # asin(ring / dist) off the direction to the centre (a moving one is not passed on a line: along its edge)
             s = ring / dist
