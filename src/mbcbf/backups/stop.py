@@ -59,7 +59,7 @@ from numba import njit
 
 from ..flow import backup_flow, constraint_rows
 from ..model import unicycle
-from ..obstacles import OR, OVX, OVY, OX, OY, SKIP_SLACK
+from ..obstacles import OR, OVX, OVY, OX, OY, SKIP_SLACK, _footprint_bounds, _rho0, circle, n_circles, obstacle_h
 from .base import BackupController
 
 
@@ -72,32 +72,49 @@ def control_b3(X, obs, params, u, du):
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def set_b3(X, obs, params, grad):
-    """h_3(X) = min_j (min over t >= s of |p - p_j(t)|) - R_j and its gradient (see the module docstring)."""
+    """h_3(X) = min_j (min over t >= s of h_j(p, t)) and its gradient (see the module docstring), over the
+    footprint's circles: a wall or a standing obstacle counts with its distance now (mbcbf.obstacles.obstacle_h;
+    segments: to their nearest point); a moving disc, per circle k, with its closest approach while it approaches
+    circle k and its distance now while it recedes."""
     best = np.inf
     grad[0], grad[1], grad[2], grad[3] = 0.0, 0.0, 0.0, 0.0
+    c, s = math.cos(X[2]), math.sin(X[2])
     for j in range(obs.shape[0]):
         vx, vy = obs[j, OVX], obs[j, OVY]
-        dx = X[0] - (obs[j, OX] + vx * X[3])
-        dy = X[1] - (obs[j, OY] + vy * X[3])
-        dist = max(math.sqrt(dx * dx + dy * dy), 1e-9)
-        dv, vv = dx * vx + dy * vy, vx * vx + vy * vy
-        if dv > 0.0 and vv > 0.0:  # approaching: the closest approach, e = d - (d.v / |v|^2) v
-            ex, ey = dx - dv / vv * vx, dy - dv / vv * vy
-            e = math.sqrt(ex * ex + ey * ey)
-            h = e - obs[j, OR]
+        vv = vx * vx + vy * vy
+        if vv == 0.0:  # a wall or a standing obstacle: the distance now
+            h, dx, dy, dist, k, _ = obstacle_h(X, c, s, obs, params, j)
             if h < best:
-                best = h
-                if e > 1e-9:
-                    grad[0], grad[1] = ex / e, ey / e
-                else:  # heading straight at the robot: any side is as good (h_3 = -R < 0 here)
-                    grad[0], grad[1] = -vy / math.sqrt(vv), vx / math.sqrt(vv)
-                grad[3] = 0.0
-        else:  # static or receding: the distance now
-            h = dist - obs[j, OR]
-            if h < best:
-                best = h
+                d, _ = circle(params, k)
+                dist = max(dist, 1e-9)
                 nx, ny = dx / dist, dy / dist
-                grad[0], grad[1], grad[3] = nx, ny, -(nx * vx + ny * vy)
+                best = h
+                grad[0], grad[1], grad[2], grad[3] = nx, ny, d * (-nx * s + ny * c), 0.0
+            continue
+        for k in range(n_circles(params)):  # a moving disc (a zero-length core: its centre)
+            d, r = circle(params, k)
+            dx = X[0] + d * c - (obs[j, OX] + vx * X[3])
+            dy = X[1] + d * s - (obs[j, OY] + vy * X[3])
+            dv = dx * vx + dy * vy
+            if dv > 0.0:  # approaching circle k: the closest approach, e = d - (d.v / |v|^2) v
+                ex, ey = dx - dv / vv * vx, dy - dv / vv * vy
+                e = math.sqrt(ex * ex + ey * ey)
+                h = e - obs[j, OR] - r
+                if h < best:
+                    best = h
+                    if e > 1e-9:
+                        gx, gy = ex / e, ey / e
+                    else:  # heading straight at the robot: any side is as good (h_3 = -R < 0 here)
+                        gx, gy = -vy / math.sqrt(vv), vx / math.sqrt(vv)
+                    # e is perpendicular to v: de/dp_k = e/|e| (projected), dp_k/dtheta = d_k r(theta), de/ds = 0
+                    grad[0], grad[1], grad[2], grad[3] = gx, gy, d * (-gx * s + gy * c), 0.0
+            else:  # receding: the distance now
+                dist = max(math.sqrt(dx * dx + dy * dy), 1e-9)
+                h = dist - obs[j, OR] - r
+                if h < best:
+                    best = h
+                    nx, ny = dx / dist, dy / dist
+                    grad[0], grad[1], grad[2], grad[3] = nx, ny, d * (-nx * s + ny * c), -(nx * vx + ny * vy)
     return best
 
 
@@ -112,18 +129,22 @@ def rows_b3(x0, phi, sens, obs, params, alpha, alpha_b):
 
 
 @njit(cache=True)
-def _keep_mask(x0, obs, v_max, gain):
-    """Obstacles whose rows may matter for k_b3: every moving one, the nearest, and the static ones with
-    gain * h_j(x0) < v_max (+ slack); gain = min(alpha, alpha_b)."""
+def _keep_mask(x0, obs, params, gain):
+    """Obstacles whose rows may matter for k_b3: every moving one, the nearest, and the static ones whose lower
+    bound rho_j - D of h_j(x0) (mbcbf.obstacles.reachable_flow's footprint bound) has gain * (rho_j - D) <
+    v_max + d w_max (+ slack), d = max_k |d_k|: with the robot standing, S = I and a static row reads
+    n.q v + d_k (n.r) w >= -alpha h_j, never live beyond that bound.  gain = min(alpha, alpha_b)."""
     n = obs.shape[0]
     keep = np.zeros(n, dtype=np.bool_)
+    big, _, off = _footprint_bounds(params)
+    bound = (params[0] + off * params[1]) * (1.0 + 1e-9) + SKIP_SLACK
     best, best_h = 0, np.inf
     for j in range(n):
-        h = math.hypot(x0[0] - obs[j, OX], x0[1] - obs[j, OY]) - obs[j, OR]
+        h = _rho0(x0, obs, j) - big
         if h < best_h:
             best, best_h = j, h
         moving = obs[j, OVX] != 0.0 or obs[j, OVY] != 0.0
-        keep[j] = moving or not gain * (h - SKIP_SLACK) >= v_max * (1.0 + 1e-9) + SKIP_SLACK
+        keep[j] = moving or not gain * (h - SKIP_SLACK) >= bound
     if n:
         keep[best] = True
     return keep
@@ -134,7 +155,7 @@ def reachable(flow, x0, obs, params, config):
     phi, sens = flow(x0, obs[:0], params, config.horizon, config.n_samples)  # u = 0: the flow needs no obstacle
     if obs.shape[0] < 2:
         return obs, phi, sens
-    keep = _keep_mask(x0, obs, params[0], min(config.alpha, config.alpha_b))
+    keep = _keep_mask(x0, obs, params, min(config.alpha, config.alpha_b))
     return (obs if keep.all() else obs[keep]), phi, sens
 
 
