@@ -6,6 +6,9 @@ sim:
   odom_noise_theta: 0.0   # std of the white odometry noise on theta [rad]; 0 = none
   stop_at_goal: true      # end the episode when the goal is first reached
   flow_every: 0.5         # store every backup's flow each this many seconds, for the plots [s]
+  walls_as_discs: 0.0     # > 0: the filter and the selector see each wall and box edge as static discs every this many
+                          # metres (radius margin + spacing / 2; mbcbf.maps.walls_as_discs), the baseline for a
+                          # discs-only filter; true h still uses the segments. 0 = the segments themselves [m]
 
 # Scripted human-like drivers (mbcbf.sim.drivers.DriverParams); a scenario's `driver:` section overrides these.
 driver:
@@ -50,3 +53,8 @@ blocked:
   yaw_rate_max: 0.1       # ... and the robot does not turn: its odometry yaw rate < this [rad/s] (nor moves)
   window: 0.2             # speed and yaw rate of step k from the poses over [t_k, t_k + window] (odometry noise) [s]
   exclude_labels: [1]     # steps whose driver label is one of these never count (k_b1 = stop near: stopping is meant)
+
+# The building families of `mbcbf eval --families corridor,doorway,...` (mbcbf.sim.buildings).
+buildings:
+  margin: 0.45            # clearance the filter keeps from every wall, box edge and disc (table leg, person) surface:
+                          # half the robot's length for the disc-robot filter; a safety margin only with a footprint [m]

@@ -35,6 +35,14 @@ def _filter_config(path):
     return FilterConfig.from_yaml(path) if path else FilterConfig()
 
 
+def _with_walls(sim, args):
+    """SimConfig with ``--walls-as-discs`` applied (when given)."""
+    import dataclasses
+
+    spacing = getattr(args, "walls_as_discs", None)
+    return sim if spacing is None else dataclasses.replace(sim, walls_as_discs=spacing)
+
+
 def cmd_sim(args) -> int:
     from .config import load_sim_yaml
     from .episode import run_episode
@@ -44,6 +52,7 @@ def cmd_sim(args) -> int:
 
     register_learned()
     sim, drv, labels, _ = load_sim_yaml(args.sim_config)
+    sim = _with_walls(sim, args)
     scenario = load_scenario(args.scenario)
     ep = run_episode(scenario, selector=parse_spec(args.selector), seed=args.seed,
                      filter_config=_filter_config(args.config), sim=sim, driver_params=drv,
@@ -83,6 +92,7 @@ def cmd_eval(args) -> int:
 
     register_learned()
     sim, drv, _, ev = load_sim_yaml(args.sim_config)
+    sim = _with_walls(sim, args)
     if args.selectors:
         selectors = _selector_list(args.selectors)
     else:
@@ -110,6 +120,9 @@ def register(subparsers) -> None:
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--config", default=str(CONFIG_DIR / "default.yaml"), help="filter YAML (section 'filter')")
     common.add_argument("--sim-config", default=str(SIM_YAML), help="simulation YAML (config/sim.yaml)")
+    common.add_argument("--walls-as-discs", type=float, default=None, metavar="M",
+                        help="the filter sees walls and box edges as discs every M metres (the discs-only baseline; "
+                             "default: config/sim.yaml sim.walls_as_discs)")
     common.add_argument("--model", default=None, metavar="PATH",
                         help="intention model for the 'learned' selector (default models/intent-lstm.pt)")
     p = subparsers.add_parser("sim", parents=[common], help="simulate one scenario and plot it",
@@ -129,8 +142,8 @@ def register(subparsers) -> None:
     p.add_argument("--n", type=int, default=None,
                    help="number of random scenarios, or of scenarios per family (default: config/sim.yaml)")
     p.add_argument("--families", default=None,
-                   help="'all' or a comma-separated list of the named families of mbcbf.sim.families "
-                        "(hold-their-line, steer-late, ...) instead of random scenarios")
+                   help="'all' (open space), 'buildings' (corridor, doorway, doorway-narrow, room, lab) or a "
+                        "comma-separated list of the named families of mbcbf.sim.families instead of random scenarios")
     p.add_argument("--seed", type=int, default=None, help="base seed (default: config/sim.yaml)")
     p.add_argument("--selectors", default=None, help="comma-separated, e.g. 0,1,2,least-intervention,oracle")
     p.add_argument("--duration", type=float, default=None, help="episode length [s]")

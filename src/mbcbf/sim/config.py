@@ -36,11 +36,12 @@ class SimConfig(FromDict):
     odom_noise_theta: float = 0.0
     stop_at_goal: bool = True
     flow_every: float = 0.5
+    walls_as_discs: float = 0.0
 
     def __post_init__(self):
         if isinstance(self.substeps, bool) or not isinstance(self.substeps, int) or self.substeps < 1:
             raise ValueError(f"SimConfig.substeps must be an integer >= 1; got {self.substeps!r}")
-        for name in ("actuation_lag", "odom_noise_xy", "odom_noise_theta", "flow_every"):
+        for name in ("actuation_lag", "odom_noise_xy", "odom_noise_theta", "flow_every", "walls_as_discs"):
             _check_number("SimConfig", name, getattr(self, name))
         if not isinstance(self.stop_at_goal, bool):
             raise ValueError(f"SimConfig.stop_at_goal must be true or false; got {self.stop_at_goal!r}")
@@ -125,7 +126,17 @@ class EvalConfig(FromDict):
         _check_number("EvalConfig", "duration", self.duration, strict=True)
 
 
-SECTIONS = ("sim", "driver", "labels", "eval", "blocked")
+@dataclass(frozen=True)
+class BuildingConfig(FromDict):
+    """The building families (see ``mbcbf.sim.buildings``)."""
+
+    margin: float = 0.45
+
+    def __post_init__(self):
+        _check_number("BuildingConfig", "margin", self.margin)
+
+
+SECTIONS = ("sim", "driver", "labels", "eval", "blocked", "buildings")
 
 
 def _read(path):
@@ -140,6 +151,17 @@ def _read(path):
 def load_blocked(path=SIM_YAML) -> BlockedConfig:
     """The ``blocked`` section of ``config/sim.yaml`` (the blocked-driver metric)."""
     return BlockedConfig.from_dict(_read(path).get("blocked"))
+
+
+_BUILDINGS = {}
+
+
+def load_buildings(path=SIM_YAML) -> BuildingConfig:
+    """The ``buildings`` section of ``config/sim.yaml`` (read once per path)."""
+    key = str(path)
+    if key not in _BUILDINGS:
+        _BUILDINGS[key] = BuildingConfig.from_dict(_read(path).get("buildings"))
+    return _BUILDINGS[key]
 
 
 def load_sim_yaml(path=SIM_YAML) -> Tuple[SimConfig, DriverParams, LabelConfig, EvalConfig]:

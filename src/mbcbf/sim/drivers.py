@@ -22,6 +22,12 @@ back-away does the same with the robot's rear.  With ``steer_at`` > 0 the pass i
 for the goal until the robot is within ``steer_at`` of an obstacle's edge (a late steerer).  A
 pass point lies ``margin`` beside the obstacle's edge; it counts as passed once the robot is abeam
 of the obstacle or within ``capture`` of it.
+With ``waypoints`` (a list of [x, y]) the driver first steers through each in turn (a corridor's
+middle, a door's middle), then to the goal: a waypoint counts as reached within ``capture`` of it or
+once the robot is past it along the leg that leads there; obstacles are passed along the current
+leg.  Drivers pass discs only: walls (segments) are left to the filter, and a pass point that
+would lie inside a wall's margin is pulled toward the obstacle until it clears the walls (a person
+aims for the gap).
 The human part: the driver acts on the odometry it saw ``delay`` seconds ago, and adds
 Ornstein-Uhlenbeck noise (std noise_v, noise_w, correlation time noise_tau) scaled by how fast it
 drives, so that it holds still once stopped.  The noise is seeded by ``reset(seed)``; a driver is a
@@ -31,11 +37,13 @@ the scenario's goal.
 """
 import math
 from collections import deque
-from typing import Any, Mapping, Optional, Tuple
+from typing import Any, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ..geometry import wrap_angle
+from ..maps import segment_distance
+from ..obstacles import Obstacle, Segment
 from .config import DriverParams
 from .scenarios import Scenario
 
@@ -53,7 +61,8 @@ class ScriptedDriver:
     """A person with an intention at the pad (see the module docstring)."""
 
     def __init__(self, intention: str, params: Optional[DriverParams] = None, first: Optional[str] = None,
-                 then: Optional[str] = None, at: Optional[float] = None, seed: Optional[int] = None):
+                 then: Optional[str] = None, at: Optional[float] = None, seed: Optional[int] = None,
+                 waypoints: Optional[Sequence[Sequence[float]]] = None):
         if intention not in INTENTIONS:
             raise ValueError(f"unknown intention {intention!r}; known: {list(INTENTIONS)}")
         if intention == "change-mind":
@@ -64,6 +73,7 @@ class ScriptedDriver:
                 raise ValueError(f"change-mind needs 'at' >= 0 [s]; got {at!r}")
         elif first is not None or then is not None or at is not None:
             raise ValueError(f"first/then/at only apply to change-mind, not {intention!r}")
+        self.waypoints = [np.array(_point(w, f"waypoints[{i}]")) for i, w in enumerate(waypoints or [])]
         self.intention = intention
         self.first, self.then, self.at = first, then, at
         self.params = params if params is not None else DriverParams()
@@ -88,6 +98,7 @@ class ScriptedDriver:
         self._t_noise = None
         self._passed = set()
         self._steering = set()  # obstacles a late steerer (steer_at > 0) has started to steer round
+        self._wp = 0  # index of the next waypoint
 
     # ------------------------------------------------------------------ the command
     def __call__(self, t: float, state, scenario: Scenario) -> Tuple[float, float]:
@@ -123,17 +134,20 @@ class ScriptedDriver:
     def _target(self, intention: str, first_phase: bool, x: np.ndarray, t: float,
                 sc: Scenario) -> Tuple[np.ndarray, bool]:
         """The point the driver steers at now, and whether it is the final one (slow down there)."""
-        goal = np.array(sc.goal)
-        obstacles = sc.obstacles_at(t)
-        if intention == "stop-near" and first_phase and obstacles:
-            return self._stop_point(sc, obstacles), True
-        if intention not in ("pass-left", "pass-right", "go-around") or not obstacles:
-            return goal, True
-        start = np.array(sc.start[:2])
+        all_obstacles = sc.obstacles_at(t)
+        walls = [o for o in all_obstacles if isinstance(o, Segment)]
+        obstacles = [o if isinstance(o, Obstacle) else None for o in all_obstacles]  # discs keep their index
+        discs = [o for o in obstacles if o is not None]
+        if intention == "stop-near" and first_phase and discs:
+            return self._stop_point(sc, discs), True
+        start, goal, final = self._leg(x, sc)
+        if intention not in ("pass-left", "pass-right", "go-around") or not discs:
+            return goal, final
         d = _unit(goal - start)
         perp = np.array([-d[1], d[0]])  # left of the path
         path_len = float(np.dot(goal - start, d))
-        order = sorted(range(len(obstacles)), key=lambda j: float(np.dot((obstacles[j].x, obstacles[j].y) - start, d)))
+        order = sorted((j for j, o in enumerate(obstacles) if o is not None),
+                       key=lambda j: float(np.dot((obstacles[j].x, obstacles[j].y) - start, d)))
         for j in order:
             o = obstacles[j]
             p_o = np.array([o.x, o.y])
@@ -143,15 +157,27 @@ class ScriptedDriver:
             late = self.params.steer_at
             if late > 0 and j not in self._steering:
                 if float(np.hypot(*(x[:2] - p_o))) - o.radius > late:
-                    return goal, True  # a late steerer heads for the goal until the obstacle is close
+                    return goal, final  # a late steerer heads for the goal until the obstacle is close
                 self._steering.add(j)
             side = {"pass-left": 1.0, "pass-right": -1.0}.get(intention, -1.0 if lat > 0 else 1.0)
-            point = p_o + side * (o.radius + self.params.margin) * perp
+            point = _clear_of(walls, p_o, side * (o.radius + self.params.margin) * perp)
             if float(np.dot(x[:2] - p_o, d)) > 0.0 or float(np.hypot(*(x[:2] - point))) < self.params.capture:
                 self._passed.add(j)  # abeam, beyond, or close enough to the pass point: on to the next
                 continue
             return point, False
-        return goal, True
+        return goal, final
+
+    def _leg(self, x: np.ndarray, sc: Scenario) -> Tuple[np.ndarray, np.ndarray, bool]:
+        """(start, end, final) of the leg driven now: waypoint to waypoint, the last one to the goal."""
+        while self._wp < len(self.waypoints):
+            wp = self.waypoints[self._wp]
+            prev = self.waypoints[self._wp - 1] if self._wp > 0 else np.array(sc.start[:2])
+            beyond = float(np.dot(x[:2] - wp, _unit(wp - prev))) > 0.0
+            if not beyond and float(np.hypot(*(x[:2] - wp))) >= self.params.capture:
+                return prev, wp, False
+            self._wp += 1
+        prev = self.waypoints[-1] if self.waypoints else np.array(sc.start[:2])
+        return prev, np.array(sc.goal), True
 
     def _stop_point(self, sc: Scenario, obstacles) -> np.ndarray:
         """In front of the obstacle nearest the start, ``margin`` from its edge on the start's side."""
@@ -175,11 +201,37 @@ class ScriptedDriver:
         return (-speed if reverse else speed), p.k_heading * e
 
 
+def _point(value, what: str) -> Tuple[float, float]:
+    try:
+        x, y = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be a point [x, y]; got {value!r}") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise ValueError(f"{what} must be finite; got {value!r}")
+    return x, y
+
+
+def _clear_of(walls, p_o: np.ndarray, offset: np.ndarray, clearance: float = 0.05) -> np.ndarray:
+    """p_o + f offset for the largest f in (1, 0.9, ..., 0) whose point keeps ``clearance`` beyond every
+    wall's margin; the point with the most room when none does."""
+    if not walls:
+        return p_o + offset
+    best, best_room = p_o + offset, -math.inf
+    for f in np.linspace(1.0, 0.0, 11):
+        q = p_o + f * offset
+        room = min(segment_distance(q, w) - w.margin for w in walls)
+        if room >= clearance:
+            return q
+        if room > best_room:
+            best, best_room = q, room
+    return best
+
+
 def make_driver(spec: Optional[Mapping[str, Any]], params: Optional[DriverParams] = None,
                 seed: Optional[int] = None) -> ScriptedDriver:
     """A ScriptedDriver from a scenario's ``driver:`` mapping.
 
-    ``spec`` holds ``intention`` (required), ``first``/``then``/``at`` for change-mind, and any
+    ``spec`` holds ``intention`` (required), ``first``/``then``/``at`` for change-mind, ``waypoints``, and any
     ``DriverParams`` field, which overrides ``params`` (default: config/sim.yaml's values).
     """
     if not spec or "intention" not in spec:
@@ -187,6 +239,7 @@ def make_driver(spec: Optional[Mapping[str, Any]], params: Optional[DriverParams
     spec = dict(spec)
     intention = spec.pop("intention")
     first, then, at = spec.pop("first", None), spec.pop("then", None), spec.pop("at", None)
+    waypoints = spec.pop("waypoints", None)
     base = (params if params is not None else DriverParams()).__dict__
     merged = DriverParams.from_dict({**base, **spec})
-    return ScriptedDriver(intention, merged, first=first, then=then, at=at, seed=seed)
+    return ScriptedDriver(intention, merged, first=first, then=then, at=at, seed=seed, waypoints=waypoints)

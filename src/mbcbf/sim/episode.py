@@ -17,7 +17,9 @@ from typing import Any, Dict, List, Mapping, Optional
 
 import numpy as np
 
-from .. import BackupFilter, FilterConfig, Supervisor, barrier
+from .. import BackupFilter, FilterConfig, Supervisor
+from ..maps import walls_as_discs
+from ..obstacles import Segment
 from ..filter import FALLBACKS  # noqa: F401  (FilterResult.fallback values counted as fallbacks; re-exported)
 from ..geometry import wrap_angle
 from .config import BlockedConfig, DriverParams, LabelConfig, SimConfig
@@ -25,7 +27,7 @@ from .drivers import make_driver
 from .labels import hindsight_label
 from .scenarios import Scenario
 from .selectors import SelectorContext, initial_backup, make_selector, selector_name
-from .world import World
+from .world import World, true_h
 
 
 @dataclass
@@ -71,7 +73,7 @@ class Episode:
         """Smallest true h over the episode, the final state included [m]."""
         if not len(self.t):
             return math.inf
-        h_end = barrier(self.final_state, self.scenario.obstacles, self.t[-1] + self.scenario.dt)
+        h_end = true_h(self.final_state, self.scenario.obstacles_at(self.t[-1] + self.scenario.dt))
         return float(min(np.min(self.h, initial=math.inf), h_end))
 
     @property
@@ -284,6 +286,7 @@ def run_episode(scenario: Scenario, driver=None, selector=0, seed: Optional[int]
     flow_every = max(int(round(sim.flow_every * scenario.rate)), 1) if sim.flow_every > 0 else 0
     label_every = max(int(round(hindsight.every * scenario.rate)), 1) if hindsight is not None else 0
     goal = np.array(scenario.goal)
+    view = _filter_view(scenario, sim.walls_as_discs)
     rec: Dict[str, List] = {k: [] for k in ("t", "states", "u", "u_des", "backup", "requested", "h", "intervention",
                                             "fallback", "feasible", "solve_time", "label", "hindsight")}
     flow_steps, flows = [], []
@@ -295,8 +298,9 @@ def run_episode(scenario: Scenario, driver=None, selector=0, seed: Optional[int]
         u_des = _command(driver, t, z, scenario)
         if label_every and k % label_every == 0:
             hs = hindsight_label(scenario, driver, filt, world, t, sup.active, hindsight, u_des)
-        res = sup.step(z, u_des, obstacles, sel.choose(t, z, u_des, obstacles, last), t=t)
-        _record(rec, t, world.state, res, barrier(world.state, obstacles), _label_of(driver, t), hs)
+        seen = view(obstacles)
+        res = sup.step(z, u_des, seen, sel.choose(t, z, u_des, seen, last), t=t)
+        _record(rec, t, world.state, res, true_h(world.state, obstacles), _label_of(driver, t), hs)
         if flow_every and k % flow_every == 0 and res.backups:
             flow_steps.append(k)
             flows.append(np.stack([d.flow for d in res.backups]))
@@ -308,6 +312,15 @@ def run_episode(scenario: Scenario, driver=None, selector=0, seed: Optional[int]
                 break
     return _episode(scenario, sel, selector, seed, rec, flow_steps, flows, world.state.copy(), time_to_goal, filt,
                     hindsight is not None)
+
+
+def _filter_view(scenario: Scenario, spacing: float):
+    """obstacles -> what the filter and the selector are given: the obstacles themselves, or with
+    ``spacing`` > 0 every segment as static discs (mbcbf.maps.walls_as_discs, converted once)."""
+    if spacing <= 0 or not any(isinstance(o, Segment) for o in scenario.obstacles):
+        return lambda obstacles: obstacles
+    discs = walls_as_discs([o for o in scenario.obstacles if isinstance(o, Segment)], spacing)
+    return lambda obstacles: discs + [o for o in obstacles if not isinstance(o, Segment)]
 
 
 def _record(rec, t, state, res, h, label, hindsight_label):

@@ -6,7 +6,8 @@ family of ``mbcbf.sim.families``.  Each scenario's episodes all use the same epi
 selector meets the same scenario and the same driver noise.  Per selector (and family) the summary
 holds the goal-reach rate, the mean time to goal (over the episodes that reached it), the smallest
 min h over all episodes, the mean intervention |u - u_des|, the mean number of fallback steps per
-episode, the mean share of the run the driver was blocked and the longest blocked stretch.
+episode, the mean share of the run the driver was blocked, the longest blocked stretch and the number of
+episodes whose true h went below 0 (``unsafe``).
 """
 import csv
 from pathlib import Path
@@ -21,7 +22,7 @@ from .scenarios import random_scenario
 from .selectors import selector_name
 
 COLUMNS = ("family", "selector", "episodes", "reach_rate", "time_to_goal", "min_h", "mean_intervention", "fallbacks",
-           "switches", "blocked_share", "blocked_longest")
+           "switches", "blocked_share", "blocked_longest", "unsafe")
 
 
 def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
@@ -85,6 +86,7 @@ def summarise(rows: Iterable[Dict[str, Any]]) -> List[Dict[str, Any]]:
             "switches": float(np.mean([r["switches"] for r in rs])),
             "blocked_share": float(np.mean([r["blocked_share"] for r in rs])),
             "blocked_longest": float(max(r["blocked_longest"] for r in rs)),
+            "unsafe": int(sum(1 for h in min_h if h < 0.0)),
         })
     return out
 
@@ -93,13 +95,13 @@ def markdown_table(summary: Sequence[Dict[str, Any]]) -> str:
     """The summary as a markdown table (mean intervention = mean over steps of the norm of u - u_des;
     blocked = mean share of the run the driver was blocked, longest = the longest blocked stretch)."""
     head = ("family", "selector", "episodes", "goal reached", "time to goal [s]", "min h [m]", "mean intervention",
-            "fallback steps / ep.", "switches / ep.", "blocked", "longest blocked [s]")
+            "fallback steps / ep.", "switches / ep.", "blocked", "longest blocked [s]", "h < 0 ep.")
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in summary:
         lines.append(f"| {r['family']} | {r['selector']} | {r['episodes']} | {100 * r['reach_rate']:.0f}% | "
                      f"{r['time_to_goal']:.2f} | {r['min_h']:.3f} | {r['mean_intervention']:.3f} | "
                      f"{r['fallbacks']:.1f} | {r['switches']:.1f} | {100 * r['blocked_share']:.1f}% | "
-                     f"{r['blocked_longest']:.2f} |")
+                     f"{r['blocked_longest']:.2f} | {r.get('unsafe', 0)} |")
     return "\n".join(lines) + "\n"
 
 

@@ -21,8 +21,12 @@ moving             crosses the path of an obstacle moving at 0.2-0.5 m/s        
 two-obstacles      slaloms past two obstacles                                          yes
 stop-near          drives up to the obstacle and stops in front of it (label k_b1)       no
 back-away          reverses from an obstacle just ahead to a goal behind (label k_b2)   yes
+corridor,          building scenes of mbcbf.sim.buildings (walls, boxes, table legs,      yes
+doorway, ...       people), drivers of every intention (label 1 steps are not counted)
 =================  ==================================================================  =======
 
+The building families (``BUILDING_FAMILIES``: corridor, doorway, doorway-narrow, room, lab) are not in
+``all``: ``--families buildings`` names them all.
 "moves?" says whether the driver means to move throughout, i.e. whether a blocked stretch is a
 failure (stop-near's stop is what that driver wants; its steps are not counted as blocked).
 """
@@ -33,6 +37,7 @@ from typing import Callable, Dict, List, Tuple
 import numpy as np
 
 from .. import Obstacle
+from .buildings import BUILDING_FAMILIES
 from .scenarios import Scenario, random_scenario
 
 Maker = Callable[[np.random.Generator, float], Scenario]
@@ -115,20 +120,27 @@ FAMILIES: Dict[str, Maker] = {
     "back-away": _kind("reverse-away", "back-away"),
 }
 MOVING_FAMILIES = tuple(f for f in FAMILIES if f != "stop-near")  # families whose driver means to move
+ALL_FAMILIES: Dict[str, Maker] = {**FAMILIES, **BUILDING_FAMILIES}
+GROUPS = {"all": list(FAMILIES), "buildings": list(BUILDING_FAMILIES)}
 
 
 def family_names(spec: str = "all") -> List[str]:
-    """'all' or a comma-separated list -> family names (checked)."""
-    names = list(FAMILIES) if spec.strip() == "all" else [s.strip() for s in spec.split(",") if s.strip()]
-    unknown = [n for n in names if n not in FAMILIES]
+    """'all' (the open-space families), 'buildings', or a comma-separated list of names and groups -> family
+    names (checked)."""
+    names: List[str] = []
+    for s in (s.strip() for s in spec.split(",")):
+        if s:
+            names += GROUPS.get(s, [s])
+    unknown = [n for n in names if n not in ALL_FAMILIES]
     if unknown or not names:
-        raise ValueError(f"unknown scenario families {unknown or spec!r}; known: {', '.join(FAMILIES)}")
-    return names
+        raise ValueError(f"unknown scenario families {unknown or spec!r}; known: {', '.join(ALL_FAMILIES)} "
+                         f"(groups: {', '.join(GROUPS)})")
+    return list(dict.fromkeys(names))
 
 
 def family_scenarios(name: str, n: int, seed: int = 0, duration: float = 25.0) -> List[Scenario]:
     """n seeded scenarios of the family ``name``."""
-    if name not in FAMILIES:
-        raise ValueError(f"unknown scenario family {name!r}; known: {', '.join(FAMILIES)}")
+    if name not in ALL_FAMILIES:
+        raise ValueError(f"unknown scenario family {name!r}; known: {', '.join(ALL_FAMILIES)}")
     tag = zlib.crc32(name.encode())
-    return [FAMILIES[name](np.random.default_rng([seed, i, tag]), duration) for i in range(n)]
+    return [ALL_FAMILIES[name](np.random.default_rng([seed, i, tag]), duration) for i in range(n)]

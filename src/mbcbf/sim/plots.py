@@ -21,7 +21,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
-from matplotlib.patches import Circle  # noqa: E402
+from matplotlib.patches import Circle, Polygon  # noqa: E402
+
+from ..obstacles import Segment  # noqa: E402
 
 # k_b0 orange, k_b1 green, k_b2 violet: the same as the rviz flows (config/ground.yaml, markers.flow_colors)
 BACKUP_COLORS = ("#ff8000", "#33cc33", "#b34dff", "tab:brown", "tab:pink")
@@ -37,10 +39,26 @@ def _path(ep) -> np.ndarray:
     return np.vstack([ep.states[:, :2], np.asarray(ep.final_state, dtype=float)[None, :2]])
 
 
+def _draw_walls(ax, segments):
+    """Walls and box edges (Segment): the wall itself black, its margin as a translucent band."""
+    for s in segments:
+        if s.margin > 0:  # the band within the margin: a rectangle with a half disc at each end
+            n = np.array([s.y1 - s.y2, s.x2 - s.x1]) / s.length * s.margin
+            a, b = np.array([s.x1, s.y1]), np.array([s.x2, s.y2])
+            ax.add_patch(Polygon([a + n, b + n, b - n, a - n], closed=True, color="0.5", alpha=0.15, lw=0, zorder=1))
+            for c in (a, b):
+                ax.add_patch(Circle(c, s.margin, color="0.5", alpha=0.15, lw=0, zorder=1))
+        ax.plot([s.x1, s.x2], [s.y1, s.y2], color="k", lw=1.6, solid_capstyle="butt", zorder=2)
+
+
 def _draw_world(ax, ep, t_marks: Sequence[float] = ()):
-    """Obstacles (at t = 0; moving ones also faded at t_marks, with a velocity arrow), start and goal."""
+    """Walls (segments, with their margin), obstacles (at t = 0; moving ones also faded at t_marks, with a
+    velocity arrow), start and goal."""
     sc = ep.scenario
+    _draw_walls(ax, [o for o in sc.obstacles if isinstance(o, Segment)])
     for o in sc.obstacles:
+        if isinstance(o, Segment):
+            continue
         moving = o.vx != 0.0 or o.vy != 0.0
         for t in (t_marks if moving else ()):
             q = o.at(t)
@@ -89,7 +107,10 @@ def _extent(ep, pad: float = 1.0):
     if len(ep.flows):
         pts.append(ep.flows[..., :2].reshape(-1, 2))
     for o in ep.scenario.obstacles:
-        pts.append(np.array([[o.x - o.radius, o.y - o.radius], [o.x + o.radius, o.y + o.radius]]))
+        if isinstance(o, Segment):
+            pts.append(np.array([[o.x1, o.y1], [o.x2, o.y2]]))
+        else:
+            pts.append(np.array([[o.x - o.radius, o.y - o.radius], [o.x + o.radius, o.y + o.radius]]))
     if getattr(ep, "extra", {}).get("has_goal", True):
         pts.append(np.array([ep.scenario.goal]))
     allp = np.vstack(pts)

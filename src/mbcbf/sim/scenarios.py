@@ -6,6 +6,8 @@ A scenario file (``config/scenarios/*.yaml``) reads::
     start: [0.0, 0.0, 0.0]          # x [m], y [m], theta [rad]
     obstacles:                       # mbcbf.Obstacle fields; vx, vy default 0, radius 0.6
       - {x: 4.0, y: 0.0, radius: 0.6}
+      - {x1: 0.0, y1: 1.0, x2: 8.0, y2: 1.0, margin: 0.45}   # or a static mbcbf.obstacles.Segment (a wall)
+    map: building                    # optional: a map (mbcbf.maps, config/maps/<name>.yaml) adds its obstacles
     goal: [8.0, 0.0]                 # x, y [m]
     tolerance: 0.3                   # goal reached when |p - goal| <= tolerance [m]
     duration: 25.0                   # [s]
@@ -22,10 +24,12 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 import numpy as np
 import yaml
 
-from .. import Obstacle, barrier
+from ..maps import clearance, load_map
+from ..obstacles import Obstacle, Segment
 from .config import SCENARIO_DIR
 
-KNOWN_KEYS = ("name", "start", "obstacles", "goal", "tolerance", "duration", "rate", "driver")
+KNOWN_KEYS = ("name", "start", "obstacles", "map", "goal", "tolerance", "duration", "rate", "driver")
+SEGMENT_KEYS = ("x1", "y1", "x2", "y2", "margin")
 
 
 def _floats(value, n: int, what: str) -> Tuple[float, ...]:
@@ -40,7 +44,8 @@ def _floats(value, n: int, what: str) -> Tuple[float, ...]:
 
 @dataclass(frozen=True)
 class Scenario:
-    """One simulated task; obstacles are given at t = 0 and move at constant velocity."""
+    """One simulated task; obstacles (discs and static segments) are given at t = 0; discs move at constant
+    velocity.  ``map`` is the mbcbf.maps.Map the walls came from, if any (for the simulated sensors and the plots)."""
 
     start: Tuple[float, float, float]
     obstacles: Sequence[Obstacle]
@@ -51,20 +56,23 @@ class Scenario:
     name: str = "scenario"
     driver: Optional[Mapping[str, Any]] = field(default=None, compare=False)
     check_start: bool = field(default=True, compare=False, repr=False)  # False only for recorded runs
+    map: Any = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
         object.__setattr__(self, "start", _floats(self.start, 3, "start"))
         object.__setattr__(self, "goal", _floats(self.goal, 2, "goal"))
         obstacles = tuple(self.obstacles)
         for i, o in enumerate(obstacles):
-            if not isinstance(o, Obstacle):
-                raise TypeError(f"obstacles[{i}] must be an mbcbf.Obstacle; got {type(o).__name__}")
+            if not isinstance(o, (Obstacle, Segment)):
+                raise TypeError(f"obstacles[{i}] must be an mbcbf.Obstacle or Segment; got {type(o).__name__}")
         object.__setattr__(self, "obstacles", obstacles)
         for name in ("tolerance", "duration", "rate"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                 raise ValueError(f"scenario {self.name!r}: {name} must be finite and > 0; got {value!r}")
-        if self.check_start and barrier(self.start, obstacles) <= 0.0:
+        if self.check_start and self.map is not None:
+            self.map.check_free(self.start, f"scenario {self.name!r}: the start")
+        if self.check_start and clearance(self.start, obstacles) <= 0.0:
             raise ValueError(f"scenario {self.name!r}: the start {self.start} lies inside an obstacle")
         if self.driver is not None and not isinstance(self.driver, Mapping):
             raise ValueError(f"scenario {self.name!r}: driver must be a mapping; got {self.driver!r}")
@@ -78,12 +86,12 @@ class Scenario:
     def n_steps(self) -> int:
         return int(round(self.duration * self.rate))
 
-    def obstacles_at(self, t: float) -> List[Obstacle]:
-        """The obstacles at time t (constant-velocity motion)."""
+    def obstacles_at(self, t: float) -> List[Union[Obstacle, Segment]]:
+        """The obstacles at time t (constant-velocity motion; segments do not move)."""
         return [o.at(t) for o in self.obstacles]
 
     def to_dict(self) -> Dict[str, Any]:
-        d = {"name": self.name, "start": list(self.start), "obstacles": [o.to_dict() for o in self.obstacles],
+        d = {"name": self.name, "start": list(self.start), "obstacles": [o.to_dict() for o in self.obstacles],  # map included
              "goal": list(self.goal), "tolerance": self.tolerance, "duration": self.duration, "rate": self.rate}
         if self.driver is not None:
             d["driver"] = dict(self.driver)
@@ -100,17 +108,22 @@ class Scenario:
         for key in ("start", "goal"):
             if key not in data:
                 raise ValueError(f"scenario {name!r}: '{key}' is missing")
-        obstacles = []
+        obstacles: List[Union[Obstacle, Segment]] = []
         for i, o in enumerate(data.get("obstacles") or []):
             if not isinstance(o, Mapping):
-                raise ValueError(f"scenario {name!r}: obstacles[{i}] must be a mapping of x, y, vx, vy, radius")
+                raise ValueError(f"scenario {name!r}: obstacles[{i}] must be a mapping of x, y, vx, vy, radius "
+                                 f"(a disc) or x1, y1, x2, y2, margin (a segment)")
+            kind = Segment if set(o) & set(SEGMENT_KEYS[:4]) else Obstacle
             try:
-                obstacles.append(Obstacle(**{k: float(v) for k, v in o.items()}))
-            except TypeError as err:
+                obstacles.append(kind(**{k: float(v) for k, v in o.items()}))
+            except (TypeError, ValueError) as err:
                 raise ValueError(f"scenario {name!r}: obstacles[{i}]: {err}") from None
         kwargs = {k: data[k] for k in ("tolerance", "duration", "rate", "driver") if k in data}
+        the_map = load_map(data["map"]) if data.get("map") is not None else None
+        if the_map is not None:
+            obstacles += the_map.obstacles()
         return cls(start=data["start"], obstacles=obstacles, goal=data["goal"], name=str(data.get("name", name)),
-                   **kwargs)
+                   map=the_map, **kwargs)
 
 
 def scenario_path(name_or_path: Union[str, Path]) -> Path:

@@ -7,6 +7,9 @@ exact whatever ``substeps`` is.  With an actuation lag tau the applied input fol
 u_a' = (u - u_a)/tau; it is updated exactly per fine step and held over that step.
 Odometry noise is white Gaussian noise on what the driver and the filter see; the true state is
 never perturbed.
+
+``true_h`` is the ground truth the episodes record: the smallest clearance of the true state to
+the discs and to the walls (segments).
 """
 import math
 from typing import Optional
@@ -14,8 +17,19 @@ from typing import Optional
 import numpy as np
 
 from ..geometry import wrap_angle
+from ..maps import clearance
 from ..model import unicycle_step
 from .config import SimConfig
+
+
+def true_h(state, obstacles, t: float = 0.0) -> float:
+    """Ground-truth h of the robot's centre: min over discs of |p - p_o(t)| - R and over segments of
+    dist(p, segment) - margin [m] (mbcbf.maps.clearance); +inf without obstacles.
+
+    TODO(walls-core): once mbcbf.obstacles.barrier handles segments and the footprint, this becomes
+    barrier(state, obstacles, t, footprint) with the filter's footprint.
+    """
+    return clearance(state, obstacles, t)
 
 
 class World:
