@@ -63,7 +63,9 @@ def person(x: float, y: float, vx: float, vy: float, radius: float, margin: floa
     return Disc(x, y, radius, vx, vy, margin, PERSON_HEIGHT, where)
 
 
-def _scenario(name: str, the_map: Map, people: Sequence[Disc], start, goal, driver, duration) -> Scenario:
+def _scenario(name: str, the_map: Map, people: Sequence[Disc], start, goal, driver, duration,
+              intention: str) -> Scenario:
+    driver = {**driver, "kind": intention}
     all_map = Map(the_map.walls, the_map.boxes, tuple(the_map.discs) + tuple(people), the_map.frame_id, name)
     return Scenario(start=start, obstacles=all_map.obstacles(), goal=goal, duration=duration, name=name,
                     driver=driver, map=all_map)
@@ -108,7 +110,7 @@ def corridor(rng, duration: float, intention: Optional[str] = None) -> Scenario:
     elif intention == "back-away":
         goal = (-u(2.0, 3.0), 0.0)
     driver = _driver(rng, intention, [])
-    return _scenario("corridor", Map(tuple(walls)), [walker], start, goal, driver, duration)
+    return _scenario("corridor", Map(tuple(walls)), [walker], start, goal, driver, duration, intention)
 
 
 # ------------------------------------------------------------------------------------------------ doorway
@@ -145,7 +147,7 @@ def doorway(rng, duration: float, door: Optional[float] = None, intention: Optio
         driver = {"intention": "back-away", "waypoints": [[d + 0.3, y_c], [d - 0.8, y_c]]}
     else:
         driver = _driver(rng, intention, through)
-    return _scenario("doorway", the_map, [], start, goal, driver, duration)
+    return _scenario("doorway", the_map, [], start, goal, driver, duration, intention)
 
 
 def doorway_narrow(rng, duration: float) -> Scenario:
@@ -183,7 +185,7 @@ def room(rng, duration: float, intention: Optional[str] = None) -> Scenario:
     else:
         driver = _driver(rng, intention, round_table)
     the_map = Map(tuple(walls), tuple(chairs), tuple(legs))
-    return _scenario("room", the_map, [standing, walker], start, goal, driver, duration)
+    return _scenario("room", the_map, [standing, walker], start, goal, driver, duration, intention)
 
 
 # ------------------------------------------------------------------------------------------------ lab
@@ -224,7 +226,7 @@ def lab(rng, duration: float, intention: Optional[str] = None) -> Scenario:
     else:
         driver = _driver(rng, intention, [])
     the_map = Map(tuple(walls), tuple(benches + clutter_boxes), tuple(clutter_discs))
-    return _scenario("lab", the_map, [walker], start, goal, driver, duration)
+    return _scenario("lab", the_map, [walker], start, goal, driver, duration, intention)
 
 
 BUILDING_FAMILIES = {

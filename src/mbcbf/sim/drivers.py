@@ -231,7 +231,8 @@ def make_driver(spec: Optional[Mapping[str, Any]], params: Optional[DriverParams
                 seed: Optional[int] = None) -> ScriptedDriver:
     """A ScriptedDriver from a scenario's ``driver:`` mapping.
 
-    ``spec`` holds ``intention`` (required), ``first``/``then``/``at`` for change-mind, ``waypoints``, and any
+    ``spec`` holds ``intention`` (required), ``first``/``then``/``at`` for change-mind, ``waypoints``, ``kind``
+    (a family's name for the driver, ignored here), and any
     ``DriverParams`` field, which overrides ``params`` (default: config/sim.yaml's values).
     """
     if not spec or "intention" not in spec:
@@ -240,6 +241,7 @@ def make_driver(spec: Optional[Mapping[str, Any]], params: Optional[DriverParams
     intention = spec.pop("intention")
     first, then, at = spec.pop("first", None), spec.pop("then", None), spec.pop("at", None)
     waypoints = spec.pop("waypoints", None)
+    spec.pop("kind", None)  # a family's name for this driver (e.g. hold-their-line); for reports only
     base = (params if params is not None else DriverParams()).__dict__
     merged = DriverParams.from_dict({**base, **spec})
     return ScriptedDriver(intention, merged, first=first, then=then, at=at, seed=seed, waypoints=waypoints)

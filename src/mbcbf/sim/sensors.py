@@ -1,4 +1,4 @@
-"""Simulated depth cameras and laser: rays cast against the scene's vertical cylinders and the ground.
+"""Simulated depth cameras and laser: rays cast against the scene's vertical cylinders, walls and the ground.
 
 The rig follows the paper's robot: three depth cameras (about 87 x 58 degrees each, 30 Hz) on the
 base, yawed to cover 261 degrees, and optionally a planar laser.  Each sensor has a mount (x, y, z,
@@ -7,6 +7,9 @@ RealSense drivers publish; the laser frame is x forward, y left.
 
 A ray from origin o in direction d (world frame) hits cylinder (c, r, height) at the smallest s > 0
 with |o_xy + s d_xy - c| = r and 0 <= o_z + s d_z <= height; the ground z = 0 at s = -o_z / d_z.
+A wall (``Panel``: a vertical rectangle over the segment p1 p2, from the ground to its height; the
+walls and box edges of an mbcbf.maps.Map, ``panels_from_map``) is hit at the smallest s > 0 with
+o_xy + s d_xy = p1 + a (p2 - p1), 0 <= a <= 1 and 0 <= o_z + s d_z <= height.
 Range noise is Gaussian along the ray, std ``noise + noise_quadratic r^2`` (stereo depth error grows
 with the square of the range); a ``dropout`` fraction of the returns is lost (NaN in a cloud, inf in
 a scan), and so is anything outside [range_min, range_max].
@@ -45,6 +48,34 @@ class Cylinder(FromDict):
     def centre(self, t: float) -> np.ndarray:
         """Centre at time t [s], shape (2,)."""
         return np.array([self.x + self.vx * t, self.y + self.vy * t])
+
+
+@dataclass(frozen=True)
+class Panel(FromDict):
+    """A vertical wall over the segment (x1, y1)-(x2, y2) [m], from the ground to ``height`` [m]; static."""
+
+    x1: float
+    y1: float
+    x2: float
+    y2: float
+    height: float = 2.0
+
+    def __post_init__(self):
+        for name in ("x1", "y1", "x2", "y2", "height"):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f"Panel.{name} must be finite; got {getattr(self, name)!r}")
+        if self.height <= 0 or math.hypot(self.x2 - self.x1, self.y2 - self.y1) < 1e-3:
+            raise ValueError(f"Panel needs a height > 0 and a length >= 1 mm; got {self!r}")
+
+
+def panels_from_map(the_map) -> List[Panel]:
+    """The walls and box edges of an mbcbf.maps.Map as Panels (their heights from the map)."""
+    return [Panel(w.segment.x1, w.segment.y1, w.segment.x2, w.segment.y2, w.height) for w in the_map.all_walls()]
+
+
+def cylinders_from_map(the_map) -> List[Cylinder]:
+    """The discs of an mbcbf.maps.Map as Cylinders (physical radius, no margin; positions at t = 0)."""
+    return [Cylinder(d.x, d.y, d.vx, d.vy, d.radius, d.height) for d in the_map.discs]
 
 
 @dataclass(frozen=True)
@@ -164,11 +195,11 @@ def camera_rays(cfg: CameraConfig) -> np.ndarray:
     return d / np.linalg.norm(d, axis=-1, keepdims=True)
 
 
-def cast(origin, dirs, centres, radii, heights, ground: bool = True) -> np.ndarray:
+def cast(origin, dirs, centres, radii, heights, ground: bool = True, panels: Sequence[Panel] = ()) -> np.ndarray:
     """Range to the first hit of each ray (inf for none), shape (N,).
 
     origin (3,) and dirs (N, 3) unit vectors in the world frame; centres (M, 2), radii (M,),
-    heights (M,) of the cylinders at the time of the measurement.
+    heights (M,) of the cylinders at the time of the measurement; ``panels`` the walls.
     """
     o = np.asarray(origin, dtype=float)
     d = np.asarray(dirs, dtype=float).reshape(-1, 3)
@@ -192,7 +223,23 @@ def cast(origin, dirs, centres, radii, heights, ground: bool = True) -> np.ndarr
             z = o[2] + s * d[:, 2]
         s = np.where((s > 0) & (z >= 0) & (z <= hgt), s, np.inf)
         best = np.minimum(best, s)
+    for p in panels:
+        best = np.minimum(best, _panel_range(o, d, p))
     return best
+
+
+def _panel_range(o, d, p: Panel) -> np.ndarray:
+    """Range along each ray to the panel p (inf for a miss), shape (N,): o_xy + s d_xy = p1 + a e."""
+    ex, ey = p.x2 - p.x1, p.y2 - p.y1
+    wx, wy = p.x1 - o[0], p.y1 - o[1]
+    denom = d[:, 0] * ey - d[:, 1] * ex  # cross(d_xy, e); 0 for rays parallel to the wall (or vertical)
+    ok = np.abs(denom) > 1e-12
+    safe = np.where(ok, denom, 1.0)
+    s = (wx * ey - wy * ex) / safe  # cross(w, e) / cross(d, e)
+    a = (wx * d[:, 1] - wy * d[:, 0]) / safe  # cross(w, d) / cross(d, e)
+    z = o[2] + s * d[:, 2]
+    hit = ok & (s > 0) & (a >= 0) & (a <= 1) & (z >= 0) & (z <= p.height)
+    return np.where(hit, s, np.inf)
 
 
 @dataclass
@@ -223,19 +270,19 @@ class SensorRig:
         lost = (self.rng.random(r.shape) < cfg.dropout) | ~(r >= cfg.range_min) | ~(r <= cfg.range_max)
         return np.where(lost, np.inf, r)
 
-    def clouds(self, state, t: float, scene: Sequence[Cylinder]) -> List[np.ndarray]:
+    def clouds(self, state, t: float, scene: Sequence[Cylinder], panels: Sequence[Panel] = ()) -> List[np.ndarray]:
         """One organized cloud per camera in its optical frame, shape (height, width, 3), NaN where no return."""
         centres, radii, heights = _scene_at(scene, t)
         out = []
         for cfg, rays in zip(self.cameras, self._rays):
             R, o = self._pose(state, cfg)
-            r = self._noisy(cast(o, rays.reshape(-1, 3) @ R.T, centres, radii, heights), cfg)
+            r = self._noisy(cast(o, rays.reshape(-1, 3) @ R.T, centres, radii, heights, panels=panels), cfg)
             pts = rays * r.reshape(rays.shape[:2])[..., None]
             pts[~np.isfinite(r).reshape(rays.shape[:2])] = np.nan
             out.append(pts)
         return out
 
-    def scan(self, state, t: float, scene: Sequence[Cylinder]) -> np.ndarray:
+    def scan(self, state, t: float, scene: Sequence[Cylinder], panels: Sequence[Panel] = ()) -> np.ndarray:
         """Laser ranges (inf where no return), shape (beams,), at ``laser.angles``."""
         cfg = self.laser
         if cfg is None:
@@ -244,7 +291,7 @@ class SensorRig:
         R, o = self._pose(state, cfg)
         a = cfg.angles
         dirs = np.stack([np.cos(a), np.sin(a), np.zeros_like(a)], axis=1) @ R.T
-        return self._noisy(cast(o, dirs, centres, radii, heights, ground=False), cfg)
+        return self._noisy(cast(o, dirs, centres, radii, heights, ground=False, panels=panels), cfg)
 
 
 def _scene_at(scene: Sequence[Cylinder], t: float):

@@ -1,0 +1,129 @@
+"""The simulator in buildings: ray casting of walls, scenarios with segments and maps, waypoint drivers and
+the building families (mbcbf.sim.buildings)."""
+import math
+
+import numpy as np
+import pytest
+
+from mbcbf.maps import clearance, load_map
+from mbcbf.obstacles import Obstacle, Segment
+from mbcbf.sim.buildings import BUILDING_FAMILIES, INTENTIONS
+from mbcbf.sim.config import DriverParams, SimConfig
+from mbcbf.sim.drivers import make_driver
+from mbcbf.sim.episode import run_episode
+from mbcbf.sim.families import family_names, family_scenarios
+from mbcbf.sim.scenarios import Scenario
+from mbcbf.sim.sensors import LaserConfig, Panel, SensorRig, cast, panels_from_map
+from mbcbf.sim.world import World, true_h
+
+
+def test_cast_hits_a_wall_at_the_reference_range():
+    wall = Panel(2.0, -1.0, 2.0, 1.0, height=1.0)  # x = 2, |y| <= 1, up to 1 m
+    o = np.array([0.0, 0.0, 0.5])
+    rng = np.random.default_rng(0)
+    d = rng.normal(size=(4000, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    r = cast(o, d, np.zeros((0, 2)), [], [], ground=False, panels=[wall])
+    # reference: the plane x = 2 at s = 2 / d_x, inside the rectangle
+    with np.errstate(divide="ignore"):
+        s = np.where(d[:, 0] > 0, 2.0 / d[:, 0], np.inf)
+    p = o + s[:, None] * d
+    ref = np.where((d[:, 0] > 0) & (np.abs(p[:, 1]) <= 1.0) & (p[:, 2] >= 0) & (p[:, 2] <= 1.0), s, np.inf)
+    assert np.isfinite(ref).sum() > 20
+    np.testing.assert_allclose(r, ref, rtol=1e-12)
+    # the nearer of a wall and a cylinder wins
+    r2 = cast(o, np.array([[1.0, 0.0, 0.0]]), np.array([[1.0, 0.0]]), [0.2], [1.0], ground=False, panels=[wall])
+    assert r2[0] == pytest.approx(0.8)
+
+
+def test_laser_in_the_building_sees_the_corridor_walls():
+    m = load_map("building")
+    rig = SensorRig(cameras=[], laser=LaserConfig(beams=360, noise=0.0, dropout=0.0, range_max=20.0))
+    ranges = rig.scan([0.0, 0.0, 0.0], 0.0, [], panels_from_map(m))
+    a = rig.laser.angles
+    left = ranges[np.argmin(np.abs(a - math.pi / 2))]
+    back = ranges[np.argmin(np.abs(np.abs(a) - math.pi))]
+    assert left == pytest.approx(0.8, abs=1e-9) and back == pytest.approx(1.0, abs=1e-9)
+    ahead = ranges[np.argmin(np.abs(a))]
+    assert ahead == pytest.approx(16.0, abs=1e-9)  # through the door to the room's far wall
+
+
+def test_scenario_with_segments_and_a_map():
+    sc = Scenario.from_dict({"start": [0, 0, 0], "goal": [5, 0],
+                             "obstacles": [{"x1": 0, "y1": 1, "x2": 5, "y2": 1, "margin": 0.45}, {"x": 3, "y": 0}]})
+    assert isinstance(sc.obstacles[0], Segment) and isinstance(sc.obstacles[1], Obstacle)
+    assert Scenario.from_dict(sc.to_dict()) == sc
+    with pytest.raises(ValueError, match="lies inside"):
+        Scenario.from_dict({"start": [0, 0.7, 0], "goal": [5, 0],
+                            "obstacles": [{"x1": 0, "y1": 1, "x2": 5, "y2": 1, "margin": 0.45}]})
+    with pytest.raises(ValueError, match="zero length|length"):
+        Scenario.from_dict({"start": [0, 0, 0], "goal": [5, 0], "obstacles": [{"x1": 1, "y1": 1, "x2": 1, "y2": 1}]})
+    built = Scenario.from_dict({"start": [0, 0, 0], "goal": [9, 0], "map": "building"})
+    assert len(built.obstacles) == len(load_map("building").obstacles())
+    with pytest.raises(ValueError, match="inside boxes"):
+        Scenario.from_dict({"start": [13.5, 1.6, 0], "goal": [9, 0], "map": "building"})
+    with pytest.raises(ValueError, match="no map file"):
+        Scenario.from_dict({"start": [0, 0, 0], "goal": [9, 0], "map": "no-such-map"})
+
+
+def test_waypoint_driver_goes_through_the_door_without_a_filter():
+    """The scripted driver alone (no filter) through the building's corridor and door to a point in the room."""
+    m = load_map("building")
+    sc = Scenario(start=(0.0, 0.0, 0.0), obstacles=m.obstacles(), goal=(12.0, -1.5), map=m)
+    drv = make_driver({"intention": "go-to-goal", "waypoints": [[9.2, 0.0], [10.8, 0.0]]},
+                      DriverParams(noise_v=0.0, noise_w=0.0), seed=0)
+    world, dt, passed = World(sc.start, 0.02), 0.02, []
+    for k in range(1500):
+        world.step(drv(k * dt, world.state, sc))
+        if abs(world.state[0] - 10.0) < 0.05:
+            passed.append(world.state[1])
+        if math.hypot(world.state[0] - 12.0, world.state[1] + 1.5) < 0.1:
+            break
+    assert math.hypot(world.state[0] - 12.0, world.state[1] + 1.5) < 0.1
+    assert passed and max(abs(y) for y in passed) < 0.1  # through the door's middle, not the wall
+
+
+def test_pass_point_is_pulled_out_of_the_walls():
+    walls = [Segment(-5, 0.8, 15, 0.8, 0.45), Segment(-5, -0.8, 15, -0.8, 0.45)]
+    person = Obstacle(5.0, -0.4, radius=0.7)
+    sc = Scenario(start=(0.0, 0.0, 0.0), obstacles=walls + [person], goal=(10.0, 0.0))
+    drv = make_driver({"intention": "pass-left"}, DriverParams(noise_v=0.0, noise_w=0.0), seed=0)
+    target, final = drv._target("pass-left", False, np.array([0.0, 0.0, 0.0]), 0.0, sc)
+    assert not final and 5.0 - 1e-9 <= target[0] <= 5.0 + 1e-9
+    assert clearance(target, walls) >= 0.05 - 1e-9  # inside the corridor (the plain pass point is at y = 0.65)
+
+
+def test_building_families_are_seeded_free_at_the_start_and_cover_every_intention():
+    assert family_names("buildings") == list(BUILDING_FAMILIES)
+    assert set(family_names("all")).isdisjoint(BUILDING_FAMILIES)
+    for name in BUILDING_FAMILIES:
+        scs = family_scenarios(name, 30, seed=0)
+        assert len(scs) == 30 and scs == family_scenarios(name, 30, seed=0)
+        for sc in scs:
+            assert sc.map is not None and any(isinstance(o, Segment) for o in sc.obstacles)
+            assert clearance(sc.start, sc.obstacles) > 0
+            sc.map.check_free(sc.start)
+        if name != "doorway-narrow":
+            kinds = {sc.driver["kind"] for sc in family_scenarios(name, 60, seed=0)}
+            assert kinds == set(INTENTIONS), name
+    widths = []
+    for sc in family_scenarios("corridor", 30, seed=0):
+        ys = sorted({o.y1 for o in sc.obstacles if isinstance(o, Segment) and o.y1 == o.y2})
+        widths.append(ys[-1] - ys[0])
+    assert 1.3 <= min(widths) and max(widths) <= 2.0
+    for sc in family_scenarios("doorway-narrow", 5, seed=0):
+        xs = [o for o in sc.obstacles if isinstance(o, Segment) and o.x1 == o.x2]
+        d = min(o.x1 for o in xs if o.x1 > 1.0)
+        ends = sorted(y for o in xs if o.x1 == d for y in (o.y1, o.y2))
+        gaps = np.diff(ends)
+        assert max(gaps[1::2]) == pytest.approx(0.9)  # the door
+
+
+def test_episode_records_the_true_h_of_the_walls():
+    """A short corridor episode on the discs-only baseline: h is the segments' clearance of the true state."""
+    sc = family_scenarios("corridor", 1, seed=0)[0]
+    ep = run_episode(sc, selector="least-intervention", seed=0, sim=SimConfig(walls_as_discs=0.3), duration=1.0)
+    ref = [true_h(x, sc.obstacles_at(t)) for t, x in zip(ep.t, ep.states)]
+    np.testing.assert_allclose(ep.h, ref)
+    walls = [o for o in sc.obstacles if isinstance(o, Segment)]
+    assert min(clearance(x, walls) for x in ep.states) < 1.0  # the walls were near: h is not only the person's
