@@ -8,9 +8,13 @@ PY := $(VENV)/bin/python
 WS := $(ROOT)/.catkin_ws
 STAMPS := $(ROOT)/build/stamps
 RUN := bash $(ROOT)/scripts/with_env.sh
-DURATION ?= 60
+# make demo SCENE=building: the building of config/maps/building.yaml (corridor, 0.9 m door, room; default: the cone)
+SCENE ?= cone
+DURATION ?= $(if $(filter building,$(SCENE)),45,60)
 # make demo OBSTACLES=sensed: obstacles from the simulated cameras through the tracker (default: the YAML cone)
 OBSTACLES ?= yaml
+# make demo WALLS_AS_DISCS=0.2: the map's walls reach the filter as discs 0.2 m apart (for a discs-only filter)
+WALLS_AS_DISCS ?= 0.0
 OUT ?= $(ROOT)/out/demo-$(shell date +%Y%m%d-%H%M%S)
 
 APT_PACKAGES := ros-core-dev python3-rospy python3-rostest python3-rosbag python3-roslaunch \
@@ -73,7 +77,7 @@ test-osqp06: setup  # the QP under osqp 0.6 (ROS Noetic's API) in a throwaway ve
 	bash scripts/test_osqp06.sh
 
 demo: setup
-	OBSTACLES="$(OBSTACLES)" $(RUN) bash scripts/demo.sh "$(DURATION)" "$(OUT)"
+	OBSTACLES="$(OBSTACLES)" SCENE="$(SCENE)" WALLS_AS_DISCS="$(WALLS_AS_DISCS)" $(RUN) bash scripts/demo.sh "$(DURATION)" "$(OUT)"
 
 clean:
 	rm -rf build out .pytest_cache

@@ -13,6 +13,10 @@
   <arg name="cloud_topics" default="[/cam_front/depth/color/points, /cam_left/depth/color/points, /cam_right/depth/color/points]"
        doc="sensor_msgs/PointCloud2 topics of the depth cameras (obstacles:=sensed); [] for none"/>
   <arg name="scan_topic" default="" doc="sensor_msgs/LaserScan topic (obstacles:=sensed); empty for none"/>
+  <arg name="map" default="" doc="obstacles:=yaml: a map YAML (walls, boxes, discs; mbcbf.maps) static_obstacles publishes
+       beside its list; a path or a name under config/maps/; empty for none"/>
+  <arg name="walls_as_discs" default="0.0" doc="&gt; 0: the map's walls go out as discs this far apart (a discs-only
+       filter) [m]; 0: as segments"/>
   <arg name="obstacles_timeout" default="1.0" doc="no obstacle array for this long -> the filter stops [s]"/>
 
   <!-- per-node params: each top-level key of robot.yaml is a node name -->
@@ -29,7 +33,10 @@
     <remap from="/mbcbf/odom" to="$(arg odom_topic)"/>
   </node>
 
-  <node if="$(eval obstacles == 'yaml')" pkg="mbcbf" type="static_obstacles" name="static_obstacles" output="screen"/>
+  <node if="$(eval obstacles == 'yaml')" pkg="mbcbf" type="static_obstacles" name="static_obstacles" output="screen">
+    <param name="map" value="$(arg map)"/>
+    <param name="walls_as_discs" value="$(arg walls_as_discs)"/>
+  </node>
   <node if="$(eval obstacles == 'sensed')" pkg="mbcbf" type="obstacle_tracker" name="obstacle_tracker" output="screen">
     <rosparam param="cloud_topics" subst_value="true">$(arg cloud_topics)</rosparam>
     <param name="scan_topic" value="$(arg scan_topic)"/>

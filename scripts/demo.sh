@@ -2,6 +2,8 @@
 # `make demo`: the whole stack on the simulated robot, headless, with a scripted person on the pad.
 #   bash scripts/with_env.sh bash scripts/demo.sh [DURATION_S] [OUT_DIR]
 #   OBSTACLES=sensed (make demo OBSTACLES=sensed): obstacles from the simulated cameras through the tracker
+#   SCENE=building (make demo SCENE=building): config/maps/building.yaml (corridor, door, room) and its plan
+#   WALLS_AS_DISCS=M: the map's walls go to the filter as discs M metres apart (a discs-only filter); 0 = segments
 # Runs launch/sim.launch headless:=true on a master of its own (a free port), records OUT/run.bag
 # (every /mbcbf topic, /cmd_vel, /joy, /tf) from the start until DURATION seconds after the filter is up, then writes
 # OUT/params.yaml, OUT/config.yaml, OUT/metrics.json and the plots, and stops every process it started.
@@ -31,6 +33,7 @@ roscore -p "$PORT" > "$LOG/roscore.out" 2>&1 & pids+=($!)
 for _ in $(seq 1 100); do rostopic list > /dev/null 2>&1 && break; sleep 0.2; done
 rosbag record -O "$OUT/run.bag" -e '/mbcbf/.*' /cmd_vel /joy /tf __name:=demo_record > "$LOG/rosbag.out" 2>&1 & pids+=($!)
 roslaunch "$ROOT/launch/sim.launch" headless:=true scripted_driver:=true obstacles:="${OBSTACLES:-yaml}" \
+  scene:="${SCENE:-cone}" walls_as_discs:="${WALLS_AS_DISCS:-0.0}" \
   > "$LOG/roslaunch.out" 2>&1 & pids+=($!)
 echo "demo: waiting for the safety filter ..."
 timeout 180 python - <<'PY'

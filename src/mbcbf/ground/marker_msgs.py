@@ -75,6 +75,24 @@ def obstacles(frame: str, obs: Sequence[Tuple[float, float, float, float, float]
     return out
 
 
+def walls(frame: str, segments: Sequence[Tuple[float, float, float, float, float]], lifetime: float,
+          height: float = 0.5) -> List[Marker]:
+    """Walls and box edges (x1, y1, x2, y2, margin): one LINE_LIST of every segment at ``height`` / 2 (the wall)
+    and one translucent TRIANGLE_LIST of the band within each segment's margin on the ground."""
+    if not segments:
+        return []
+    line = marker(frame, "walls", 0, Marker.LINE_LIST, (0.9, 0.9, 0.9, 1.0), (0.05, 0, 0), lifetime)
+    band = marker(frame, "wall_margin", 0, Marker.TRIANGLE_LIST, (1.0, 0.3, 0.2, 0.25), lifetime=lifetime)
+    z = 0.5 * height
+    for x1, y1, x2, y2, margin in segments:
+        line.points += [Point(x1, y1, z), Point(x2, y2, z)]
+        length = math.hypot(x2 - x1, y2 - y1)
+        nx, ny = ((y1 - y2) / length * margin, (x2 - x1) / length * margin) if length > 0 else (0.0, 0.0)
+        a, b, c, d = (x1 + nx, y1 + ny), (x2 + nx, y2 + ny), (x2 - nx, y2 - ny), (x1 - nx, y1 - ny)
+        band.points += [Point(*p, 0.02) for p in (a, b, c, a, c, d)]
+    return [line, band]
+
+
 def dial(frame: str, ns: str, center: Sequence[float], radius: float, value: float, label: str,
          lifetime: float, highlight: bool = False, n: int = 32) -> List[Marker]:
     """A tanh(h)-style gauge: grey half annulus (TRIANGLE_LIST), a coloured sector up to ``value``, an arc

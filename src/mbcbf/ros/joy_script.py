@@ -1,6 +1,7 @@
 """The scripted pad driver behind nodes/scripted_joy (no rospy).
 
-A plan is a list of legs ``{intention, goal: [x, y], duration}`` (mbcbf.sim.drivers intentions),
+A plan is a list of legs ``{intention, goal: [x, y], duration[, waypoints: [[x, y], ...]]}``
+(mbcbf.sim.drivers intentions; the driver steers through the waypoints, then to the goal),
 run one after the other and looped.  Each leg starts a fresh :class:`~mbcbf.sim.drivers.ScriptedDriver`
 on a scenario from the robot's pose to the leg's goal, so the person "at the pad" reacts to where the
 robot really is.  Its (v, w) is written as a Joy reading (sticks scaled back through the teleop
@@ -23,6 +24,7 @@ class Leg:
     intention: str  # an mbcbf.sim.drivers intention (not change-mind: legs already change the mind)
     goal: Tuple[float, float]  # [m]
     duration: float  # [s]
+    waypoints: Tuple[Tuple[float, float], ...] = ()  # [m], driven through before the goal
 
     def __post_init__(self):
         if self.intention not in LABELS:
@@ -42,9 +44,17 @@ def legs_from(items: Sequence[Mapping[str, Any]]) -> List[Leg]:
     out = []
     for i, item in enumerate(items):
         try:
-            out.append(Leg(str(item["intention"]), tuple(float(g) for g in item["goal"]), float(item["duration"])))
+            unknown = sorted(set(item) - {"intention", "goal", "duration", "waypoints"})
+            if unknown:
+                raise ValueError(f"unknown keys {unknown}")
+            waypoints = tuple(tuple(float(c) for c in w) for w in item.get("waypoints") or ())
+            if any(len(w) != 2 or not all(math.isfinite(c) for c in w) for w in waypoints):
+                raise ValueError("waypoints must be finite [x, y] points")
+            out.append(Leg(str(item["intention"]), tuple(float(g) for g in item["goal"]), float(item["duration"]),
+                           waypoints))
         except (KeyError, TypeError, ValueError) as exc:
-            raise ValueError(f"legs[{i}] needs intention, goal [x, y] and duration; got {item!r} ({exc})") from exc
+            raise ValueError(f"legs[{i}] needs intention, goal [x, y], duration and optional waypoints "
+                             f"[[x, y], ...]; got {item!r} ({exc})") from exc
     return out
 
 
@@ -87,7 +97,8 @@ class ScriptedPad:
         self.index, self.t_leg = index, t
         self.scenario = Scenario(start=tuple(state), obstacles=self.obstacles, goal=leg.goal, duration=leg.duration,
                                  name=f"leg{index}")
-        self.driver = make_driver({"intention": leg.intention}, self.params, seed=self.seed + index)
+        self.driver = make_driver({"intention": leg.intention, "waypoints": [list(w) for w in leg.waypoints]},
+                                  self.params, seed=self.seed + index)
 
     @property
     def leg(self) -> Leg:

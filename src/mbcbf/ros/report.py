@@ -27,10 +27,18 @@ STATUS, ODOM, LABEL = "/mbcbf/safety_status", "/mbcbf/odom", "/mbcbf/backup_labe
 
 
 def effective_config(all_params: Dict) -> Dict:
-    """The run's params, with the obstacles as [{x, y, vx, vy, radius}] and v_max, w_max on top."""
+    """The run's params, with the obstacles as [{x, y, vx, vy, radius}] (discs) and [{x1, y1, x2, y2, margin}]
+    (the walls and box edges of the map the static_obstacles or sim_sensors node loaded), v_max, w_max on top."""
     filt = all_params.get("safety_filter", {})
     cfg = P.filter_config(filt)
     obstacles = [o.to_dict() for o in P.obstacles(filt.get("static_obstacles"))]
+    static = all_params.get("static_obstacles") or {}
+    map_file = static.get("map") or (all_params.get("sim_sensors") or {}).get("map")
+    if map_file:
+        from ..maps import load_map
+
+        obstacles += [o.to_dict() for o in load_map(map_file, margin=static.get("margin")).obstacles()]
+        obstacles += [o.to_dict() for o in P.obstacles(static.get("obstacles"))]
     return {"obstacles": obstacles, "v_max": cfg.v_max, "w_max": cfg.w_max, "params": all_params}
 
 
@@ -96,7 +104,7 @@ def leg_report(t: np.ndarray, states: np.ndarray, legs: List[Dict], t0: float, t
 
 
 def write(bag: str, params_file: str, out: str) -> Dict[str, str]:
-    from ..obstacles import Obstacle
+    from ..obstacles import Obstacle, Segment
     from ..sim.episode import Episode
     from ..sim.plots import write_report
 
@@ -106,7 +114,8 @@ def write(bag: str, params_file: str, out: str) -> Dict[str, str]:
     with open(f"{out}/config.yaml", "w") as fh:
         yaml.safe_dump(config, fh, sort_keys=False)
     arrays = episode_arrays(read_bag(bag))
-    ep = Episode.from_arrays(obstacles=[Obstacle(**o) for o in config["obstacles"]], name="demo", selector="ros",
+    obstacles = [Segment(**o) if "x1" in o else Obstacle(**o) for o in config["obstacles"]]
+    ep = Episode.from_arrays(obstacles=obstacles, name="demo", selector="ros",
                              v_max=config["v_max"], w_max=config["w_max"], **arrays)
     paths = write_report(ep, out)
     with open(paths["metrics"]) as fh:
