@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import yaml
 
-from mbcbf.maps import (MAP_DIR, Box, clearance, load_map, parse_map, segment_distance, walls_as_discs)
+from mbcbf.maps import MAP_DIR, Box, clearance, load_map, parse_map, segment_distance, walls_as_discs
 from mbcbf.obstacles import Obstacle, Segment
 
 

@@ -18,10 +18,10 @@ from typing import Any, Dict, List, Mapping, Optional
 import numpy as np
 
 from .. import BackupFilter, FilterConfig, Supervisor
-from ..maps import walls_as_discs
-from ..obstacles import Segment
 from ..filter import FALLBACKS  # noqa: F401  (FilterResult.fallback values counted as fallbacks; re-exported)
 from ..geometry import wrap_angle
+from ..maps import walls_as_discs
+from ..obstacles import Segment
 from .config import BlockedConfig, DriverParams, LabelConfig, SimConfig
 from .drivers import make_driver
 from .labels import hindsight_label

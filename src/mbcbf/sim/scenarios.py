@@ -91,7 +91,7 @@ class Scenario:
         return [o.at(t) for o in self.obstacles]
 
     def to_dict(self) -> Dict[str, Any]:
-        d = {"name": self.name, "start": list(self.start), "obstacles": [o.to_dict() for o in self.obstacles],  # map included
+        d = {"name": self.name, "start": list(self.start), "obstacles": [o.to_dict() for o in self.obstacles],
              "goal": list(self.goal), "tolerance": self.tolerance, "duration": self.duration, "rate": self.rate}
         if self.driver is not None:
             d["driver"] = dict(self.driver)
