@@ -140,6 +140,7 @@ def test_screenshot_shows_the_markers(screenshot):
         "k_b0 flow orange": color_share(view, (255, 128, 0), tol=60),
         "robot blue": color_share(view, (51, 115, 230)),
         "dial fill": color_share(view, (85, 255, 0), tol=60),
+        "wall (LINE_LIST)": color_share(view, (242, 217, 102), tol=30),
     }
     print({k: round(v, 5) for k, v in shares.items()})
     assert all(v > 2e-4 for v in shares.values()), shares

@@ -127,3 +127,29 @@ def test_episode_records_the_true_h_of_the_walls():
     np.testing.assert_allclose(ep.h, ref)
     walls = [o for o in sc.obstacles if isinstance(o, Segment)]
     assert min(clearance(x, walls) for x in ep.states) < 1.0  # the walls were near: h is not only the person's
+
+
+def test_building_demo_plan_and_people_lie_in_free_space():
+    """The demo's plan (config/scripted_joy_building.yaml) and people (config/scene_building.yaml) in the map."""
+    import yaml
+
+    from mbcbf.ros import params
+    from mbcbf.ros.joy_script import legs_from
+    from mbcbf.sim.config import CONFIG_DIR
+
+    m = load_map("building")
+    with open(CONFIG_DIR / "scripted_joy_building.yaml") as fh:
+        legs = legs_from(yaml.safe_load(fh)["legs"])
+    with open(CONFIG_DIR / "scene_building.yaml") as fh:
+        scene = yaml.safe_load(fh)
+    people = params.obstacles(scene["static_obstacles"]["obstacles"])
+    assert len(people) == len(scene["sim_sensors"]["scene"]) == 2
+    for leg in legs:
+        assert leg.waypoints or leg.goal
+        for p in list(leg.waypoints) + [leg.goal]:
+            m.check_free(p, f"leg point {p}")
+            assert clearance(p, people) > 0, p
+    with pytest.raises(ValueError, match="unknown keys"):
+        legs_from([{"intention": "go-to-goal", "goal": [1, 0], "duration": 1.0, "via": []}])
+    with pytest.raises(ValueError, match="waypoints"):
+        legs_from([{"intention": "go-to-goal", "goal": [1, 0], "duration": 1.0, "waypoints": [[1.0, "nan"]]}])

@@ -77,7 +77,7 @@ class Box:
         return abs(c * d[0] + s * d[1]) <= 0.5 * self.length and abs(-s * d[0] + c * d[1]) <= 0.5 * self.width
 
     def walls(self) -> List[Wall]:
-        k = self.corners()
+        k = self.corners().tolist()  # plain floats: the segments go into YAML, messages and dataclass equality
         return [Wall(Segment(*k[i], *k[(i + 1) % 4], margin=self.margin), self.height, f"{self.source} edge {i}")
                 for i in range(4)]
 

@@ -6,7 +6,7 @@ import math
 import rospy
 import tf2_ros
 from geometry_msgs.msg import PoseStamped, TransformStamped, Twist
-from mbcbf.msg import BackupRewards, Obstacle, ObstacleArray, SafetyStatus
+from mbcbf.msg import BackupRewards, Obstacle, ObstacleArray, SafetyStatus, Segment
 from nav_msgs.msg import Odometry, Path
 
 ROBOT = (1.2, 0.2, 0.15)  # x, y, theta
@@ -41,7 +41,8 @@ def main():
     odom.pose.pose.position.x, odom.pose.pose.position.y = ROBOT[:2]
     odom.pose.pose.orientation.z, odom.pose.pose.orientation.w = math.sin(ROBOT[2] / 2), math.cos(ROBOT[2] / 2)
     obstacles = ObstacleArray(obstacles=[Obstacle(x=3.0, y=0.0, radius=0.6),
-                                         Obstacle(x=4.2, y=2.0, vx=-0.4, vy=-0.2, radius=0.5)])
+                                         Obstacle(x=4.2, y=2.0, vx=-0.4, vy=-0.2, radius=0.5)],
+                              segments=[Segment(x1=-1.0, y1=-2.2, x2=5.5, y2=-2.2, margin=0.45)])  # a wall
     obstacles.header.frame_id = "global"
     h = 1.2
     status = SafetyStatus(h=h, tanh_h=math.tanh(h), active_backup=1, requested_backup=1,

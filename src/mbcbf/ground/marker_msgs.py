@@ -15,6 +15,7 @@ from .markers import RGBA, arc_points, dial_angle, dial_color, sector_triangles
 
 GREY: RGBA = (0.55, 0.55, 0.55, 0.6)
 WHITE: RGBA = (1.0, 1.0, 1.0, 1.0)
+WALL: RGBA = (0.95, 0.85, 0.4, 1.0)  # sand: apart from the flows, dials, text and obstacles
 
 
 def marker(frame: str, ns: str, ident: int, kind: int, color: RGBA, scale=(1.0, 1.0, 1.0), lifetime=0.5) -> Marker:
@@ -81,7 +82,7 @@ def walls(frame: str, segments: Sequence[Tuple[float, float, float, float, float
     and one translucent TRIANGLE_LIST of the band within each segment's margin on the ground."""
     if not segments:
         return []
-    line = marker(frame, "walls", 0, Marker.LINE_LIST, (0.9, 0.9, 0.9, 1.0), (0.05, 0, 0), lifetime)
+    line = marker(frame, "walls", 0, Marker.LINE_LIST, WALL, (0.05, 0, 0), lifetime)
     band = marker(frame, "wall_margin", 0, Marker.TRIANGLE_LIST, (1.0, 0.3, 0.2, 0.25), lifetime=lifetime)
     z = 0.5 * height
     for x1, y1, x2, y2, margin in segments:
