@@ -53,7 +53,8 @@ def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
         ep = run_episode(sc, selector=spec, seed=seed + i, filt=filt, sim=sim, driver_params=driver_params,
                          selector_options=selector_options if spec == "learned" else None)
         row = ep.metrics()
-        row.update(index=i, kind=sc.name, family=family)
+        drv = sc.driver or {}
+        row.update(index=i, kind=sc.name, family=family, driver=drv.get("kind", drv.get("intention")))
         rows.append(row)
         bar.set_postfix_str(f"{sc.name} {selector_name(spec)}", refresh=False)
         bar.update(1)
@@ -119,7 +120,7 @@ def write_tables(rows: Sequence[Dict[str, Any]], out_dir) -> Dict[str, str]:
     paths["markdown"].write_text(f"# mbcbf eval: {summary[0]['episodes']} {what} per selector\n\n"
                                  + markdown_table(summary))
     _write_csv(paths["csv"], summary, COLUMNS)
-    ep_cols = ("family", "index", "kind", "selector", "seed", "reached_goal", "time_to_goal", "min_h",
+    ep_cols = ("family", "index", "kind", "driver", "selector", "seed", "reached_goal", "time_to_goal", "min_h",
                "mean_intervention", "fallbacks", "switches", "steps", "label_agreement", "mean_solve_ms",
                "blocked_share", "blocked_longest")
     _write_csv(paths["episodes"], rows, ep_cols)
