@@ -153,3 +153,22 @@ def test_building_demo_plan_and_people_lie_in_free_space():
         legs_from([{"intention": "go-to-goal", "goal": [1, 0], "duration": 1.0, "via": []}])
     with pytest.raises(ValueError, match="waypoints"):
         legs_from([{"intention": "go-to-goal", "goal": [1, 0], "duration": 1.0, "waypoints": [[1.0, "nan"]]}])
+
+
+def test_cameras_skip_only_walls_beyond_their_range():
+    """The rig casts only the panels within range_max; the cloud equals a cast against every panel."""
+    from mbcbf.sim.sensors import CameraConfig, camera_rays, cylinders_from_map, mount_rotation
+
+    m = load_map("building")
+    cam = CameraConfig(width=40, height=30, noise=0.0, noise_quadratic=0.0, dropout=0.0)
+    rig = SensorRig(cameras=[cam])
+    state = [8.5, 0.2, 0.3]
+    cloud = rig.clouds(state, 0.0, cylinders_from_map(m), panels_from_map(m))[0]
+    R, o = rig._pose(state, cam)
+    rays = camera_rays(cam).reshape(-1, 3)
+    c = cylinders_from_map(m)
+    r = cast(o, rays @ R.T, np.array([[d.x, d.y] for d in c]), [d.radius for d in c], [d.height for d in c],
+             panels=panels_from_map(m))
+    r = np.where((r >= cam.range_min) & (r <= cam.range_max), r, np.nan)
+    np.testing.assert_allclose(np.linalg.norm(cloud.reshape(-1, 3), axis=1), r, rtol=1e-12)
+    assert np.isfinite(r).mean() > 0.5 and mount_rotation(cam).shape == (3, 3)

@@ -276,7 +276,8 @@ class SensorRig:
         out = []
         for cfg, rays in zip(self.cameras, self._rays):
             R, o = self._pose(state, cfg)
-            r = self._noisy(cast(o, rays.reshape(-1, 3) @ R.T, centres, radii, heights, panels=panels), cfg)
+            near = _within(panels, o, cfg.range_max)
+            r = self._noisy(cast(o, rays.reshape(-1, 3) @ R.T, centres, radii, heights, panels=near), cfg)
             pts = rays * r.reshape(rays.shape[:2])[..., None]
             pts[~np.isfinite(r).reshape(rays.shape[:2])] = np.nan
             out.append(pts)
@@ -291,7 +292,20 @@ class SensorRig:
         R, o = self._pose(state, cfg)
         a = cfg.angles
         dirs = np.stack([np.cos(a), np.sin(a), np.zeros_like(a)], axis=1) @ R.T
-        return self._noisy(cast(o, dirs, centres, radii, heights, ground=False, panels=panels), cfg)
+        near = _within(panels, o, cfg.range_max)
+        return self._noisy(cast(o, dirs, centres, radii, heights, ground=False, panels=near), cfg)
+
+
+def _within(panels: Sequence[Panel], o, reach: float) -> List[Panel]:
+    """The panels some point of which lies within ``reach`` of o in the plane: a farther one returns nothing
+    the sensor keeps (returns beyond range_max are dropped), so casting against it is skipped."""
+    out = []
+    for p in panels:
+        ex, ey = p.x2 - p.x1, p.y2 - p.y1
+        a = min(max(((o[0] - p.x1) * ex + (o[1] - p.y1) * ey) / (ex * ex + ey * ey), 0.0), 1.0)
+        if math.hypot(o[0] - p.x1 - a * ex, o[1] - p.y1 - a * ey) <= reach:
+            out.append(p)
+    return out
 
 
 def _scene_at(scene: Sequence[Cylinder], t: float):
