@@ -90,7 +90,7 @@ def walls(frame: str, segments: Sequence[Tuple[float, float, float, float, float
         length = math.hypot(x2 - x1, y2 - y1)
         nx, ny = ((y1 - y2) / length * margin, (x2 - x1) / length * margin) if length > 0 else (0.0, 0.0)
         a, b, c, d = (x1 + nx, y1 + ny), (x2 + nx, y2 + ny), (x2 - nx, y2 - ny), (x1 - nx, y1 - ny)
-        band.points += [Point(*p, 0.02) for p in (a, b, c, a, c, d)]
+        band.points += [Point(*p, 0.02) for p in (a, c, b, a, d, c)]  # counter-clockwise: lit from above
     return [line, band]
 
 
