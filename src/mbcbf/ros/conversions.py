@@ -6,7 +6,7 @@ obstacle beyond :class:`~mbcbf.ros.inputs.InputLimits`), so a node drops the mes
 (normalised; zero or non-finite raises).
 """
 import math
-from typing import Sequence, Tuple, Union
+from typing import List, Sequence, Tuple, Union
 
 import numpy as np
 import rospy
