@@ -188,7 +188,7 @@ def test_pad_plugged_inside_a_pump_is_opened_and_unplugs_cleanly(hook_rig, k):
     vpad.set_button("y", True)
     assert pad.read()[1][3] == 1
     vpad.detach()  # the old driver died here: SystemError from KeyError in pygame's device map
-    assert pad.read() is None and pad.events[-1] == f"disconnected {PAD_NAME}"
+    assert pad.read() is None and pad.events[-1] == f"disconnected {PAD_NAME} (SDL removed it)"
 
 
 @pytest.mark.parametrize("k", [1, 2, 3])
@@ -201,7 +201,7 @@ def test_pad_unplugged_inside_a_pump_is_noticed_and_the_next_one_opened(hook_rig
     assert pad.read()[0][1] == 1.0 and pad.connected
     hook.arm(k, vpad.unplug)
     assert read_until_fired(hook, pad) is None, f"pad unplugged in pump {k} still read: {pad.events}"
-    assert pad.events[-1] == f"disconnected {PAD_NAME}"
+    assert pad.events[-1] == f"disconnected {PAD_NAME} (SDL removed it)"
     vpad.release()
     second = VirtualPad(PAD_NAME)
     pads.append(second)
@@ -234,7 +234,7 @@ def test_pad_survives_pygame_device_map_error_and_rescans(hook_rig):
     vpad.detach()         # removed in the same read as the event pygame chokes on
     assert pad.read() is None and not pad.connected
     assert any(e.startswith("SDL event read failed (SystemError") for e in pad.events), pad.events
-    assert pad.events[-1] == f"disconnected {PAD_NAME}"
+    assert pad.events[-1].startswith(f"disconnected {PAD_NAME} (SDL has it detached"), pad.events
     vpad.attach()
     vpad.set_axis("rightx", 32767)
     state = pad.read()
@@ -278,7 +278,7 @@ def test_a_failed_reading_closes_the_pad_and_the_next_read_reopens_it(vpads, mon
         with monkeypatch.context() as m:
             m.setattr(pad, "_reading", lambda: (_ for _ in ()).throw(pygame.error("Joystick not initialized")))
             assert pad.read() is None and not pad.connected
-        assert pad.events[-2].startswith("reading") and pad.events[-1] == f"disconnected {PAD_NAME}"
+        assert pad.events[-1] == f"disconnected {PAD_NAME} (reading it failed: error: Joystick not initialized)"
         vpad.set_axis("leftx", -32768)
         state = pad.read()
         assert state is not None and state[0][0] == 1.0
@@ -339,6 +339,157 @@ def test_autorepeat_skips_deadlines_a_stalled_loop_missed():
     assert gate.should_publish(0.251, "s")       # after an unplug the first reading goes out at once
 
 
+# --- unplug through the loop: one released Joy, then silence; a replug resumes ---------------------------------
+# PadLoop on an injected clock, one cycle per 5 ms (poll_rate 200 Hz, the default), the left stick and the
+# deadman held when the pad goes.  SDL marks a removed pad detached (and recentres its axes) inside the pump that
+# notices the removal, and queues JOYDEVICEREMOVED then; "lost" takes that event off the queue again in the same
+# pump, as when it never reaches the driver's read.  The driver must not wait for the event.
+
+POLL_DT = 0.005
+
+
+class LoopRig:
+    """The PumpHook, a Pad that opens PAD_NAME only, and a PadLoop whose publications are recorded with the
+    cycle they were made in (``published``: (cycle, state) pairs)."""
+
+    def __init__(self, hook, prefer_controller=True):
+        self.hook = hook
+        self.cycle = 0
+        self.pad = Pad(dev_name=PAD_NAME, deadzone=DZ, prefer_controller=prefer_controller,
+                       clock=lambda: self.t)  # rescans on the loop's clock
+        self.published, self.logs = [], []
+        self.loop = PadLoop(self.pad, PublishGate(20.0, 0.001), 1000, self._publish, self.logs.append,
+                            self.logs.append)
+
+    def _publish(self, state):
+        self.published.append((self.cycle, state))
+
+    @property
+    def t(self):
+        return self.cycle * POLL_DT
+
+    def step(self, n=1):
+        for _ in range(n):
+            self.loop.step(self.t)
+            self.cycle += 1
+
+    def step_until_fired(self, max_cycles=8):
+        """Step until the hook's action has run; the cycle whose read held the pump it ran in."""
+        for _ in range(max_cycles):
+            self.step()
+            if not self.hook.armed:
+                if self.hook.error is not None:
+                    raise self.hook.error
+                return self.cycle - 1
+        raise AssertionError("the hook never fired")
+
+    def since(self, cycle):
+        return [state for c, state in self.published if c >= cycle]
+
+
+@pytest.fixture()
+def loop_rig(vpads):
+    """make(prefer_controller=True) -> (LoopRig, vpads); closed afterwards."""
+    rigs = []
+
+    def make(prefer_controller=True):
+        rigs.append(LoopRig(PumpHook(), prefer_controller))
+        return rigs[-1], vpads
+
+    yield make
+    for rig in rigs:
+        rig.hook.close()
+        rig.pad.close()
+
+
+def plug_held(vpads, **buttons):
+    """A virtual PAD_NAME plugged in, the left stick full forward and the given buttons pressed."""
+    vpad = VirtualPad(PAD_NAME)
+    vpads.append(vpad)
+    vpad.attach()
+    vpad.set_axis("lefty", -32768)
+    for name, pressed in buttons.items():
+        vpad.set_button(name, pressed)
+    return vpad
+
+
+def assert_replug_resumes(rig, vpads):
+    vpad = VirtualPad(PAD_NAME)
+    vpads.append(vpad)
+    vpad.attach()
+    vpad.set_button("b", True)
+    start = rig.cycle
+    rig.step(4)
+    live = rig.since(start)
+    assert live and live[0][1][1] == 1 and live[0][0][1] == 0.0, (live, rig.logs)
+
+
+@pytest.mark.parametrize("mapping", ["GameController", "raw"])
+@pytest.mark.parametrize("event", ["delivered", "lost"])
+@pytest.mark.parametrize("where", ["inside pump 1", "inside pump 2", "between pumps"])
+def test_unplug_with_the_stick_held_gives_one_released_joy_then_silence(loop_rig, where, event, mapping):
+    """Wherever SDL notices the unplug (inside the pump of the driver's event read, or between two reads) and
+    whether or not its JOYDEVICEREMOVED reaches that read: from the cycle of the unplug on, exactly one released
+    Joy and then nothing (no stale full-stick reading, no repeats); a pad plugged in again is read at once."""
+    rig, vpads = loop_rig(prefer_controller=mapping == "GameController")
+    vpad = plug_held(vpads, leftshoulder=True)
+    rig.step(20)
+    held = rig.since(0)
+    assert held and all(s[0][1] == 1.0 and sum(s[1]) == 1 for s in held), held
+    released = rig.pad.neutral
+    assert released == (RELEASED if mapping == "GameController" else ([0.0] * 6, [0] * 15))
+    lose = event == "lost"
+    if where == "between pumps":
+        vpad.unplug(lose_event=lose)
+        unplugged_at = rig.cycle
+    else:
+        rig.hook.arm(int(where[-1]), lambda: vpad.unplug(lose_event=lose))
+        unplugged_at = rig.step_until_fired()
+    rig.step(100)  # 0.5 s, ten autorepeat periods
+    assert rig.since(unplugged_at) == [released], (rig.since(unplugged_at)[:3], rig.logs)
+    disconnects = [line for line in rig.logs if line.startswith("disconnected")]
+    assert len(disconnects) == 1 and disconnects[0].startswith(f"disconnected {PAD_NAME}"), rig.logs
+    vpad.release()
+    assert_replug_resumes(rig, vpads)
+
+
+def test_unplug_with_a_second_pad_present_gives_the_released_joy_before_the_second_pads_readings(loop_rig):
+    """The second matching pad is opened in the cycle of the unplug; the released Joy still goes out first."""
+    rig, vpads = loop_rig()
+    first = plug_held(vpads, leftshoulder=True)
+    rig.step(20)
+    second = VirtualPad(PAD_NAME)
+    vpads.append(second)
+    second.attach()
+    second.set_button("b", True)
+    rig.step(20)
+    assert all(s[0][1] == 1.0 and s[1][1] == 0 for s in rig.since(0))  # still the first pad
+    rig.hook.arm(1, first.unplug)
+    unplugged_at = rig.step_until_fired()
+    rig.step(3)
+    after = rig.since(unplugged_at)
+    assert len(after) == 2 and after[0] == RELEASED, (after, rig.logs)
+    assert after[1][1][1] == 1 and after[1][0][1] == 0.0, after  # the second pad: B pressed, stick centred
+
+
+def test_a_device_error_gives_one_released_joy_then_silence_and_the_pad_returns(loop_rig, monkeypatch):
+    """A reading that pygame fails on, cycle after cycle: the pad is closed, one released Joy goes out, the
+    re-opens fail quietly (no Joy), and once the pad reads again it is opened at the next rescan."""
+    rig, vpads = loop_rig()
+    plug_held(vpads)
+    rig.step(20)
+    failing_from = rig.cycle
+    with monkeypatch.context() as m:
+        m.setattr(rig.pad, "_reading", lambda: (_ for _ in ()).throw(pygame.error("Joystick not initialized")))
+        rig.step(100)
+    assert rig.since(failing_from) == [RELEASED], rig.since(failing_from)[:3]
+    assert sum(line.startswith("disconnected") for line in rig.logs) == 1, rig.logs
+    recovered_from = rig.cycle
+    rig.step(int(rig.pad.rescan_interval / POLL_DT) + 1)
+    back = rig.since(recovered_from)
+    assert back and back[0][0][1] == 1.0, (back[:3], rig.logs)  # the stick is still held
+
+
 # --- the node against a live master ---------------------------------------------------------------------------
 
 def free_port() -> int:
@@ -360,6 +511,7 @@ def run_ros_harness(out_path: str):
     pygame.init()
     vpad = VirtualPad(PAD_NAME)
     vpad.attach()
+    hook = PumpHook()  # before the node's thread starts pumping
     rospy.init_node("joystick")
     rospy.set_param("~dev_name", PAD_NAME)
     loader = importlib.machinery.SourceFileLoader("joystick_node", os.path.join(ROOT, "nodes", "joystick"))
@@ -373,6 +525,7 @@ def run_ros_harness(out_path: str):
     spin = threading.Thread(target=node.spin, daemon=True)
     spin.start()
     out = {}
+    released = [list(RELEASED[0]), list(RELEASED[1])]
 
     def wait(predicate, timeout):
         deadline = time.monotonic() + timeout
@@ -396,13 +549,31 @@ def run_ros_harness(out_path: str):
                                                  JoyFeedback(type=JoyFeedback.TYPE_RUMBLE, id=1, intensity=0.4)]))
         out["rumble_reached"] = wait(lambda: (52428, 26214) in vpad.rumbles, 3.0)
         n = len(received)
+        out["unplug_at"] = rospy.get_time()
         vpad.detach()
         time.sleep(0.6)
         out["after_unplug"] = [r[1:] for r in received[n:]]
+        out["after_unplug_stamps"] = [r[0] for r in received[n:]]
         n = len(received)
         vpad.attach()
         out["replug_joy"] = wait(lambda: len(received) > n, 5.0)
         out["replug_state"] = list(received[n][1:]) if len(received) > n else None
+        # unplugged inside the node's own event read, its removal event lost, the stick and the deadman held
+        vpad.set_axis("lefty", -32768)
+        vpad.set_button("leftshoulder", True)
+        time.sleep(0.3)
+        n, fired_at = len(received), []
+        hook.arm(1, lambda: (vpad.unplug(lose_event=True), fired_at.append(rospy.get_time())))
+        out["pump_unplug_fired"] = wait(lambda: bool(fired_at), 5.0)
+        time.sleep(0.6)
+        out["after_pump_unplug"] = [r[1:] for r in received[n:]]
+        out["pump_unplug_at"] = fired_at[0] if fired_at else None
+        out["after_pump_unplug_stamps"] = [r[0] for r in received[n:]]
+        # the node stamps each Joy as it publishes, in the thread that runs the pump: a stale reading
+        # published after the unplug is stamped after it, whatever the delivery delay
+        out["stale_after_pump_unplug"] = sum(r[0] >= fired_at[0] and [r[1], r[2]] != released for r in
+                                             received[n:]) if fired_at else None
+        vpad.release()
     finally:
         rospy.signal_shutdown("harness done")
         spin.join(5.0)
@@ -448,6 +619,9 @@ def test_node_against_a_live_master(tmp_path):
     released = [list(RELEASED[0]), list(RELEASED[1])]
     assert after[-1:] == [released] and after.count(released) == 1 and len(after) <= 2, res
     assert res["replug_joy"] and res["replug_state"][0][1] == 0.0, res  # a fresh pad: stick centred
+    after = [[list(a), list(b)] for a, b in res["after_pump_unplug"]]
+    assert res["pump_unplug_fired"] and res["stale_after_pump_unplug"] == 0, res
+    assert after[-1:] == [released] and after.count(released) == 1 and len(after) <= 2, res
     assert res["spin_ended"], res
 
 

@@ -33,9 +33,10 @@ from typing import Any, List, Mapping, Optional, Sequence, Tuple, Union
 import numpy as np
 import yaml
 
+from .config import REPO_ROOT
 from .obstacles import MIN_SEGMENT_LENGTH, Obstacle, Segment
 
-MAP_DIR = Path(__file__).resolve().parents[2] / "config" / "maps"
+MAP_DIR = Path(REPO_ROOT) / "config" / "maps"
 TOP_KEYS = ("frame_id", "margin", "height", "walls", "boxes", "discs")
 WALL_KEYS = ("points", "closed", "margin", "height")
 BOX_KEYS = ("centre", "size", "yaw", "margin", "height")
