@@ -62,7 +62,7 @@ def _held(times: np.ndarray, values: np.ndarray, at: np.ndarray, default) -> np.
 
 def episode_arrays(series: Dict[str, List]) -> Dict[str, np.ndarray]:
     """Arrays for Episode.from_arrays from the filtering steps (stops and the warm-up left out)."""
-    from .conversions import yaw_from_quaternion
+    from ..geometry import yaw_from_quaternion
 
     steps = [(t, m) for t, m in series[STATUS] if len(m.in_backup_set) > 0]
     if not steps or not series[ODOM]:
