@@ -172,3 +172,15 @@ def test_cameras_skip_only_walls_beyond_their_range():
     r = np.where((r >= cam.range_min) & (r <= cam.range_max), r, np.nan)
     np.testing.assert_allclose(np.linalg.norm(cloud.reshape(-1, 3), axis=1), r, rtol=1e-12)
     assert np.isfinite(r).mean() > 0.5 and mount_rotation(cam).shape == (3, 3)
+
+
+def test_building_margin_comes_from_the_given_config():
+    from mbcbf.sim.config import BuildingConfig
+
+    for name in BUILDING_FAMILIES:
+        default = family_scenarios(name, 2, seed=1)
+        small = family_scenarios(name, 2, seed=1, buildings=BuildingConfig(margin=0.05))
+        for a, b in zip(default, small):
+            assert {o.margin for o in a.obstacles if isinstance(o, Segment)} == {0.45}
+            assert {o.margin for o in b.obstacles if isinstance(o, Segment)} == {0.05}
+            assert a.start == b.start and a.driver == b.driver  # the same scene and driver

@@ -2,9 +2,9 @@
 
 Each generator ``make(rng, duration) -> Scenario`` builds an ``mbcbf.maps.Map`` (walls as polylines,
 boxes, discs with their physical sizes) and puts people (moving discs) in it; the scenario's
-obstacles are ``Map.obstacles()`` plus the people, with the clearance ``margin`` of config/sim.yaml
-(section ``buildings``).  The robot starts at the origin heading along +x (jitter +-0.1 rad).  The
-driver's intention is drawn per scenario from ``INTENTIONS`` (every intention of mbcbf.sim.drivers,
+obstacles are ``Map.obstacles()`` plus the people, with the clearance ``margin`` of the ``config``
+given (an mbcbf.sim.config.BuildingConfig; default: config/sim.yaml's section ``buildings``).  The
+robot starts at the origin heading along +x (jitter +-0.1 rad).  The driver's intention is drawn per scenario from ``INTENTIONS`` (every intention of mbcbf.sim.drivers,
 plus the families' hold-their-line and steer-late drivers):
 
 =================  ===========================================================================
@@ -42,10 +42,11 @@ INTENTIONS = ("go-to-goal", "pass-left", "pass-right", "go-around", "hold-their-
 PERSON_HEIGHT = 1.7  # [m], for the simulated sensors
 
 
-def _cfg():
+def _cfg(config=None):
+    """The given BuildingConfig, or config/sim.yaml's ``buildings`` section."""
     from .config import load_buildings
 
-    return load_buildings()
+    return config if config is not None else load_buildings()
 
 
 def polyline(points: Sequence[Sequence[float]], margin: float, where: str, height: float = 2.0) -> List[Wall]:
@@ -94,8 +95,8 @@ def _pick(rng, intentions: Sequence[str] = INTENTIONS) -> str:
 
 
 # ------------------------------------------------------------------------------------------------ corridor
-def corridor(rng, duration: float, intention: Optional[str] = None) -> Scenario:
-    c, u = _cfg(), rng.uniform
+def corridor(rng, duration: float, intention: Optional[str] = None, config=None) -> Scenario:
+    c, u = _cfg(config), rng.uniform
     m, width, length = c.margin, u(1.3, 2.0), 10.0
     half = 0.5 * width
     walls = polyline([(length + 1.0, half), (-4.0, half), (-4.0, -half), (length + 1.0, -half)], m, "corridor wall")
@@ -122,8 +123,9 @@ def _doorway_map(m: float, d: float, door: float, y_c: float) -> Map:
     return Map(tuple(walls))
 
 
-def doorway(rng, duration: float, door: Optional[float] = None, intention: Optional[str] = None) -> Scenario:
-    c, u = _cfg(), rng.uniform
+def doorway(rng, duration: float, door: Optional[float] = None, intention: Optional[str] = None,
+            config=None) -> Scenario:
+    c, u = _cfg(config), rng.uniform
     d = u(3.0, 5.0)
     door = door if door is not None else u(0.9, 1.2)
     y_c = u(-0.8, 0.8)
@@ -150,15 +152,15 @@ def doorway(rng, duration: float, door: Optional[float] = None, intention: Optio
     return _scenario("doorway", the_map, [], start, goal, driver, duration, intention)
 
 
-def doorway_narrow(rng, duration: float) -> Scenario:
-    sc = doorway(rng, duration, door=0.9, intention="go-to-goal")
+def doorway_narrow(rng, duration: float, config=None) -> Scenario:
+    sc = doorway(rng, duration, door=0.9, intention="go-to-goal", config=config)
     return Scenario(start=sc.start, obstacles=sc.obstacles, goal=sc.goal, duration=sc.duration,
                     name="doorway-narrow", driver=sc.driver, map=sc.map)
 
 
 # ------------------------------------------------------------------------------------------------ room
-def room(rng, duration: float, intention: Optional[str] = None) -> Scenario:
-    c, u = _cfg(), rng.uniform
+def room(rng, duration: float, intention: Optional[str] = None, config=None) -> Scenario:
+    c, u = _cfg(config), rng.uniform
     m = c.margin
     x0, x1, half = -1.0, 6.0, 2.5
     walls = polyline([(x0, -half), (x1, -half), (x1, half), (x0, half), (x0, -half)], m, "room wall")
@@ -189,8 +191,8 @@ def room(rng, duration: float, intention: Optional[str] = None) -> Scenario:
 
 
 # ------------------------------------------------------------------------------------------------ lab
-def lab(rng, duration: float, intention: Optional[str] = None) -> Scenario:
-    c, u = _cfg(), rng.uniform
+def lab(rng, duration: float, intention: Optional[str] = None, config=None) -> Scenario:
+    c, u = _cfg(config), rng.uniform
     m = c.margin
     x0, x1, half = -1.0, 10.0, 3.0
     walls = polyline([(x0, -half), (x1, -half), (x1, half), (x0, half), (x0, -half)], m, "lab wall")

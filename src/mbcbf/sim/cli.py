@@ -106,9 +106,12 @@ def cmd_eval(args) -> int:
         from .families import family_names
 
         families = family_names(args.families)
+    from .config import load_buildings
+
     rows = run_eval(n, selectors, seed=seed, duration=args.duration if args.duration is not None else ev.duration,
                     filter_config=_filter_config(args.config), sim=sim, driver_params=drv,
-                    progress=not args.no_progress, selector_options=_learned_options(args), families=families)
+                    progress=not args.no_progress, selector_options=_learned_options(args), families=families,
+                    buildings=load_buildings(args.sim_config))
     paths = write_tables(rows, args.out)
     sys.stdout.write(markdown_table(summarise(rows)))
     print(f"wrote {', '.join(paths.values())}")

@@ -29,10 +29,11 @@ def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
              filter_config: Optional[FilterConfig] = None, sim: Optional[SimConfig] = None,
              driver_params: Optional[DriverParams] = None, progress: bool = True,
              selector_options: Optional[Dict[str, Any]] = None,
-             families: Optional[Sequence[str]] = None) -> List[Dict[str, Any]]:
+             families: Optional[Sequence[str]] = None, buildings=None) -> List[Dict[str, Any]]:
     """Per-episode metrics rows (Episode.metrics() plus ``kind``, ``family`` and ``index``).
 
-    n random scenarios x selectors, or with ``families`` n scenarios of each family x selectors.
+    n random scenarios x selectors, or with ``families`` n scenarios of each family x selectors;
+    ``buildings`` (a BuildingConfig) sets the building families' margin (default config/sim.yaml's).
     """
     from .families import family_scenarios
 
@@ -42,7 +43,8 @@ def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
         raise ValueError("at least one selector is needed")
     filt = BackupFilter(filter_config)
     if families:
-        scenarios = [(f, i, sc) for f in families for i, sc in enumerate(family_scenarios(f, n, seed, duration))]
+        scenarios = [(f, i, sc) for f in families
+                     for i, sc in enumerate(family_scenarios(f, n, seed, duration, buildings))]
     else:
         scenarios = [("random", i, random_scenario(np.random.default_rng(seed + i), duration=duration))
                      for i in range(n)]

@@ -138,9 +138,13 @@ def family_names(spec: str = "all") -> List[str]:
     return list(dict.fromkeys(names))
 
 
-def family_scenarios(name: str, n: int, seed: int = 0, duration: float = 25.0) -> List[Scenario]:
-    """n seeded scenarios of the family ``name``."""
+def family_scenarios(name: str, n: int, seed: int = 0, duration: float = 25.0, buildings=None) -> List[Scenario]:
+    """n seeded scenarios of the family ``name``; ``buildings`` (a BuildingConfig, default config/sim.yaml's)
+    sets the building families' margin."""
     if name not in ALL_FAMILIES:
         raise ValueError(f"unknown scenario family {name!r}; known: {', '.join(ALL_FAMILIES)}")
     tag = zlib.crc32(name.encode())
-    return [ALL_FAMILIES[name](np.random.default_rng([seed, i, tag]), duration) for i in range(n)]
+    make = ALL_FAMILIES[name]
+    if name in BUILDING_FAMILIES:
+        return [make(np.random.default_rng([seed, i, tag]), duration, config=buildings) for i in range(n)]
+    return [make(np.random.default_rng([seed, i, tag]), duration) for i in range(n)]
