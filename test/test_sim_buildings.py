@@ -184,3 +184,14 @@ def test_building_margin_comes_from_the_given_config():
             assert {o.margin for o in a.obstacles if isinstance(o, Segment)} == {0.45}
             assert {o.margin for o in b.obstacles if isinstance(o, Segment)} == {0.05}
             assert a.start == b.start and a.driver == b.driver  # the same scene and driver
+
+
+def test_corridor_person_leaves_room_to_pass():
+    from mbcbf.sim.buildings import PASS_WIDTH
+
+    for sc in family_scenarios("corridor", 30, seed=0):
+        walls = sorted({o.y1 for o in sc.obstacles if isinstance(o, Segment) and o.y1 == o.y2})
+        p = next(o for o in sc.obstacles if isinstance(o, Obstacle) and o.vx < 0)
+        r = p.radius - 0.45  # the physical radius
+        free = max(walls[-1] - (p.y + r), (p.y - r) - walls[0])
+        assert free >= PASS_WIDTH - 1e-9 and 0.02 - 1e-9 <= min(walls[-1] - p.y - r, p.y - r - walls[0])

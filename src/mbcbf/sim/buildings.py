@@ -4,14 +4,16 @@ Each generator ``make(rng, duration) -> Scenario`` builds an ``mbcbf.maps.Map`` 
 boxes, discs with their physical sizes) and puts people (moving discs) in it; the scenario's
 obstacles are ``Map.obstacles()`` plus the people, with the clearance ``margin`` of the ``config``
 given (an mbcbf.sim.config.BuildingConfig; default: config/sim.yaml's section ``buildings``).  The
-robot starts at the origin heading along +x (jitter +-0.1 rad).  The driver's intention is drawn per scenario from ``INTENTIONS`` (every intention of mbcbf.sim.drivers,
-plus the families' hold-their-line and steer-late drivers):
+robot starts at the origin heading along +x (jitter +-0.1 rad).  The driver's intention is drawn per
+scenario from ``INTENTIONS`` (every intention of mbcbf.sim.drivers, plus the families' hold-their-line
+and steer-late drivers):
 
 =================  ===========================================================================
 family             scene
 =================  ===========================================================================
 corridor           a corridor 1.3-2.0 m wide and 10 m long; a person walks toward the robot at
-                   0.3-0.8 m/s, keeping 0.05-0.2 m off one wall; the goal is the far end
+                   0.3-0.8 m/s along one wall, leaving >= PASS_WIDTH beside them (a person keeps
+                   to the side); the goal is the far end
 doorway            a wall 3-5 m ahead with a door 0.9-1.2 m wide (its centre within 0.8 m of
                    the start's line) into a 5 x 5 m room; the goal lies in the room
 doorway-narrow     the same with a 0.9 m door, the driver aiming through its middle (go-to-goal)
@@ -40,6 +42,7 @@ from .scenarios import Scenario
 INTENTIONS = ("go-to-goal", "pass-left", "pass-right", "go-around", "hold-their-line", "steer-late", "stop-near",
               "back-away", "change-mind")
 PERSON_HEIGHT = 1.7  # [m], for the simulated sensors
+PASS_WIDTH = 0.75  # [m]: the corridor's person leaves this much beside them (GVR-Bot 0.6 m + margins + 5 cm)
 
 
 def _cfg(config=None):
@@ -100,9 +103,10 @@ def corridor(rng, duration: float, intention: Optional[str] = None, config=None)
     m, width, length = c.margin, u(1.3, 2.0), 10.0
     half = 0.5 * width
     walls = polyline([(length + 1.0, half), (-4.0, half), (-4.0, -half), (length + 1.0, -half)], m, "corridor wall")
-    radius = u(0.2, 0.3)
+    radius = min(u(0.2, 0.3), 0.5 * (width - PASS_WIDTH - 0.02))  # a person walking past keeps to the wall
     side = 1.0 if rng.random() < 0.5 else -1.0
-    p_y = side * (half - radius - u(0.05, 0.2))
+    gap = max(0.02, min(u(0.05, 0.2), width - 2.0 * radius - PASS_WIDTH))  # between the person and the wall
+    p_y = side * (half - radius - gap)
     walker = person(u(6.0, 9.0), p_y, -u(0.3, 0.8), 0.0, radius, m, "person")
     intention = intention or _pick(rng)
     start, goal = (0.0, 0.0, u(-0.1, 0.1)), (length, u(-0.1, 0.1))
