@@ -6,6 +6,9 @@ sim:
   odom_noise_theta: 0.0   # std of the white odometry noise on theta [rad]; 0 = none
   stop_at_goal: true      # end the episode when the goal is first reached
   flow_every: 0.5         # store every backup's flow each this many seconds, for the plots [s]
+  walls_as_discs: 0.0     # > 0: the filter and the selector see each wall and box edge as static discs every this many
+                          # metres (radius margin + spacing / 2; mbcbf.maps.walls_as_discs), the baseline for a
+                          # discs-only filter; true h still uses the segments. 0 = the segments themselves [m]
 
 # Scripted human-like drivers (mbcbf.sim.drivers.DriverParams); a scenario's `driver:` section overrides these.
 driver:
@@ -61,3 +64,8 @@ driver_metrics:
   n_boot: 2000            # bootstrap resamples of the episodes for each interval
   confidence: 0.95        # the intervals' confidence level
   seed: 0                 # seeds the bootstrap (each cell's generator also hashes its family, selector, metric)
+
+# The building families of `mbcbf eval --families corridor,doorway,...` (mbcbf.sim.buildings).
+buildings:
+  margin: 0.45            # clearance the filter keeps from every wall, box edge and disc (table leg, person) surface:
+                          # half the robot's length for the disc-robot filter; a safety margin only with a footprint [m]

@@ -15,6 +15,7 @@ from .markers import RGBA, arc_points, dial_angle, dial_color, sector_triangles
 
 GREY: RGBA = (0.55, 0.55, 0.55, 0.6)
 WHITE: RGBA = (1.0, 1.0, 1.0, 1.0)
+WALL: RGBA = (0.95, 0.85, 0.4, 1.0)  # sand: apart from the flows, dials, text and obstacles
 
 
 def marker(frame: str, ns: str, ident: int, kind: int, color: RGBA, scale=(1.0, 1.0, 1.0), lifetime=0.5) -> Marker:
@@ -73,6 +74,24 @@ def obstacles(frame: str, obs: Sequence[Tuple[float, float, float, float, float]
             vel.points = [Point(x, y, 0.55), Point(x + vx, y + vy, 0.55)]
             out.append(vel)
     return out
+
+
+def walls(frame: str, segments: Sequence[Tuple[float, float, float, float, float]], lifetime: float,
+          height: float = 0.5) -> List[Marker]:
+    """Walls and box edges (x1, y1, x2, y2, margin): one LINE_LIST of every segment at ``height`` / 2 (the wall)
+    and one translucent TRIANGLE_LIST of the band within each segment's margin on the ground."""
+    if not segments:
+        return []
+    line = marker(frame, "walls", 0, Marker.LINE_LIST, WALL, (0.05, 0, 0), lifetime)
+    band = marker(frame, "wall_margin", 0, Marker.TRIANGLE_LIST, (1.0, 0.3, 0.2, 0.25), lifetime=lifetime)
+    z = 0.5 * height
+    for x1, y1, x2, y2, margin in segments:
+        line.points += [Point(x1, y1, z), Point(x2, y2, z)]
+        length = math.hypot(x2 - x1, y2 - y1)
+        nx, ny = ((y1 - y2) / length * margin, (x2 - x1) / length * margin) if length > 0 else (0.0, 0.0)
+        a, b, c, d = (x1 + nx, y1 + ny), (x2 + nx, y2 + ny), (x2 - nx, y2 - ny), (x1 - nx, y1 - ny)
+        band.points += [Point(*p, 0.02) for p in (a, c, b, a, d, c)]  # counter-clockwise: lit from above
+    return [line, band]
 
 
 def dial(frame: str, ns: str, center: Sequence[float], radius: float, value: float, label: str,

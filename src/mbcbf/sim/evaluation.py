@@ -6,7 +6,8 @@ family of ``mbcbf.sim.families``.  Each scenario's episodes all use the same epi
 selector meets the same scenario and the same driver noise.  Per selector (and family) the summary
 holds the goal-reach rate, the mean time to goal (over the episodes that reached it), the smallest
 min h over all episodes, the mean intervention |u - u_des|, the mean number of fallback steps per
-episode, the mean share of the run the driver was blocked and the longest blocked stretch.
+episode, the mean share of the run the driver was blocked, the longest blocked stretch and the number of
+episodes whose true h went below 0 (``unsafe``).
 """
 import csv
 from pathlib import Path
@@ -23,7 +24,7 @@ from .scenarios import random_scenario
 from .selectors import selector_name
 
 COLUMNS = ("family", "selector", "episodes", "reach_rate", "time_to_goal", "min_h", "mean_intervention", "fallbacks",
-           "switches", "blocked_share", "blocked_longest")
+           "switches", "blocked_share", "blocked_longest", "unsafe")
 
 
 DRIVER_COLUMNS = DRIVER_METRIC_KEYS + ("path_ratio", "request_accuracy")
@@ -34,11 +35,12 @@ def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
              driver_params: Optional[DriverParams] = None, progress: bool = True,
              selector_options: Optional[Dict[str, Any]] = None,
              families: Optional[Sequence[str]] = None,
-             metrics_config: Optional[DriverMetricsConfig] = None) -> List[Dict[str, Any]]:
+             metrics_config: Optional[DriverMetricsConfig] = None, buildings=None) -> List[Dict[str, Any]]:
     """Per-episode metrics rows (Episode.metrics(), the driver metrics of ``mbcbf.sim.driver_metrics``
-    and ``request_accuracy``, plus ``kind``, ``family`` and ``index``).
+    and ``request_accuracy``, plus ``kind``, ``family``, ``driver`` and ``index``).
 
-    n random scenarios x selectors, or with ``families`` n scenarios of each family x selectors.
+    n random scenarios x selectors, or with ``families`` n scenarios of each family x selectors;
+    ``buildings`` (a BuildingConfig) sets the building families' margin (default config/sim.yaml's).
     """
     from .families import family_scenarios
 
@@ -48,7 +50,8 @@ def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
         raise ValueError("at least one selector is needed")
     filt = BackupFilter(filter_config)
     if families:
-        scenarios = [(f, i, sc) for f in families for i, sc in enumerate(family_scenarios(f, n, seed, duration))]
+        scenarios = [(f, i, sc) for f in families
+                     for i, sc in enumerate(family_scenarios(f, n, seed, duration, buildings))]
     else:
         scenarios = [("random", i, random_scenario(np.random.default_rng(seed + i), duration=duration))
                      for i in range(n)]
@@ -59,7 +62,8 @@ def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
         ep = run_episode(sc, selector=spec, seed=seed + i, filt=filt, sim=sim, driver_params=driver_params,
                          selector_options=selector_options if spec == "learned" else None)
         row = ep.metrics()
-        row.update(index=i, kind=sc.name, family=family)
+        drv = sc.driver or {}
+        row.update(index=i, kind=sc.name, family=family, driver=drv.get("kind", drv.get("intention")))
         row.update(_driver_row(ep, sc, driver_params, metrics_config))
         rows.append(row)
         bar.set_postfix_str(f"{sc.name} {selector_name(spec)}", refresh=False)
@@ -107,6 +111,7 @@ def summarise(rows: Iterable[Dict[str, Any]]) -> List[Dict[str, Any]]:
             "switches": float(np.mean([r["switches"] for r in rs])),
             "blocked_share": float(np.mean([r["blocked_share"] for r in rs])),
             "blocked_longest": float(max(r["blocked_longest"] for r in rs)),
+            "unsafe": int(sum(1 for h in min_h if h < 0.0)),
         })
     return out
 
@@ -115,13 +120,13 @@ def markdown_table(summary: Sequence[Dict[str, Any]]) -> str:
     """The summary as a markdown table (mean intervention = mean over steps of the norm of u - u_des;
     blocked = mean share of the run the driver was blocked, longest = the longest blocked stretch)."""
     head = ("family", "selector", "episodes", "goal reached", "time to goal [s]", "min h [m]", "mean intervention",
-            "fallback steps / ep.", "switches / ep.", "blocked", "longest blocked [s]")
+            "fallback steps / ep.", "switches / ep.", "blocked", "longest blocked [s]", "h < 0 ep.")
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in summary:
         lines.append(f"| {r['family']} | {r['selector']} | {r['episodes']} | {100 * r['reach_rate']:.0f}% | "
                      f"{r['time_to_goal']:.2f} | {r['min_h']:.3f} | {r['mean_intervention']:.3f} | "
                      f"{r['fallbacks']:.1f} | {r['switches']:.1f} | {100 * r['blocked_share']:.1f}% | "
-                     f"{r['blocked_longest']:.2f} |")
+                     f"{r['blocked_longest']:.2f} | {r.get('unsafe', 0)} |")
     return "\n".join(lines) + "\n"
 
 
@@ -141,7 +146,7 @@ def write_tables(rows: Sequence[Dict[str, Any]], out_dir,
     paths["markdown"].write_text(f"# mbcbf eval: {summary[0]['episodes']} {what} per selector\n\n"
                                  + markdown_table(summary))
     _write_csv(paths["csv"], summary, COLUMNS)
-    ep_cols = ("family", "index", "kind", "selector", "seed", "reached_goal", "time_to_goal", "min_h",
+    ep_cols = ("family", "index", "kind", "driver", "selector", "seed", "reached_goal", "time_to_goal", "min_h",
                "mean_intervention", "fallbacks", "switches", "steps", "label_agreement", "mean_solve_ms",
                "blocked_share", "blocked_longest")
     _write_csv(paths["episodes"], rows, ep_cols + DRIVER_COLUMNS)
