@@ -261,3 +261,40 @@ def test_stop_is_available_while_people_walk_away():
     assert four.in_backup_set(x, walls, 3)
     for person, expected in cases:
         assert four.in_backup_set(x, walls + [person], 3) == expected
+
+
+def test_h3_with_walls_and_a_footprint_against_brute_force_and_finite_differences(rng):
+    """k_b3's set with the GVR-Bot footprint, a wall segment and people: h_3 equals the brute-force minimum over
+    footprint circles, the wall's points (dense) and future times (grid), and its gradient matches central finite
+    differences away from the switching lines."""
+    from mbcbf.footprint import GVR_BOT, kernel_params
+    from mbcbf.obstacles import Segment
+
+    params = kernel_params(1.0, 1.5, 0.1, GVR_BOT)
+    circles = GVR_BOT.circles
+    checked = 0
+    for _ in range(60):
+        wall = Segment(rng.uniform(-4, -1), rng.uniform(1, 3), rng.uniform(1, 4), rng.uniform(1, 3), 0.05)
+        people = [Obstacle(rng.uniform(-5, 5), rng.uniform(-5, -1), rng.uniform(-1, 1), rng.uniform(-1, 1), 0.3)]
+        obs = pack([wall] + people)
+        X = np.array([rng.uniform(-1, 1), rng.uniform(-0.5, 0.5), rng.uniform(-math.pi, math.pi), 0.0])
+        got = set_b3(X, obs, params, np.zeros(4))
+        ts = np.linspace(0.0, 40.0, 40001)
+        u = np.linspace(0.0, 1.0, 4001)
+        best = math.inf
+        for d, r in circles:
+            px, py = X[0] + d * math.cos(X[2]), X[1] + d * math.sin(X[2])
+            wx, wy = wall.x1 + u * (wall.x2 - wall.x1), wall.y1 + u * (wall.y2 - wall.y1)
+            best = min(best, float(np.hypot(px - wx, py - wy).min()) - wall.margin - r)
+            for o in people:
+                best = min(best, float(np.hypot(px - o.x - o.vx * ts, py - o.y - o.vy * ts).min()) - o.radius - r)
+        assert got == pytest.approx(best, abs=2e-3)
+        grad = np.zeros(4)
+        set_b3(X, obs, params, grad)
+        step, fd = 1e-6, np.zeros(4)
+        for a in range(4):
+            e = np.zeros(4)
+            e[a] = step
+            fd[a] = (set_b3(X + e, obs, params, np.zeros(4)) - set_b3(X - e, obs, params, np.zeros(4))) / (2 * step)
+        checked += bool(np.allclose(fd, grad, atol=1e-5))  # off the switching lines (most random states)
+    assert checked >= 50, checked  # a switch of the minimising circle/obstacle/case within 1e-6 is rare
