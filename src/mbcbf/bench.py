@@ -53,7 +53,7 @@ def building(margin: float):
     for cx, cy, w, d in ((6.0, 3.5, 0.8, 0.6), (11.5, 2.5, 1.2, 0.8), (4.0, -0.5, 0.5, 0.4)):  # boxes: their edges
         c = [(cx - w / 2, cy - d / 2), (cx + w / 2, cy - d / 2), (cx + w / 2, cy + d / 2), (cx - w / 2, cy + d / 2)]
         walls += [(*c[i], *c[(i + 1) % 4]) for i in range(4)]
-    walls = walls[:40]
+    walls.append((-2.0, -0.8, -2.0, 0.8))  # the corridor's closed end behind the start
     assert len(walls) == 40, len(walls)
     r = margin + 0.25  # a person's own size 0.25 m
     people = [Obstacle(12.0, 0.3, vx=-0.5, radius=r), Obstacle(16.0, -0.3, vx=-0.3, radius=r),
