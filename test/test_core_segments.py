@@ -14,7 +14,7 @@ import pytest
 
 import mbcbf.filter as filter_mod
 from mbcbf import BackupFilter, FilterConfig, Obstacle, Supervisor, barrier
-from mbcbf.backups import DEFAULT_BACKUPS
+from mbcbf.backups import DEFAULT_BACKUPS, PAPER_SET
 from mbcbf.flow import backup_flow, constraint_rows
 from mbcbf.footprint import GVR_BOT, POINT, Footprint, kernel_params
 from mbcbf.model import UNICYCLE, unicycle_step
@@ -487,7 +487,7 @@ def test_default_footprint_reproduces_the_disc_only_formulas(filt, rng):
             continue
         checked += 1
         assert barrier(x, obstacles) == pytest.approx(frozen_radial(np.append(x, 0.0), obs)[3], abs=1e-12)
-        for i, bk in enumerate(DEFAULT_BACKUPS):
+        for i, bk in enumerate(PAPER_SET):  # the frozen copy is of the paper's three (k_b3 is new: test_core_stop)
             phi, sens = flow_of(bk, x, obs, params)
             for X in phi[::7]:
                 u, du = np.zeros(2), np.zeros((2, 4))

@@ -82,7 +82,7 @@ def test_requests_labels_and_timeouts(filt):
 
 
 @pytest.mark.parametrize("call", [
-    lambda lp: lp.on_request(3, 0.0), lambda lp: lp.on_label(-2, 0.0), lambda lp: lp.on_odom([0, math.nan, 0], 0.0),
+    lambda lp: lp.on_request(4, 0.0), lambda lp: lp.on_label(-2, 0.0), lambda lp: lp.on_odom([0, math.nan, 0], 0.0),
     lambda lp: lp.on_desired([math.inf, 0.0], 0.0), lambda lp: lp.on_odom([0.0, 0.0], 0.0),
 ])
 def test_bad_inputs_raise_value_error(filt, call):

@@ -43,7 +43,7 @@ def test_recorded_arrays_are_consistent(episodes):
                                atol=1e-12)
     np.testing.assert_allclose(ep.intervention, np.linalg.norm(ep.u - ep.u_des, axis=1), atol=1e-12)
     assert np.all(np.abs(ep.u[:, 0]) <= ep.v_max + 1e-9) and np.all(np.abs(ep.u[:, 1]) <= ep.w_max + 1e-9)
-    assert len(ep.flow_steps) and ep.flows.shape[1:] == (3, 61, 3)
+    assert len(ep.flow_steps) and ep.flows.shape[1:] == (ep.n_backups, 61, 3)
 
 
 def test_same_seed_same_episode_other_seed_other_noise(filt):
@@ -154,7 +154,7 @@ def test_registered_and_object_selectors(filt, monkeypatch):
     np.testing.assert_array_equal(ep.u, ep2.u)
 
 
-@pytest.mark.parametrize("bad,match", [(5, "0..2"), ("nope", "unknown selector"), (object(), "selector must be")])
+@pytest.mark.parametrize("bad,match", [(5, "0..3"), ("nope", "unknown selector"), (object(), "selector must be")])
 def test_bad_selector(filt, bad, match):
     with pytest.raises(ValueError, match=match):
         run_episode(load_scenario("pass-left"), selector=bad, filt=filt, duration=0.1)

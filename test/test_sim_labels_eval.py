@@ -119,5 +119,7 @@ def test_cli_sim_and_eval(tmp_path, capsys):
     assert m["reached_goal"] and m["selector"] == "k_b0" and m["min_h"] >= -1e-3
     assert main(["eval", "--n", "1", "--selectors", "2", "--duration", "5", "--no-progress",
                  "--out", str(tmp_path / "e")]) == 0
-    assert (tmp_path / "e" / "summary.md").read_text().count("| k_b2 |") == 1
+    summary = (tmp_path / "e" / "summary.md").read_text()
+    outcome = summary.split("## What the driver feels")[0]  # the outcome table; the driver tables follow it
+    assert outcome.count("| k_b2 |") == 1 and "## What the driver feels" in summary
     assert "k_b2" in capsys.readouterr().out

@@ -199,7 +199,7 @@ def read_episodes(path) -> List[Dict[str, Any]]:
         for raw in csv.DictReader(fh):
             row: Dict[str, Any] = {}
             for k, v in raw.items():
-                if k in ("family", "kind", "selector"):
+                if k in ("family", "kind", "selector", "driver"):
                     row[k] = v
                 elif v in ("", "None"):
                     row[k] = None
