@@ -101,7 +101,8 @@ def screenshot(tmp_path_factory):
         run("master", ["rosmaster", "--core", "-p", env["ROS_MASTER_URI"].rsplit(":", 1)[1]])
         time.sleep(1.0)
         run("markers", [sys.executable, os.path.join(ROOT, "nodes", "markers"),
-                        "_static_obstacles:=[{x: 0.0, y: -1.5, radius: 0.4}]"])
+                        "_static_obstacles:=[{x: 0.0, y: -1.5, radius: 0.4}]",
+                        "_obstacle_sources:=[/ground_scene_pub]"])  # the scene is the one obstacle source here
         run("scene", [sys.executable, os.path.join(ROOT, "test", "rostest", "ground_scene_pub.py")])
         run("rviz", ["rviz", "-d", os.path.join(ROOT, "rviz", "mbcbf.rviz")])
         assert wait_for_subscriber(env["ROS_MASTER_URI"], "/mbcbf/markers", "/rviz"), "rviz never subscribed"

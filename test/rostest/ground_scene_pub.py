@@ -10,7 +10,7 @@ from mbcbf.msg import BackupRewards, Obstacle, ObstacleArray, SafetyStatus, Segm
 from nav_msgs.msg import Odometry, Path
 
 ROBOT = (1.2, 0.2, 0.15)  # x, y, theta
-FLOWS = [(0.8, 0.9), (0.5, 0.0), (-0.6, -0.8)]  # (v, w) of the three backup flows drawn
+FLOWS = [(0.8, 0.9), (0.5, 0.0), (-0.6, -0.8), (0.0, 0.0)]  # (v, w) of the four backup flows drawn (k_b3 stands)
 
 
 def unicycle_path(v, w, horizon=3.0, n=30):
@@ -35,7 +35,7 @@ def main():
         "cmd": rospy.Publisher("/mbcbf/cmd_vel_desired", Twist, queue_size=1),
         "rewards": rospy.Publisher("/mbcbf/rewards", BackupRewards, queue_size=1),
     }
-    flow_pubs = [rospy.Publisher(f"/mbcbf/backup_flow/k{i}", Path, queue_size=1) for i in range(3)]
+    flow_pubs = [rospy.Publisher(f"/mbcbf/backup_flow/k{i}", Path, queue_size=1) for i in range(len(FLOWS))]
     odom = Odometry()
     odom.header.frame_id = "global"
     odom.pose.pose.position.x, odom.pose.pose.position.y = ROBOT[:2]
@@ -46,8 +46,8 @@ def main():
     obstacles.header.frame_id = "global"
     h = 1.2
     status = SafetyStatus(h=h, tanh_h=math.tanh(h), active_backup=1, requested_backup=1,
-                          in_backup_set=[True, True, False], min_h_flow=[0.25, 0.7, -0.1],
-                          terminal_h_b=[0.1, 0.2, -0.3], qp_status="solved", n_active=1, intervention=0.12)
+                          in_backup_set=[True, True, False, True], min_h_flow=[0.25, 0.7, -0.1, 1.2],
+                          terminal_h_b=[0.1, 0.2, -0.3, 1.2], qp_status="solved", n_active=1, intervention=0.12)
     status.u_des.linear.x, status.u_des.angular.z = 0.8, 0.3
     tf = TransformStamped()  # global -> base_link, as the robot side (sim_robot, OpenVINS) broadcasts it
     tf.header.frame_id, tf.child_frame_id = "global", "base_link"
