@@ -195,3 +195,25 @@ def test_corridor_person_leaves_room_to_pass():
         r = p.radius - 0.45  # the physical radius
         free = max(walls[-1] - (p.y + r), (p.y - r) - walls[0])
         assert free >= PASS_WIDTH - 1e-9 and 0.02 - 1e-9 <= min(walls[-1] - p.y - r, p.y - r - walls[0])
+
+
+def test_stop_near_drivers_in_buildings_have_a_stop_point_in_free_space():
+    """The eval's driver metrics ask every stop-near driver where it means to stop (a Segment has no centre:
+    the building families once crashed there). The point lies in front of a disc, outside every wall."""
+    from mbcbf.sim.driver_metrics import driver_stop_point
+
+    seen = 0
+    for name in BUILDING_FAMILIES:
+        for sc in family_scenarios(name, 40, seed=0):
+            if sc.driver["kind"] != "stop-near":
+                continue
+            drv = make_driver(sc.driver)
+            p = drv.stop_point(sc)
+            if p is None:
+                continue
+            seen += 1
+            assert np.all(np.isfinite(p))
+            assert clearance(p, [o for o in sc.obstacles if isinstance(o, Segment)]) > 0, (name, p)
+            ep = run_episode(sc, duration=0.2)
+            assert driver_stop_point(ep, drv) is not None
+    assert seen >= len(BUILDING_FAMILIES) - 1  # doorway-narrow drives go-to-goal only

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from mbcbf import Obstacle
+from mbcbf.obstacles import Segment
 from mbcbf.sim.choice_families import CHOICE_FAMILIES, STOP_FAMILIES, STOP_TOLERANCE
 from mbcbf.sim.config import DriverMetricsConfig, load_driver_metrics
 from mbcbf.sim.driver_metrics import (
@@ -185,6 +186,18 @@ def test_driver_stop_point_only_for_a_stop_near_driver():
     o = Obstacle(3.0, 0.0, radius=0.5)
     np.testing.assert_allclose(other.stop_point(type(sc)(start=(0, 0, 0), obstacles=[o], goal=(1, 0))),
                                [3.0 - 0.5 - other.params.margin, 0.0])
+    # Walls are not what a stop-near driver stops at: the stop point is in front of the disc, as it steers
+    # (a building scene once crashed here, a Segment has no centre).
+    wall = Segment(1.0, -1.0, 1.0, 1.0, margin=0.1)
+    np.testing.assert_allclose(other.stop_point(type(sc)(start=(0, 0, 0), obstacles=[wall, o], goal=(1, 0))),
+                               [3.0 - 0.5 - other.params.margin, 0.0])
+    assert other.stop_point(type(sc)(start=(0, 0, 0), obstacles=[wall], goal=(1, 0))) is None
+    fixed = make_driver({"intention": "stop-near", "stop_at": [1.5, -0.5]})  # a scene's own stop point
+    np.testing.assert_allclose(fixed.stop_point(type(sc)(start=(0, 0, 0), obstacles=[wall], goal=(1, 0))), [1.5, -0.5])
+    with pytest.raises(ValueError, match="stop_at only applies"):
+        make_driver({"intention": "go-to-goal", "stop_at": [1.0, 0.0]})
+    with pytest.raises(ValueError, match="stop_at"):
+        make_driver({"intention": "stop-near", "stop_at": [1.0, float("nan")]})
 
 
 def test_eval_writes_the_driver_tables(tmp_path):

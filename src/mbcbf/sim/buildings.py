@@ -115,6 +115,8 @@ def corridor(rng, duration: float, intention: Optional[str] = None, config=None)
     elif intention == "back-away":
         goal = (-u(2.0, 3.0), 0.0)
     driver = _driver(rng, intention, [])
+    if intention == "stop-near":
+        driver["stop_at"] = list(goal)
     return _scenario("corridor", Map(tuple(walls)), [walker], start, goal, driver, duration, intention)
 
 
@@ -146,7 +148,7 @@ def doorway(rng, duration: float, door: Optional[float] = None, intention: Optio
         start = (0.0, 0.0, math.atan2(goal[1], goal[0]) + u(-0.1, 0.1))
     elif intention == "stop-near":
         goal = (d - u(0.6, 1.0), y_c)
-        driver = {"intention": "stop-near", "waypoints": []}
+        driver = {"intention": "stop-near", "waypoints": [], "stop_at": list(goal)}
     elif intention == "back-away":  # starts in the door facing into the room, reverses out
         start = (d + u(0.6, 1.0), y_c, u(-0.1, 0.1))
         goal = (d - u(1.5, 2.5), u(-1.0, 1.0))
@@ -183,7 +185,7 @@ def room(rng, duration: float, intention: Optional[str] = None, config=None) -> 
     round_table = [(tx - 0.5 * tl - 0.2, lane), (tx + 0.5 * tl + 0.2, lane)]
     if intention == "stop-near":
         goal = (tx - 0.5 * tl - 0.45 - m - u(0.3, 0.6), ty)  # in front of the table
-        driver = {"intention": "stop-near", "waypoints": []}
+        driver = {"intention": "stop-near", "waypoints": [], "stop_at": list(goal)}
     elif intention == "back-away":
         goal = (-0.4, u(-1.0, 1.0))
         start = (u(0.6, 0.9), 0.0, u(-0.1, 0.1))
@@ -224,7 +226,7 @@ def lab(rng, duration: float, intention: Optional[str] = None, config=None) -> S
     start, goal = (0.0, 0.0, u(-0.1, 0.1)), (9.0, u(-0.5, 0.5))
     if intention == "stop-near":
         goal = (float(xs[0]) - 0.3 - m - u(0.3, 0.6), 0.0)
-        driver = {"intention": "stop-near", "waypoints": []}
+        driver = {"intention": "stop-near", "waypoints": [], "stop_at": list(goal)}
     elif intention == "back-away":
         start = (0.8, 0.0, u(-0.1, 0.1))
         goal = (-0.3, u(-0.8, 0.8))

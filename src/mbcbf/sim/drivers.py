@@ -62,7 +62,8 @@ class ScriptedDriver:
 
     def __init__(self, intention: str, params: Optional[DriverParams] = None, first: Optional[str] = None,
                  then: Optional[str] = None, at: Optional[float] = None, seed: Optional[int] = None,
-                 waypoints: Optional[Sequence[Sequence[float]]] = None):
+                 waypoints: Optional[Sequence[Sequence[float]]] = None,
+                 stop_at: Optional[Sequence[float]] = None):
         if intention not in INTENTIONS:
             raise ValueError(f"unknown intention {intention!r}; known: {list(INTENTIONS)}")
         if intention == "change-mind":
@@ -74,6 +75,9 @@ class ScriptedDriver:
         elif first is not None or then is not None or at is not None:
             raise ValueError(f"first/then/at only apply to change-mind, not {intention!r}")
         self.waypoints = [np.array(_point(w, f"waypoints[{i}]")) for i, w in enumerate(waypoints or [])]
+        if stop_at is not None and "stop-near" not in (intention, first, then):
+            raise ValueError(f"stop_at only applies to a stop-near driver, not {intention!r}")
+        self.stop_at = None if stop_at is None else np.array(_point(stop_at, "stop_at"))
         self.intention = intention
         self.first, self.then, self.at = first, then, at
         self.params = params if params is not None else DriverParams()
@@ -138,7 +142,7 @@ class ScriptedDriver:
         walls = [o for o in all_obstacles if isinstance(o, Segment)]
         obstacles = [o if isinstance(o, Obstacle) else None for o in all_obstacles]  # discs keep their index
         discs = [o for o in obstacles if o is not None]
-        if intention == "stop-near" and first_phase and discs:
+        if intention == "stop-near" and first_phase and (discs or self.stop_at is not None):
             return self._stop_point(sc, discs), True
         start, goal, final = self._leg(x, sc)
         if intention not in ("pass-left", "pass-right", "go-around") or not discs:
@@ -180,12 +184,17 @@ class ScriptedDriver:
         return prev, np.array(sc.goal), True
 
     def stop_point(self, scenario: Scenario, t: float = 0.0) -> Optional[np.ndarray]:
-        """Where the stop-near intention means to stop at time t, shape (2,); None without obstacles."""
-        obstacles = scenario.obstacles_at(t)
-        return self._stop_point(scenario, obstacles) if obstacles else None
+        """Where the stop-near intention means to stop at time t, shape (2,): ``stop_at`` if the spec gives it,
+        else in front of the disc nearest the start, as the driver steers (walls are not what it stops at);
+        None without either."""
+        discs = [o for o in scenario.obstacles_at(t) if isinstance(o, Obstacle)]
+        return self._stop_point(scenario, discs) if discs or self.stop_at is not None else None
 
     def _stop_point(self, sc: Scenario, obstacles) -> np.ndarray:
-        """In front of the obstacle nearest the start, ``margin`` from its edge on the start's side."""
+        """``stop_at``, else in front of the disc nearest the start, ``margin`` from its edge on the start's
+        side."""
+        if self.stop_at is not None:
+            return self.stop_at.copy()
         start = np.array(sc.start[:2])
         o = min(obstacles, key=lambda ob: math.hypot(ob.x - start[0], ob.y - start[1]))
         p_o = np.array([o.x, o.y])
@@ -236,7 +245,8 @@ def make_driver(spec: Optional[Mapping[str, Any]], params: Optional[DriverParams
                 seed: Optional[int] = None) -> ScriptedDriver:
     """A ScriptedDriver from a scenario's ``driver:`` mapping.
 
-    ``spec`` holds ``intention`` (required), ``first``/``then``/``at`` for change-mind, ``waypoints``, ``kind``
+    ``spec`` holds ``intention`` (required), ``first``/``then``/``at`` for change-mind, ``waypoints``,
+    ``stop_at`` (a stop-near driver's stop point [x, y]; default: in front of the disc nearest the start), ``kind``
     (a family's name for the driver, ignored here), and any
     ``DriverParams`` field, which overrides ``params`` (default: config/sim.yaml's values).
     """
@@ -245,8 +255,9 @@ def make_driver(spec: Optional[Mapping[str, Any]], params: Optional[DriverParams
     spec = dict(spec)
     intention = spec.pop("intention")
     first, then, at = spec.pop("first", None), spec.pop("then", None), spec.pop("at", None)
-    waypoints = spec.pop("waypoints", None)
+    waypoints, stop_at = spec.pop("waypoints", None), spec.pop("stop_at", None)
     spec.pop("kind", None)  # a family's name for this driver (e.g. hold-their-line); for reports only
     base = (params if params is not None else DriverParams()).__dict__
     merged = DriverParams.from_dict({**base, **spec})
-    return ScriptedDriver(intention, merged, first=first, then=then, at=at, seed=seed, waypoints=waypoints)
+    return ScriptedDriver(intention, merged, first=first, then=then, at=at, seed=seed, waypoints=waypoints,
+                          stop_at=stop_at)
