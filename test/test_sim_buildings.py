@@ -217,3 +217,20 @@ def test_stop_near_drivers_in_buildings_have_a_stop_point_in_free_space():
             ep = run_episode(sc, duration=0.2)
             assert driver_stop_point(ep, drv) is not None
     assert seen >= len(BUILDING_FAMILIES) - 1  # doorway-narrow drives go-to-goal only
+
+
+def test_true_h_is_the_clearance_of_the_robots_body():
+    """With the GVR-Bot's footprint in the filter, the episode's true h is the body's clearance (brute force over
+    its circles, mbcbf.maps.clearance of each centre minus the circle's radius), not the centre's."""
+    from mbcbf import FilterConfig
+    from mbcbf.footprint import GVR_BOT
+
+    sc = family_scenarios("corridor", 1, seed=0)[0]
+    ep = run_episode(sc, selector="least-intervention", seed=0, duration=1.0,
+                     filter_config=FilterConfig(footprint=GVR_BOT))
+    assert ep.footprint == GVR_BOT
+    for t, x, h in zip(ep.t, ep.states, ep.h):
+        body = min(clearance(c, sc.obstacles_at(t)) - r for c, r in zip(GVR_BOT.centres(x), GVR_BOT.radii))
+        assert h == pytest.approx(body, abs=1e-9)
+        assert h < clearance(x, sc.obstacles_at(t)) - 0.25  # the body reaches 0.3 m beyond the centre
+    assert true_h(ep.final_state, sc.obstacles_at(0.0), 0.0, GVR_BOT) < true_h(ep.final_state, sc.obstacles_at(0.0))

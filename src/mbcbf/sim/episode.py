@@ -19,6 +19,7 @@ import numpy as np
 
 from .. import BackupFilter, FilterConfig, Supervisor
 from ..filter import FALLBACKS  # noqa: F401  (FilterResult.fallback values counted as fallbacks; re-exported)
+from ..footprint import Footprint
 from ..geometry import wrap_angle
 from ..maps import walls_as_discs
 from ..obstacles import Segment
@@ -66,6 +67,7 @@ class Episode:
     w_max: float
     n_backups: int = 3
     hindsight: Optional[np.ndarray] = None
+    footprint: Optional[Footprint] = None  # the robot's body, for the true h (None: its centre)
     extra: Dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -73,7 +75,8 @@ class Episode:
         """Smallest true h over the episode, the final state included [m]."""
         if not len(self.t):
             return math.inf
-        h_end = true_h(self.final_state, self.scenario.obstacles_at(self.t[-1] + self.scenario.dt))
+        h_end = true_h(self.final_state, self.scenario.obstacles_at(self.t[-1] + self.scenario.dt), 0.0,
+                       self.footprint)
         return float(min(np.min(self.h, initial=math.inf), h_end))
 
     @property
@@ -287,6 +290,7 @@ def run_episode(scenario: Scenario, driver=None, selector=0, seed: Optional[int]
     label_every = max(int(round(hindsight.every * scenario.rate)), 1) if hindsight is not None else 0
     goal = np.array(scenario.goal)
     view = _filter_view(scenario, sim.walls_as_discs)
+    body = filt.config.footprint  # the true h is the robot body's clearance
     rec: Dict[str, List] = {k: [] for k in ("t", "states", "u", "u_des", "backup", "requested", "h", "intervention",
                                             "fallback", "feasible", "solve_time", "label", "hindsight")}
     flow_steps, flows = [], []
@@ -300,7 +304,7 @@ def run_episode(scenario: Scenario, driver=None, selector=0, seed: Optional[int]
             hs = hindsight_label(scenario, driver, filt, world, t, sup.active, hindsight, u_des)
         seen = view(obstacles)
         res = sup.step(z, u_des, seen, sel.choose(t, z, u_des, seen, last), t=t)
-        _record(rec, t, world.state, res, true_h(world.state, obstacles), _label_of(driver, t), hs)
+        _record(rec, t, world.state, res, true_h(world.state, obstacles, 0.0, body), _label_of(driver, t), hs)
         if flow_every and k % flow_every == 0 and res.backups:
             flow_steps.append(k)
             flows.append(np.stack([d.flow for d in res.backups]))
@@ -345,7 +349,7 @@ def _episode(scenario, sel, spec, seed, rec, flow_steps, flows, final_state, tim
         flows=np.stack(flows) if flows else np.zeros((0, filt.n_backups, n_tau + 1, 3)),
         final_state=final_state, reached_goal=time_to_goal is not None, time_to_goal=time_to_goal,
         v_max=filt.config.v_max, w_max=filt.config.w_max, n_backups=filt.n_backups,
-        hindsight=arr["hindsight"].astype(int) if with_hindsight else None,
+        hindsight=arr["hindsight"].astype(int) if with_hindsight else None, footprint=filt.config.footprint,
     )
 
 

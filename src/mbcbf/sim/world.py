@@ -8,28 +8,31 @@ u_a' = (u - u_a)/tau; it is updated exactly per fine step and held over that ste
 Odometry noise is white Gaussian noise on what the driver and the filter see; the true state is
 never perturbed.
 
-``true_h`` is the ground truth the episodes record: the smallest clearance of the true state to
-the discs and to the walls (segments).
+``true_h`` is the ground truth the episodes record: the smallest clearance of the robot's body (its
+footprint at the true state) to the discs and to the walls (segments).
 """
 import math
 from typing import Optional
 
 import numpy as np
 
+from ..footprint import POINT, Footprint
 from ..geometry import wrap_angle
-from ..maps import clearance
 from ..model import unicycle_step
+from ..obstacles import barrier
 from .config import SimConfig
 
 
-def true_h(state, obstacles, t: float = 0.0) -> float:
-    """Ground-truth h of the robot's centre: min over discs of |p - p_o(t)| - R and over segments of
-    dist(p, segment) - margin [m] (mbcbf.maps.clearance); +inf without obstacles.
+def true_h(state, obstacles, t: float = 0.0, footprint: Optional[Footprint] = None) -> float:
+    """Ground-truth h of the robot's body: min over its footprint's circles and the obstacles (discs and walls)
+    of the clearance [m] (mbcbf.obstacles.barrier); +inf without obstacles.
 
-    TODO(walls-core): once mbcbf.obstacles.barrier handles segments and the footprint, this becomes
-    barrier(state, obstacles, t, footprint) with the filter's footprint.
+    ``footprint`` is the robot's own shape -- the filter's (FilterConfig.footprint), so that h < 0 means the
+    body touched an obstacle's margin; None (or the point footprint) is the robot's centre, whose obstacles'
+    radii carry the robot's size (the paper's scenarios).
     """
-    return clearance(state, obstacles, t)
+    fp = None if footprint is None or footprint == POINT else footprint
+    return barrier(state, obstacles, t, fp)
 
 
 class World:
