@@ -234,3 +234,42 @@ def test_true_h_is_the_clearance_of_the_robots_body():
         assert h == pytest.approx(body, abs=1e-9)
         assert h < clearance(x, sc.obstacles_at(t)) - 0.25  # the body reaches 0.3 m beyond the centre
     assert true_h(ep.final_state, sc.obstacles_at(0.0), 0.0, GVR_BOT) < true_h(ep.final_state, sc.obstacles_at(0.0))
+
+
+def test_people_stop_at_walls_instead_of_walking_through_them():
+    """Every walking person of every building family (the room has a standing one too) stands once their body
+    reaches a wall or box edge (a Walker), so no scripted person walks through a wall into a robot that waits in
+    a dead end."""
+    from mbcbf.maps import segment_distance
+    from mbcbf.sim.config import load_buildings
+    from mbcbf.sim.scenarios import Walker
+
+    margin = load_buildings().margin
+    stopped = 0
+    for name in BUILDING_FAMILIES:
+        for sc in family_scenarios(name, 30, seed=0):
+            walls = [o for o in sc.obstacles if isinstance(o, Segment)]
+            people = [o for o in sc.obstacles if isinstance(o, Walker)]
+            for o in people:
+                stopped += math.isfinite(o.until)
+                for t in np.arange(0.0, sc.duration, 0.1):
+                    p = o.at(t)
+                    body = o.radius - margin  # the person's own radius
+                    assert min(segment_distance((p.x, p.y), w) for w in walls) > body, (name, t, o)
+    assert stopped > 0  # the corridor's person reaches the dead end within 25 s in some scenes
+
+
+def test_walker_moves_then_stands_and_round_trips_through_yaml():
+    from mbcbf.sim.scenarios import Walker
+
+    w = Walker(4.0, 0.0, -0.5, 0.0, 0.6, until=2.0)
+    assert (w.at(1.0).x, w.at(1.0).vx) == (3.5, -0.5)
+    assert (w.at(3.0).x, w.at(3.0).vx, w.at(3.0).vy) == (3.0, 0.0, 0.0)
+    assert type(w.at(3.0)) is Obstacle  # what the filter sees is a plain disc
+    sc = Scenario(start=(0.0, 0.0, 0.0), obstacles=[w, Obstacle(6.0, 2.0)], goal=(8.0, 0.0))
+    back = Scenario.from_dict(sc.to_dict())
+    assert back.obstacles == sc.obstacles and isinstance(back.obstacles[0], Walker)
+    assert "until" not in Walker(1.0, 1.0).to_dict()  # never stops: written as a plain disc
+    for bad in (-1.0, float("nan")):
+        with pytest.raises(ValueError, match="until"):
+            Walker(4.0, 0.0, until=bad)

@@ -37,7 +37,7 @@ import numpy as np
 
 from ..maps import Box, Disc, Map, Wall
 from ..obstacles import Segment
-from .scenarios import Scenario
+from .scenarios import Scenario, Walker, walk_until
 
 INTENTIONS = ("go-to-goal", "pass-left", "pass-right", "go-around", "hold-their-line", "steer-late", "stop-near",
               "back-away", "change-mind")
@@ -69,9 +69,15 @@ def person(x: float, y: float, vx: float, vy: float, radius: float, margin: floa
 
 def _scenario(name: str, the_map: Map, people: Sequence[Disc], start, goal, driver, duration,
               intention: str) -> Scenario:
+    """The scenario: the map's walls, boxes and discs, and the people, each of whom walks until a wall stops
+    them (a Walker)."""
     driver = {**driver, "kind": intention}
     all_map = Map(the_map.walls, the_map.boxes, tuple(the_map.discs) + tuple(people), the_map.frame_id, name)
-    return Scenario(start=start, obstacles=all_map.obstacles(), goal=goal, duration=duration, name=name,
+    walls = [w.segment for w in all_map.all_walls()]
+    moving = [Walker(o.x, o.y, o.vx, o.vy, o.radius, walk_until(d.x, d.y, d.vx, d.vy, d.radius, walls, duration))
+              for d, o in ((d, d.obstacle()) for d in people)]
+    obstacles = [w.segment for w in all_map.all_walls()] + [d.obstacle() for d in the_map.discs] + moving
+    return Scenario(start=start, obstacles=obstacles, goal=goal, duration=duration, name=name,
                     driver=driver, map=all_map)
 
 

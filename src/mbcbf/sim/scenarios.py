@@ -6,6 +6,7 @@ A scenario file (``config/scenarios/*.yaml``) reads::
     start: [0.0, 0.0, 0.0]          # x [m], y [m], theta [rad]
     obstacles:                       # mbcbf.Obstacle fields; vx, vy default 0, radius 0.6
       - {x: 4.0, y: 0.0, radius: 0.6}
+      - {x: 9.0, y: 0.5, vx: -0.5, radius: 0.7, until: 6.0}  # a person who walks 6 s, then stands (Walker)
       - {x1: 0.0, y1: 1.0, x2: 8.0, y2: 1.0, margin: 0.45}   # or a static mbcbf.obstacles.Segment (a wall)
     map: building                    # optional: a map (mbcbf.maps, config/maps/<name>.yaml) adds its obstacles
     goal: [8.0, 0.0]                 # x, y [m]
@@ -24,7 +25,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 import numpy as np
 import yaml
 
-from ..maps import clearance, load_map
+from ..maps import clearance, load_map, segment_distance
 from ..obstacles import Obstacle, Segment
 from .config import SCENARIO_DIR
 
@@ -40,6 +41,49 @@ def _floats(value, n: int, what: str) -> Tuple[float, ...]:
     if len(out) != n or not all(math.isfinite(v) for v in out):
         raise ValueError(f"{what} must be {n} finite numbers; got {value!r}")
     return out
+
+
+@dataclass(frozen=True)
+class Walker(Obstacle):
+    """A person: a disc that moves at constant velocity until time ``until`` [s], then stands (a person stops at
+    a wall instead of walking through it).  ``at(t)`` gives the plain Obstacle the filter sees at t (velocity 0
+    once it stands); the filter's own prediction stays constant velocity."""
+
+    until: float = math.inf
+
+    def __post_init__(self):
+        super().__post_init__()
+        if not (self.until >= 0.0):  # NaN too
+            raise ValueError(f"Walker.until must be >= 0 [s] (inf: never stops); got {self.until!r}")
+
+    def at(self, t: float) -> Obstacle:
+        if t < self.until:
+            return Obstacle(self.x + self.vx * t, self.y + self.vy * t, self.vx, self.vy, self.radius)
+        return Obstacle(self.x + self.vx * self.until, self.y + self.vy * self.until, 0.0, 0.0, self.radius)
+
+    def to_dict(self) -> dict:
+        d = super().to_dict()
+        if math.isfinite(self.until):
+            d["until"] = self.until
+        return d
+
+
+WALL_STEP = 0.02  # [s]: time step of the search for when a walking person reaches a wall
+WALL_GAP = 0.02  # [m]: a person stops with this much between their body and the wall
+
+
+def walk_until(x: float, y: float, vx: float, vy: float, radius: float, walls: Sequence[Segment],
+               duration: float) -> float:
+    """When a person at (x, y) walking at (vx, vy) stops because their body (``radius``: physical, not the
+    filter's margin) comes within WALL_GAP of a wall or box edge [s]: inf when that does not happen within
+    ``duration`` or they stand."""
+    if vx == 0.0 and vy == 0.0:
+        return math.inf
+    for t in np.arange(0.0, duration + WALL_STEP, WALL_STEP):
+        p = (x + vx * t, y + vy * t)
+        if any(segment_distance(p, w) <= radius + WALL_GAP for w in walls):
+            return float(max(t - WALL_STEP, 0.0))
+    return math.inf
 
 
 @dataclass(frozen=True)
@@ -113,7 +157,7 @@ class Scenario:
             if not isinstance(o, Mapping):
                 raise ValueError(f"scenario {name!r}: obstacles[{i}] must be a mapping of x, y, vx, vy, radius "
                                  f"(a disc) or x1, y1, x2, y2, margin (a segment)")
-            kind = Segment if set(o) & set(SEGMENT_KEYS[:4]) else Obstacle
+            kind = Segment if set(o) & set(SEGMENT_KEYS[:4]) else Walker if "until" in o else Obstacle
             try:
                 obstacles.append(kind(**{k: float(v) for k, v in o.items()}))
             except (TypeError, ValueError) as err:
