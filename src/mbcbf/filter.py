@@ -40,7 +40,7 @@ from numba import njit
 from .backups import BackupController, backup_set, evasive
 from .config import FilterConfig
 from .footprint import kernel_params
-from .obstacles import Obstacle, h_each, pack, reachable_flow
+from .obstacles import Obstacle, as_packed, h_each, reachable_flow
 from .qp import BcbfQP, QPSolution
 
 FALLBACKS = ("other_backup", "backup_input", "best_flow")  # FilterResult.fallback values that are fallbacks
@@ -111,7 +111,7 @@ class BackupFilter:
         if u.shape != (2,) or not np.all(np.isfinite(u)):
             raise ValueError(f"u_des must be 2 finite numbers [v, w]; got {u_des!r}")
         self._check_index(backup)
-        return x, u, pack(obstacles)
+        return x, u, as_packed(obstacles)  # Obstacle/Segment objects or the packed array itself
 
     def _check_index(self, backup):
         if isinstance(backup, bool) or not isinstance(backup, (int, np.integer)) or not 0 <= backup < self.n_backups:

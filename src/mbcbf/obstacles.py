@@ -10,7 +10,8 @@ footprint (mbcbf.footprint: circles k at p_k = p + d_k q(theta), radii r_k)
     h(x) = min_{k, j} dist(p_k, obstacle_j(t)) - R_j - r_k,   dh/dtheta = n . d_k r(theta).
 
 ``nearest_point`` / ``barrier`` are the one Python-side h and nearest obstacle point; ``nearest`` and
-``obstacle_h`` are the kernels' (the flows, the BCBF rows and the far-obstacle skip all call them).
+``obstacle_h`` are the kernels' (the flows, the BCBF rows and the far-obstacle skip all call them), both
+minima of ``circle_h``, the one formula of h for a (circle, obstacle) pair.
 """
 import math
 from dataclasses import dataclass
@@ -89,15 +90,15 @@ class Segment:
 
 def pack(obstacles: Sequence) -> np.ndarray:
     """Discs (Obstacle) and segments (Segment) as a float array, shape (n_obs, N_COLS), in the given order."""
-    arr = np.empty((len(obstacles), N_COLS))
+    rows = []
     for i, o in enumerate(obstacles):
         if isinstance(o, Obstacle):
-            arr[i] = (o.x, o.y, o.vx, o.vy, o.radius, o.x, o.y)
+            rows.append((o.x, o.y, o.vx, o.vy, o.radius, o.x, o.y))
         elif isinstance(o, Segment):
-            arr[i] = (o.x1, o.y1, 0.0, 0.0, o.margin, o.x2, o.y2)
+            rows.append((o.x1, o.y1, 0.0, 0.0, o.margin, o.x2, o.y2))
         else:
             raise TypeError(f"obstacles[{i}] must be an Obstacle or a Segment; got {type(o).__name__}")
-    return arr
+    return np.array(rows, dtype=float).reshape(len(rows), N_COLS)  # one conversion, not a row copy each
 
 
 # ---------------------------------------------------------------- h and the nearest obstacle point (kernels)
@@ -138,6 +139,19 @@ def circle(params, k):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def circle_h(X, c, s, obs, params, j, k):
+    """h_kj = |p_k - c_kj| - R_j - r_k of footprint circle k and obstacle j at time X[3], with (c, s) =
+    (cos, sin) of X[2]: (h, dx, dy, dist, interior), (dx, dy) = p_k - c_kj and dist its length.  The one
+    formula of h; obstacle_h and nearest are its minima (no loop here: see nearest)."""
+    d, r = circle(params, k)
+    px, py = X[0] + d * c, X[1] + d * s
+    cx, cy, inner = closest_point(px, py, X[3], obs, j)
+    dx, dy = px - cx, py - cy
+    dist = math.sqrt(dx * dx + dy * dy)
+    return dist - obs[j, OR] - r, dx, dy, dist, inner
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def obstacle_h(X, c, s, obs, params, j):
     """h_j(X) = min_k |p_k - c_kj| - R_j - r_k at time X[3], with (c, s) = (cos, sin) of X[2].
 
@@ -146,12 +160,7 @@ def obstacle_h(X, c, s, obs, params, j):
     """
     best_h, bdx, bdy, bdist, bk, binner = np.inf, 0.0, 0.0, 0.0, 0, False
     for k in range(n_circles(params)):
-        d, r = circle(params, k)
-        px, py = X[0] + d * c, X[1] + d * s
-        cx, cy, inner = closest_point(px, py, X[3], obs, j)
-        dx, dy = px - cx, py - cy
-        dist = math.sqrt(dx * dx + dy * dy)
-        h = dist - obs[j, OR] - r
+        h, dx, dy, dist, inner = circle_h(X, c, s, obs, params, j, k)
         if h < best_h:
             best_h, bdx, bdy, bdist, bk, binner = h, dx, dy, dist, k, inner
     return best_h, bdx, bdy, bdist, bk, binner
@@ -159,14 +168,21 @@ def obstacle_h(X, c, s, obs, params, j):
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def nearest(X, obs, params):
-    """The obstacle j with the smallest h_j at X (time X[3]): (j, h, dx, dy, dist, k, interior) as obstacle_h."""
+    """The obstacle j with the smallest h_j at X (time X[3]): (j, h, dx, dy, dist, k, interior) as obstacle_h.
+
+    One loop over the (obstacle, circle) pairs, j-major with strict <, so the pair is obstacle_h's minimum of
+    the first minimal obstacle.  It does not call obstacle_h per obstacle: an inlined callee holding a loop
+    cost about 130 ns per obstacle on each call (the flows call nearest at every RK4 stage), against about
+    10 ns for this loop (issue 20).
+    """
     c, s = math.cos(X[2]), math.sin(X[2])
-    best = (0, np.inf, 0.0, 0.0, 0.0, 0, False)
+    bj, bh, bdx, bdy, bdist, bk, binner = 0, np.inf, 0.0, 0.0, 0.0, 0, False
     for j in range(obs.shape[0]):
-        h, dx, dy, dist, k, inner = obstacle_h(X, c, s, obs, params, j)
-        if h < best[1]:
-            best = (j, h, dx, dy, dist, k, inner)
-    return best
+        for k in range(n_circles(params)):
+            h, dx, dy, dist, inner = circle_h(X, c, s, obs, params, j, k)
+            if h < bh:
+                bj, bh, bdx, bdy, bdist, bk, binner = j, h, dx, dy, dist, k, inner
+    return bj, bh, bdx, bdy, bdist, bk, binner
 
 
 @njit(cache=True)
@@ -208,9 +224,17 @@ class NearestPoint:
         return d / dist if dist > 0.0 else np.zeros(2)
 
 
-def _as_packed(obstacles) -> np.ndarray:
+def as_packed(obstacles) -> np.ndarray:
+    """``obstacles`` as the packed array: a packed array (shape (n, N_COLS), finite) as it is (C-contiguous
+    float, not copied when it already is), Obstacle/Segment objects through ``pack``.  A caller that keeps
+    the packed array (mbcbf.ros.safety.ObstacleSources) packs once per change instead of once per call."""
     if isinstance(obstacles, np.ndarray):
-        return np.ascontiguousarray(obstacles, dtype=float)
+        if obstacles.ndim != 2 or obstacles.shape[1] != N_COLS:
+            raise ValueError(f"a packed obstacle array has shape (n, {N_COLS}); got {obstacles.shape}")
+        arr = np.ascontiguousarray(obstacles, dtype=float)
+        if not np.isfinite(arr).all():
+            raise ValueError("a packed obstacle array must be finite")
+        return arr
     return pack(obstacles)
 
 
@@ -225,7 +249,7 @@ def nearest_point(state, obstacles, t: float = 0.0, footprint: Optional[Footprin
     ``obstacles`` are Obstacle/Segment objects or a packed array (``pack``); ``footprint`` None is the
     point robot (then theta may be left out).
     """
-    obs = _as_packed(obstacles)
+    obs = as_packed(obstacles)
     if obs.shape[0] == 0:
         return None
     s = np.asarray(state, dtype=float).reshape(-1)

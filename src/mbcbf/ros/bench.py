@@ -9,7 +9,8 @@ nothing (target p99 <= 5 ms).  ``bash scripts/with_env.sh python -m mbcbf.ros.be
 process, listed in obstacle_sources) publishing N still discs scattered over 40 m x 40 m at R Hz, and
 prints the safe-command rate and the largest gap between two safe commands (target with N = 500,
 R = 50: >= 49 Hz, gaps <= 60 ms).  ``--profile`` prints the CPU time of each part of that load in
-this process instead (decode, dataclasses, per-step propagation, h, pack, the filter step).
+this process instead (decode, dataclasses, per-step propagation, h, pack, the filter step; SafetyLoop
+packs each array once, ObstacleSources.packed_at).
 """
 import argparse
 import os
@@ -161,15 +162,20 @@ def profile(n: int = 500, repeats: int = 100) -> None:
     loop.on_odom([0.0, 0.0, 0.0], 10.0, 10.0)
     loop.on_desired([0.6, 0.0], 10.0)
     now = loop.obstacles.at(10.0)
+    packed = loop.obstacles.packed_at(10.0)
     parts = [("genpy deserialize (per message; the filter skips it)", lambda: ObstacleArray().deserialize(raw)),
              ("obstacles_from_msg: checks + dataclasses (per message)", lambda: conv.obstacles_from_msg(msg)),
              ("obstacles_from_bytes: the filter's whole decode (per message)", lambda: conv.obstacles_from_bytes(raw)),
              ("SafetyLoop.on_obstacles (per message)", lambda: loop.on_obstacles(decoded, 10.0, 10.0, "/bench")),
              ("ObstacleSources.at (per step)", lambda: loop.obstacles.at(10.0)),
-             ("core barrier h(x) (per step)", lambda: barrier([0.0, 0.0, 0.0], now)),
-             ("core pack (per step, inside the filter)", lambda: pack(now)),
-             ("core Supervisor.step (per step)", lambda: loop.supervisor.step([0.0, 0.0, 0.0], [0.6, 0.0], now,
-                                                                            None, t=10.0)),
+             ("ObstacleSources.packed_at (per step; packs once per array)", lambda: loop.obstacles.packed_at(10.0)),
+             ("core barrier h(x) on the objects (packs them)", lambda: barrier([0.0, 0.0, 0.0], now)),
+             ("core barrier h(x) on the packed array (per step)", lambda: barrier([0.0, 0.0, 0.0], packed)),
+             ("core pack (per array, in packed_at)", lambda: pack(now)),
+             ("core Supervisor.step on the objects", lambda: loop.supervisor.step([0.0, 0.0, 0.0], [0.6, 0.0], now,
+                                                                                None, t=10.0)),
+             ("core Supervisor.step on the packed array (per step)",
+              lambda: loop.supervisor.step([0.0, 0.0, 0.0], [0.6, 0.0], packed, None, t=10.0)),
              ("SafetyLoop.step, all of it (per step)", lambda: loop.step(10.0))]
     print(f"CPU time per call with {n} obstacles (process_time, {repeats} repeats):")
     for name, f in parts:

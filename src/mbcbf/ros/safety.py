@@ -30,7 +30,7 @@ from typing import Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from ..filter import FilterResult
-from ..obstacles import Obstacle, barrier
+from ..obstacles import OVX, OVY, OX, OX2, OY, OY2, Obstacle, barrier, pack
 from ..supervisor import LEAST_INTERVENTION, Supervisor
 from .bridge import ANY_SOURCE, Refused, source_list
 from .inputs import InputLimits, receipt_stamp
@@ -120,6 +120,9 @@ class ObstacleSources:
         self.sources, self.timeout, self.required = tuple(sources), float(timeout), tuple(required)
         # source -> (obstacles, indices of the moving ones, stamp, receipt time)
         self._latest: Dict[str, Tuple[list, List[int], float, float]] = {}
+        # packed_at's caches, touched only by the thread that steps: source -> (its _latest entry, pack of it)
+        self._packed: Dict[str, Tuple[tuple, np.ndarray]] = {}
+        self._static_packed: Optional[Tuple[tuple, np.ndarray]] = None
 
     def allowed(self, source: Optional[str]) -> bool:
         """An in-process caller (None) always; a publisher when it is listed (or '*' is)."""
@@ -169,6 +172,29 @@ class ObstacleSources:
                 part[i] = obstacles[i].at(t - stamp)
             out.extend(part)
         return out
+
+    def packed_at(self, t: float) -> np.ndarray:
+        """``pack(self.at(t))``, value for value, without packing every obstacle on every call: each source's
+        array is packed once (on the first call after it arrived) and only its moving discs are moved, with
+        Obstacle.at's arithmetic (x + vx dt).  TypeError on an object that is no Obstacle or Segment, as pack.
+        For the stepping thread: update (the subscriber's) only swaps a source's entry, never this cache."""
+        static = tuple(self.static)  # a public list: packed again whenever it changes
+        if self._static_packed is None or self._static_packed[0] != static:
+            self._static_packed = (static, pack(static))
+        parts = [self._static_packed[1]]
+        for source in self.heard():
+            entry = self._latest[source]
+            cached = self._packed.get(source)
+            if cached is None or cached[0] is not entry:
+                cached = self._packed[source] = (entry, pack(entry[0]))
+            base, (_, moving, stamp, _) = cached[1], entry
+            if moving:
+                base = base.copy()
+                dt = t - stamp
+                for col, vel in ((OX, OVX), (OY, OVY), (OX2, OVX), (OY2, OVY)):
+                    base[moving, col] = base[moving, col] + base[moving, vel] * dt
+            parts.append(base)
+        return np.concatenate(parts) if len(parts) > 1 else parts[0].copy()
 
 
 def _finite(name: str, values, shape) -> np.ndarray:
@@ -267,7 +293,8 @@ class SafetyLoop:
         state, stamp = self._state
         try:
             obstacles = self.obstacles.at(stamp)
-            h = barrier(state, obstacles)
+            packed = self.obstacles.packed_at(stamp)  # the same obstacles, packed once per array (issue 20)
+            h = barrier(state, packed)
         except (ValueError, TypeError, ArithmeticError) as exc:
             return self._stop(f"{FILTER_ERROR}: {exc}", stamp, u_des, request, math.nan, [])
         if now - stamp > self.config.odom_timeout:
@@ -276,7 +303,7 @@ class SafetyLoop:
         if stale:  # a dead or silent source: what it saw last is no longer the world
             return self._stop(f"{STALE_OBSTACLES}: {stale}", stamp, u_des, request, h, obstacles)
         try:
-            res = self.supervisor.step(state, u_des, obstacles, request, t=now)  # the law's hold on the ROS clock
+            res = self.supervisor.step(state, u_des, packed, request, t=now)  # the law's hold on the ROS clock
         except (ValueError, TypeError, ArithmeticError) as exc:  # defined failure: stop and say why
             return self._stop(f"{FILTER_ERROR}: {exc}", stamp, u_des, request, h, obstacles)
         return StepOutput(res.u, u_des, stamp, res.requested, res.backup, h, "", res, obstacles)
