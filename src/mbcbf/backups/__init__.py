@@ -2,12 +2,14 @@
 
 The paper's three keep indices 0-2 in every set (the intention model's three outputs mean them):
 k_b0 turn away and drive forward, k_b1 straight away, k_b2 turn toward and reverse.  k_b3 (stop and
-hold, mbcbf.backups.stop) is for confined space; the model never outputs it, the filter reaches it as a
-fallback and through the anti-blocking law (docs/backups.md).
+hold, mbcbf.backups.stop) and "sidestep" (step out of an approaching person's lane, then stop,
+mbcbf.backups.sidestep) are for confined space; the model never outputs them, the filter reaches them as
+fallbacks and through the anti-blocking law (docs/backups.md).
 """
 from typing import Sequence, Tuple
 
 from .base import BackupController
+from .sidestep import SIDESTEP
 from .stop import STOP
 from .straight_away import STRAIGHT_AWAY
 from .turn_away import TURN_AWAY, TURN_TOWARD_REVERSE
@@ -17,6 +19,7 @@ BACKUPS = {  # name in FilterConfig.backups (config/default.yaml) -> controller
     "straight_away": STRAIGHT_AWAY,
     "turn_toward_reverse": TURN_TOWARD_REVERSE,
     "stop": STOP,
+    "sidestep": SIDESTEP,
 }
 PAPER_BACKUPS = ("turn_away", "straight_away", "turn_toward_reverse")  # k_b0..k_b2, the model's outputs
 DEFAULT_BACKUP_NAMES = PAPER_BACKUPS + ("stop",)
@@ -44,4 +47,4 @@ def backup_set(names: Sequence[str]) -> Tuple[BackupController, ...]:
 
 
 __all__ = ["BACKUPS", "BackupController", "DEFAULT_BACKUPS", "DEFAULT_BACKUP_NAMES", "PAPER_BACKUPS", "PAPER_SET",
-           "STOP", "STRAIGHT_AWAY", "TURN_AWAY", "TURN_TOWARD_REVERSE", "backup_set", "evasive"]
+           "SIDESTEP", "STOP", "STRAIGHT_AWAY", "TURN_AWAY", "TURN_TOWARD_REVERSE", "backup_set", "evasive"]

@@ -71,25 +71,30 @@ def control_b3(X, obs, params, u, du):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
-def set_b3(X, obs, params, grad):
-    """h_3(X) = min_j (min over t >= s of h_j(p, t)) and its gradient (see the module docstring), over the
-    footprint's circles: a wall or a standing obstacle counts with its distance now (mbcbf.obstacles.obstacle_h;
+def h3_pair(X, obs, params):
+    """h_3(X) = min_j (min over t >= s of h_j(p, t)) and what its gradient is made of (module docstring), over
+    the footprint's circles: a wall or a standing obstacle counts with its distance now (mbcbf.obstacles.obstacle_h;
     segments: to their nearest point); a moving disc, per circle k, with its closest approach while it approaches
-    circle k and its distance now while it recedes."""
-    best = np.inf
-    grad[0], grad[1], grad[2], grad[3] = 0.0, 0.0, 0.0, 0.0
+    circle k and its distance now while it recedes.
+
+    Returns (h_3, gx, gy, kappa, d_k, vx, vy) of the minimising (circle k, obstacle j): g = dh_3/dp_k (a unit
+    vector: the normal n, or e/|e| at the closest approach), kappa with dg/dp_k = kappa (I - g g^T) (1/dist at a
+    disc or a segment's end or for a receding disc, 0 in a segment's interior and for an approaching disc, whose
+    e/|e| is the fixed normal of its line), d_k the circle's offset and v_j the obstacle's velocity (0 when it
+    approaches: then dh_3/ds = 0 and dg/ds = 0; else dh_3/ds = -g . v_j and dg/ds = -kappa (I - g g^T) v_j).
+    """
+    best, bgx, bgy, bkap, bd, bvx, bvy = np.inf, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     c, s = math.cos(X[2]), math.sin(X[2])
     for j in range(obs.shape[0]):
         vx, vy = obs[j, OVX], obs[j, OVY]
         vv = vx * vx + vy * vy
         if vv == 0.0:  # a wall or a standing obstacle: the distance now
-            h, dx, dy, dist, k, _ = obstacle_h(X, c, s, obs, params, j)
+            h, dx, dy, dist, k, inner = obstacle_h(X, c, s, obs, params, j)
             if h < best:
                 d, _ = circle(params, k)
                 dist = max(dist, 1e-9)
-                nx, ny = dx / dist, dy / dist
-                best = h
-                grad[0], grad[1], grad[2], grad[3] = nx, ny, d * (-nx * s + ny * c), 0.0
+                best, bgx, bgy, bd, bvx, bvy = h, dx / dist, dy / dist, d, 0.0, 0.0
+                bkap = 0.0 if inner else 1.0 / dist
             continue
         for k in range(n_circles(params)):  # a moving disc (a zero-length core: its centre)
             d, r = circle(params, k)
@@ -101,21 +106,29 @@ def set_b3(X, obs, params, grad):
                 e = math.sqrt(ex * ex + ey * ey)
                 h = e - obs[j, OR] - r
                 if h < best:
-                    best = h
+                    best, bkap, bd, bvx, bvy = h, 0.0, d, 0.0, 0.0
                     if e > 1e-9:
-                        gx, gy = ex / e, ey / e
+                        bgx, bgy = ex / e, ey / e
                     else:  # heading straight at the robot: any side is as good (h_3 = -R < 0 here)
-                        gx, gy = -vy / math.sqrt(vv), vx / math.sqrt(vv)
-                    # e is perpendicular to v: de/dp_k = e/|e| (projected), dp_k/dtheta = d_k r(theta), de/ds = 0
-                    grad[0], grad[1], grad[2], grad[3] = gx, gy, d * (-gx * s + gy * c), 0.0
+                        bgx, bgy = -vy / math.sqrt(vv), vx / math.sqrt(vv)
             else:  # receding: the distance now
                 dist = max(math.sqrt(dx * dx + dy * dy), 1e-9)
                 h = dist - obs[j, OR] - r
                 if h < best:
-                    best = h
-                    nx, ny = dx / dist, dy / dist
-                    grad[0], grad[1], grad[2], grad[3] = nx, ny, d * (-nx * s + ny * c), -(nx * vx + ny * vy)
-    return best
+                    best, bgx, bgy, bkap, bd, bvx, bvy = h, dx / dist, dy / dist, 1.0 / dist, d, vx, vy
+    return best, bgx, bgy, bkap, bd, bvx, bvy
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def set_b3(X, obs, params, grad):
+    """h_3(X) (h3_pair) with its gradient [g, d_k g . r(theta), -g . v_j]: e does not change with s while the
+    disc approaches (v_j is then returned as 0), and p_k = p + d_k q(theta)."""
+    h, gx, gy, _, d, vx, vy = h3_pair(X, obs, params)
+    c, s = math.cos(X[2]), math.sin(X[2])
+    grad[0], grad[1], grad[2], grad[3] = gx, gy, d * (-gx * s + gy * c), -(gx * vx + gy * vy)
+    if h == np.inf:
+        grad[0], grad[1], grad[2], grad[3] = 0.0, 0.0, 0.0, 0.0
+    return h
 
 
 @njit(cache=True)

@@ -1,0 +1,117 @@
+"""k_b4: step aside, then stop -- the backup for a person walking toward the robot in a corridor.
+
+k_b3 (stop and hold) is safe only where standing still is safe for all time: out of the lane of every person
+who walks toward the robot.  In a corridor the robot is often in that lane when the person appears, and the
+paper's three backups (turn away / straight away / turn toward and reverse at v_max for T) run into a wall.
+k_b4 moves the robot out of the lane, slowly, and stops there:
+
+    g = dh_3/dp_k       the direction in which standing becomes safer (mbcbf.backups.stop.h3_pair: the normal
+                        of the nearest wall, or of an approaching person's line, away from it)
+    c = g . q,  s = g . r            (q = [cos, sin], r = [-sin, cos] of the heading)
+    a = (1 - tanh((h_3 - h_t) / eps_h)) / 2   how much it still has to move: ~1 where standing is unsafe,
+                                               ~0 once h_3 is past the target h_t
+    v = a v_s tanh((c - b) / eps_c)  along the heading, forward or backward, whichever increases h_3 (b: a
+                                     slight preference for backing out, which also breaks the tie at c = 0)
+    w = w_max tanh((c_t - c) s / eps_w),   c_t = sin(beta) tanh((h_t - h_3) / delta) tanh((c - b) / eps_c)
+
+The heading is turned to ``beta`` off the lane (the diagonal that faces g; not across the corridor: a
+robot 0.89 m long turned across a 1.3 m corridor would block it), so the robot drives diagonally out of
+the lane at v_s, forward or backward as it already faces; as h_3 nears h_t the diagonal flattens (c_t ->
+0: it turns back parallel to the lane, within ``delta`` of the target), and it stands once h_3 > h_t.
+
+Backup set: h_b4 = h_3 (k_b3's set).  The backup is "k_b4 for T, then k_b3": C_E^4 holds the states
+whose k_b4 flow is safe on [0, T] and ends where standing is safe for all time, and {h_3 >= 0} is forward
+invariant under k_b3 (proof in mbcbf.backups.stop), so C_E^4 is a valid backup-set construction whatever
+k_b4 does in between.  Like k_b3 it is a holding backup (``evasive = False``): the filter tries it after
+every evasive one, and the anti-blocking law when the others block the driver; the model never asks for it.
+
+Jacobian: dg/dX = [P, d_k P r, -P v_j] with P = kappa (I - g g^T) (h3_pair), dc/dX = q^T dg/dX + s e_theta,
+ds/dX = r^T dg/dX - c e_theta, da/dX = -(1 - tanh^2)/(2 eps_h) dh_3/dX; checked against finite
+differences in test/test_core_sidestep.py.  Obstacles are not skipped (h_3 uses every moving one).
+"""
+import math
+
+import numpy as np
+from numba import njit
+
+from ..flow import backup_flow, constraint_rows
+from ..model import unicycle
+from .stop import HoldingController, h3_pair, set_b3
+
+SPEED_SHARE = 0.5  # v_s / v_max: how fast it steps aside
+SIN_BETA = 0.5  # sin(beta), beta = 30 deg: the diagonal's angle off the lane
+H_TARGET = 0.03  # [m]: the h_3 it steps aside to
+DELTA = 0.2  # [m]: the diagonal flattens over this much of h_3 below the target
+EPS_H = 0.05  # [m]: a(h_3) falls from 1 to 0 over a few of these beyond the target
+EPS_C = 0.1  # tanh smoothing of the forward/backward choice
+BIAS = 0.05  # b: the forward/backward choice leans this much toward backing out
+EPS_W = 0.1  # tanh smoothing of the turn
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def control_b4(X, obs, params, u, du):
+    v_max, w_max = params[0], params[1]
+    h, gx, gy, kap, d, vx, vy = h3_pair(X, obs, params)
+    if h == np.inf:  # no obstacle: stand
+        u[0], u[1] = 0.0, 0.0
+        for i in range(4):
+            du[0, i], du[1, i] = 0.0, 0.0
+        return
+    cs, sn = math.cos(X[2]), math.sin(X[2])
+    c = gx * cs + gy * sn  # g . q
+    s = -gx * sn + gy * cs  # g . r
+    # dh_3/dX (as set_b3)
+    G = (gx, gy, d * s, -(gx * vx + gy * vy))
+    # dg/dX = [P, d P r, -P v] with P = kap (I - g g^T)
+    p00, p01, p11 = kap * (1.0 - gx * gx), -kap * gx * gy, kap * (1.0 - gy * gy)
+    rx, ry = -sn, cs
+    dgx = (p00, p01, d * (p00 * rx + p01 * ry), -(p00 * vx + p01 * vy))
+    dgy = (p01, p11, d * (p01 * rx + p11 * ry), -(p01 * vx + p11 * vy))
+    ta = math.tanh((h - H_TARGET) / EPS_H)
+    a = 0.5 * (1.0 - ta)
+    da_k = -0.5 * (1.0 - ta * ta) / EPS_H
+    tc = math.tanh((c - BIAS) / EPS_C)
+    dtc_k = (1.0 - tc * tc) / EPS_C
+    tl = math.tanh((H_TARGET - h) / DELTA)
+    dtl_k = -(1.0 - tl * tl) / DELTA
+    ct = SIN_BETA * tl * tc
+    z = (ct - c) * s / EPS_W
+    tz = math.tanh(z)
+    v_s = SPEED_SHARE * v_max
+    u[0] = a * v_s * tc
+    u[1] = w_max * tz
+    for i in range(4):
+        dc = cs * dgx[i] + sn * dgy[i]
+        dsv = rx * dgx[i] + ry * dgy[i]
+        if i == 2:
+            dc += s
+            dsv -= c
+        da = da_k * G[i]
+        dct = SIN_BETA * (tc * dtl_k * G[i] + tl * dtc_k * dc)
+        dz = ((dct - dc) * s + (ct - c) * dsv) / EPS_W
+        du[0, i] = v_s * (tc * da + a * dtc_k * dc)
+        du[1, i] = w_max * (1.0 - tz * tz) * dz
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def set_b4(X, obs, params, grad):
+    return set_b3(X, obs, params, grad)
+
+
+@njit(cache=True)
+def flow_b4(x0, obs, params, horizon, n_samples):
+    return backup_flow(unicycle, control_b4, x0, obs, params, horizon, n_samples)
+
+
+@njit(cache=True)
+def rows_b4(x0, phi, sens, obs, params, alpha, alpha_b):
+    return constraint_rows(unicycle, set_b4, x0, phi, sens, obs, params, alpha, alpha_b)
+
+
+def reachable(flow, x0, obs, params, config):
+    """``(obs, phi, S)``: every obstacle is kept (k_b4's input and set use all of them)."""
+    phi, sens = flow(x0, obs, params, config.horizon, config.n_samples)
+    return obs, phi, sens
+
+
+SIDESTEP = HoldingController("step aside, then stop", control_b4, set_b4, flow_b4, rows_b4, reachable=reachable)

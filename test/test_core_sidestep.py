@@ -1,0 +1,107 @@
+"""k_b4 sidestep (step out of an approaching person's lane, then stop): its Jacobian and flow sensitivities
+against finite differences, its set (k_b3's), and what it does in a corridor with a person walking up."""
+import math
+
+import numpy as np
+import pytest
+
+from mbcbf import BackupFilter, FilterConfig, Obstacle
+from mbcbf.backups import SIDESTEP, backup_set
+from mbcbf.backups.sidestep import control_b4, flow_b4
+from mbcbf.backups.stop import set_b3
+from mbcbf.footprint import GVR_BOT, kernel_params
+from mbcbf.obstacles import Segment, pack
+
+PARAMS = kernel_params(1.0, 1.5, 0.1, GVR_BOT)
+
+
+def _u(X, obs, params=PARAMS):
+    u, du = np.zeros(2), np.zeros((2, 4))
+    control_b4(np.asarray(X, dtype=float), obs, params, u, du)
+    return u, du
+
+
+def _scene(rng):
+    """A wall above, one below (a corridor of random width) and a person walking toward or away from the robot."""
+    half = rng.uniform(0.65, 1.0)
+    walls = [Segment(-5.0, half, 12.0, half, 0.05), Segment(-5.0, -half, 12.0, -half, 0.05)]
+    person = Obstacle(rng.uniform(1.5, 6.0), rng.uniform(-0.5, 0.5) * half, rng.uniform(-0.8, 0.8), 0.0,
+                      rng.uniform(0.2, 0.3) + 0.05)
+    return pack(walls + [person])
+
+
+def test_control_jacobian_matches_finite_differences(rng):
+    checked = 0
+    for _ in range(80):
+        obs = _scene(rng)
+        X = np.array([rng.uniform(-0.5, 1.0), rng.uniform(-0.3, 0.3), rng.uniform(-1.0, 1.0), rng.uniform(0, 1)])
+        _, du = _u(X, obs)
+        fd, step = np.zeros((2, 4)), 1e-6
+        for a in range(4):
+            e = np.zeros(4)
+            e[a] = step
+            fd[:, a] = (_u(X + e, obs)[0] - _u(X - e, obs)[0]) / (2 * step)
+        checked += bool(np.allclose(du, fd, atol=1e-4, rtol=1e-4))
+    assert checked >= 70, checked  # off the switching lines of h_3's minimising pair
+
+
+def test_flow_sensitivity_matches_finite_differences(rng):
+    ok = 0
+    for _ in range(12):
+        obs = _scene(rng)
+        x0 = np.array([rng.uniform(-0.5, 0.5), rng.uniform(-0.2, 0.2), rng.uniform(-0.5, 0.5)])
+        phi, S = flow_b4(x0, obs, PARAMS, 3.0, 60)
+        fd, step = np.zeros((3, 3)), 1e-6
+        for a in range(3):
+            e = np.zeros(3)
+            e[a] = step
+            fd[:, a] = (flow_b4(x0 + e, obs, PARAMS, 3.0, 60)[0][-1, :3]
+                        - flow_b4(x0 - e, obs, PARAMS, 3.0, 60)[0][-1, :3]) / (2 * step)
+        ok += bool(np.allclose(S[-1, :3, :3], fd, atol=1e-3))
+    assert ok >= 10, ok
+
+
+def test_its_set_is_the_stop_backups_set(rng):
+    obs = _scene(rng)
+    X = np.array([0.2, 0.1, 0.3, 0.0])
+    g3, g4 = np.zeros(4), np.zeros(4)
+    assert SIDESTEP.backup_set(X, obs, PARAMS, g4) == set_b3(X, obs, PARAMS, g3)
+    np.testing.assert_array_equal(g3, g4)
+
+
+def test_it_stands_where_standing_is_safe_and_moves_out_of_the_lane_where_not():
+    """Away from everything it stands (u ~ 0). In a 1.5 m corridor with a person walking up the robot's lane it
+    drives out of the lane and ends where standing is safe (h_3 >= 0), which standing from the start is not."""
+    far = pack([Segment(-5.0, 3.0, 5.0, 3.0, 0.05)])
+    u, _ = _u([0.0, 0.0, 0.0, 0.0], far)
+    assert abs(u[0]) < 1e-6  # (it may still turn parallel to the wall)
+    walls = [Segment(-6.0, 0.75, 12.0, 0.75, 0.05), Segment(-6.0, -0.75, 12.0, -0.75, 0.05)]
+    person = Obstacle(4.0, -0.3, -0.5, 0.0, 0.25 + 0.05)
+    obs = pack(walls + [person])
+    x0 = np.array([0.0, -0.15, 0.05])
+    assert set_b3(np.r_[x0, 0.0], obs, PARAMS, np.zeros(4)) < 0  # standing here: the person walks into it
+    phi, _ = flow_b4(x0, obs, PARAMS, 3.0, 60)
+    end = phi[-1]
+    assert set_b3(end, obs, PARAMS, np.zeros(4)) >= 0.0
+    assert end[1] > x0[1] + 0.1  # it stepped to the free side, away from the person's line
+    hs = [min(set_b3(np.r_[p[:3], p[3]], pack(walls), PARAMS, np.zeros(4)), 9.0) for p in phi]
+    assert min(hs) > 0.0  # and never into a wall
+
+
+def test_backup_set_with_sidestep_and_the_filter_uses_it_where_nothing_else_holds():
+    names = ["turn_away", "straight_away", "turn_toward_reverse", "stop", "sidestep"]
+    assert backup_set(names)[4] is SIDESTEP
+    filt = BackupFilter(FilterConfig(backups=names, footprint=GVR_BOT))
+    walls = [Segment(-0.8, 0.75, 12.0, 0.75, 0.05), Segment(-0.8, -0.75, 12.0, -0.75, 0.05),
+             Segment(-0.8, -0.75, -0.8, 0.75, 0.05)]  # a dead end 0.8 m behind the robot
+    person = Obstacle(2.5, -0.3, -0.6, 0.0, 0.3)
+    res = filt.filter(np.array([0.0, -0.15, 0.05]), np.array([0.5, 0.0]), walls + [person], 0)
+    diag = {d.index: d for d in res.backups}
+    assert diag[4].in_ce and not diag[3].in_ce  # stepping aside is safe, standing is not
+    assert np.all(np.isfinite(res.u)) and abs(res.u[0]) <= 1.0 and abs(res.u[1]) <= 1.5
+
+
+def test_no_obstacles_stands():
+    u, du = _u([0.0, 0.0, 0.0, 0.0], pack([]))
+    assert np.all(u == 0.0) and np.all(du == 0.0)
+    assert set_b3(np.zeros(4), pack([]), PARAMS, np.zeros(4)) == pytest.approx(math.inf)
