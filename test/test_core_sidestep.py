@@ -92,8 +92,8 @@ def test_backup_set_with_sidestep_and_the_filter_uses_it_where_nothing_else_hold
     names = ["turn_away", "straight_away", "turn_toward_reverse", "stop", "sidestep"]
     assert backup_set(names)[4] is SIDESTEP
     filt = BackupFilter(FilterConfig(backups=names, footprint=GVR_BOT))
-    walls = [Segment(-0.8, 0.75, 12.0, 0.75, 0.05), Segment(-0.8, -0.75, 12.0, -0.75, 0.05),
-             Segment(-0.8, -0.75, -0.8, 0.75, 0.05)]  # a dead end 0.8 m behind the robot
+    walls = [Segment(-2.5, 0.75, 12.0, 0.75, 0.05), Segment(-2.5, -0.75, 12.0, -0.75, 0.05),
+             Segment(-2.5, -0.75, -2.5, 0.75, 0.05)]  # a dead end 2.5 m behind the robot
     person = Obstacle(2.5, -0.3, -0.6, 0.0, 0.3)
     res = filt.filter(np.array([0.0, -0.15, 0.05]), np.array([0.5, 0.0]), walls + [person], 0)
     diag = {d.index: d for d in res.backups}
