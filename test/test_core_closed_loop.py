@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from mbcbf import LEAST_INTERVENTION, Obstacle, Supervisor, barrier
+from mbcbf.reasons import Fallback
 
 RATE, SUB, DURATION = 50.0, 10, 4.0
 
@@ -72,7 +73,7 @@ def episode(filt, rng):
         if rng.random() < 1.0 / RATE:  # a new request about every second
             request = LEAST_INTERVENTION if rng.random() < 0.2 else int(rng.integers(3))
         res = sup.step(x, driver(x, now), now, request)
-        fallbacks += res.fallback != ""
+        fallbacks += res.fallback is not Fallback.NONE
         assert np.all(np.abs(res.u) <= [1.0 + 1e-9, 1.5 + 1e-9])
         for j in range(1, SUB + 1):
             x = unicycle_exact(x, res.u, 1.0 / (RATE * SUB))

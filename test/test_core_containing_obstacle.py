@@ -11,6 +11,7 @@ import pytest
 
 from mbcbf import Obstacle, barrier
 from mbcbf.model import unicycle_step
+from mbcbf.reasons import Fallback
 
 DT = 0.02
 
@@ -33,7 +34,7 @@ def test_a_containing_obstacle_never_drives_the_robot_into_the_cone(filt, radius
     ghost = Obstacle(*centre, radius=radius)
     assert barrier([0.0, 0.0], [ghost]) < 0  # the robot is inside the ghost
     worst, fallbacks = closed_loop(filt, [0.0, 0.0, 0.0], [1.0, 0.0], cone, ghost, 300)
-    assert "best_flow" in fallbacks
+    assert Fallback.BEST_FLOW in fallbacks
     assert worst >= 0.0
 
 
@@ -56,5 +57,5 @@ def test_inside_only_one_obstacle_keeps_the_largest_min_h(filt):
     """With no obstacle outside the robot to protect, the rule is the old one: max min h."""
     cone = [Obstacle(3.0, 0.0, radius=0.6)]
     res = filt.filter([2.8, 0.1, 0.5], [1.0, 0.0], cone, 1)
-    assert res.fallback == "best_flow"
+    assert res.fallback is Fallback.BEST_FLOW
     assert res.backup == int(np.argmax([d.min_h for d in res.backups]))

@@ -5,13 +5,14 @@ import numpy as np
 import pytest
 
 from mbcbf import BackupFilter, FilterConfig, Obstacle, Supervisor, barrier
+from mbcbf.reasons import Fallback
 
 CONE = [Obstacle(3.0, 0.0, radius=0.6)]
 
 
 def test_no_active_constraint_gives_u_des(filt):
     res = filt.filter([-6.0, 0.0, math.pi], [0.5, 0.2], CONE, 0)  # far away, driving away
-    assert res.feasible and res.fallback == ""
+    assert res.feasible and res.fallback is Fallback.NONE
     np.testing.assert_allclose(res.u, [0.5, 0.2], atol=1e-9)
     assert res.intervention == pytest.approx(0.0, abs=1e-9)
     assert res.h == pytest.approx(barrier([-6.0, 0.0, 0.0], CONE))
@@ -36,7 +37,7 @@ def test_heading_at_the_centre_is_not_in_ce0_and_another_backup_is_used(filt):
     x = [1.8, 0.0, 0.0]  # 0.6 m from the cone's edge, pointing at its centre
     assert not filt.in_backup_set(x, CONE, 0)
     res = filt.filter(x, [1.0, 0.0], CONE, 0)
-    assert res.backup != 0 and res.fallback in ("other_backup", "backup_input")
+    assert res.backup != 0 and res.fallback in (Fallback.OTHER_BACKUP, Fallback.BACKUP_INPUT)
     assert filt.in_backup_set(x, CONE, res.backup)
     assert res.u[0] < 1.0  # never the desired command unfiltered
 
@@ -46,7 +47,7 @@ def test_no_backup_set_holds_x_applies_the_best_flow(filt):
     charging = [Obstacle(3.0, 0.0, vx=-1.5, radius=0.6)]  # faster than v_max: nothing escapes it
     res = filt.filter(x, [1.0, 0.0], charging, 0)
     assert not any(d.in_ce for d in res.backups)
-    assert res.fallback == "best_flow" and not res.feasible
+    assert res.fallback is Fallback.BEST_FLOW and not res.feasible
     best = int(np.argmax([d.min_h for d in res.backups]))
     assert res.backup == best
     np.testing.assert_allclose(res.u, filt.backup_input(x, charging, best))
@@ -55,7 +56,7 @@ def test_no_backup_set_holds_x_applies_the_best_flow(filt):
 def test_inside_an_obstacle_drives_out(filt):
     x = np.array([2.8, 0.1, 0.5])
     res = filt.filter(x, [1.0, 0.0], CONE, 1)
-    assert res.h < 0 and res.fallback == "best_flow"
+    assert res.h < 0 and res.fallback is Fallback.BEST_FLOW
     v, w = res.u
     moved = x + 0.05 * np.array([v * math.cos(x[2]), v * math.sin(x[2]), w])
     assert barrier(moved, CONE) > res.h
@@ -63,7 +64,7 @@ def test_inside_an_obstacle_drives_out(filt):
 
 def test_no_obstacles_is_clipped_u_des(filt):
     res = filt.filter([0, 0, 0], [3.0, -0.2], [], 2)
-    assert res.fallback == "no_obstacles" and res.h == math.inf
+    assert res.fallback is Fallback.NO_OBSTACLES and res.h == math.inf
     np.testing.assert_allclose(res.u, [1.0, -0.2])
     assert filt.in_backup_set([0, 0, 0], [], 1)
 
@@ -128,7 +129,7 @@ def test_least_intervention_picks_the_smallest_change(filt):
     others = [filt.filter(x, u_des, CONE, i) for i in range(3)]
     w = np.array(filt.config.input_weight)  # the QP objective (u - u_des)^T W (u - u_des)
     cost = lambda r: float(w @ (r.u - u_des) ** 2)  # noqa: E731
-    best = min(cost(r) for r in others if r.feasible and r.fallback == "")
+    best = min(cost(r) for r in others if r.feasible and r.fallback is Fallback.NONE)
     assert cost(res) == pytest.approx(best, abs=1e-9)
 
 

@@ -19,6 +19,7 @@ from mbcbf.flow import backup_flow, constraint_rows
 from mbcbf.footprint import GVR_BOT, POINT, Footprint, kernel_params
 from mbcbf.model import UNICYCLE, unicycle_step
 from mbcbf.obstacles import Segment, _far_mask, nearest_point, pack, reachable_flow
+from mbcbf.reasons import Fallback
 
 OFFSET = Footprint(((0.3, 0.2),))  # one circle ahead of the reference point
 FOOTPRINTS = {"point": POINT, "offset": OFFSET, "gvr": GVR_BOT}
@@ -405,7 +406,7 @@ def test_inside_a_wall_the_fallback_never_drives_into_another_obstacle(filt):
         fallbacks.add(res.fallback)
         x = unicycle_step(x, res.u, 0.02)
         worst = min(worst, barrier(x, cone))
-    assert "best_flow" in fallbacks
+    assert Fallback.BEST_FLOW in fallbacks
     assert worst >= 0.0
 
 

@@ -10,8 +10,9 @@ from std_msgs.msg import Header
 
 from mbcbf import BackupFilter, FilterConfig, Obstacle, Supervisor
 from mbcbf.perception import Tracker
+from mbcbf.reasons import StopReason
 from mbcbf.ros import perception as rp
-from mbcbf.ros.safety import STALE_OBSTACLES, LoopConfig, SafetyLoop
+from mbcbf.ros.safety import LoopConfig, SafetyLoop
 from mbcbf.sim.sensors import LaserConfig, mount_rotation, quaternion_from_matrix, three_cameras
 
 
@@ -104,13 +105,13 @@ def test_stale_obstacle_topic_stops_the_robot():
     lp = loop(apply_static_obstacles=False, obstacles_timeout=0.5)
     lp.on_odom([0.0, 0.0, 0.0], 10.0, 10.0)
     lp.on_desired([1.0, 0.0], 10.0)
-    assert lp.step(10.0).stop_reason.startswith(STALE_OBSTACLES)  # none received yet
+    assert lp.step(10.0).stop_reason is StopReason.STALE_OBSTACLES  # none received yet
     lp.on_obstacles([Obstacle(3.0, 0.0, vx=-0.3)], 10.0, 10.0)
     out = lp.step(10.1)
-    assert out.stop_reason == "" and out.u[0] > 0
+    assert out.stop_reason is StopReason.NONE and out.u[0] > 0
     lp.on_odom([0.0, 0.0, 0.0], 10.7, 10.7)
     out = lp.step(10.7)
-    assert out.stop_reason.startswith(STALE_OBSTACLES) and np.array_equal(out.u, [0.0, 0.0])
+    assert out.stop_reason is StopReason.STALE_OBSTACLES and np.array_equal(out.u, [0.0, 0.0])
     with pytest.raises(ValueError, match="obstacles_timeout"):
         LoopConfig(obstacles_timeout=-1.0)
 

@@ -4,10 +4,11 @@ import numpy as np
 import pytest
 
 from mbcbf import BackupFilter, FilterConfig, Obstacle, Supervisor
+from mbcbf.reasons import StopReason
 from mbcbf.ros.bridge import ESTOP, OK, Bridge, BridgeConfig, Refused
 from mbcbf.ros.faults import FaultLog, guarded
 from mbcbf.ros.inputs import InputLimits, receipt_stamp
-from mbcbf.ros.safety import FILTER_ERROR, STALE_ODOMETRY, LoopConfig, SafetyLoop
+from mbcbf.ros.safety import LoopConfig, SafetyLoop
 
 CONE = Obstacle(3.0, 0.0, radius=0.6)
 
@@ -103,9 +104,10 @@ def test_future_odometry_stamp_cannot_keep_a_frozen_state_fresh(filt):
     loop = loop_with(filt, odom_timeout=0.2)
     loop.on_desired([0.5, 0.0], 100.0)
     assert loop.on_odom([0.0, 0.0, 0.0], 103.0, received=100.0) == pytest.approx(3.0)
-    assert loop.step(100.1).stop_reason == ""
+    assert loop.step(100.1).stop_reason is StopReason.NONE
     out = loop.step(100.25)
-    assert out.stop_reason == STALE_ODOMETRY and np.all(out.u == 0)
+    assert out.stop_reason is StopReason.STALE_ODOMETRY and out.stop_text == StopReason.STALE_ODOMETRY.value
+    assert np.all(out.u == 0)
 
 
 def test_future_obstacle_stamp_is_the_receipt_time(filt):
@@ -133,7 +135,7 @@ def test_an_error_while_moving_obstacles_is_a_stop_not_an_exception(filt):
     loop.obstacles.update([Obstacle(0.0, 5.0, vx=1e308)], 0.0)  # past the input check (e.g. a future bug)
     loop.on_odom([0.0, 0.0, 0.0], 10.0)
     out = loop.step(10.0)
-    assert out.stop_reason.startswith(FILTER_ERROR) and np.all(out.u == 0)
+    assert out.stop_reason is StopReason.FILTER_ERROR and out.stop_detail and np.all(out.u == 0)
 
 
 # ------------------------------------------------------------------ bridge sources

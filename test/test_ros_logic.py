@@ -6,10 +6,11 @@ import pytest
 
 from mbcbf import LEAST_INTERVENTION, BackupFilter, FilterConfig, Obstacle, Supervisor
 from mbcbf.model import unicycle_step
+from mbcbf.reasons import StopReason
 from mbcbf.ros import params
 from mbcbf.ros.bridge import ESTOP, NO_COMMAND, OK, WATCHDOG, Bridge, BridgeConfig, track_speeds
 from mbcbf.ros.joy_script import Leg, PadLayout, ScriptedPad, layout_from, legs_from
-from mbcbf.ros.safety import NO_ODOMETRY, STALE_ODOMETRY, LoopConfig, SafetyLoop
+from mbcbf.ros.safety import LoopConfig, SafetyLoop
 from mbcbf.sim.config import DriverParams
 
 CONE = Obstacle(3.0, 0.0, radius=0.6)
@@ -29,11 +30,11 @@ def test_no_and_stale_odometry_stop(filt):
     loop = loop_with(filt, odom_timeout=0.2)
     loop.on_desired([0.5, 0.0], 0.0)
     out = loop.step(0.0)
-    assert out.stop_reason == NO_ODOMETRY and np.all(out.u == 0) and math.isnan(out.h)
+    assert out.stop_reason is StopReason.NO_ODOMETRY and np.all(out.u == 0) and math.isnan(out.h)
     loop.on_odom([0.0, 0.0, 0.0], 1.0)
-    assert loop.step(1.1).stop_reason == ""
+    assert loop.step(1.1).stop_reason is StopReason.NONE
     out = loop.step(1.25)
-    assert out.stop_reason == STALE_ODOMETRY and np.all(out.u == 0)
+    assert out.stop_reason is StopReason.STALE_ODOMETRY and np.all(out.u == 0)
     assert out.h == pytest.approx(3.0 - 0.6)
 
 

@@ -13,10 +13,11 @@ import pytest
 
 from mbcbf import BackupFilter, FilterConfig, Obstacle, Supervisor
 from mbcbf.obstacles import Segment
+from mbcbf.reasons import StopReason
 from mbcbf.ros.bridge import Refused
 from mbcbf.ros.faults import FaultLog, report_dropped
 from mbcbf.ros.inputs import BAD_QUATERNION, BAD_RADIUS, NAN, OUT_OF_RANGE, InputLimits, fault_kind
-from mbcbf.ros.safety import STALE_OBSTACLES, LoopConfig, ObstacleSources, SafetyLoop
+from mbcbf.ros.safety import LoopConfig, ObstacleSources, SafetyLoop
 
 CONE = Obstacle(3.0, 0.0, radius=0.6)
 MAP, TRACKER = "/static_obstacles", "/obstacle_tracker"
@@ -49,7 +50,7 @@ def test_a_stranger_is_refused_by_name_and_changes_nothing(filt):
     with pytest.raises(Refused, match="unknown publisher"):
         lp.on_obstacles([], 10.0, 10.0, "")  # a message without a callerid is no source
     out = drive(lp, 10.1)
-    assert out.stop_reason == "" and out.h == pytest.approx(2.4)
+    assert out.stop_reason is StopReason.NONE and out.h == pytest.approx(2.4)
 
 
 def test_two_sources_are_merged_and_one_cannot_remove_the_other(filt):
@@ -68,24 +69,24 @@ def test_two_sources_are_merged_and_one_cannot_remove_the_other(filt):
 
 def test_an_empty_array_is_not_staleness_but_silence_is(filt):
     lp = loop(filt)
-    assert drive(lp, 10.0).stop_reason == f"{STALE_OBSTACLES}: no array yet from any of {MAP}, {TRACKER}"
+    assert drive(lp, 10.0).stop_text == f"{StopReason.STALE_OBSTACLES}: no array yet from any of {MAP}, {TRACKER}"
     lp.on_obstacles([CONE], 10.0, 10.0, MAP)
     lp.on_obstacles([], 10.0, 10.0, TRACKER)
-    assert drive(lp, 10.3).stop_reason == ""
+    assert drive(lp, 10.3).stop_reason is StopReason.NONE
     lp.on_obstacles([CONE], 10.4, 10.4, MAP)  # the map goes on; the tracker falls silent after 10.0
     out = drive(lp, 10.6)
-    assert out.stop_reason == f"{STALE_OBSTACLES}: {TRACKER} silent for more than 0.5 s"
+    assert out.stop_text == f"{StopReason.STALE_OBSTACLES}: {TRACKER} silent for more than 0.5 s"
     assert np.array_equal(out.u, [0.0, 0.0])
     lp.on_obstacles([], 10.65, 10.65, TRACKER)  # it speaks again (nothing seen): the filter drives on
-    assert drive(lp, 10.7).stop_reason == ""
+    assert drive(lp, 10.7).stop_reason is StopReason.NONE
 
 
 def test_a_required_source_must_speak_before_the_robot_moves(filt):
     lp = loop(filt, required_obstacle_sources=[TRACKER])
     lp.on_obstacles([CONE], 10.0, 10.0, MAP)
-    assert drive(lp, 10.1).stop_reason == f"{STALE_OBSTACLES}: no array yet from {TRACKER}"
+    assert drive(lp, 10.1).stop_text == f"{StopReason.STALE_OBSTACLES}: no array yet from {TRACKER}"
     lp.on_obstacles([], 10.1, 10.1, TRACKER)
-    assert drive(lp, 10.2).stop_reason == ""
+    assert drive(lp, 10.2).stop_reason is StopReason.NONE
 
 
 def test_any_source_and_timeout_off():

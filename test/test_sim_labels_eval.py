@@ -6,10 +6,13 @@ import numpy as np
 import pytest
 
 from mbcbf import BackupFilter, FilterConfig, Obstacle
+from mbcbf.reasons import Fallback
 from mbcbf.sim import Episode, LabelConfig, Scenario, World, load_scenario, make_driver, run_episode
 from mbcbf.sim.evaluation import markdown_table, run_eval, summarise, write_tables
 from mbcbf.sim.labels import choose_label, rollout_costs
 from mbcbf.sim.plots import write_report
+
+MISSED = (Fallback.OTHER_BACKUP, Fallback.BACKUP_INPUT, Fallback.BEST_FLOW)  # written out: not FALLBACKS
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +43,7 @@ def test_rollout_costs_match_a_hand_rollout(filt):
             t = k * sc.dt
             res = sup.step(x, d(t, x, sc), sc.obstacles_at(t), i, t=t)
             total += np.linalg.norm(res.u - res.u_des)
-            missed += res.backup != i or res.fallback in ("other_backup", "backup_input", "best_flow")
+            missed += res.backup != i or res.fallback in MISSED
             x = World(x, sc.dt).step(res.u)
         assert costs[i] == pytest.approx(total / 50 + cfg.fallback_cost * missed / 50)
     assert costs[0] > costs[1] + cfg.tie_tol  # heading at the cone, k_b0 has to turn away

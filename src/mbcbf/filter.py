@@ -7,14 +7,14 @@ the BCBF-QP (mbcbf.qp).  The desired command is never passed through unfiltered:
 1. x in C_E of the requested backup and its QP solved: use that QP's u.
 2. Otherwise: the backups whose C_E holds x are tried, the ``prefer``-red one first (the
    supervisor passes the active backup), then the others by least intervention.  The first
-   whose QP solves is used (``fallback = "other_backup"``).  Holding backups (k_b3, stop:
+   whose QP solves is used (``fallback = Fallback.OTHER_BACKUP``).  Holding backups (k_b3, stop:
    ``evasive = False``, mbcbf.backups.stop) come after every evasive one, also as ``prefer``
    and in ``least_intervention``: they are the last resort of confined space, so that where an
    evasive backup works the filter does what the paper's three do (``holding_last``; false makes
    k_b3 one more backup among the others).
 3. x in some C_E but no QP solved: apply that backup's input k_b(x) itself (evasive ones
-   first), which keeps the robot safe by the definition of C_E (``fallback = "backup_input"``).
-4. x in no C_E: apply the backup input whose flow does least harm (``fallback = "best_flow"``).
+   first), which keeps the robot safe by the definition of C_E (``Fallback.BACKUP_INPUT``).
+4. x in no C_E: apply the backup input whose flow does least harm (``Fallback.BEST_FLOW``).
    Obstacles that contain x (h_j(x) < -membership_tol, e.g. a perception ghost, a radius typo or a
    wall whose margin the robot is inside)
    are never served at the cost of the others: the rule is lexicographic, (a) the flow's depth
@@ -24,8 +24,8 @@ the BCBF-QP (mbcbf.qp).  The desired command is never passed through unfiltered:
    obstacles x is outside of only (the backups react to the nearest obstacle, which is then the
    containing one).  With no containing obstacle this is the flow with the largest min h.
 
-Without obstacles there is no constraint: u is u_des clipped to the bounds (``fallback =
-"no_obstacles"``) and h is +inf.  NaN/inf in the state or command, a bad backup index or a bad
+Without obstacles there is no constraint: u is u_des clipped to the bounds (``Fallback.NO_OBSTACLES``,
+not a fallback) and h is +inf.  NaN/inf in the state or command, a bad backup index or a bad
 obstacle raise ValueError/TypeError.  A robot inside an obstacle (h < 0) is in no C_E, so case 4
 applies: the backup input whose flow best increases h drives it out.
 """
@@ -42,8 +42,7 @@ from .config import FilterConfig
 from .footprint import kernel_params
 from .obstacles import Obstacle, h_each, pack, reachable_flow
 from .qp import BcbfQP, QPSolution
-
-FALLBACKS = ("other_backup", "backup_input", "best_flow")  # FilterResult.fallback values that are fallbacks
+from .reasons import FALLBACKS, Fallback  # noqa: F401  (FALLBACKS re-exported for older imports)
 
 
 @dataclass
@@ -68,8 +67,8 @@ class FilterResult:
     backup: int  # backup actually used
     requested: int  # backup asked for
     h: float  # h(x), min over obstacles
-    fallback: str  # "" when the requested backup's QP was used; else the rule applied
-    qp_status: str
+    fallback: Fallback  # Fallback.NONE ("") when the requested backup's QP was used; else the rule applied
+    qp_status: str  # OSQP's status of the QP used; the fallback's own name when no QP was solved
     active: np.ndarray  # indices of active BCBF rows of the used backup's QP
     intervention: float  # |u - u_des|
     solve_time: float  # wall time of the step [s]
@@ -173,8 +172,8 @@ class BackupFilter:
         if len(obs) == 0:
             u = np.clip(u_des, -self.u_max, self.u_max)
             return self._result(t0, u=u, u_des=u_des, feasible=True, backup=backup, requested=backup, h=math.inf,
-                                fallback="no_obstacles", qp_status="unconstrained", active=np.zeros(0, dtype=int),
-                                backups=[])
+                                fallback=Fallback.NO_OBSTACLES, qp_status="unconstrained",
+                                active=np.zeros(0, dtype=int), backups=[])
         diags = [self.diagnose(x, obs, i) for i in range(self.n_backups)]
         h = diags[0].h_x
         order = [backup] + ([prefer] if prefer is not None and prefer != backup and prefer not in self._last else [])
@@ -221,7 +220,7 @@ class BackupFilter:
                 continue
             sol = solved[1] if solved is not None and solved[0] == i else self.solve(diags[i], u_des)
             if sol.solved:
-                reason = "" if i == requested else "other_backup"
+                reason = Fallback.NONE if i == requested else Fallback.OTHER_BACKUP
                 return self._result(t0, u=sol.u, u_des=u_des, feasible=True, backup=i, requested=requested, h=h,
                                     fallback=reason, qp_status=sol.status, active=sol.active, backups=diags)
         rest = [i for i in range(self.n_backups) if i not in order]
@@ -229,15 +228,15 @@ class BackupFilter:
         if best is not None:
             i, sol = best
             return self._result(t0, u=sol.u, u_des=u_des, feasible=True, backup=i, requested=requested, h=h,
-                                fallback="other_backup", qp_status=sol.status, active=sol.active, backups=diags)
+                                fallback=Fallback.OTHER_BACKUP, qp_status=sol.status, active=sol.active, backups=diags)
         holders = [i for i in self._evasive(order + rest) + self._holding(order + rest) if diags[i].in_ce]
         if holders:
-            i, reason = holders[0], "backup_input"
+            i, reason = holders[0], Fallback.BACKUP_INPUT
             u = self._backup_input(x, obs, i)
         else:
-            i, u, reason = *self._best_flow(x, obs, diags), "best_flow"
+            i, u, reason = *self._best_flow(x, obs, diags), Fallback.BEST_FLOW
         return self._result(t0, u=u, u_des=u_des, feasible=False, backup=i, requested=requested, h=h,
-                            fallback=reason, qp_status=reason, active=np.zeros(0, dtype=int), backups=diags)
+                            fallback=reason, qp_status=reason.value, active=np.zeros(0, dtype=int), backups=diags)
 
     def _best_flow(self, x, obs, diags):
         """(backup, k_b(x)) of fallback 4, lexicographic over the obstacles x is outside of first."""

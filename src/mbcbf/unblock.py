@@ -34,6 +34,7 @@ from .filter import BackupFilter, FilterResult
 from .geometry import wrap_angle
 from .model import unicycle_step
 from .obstacles import Obstacle, nearest_point
+from .reasons import Fallback
 
 
 class NeverBlock:
@@ -163,8 +164,8 @@ class NeverBlock:
 
     def _unblocked(self, t0, sol, index, result, how):
         """``result`` with the law's choice; its solve_time includes the law's time since ``t0``."""
-        return self.filter.rebuild(result, u=sol.u, feasible=True, backup=index, fallback="", qp_status=sol.status,
-                                   active=sol.active, unblocked=how,
+        return self.filter.rebuild(result, u=sol.u, feasible=True, backup=index, fallback=Fallback.NONE,
+                                   qp_status=sol.status, active=sol.active, unblocked=how,
                                    solve_time=result.solve_time + time.perf_counter() - t0)
 
     # ---------------------------------------------------------------- the assist's target

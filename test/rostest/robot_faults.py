@@ -29,6 +29,8 @@ from nav_msgs.msg import Odometry
 from timed_log import TimedLog, clearance_and_distance
 from visualization_msgs.msg import MarkerArray
 
+from mbcbf.reasons import Fallback, StopReason
+
 H_TOL = 1e-3  # [m]
 ROSTOPIC = "/usr/bin/rostopic"
 
@@ -49,7 +51,8 @@ class FaultRun(TimedLog, unittest.TestCase):
         rospy.Subscriber("/mbcbf/odom", Odometry, cls.on_odom, queue_size=1, tcp_nodelay=True)
         rospy.Subscriber("/cmd_vel", Twist, lambda m: cls.record(cls.drive, (m.linear.x, m.angular.z)))
         rospy.Subscriber("/mbcbf/cmd_vel_safe", Twist, lambda m: cls.record(cls.safe, (m.linear.x, m.angular.z)))
-        rospy.Subscriber("/mbcbf/safety_status", SafetyStatus, lambda m: cls.record(cls.status, m.qp_status))
+        rospy.Subscriber("/mbcbf/safety_status", SafetyStatus,
+                         lambda m: cls.record(cls.status, (m.qp_status, m.stop_reason, m.fallback)))
         rospy.Subscriber("/mbcbf/markers", MarkerArray, lambda m: cls.record(cls.markers, len(m.markers)))
         rospy.Subscriber("/mbcbf/cmd_vel_desired", Twist, lambda m: cls.record(cls.desired, m.linear.x))
         cls.wait(lambda: any(abs(v) > 0.05 for v in cls.values(cls.desired)), 90.0, "the scripted driver never drove")
@@ -167,19 +170,22 @@ class FaultRun(TimedLog, unittest.TestCase):
 
     def test_3_containing_obstacle_uses_the_fallback(self):
         status = self.values(self.status, self.t_ghost + 0.3, self.t_ghost_end)
-        self.assertTrue(any("best_flow" in s for s in status), sorted(set(status))[:5])
+        # the robot inside an obstacle: a fallback (best_flow), not a stop
+        self.assertTrue(any(Fallback.from_status(q) is Fallback.BEST_FLOW and f and not r for q, r, f in status),
+                        sorted(set(status))[:5])
 
     def test_4_future_stamp_then_silence_stops_within_the_timeout(self):
         late = self.values(self.safe, self.t_silence + self.odom_timeout + 0.15, self.t_silence_end)
         self.assertGreater(len(late), 8, "the filter stopped publishing")  # its timer steps at rate / 2 then
         self.assertTrue(all(u == (0.0, 0.0) for u in late), f"moved on a frozen state: {late[:5]}")
         status = self.values(self.status, self.t_silence + self.odom_timeout + 0.15, self.t_silence_end)
-        self.assertTrue(status and all(s == "stale_odometry" for s in status), sorted(set(status)))
+        self.assertTrue(status and all(r == StopReason.STALE_ODOMETRY and q == "" and not f for q, r, f in status),
+                        sorted(set(status)))
 
     def test_5_absurd_obstacle_is_dropped_and_the_filter_runs_on(self):
         during = self.values(self.status, self.t_absurd, self.t_absurd_end)
         self.assertGreater(len(during) / (self.t_absurd_end - self.t_absurd), 25.0)  # it keeps stepping (50 Hz)
-        self.assertFalse(any(s.startswith("filter_error") for s in during))
+        self.assertFalse(any(StopReason.parse(r)[0] is StopReason.FILTER_ERROR for _, r, _ in during))
 
     def test_6_bad_twists_do_not_freeze_the_markers(self):
         after = self.values(self.markers, self.t_twist, self.t_twist_end)
@@ -188,13 +194,15 @@ class FaultRun(TimedLog, unittest.TestCase):
     def test_7_scaled_and_zero_quaternions(self):
         status = self.values(self.status, self.t_quat + 0.2, self.t_quat_end)
         self.assertGreater(len(status), 20)  # every other odometry (the zero quaternions) is dropped
-        self.assertFalse(any(s in ("stale_odometry", "no_odometry") for s in status))
+        odometry_stops = (StopReason.STALE_ODOMETRY, StopReason.NO_ODOMETRY)
+        self.assertFalse(any(StopReason.parse(r)[0] in odometry_stops for _, r, _ in status), sorted(set(status))[:5])
 
     @unittest.skipIf(not os.path.exists(ROSTOPIC), "no /usr/bin/rostopic")
     def test_8_system_rostopic_reads_safety_status(self):
         self.assertIsNotNone(self.echo)
         self.assertEqual(self.echo.returncode, 0, self.echo.stderr[-1500:])
         self.assertIn("qp_status", self.echo.stdout)
+        self.assertIn("stop_reason", self.echo.stdout)
 
 
 if __name__ == "__main__":

@@ -15,6 +15,8 @@ from geometry_msgs.msg import Twist
 from mbcbf.msg import Obstacle, ObstacleArray, SafetyStatus
 from nav_msgs.msg import Odometry
 
+from mbcbf.reasons import StopReason
+
 V_DES = 0.5
 
 
@@ -62,7 +64,9 @@ class FilterInputs(unittest.TestCase):
 
     @staticmethod
     def filtering(statuses):
-        return bool(statuses) and all(s.qp_status not in ("stale_odometry", "no_odometry") for s in statuses)
+        return bool(statuses) and all(StopReason.parse(s.stop_reason)[0] not in (StopReason.STALE_ODOMETRY,
+                                                                                 StopReason.NO_ODOMETRY)
+                                      for s in statuses)
 
     def test_1_filters_then_stops_on_stale_odometry(self):
         t0 = rospy.get_time()
@@ -77,7 +81,8 @@ class FilterInputs(unittest.TestCase):
         status = self.since(t_stop + self.p["odom_timeout"] + 0.1, self.status)
         self.assertGreater(len(late), 10, "the filter must keep publishing (stop commands) without odometry")
         self.assertTrue(all(u == (0.0, 0.0) for u in late), f"no stop on stale odometry: {late[:3]}")
-        self.assertTrue(all(s.qp_status == "stale_odometry" and s.fallback for s in status))
+        self.assertTrue(all(s.stop_reason == StopReason.STALE_ODOMETRY and not s.fallback and s.qp_status == ""
+                            for s in status), sorted({(s.stop_reason, s.qp_status, s.fallback) for s in status})[:5])
         FilterInputs.send_odom = True
         rospy.sleep(0.5)
         recent = self.since(rospy.get_time() - 0.2, self.safe)

@@ -24,6 +24,8 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Log
 from timed_log import TimedLog, clearance_and_distance
 
+from mbcbf.reasons import StopReason
+
 H_TOL = 1e-3  # [m]
 DISC = {"x": 0.0, "y": -2.0, "radius": 0.5}  # the stand-in tracker's obstacle (robot_obstacle_sources.test)
 
@@ -40,7 +42,7 @@ class SourcesRun(TimedLog, unittest.TestCase):
         cls.poses = {}  # odometry stamp (ns) -> (x, y)
         rospy.Subscriber("/mbcbf/odom", Odometry, cls.on_odom, queue_size=50)
         rospy.Subscriber("/mbcbf/safety_status", SafetyStatus, lambda m: cls.record(
-            cls.status, (m.header.stamp.to_nsec(), m.h, m.qp_status, (m.u.linear.x, m.u.angular.z))), queue_size=50)
+            cls.status, (m.header.stamp.to_nsec(), m.h, m.stop_reason, (m.u.linear.x, m.u.angular.z))), queue_size=50)
         rospy.Subscriber("/mbcbf/cmd_vel_safe", Twist, lambda m: cls.record(cls.safe, (m.linear.x, m.angular.z)))
         rospy.Subscriber("/mbcbf/cmd_vel_desired", Twist, lambda m: cls.record(cls.desired, m.linear.x))
         rospy.Subscriber("/cmd_vel", Twist, lambda m: cls.record(cls.drive, (m.linear.x, m.angular.z)))
@@ -106,9 +108,11 @@ class SourcesRun(TimedLog, unittest.TestCase):
         late = [(r, u) for stamp, _, r, u in self.values(self.status) if stamp * 1e-9 > t]
         self.assertGreater(len(late), 10)
         self.assertTrue(all(u == (0.0, 0.0) for _, u in late), late[:5])
-        self.assertTrue(all(r.startswith("stale_obstacles") and "/obstacle_tracker" in r for r, _ in late),
+        self.assertTrue(all(StopReason.parse(r)[0] is StopReason.STALE_OBSTACLES and "/obstacle_tracker" in r
+                            for r, _ in late),
                         sorted({r for r, _ in late})[:5])
-        lines = [m for name, m in self.values(self.log) if name == "/safety_filter" and "stale_obstacles" in m]
+        lines = [m for name, m in self.values(self.log)
+                 if name == "/safety_filter" and StopReason.STALE_OBSTACLES.value in m]
         self.assertTrue(any("/obstacle_tracker" in m for m in lines), lines[:5])
 
     def test_5_cmd_vel_finite_and_within_bounds(self):

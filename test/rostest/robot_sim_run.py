@@ -16,6 +16,8 @@ from mbcbf.msg import SafetyStatus
 from nav_msgs.msg import Odometry
 from timed_log import TimedLog, clearance_and_distance
 
+from mbcbf.reasons import StopReason
+
 H_TOL = 1e-3  # [m]
 
 
@@ -70,7 +72,9 @@ class SimRun(TimedLog, unittest.TestCase):
         self.assertNotIn("/intention_node", rosnode.get_node_names())
         after = self.values(self.status, self.t_kill, self.t1)
         self.assertGreater(len(after) / (self.t1 - self.t_kill), 45.0, "the filter slowed down or stopped")
-        self.assertTrue(all(s.qp_status not in ("stale_odometry", "no_odometry") for s in after))
+        odometry_stops = (StopReason.STALE_ODOMETRY, StopReason.NO_ODOMETRY)
+        self.assertTrue(all(StopReason.parse(s.stop_reason)[0] not in odometry_stops for s in after),
+                        sorted({s.stop_reason for s in after})[:5])
         self.assertGreaterEqual(min(s.h for s in after), -H_TOL)
 
 

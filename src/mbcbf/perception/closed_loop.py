@@ -74,7 +74,7 @@ def run(scene: Sequence[Cylinder], goal, duration: float = 14.0, rate: float = 5
             next_frame += 1.0 / sensor_rate
         obstacles = perception.tracker.obstacles(t)
         res = sup.step(state, goal_driver(state, goal), obstacles, request)
-        fallbacks += bool(res.fallback) and res.fallback != "no_obstacles"
+        fallbacks += res.fallback.is_fallback
         min_seen = min(min_seen, res.h)
         world.step(res.u)
         min_true = min(min_true, true_h(world.state, scene, t + dt, buffer))

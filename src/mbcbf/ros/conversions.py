@@ -22,6 +22,7 @@ from mbcbf.msg import Segment as SegmentMsg
 
 from ..geometry import quaternion_from_yaw
 from ..obstacles import Obstacle, Segment
+from ..reasons import Fallback, qp_status_text
 from ..supervisor import LEAST_INTERVENTION
 from .frames import IDENTITY, BaseInImu, base_odometry
 from .inputs import MALFORMED, NAN, WRONG_TYPE, BadInput, InputLimits
@@ -206,22 +207,27 @@ def obstacles_msg(obstacles: Sequence, stamp: rospy.Time, frame_id: str) -> Obst
 
 # ------------------------------------------------------------------ filter outputs
 def status_msg(out: StepOutput, frame_id: str, solve_time: float) -> SafetyStatus:
-    """SafetyStatus of one filter step; a stop reports its reason in qp_status with fallback true."""
+    """SafetyStatus of one filter step.  A stop (u = 0) names its StopReason in ``stop_reason`` and has empty
+    per-backup arrays, ``qp_status`` "" and ``fallback`` false; a filtered step has ``stop_reason`` "", the
+    OSQP status or fallback rule in ``qp_status`` (mbcbf.reasons.qp_status_text) and ``fallback`` true when
+    the requested backup could not be used as asked (Fallback.is_fallback)."""
     msg = SafetyStatus()
     msg.header.stamp, msg.header.frame_id = rospy.Time.from_sec(out.stamp), frame_id
     msg.h, msg.tanh_h = float(out.h), math.tanh(out.h)
     msg.active_backup, msg.requested_backup = int(out.active), int(out.requested)
     msg.u_des, msg.u, msg.solve_time = twist_from_u(out.u_des), twist_from_u(out.u), float(solve_time)
     msg.intervention = float(np.linalg.norm(out.u - out.u_des))
+    msg.stop_reason = out.stop_text
     res = out.result
     if res is None:
-        msg.qp_status, msg.fallback = out.stop_reason, True
+        msg.qp_status, msg.fallback = "", False
         return msg
     msg.in_backup_set = [bool(d.in_ce) for d in res.backups]
     msg.min_h_flow = [float(d.min_h) for d in res.backups]
     msg.terminal_h_b = [float(d.h_b) for d in res.backups]
-    msg.qp_status = res.qp_status if not res.fallback else f"{res.fallback}: {res.qp_status}"
-    msg.fallback, msg.n_active = res.fallback not in ("", "no_obstacles"), len(res.active)
+    fallback = Fallback(res.fallback)
+    msg.qp_status, msg.fallback, msg.n_active = qp_status_text(fallback, res.qp_status), fallback.is_fallback, \
+        len(res.active)
     return msg
 
 

@@ -63,6 +63,7 @@ def _held(times: np.ndarray, values: np.ndarray, at: np.ndarray, default) -> np.
 def episode_arrays(series: Dict[str, List]) -> Dict[str, np.ndarray]:
     """Arrays for Episode.from_arrays from the filtering steps (stops and the warm-up left out)."""
     from ..geometry import yaw_from_quaternion
+    from ..reasons import Fallback
 
     steps = [(t, m) for t, m in series[STATUS] if len(m.in_backup_set) > 0]
     if not steps or not series[ODOM]:
@@ -80,7 +81,7 @@ def episode_arrays(series: Dict[str, List]) -> Dict[str, np.ndarray]:
         "u_des": np.array([[m.u_des.linear.x, m.u_des.angular.z] for _, m in steps]),
         "backup": np.array([m.active_backup for _, m in steps]), "h": np.array([m.h for _, m in steps]),
         "requested": np.array([m.requested_backup for _, m in steps]),
-        "fallback": np.array([m.qp_status.split(":")[0] if m.fallback else "" for _, m in steps]),
+        "fallback": np.array([Fallback.from_status(m.qp_status).value if m.fallback else "" for _, m in steps]),
         "solve_time": np.array([m.solve_time for _, m in steps]),
         "label": _held(label_t, label_v, t, -1).astype(int),
     }

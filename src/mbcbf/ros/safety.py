@@ -3,7 +3,8 @@
 Inputs arrive with their times (seconds on the ROS clock); :meth:`SafetyLoop.step` turns the
 latest of them into one safe command through the core :class:`~mbcbf.Supervisor`:
 
-- odometry missing or older than ``odom_timeout`` -> u = 0 and ``stop_reason`` says why; an
+- odometry missing or older than ``odom_timeout`` -> u = 0 and ``stop_reason`` says why
+  (:class:`~mbcbf.reasons.StopReason`, with ``stop_detail``); an
   input's time is min(header stamp, receipt time), so a stamp in the future cannot keep it fresh;
 - finite but absurd values (beyond :class:`~mbcbf.ros.inputs.InputLimits`) raise ValueError like
   NaN does: the node drops the message and logs it;
@@ -16,8 +17,8 @@ latest of them into one safe command through the core :class:`~mbcbf.Supervisor`
   another's obstacles.  An empty array is a source that sees nothing; silence is staleness: with
   ``obstacles_timeout`` > 0, a source that sent an array and then none for that long, no array
   from any source yet, or none yet from a source in ``required_obstacle_sources`` -> u = 0
-  (``stale_obstacles: <source>``).  The static obstacles from the params are added
-  (``apply_static_obstacles``);
+  (``StopReason.STALE_OBSTACLES``, the source in ``stop_detail``).  The static obstacles from the params
+  are added (``apply_static_obstacles``);
 - the requested backup (intention node) older than ``request_timeout`` -> ``request=None``: the
   supervisor keeps the backup it last chose safely (a dead intention node changes nothing);
 - with ``label_override`` a driver's label is the request for ``label_hold`` seconds;
@@ -31,15 +32,12 @@ import numpy as np
 
 from ..filter import FilterResult
 from ..obstacles import Obstacle, barrier
+from ..reasons import StopReason
 from ..supervisor import LEAST_INTERVENTION, Supervisor
 from .bridge import ANY_SOURCE, Refused, source_list
 from .inputs import InputLimits, receipt_stamp
 from .params import DEFAULT_OBSTACLE_SOURCES
 
-NO_ODOMETRY = "no_odometry"
-STALE_ODOMETRY = "stale_odometry"
-STALE_OBSTACLES = "stale_obstacles"
-FILTER_ERROR = "filter_error"
 # The wire's -1 for LEAST_INTERVENTION is converted only in mbcbf.ros.conversions (request_from_wire/_to_wire).
 
 
@@ -101,9 +99,15 @@ class StepOutput:
     requested: int  # backup requested this step (the active one when none or least-intervention)
     active: int  # backup in use after the step
     h: float  # h(x) at the odometry state (nan without odometry)
-    stop_reason: str = ""  # "" while filtering; else why u = 0
-    result: Optional[FilterResult] = None  # the core's result ("" stop_reason only)
+    stop_reason: StopReason = StopReason.NONE  # NONE ("") while filtering; else why u = 0
+    result: Optional[FilterResult] = None  # the core's result (StopReason.NONE only)
     obstacles: List[Obstacle] = field(default_factory=list)  # obstacles at the odometry time
+    stop_detail: str = ""  # what the reason leaves open: the stale source, the exception's text
+
+    @property
+    def stop_text(self) -> str:
+        """``"<reason>"`` or ``"<reason>: <detail>"`` (SafetyStatus.stop_reason, the logs); "" while filtering."""
+        return self.stop_reason.text(self.stop_detail)
 
 
 class ObstacleSources:
@@ -263,25 +267,26 @@ class SafetyLoop:
         """One control step at ROS time ``now`` [s]."""
         u_des, request = self.desired(now), self.request(now)
         if self._state is None:
-            return self._stop(NO_ODOMETRY, now, u_des, request, math.nan, [])
+            return self._stop(StopReason.NO_ODOMETRY, now, u_des, request, math.nan, [])
         state, stamp = self._state
         try:
             obstacles = self.obstacles.at(stamp)
             h = barrier(state, obstacles)
         except (ValueError, TypeError, ArithmeticError) as exc:
-            return self._stop(f"{FILTER_ERROR}: {exc}", stamp, u_des, request, math.nan, [])
+            return self._stop(StopReason.FILTER_ERROR, stamp, u_des, request, math.nan, [], str(exc))
         if now - stamp > self.config.odom_timeout:
-            return self._stop(STALE_ODOMETRY, stamp, u_des, request, h, obstacles)
+            return self._stop(StopReason.STALE_ODOMETRY, stamp, u_des, request, h, obstacles)
         stale = self.obstacles.stale(now)
         if stale:  # a dead or silent source: what it saw last is no longer the world
-            return self._stop(f"{STALE_OBSTACLES}: {stale}", stamp, u_des, request, h, obstacles)
+            return self._stop(StopReason.STALE_OBSTACLES, stamp, u_des, request, h, obstacles, stale)
         try:
             res = self.supervisor.step(state, u_des, obstacles, request, t=now)  # the law's hold on the ROS clock
         except (ValueError, TypeError, ArithmeticError) as exc:  # defined failure: stop and say why
-            return self._stop(f"{FILTER_ERROR}: {exc}", stamp, u_des, request, h, obstacles)
-        return StepOutput(res.u, u_des, stamp, res.requested, res.backup, h, "", res, obstacles)
+            return self._stop(StopReason.FILTER_ERROR, stamp, u_des, request, h, obstacles, str(exc))
+        return StepOutput(res.u, u_des, stamp, res.requested, res.backup, h, StopReason.NONE, res, obstacles)
 
-    def _stop(self, reason, stamp, u_des, request, h, obstacles) -> StepOutput:
+    def _stop(self, reason: StopReason, stamp, u_des, request, h, obstacles, detail: str = "") -> StepOutput:
         active = self.supervisor.active
         requested = request if isinstance(request, int) else active
-        return StepOutput(np.zeros(2), u_des, stamp, requested, active, h, reason, None, obstacles)
+        return StepOutput(np.zeros(2), u_des, stamp, requested, active, h, StopReason(reason), None, obstacles,
+                          str(detail))

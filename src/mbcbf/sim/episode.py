@@ -18,10 +18,10 @@ from typing import Any, Dict, List, Mapping, Optional
 import numpy as np
 
 from .. import BackupFilter, FilterConfig, Supervisor
-from ..filter import FALLBACKS  # noqa: F401  (FilterResult.fallback values counted as fallbacks; re-exported)
 from ..geometry import wrap_angle
 from ..maps import walls_as_discs
 from ..obstacles import Segment
+from ..reasons import FALLBACKS
 from .config import BlockedConfig, DriverParams, LabelConfig, SimConfig
 from .drivers import make_driver
 from .labels import hindsight_label
@@ -36,8 +36,8 @@ class Episode:
 
     t (N,) [s]; states (N, 3) true [x, y, theta] at t; u, u_des (N, 2) safe and desired [v, w];
     backup (N,) backup used; requested (N,) backup the filter was asked for; h (N,) true h(x) [m];
-    intervention (N,) |u - u_des|; fallback (N,) FilterResult.fallback strings; feasible (N,);
-    solve_time (N,) [s]; label (N,) the driver's intended backup (-1 when the driver has none);
+    intervention (N,) |u - u_des|; fallback (N,) FilterResult.fallback values (mbcbf.reasons.Fallback)
+    as str; feasible (N,); solve_time (N,) [s]; label (N,) the driver's intended backup (-1 when the driver has none);
     hindsight (N,) hindsight labels or None; flow_steps (K,) steps at which flows (K, n_backups,
     N_tau+1, 3) of every backup were stored; final_state (3,) the state after the last step.
     """
@@ -79,7 +79,7 @@ class Episode:
     @property
     def n_fallbacks(self) -> int:
         """Steps on which the filter used a fallback (another backup, a backup input, the best flow)."""
-        return int(np.isin(self.fallback, FALLBACKS).sum())
+        return int(np.isin(self.fallback, [f.value for f in FALLBACKS]).sum())
 
     def blocked(self, config: Optional[BlockedConfig] = None) -> np.ndarray:
         """(N,) bool: the driver was blocked at each step (see ``blocked_mask``)."""

@@ -21,7 +21,7 @@ from typing import Optional
 import numpy as np
 
 from .. import BackupFilter, Supervisor
-from ..filter import FALLBACKS
+from ..reasons import FALLBACKS
 from .config import LabelConfig
 from .scenarios import Scenario
 from .world import World
