@@ -14,6 +14,7 @@ from mbcbf import BackupFilter, FilterConfig, Obstacle, Supervisor, barrier
 from mbcbf.footprint import GVR_BOT, POINT, Footprint, kernel_params
 from mbcbf.maps import clearance
 from mbcbf.obstacles import N_COLS, Segment, _nearest_at, as_packed, h_each, nearest_point, pack
+from mbcbf.reasons import Fallback
 from mbcbf.ros.safety import LoopConfig, ObstacleSources, SafetyLoop
 
 FOOTPRINTS = {"point": POINT, "offset": Footprint(((0.3, 0.2),)), "two": Footprint(((0.3, 0.25), (-0.3, 0.25))),
@@ -90,7 +91,7 @@ def test_empty_and_bad_packed_arrays():
         assert nearest_point([0.0, 0.0], given) is None and barrier([0.0, 0.0, 0.0], given) == math.inf
         assert nearest_point([0.0, 0.0, 0.0], given, footprint=GVR_BOT) is None
     res = Supervisor(BackupFilter(FilterConfig())).step([0.0, 0.0, 0.0], [0.5, 0.2], empty, 0)
-    assert res.fallback == "no_obstacles" and res.h == math.inf
+    assert res.fallback is Fallback.NO_OBSTACLES and res.h == math.inf
     with pytest.raises(ValueError, match="shape"):
         as_packed(np.zeros((3, 5)))
     bad = pack([Obstacle(1.0, 0.0)])
