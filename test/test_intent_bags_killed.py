@@ -6,6 +6,7 @@ reader refuses the bag with the exact command that recovers it; that command, ru
 every message up to the last chunk, (rosbag reindex also reads what reached the disk of the open
 one), and the episodes read then equal those of a bag holding exactly those messages, closed properly.
 """
+import glob
 import os
 import re
 import shutil
@@ -144,6 +145,19 @@ def publisher(seconds):
         rate.sleep()
 
 
+def _group_alive(pgid: int) -> bool:
+    """Whether a process of the process group ``pgid`` still runs (zombies, dead but not reaped, do not count)."""
+    for stat in glob.glob("/proc/[0-9]*/stat"):
+        try:
+            with open(stat) as f:
+                fields = f.read().rsplit(")", 1)[1].split()  # after "pid (comm)": state ppid pgrp ...
+        except OSError:
+            continue  # it ended meanwhile
+        if int(fields[2]) == pgid and fields[0] != "Z":
+            return True
+    return False
+
+
 def test_rosbag_record_killed_mid_run_is_recovered_as_printed(tmp_path):
     """The real recorder: roscore, `rosbag record` of the driver's topics, SIGKILL while they are published."""
     if not all(shutil.which(c) for c in ("roscore", "rosbag")):
@@ -172,8 +186,10 @@ def test_rosbag_record_killed_mid_run_is_recovered_as_printed(tmp_path):
         while not master.is_online():
             assert time.monotonic() < deadline, "roscore did not come up"
             time.sleep(0.2)
+        # `rosbag record` is a wrapper that runs /usr/lib/rosbag/record: its own process group, so that the kill
+        # below reaches the writer itself (killing the wrapper alone left the writer running, orphaned)
         recorder = start("rosbag", "record", "--chunksize=1", "-O", "rec.bag", "/mbcbf/odom",
-                         "/mbcbf/cmd_vel_desired", "/mbcbf/obstacles")
+                         "/mbcbf/cmd_vel_desired", "/mbcbf/obstacles", start_new_session=True)
         pub = subprocess.Popen([sys.executable, __file__, "--publish", "60"], env=env, stdout=subprocess.PIPE,
                                text=True)
         procs.append(pub)
@@ -183,8 +199,12 @@ def test_rosbag_record_killed_mid_run_is_recovered_as_printed(tmp_path):
         while not (active.exists() and active.stat().st_size > 64 * 1024):  # several 1 KB chunks written
             assert time.monotonic() < deadline and pub.poll() is None, "the recorder wrote nothing"
             time.sleep(0.1)
-        recorder.send_signal(signal.SIGKILL)  # mid-run: the publisher goes on
+        os.killpg(recorder.pid, signal.SIGKILL)  # mid-run, the writer too: the publisher goes on
         recorder.wait(30)
+        deadline = time.monotonic() + 30.0
+        while _group_alive(recorder.pid):  # the writer is gone before the bag is read
+            assert time.monotonic() < deadline, "the recorder's writer survived SIGKILL"
+            time.sleep(0.1)
     finally:
         for p in reversed(procs):
             if p.poll() is None:
