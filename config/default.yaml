@@ -19,6 +19,17 @@ filter:
   # changes u_des least: in the corridors of issue 18 that drives the robot on, in the open field it departs from
   # the paper's three wherever stop's constraints are looser). docs/backups.md has the measurements.
   holding_last: true
+  # k_b4 "sidestep" (mbcbf.backups.sidestep; only when `backups` lists it): step out of the lane of a person walking
+  # toward the robot, diagonally, turn back parallel and stand -- "k_b4 for T, then stop" (its set is k_b3's h_3).
+  sidestep:
+    speed: 0.5          # v_s / v_max: how fast it steps aside
+    angle: 30.0         # beta: the diagonal's angle off the lane [deg] (not across: the robot is long)
+    target: 0.03        # h_t: the standing clearance h_3 it steps aside to [m]
+    flatten: 0.2        # delta: the diagonal flattens (the heading turns back parallel) over this much of h_3
+                        # below the target [m]
+    eps_h: 0.05         # its speed falls to 0 over a few of these beyond the target [m]
+    eps_c: 0.1          # tanh smoothing of its forward/backward choice
+    bias: 0.05          # that choice leans this much toward backing out (and the tie at parallel is broken)
   membership_tol: 1.0e-4  # x counts as in C_E when min h >= -tol and h_b >= -tol [m]
   # The robot's footprint (mbcbf.footprint): circles [offset along the heading from the odometry's base_link [m],
   # radius [m]]; h = min over circles k and obstacles j of dist(circle centre, obstacle) - R_j - r_k.

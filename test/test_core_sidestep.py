@@ -105,3 +105,22 @@ def test_no_obstacles_stands():
     u, du = _u([0.0, 0.0, 0.0, 0.0], pack([]))
     assert np.all(u == 0.0) and np.all(du == 0.0)
     assert set_b3(np.zeros(4), pack([]), PARAMS, np.zeros(4)) == pytest.approx(math.inf)
+
+
+def test_tunables_come_from_the_filter_config():
+    """filter.sidestep reaches the kernel through the parameter vector; a slower step aside halves the speed."""
+    from mbcbf.config import SidestepConfig
+
+    obs = pack([Segment(-6.0, 0.75, 12.0, 0.75, 0.05), Segment(-6.0, -0.75, 12.0, -0.75, 0.05),
+                Obstacle(4.0, -0.3, -0.5, 0.0, 0.3)])
+    X = [0.0, -0.15, 0.3, 0.0]
+    base = kernel_params(1.0, 1.5, 0.1, GVR_BOT, SidestepConfig().kernel_values())
+    slow = kernel_params(1.0, 1.5, 0.1, GVR_BOT, SidestepConfig(speed=0.25).kernel_values())
+    u_default, u_base, u_slow = _u(X, obs, PARAMS)[0], _u(X, obs, base)[0], _u(X, obs, slow)[0]
+    np.testing.assert_allclose(u_base, u_default)  # the YAML defaults are the kernel's defaults
+    assert u_slow[0] == pytest.approx(0.5 * u_base[0]) and u_slow[1] == pytest.approx(u_base[1])
+    filt = BackupFilter(FilterConfig.from_dict({"sidestep": {"speed": 0.25}, "footprint": [[0.0, 0.3]]}))
+    assert filt.config.sidestep.speed == 0.25
+    for bad in ({"angle": 95.0}, {"speed": 0.0}, {"speed": 1.5}, {"flatten": -1.0}, {"typo": 1.0}):
+        with pytest.raises((ValueError, TypeError)):
+            FilterConfig.from_dict({"sidestep": bad})

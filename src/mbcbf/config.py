@@ -81,6 +81,35 @@ class AssistConfig(FromDict):
 
 
 @dataclass(frozen=True)
+class SidestepConfig(FromDict):
+    """k_b4 "sidestep" (mbcbf.backups.sidestep; used only when filter.backups lists it); config/default.yaml,
+    filter.sidestep."""
+
+    speed: float = 0.5  # v_s / v_max: how fast it steps aside
+    angle: float = 30.0  # beta: the diagonal's angle off the lane [deg]
+    target: float = 0.03  # h_t: the standing clearance h_3 it steps aside to [m]
+    flatten: float = 0.2  # delta: the diagonal flattens over this much of h_3 below the target [m]
+    eps_h: float = 0.05  # its speed falls to 0 over a few of these beyond the target [m]
+    eps_c: float = 0.1  # tanh smoothing of the forward/backward choice
+    bias: float = 0.05  # the forward/backward choice leans this much toward backing out
+
+    def __post_init__(self):
+        for name in ("speed", "flatten", "eps_h", "eps_c"):
+            check_number("sidestep", name, getattr(self, name), strict=True)
+        check_number("sidestep", "target", self.target)
+        check_number("sidestep", "bias", self.bias)
+        check_number("sidestep", "angle", self.angle, strict=True)
+        if self.angle >= 90.0 or self.speed > 1.0:
+            raise ValueError(f"sidestep.angle must be < 90 deg and sidestep.speed <= 1 (a share of v_max); got "
+                             f"{self.angle!r}, {self.speed!r}")
+
+    def kernel_values(self) -> Tuple[float, ...]:
+        """The seven values mbcbf.backups.sidestep reads after the footprint in the kernels' parameters."""
+        return (self.speed, math.sin(math.radians(self.angle)), self.target, self.flatten, self.eps_h, self.eps_c,
+                self.bias)
+
+
+@dataclass(frozen=True)
 class UnblockConfig(FromDict):
     """The never-block law (mbcbf.unblock); config/default.yaml, section filter.unblock."""
 
@@ -131,6 +160,7 @@ class FilterConfig(FromDict):
     osqp_max_iter: int = 4000  # OSQP iteration cap
     input_weight: Tuple[float, float] = (1.0, 0.02)  # QP objective (u - u_des)^T diag(w_v, w_w) (u - u_des)
     unblock: UnblockConfig = UnblockConfig()  # the never-block law (mbcbf.unblock)
+    sidestep: SidestepConfig = SidestepConfig()  # k_b4's tunables (when backups lists "sidestep")
     # the backup set by name (mbcbf.backups.BACKUPS), k_b0 first; the paper's three come first, in order
     backups: Tuple[str, ...] = ("turn_away", "straight_away", "turn_toward_reverse", "stop")
     holding_last: bool = True  # holding backups (stop) only where no evasive one works; false: one more backup
@@ -156,6 +186,10 @@ class FilterConfig(FromDict):
             object.__setattr__(self, "unblock", UnblockConfig.from_dict(self.unblock))
         if not isinstance(self.unblock, UnblockConfig):
             raise TypeError(f"FilterConfig.unblock must be a mapping of UnblockConfig fields; got {self.unblock!r}")
+        if isinstance(self.sidestep, Mapping):
+            object.__setattr__(self, "sidestep", SidestepConfig.from_dict(self.sidestep))
+        if not isinstance(self.sidestep, SidestepConfig):
+            raise TypeError(f"FilterConfig.sidestep must be a mapping of SidestepConfig fields; got {self.sidestep!r}")
         if not isinstance(self.footprint, Footprint):  # YAML: a list of [offset, radius] pairs
             object.__setattr__(self, "footprint", Footprint(_pairs(self.footprint)))
 

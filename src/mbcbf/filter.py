@@ -93,7 +93,8 @@ class BackupFilter:
         self._last = self.holding if self.config.holding_last else ()  # tried after every evasive backup
         c = self.config
         self.u_max = np.array([c.v_max, c.w_max])
-        self._params = kernel_params(c.v_max, c.w_max, c.eps, c.footprint)  # the kernels' vector, footprint included
+        # the kernels' vector, footprint included, then k_b4's tunables (read by it only)
+        self._params = kernel_params(c.v_max, c.w_max, c.eps, c.footprint, c.sidestep.kernel_values())
         self._weight = np.array(c.input_weight)  # W = diag(w_v, w_w) of the QP objective
         self._qps = {}  # backup -> BcbfQP (OSQP workspaces set up once)
 

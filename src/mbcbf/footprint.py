@@ -22,7 +22,7 @@ is the point robot.
 """
 import math
 from dataclasses import dataclass
-from typing import Tuple
+from typing import Sequence, Tuple
 
 import numpy as np
 
@@ -85,6 +85,8 @@ GVR_LENGTH, GVR_WIDTH = 0.89, 0.52  # PackBot 510 hull, flippers stowed [m]
 GVR_BOT = Footprint.covering(GVR_LENGTH, GVR_WIDTH, 3)
 
 
-def kernel_params(v_max: float, w_max: float, eps: float, footprint: Footprint = POINT) -> np.ndarray:
-    """The kernels' parameter vector [v_max, w_max, eps, K, d_0, r_0, ...], shape (4 + 2K,)."""
-    return np.concatenate([[v_max, w_max, eps], footprint.params()])
+def kernel_params(v_max: float, w_max: float, eps: float, footprint: Footprint = POINT,
+                  extra: Sequence[float] = ()) -> np.ndarray:
+    """The kernels' parameter vector [v_max, w_max, eps, K, d_0, r_0, ..., extra...], shape (4 + 2K + len(extra),):
+    ``extra`` are a backup's own tunables (mbcbf.backups.sidestep reads its seven there)."""
+    return np.concatenate([[v_max, w_max, eps], footprint.params(), np.asarray(extra, dtype=float)])

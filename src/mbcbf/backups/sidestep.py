@@ -28,6 +28,7 @@ every evasive one, and the anti-blocking law when the others block the driver; t
 Jacobian: dg/dX = [P, d_k P r, -P v_j] with P = kappa (I - g g^T) (h3_pair), dc/dX = q^T dg/dX + s e_theta,
 ds/dX = r^T dg/dX - c e_theta, da/dX = -(1 - tanh^2)/(2 eps_h) dh_3/dX; checked against finite
 differences in test/test_core_sidestep.py.  Obstacles are not skipped (h_3 uses every moving one).
+Tunables: config/default.yaml, filter.sidestep (mbcbf.config.SidestepConfig).
 """
 import math
 
@@ -36,21 +37,30 @@ from numba import njit
 
 from ..flow import backup_flow, constraint_rows
 from ..model import unicycle
+from ..obstacles import N_BASE_PARAMS, n_circles
 from .stop import HoldingController, h3_pair, set_b3
 
-SPEED_SHARE = 0.5  # v_s / v_max: how fast it steps aside
-SIN_BETA = 0.5  # sin(beta), beta = 30 deg: the diagonal's angle off the lane
-H_TARGET = 0.03  # [m]: the h_3 it steps aside to
-DELTA = 0.2  # [m]: the diagonal flattens over this much of h_3 below the target
-EPS_H = 0.05  # [m]: a(h_3) falls from 1 to 0 over a few of these beyond the target
-EPS_C = 0.1  # tanh smoothing of the forward/backward choice
-BIAS = 0.05  # b: the forward/backward choice leans this much toward backing out
-EPS_W = 0.1  # tanh smoothing of the turn
+# Defaults of the tunables (mbcbf.config.SidestepConfig, config/default.yaml filter.sidestep, which the filter
+# appends to the kernels' parameters after the footprint; these apply to a vector without them, e.g. in tests):
+# v_s / v_max, sin(beta), h_t [m], delta [m], eps_h [m], eps_c, b
+DEFAULTS = (0.5, 0.5, 0.03, 0.2, 0.05, 0.1, 0.05)
+EPS_W = 0.1  # tanh smoothing of the turn (as the paper's eps for its backups' turns)
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def tunables(params):
+    """(v_s / v_max, sin(beta), h_t, delta, eps_h, eps_c, b) from after the footprint in ``params``, or DEFAULTS."""
+    at = N_BASE_PARAMS + 1 + 2 * n_circles(params) if params.shape[0] > N_BASE_PARAMS else N_BASE_PARAMS
+    if params.shape[0] >= at + 7:
+        return (params[at], params[at + 1], params[at + 2], params[at + 3], params[at + 4], params[at + 5],
+                params[at + 6])
+    return DEFAULTS
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def control_b4(X, obs, params, u, du):
     v_max, w_max = params[0], params[1]
+    speed, sin_beta, h_t, delta, eps_h, eps_c, bias = tunables(params)
     h, gx, gy, kap, d, vx, vy = h3_pair(X, obs, params)
     if h == np.inf:  # no obstacle: stand
         u[0], u[1] = 0.0, 0.0
@@ -67,17 +77,17 @@ def control_b4(X, obs, params, u, du):
     rx, ry = -sn, cs
     dgx = (p00, p01, d * (p00 * rx + p01 * ry), -(p00 * vx + p01 * vy))
     dgy = (p01, p11, d * (p01 * rx + p11 * ry), -(p01 * vx + p11 * vy))
-    ta = math.tanh((h - H_TARGET) / EPS_H)
+    ta = math.tanh((h - h_t) / eps_h)
     a = 0.5 * (1.0 - ta)
-    da_k = -0.5 * (1.0 - ta * ta) / EPS_H
-    tc = math.tanh((c - BIAS) / EPS_C)
-    dtc_k = (1.0 - tc * tc) / EPS_C
-    tl = math.tanh((H_TARGET - h) / DELTA)
-    dtl_k = -(1.0 - tl * tl) / DELTA
-    ct = SIN_BETA * tl * tc
+    da_k = -0.5 * (1.0 - ta * ta) / eps_h
+    tc = math.tanh((c - bias) / eps_c)
+    dtc_k = (1.0 - tc * tc) / eps_c
+    tl = math.tanh((h_t - h) / delta)
+    dtl_k = -(1.0 - tl * tl) / delta
+    ct = sin_beta * tl * tc
     z = (ct - c) * s / EPS_W
     tz = math.tanh(z)
-    v_s = SPEED_SHARE * v_max
+    v_s = speed * v_max
     u[0] = a * v_s * tc
     u[1] = w_max * tz
     for i in range(4):
@@ -87,7 +97,7 @@ def control_b4(X, obs, params, u, du):
             dc += s
             dsv -= c
         da = da_k * G[i]
-        dct = SIN_BETA * (tc * dtl_k * G[i] + tl * dtc_k * dc)
+        dct = sin_beta * (tc * dtl_k * G[i] + tl * dtc_k * dc)
         dz = ((dct - dc) * s + (ct - c) * dsv) / EPS_W
         du[0, i] = v_s * (tc * da + a * dtc_k * dc)
         du[1, i] = w_max * (1.0 - tz * tz) * dz
