@@ -53,7 +53,8 @@ filter:
   # every switch; the assist only moves a QP's target and objective, never its constraints.
   unblock:
     enabled: true       # false: the requested backup only (the paper's plain switching)
-    horizon: 1.0        # T_g [s]: x_g = the pose reached holding u_des this long
+    horizon: 1.0        # T_g [s]: x_g = the pose reached holding u_des this long. The one x_g horizon: the
+                        # intention features (a model trained with another is refused) and the markers read it
     v_min: 0.3          # the law acts while the driver asks |v_des| >= this [m/s] ...
     w_min: 0.5          # ... or |w_des| >= this [rad/s]
     heading_scale: 0.5  # |v_des| < v_min: progress in |dp| + scale * |dtheta| [m/rad]

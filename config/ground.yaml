@@ -24,7 +24,8 @@ markers:                      # nodes/markers: the rviz display (rviz/mbcbf.rviz
   static_obstacles: []        # obstacles always drawn, e.g. [{x: 3.0, y: 0.0, radius: 0.6}] (vx, vy optional)
   static_obstacles_from: ""   # ... or, when static_obstacles is empty, the list in this param ("" = none; the
                               # filter's obstacles, static ones included, arrive on /mbcbf/obstacles anyway)
-  goal_horizon: 1.0           # [s] the driver's intermediate goal x_g: cmd_vel_desired integrated this long
+  # the driver's intermediate goal x_g is cmd_vel_desired held for the filter's filter.unblock.horizon
+  # (config/default.yaml; the node reads /safety_filter/filter): no horizon here
   goal_steps: 20              # integration points of the x_g path
   flow_colors:                # RGBA per backup controller: k_b0 orange, k_b1 green, k_b2 violet, k_b3 (stop) red;
     - [1.0, 0.5, 0.0, 1.0]    # k_b3's flow stands still: it shows as its end sphere on the robot

@@ -2,12 +2,13 @@
 # selector's training and the intention node. Paper, section "Intention Estimation".
 
 # gamma_t, the 12 features of one step: [x, y, z, theta, xdot, ydot, zdot, thetadot, v_des, w_des, h(x), h(x_g)].
+# h(x_g): x_g = u_des held for the filter's filter.unblock.horizon (config/default.yaml: the one x_g horizon, not set
+# here); a model file records the horizon it was trained with, and a model trained with another one is refused.
 features:
   frame: robot            # "robot": the nearest obstacle seen from the robot (R(-theta) (p_o - p), its bearing, the
                           # relative velocity in the robot's axes): invariant to the world frame, so a model trained
                           # in one place and heading works in any other; "obstacle": x, y (and xdot, ydot) relative
                           # to the nearest obstacle in world axes; "inertial": as measured (the paper)
-  goal_horizon: 1.0       # x_g = u_des held and integrated along the unicycle for this long [s]
   h_clip: 10.0            # h(x) and h(x_g) are clipped to at most this [m]; without obstacles both equal it
   obstacle_point: edge    # robot frame: x, y of the nearest obstacle's nearest "edge" point (the same for a small and
                           # a big obstacle at the same gap h and bearing; held-out families 94.6 % vs 93.9 % with

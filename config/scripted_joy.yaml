@@ -1,4 +1,4 @@
-# The scripted pad driver (nodes/scripted_joy, mbcbf.ros.joy_script) used by `make demo` and the rostests.
+# The scripted pad driver (nodes/scripted_joy, mbcbf.sim.scripted_pad) used by `make demo` and the rostests.
 mode: joy                 # joy: sensor_msgs/Joy on `joy` (through teleop); twist: /mbcbf/cmd_vel_desired + labels
 rate: 50.0                # publish rate [Hz]
 start_delay: 2.0          # wait this long after the first odometry before driving [s]

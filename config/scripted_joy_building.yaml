@@ -1,5 +1,5 @@
 # The scripted driver's plan in the building (launch/sim.launch scene:=building loads it over config/scripted_joy.yaml's
-# legs): looped legs of mbcbf.ros.joy_script with waypoints; the map is config/maps/building.yaml.
+# legs): looped legs of mbcbf.sim.scripted_pad with waypoints; the map is config/maps/building.yaml.
 legs:
   # down the corridor's middle, through the door's middle, past the person into the room
   - {intention: go-to-goal, waypoints: [[9.0, 0.0], [10.8, 0.0], [12.6, 0.0]], goal: [14.9, -0.3], duration: 30.0}

@@ -49,6 +49,7 @@ sleep "$DURATION"
 rosparam dump "$OUT/params.yaml"
 cleanup; pids=()
 trap - EXIT
-python -m mbcbf.ros.report --bag "$OUT/run.bag" --params "$OUT/params.yaml" --out "$OUT"
+python -m mbcbf.ros.run_log --bag "$OUT/run.bag" --params "$OUT/params.yaml" --out "$OUT"  # config.yaml, run.npz
+python -m mbcbf.sim.run_report --run "$OUT"  # metrics.json and the plots
 echo "demo: done; bag, config, metrics and plots are in $OUT"
 ls -1 "$OUT"

@@ -8,7 +8,7 @@ from mbcbf.ground.markers import (
     arc_points,
     dial_angle,
     dial_color,
-    intermediate_goal,
+    goal_path,
     sector_triangles,
 )
 
@@ -22,9 +22,9 @@ def euler_unicycle(state, v, w, horizon, n=200000):
 
 
 @pytest.mark.parametrize("v, w", [(0.8, 0.0), (0.8, 0.9), (-0.5, -1.5), (0.0, 1.0)])
-def test_intermediate_goal_matches_integration(v, w):
+def test_goal_path_matches_integration(v, w):
     state = (1.0, -2.0, 0.7)
-    path = intermediate_goal(state, v, w, 1.0, 10)
+    path = goal_path(state, v, w, 1.0, 10)
     assert path.shape == (11, 3) and np.allclose(path[0], state)
     assert np.allclose(path[-1], euler_unicycle(state, v, w, 1.0), atol=1e-4)
 
@@ -58,7 +58,7 @@ def test_marker_builders():
                + mm.dial("global", "dial_h", (0.0, 1.0, 0.3), 0.6, 0.4, "tanh h", 0.5)
                + mm.flows("global", {0: np.zeros((5, 2)), 1: np.ones((5, 2)), 2: np.zeros((1, 2))}, 1,
                           [(1, 0, 0, 1), (0, 1, 0, 1), (0, 0, 1, 1)], 0.04, 0.5)
-               + mm.goal("global", intermediate_goal((0, 0, 0), 1.0, 0.5, 1.0, 5), 0.5)
+               + mm.goal("global", goal_path((0, 0, 0), 1.0, 0.5, 1.0, 5), 0.5)
                + mm.rewards("global", (0, 0, 0), [0.2, 0.7, 0.1], 1, [(1, 0, 0, 1)] * 3, 0.6, 0.5))
     assert all(m.header.frame_id == "global" for m in markers)
     keys = [(m.ns, m.id) for m in markers]
@@ -76,7 +76,7 @@ def test_marker_builders():
 
 
 @pytest.mark.parametrize("bad", [((0.0, 0.0, 0.0), 1.0, math.inf), ((0.0, math.nan, 0.0), 1.0, 0.0)])
-def test_intermediate_goal_rejects_non_finite_input(bad):
+def test_goal_path_rejects_non_finite_input(bad):
     """Issue 11 item 5: angular.z = inf once killed the markers node's timer (math domain error)."""
     with pytest.raises(ValueError, match="finite"):
-        intermediate_goal(*bad, 1.0, 10)
+        goal_path(*bad, 1.0, 10)

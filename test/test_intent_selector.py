@@ -122,3 +122,16 @@ def test_learned_reaches_as_many_goals_as_the_best_single_backup_and_least_inter
     assert learned["reach_rate"] >= best_single
     assert learned["reach_rate"] >= by["least-intervention"]["reach_rate"]
     assert all(r["min_h"] >= -1e-3 for r in rows)
+
+
+def test_a_model_trained_with_another_goal_horizon_is_refused(filt):
+    """x_g's horizon is the filter's filter.unblock.horizon only: a model whose features used another is refused
+    (by name and with both values), and on_error="least-intervention" falls back instead."""
+    from mbcbf import BackupFilter, FilterConfig
+
+    other = BackupFilter(FilterConfig(unblock={"horizon": 1.5}))
+    with pytest.raises(ModelLoadError, match=r"x_g at 1 s.*filter\.unblock\.horizon of config/default\.yaml is 1\.5 s"):
+        make_selector("learned", SelectorContext(other))
+    with pytest.warns(UserWarning, match="retrain"):
+        sel = make_selector("learned", SelectorContext(other), on_error="least-intervention")
+    assert sel.choose(0.0, [0, 0, 0], [0, 0], [], None) == "least-intervention"

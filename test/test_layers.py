@@ -1,5 +1,7 @@
-"""The import graph keeps the layers: the core imports no outer layer, and the robot's intention node reaches
-no training or simulator module (docs: README, "Layers")."""
+"""The import graph keeps the layers (docs: README, "Layers"): the core imports no outer layer; the simulator
+imports the core only; perception imports no ROS; the ROS edge imports the core and perception only, also through
+what those import (so no simulator module is loaded by a node's ROS code); the robot's intention node reaches no
+training or simulator module."""
 import ast
 import os
 import subprocess
@@ -101,6 +103,79 @@ def test_the_pure_ros_modules_import_no_rospy():
         names = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
         names |= {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
         assert not {x for x in names if x.split(".")[0] in ("rospy", "geometry_msgs", "nav_msgs")}, (m, names)
+
+
+SIM = ("mbcbf.sim",)
+ROS = ("mbcbf.ros",)
+PERCEPTION = ("mbcbf.perception",)
+
+
+def layer_of(mod):
+    """The layer prefix a module name belongs to ("core" for the rest of mbcbf and its package root)."""
+    for prefix in OUTER:
+        if in_layer(mod, (prefix,)):
+            return prefix
+    return "core"
+
+
+# What each layer may import besides itself and the core (arrows: core <- sim <- intention training;
+# perception -> core, sim's simulated sensors; ros -> core, perception).  mbcbf.bench: the shared bench helpers.
+MAY_IMPORT = {
+    "mbcbf.sim": (),
+    "mbcbf.perception": ("mbcbf.sim", "mbcbf.bench"),
+    "mbcbf.ros": ("mbcbf.perception",),
+}
+
+
+def layer_violations(g, layer):
+    """{module of ``layer``: [imports outside the core, the layer itself and MAY_IMPORT[layer]]}."""
+    allowed = (layer,) + MAY_IMPORT[layer]
+    bad = {m: sorted(i for i in imps if layer_of(i) != "core" and not in_layer(i, allowed))
+           for m, imps in g.items() if in_layer(m, (layer,))}
+    return {m: i for m, i in bad.items() if i}
+
+
+def reached(g, start):
+    """The mbcbf modules ``start`` loads, directly or through the modules it imports (names resolved to modules)."""
+    seen, todo = set(), [start]
+    while todo:
+        m = todo.pop()
+        for i in g.get(m, ()):
+            mod = i if i in g else i.rsplit(".", 1)[0]
+            if mod in g and mod not in seen:
+                seen.add(mod)
+                todo.append(mod)
+    return seen
+
+
+def ros_reaches_sim(g):
+    """{ros module: [simulator modules it loads, at any depth]}."""
+    bad = {m: sorted(r for r in reached(g, m) if in_layer(r, SIM + ("mbcbf.intention.training",)))
+           for m in g if in_layer(m, ROS)}
+    return {m: r for m, r in bad.items() if r}
+
+
+@pytest.mark.parametrize("layer", sorted(MAY_IMPORT))
+def test_each_layer_imports_only_what_it_may(layer):
+    assert not layer_violations(graph(), layer)
+
+
+def test_the_ros_edge_loads_no_simulator_module_at_any_depth():
+    assert not ros_reaches_sim(graph())
+
+
+def test_the_layer_checks_see_a_violation():
+    """The new rules are not vacuous: a ros module importing the sim (directly or through perception) and a
+    perception module importing ros are caught; the real graph has the allowed arrows they skip."""
+    fake = {"mbcbf.ros.x": {"mbcbf.sim.episode.Episode"}, "mbcbf.perception.y": {"mbcbf.ros.conversions"},
+            "mbcbf.ros.z": {"mbcbf.perception.w"}, "mbcbf.perception.w": {"mbcbf.sim.sensors"},
+            "mbcbf.sim.episode": set(), "mbcbf.sim.sensors": set(), "mbcbf.ros.conversions": set()}
+    assert layer_violations(fake, "mbcbf.ros") == {"mbcbf.ros.x": ["mbcbf.sim.episode.Episode"]}
+    assert layer_violations(fake, "mbcbf.perception") == {"mbcbf.perception.y": ["mbcbf.ros.conversions"]}
+    assert ros_reaches_sim(fake) == {"mbcbf.ros.x": ["mbcbf.sim.episode"], "mbcbf.ros.z": ["mbcbf.sim.sensors"]}
+    g = graph()
+    assert any(in_layer(i, PERCEPTION) for i in g["mbcbf.ros.perception"])
+    assert any(in_layer(i, SIM) for i in g["mbcbf.perception.closed_loop"])
 
 
 def test_the_graph_reader_sees_a_violation():

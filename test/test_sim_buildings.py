@@ -134,8 +134,8 @@ def test_building_demo_plan_and_people_lie_in_free_space():
     import yaml
 
     from mbcbf.ros import params
-    from mbcbf.ros.joy_script import legs_from
     from mbcbf.sim.config import CONFIG_DIR
+    from mbcbf.sim.scripted_pad import legs_from
 
     m = load_map("building")
     with open(CONFIG_DIR / "scripted_joy_building.yaml") as fh:

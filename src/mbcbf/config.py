@@ -20,6 +20,12 @@ def repo_path(*parts: str) -> str:
     return os.path.join(REPO_ROOT, *parts)
 
 
+DEFAULT_FILTER_CONFIG = repo_path("config", "default.yaml")
+# Where the horizon T_g of the driver's intermediate goal x_g is set: the one value the never-block law, the
+# intention features and the rviz markers use.  Keys that set it elsewhere before are refused with this text.
+GOAL_HORIZON_KEY = "filter.unblock.horizon of config/default.yaml"
+
+
 def from_mapping(cls, data: Optional[Mapping[str, Any]], ignore: Iterable[str] = (), what: str = "keys"):
     """``cls(**data)`` for a dataclass ``cls``, rejecting keys that are not its fields by name.
 
@@ -114,7 +120,8 @@ class UnblockConfig(FromDict):
     """The never-block law (mbcbf.unblock); config/default.yaml, section filter.unblock."""
 
     enabled: bool = True  # the Supervisor's anti-blocking law
-    horizon: float = 1.0  # T_g: the driver's intermediate goal x_g is u_des held for T_g [s]
+    horizon: float = 1.0  # T_g: the driver's intermediate goal x_g is u_des held for T_g [s]; the one x_g horizon
+    #                       (the intention features and the markers read it too: mbcbf.config.goal_horizon)
     v_min: float = 0.3  # the law acts while the driver asks |v_des| >= this [m/s] ...
     w_min: float = 0.5  # ... or |w_des| >= this [rad/s]
     heading_scale: float = 0.5  # pose distance |dp| + scale * |dtheta| of the progress share [m/rad]
@@ -203,6 +210,11 @@ class FilterConfig(FromDict):
         return from_mapping(cls, data)
 
     @property
+    def goal_horizon(self) -> float:
+        """T_g [s], the horizon of the driver's intermediate goal x_g (unblock.horizon)."""
+        return self.unblock.horizon
+
+    @property
     def dt_flow(self) -> float:
         """RK4 step T / N_tau [s]."""
         return self.horizon / self.n_samples
@@ -215,3 +227,16 @@ class FilterConfig(FromDict):
         if section not in doc:
             raise ValueError(f"{path}: no '{section}' section")
         return cls.from_dict(doc[section])
+
+
+def goal_horizon(path: Optional[str] = None) -> float:
+    """T_g [s] of the driver's intermediate goal x_g as config/default.yaml (or ``path``) sets it
+    (filter.unblock.horizon): for the readers that run without the filter's params (training, the markers alone)."""
+    return FilterConfig.from_yaml(path or DEFAULT_FILTER_CONFIG).goal_horizon
+
+
+def moved_goal_horizon(where: str) -> ValueError:
+    """The error for a removed key that set x_g's horizon somewhere else (``where``: that key)."""
+    return ValueError(f"{where} was removed: the horizon of the driver's intermediate goal x_g is one parameter, "
+                      f"{GOAL_HORIZON_KEY} (the filter, the intention features and the markers read it); "
+                      f"delete {where} and set that one instead")

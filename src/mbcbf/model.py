@@ -38,8 +38,8 @@ UNICYCLE = Model(n=3, m=2, dynamics=unicycle)
 def unicycle_step(state, u, dt: float):
     """The exact unicycle flow over dt for a constant u = [v, w] from [x, y, theta], shape (3,).
 
-    The one integrator of the plant shared by the simulator, the simulated ROS robot, the
-    intention features' goal x_g and the markers' predicted pose: a circular arc, or a straight
+    The one integrator of the plant shared by the simulator, the simulated ROS robot and the
+    driver's intermediate goal x_g (intermediate_goal): a circular arc, or a straight
     line (midpoint heading, smooth as w -> 0) when |w dt| < 1e-9.
     """
     x, y, th = (float(s) for s in state[:3])
@@ -51,3 +51,10 @@ def unicycle_step(state, u, dt: float):
     r = v / w
     return np.array([x + r * (math.sin(th + dth) - math.sin(th)),
                      y - r * (math.cos(th + dth) - math.cos(th)), th + dth])
+
+
+def intermediate_goal(state, u_des, horizon: float):
+    """The driver's intermediate goal x_g (the paper's): the pose [x, y, theta] reached from ``state`` holding
+    u_des = [v, w] for ``horizon`` T_g [s] (unicycle_step).  The one x_g of the never-block law (mbcbf.unblock),
+    the intention features' h(x_g) and the rviz markers; T_g is config/default.yaml's filter.unblock.horizon."""
+    return unicycle_step(state, u_des, horizon)

@@ -32,7 +32,7 @@ import numpy as np
 from .config import UnblockConfig
 from .filter import BackupFilter, FilterResult
 from .geometry import wrap_angle
-from .model import unicycle_step
+from .model import intermediate_goal, unicycle_step
 from .obstacles import Obstacle, nearest_point
 from .reasons import Fallback
 
@@ -88,7 +88,7 @@ class NeverBlock:
         x = np.asarray(state, dtype=float)
         turn = heading or abs(u_des[0]) < c.v_min
         scale = c.heading_scale if turn else 0.0
-        g = unicycle_step(x, u_des, c.horizon)
+        g = intermediate_goal(x, u_des, c.horizon)
         need = math.hypot(g[0] - x[0], g[1] - x[1]) + scale * abs(g[2] - x[2])
         if need < 1e-9:
             return 1.0
@@ -195,7 +195,7 @@ class NeverBlock:
             return None
         n = near.centre - near.point
         dist = float(np.hypot(n[0], n[1]))
-        g = unicycle_step(x, u_des, c.horizon)
+        g = intermediate_goal(x, u_des, c.horizon)
         travel = g[:2] - x[:2]
         if dist < 1e-9 or float(np.hypot(travel[0], travel[1])) < 1e-9:
             return None

@@ -8,7 +8,7 @@ from typing import Sequence, Tuple
 
 import numpy as np
 
-from ..model import unicycle_step
+from ..model import intermediate_goal
 
 RGBA = Tuple[float, float, float, float]
 
@@ -46,13 +46,13 @@ def dial_color(value: float) -> RGBA:
     return (min(1.0, 2.0 * (1.0 - s)), min(1.0, 2.0 * s), 0.0, 1.0)
 
 
-def intermediate_goal(state: Sequence[float], v: float, w: float, horizon: float, steps: int) -> np.ndarray:
-    """The driver's intermediate goal x_g: the unicycle run for ``horizon`` seconds at the desired (v, w)
-    (mbcbf.model.unicycle_step from the start to each of steps + 1 times).  state: (x, y, theta).
+def goal_path(state: Sequence[float], v: float, w: float, horizon: float, steps: int) -> np.ndarray:
+    """The path to the driver's intermediate goal x_g: mbcbf.model.intermediate_goal at each of steps + 1 times
+    from 0 to ``horizon`` (T_g, the filter's filter.unblock.horizon) at the desired (v, w).  state: (x, y, theta).
     Returns the path, shape (steps + 1, 3); x_g is its last row.  NaN/inf in state, v or w: ValueError."""
     if horizon < 0.0 or steps < 1:
         raise ValueError(f"need horizon >= 0 and steps >= 1; got {horizon}, {steps}")
     values = [float(c) for c in state[:3]] + [float(v), float(w)]
     if not all(math.isfinite(c) for c in values):
         raise ValueError(f"intermediate goal needs a finite state and command; got {values}")
-    return np.array([unicycle_step(values[:3], (v, w), t) for t in np.linspace(0.0, horizon, steps + 1)])
+    return np.array([intermediate_goal(values[:3], (v, w), t) for t in np.linspace(0.0, horizon, steps + 1)])

@@ -9,7 +9,7 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 
 import yaml
 
-from ..config import FromDict, repo_path
+from ..config import FromDict, UnblockConfig, goal_horizon, moved_goal_horizon, repo_path
 
 FRAMES = ("robot", "obstacle", "inertial")
 DEFAULT_CONFIG = repo_path("config", "intention.yaml")
@@ -41,7 +41,10 @@ class FeatureConfig(_Section):
     """How one feature vector gamma_t (12,) is computed (paper, "Intention Estimation")."""
 
     frame: str = "robot"  # "robot": world-frame invariant; "obstacle": relative to the nearest obstacle; "inertial"
-    goal_horizon: float = 1.0  # horizon over which u_des is integrated to the intermediate goal x_g [s]
+    # T_g [s]: u_des held this long gives the intermediate goal x_g (mbcbf.model.intermediate_goal).  Not set in
+    # config/intention.yaml: IntentConfig takes the filter's (config/default.yaml filter.unblock.horizon), and a
+    # model file records the value it was trained with (checked against the filter's: model.check_goal_horizon)
+    goal_horizon: float = UnblockConfig.horizon
     h_clip: float = 10.0  # h(x), h(x_g) are clipped to <= h_clip [m] (and set to it without obstacles)
     obstacle_point: str = "centre"  # robot frame: x, y of the nearest obstacle's "centre" or of its nearest "edge"
     #                                 point (the same for a small and a big obstacle at the same h and bearing)
@@ -247,25 +250,36 @@ class IntentConfig:
     label_check: LabelCheckConfig = LabelCheckConfig()
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "IntentConfig":
+    def from_dict(cls, data: Mapping[str, Any], horizon: Optional[float] = None) -> "IntentConfig":
+        """The sections of config/intention.yaml; the features' goal_horizon is ``horizon`` (default: the
+        filter's, config/default.yaml filter.unblock.horizon).  A ``features.goal_horizon`` key is refused."""
         sections = {f.name: f.type for f in fields(cls)}
         unknown = sorted(set(data) - set(sections))
         if unknown:
             raise ValueError(f"unknown intention config sections {unknown}; known: {sorted(sections)}")
+        if "goal_horizon" in (data.get("features") or {}):
+            raise moved_goal_horizon("features.goal_horizon of the intention config (config/intention.yaml)")
         kinds = {"features": FeatureConfig, "dataset": DatasetConfig, "model": ModelConfig,
                  "training": TrainConfig, "predictor": PredictorConfig, "simdata": SimDataConfig,
                  "families": FamiliesConfig, "label_check": LabelCheckConfig}
-        return cls(**{name: kinds[name].from_dict(data[name] or {}) for name in data})
+        out = {name: kinds[name].from_dict(data[name] or {}) for name in data if name != "features"}
+        features = dict(data.get("features") or {})
+        features["goal_horizon"] = goal_horizon() if horizon is None else horizon
+        return cls(features=FeatureConfig.from_dict(features), **out)
 
     @classmethod
-    def from_yaml(cls, path: str) -> "IntentConfig":
+    def from_yaml(cls, path: str, horizon: Optional[float] = None) -> "IntentConfig":
         with open(path) as fh:
             doc = yaml.safe_load(fh) or {}
         if not isinstance(doc, dict):
             raise ValueError(f"{path}: expected a mapping of sections; got {type(doc).__name__}")
-        return cls.from_dict(doc)
+        try:
+            return cls.from_dict(doc, horizon)
+        except ValueError as exc:
+            raise ValueError(f"{path}: {exc}") from None
 
 
-def load_config(path: Optional[str] = None) -> IntentConfig:
-    """config/intention.yaml (or ``path``)."""
-    return IntentConfig.from_yaml(path or DEFAULT_CONFIG)
+def load_config(path: Optional[str] = None, horizon: Optional[float] = None) -> IntentConfig:
+    """config/intention.yaml (or ``path``), with x_g's horizon ``horizon`` (default config/default.yaml's
+    filter.unblock.horizon)."""
+    return IntentConfig.from_yaml(path or DEFAULT_CONFIG, horizon)

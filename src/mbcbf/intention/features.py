@@ -25,8 +25,9 @@ gamma_t, shape (12,), in this order (``FEATURE_NAMES``):
   theta is wrapped to (-pi, pi];
 - the driver's command u_des = [v, w];
 - h(x) = min_j dist(p, obstacle_j) - R_j (|p - p_oj| - R_j for a disc), and h(x_g) at the
-  intermediate goal x_g: u_des held constant and integrated along the unicycle for ``goal_horizon``
-  seconds (closed form), against the obstacles moved on by the same time.  Both are clipped to
+  intermediate goal x_g (mbcbf.model.intermediate_goal, the filter's x_g): u_des held constant along the
+  unicycle for ``goal_horizon`` = T_g seconds (config/default.yaml filter.unblock.horizon; a model file records
+  the one it was trained with), against the obstacles moved on by the same time.  Both are clipped to
   <= ``h_clip``; without obstacles they equal ``h_clip`` and the relative position/velocity are
   those of the robot itself.
 
@@ -43,7 +44,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ..geometry import wrap_angle
-from ..model import unicycle_step
+from ..model import intermediate_goal
 from ..obstacles import NearestPoint, Obstacle, barrier, nearest_point, pack
 from .config import FeatureConfig
 
@@ -77,7 +78,7 @@ def features(pose, velocity, u_des, obstacles: Sequence[Obstacle],
     vel = _check("velocity", velocity, 4)
     u = _check("u_des", u_des, 2)
     T = config.goal_horizon
-    x_g = unicycle_step(pose[[0, 1, 3]], u, T)  # the driver's intermediate goal: the one plant integrator
+    x_g = intermediate_goal(pose[[0, 1, 3]], u, T)  # the driver's intermediate goal (the filter's x_g)
     obs = pack(obstacles)
     near = nearest_point(pose[:2], obs)  # h(x) = min_j dist(p, obstacle_j) - R_j, the point robot
     h = math.inf if near is None else near.h

@@ -19,7 +19,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from ..config import repo_path
+from ..config import GOAL_HORIZON_KEY, repo_path
 from .config import DatasetConfig, FeatureConfig, ModelConfig
 
 DEAD_STD = 1e-3  # a feature that varies less than this over the training set carries nothing (1 mm, 1 mm/s, 1 mrad)
@@ -178,6 +178,17 @@ def load_model(path: str, threads: Optional[int] = 1) -> IntentModel:
                            blob.get("meta"))
     except (KeyError, TypeError, ValueError, RuntimeError) as exc:
         raise ModelLoadError(f"intention model file {path!r} does not match the model: {exc}") from exc
+
+
+def check_goal_horizon(model: IntentModel, horizon: float, path: str = "the intention model") -> None:
+    """ModelLoadError unless the model's features were made with x_g's horizon ``horizon`` (the filter's
+    filter.unblock.horizon): its h(x_g) would then mean another goal than the filter's.  The model file (and
+    its card, "goal horizon ... s") records the horizon it was trained with."""
+    trained = float(model.features.goal_horizon)
+    if abs(trained - float(horizon)) > 1e-9:
+        raise ModelLoadError(f"{path} was trained with the intermediate goal x_g at {trained:g} s (its card: "
+                             f"goal horizon), but {GOAL_HORIZON_KEY} is {float(horizon):g} s: retrain it "
+                             f"(mbcbf intent train) or set the horizon back to {trained:g} s")
 
 
 def file_hash(path: str, n: int = 12) -> str:

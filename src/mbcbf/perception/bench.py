@@ -98,32 +98,6 @@ def tracker_step(frames=12):
     print(f"  tracks after {frames} frames: {n_tracks} (scene: {len(scene)} cylinders)")
 
 
-def tracker_step_from_messages(frames=12):
-    """The node's whole frame: decode three 640 x 480 PointCloud2 messages (stride applied while
-    decoding), base frame, detection and tracking.  Needs the ROS messages (skipped without them)."""
-    try:
-        from std_msgs.msg import Header
-
-        from ..ros import perception as rp
-    except ImportError as exc:
-        print(f"tracker step from PointCloud2 messages: skipped ({exc})")
-        return
-    perception = Perception(load_config("config/perception.yaml") if _has_config() else PerceptionConfig())
-    rig = SensorRig(three_cameras(640, 480), rng=np.random.default_rng(1))
-    scene = [Cylinder(3.0, 0.0, radius=0.15, height=0.7), Cylinder(2.5, -1.5, vy=0.3, radius=0.25, height=1.7)]
-    msgs = [[rp.array_to_cloud(c, Header()) for c in rig.clouds(np.zeros(3), k / 30.0, scene)] for k in range(frames)]
-    stride, times = perception.config.segmenter.stride, []
-    for k, clouds in enumerate(msgs):
-        t0 = time.perf_counter()
-        pts = np.concatenate([perception.prepare(rp.cloud_to_array(m, stride), mount_rotation(cfg),
-                                                 (cfg.x, cfg.y, cfg.z), subsampled=True)
-                              for cfg, m in zip(rig.cameras, clouds)])
-        perception.frame(k / 30.0, pts, np.zeros(3))
-        times.append(time.perf_counter() - t0)
-    med, p99 = stats(times[2:])
-    print(f"  from 3 PointCloud2 messages (decode included): median {med / 1000:6.2f} ms   p99 {p99 / 1000:6.2f} ms")
-
-
 def _has_config():
     import os
     return os.path.exists("config/perception.yaml")
@@ -159,7 +133,6 @@ def real_bags():
 def main():
     filter_100()
     tracker_step()
-    tracker_step_from_messages()
     accuracy()
     real_bags()
 

@@ -11,6 +11,10 @@ prints the safe-command rate and the largest gap between two safe commands (targ
 R = 50: >= 49 Hz, gaps <= 60 ms).  ``--profile`` prints the CPU time of each part of that load in
 this process instead (decode, dataclasses, per-step propagation, h, pack, the filter step; SafetyLoop
 packs each array once, ObstacleSources.packed_at).
+
+Before the latency run (no master needed) it times the obstacle tracker node's message decode: three
+640 x 480 organized PointCloud2 messages to the arrays mbcbf.perception reads, at config/perception.yaml's
+stride; mbcbf.perception.bench times the tracker's step on those arrays.
 """
 import argparse
 import os
@@ -186,6 +190,37 @@ def profile(n: int = 500, repeats: int = 100) -> None:
         print(f"  {name:58s} {(time.process_time() - t0) / repeats * 1e3:8.3f} ms")
 
 
+def cloud_decode(frames: int = 12) -> None:
+    """Time mbcbf.ros.perception.cloud_to_array on three 640 x 480 organized clouds per frame (10 % no return),
+    stride as config/perception.yaml sets it: the part of the tracker node's frame before mbcbf.perception."""
+    try:
+        from std_msgs.msg import Header
+
+        from . import perception as rp
+    except ImportError as exc:
+        print(f"PointCloud2 decode: skipped ({exc})")
+        return
+    from ..perception.pipeline import PerceptionConfig, load_config
+
+    path = os.path.join(ROOT, "config", "perception.yaml")
+    stride = (load_config(path) if os.path.exists(path) else PerceptionConfig()).segmenter.stride
+    rng = np.random.default_rng(0)
+    clouds = []
+    for _ in range(3):
+        pts = rng.uniform(-3.0, 3.0, (480, 640, 3))
+        pts[rng.random((480, 640)) < 0.1] = np.nan
+        clouds.append(rp.array_to_cloud(pts, Header()))
+    times = []
+    for _ in range(frames):
+        t0 = time.perf_counter()
+        for msg in clouds:
+            rp.cloud_to_array(msg, stride)
+        times.append(time.perf_counter() - t0)
+    p50, p99 = np.percentile(np.array(times[2:]) * 1e3, [50, 99])
+    print(f"PointCloud2 decode, 3 x 640 x 480 organized clouds, stride {stride}: median {p50:.2f} ms   "
+          f"p99 {p99:.2f} ms per frame ({frames} frames; the tracker's step on top: mbcbf.perception.bench)")
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     ap = argparse.ArgumentParser(description="odometry -> safe command latency of nodes/safety_filter")
     ap.add_argument("--seconds", type=float, default=20.0)
@@ -198,6 +233,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     if args.profile:
         profile(args.obstacles or 500)
         return 0
+    cloud_decode()
     listed = "[/static_obstacles]" if args.rogue else "[/mbcbf_latency_bench]"
     procs = _start(_free_port(), listed if args.obstacles else None)
     try:

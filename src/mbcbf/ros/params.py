@@ -5,7 +5,7 @@ to these functions, which reject unknown keys and bad values by name.
 """
 from typing import Any, List, Mapping, Optional, Sequence, Tuple, Type, TypeVar
 
-from ..config import FilterConfig, from_mapping
+from ..config import FilterConfig, from_mapping, goal_horizon, moved_goal_horizon
 from ..obstacles import Obstacle
 from .bridge import source_list
 from .frames import BaseInImu
@@ -14,6 +14,7 @@ T = TypeVar("T")
 OBSTACLE_KEYS = ("x", "y", "vx", "vy", "radius")
 BASE_IN_IMU = "/base_in_imu"  # the one place of the odometry-child-frame -> base_link pose (config/robot.yaml)
 FILTER_OBSTACLE_SOURCES = "/safety_filter/obstacle_sources"  # the filter's sources; its readers draw/learn the same
+FILTER_CONFIG = "/safety_filter/filter"  # the running filter's FilterConfig (config/default.yaml's filter section)
 DEFAULT_OBSTACLE_SOURCES = ("/static_obstacles", "/obstacle_tracker")  # mbcbf.ros.safety.LoopConfig's default
 
 
@@ -53,6 +54,23 @@ def dataclass_from(cls: Type[T], params: Mapping[str, Any], ignore: Sequence[str
 def filter_config(params: Mapping[str, Any]) -> FilterConfig:
     """The FilterConfig in the ``filter`` section (loaded from config/default.yaml)."""
     return FilterConfig.from_dict(section(params, "filter"))
+
+
+def filter_goal_horizon(filters: Optional[Mapping[str, Any]]) -> float:
+    """T_g [s] of the driver's intermediate goal x_g: filter.unblock.horizon of the running filter's params
+    (the param FILTER_CONFIG, passed in as ``filters``), else of config/default.yaml (``filters`` None)."""
+    if filters is None:
+        return goal_horizon()
+    if not isinstance(filters, Mapping):
+        raise ValueError(f"param '{FILTER_CONFIG}' must be a mapping; got {filters!r}")
+    return FilterConfig.from_dict(filters).goal_horizon
+
+
+def refuse_goal_horizon(node_params: Mapping[str, Any], node: str) -> None:
+    """ValueError naming where it moved when a node's params still set ``goal_horizon`` (config/ground.yaml's
+    markers section did): x_g's horizon is the filter's filter.unblock.horizon only."""
+    if "goal_horizon" in node_params:
+        raise moved_goal_horizon(f"param ~goal_horizon of {node} (config/ground.yaml, section {node})")
 
 
 def obstacle(item: Mapping[str, Any], where: str = "obstacle") -> Obstacle:

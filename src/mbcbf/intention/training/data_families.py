@@ -8,7 +8,7 @@ family         episodes                                                         
 =============  ============================================================================  ==========
 base           random_scenario kinds pass-left, pass-right, change-mind, approach-and-stop,  yes
                reverse-away (one obstacle, radius 0.5-0.8 m, static) and random plans:
-               legs of the scripted pad driver (mbcbf.ros.joy_script) round one cone;
+               legs of the scripted pad driver (mbcbf.sim.scripted_pad) round one cone;
                each episode's driver style drawn: speed 0.65-0.9 m/s, noise x0.5-1.5,
                reaction delay 0.1-0.3 s (config/sim.yaml's driver: 0.8, x1, 0.2)
 mirror         base mirrored in y (y -> -y, pass-left <-> pass-right)                         by symmetry
@@ -36,9 +36,9 @@ import yaml
 
 from ...config import repo_path
 from ...obstacles import Obstacle
-from ...ros.joy_script import Leg, ScriptedPad, legs_from
 from ...sim.config import DriverParams
 from ...sim.scenarios import Scenario, random_scenario
+from ...sim.scripted_pad import Leg, ScriptedPad, legs_from
 
 TRAIN_FAMILY = "base"
 FAMILIES = ("base", "mirror", "fast", "slow", "noisy-delay", "big-radius", "moving", "two-obstacles", "plans")
@@ -55,7 +55,7 @@ SWAP_SIDE = {"pass-left": "pass-right", "pass-right": "pass-left"}
 
 
 class PlanDriver:
-    """The scripted pad driver of collect.launch (mbcbf.ros.joy_script.ScriptedPad) as a sim driver.
+    """The scripted pad driver of collect.launch (mbcbf.sim.scripted_pad.ScriptedPad) as a sim driver.
 
     ``label(t)`` is the current leg's label (the button pressed at the leg's start, held).
     """

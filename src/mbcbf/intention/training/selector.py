@@ -11,7 +11,8 @@ records the same features on the same grid for the synthetic training data.
 Options (``make_selector("learned", ctx, **options)``): ``model`` (path, default
 ``DEFAULT_MODEL``), ``predictor`` (a PredictorConfig or mapping; default the ``predictor`` section
 of config/intention.yaml) and ``on_error``: ``"raise"``
-(default: a missing or corrupt file raises ModelLoadError) or ``"least-intervention"``, the
+(default: a missing or corrupt file, or one trained with another x_g horizon than the filter's
+filter.unblock.horizon, raises ModelLoadError) or ``"least-intervention"``, the
 documented fallback, which warns and requests least intervention instead.
 """
 import os
@@ -23,7 +24,7 @@ import numpy as np
 from ... import LEAST_INTERVENTION
 from ...sim.selectors import LeastInterventionSelector, register_selector
 from ..config import PredictorConfig, load_config
-from ..model import DEFAULT_MODEL, IntentModel, ModelLoadError, load_model
+from ..model import DEFAULT_MODEL, IntentModel, ModelLoadError, check_goal_horizon, load_model
 from ..runtime import IntentionEstimator, sim_odometry
 
 _CACHE: Dict[Tuple[str, float], IntentModel] = {}
@@ -87,6 +88,7 @@ def learned_factory(context, model: Optional[str] = None, predictor=None, on_err
         pcfg = PredictorConfig.from_dict(predictor)
     try:
         net = cached_model(model or DEFAULT_MODEL)
+        check_goal_horizon(net, context.filter.config.goal_horizon, model or DEFAULT_MODEL)
     except ModelLoadError as exc:
         if on_error == "raise":
             raise

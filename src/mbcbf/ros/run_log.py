@@ -1,21 +1,19 @@
-"""`make demo`'s report: a ROS run's bag + its params -> config.yaml, metrics.json and the plots.
+"""`make demo`'s run log: a ROS run's bag + its params -> config.yaml and run.npz (no simulator code).
 
-metrics.json holds ``Episode.metrics()`` of the run, the blocked-driver metric included
-(``blocked_share``, ``blocked_longest`` [s], with the rule of config/sim.yaml's ``blocked`` section
-in ``blocked_rule``); safety.png shades the blocked stretches.  A run has no single goal (its
-``reached_goal`` is false), so for a run driven by the scripted pad (``scripted_joy/legs`` in the
-params) ``legs`` lists each leg of the looped plan with the closest approach to its goal and
-whether it came within the scenario tolerance (``mbcbf.sim.Scenario.tolerance``, 0.3 m), and
-``legs_reached`` counts the complete legs that did.
+config.yaml holds the run's params with the obstacles as [{x, y, vx, vy, radius}] (discs) and
+[{x1, y1, x2, y2, margin}] (the walls and box edges of the map the static_obstacles or sim_sensors
+node loaded) and v_max, w_max on top.  run.npz holds the filtering steps (stops and the warm-up
+left out) lined up with the odometry and the driver's labels: t, states, u, u_des, backup, h,
+requested, fallback, solve_time, label (the arrays of ``mbcbf.sim.Episode.from_arrays``), plus
+``label_t0`` (bag time of the first label press, NaN without one) and ``stop_steps`` (statuses
+that stopped).  mbcbf.sim.run_report turns the two files into metrics.json and the plots.
 
-Reads the bag with Debian's rosbag (no master needed), lines the filter's SafetyStatus up with the
-odometry and the driver's labels, and hands the arrays to the SIM helper's
-``Episode.from_arrays`` / ``plots.write_report``.  Usage::
+Reads the bag with Debian's rosbag (no master needed).  Usage::
 
-    python -m mbcbf.ros.report --bag OUT/run.bag --params OUT/params.yaml --out OUT
+    python -m mbcbf.ros.run_log --bag OUT/run.bag --params OUT/params.yaml --out OUT
 """
 import argparse
-import json
+import os
 from typing import Dict, List, Optional
 
 import numpy as np
@@ -24,6 +22,7 @@ import yaml
 from . import params as P
 
 STATUS, ODOM, LABEL = "/mbcbf/safety_status", "/mbcbf/odom", "/mbcbf/backup_label"
+CONFIG, ARRAYS = "config.yaml", "run.npz"  # the file names mbcbf.sim.run_report reads
 
 
 def effective_config(all_params: Dict) -> Dict:
@@ -87,60 +86,20 @@ def episode_arrays(series: Dict[str, List]) -> Dict[str, np.ndarray]:
     }
 
 
-def leg_report(t: np.ndarray, states: np.ndarray, legs: List[Dict], t0: float, tolerance: float) -> List[Dict]:
-    """Per leg of the looped plan, started at t0 (the first label press): its window, the closest approach
-    to its goal [m] and whether that is within ``tolerance``; ``complete`` is False for the leg cut by the end."""
-    out, start, i = [], float(t0), 0
-    while legs and start < t[-1]:
-        leg = legs[i % len(legs)]
-        end = start + float(leg["duration"])
-        sel = (t >= start) & (t < end)
-        if sel.any():
-            d = np.hypot(states[sel, 0] - leg["goal"][0], states[sel, 1] - leg["goal"][1])
-            out.append({"leg": i, "intention": leg["intention"], "goal": [float(g) for g in leg["goal"]],
-                        "start": round(start - float(t[0]), 2), "closest": float(d.min()),
-                        "reached": bool(d.min() <= tolerance), "complete": bool(end <= t[-1])})
-        start, i = end, i + 1
-    return out
-
-
 def write(bag: str, params_file: str, out: str) -> Dict[str, str]:
-    from ..obstacles import Obstacle, Segment
-    from ..sim.episode import Episode
-    from ..sim.plots import write_report
-
+    """OUT/config.yaml and OUT/run.npz of the run (module docstring); returns their paths."""
     with open(params_file) as fh:
         all_params = yaml.safe_load(fh) or {}
     config = effective_config(all_params)
-    with open(f"{out}/config.yaml", "w") as fh:
+    paths = {"config": os.path.join(out, CONFIG), "arrays": os.path.join(out, ARRAYS)}
+    with open(paths["config"], "w") as fh:
         yaml.safe_dump(config, fh, sort_keys=False)
-    arrays = episode_arrays(read_bag(bag))
-    obstacles = [Segment(**o) if "x1" in o else Obstacle(**o) for o in config["obstacles"]]
-    ep = Episode.from_arrays(obstacles=obstacles, name="demo", selector="ros",
-                             v_max=config["v_max"], w_max=config["w_max"], **arrays)
-    paths = write_report(ep, out)
-    with open(paths["metrics"]) as fh:
-        metrics = json.load(fh)
     series = read_bag(bag)
-    status = series[STATUS]
-    legs = (all_params.get("scripted_joy") or {}).get("legs")
-    if legs and series[LABEL]:
-        from ..sim.scenarios import Scenario
-
-        tolerance = Scenario.__dataclass_fields__["tolerance"].default
-        metrics["legs"] = leg_report(arrays["t"], arrays["states"], legs, series[LABEL][0][0], tolerance)
-        done = [leg for leg in metrics["legs"] if leg["complete"]]
-        metrics["legs_reached"] = f"{sum(leg['reached'] for leg in done)} of {len(done)} complete legs"
-    metrics["stop_steps"] = sum(1 for _, m in status if len(m.in_backup_set) == 0)
-    from dataclasses import asdict
-
-    from ..sim.episode import default_blocked
-
-    metrics["blocked_rule"] = {k: list(v) if isinstance(v, tuple) else v
-                               for k, v in asdict(default_blocked()).items()}  # config/sim.yaml's blocked section
-    with open(paths["metrics"], "w") as fh:
-        json.dump(metrics, fh, indent=2)
-    return {"config": f"{out}/config.yaml", **paths}
+    arrays = episode_arrays(series)
+    arrays["label_t0"] = np.array(series[LABEL][0][0] if series[LABEL] else np.nan)
+    arrays["stop_steps"] = np.array(sum(1 for _, m in series[STATUS] if len(m.in_backup_set) == 0))
+    np.savez(paths["arrays"], **arrays)
+    return paths
 
 
 def main(argv: Optional[List[str]] = None) -> int:

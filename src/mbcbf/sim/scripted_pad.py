@@ -1,4 +1,4 @@
-"""The scripted pad driver behind nodes/scripted_joy (no rospy).
+"""The scripted pad driver: a simulated person at the pad, behind nodes/scripted_joy (no rospy).
 
 A plan is a list of legs ``{intention, goal: [x, y], duration[, waypoints: [[x, y], ...]]}``
 (mbcbf.sim.drivers intentions; the driver steers through the waypoints, then to the goal),
@@ -14,9 +14,9 @@ from typing import Any, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from ..obstacles import Obstacle
-from ..sim.config import DriverParams
-from ..sim.drivers import LABELS, make_driver
-from ..sim.scenarios import Scenario
+from .config import DriverParams
+from .drivers import LABELS, make_driver
+from .scenarios import Scenario
 
 
 @dataclass(frozen=True)
