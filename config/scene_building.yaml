@@ -2,14 +2,26 @@
 # namespace after config/robot.yaml and config/perception.yaml: each top-level key is a node's name.
 # The building itself (corridor, 0.9 m door, room with a table and chairs) is config/maps/building.yaml.
 
+# Indoors the filter knows the GVR-Bot's own footprint, so every radius and wall margin below is the obstacle's
+# size plus a 5 cm safety margin (not + 0.45 m, half the robot's length, as the point robot of the open field
+# needs): a 0.9 m door leaves 0.9 - 0.52 - 2 x 0.05 = 0.28 m of play, where the point robot had none.
 safety_filter:
   static_obstacles: []        # no traffic cone: every obstacle comes from static_obstacles (yaml) or the tracker (sensed)
+  filter:
+    footprint: [[-0.2967, 0.2993], [0.0, 0.2993], [0.2967, 0.2993]]  # mbcbf.footprint.GVR_BOT (0.89 x 0.52 m hull)
 
 static_obstacles:             # nodes/static_obstacles (obstacles:=yaml)
   obstacles_from: ""          # not the cone of robot.yaml
-  obstacles:                  # two people standing in the room; radius = 0.25 m person + 0.45 m margin [m]
-    - {x: 12.6, y: -1.0, radius: 0.7}
-    - {x: 11.4, y: 2.1, radius: 0.7}
+  margin: 0.05                # clearance kept from the map's walls, box edges and discs (overrides the map's) [m]
+  obstacles:                  # two people standing in the room; radius = 0.25 m person + 0.05 m margin [m]
+    - {x: 12.6, y: -1.0, radius: 0.3}
+    - {x: 11.4, y: 2.1, radius: 0.3}
+
+obstacle_tracker:             # obstacles:=sensed: the same 5 cm margins on what the sensors see
+  scan:
+    segment_margin: 0.05
+  tracker:
+    robot_buffer: 0.05
   # map: set by launch/sim.launch (arg map); walls_as_discs: set by the launch arg walls_as_discs
 
 sim_sensors:                  # nodes/sim_sensors (obstacles:=sensed): the same people as cylinders, the map as panels

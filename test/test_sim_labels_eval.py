@@ -104,6 +104,23 @@ def test_write_report_from_recorded_arrays(tmp_path):
         assert open(paths[key], "rb").read(4) == b"\x89PNG"
 
 
+def test_recorded_run_counts_every_backup_it_used(tmp_path):
+    """A ROS run that used k_b3 (stop) gets four backups in its plots and shares (the demo's legend lacked it)."""
+    n = 40
+    states = np.stack([0.05 * np.arange(n), np.zeros(n), np.zeros(n)], axis=1)
+    used = np.repeat([1, 3], n // 2)
+    ep = Episode.from_arrays(np.arange(n) * 0.02, states, np.zeros((n, 2)), np.zeros((n, 2)), used, np.ones(n))
+    assert ep.n_backups == 4
+    m = json.loads(open(write_report(ep, tmp_path)["metrics"]).read())
+    assert m["backup_share"] == [0.0, 0.5, 0.0, 0.5]
+    flows = np.zeros((1, 5, 61, 3))
+    assert Episode.from_arrays(np.arange(n) * 0.02, states, np.zeros((n, 2)), np.zeros((n, 2)), used, np.ones(n),
+                               flow_steps=[0], flows=flows).n_backups == 5
+    zeros = np.zeros(n, int)
+    assert Episode.from_arrays(np.arange(n) * 0.02, states, np.zeros((n, 2)), np.zeros((n, 2)), zeros,
+                               np.ones(n)).n_backups == 3  # the paper's three at least
+
+
 def test_report_of_a_run_without_goal_starting_in_the_buffer(tmp_path):
     n = 20
     states = np.zeros((n, 3))

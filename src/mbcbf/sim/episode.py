@@ -122,13 +122,15 @@ class Episode:
     def from_arrays(cls, t, states, u, u_des, backup, h, obstacles=(), goal=None, tolerance: float = 0.3,
                     name: str = "recorded", selector: str = "recorded", requested=None, label=None,
                     fallback=None, feasible=None, solve_time=None, flow_steps=None, flows=None,
-                    v_max: float = 1.0, w_max: float = 1.5, n_backups: int = 3) -> "Episode":
+                    v_max: float = 1.0, w_max: float = 1.5, n_backups: Optional[int] = None) -> "Episode":
         """An Episode from recorded arrays (e.g. a ROS run), for ``plots.write_report``.
 
         t (N,), states (N, 3), u and u_des (N, 2), backup (N,), h (N,); obstacles: mbcbf.Obstacle
         list at t[0] (moving at constant velocity); goal (x, y) or None (then reached_goal is False);
         flows (K, n_backups, N_tau+1, 3) at steps flow_steps (K,).  Missing optional arrays default to
         "unknown" values (requested = backup, label = -1, fallback = "", feasible = True, 0 s).
+        ``n_backups`` None: the flows' second axis, else the largest backup index used + 1, at least the
+        paper's three (a run that used k_b3 shows it in the plots and the shares).
         """
         t = np.asarray(t, dtype=float) - (float(t[0]) if len(t) else 0.0)
         states = np.asarray(states, dtype=float).reshape(-1, 3)
@@ -140,6 +142,15 @@ class Episode:
         scenario = Scenario(start=tuple(states[0]), obstacles=list(obstacles), goal=goal_xy, tolerance=tolerance,
                             duration=max(float(t[-1]), 1.0 / rate), rate=rate, name=name, check_start=False)
         backup = np.asarray(backup, dtype=int)
+        if n_backups is None:
+            shaped = np.asarray(flows) if flows is not None else None
+            if shaped is not None and shaped.ndim == 4 and shaped.shape[0]:
+                n_backups = shaped.shape[1]
+            else:
+                used = [int(backup.max()) + 1] if len(backup) else []
+                if requested is not None and len(requested):
+                    used.append(int(np.max(requested)) + 1)
+                n_backups = max([3] + used)
         time_to_goal = None
         if goal is not None:
             dist = np.hypot(states[:, 0] - goal_xy[0], states[:, 1] - goal_xy[1])
