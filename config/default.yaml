@@ -19,6 +19,11 @@ filter:
   # changes u_des least: in the corridors of issue 18 that drives the robot on, in the open field it departs from
   # the paper's three wherever stop's constraints are looser). docs/backups.md has the measurements.
   holding_last: true
+  # The evasive backups' terminal set. "own": the paper's h_b (k_b0: moving away from the nearest obstacle, ...),
+  # which says nothing beyond T -- reversing down a corridor ahead of a person is "safe" for 3 s and then meets
+  # the dead end. "stop": k_b3's h_3 (standing still is safe for all time against people at constant velocity), so
+  # each evasive maneuver counts only if it ends where the robot can stand; stricter, for buildings (docs/backups.md).
+  terminal: own
   # k_b4 "sidestep" (mbcbf.backups.sidestep; only when `backups` lists it): step out of the lane of a person walking
   # toward the robot, diagonally, turn back parallel and stand -- "k_b4 for T, then stop" (its set is k_b3's h_3).
   sidestep:

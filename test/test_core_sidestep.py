@@ -124,3 +124,25 @@ def test_tunables_come_from_the_filter_config():
     for bad in ({"angle": 95.0}, {"speed": 0.0}, {"speed": 1.5}, {"flatten": -1.0}, {"typo": 1.0}):
         with pytest.raises((ValueError, TypeError)):
             FilterConfig.from_dict({"sidestep": bad})
+
+
+def test_terminal_stop_refuses_a_retreat_that_ends_in_the_persons_lane():
+    """filter.terminal = "stop": an evasive maneuver counts only if it ends where standing is safe for all time.
+    Reversing down a corridor ahead of a person walking the same lane is in C_E with the paper's own terminal set
+    (safe for 3 s) and not with k_b3's; a far-away moving person the flow cannot reach still enters h_3."""
+    walls = [Segment(-3.0, 0.75, 12.0, 0.75, 0.05), Segment(-3.0, -0.75, 12.0, -0.75, 0.05),
+             Segment(-3.0, -0.75, -3.0, 0.75, 0.05)]  # a dead end 3 m behind
+    person = Obstacle(2.0, -0.1, -0.5, 0.0, 0.3)
+    x = np.array([0.0, -0.1, 0.0])
+    own = BackupFilter(FilterConfig(footprint=GVR_BOT))
+    stop = BackupFilter(FilterConfig(footprint=GVR_BOT, terminal="stop"))
+    d_own = own.filter(x, np.array([0.5, 0.0]), walls + [person], 1).backups[1]
+    d_stop = stop.filter(x, np.array([0.5, 0.0]), walls + [person], 1).backups[1]
+    assert d_own.in_ce and not d_stop.in_ce
+    assert d_stop.h_b == pytest.approx(set_b3(np.r_[d_stop.flow[-1], 3.0], pack(walls + [person]), PARAMS,
+                                              np.zeros(4)), abs=1e-9)
+    far = Obstacle(-30.0, -0.1, 1.0, 0.0, 0.3)  # 30 m behind, walking up the corridor: no flow reaches it in 3 s
+    d_far = stop.filter(x, np.array([0.5, 0.0]), walls[:2] + [far], 1).backups[1]
+    assert d_far.h_b < 0  # standing in its lane is not safe for all time: the skip kept it for h_3
+    with pytest.raises(ValueError, match="terminal"):
+        FilterConfig(terminal="later")

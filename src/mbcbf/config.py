@@ -171,6 +171,9 @@ class FilterConfig(FromDict):
     # the backup set by name (mbcbf.backups.BACKUPS), k_b0 first; the paper's three come first, in order
     backups: Tuple[str, ...] = ("turn_away", "straight_away", "turn_toward_reverse", "stop")
     holding_last: bool = True  # holding backups (stop) only where no evasive one works; false: one more backup
+    # the evasive backups' terminal set: "own" (the paper's h_b) or "stop" (k_b3's h_3: each maneuver for T, then
+    # stop -- a set that holds for all time against people at constant velocity, not only along T)
+    terminal: str = "own"
     # the robot's footprint: circles (offset along the heading [m], radius [m]); the default is the point robot,
     # whose obstacles' radii carry the robot's size (mbcbf.footprint)
     footprint: Footprint = POINT
@@ -186,6 +189,8 @@ class FilterConfig(FromDict):
                 or not all(isinstance(n, str) for n in names):
             raise ValueError(f"FilterConfig.backups must be a non-empty list of backup names; got {names!r}")
         object.__setattr__(self, "backups", tuple(names))  # the names are checked by mbcbf.backups.backup_set
+        if self.terminal not in ("own", "stop"):
+            raise ValueError(f"FilterConfig.terminal must be 'own' or 'stop'; got {self.terminal!r}")
         if not isinstance(self.holding_last, bool):
             raise TypeError(f"FilterConfig.holding_last must be true or false; got {self.holding_last!r}")
         object.__setattr__(self, "input_weight", check_weight("FilterConfig", "input_weight", self.input_weight))

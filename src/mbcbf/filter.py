@@ -40,7 +40,7 @@ from numba import njit
 from .backups import BackupController, backup_set, evasive
 from .config import FilterConfig
 from .footprint import kernel_params
-from .obstacles import Obstacle, as_packed, h_each, reachable_flow
+from .obstacles import OVX, OVY, Obstacle, as_packed, h_each, reachable_flow
 from .qp import BcbfQP, QPSolution
 from .reasons import FALLBACKS, Fallback  # noqa: F401  (FALLBACKS re-exported for older imports)
 
@@ -121,6 +121,7 @@ class BackupFilter:
     def diagnose(self, x: np.ndarray, obs: np.ndarray, index: int) -> BackupDiagnostics:
         """Flow, sensitivity rows and C_E membership of one backup from state x."""
         c, bk = self.config, self.backups[index]
+        all_obs = obs
         # obstacles no flow can reach within T are skipped exactly (mbcbf.obstacles.reachable_flow, or the
         # controller's own exact skip, e.g. mbcbf.backups.stop.reachable)
         reach = getattr(bk, "reachable", None)
@@ -128,7 +129,12 @@ class BackupFilter:
             obs, phi, sens = reach(bk.flow, x, obs, self._params, c)
         else:
             obs, phi, sens = reachable_flow(bk.flow, x, obs, self._params, c.horizon, c.n_samples, c.alpha)
-        G, b, hs, hb = bk.rows(x, phi, sens, obs, self._params, c.alpha, c.alpha_b)
+        rows = bk.rows
+        if c.terminal == "stop" and getattr(bk, "rows_stop", None) is not None:
+            # "the maneuver for T, then stop": the terminal row is h_3, which every moving obstacle enters (the
+            # skip above is exact for the flow over T only), so they are all kept
+            rows, obs = bk.rows_stop, _with_moving(obs, all_obs)
+        G, b, hs, hb = rows(x, phi, sens, obs, self._params, c.alpha, c.alpha_b)
         min_h, h_x = _flow_minima(hs, obs.shape[0])
         tol = c.membership_tol
         return BackupDiagnostics(index, bool(min_h >= -tol and hb >= -tol), min_h, float(hb), phi[:, :3], G, b, h_x)
@@ -274,6 +280,18 @@ class BackupFilter:
         res = replace(result, **changes)
         res.intervention = math.hypot(res.u[0] - res.u_des[0], res.u[1] - res.u_des[1])
         return res
+
+
+def _with_moving(used: np.ndarray, every: np.ndarray) -> np.ndarray:
+    """``used`` (rows of ``every`` kept by the far-obstacle skip, in order) plus every moving obstacle it lacks."""
+    if used.shape[0] == every.shape[0]:
+        return used
+    moving = every[(every[:, OVX] != 0.0) | (every[:, OVY] != 0.0)]
+    if moving.shape[0] == 0:
+        return used
+    seen = {r.tobytes() for r in used}
+    extra = [r for r in moving if r.tobytes() not in seen]
+    return np.vstack([used] + [r[None, :] for r in extra]) if extra else used
 
 
 @njit(cache=True)

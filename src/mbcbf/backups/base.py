@@ -21,7 +21,7 @@ and a ``BackupController`` record; add it to ``mbcbf.backups.DEFAULT_BACKUPS``.
 """
 import math
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, Optional
 
 from numba import njit
 
@@ -35,6 +35,9 @@ class BackupController:
     backup_set: Callable
     flow: Callable
     rows: Callable
+    # the same rows with k_b3's set h_3 as the terminal row ("this maneuver for T, then stop";
+    # FilterConfig.terminal = "stop"); None where the controller's own set already is h_3
+    rows_stop: Optional[Callable] = None
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)

@@ -9,6 +9,7 @@ from numba import njit
 from ..flow import backup_flow, constraint_rows
 from ..model import unicycle
 from .base import BackupController, grad_h, grad_n_dot, radial
+from .stop import rows_b3
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
@@ -41,4 +42,5 @@ def rows_b1(x0, phi, sens, obs, params, alpha, alpha_b):
     return constraint_rows(unicycle, set_b1, x0, phi, sens, obs, params, alpha, alpha_b)
 
 
-STRAIGHT_AWAY = BackupController("straight away", control_b1, set_b1, flow_b1, rows_b1)
+# rows_stop: the flow rows with k_b3's terminal row (they do not depend on the controller: rows_b3)
+STRAIGHT_AWAY = BackupController("straight away", control_b1, set_b1, flow_b1, rows_b1, rows_b3)

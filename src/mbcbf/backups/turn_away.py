@@ -11,6 +11,7 @@ from numba import njit
 from ..flow import backup_flow, constraint_rows
 from ..model import unicycle
 from .base import BackupController, grad_n_dot, radial
+from .stop import rows_b3
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
@@ -77,5 +78,6 @@ def rows_b2(x0, phi, sens, obs, params, alpha, alpha_b):
     return constraint_rows(unicycle, set_b2, x0, phi, sens, obs, params, alpha, alpha_b)
 
 
-TURN_AWAY = BackupController("turn away, drive forward", control_b0, set_b0, flow_b0, rows_b0)
-TURN_TOWARD_REVERSE = BackupController("turn toward, reverse", control_b2, set_b2, flow_b2, rows_b2)
+# rows_stop: the flow rows with k_b3's terminal row (they do not depend on the controller: rows_b3)
+TURN_AWAY = BackupController("turn away, drive forward", control_b0, set_b0, flow_b0, rows_b0, rows_b3)
+TURN_TOWARD_REVERSE = BackupController("turn toward, reverse", control_b2, set_b2, flow_b2, rows_b2, rows_b3)
