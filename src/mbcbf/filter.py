@@ -129,11 +129,7 @@ class BackupFilter:
             obs, phi, sens = reach(bk.flow, x, obs, self._params, c)
         else:
             obs, phi, sens = reachable_flow(bk.flow, x, obs, self._params, c.horizon, c.n_samples, c.alpha)
-        rows = bk.rows
-        if c.terminal == "stop" and getattr(bk, "rows_stop", None) is not None:
-            # "the maneuver for T, then stop": the terminal row is h_3, which every moving obstacle enters (the
-            # skip above is exact for the flow over T only), so they are all kept
-            rows, obs = bk.rows_stop, _with_moving(obs, all_obs)
+        rows, obs = _terminal_rows(bk, c, obs, all_obs)
         G, b, hs, hb = rows(x, phi, sens, obs, self._params, c.alpha, c.alpha_b)
         min_h, h_x = _flow_minima(hs, obs.shape[0])
         tol = c.membership_tol
@@ -280,6 +276,15 @@ class BackupFilter:
         res = replace(result, **changes)
         res.intervention = math.hypot(res.u[0] - res.u_des[0], res.u[1] - res.u_des[1])
         return res
+
+
+def _terminal_rows(bk, config, used: np.ndarray, every: np.ndarray):
+    """(the rows function, its obstacles) of backup ``bk``: its own, or with ``terminal: stop`` the rows ending in
+    k_b3's h_3 ("the maneuver for T, then stop"), which every moving obstacle enters (the far-obstacle skip is exact
+    for the flow over T only), so they are all kept."""
+    if config.terminal == "stop" and getattr(bk, "rows_stop", None) is not None:
+        return bk.rows_stop, _with_moving(used, every)
+    return bk.rows, used
 
 
 def _with_moving(used: np.ndarray, every: np.ndarray) -> np.ndarray:

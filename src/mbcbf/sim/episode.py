@@ -142,15 +142,7 @@ class Episode:
         scenario = Scenario(start=tuple(states[0]), obstacles=list(obstacles), goal=goal_xy, tolerance=tolerance,
                             duration=max(float(t[-1]), 1.0 / rate), rate=rate, name=name, check_start=False)
         backup = np.asarray(backup, dtype=int)
-        if n_backups is None:
-            shaped = np.asarray(flows) if flows is not None else None
-            if shaped is not None and shaped.ndim == 4 and shaped.shape[0]:
-                n_backups = shaped.shape[1]
-            else:
-                used = [int(backup.max()) + 1] if len(backup) else []
-                if requested is not None and len(requested):
-                    used.append(int(np.max(requested)) + 1)
-                n_backups = max([3] + used)
+        n_backups = _count_backups(backup, requested, flows) if n_backups is None else n_backups
         time_to_goal = None
         if goal is not None:
             dist = np.hypot(states[:, 0] - goal_xy[0], states[:, 1] - goal_xy[1])
@@ -171,6 +163,17 @@ class Episode:
             final_state=states[-1].copy(), reached_goal=time_to_goal is not None, time_to_goal=time_to_goal,
             v_max=float(v_max), w_max=float(w_max), n_backups=int(n_backups), extra={"has_goal": goal is not None},
         )
+
+
+def _count_backups(backup: np.ndarray, requested, flows) -> int:
+    """A recorded run's backup count: the flows' second axis, else the largest index used + 1, at least 3."""
+    shaped = np.asarray(flows) if flows is not None else None
+    if shaped is not None and shaped.ndim == 4 and shaped.shape[0]:
+        return int(shaped.shape[1])
+    used = [int(backup.max()) + 1] if len(backup) else []
+    if requested is not None and len(requested):
+        used.append(int(np.max(requested)) + 1)
+    return max([3] + used)
 
 
 _DEFAULT_BLOCKED: List[BlockedConfig] = []
