@@ -289,14 +289,9 @@ def _terminal_rows(bk, config, used: np.ndarray, every: np.ndarray):
 
 def _with_moving(used: np.ndarray, every: np.ndarray) -> np.ndarray:
     """``used`` (rows of ``every`` kept by the far-obstacle skip, in order) plus every moving obstacle it lacks."""
-    if used.shape[0] == every.shape[0]:
-        return used
-    moving = every[(every[:, OVX] != 0.0) | (every[:, OVY] != 0.0)]
-    if moving.shape[0] == 0:
-        return used
     seen = {r.tobytes() for r in used}
-    extra = [r for r in moving if r.tobytes() not in seen]
-    return np.vstack([used] + [r[None, :] for r in extra]) if extra else used
+    extra = [r for r in every[(every[:, OVX] != 0.0) | (every[:, OVY] != 0.0)] if r.tobytes() not in seen]
+    return np.vstack([used, np.array(extra)]) if extra else used
 
 
 @njit(cache=True)
