@@ -11,7 +11,9 @@ base_in_imu:                  # pose of base_link in the odometry's child frame 
   quaternion: [0.0, 0.0, 0.0, 1.0]  # rotation [x, y, z, w] (unit)
 
 safety_filter:                # nodes/safety_filter (mbcbf.ros.safety.LoopConfig)
-  rate: 50.0                  # control rate [Hz]; a step runs when odometry arrives, at most this often
+  rate: 50.0                  # control rate [Hz]; a step runs when odometry arrives, at most this often on average
+  step_burst: 2.0             # steps saved for jittered odometry (a short interval after a long one still steps;
+                              # faster odometry is thinned to `rate`, never more than this many steps back to back)
   odom_timeout: 0.2           # odometry older than this (stamp vs now) -> the filter commands a stop [s]
   cmd_timeout: 0.5            # no desired command for this long -> the desired command is zero [s]
   request_timeout: 1.0        # requested backup older than this -> keep the active backup (dead intention node) [s]

@@ -227,7 +227,7 @@ class NearestPoint:
 def as_packed(obstacles) -> np.ndarray:
     """``obstacles`` as the packed array: a packed array (shape (n, N_COLS), finite) as it is (C-contiguous
     float, not copied when it already is), Obstacle/Segment objects through ``pack``.  A caller that keeps
-    the packed array (mbcbf.ros.safety.ObstacleSources) packs once per change instead of once per call."""
+    the packed array (mbcbf.ros.sources.ObstacleSources) packs once per change instead of once per call."""
     if isinstance(obstacles, np.ndarray):
         if obstacles.ndim != 2 or obstacles.shape[1] != N_COLS:
             raise ValueError(f"a packed obstacle array has shape (n, {N_COLS}); got {obstacles.shape}")

@@ -5,10 +5,12 @@ publishes Odometry at 50 Hz on a path toward the cone with a desired command, an
 /mbcbf/cmd_vel_safe against the odometry message that triggered it.  Prints p50/p99/max; asserts
 nothing (target p99 <= 5 ms).  ``bash scripts/with_env.sh python -m mbcbf.ros.bench [--seconds 20]``
 
-``--obstacles N --obstacles-rate R`` adds the fault probe's load (issue 20): an obstacle source (this
-process, listed in obstacle_sources) publishing N still discs scattered over 40 m x 40 m at R Hz, and
-prints the safe-command rate and the largest gap between two safe commands (target with N = 500,
-R = 50: >= 49 Hz, gaps <= 60 ms).  ``--profile`` prints the CPU time of each part of that load in
+``--obstacles N --obstacles-rate R`` adds the fault probe's load (issue 20): an obstacle source (its own
+process and node, /mbcbf_obstacle_source, listed in obstacle_sources, as the map and the tracker are)
+publishing N still discs scattered over 40 m x 40 m at R Hz, and prints the safe-command rate and the
+largest gap between two safe commands (target with N = 500, R = 50: >= 49 Hz, gaps <= 60 ms), beside
+the same figures for the odometry this process sent (a gap there is the bench's, not the filter's) and
+the node's own step time (SafetyStatus.solve_time).  ``--profile`` prints the CPU time of each part of that load in
 this process instead (decode, dataclasses, per-step propagation, h, pack, the filter step; SafetyLoop
 packs each array once, ObstacleSources.packed_at).
 
@@ -20,6 +22,7 @@ import argparse
 import os
 import socket
 import subprocess
+import sys
 import time
 from typing import List, Optional
 
@@ -36,7 +39,10 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def _start(port: int, sources: Optional[str] = None) -> List[subprocess.Popen]:
+SOURCE = "/mbcbf_obstacle_source"  # the load's node name (--source), in obstacle_sources unless --rogue
+
+
+def _start(port: int, sources: Optional[str] = None, load: Optional[List[str]] = None) -> List[subprocess.Popen]:
     env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}")
     logs = open(os.devnull, "w")
     procs = [subprocess.Popen(["roscore", "-p", str(port)], env=env, stdout=logs, stderr=logs)]
@@ -53,6 +59,8 @@ def _start(port: int, sources: Optional[str] = None) -> List[subprocess.Popen]:
     if sources:
         subprocess.run(["rosparam", "set", "/safety_filter/obstacle_sources", sources], env=env, check=True)
     procs.append(subprocess.Popen([os.path.join(ROOT, "nodes", "safety_filter")], env=env, stdout=logs, stderr=logs))
+    if load:  # the obstacle source: its own process, so its serialising never delays this process's odometry
+        procs.append(subprocess.Popen([sys.executable, "-m", "mbcbf.ros.bench", *load], env=env))
     os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]
     return procs
 
@@ -70,42 +78,41 @@ def obstacle_array(n: int, seed: int = 0):
     return msg
 
 
-def _obstacle_source(n: int, rate: float, rospy):
-    """A thread publishing obstacle_array(n) at ``rate`` Hz (the cone too) until rospy shuts down."""
-    import threading
+def obstacle_source(n: int, rate: float) -> None:
+    """The node SOURCE: publish obstacle_array(n) at ``rate`` Hz (the cone too) until shut down (``--source``)."""
+    import rospy
 
     from mbcbf.msg import Obstacle as ObstacleMsg
     from mbcbf.msg import ObstacleArray
 
+    rospy.init_node(SOURCE.lstrip("/"), disable_signals=False)
     pub = rospy.Publisher("/mbcbf/obstacles", ObstacleArray, queue_size=1)
     msg = obstacle_array(n)
     msg.obstacles.append(ObstacleMsg(3.0, 0.0, 0.0, 0.0, 0.6))
-
-    def run():
-        period = 1.0 / rate
-        while not rospy.is_shutdown():
-            t0 = time.perf_counter()
-            msg.header.stamp = rospy.Time.now()
-            pub.publish(msg)
-            time.sleep(max(0.0, period - (time.perf_counter() - t0)))
-
-    threading.Thread(target=run, daemon=True).start()
+    period = 1.0 / rate
+    while not rospy.is_shutdown():
+        t0 = time.perf_counter()
+        msg.header.stamp = rospy.Time.now()
+        pub.publish(msg)
+        time.sleep(max(0.0, period - (time.perf_counter() - t0)))
 
 
-def measure(seconds: float, rate: float = 50.0, obstacles: int = 0, obstacles_rate: float = 50.0):
+def measure(seconds: float, rate: float = 50.0, settle: float = 0.0):
     """(latencies [s] of odometry publish -> safe command receive, one per filter step; receive times [s] of
-    every safe command in the measured window)."""
+    every safe command in the measured window; send times [s] of the odometry; the node's step times [s]),
+    after ``settle`` s of running once the node answered (the load's first arrays reach it)."""
     import rospy
     from geometry_msgs.msg import Twist
     from nav_msgs.msg import Odometry
 
+    from mbcbf.msg import SafetyStatus
+
     rospy.init_node("mbcbf_latency_bench")
-    got = []  # receive times of the safe commands
-    if obstacles:
-        _obstacle_source(obstacles, obstacles_rate, rospy)
+    got, steps = [], []  # receive times of the safe commands; the node's step times
 
     rospy.Subscriber("/mbcbf/cmd_vel_safe", Twist, lambda _m: got.append(time.perf_counter()), queue_size=100,
                      tcp_nodelay=True)
+    rospy.Subscriber("/mbcbf/safety_status", SafetyStatus, lambda m: steps.append(m.solve_time), queue_size=100)
     pub = rospy.Publisher("/mbcbf/odom", Odometry, queue_size=1, tcp_nodelay=True)
     cmd = rospy.Publisher("/mbcbf/cmd_vel_desired", Twist, queue_size=1)
     deadline = time.time() + 120.0
@@ -114,20 +121,33 @@ def measure(seconds: float, rate: float = 50.0, obstacles: int = 0, obstacles_ra
             raise RuntimeError("the safety filter never answered")
         _publish(pub, cmd, 0.0, rospy)
         time.sleep(0.1)
-    lat, x, period = [], 0.0, 1.0 / rate
+    t_settle = time.perf_counter() + settle
+    while time.perf_counter() < t_settle:
+        _publish(pub, cmd, 0.0, rospy)
+        time.sleep(1.0 / rate)
+    del steps[:]
+    lat, sent, x, period = [], [], 0.0, 1.0 / rate
     t_start = time.perf_counter()
     t_end = t_start + seconds
     while time.perf_counter() < t_end:
         n_before = len(got)
         t_pub = time.perf_counter()
         _publish(pub, cmd, x, rospy)
+        sent.append(t_pub)
         while len(got) == n_before and time.perf_counter() - t_pub < period * 0.9:
             time.sleep(0.0002)
         if len(got) > n_before:
             lat.append(got[n_before] - t_pub)
         x = (x + 0.02) % 2.0
         time.sleep(max(0.0, period - (time.perf_counter() - t_pub)))
-    return np.array(lat), np.array([t for t in got if t_start <= t <= t_end])
+    return (np.array(lat), np.array([t for t in got if t_start <= t <= t_end]), np.array(sent),
+            np.array(steps, dtype=float))
+
+
+def _rate_line(what: str, times: np.ndarray) -> str:
+    gaps = np.diff(times) * 1e3
+    return (f"{what}: {(len(times) - 1) / (times[-1] - times[0]):.1f} Hz, largest gap {gaps.max():.1f} ms, "
+            f"p99 gap {np.percentile(gaps, 99):.1f} ms")
 
 
 def _publish(pub, cmd, x, rospy):
@@ -229,15 +249,21 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument("--profile", action="store_true", help="CPU time of each part of the obstacles' cost")
     ap.add_argument("--rogue", action="store_true",
                     help="the obstacle source is not in obstacle_sources: the cost of a refused flood")
+    ap.add_argument("--settle", type=float, default=3.0, help="seconds of running before the measured window")
+    ap.add_argument("--source", type=int, default=0, help=argparse.SUPPRESS)  # run as the load's node (internal)
     args = ap.parse_args(argv)
+    if args.source:
+        obstacle_source(args.source, args.obstacles_rate)
+        return 0
     if args.profile:
         profile(args.obstacles or 500)
         return 0
     cloud_decode()
-    listed = "[/static_obstacles]" if args.rogue else "[/mbcbf_latency_bench]"
-    procs = _start(_free_port(), listed if args.obstacles else None)
+    listed = "[/static_obstacles]" if args.rogue else f"[{SOURCE}]"
+    load = ["--source", str(args.obstacles), "--obstacles-rate", str(args.obstacles_rate)] if args.obstacles else None
+    procs = _start(_free_port(), listed if args.obstacles else None, load)
     try:
-        lat, got = measure(args.seconds, obstacles=args.obstacles, obstacles_rate=args.obstacles_rate)
+        lat, got, sent, steps = measure(args.seconds, settle=args.settle)
         lat = lat * 1e3
     finally:
         for p in reversed(procs):
@@ -250,9 +276,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     print(f"ros latency odom->cmd_vel_safe at 50 Hz{load}: n={len(lat)} p50={p50:.2f} ms p99={p99:.2f} ms "
           f"max={lat.max():.2f} ms (target p99 <= 5 ms)")
     if len(got) > 1:
-        gaps = np.diff(got) * 1e3
-        print(f"safe commands{load}: {(len(got) - 1) / (got[-1] - got[0]):.1f} Hz, largest gap {gaps.max():.1f} ms, "
-              f"p99 gap {np.percentile(gaps, 99):.1f} ms (target >= 49 Hz, gaps <= 60 ms)")
+        print(_rate_line(f"safe commands{load}", got) + " (target >= 49 Hz, gaps <= 60 ms)")
+        print(_rate_line("odometry this bench sent (its own gaps)", sent))
+    if len(steps):
+        q = np.percentile(steps * 1e3, [50, 99])
+        print(f"the node's step (SafetyStatus.solve_time): p50 {q[0]:.2f} ms, p99 {q[1]:.2f} ms, "
+              f"max {steps.max() * 1e3:.2f} ms (n={len(steps)})")
     return 0
 
 

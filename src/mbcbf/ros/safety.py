@@ -25,18 +25,19 @@ latest of them into one safe command through the core :class:`~mbcbf.Supervisor`
 - with ``least_intervention`` every step uses the least-intervention selector instead.
 """
 import math
-from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Sequence, Tuple, Union
+from dataclasses import dataclass, field, replace
+from typing import Callable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from ..filter import FilterResult
-from ..obstacles import OVX, OVY, OX, OX2, OY, OY2, Obstacle, barrier, pack
+from ..obstacles import Obstacle, Segment, barrier
 from ..reasons import StopReason
 from ..supervisor import LEAST_INTERVENTION, Supervisor
-from .bridge import ANY_SOURCE, Refused, source_list
+from .bridge import ANY_SOURCE, source_list
 from .inputs import InputLimits, receipt_stamp
 from .params import DEFAULT_OBSTACLE_SOURCES
+from .sources import ObstacleSources
 
 # The wire's -1 for LEAST_INTERVENTION is converted only in mbcbf.ros.conversions (request_from_wire/_to_wire).
 
@@ -59,6 +60,7 @@ class LoopConfig:
     obstacles_timeout: float = 0.0  # a source silent for this long (or none heard yet) -> stop [s]; 0: off
     obstacle_sources: Tuple[str, ...] = DEFAULT_OBSTACLE_SOURCES  # callerids taken ('*': any)
     required_obstacle_sources: Tuple[str, ...] = ()  # no step drives before each of these has sent an array
+    step_burst: float = 2.0  # steps saved for jittered odometry (mbcbf.ros.pacing.StepPacer) [steps]
 
     def __post_init__(self):
         for name in ("rate", "odom_timeout", "cmd_timeout", "request_timeout", "label_hold"):
@@ -69,6 +71,9 @@ class LoopConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < math.inf:
                 raise ValueError(f"LoopConfig.{name} must be a finite number >= 0; got {value!r}")
+        if isinstance(self.step_burst, bool) or not isinstance(self.step_burst, (int, float)) \
+                or not 1 <= self.step_burst < math.inf:
+            raise ValueError(f"LoopConfig.step_burst must be a finite number >= 1; got {self.step_burst!r}")
         for name in ("initial_backup", "flow_every"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < (1 if name == "flow_every" else 0):
@@ -108,97 +113,6 @@ class StepOutput:
     def stop_text(self) -> str:
         """``"<reason>"`` or ``"<reason>: <detail>"`` (SafetyStatus.stop_reason, the logs); "" while filtering."""
         return self.stop_reason.text(self.stop_detail)
-
-
-class ObstacleSources:
-    """Static obstacles plus the latest array of each source, each moved from its own stamp to any time.
-
-    ``sources`` are the publishers taken (``'*'``: any); ``timeout`` > 0 makes a source that has sent
-    an array and then none for that long stale (0: never).  An array replaces only its own source's
-    obstacles, and an empty one is a source that sees nothing, not a stale one.
-    """
-
-    def __init__(self, static_obstacles: Sequence = (), sources: Sequence[str] = (ANY_SOURCE,),
-                 timeout: float = 0.0, required: Sequence[str] = ()):
-        self.static = list(static_obstacles)
-        self.sources, self.timeout, self.required = tuple(sources), float(timeout), tuple(required)
-        # source -> (obstacles, indices of the moving ones, stamp, receipt time)
-        self._latest: Dict[str, Tuple[list, List[int], float, float]] = {}
-        # packed_at's caches, touched only by the thread that steps: source -> (its _latest entry, pack of it)
-        self._packed: Dict[str, Tuple[tuple, np.ndarray]] = {}
-        self._static_packed: Optional[Tuple[tuple, np.ndarray]] = None
-
-    def allowed(self, source: Optional[str]) -> bool:
-        """An in-process caller (None) always; a publisher when it is listed (or '*' is)."""
-        return source is None or ANY_SOURCE in self.sources or source in self.sources
-
-    def check(self, source: Optional[str]):
-        """Refused, naming the publisher, unless ``source`` is allowed."""
-        if not self.allowed(source):
-            raise Refused(f"ObstacleArray from {source or 'an unknown publisher'!r} refused "
-                          f"(obstacle_sources: {list(self.sources)})")
-
-    def update(self, obstacles: Sequence, stamp: float, received: Optional[float] = None,
-               source: Optional[str] = None):
-        """``source``'s latest array (Refused when it is not a listed source); the others are untouched."""
-        self.check(source)
-        stamp, items = float(stamp), list(obstacles)
-        moving = [i for i, o in enumerate(items) if isinstance(o, Obstacle) and (o.vx != 0.0 or o.vy != 0.0)]
-        self._latest["" if source is None else source] = (items, moving, stamp,
-                                                         stamp if received is None else float(received))
-
-    def heard(self) -> List[str]:
-        """The sources that have sent an array, in name order."""
-        return sorted(self._latest)
-
-    def stale(self, now: float) -> str:
-        """Why the obstacles cannot be trusted at ``now`` ("" when they can): the stale source named."""
-        if self.timeout <= 0:
-            return ""
-        missing = [s for s in self.required if s not in self._latest]
-        if missing:
-            return f"no array yet from {', '.join(missing)}"
-        if not self._latest:
-            return f"no array yet from any of {', '.join(self.sources)}"
-        for source in self.heard():
-            age = now - self._latest[source][3]
-            if age > self.timeout:
-                return f"{source or 'the in-process source'} silent for more than {self.timeout:g} s"
-        return ""
-
-    def at(self, t: float) -> list:
-        """Static obstacles plus every source's obstacles moved with their velocity to time t [s]."""
-        out = list(self.static)
-        for source in self.heard():
-            obstacles, moving, stamp, _ = self._latest[source]
-            part = list(obstacles)  # still discs and segments are their own position at any time: no new objects
-            for i in moving:
-                part[i] = obstacles[i].at(t - stamp)
-            out.extend(part)
-        return out
-
-    def packed_at(self, t: float) -> np.ndarray:
-        """``pack(self.at(t))``, value for value, without packing every obstacle on every call: each source's
-        array is packed once (on the first call after it arrived) and only its moving discs are moved, with
-        Obstacle.at's arithmetic (x + vx dt).  TypeError on an object that is no Obstacle or Segment, as pack.
-        For the stepping thread: update (the subscriber's) only swaps a source's entry, never this cache."""
-        static = tuple(self.static)  # a public list: packed again whenever it changes
-        if self._static_packed is None or self._static_packed[0] != static:
-            self._static_packed = (static, pack(static))
-        parts = [self._static_packed[1]]
-        for source in self.heard():
-            entry = self._latest[source]
-            cached = self._packed.get(source)
-            if cached is None or cached[0] is not entry:
-                cached = self._packed[source] = (entry, pack(entry[0]))
-            base, (_, moving, stamp, _) = cached[1], entry
-            if moving:
-                base = base.copy()
-                dt = t - stamp
-                for col, vel in ((OX, OVX), (OY, OVY), (OX2, OVX), (OY2, OVY)):
-                    base[moving, col] = base[moving, col] + base[moving, vel] * dt
-            parts.append(base)
-        return np.concatenate(parts) if len(parts) > 1 else parts[0].copy()
 
 
 def _finite(name: str, values, shape) -> np.ndarray:
@@ -317,3 +231,31 @@ class SafetyLoop:
         requested = request if isinstance(request, int) else active
         return StepOutput(np.zeros(2), u_des, stamp, requested, active, h, StopReason(reason), None, obstacles,
                           str(detail))
+
+
+def warm_up(new_supervisor: Callable[[], Supervisor], config: LoopConfig, static_obstacles: Sequence = (),
+            limits: InputLimits = InputLimits()) -> None:
+    """Take every compiled path a step can take once, before the node subscribes: numba compiles a kernel on
+    its first call (seconds on a cold cache -- a 3.5 s stall was measured on the first 500-obstacle array when
+    the warm-up stepped the Supervisor on objects only), so throwaway loops step, with each backup active, on
+    the packed arrays the live loop builds: near, far (the pruning) and moving discs beside a wall; a disc the
+    driver pushes into (the QP's constraints bind); a disc that contains the robot (the fallbacks); and each
+    backup's own input (Fallback.BACKUP_INPUT).
+    ``new_supervisor()`` gives a Supervisor of the node's filter.  test_ros_warm_up checks that no live step
+    compiles afterwards."""
+    wall = Segment(-1.0, 3.0, 4.0, 3.0, 0.3)
+    scenes = [[Obstacle(3.0, 0.0, radius=0.5), Obstacle(40.0, 30.0, radius=0.5),
+               Obstacle(5.0, 2.0, vx=-0.5, vy=-0.2, radius=0.4), wall],
+              [Obstacle(0.9, 0.1, radius=0.5), Obstacle(2.0, -1.5, vx=-0.3, radius=0.4), wall],
+              [Obstacle(0.0, 0.0, radius=2.0), wall]]
+    n_backups = new_supervisor().filter.n_backups
+    for backup in range(n_backups):
+        loop_config = replace(config, obstacle_sources=(ANY_SOURCE,), required_obstacle_sources=(),
+                              obstacles_timeout=0.0, initial_backup=backup, least_intervention=False)
+        for scene in scenes:
+            loop = SafetyLoop(new_supervisor(), loop_config, static_obstacles, limits)
+            loop.on_obstacles(scene, 0.0, 0.0)
+            loop.on_odom([0.0, 0.0, 0.0], 0.0, 0.0)
+            loop.on_desired([0.8, 0.4], 0.0)
+            loop.step(0.0)
+            loop.supervisor.filter.backup_input([0.0, 0.0, 0.0], scene, backup)  # the backup-input fallback
