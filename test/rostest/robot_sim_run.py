@@ -6,6 +6,7 @@ driver starts, kills the intention node at ``~kill_at`` seconds, and checks: the
 h >= 0 from the odometry (h = |p - p_o| - R_o written out here) and in SafetyStatus, that labels
 switched the backup, and that the filter kept filtering (never a stop) after the kill.
 """
+import math
 import unittest
 
 import rosnode
@@ -83,6 +84,14 @@ class SimRun(TimedLog, unittest.TestCase):
 
     def test_h_nonnegative_in_status_and_switches(self):
         status = self.values(self.status, self.t0, self.t1)
+        # h is NaN only while no odometry has arrived (the driver may start before the simulated robot's first
+        # odometry reaches the filter on a loaded machine): those stops come first, never once odometry flows
+        waiting = [i for i, s in enumerate(status) if s.stop_reason == StopReason.NO_ODOMETRY.value]
+        self.assertEqual(waiting, list(range(len(waiting))), "odometry lost mid-run")
+        self.assertTrue(all(s.u.linear.x == 0.0 and s.u.angular.z == 0.0 for s in status[:len(waiting)]))
+        status = status[len(waiting):]
+        self.assertGreater(len(status), 100)
+        self.assertFalse(any(math.isnan(s.h) for s in status))
         self.assertGreaterEqual(min(s.h for s in status), -H_TOL)
         active = [s.active_backup for s in status]
         switches = sum(1 for a, b in zip(active, active[1:]) if a != b)
