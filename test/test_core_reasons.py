@@ -11,7 +11,7 @@ import re
 import numpy as np
 import pytest
 
-from mbcbf.reasons import FALLBACKS, Fallback, StopReason, qp_status_text
+from mbcbf.reasons import FALLBACKS, Fallback, StopReason, Unblock, qp_status_text
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 REASONS = os.path.join(ROOT, "src", "mbcbf", "reasons.py")
@@ -43,7 +43,8 @@ def test_a_member_is_its_string(member):
 def test_every_member_is_documented():
     """Each member assignment in reasons.py is followed by its docstring (what triggers it, what u is)."""
     tree = ast.parse(open(REASONS).read())
-    for cls in (n for n in tree.body if isinstance(n, ast.ClassDef) and n.name in ("StopReason", "Fallback")):
+    enums = ("StopReason", "Fallback", "Unblock")
+    for cls in (n for n in tree.body if isinstance(n, ast.ClassDef) and n.name in enums):
         body = cls.body
         names = [b.targets[0].id for b in body if isinstance(b, ast.Assign)]
         assert set(names) == set(type_members(cls.name)), cls.name
@@ -55,7 +56,7 @@ def test_every_member_is_documented():
 
 
 def type_members(name):
-    return [m.name for m in (StopReason if name == "StopReason" else Fallback)]
+    return [m.name for m in {"StopReason": StopReason, "Fallback": Fallback, "Unblock": Unblock}[name]]
 
 
 # ------------------------------------------------------------------ the wire forms
@@ -147,4 +148,33 @@ def test_every_reason_the_core_and_the_loop_emit_is_a_member():
                         args.append(node.args[0])
                     bad += [f"{os.path.relpath(path, ROOT)}:{a.lineno}" for a in args
                             if isinstance(a, (ast.Constant, ast.JoinedStr, ast.BinOp))]
+    assert not bad, bad
+
+
+# ------------------------------------------------------------------ FilterResult.unblocked
+def test_unblock_values_are_the_strings_results_carried():
+    assert {m.name: m.value for m in Unblock} == {"NONE": "", "SWITCH": "switch", "ASSIST": "assist"}
+    assert Unblock.ASSIST == "assist" and f"{Unblock.SWITCH}" == "switch" and not Unblock.NONE
+    assert "Unblock" in [n.name for n in ast.parse(open(REASONS).read()).body if isinstance(n, ast.ClassDef)]
+
+
+def test_the_filter_result_defaults_to_no_unblock_and_the_law_sets_members():
+    """FilterResult.unblocked is Unblock.NONE unless set, and no producer passes a bare string."""
+    from dataclasses import fields
+
+    from mbcbf.filter import FilterResult
+    assert {f.name: f.default for f in fields(FilterResult)}["unblocked"] is Unblock.NONE
+    bad = []
+    for path in _source_files():
+        if not path.endswith(".py"):
+            continue
+        for node in ast.walk(ast.parse(open(path).read(), path)):
+            if isinstance(node, ast.Call):
+                args = [k.value for k in node.keywords if k.arg in ("unblocked", "how")]
+                if getattr(node.func, "attr", "") == "_unblocked" and len(node.args) >= 5:
+                    args.append(node.args[4])
+                bad += [f"{os.path.relpath(path, ROOT)}:{a.lineno}" for a in args if isinstance(a, ast.Constant)]
+            if isinstance(node, ast.Compare) and getattr(node.left, "attr", None) == "unblocked":
+                bad += [f"{os.path.relpath(path, ROOT)}:{node.lineno}" for c in node.comparators
+                        if isinstance(c, ast.Constant) and isinstance(c.value, str)]
     assert not bad, bad

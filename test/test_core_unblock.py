@@ -6,6 +6,7 @@ import pytest
 
 from mbcbf import BackupFilter, FilterConfig, Supervisor, barrier
 from mbcbf.config import AssistConfig, UnblockConfig
+from mbcbf.reasons import Unblock
 from mbcbf.sim.episode import run_episode
 from mbcbf.sim.families import family_scenarios
 from mbcbf.unblock import NeverBlock
@@ -74,7 +75,7 @@ def test_law_switches_to_the_backup_that_lets_the_driver_go(filt, law, blocked_c
     assert scores[best] > law.progress_share(x, res0.u, u_des) + law.config.margin
     sup = Supervisor(filt, initial=0)
     res = sup.step(x, u_des, obs, 0, t=0.0)
-    assert res.unblocked and res.backup == best and res.requested == 0 and sup.active == best
+    assert res.unblocked is Unblock.SWITCH and res.backup == best and res.requested == 0 and sup.active == best
     d = res.backups[best]
     assert d.in_ce  # only into a C_E that holds x
     assert np.all(d.G @ res.u >= d.b - 1e-7 * (1 + np.abs(d.b)))  # exactly that backup's BCBF constraints
@@ -98,7 +99,7 @@ def test_law_holds_its_choice_then_resumes_and_can_be_turned_off(filt, law, bloc
     assert still.step(x, [0.0, 0.0], obs, 0, t=0.0).backup == 0
     off = Supervisor(filt, initial=0, unblock=False)
     res = off.step(x, u_des, obs, 0, t=0.0)
-    assert res.backup == 0 and not res.unblocked
+    assert res.backup == 0 and res.unblocked is Unblock.NONE
     plain = BackupFilter(FilterConfig(unblock=UnblockConfig(enabled=False)))
     assert Supervisor(plain, initial=0).step(x, u_des, obs, 0).backup == 0
 
@@ -174,7 +175,7 @@ def test_steering_assist_turns_a_robot_pressed_against_the_cone(filt, law):
     res = filt.filter(x, u_des, obs, 1)
     assert res.backup == 1 and law.blocks(x, res) and abs(res.u[1]) < 0.1
     alt = law.unblock(x, res, obs)
-    assert alt is not None and alt.unblocked == "assist" and alt.u[1] > 1.0 and alt.backups[alt.backup].in_ce
+    assert alt is not None and alt.unblocked is Unblock.ASSIST and alt.u[1] > 1.0 and alt.backups[alt.backup].in_ce
     sup, path, h_min = Supervisor(filt, initial=1), 0.0, math.inf
     for k in range(150):  # 3 s at 50 Hz, the driver pushing into the cone all along
         r = sup.step(x, u_des, obs, None, t=0.02 * k)
@@ -200,7 +201,7 @@ def test_a_slow_driver_steering_into_the_cone_is_taken_round_it(filt, law):
     x = np.array([2.54, -0.04, 1.29])
     sup = Supervisor(filt, initial=1)
     first = sup.step(x, [0.34, -1.5], obs, 0, t=0.0)
-    assert first.unblocked == "assist" and first.u[1] > 0.0  # turned along the edge, not into the cone
+    assert first.unblocked is Unblock.ASSIST and first.u[1] > 0.0  # turned along the edge, not into the cone
     x = unicycle_step(x, first.u, 0.02)
     # the next step the driver has slowed to 0.25 m/s (< unblock_v_min) and still turns into the cone: on its own
     # that step does not block (turning counts as progress), so the law alone would let the robot turn in ...
@@ -208,7 +209,7 @@ def test_a_slow_driver_steering_into_the_cone_is_taken_round_it(filt, law):
     assert plain.backup == 1 and not law.blocks(x, plain) and law.unblock(x, plain, obs) is None and plain.u[1] < 0.0
     # ... but the assist is still on: the robot keeps turning along the edge, with a C_E-holding backup's QP
     second = sup.step(x, [0.25, -1.5], obs, 0, t=0.02)
-    assert second.unblocked == "assist" and second.u[1] > 0.0 and second.backups[second.backup].in_ce
+    assert second.unblocked is Unblock.ASSIST and second.u[1] > 0.0 and second.backups[second.backup].in_ce
     d = second.backups[second.backup]
     assert np.all(d.G @ second.u >= d.b - 1e-7 * (1 + np.abs(d.b)))  # exactly that backup's BCBF constraints
     # closed loop: the oracle (k_b0 requested throughout) now takes the slow driver round, h >= 0 throughout

@@ -42,7 +42,7 @@ from .config import FilterConfig
 from .footprint import kernel_params
 from .obstacles import OVX, OVY, Obstacle, as_packed, h_each, reachable_flow
 from .qp import BcbfQP, QPSolution
-from .reasons import FALLBACKS, Fallback  # noqa: F401  (FALLBACKS re-exported for older imports)
+from .reasons import FALLBACKS, Fallback, Unblock  # noqa: F401  (FALLBACKS re-exported for older imports)
 
 
 @dataclass
@@ -73,7 +73,7 @@ class FilterResult:
     intervention: float  # |u - u_des|
     solve_time: float  # wall time of the step [s]
     backups: List[BackupDiagnostics]
-    unblocked: str = ""  # "switch" or "assist" when the never-block law (mbcbf.unblock.NeverBlock) chose u
+    unblocked: Unblock = Unblock.NONE  # SWITCH or ASSIST when the never-block law (mbcbf.unblock) chose u
     assist_side: int = 0  # the steering assist's way round the obstacle: +1 counter-clockwise, -1 clockwise
 
 

@@ -10,6 +10,8 @@ the one falsy member: the filter runs (``StopReason``) or the requested backup's
 - :class:`StopReason`: why :class:`mbcbf.ros.safety.SafetyLoop` commands u = 0 instead of
   filtering; on the wire ``SafetyStatus.stop_reason`` is ``"<value>"`` or ``"<value>: <detail>"``
   (:meth:`StopReason.text`, read back by :meth:`StopReason.parse`).
+- :class:`Unblock`: whether the never-block law chose u, by a switch or the steering assist
+  (``FilterResult.unblocked``).
 - :class:`Fallback`: the rule of :meth:`mbcbf.filter.BackupFilter.filter` that chose u
   (``FilterResult.fallback``); on the wire ``SafetyStatus.qp_status`` is the OSQP status, prefixed
   with ``"<value>: "`` when a rule other than the requested backup's QP chose u
@@ -127,6 +129,22 @@ class Fallback(_Name):
 
 FALLBACKS = (Fallback.OTHER_BACKUP, Fallback.BACKUP_INPUT, Fallback.BEST_FLOW)
 """The FilterResult.fallback values counted as fallbacks (mbcbf.sim, mbcbf.perception)."""
+
+
+class Unblock(_Name):
+    """Whether and how the never-block law (mbcbf.unblock.NeverBlock, docs/never-block.md) chose u this
+    step (``FilterResult.unblocked``); the values are the strings it carried before it was an enum."""
+
+    NONE = ""
+    """The law did not act: u is the BCBF step of the backup the supervisor asked for."""
+
+    SWITCH = "switch"
+    """The requested backup blocked the driver: u is the QP solution of the backup that makes the most
+    progress toward the driver's intermediate goal x_g (held for ``unblock.hold``)."""
+
+    ASSIST = "assist"
+    """The steering assist: u is the QP input, of a backup whose C_E holds x, closest to a turn along the
+    nearest obstacle's edge (held, with its side, for ``unblock.assist.hold``)."""
 
 
 def qp_status_text(fallback: Fallback, qp_status: str) -> str:

@@ -34,7 +34,7 @@ from .filter import BackupFilter, FilterResult
 from .geometry import wrap_angle
 from .model import intermediate_goal, unicycle_step
 from .obstacles import Obstacle, nearest_point
-from .reasons import Fallback
+from .reasons import Fallback, Unblock
 
 
 class NeverBlock:
@@ -66,7 +66,7 @@ class NeverBlock:
         if alt is None:
             self._assist_until = -math.inf  # the driver no longer heads into the obstacle: the assist is off
             return result
-        if alt.unblocked == "assist":
+        if alt.unblocked is Unblock.ASSIST:
             self._assist_until = now + self.config.assist.hold
             self._assist_side = alt.assist_side
         self.unblocks += 1
@@ -114,7 +114,7 @@ class NeverBlock:
         best = self._most_progress(x, u_des, result.backups, exclude=result.backup)
         if best is not None and best[0] > share + self.config.margin:
             _, i, sol = best
-            return self._unblocked(t0, sol, i, result, "switch")
+            return self._unblocked(t0, sol, i, result, Unblock.SWITCH)
         alt = self.assist(state, result, obstacles, side)
         return None if alt is None else replace(alt, solve_time=result.solve_time + time.perf_counter() - t0)
 
@@ -141,7 +141,7 @@ class NeverBlock:
         if best is None:
             return None
         _, i, sol = best
-        return replace(self._unblocked(t0, sol, i, result, "assist"), assist_side=side)
+        return replace(self._unblocked(t0, sol, i, result, Unblock.ASSIST), assist_side=side)
 
     def _most_progress(self, x, u_target, diags, exclude=None, prefer=None, heading=False, weight=None):
         """(share, index, QPSolution) of the C_E-holding backup whose QP input for ``u_target`` (objective
