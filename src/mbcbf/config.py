@@ -20,6 +20,37 @@ def repo_path(*parts: str) -> str:
     return os.path.join(REPO_ROOT, *parts)
 
 
+def load_yaml(path) -> dict:
+    """The mapping at the top of the YAML file ``path`` ({} when the file is empty); ValueError naming the file
+    when it is not valid YAML or not a mapping.  Every config file of the repository is read through here."""
+    with open(path) as fh:
+        try:
+            doc = yaml.safe_load(fh)
+        except yaml.YAMLError as err:
+            raise ValueError(f"{path}: not valid YAML: {err}") from None
+    if doc is None:
+        return {}
+    if not isinstance(doc, Mapping):
+        raise ValueError(f"{path}: must be a mapping of sections; got {type(doc).__name__}")
+    return dict(doc)
+
+
+def yaml_section(path, section: str, required: bool = True) -> dict:
+    """Section ``section`` of the YAML file ``path`` as a dict: the one section loader.  A missing section is a
+    ValueError naming the file when ``required``, else {}; a section that is not a mapping is a ValueError."""
+    doc = load_yaml(path)
+    if section not in doc:
+        if required:
+            raise ValueError(f"{path}: no '{section}' section")
+        return {}
+    value = doc[section]
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise ValueError(f"{path}: section '{section}' must be a mapping; got {value!r}")
+    return dict(value)
+
+
 DEFAULT_FILTER_CONFIG = repo_path("config", "default.yaml")
 # Where the horizon T_g of the driver's intermediate goal x_g is set: the one value the never-block law, the
 # intention features and the rviz markers use.  Keys that set it elsewhere before are refused with this text.
@@ -227,11 +258,7 @@ class FilterConfig(FromDict):
     @classmethod
     def from_yaml(cls, path: str, section: str = "filter") -> "FilterConfig":
         """Read ``section`` of a YAML file (``config/default.yaml`` layout)."""
-        with open(path) as fh:
-            doc = yaml.safe_load(fh) or {}
-        if section not in doc:
-            raise ValueError(f"{path}: no '{section}' section")
-        return cls.from_dict(doc[section])
+        return cls.from_dict(yaml_section(path, section))
 
 
 def goal_horizon(path: Optional[str] = None) -> float:

@@ -13,7 +13,10 @@ SDL reports stick axes with up and left negative (int16, -32768..32767), GameCon
 and hats as (x, y) with right and up positive.
 """
 import math
+from dataclasses import dataclass
 from typing import List, Sequence, Tuple
+
+from ..config import FromDict, check_number
 
 AXIS_MAX = 32767.0
 
@@ -32,6 +35,34 @@ XBOX_AXES: Tuple[Tuple[str, object], ...] = (
 )
 XBOX_BUTTONS: Tuple[str, ...] = ("a", "b", "x", "y", "leftshoulder", "rightshoulder", "back", "start", "guide",
                                  "leftstick", "rightstick")
+
+
+@dataclass(frozen=True)
+class PadConfig(FromDict):
+    """The pad driver's params (nodes/joystick; config/xbox.yaml, "joystick driver")."""
+
+    dev_name: str = ""  # use the first pad whose SDL name contains this ("" = any pad)
+    prefer_gamecontroller: bool = True  # SDL's GameController mapping (the layout above) when SDL knows the pad
+    deadzone: float = 0.05  # stick deadzone as a fraction of full scale, in [0, 1)
+    autorepeat_rate: float = 20.0  # [Hz] republish the unchanged state this often (0 = only on change)
+    coalesce_interval: float = 0.001  # [s] publish a change at most this often
+    poll_rate: float = 200.0  # [Hz] how often SDL is polled
+    rescan_interval: float = 1.0  # [s] while no pad is open, scan SDL's device list at least this often
+    rumble_duration: float = 1.0  # [s] each rumble command lasts this long unless renewed or stopped
+    frame_id: str = "joy"  # header.frame_id of the Joy messages
+
+    def __post_init__(self):
+        for name in ("dev_name", "frame_id"):
+            if not isinstance(getattr(self, name), str):
+                raise TypeError(f"joystick.{name} must be a string; got {getattr(self, name)!r}")
+        if not isinstance(self.prefer_gamecontroller, bool):
+            raise TypeError(f"joystick.prefer_gamecontroller must be true or false; got {self.prefer_gamecontroller!r}")
+        for name in ("autorepeat_rate", "coalesce_interval", "rumble_duration"):
+            check_number("joystick", name, getattr(self, name))
+        for name in ("poll_rate", "rescan_interval"):
+            check_number("joystick", name, getattr(self, name), strict=True)
+        if check_number("joystick", "deadzone", self.deadzone) >= 1.0:
+            raise ValueError(f"joystick.deadzone must be in [0, 1); got {self.deadzone!r}")
 
 
 def apply_deadzone(value: float, deadzone: float) -> float:

@@ -10,12 +10,35 @@ As in teleop_twist_keyboard, "m" and "." reverse with w of the opposite sign to 
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
+from ..config import FromDict, check_number
+
 MOVE_BINDINGS = {"i": (1, 0), "o": (1, -1), "j": (0, 1), "l": (0, -1), "u": (1, 1), ",": (-1, 0),
                  ".": (-1, 1), "m": (-1, -1)}
 SPEED_BINDINGS = {"q": (1.1, 1.1), "z": (0.9, 0.9), "w": (1.1, 1.0), "x": (0.9, 1.0), "e": (1.0, 1.1),
                   "c": (1.0, 0.9)}
 LABEL_KEYS = {"0": 0, "1": 1, "2": 2}
 HELP = __doc__.split("\n\n")[1]
+
+
+@dataclass(frozen=True)
+class KeyboardConfig(FromDict):
+    """The keyboard teleop's params (nodes/teleop_keyboard; config/ground.yaml, section teleop_keyboard).
+    speed_limit, turn_limit None: the filter's v_max, w_max (config/default.yaml, loaded into its namespace)."""
+
+    speed: float = 0.5  # [m/s] initial forward speed per key
+    turn: float = 1.0  # [rad/s] initial turn rate per key
+    speed_limit: Optional[float] = None  # [m/s] cap of the speed keys (None: filter.v_max)
+    turn_limit: Optional[float] = None  # [rad/s] cap of the turn keys (None: filter.w_max)
+    repeat_rate: float = 20.0  # [Hz] cmd_vel_desired publish rate
+    key_timeout: float = 0.6  # [s] no key for this long -> stop (0 = never)
+
+    def __post_init__(self):
+        for name in ("speed", "turn", "repeat_rate"):
+            check_number("teleop_keyboard", name, getattr(self, name), strict=True)
+        check_number("teleop_keyboard", "key_timeout", self.key_timeout)
+        for name in ("speed_limit", "turn_limit"):
+            if getattr(self, name) is not None:
+                check_number("teleop_keyboard", name, getattr(self, name), strict=True)
 
 
 @dataclass

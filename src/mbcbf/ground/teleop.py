@@ -8,13 +8,15 @@ teleop_twist_joy (ros-teleop), written for plain numbers:
   ``enable_button`` held (or ``require_enable_button`` false): normal scales.  Else, once, a zero Twist
   ("when enable button is released, immediately send a single no-motion command") and then nothing.
 
-The teleop shares its namespace with the pad driver and the label buttons (config/xbox.yaml), so it
-cannot reject every key it does not know; it rejects the near misses of its own keys by name
-(``enable_buton`` would silently make button 0, A, the deadman).
+The teleop shares its namespace with the pad driver and the label buttons (config/xbox.yaml): ``from_params``
+rejects the near misses of its own keys by name (``enable_buton`` would silently make button 0, A, the
+deadman); the node reads its params through mbcbf.ground.xbox, which also rejects keys of no section.
 """
 import difflib
 from dataclasses import dataclass, field
 from typing import Dict, Mapping, Optional, Sequence, Tuple, Union
+
+from ..config import check_number
 
 LINEAR_KEYS = ("x", "y", "z")
 ANGULAR_KEYS = ("roll", "pitch", "yaw")
@@ -46,6 +48,7 @@ class TeleopConfig:
     enable_button: int = 0
     enable_turbo_button: int = -1
     require_enable_button: bool = True
+    joy_timeout: float = 0.5  # [s] no Joy for this long while driving -> one zero Twist (0 = no watchdog)
 
     @classmethod
     def from_params(cls, p: Mapping) -> "TeleopConfig":
@@ -57,8 +60,10 @@ class TeleopConfig:
                                                                "scale_linear_turbo") if k in p}
         ang = {k: _as_map(p[k], "yaw", ANGULAR_KEYS, k) for k in ("axis_angular", "scale_angular",
                                                                   "scale_angular_turbo") if k in p}
-        flat = {k: p[k] for k in ("enable_button", "enable_turbo_button", "require_enable_button") if k in p}
+        flat = {k: p[k] for k in ("enable_button", "enable_turbo_button", "require_enable_button", "joy_timeout")
+                if k in p}
         cfg = cls(**lin, **ang, **flat)
+        check_number("teleop_joy", "joy_timeout", cfg.joy_timeout)
         if cfg.enable_button < 0 and cfg.require_enable_button:
             raise ValueError(f"enable_button must be >= 0 when require_enable_button; got {cfg.enable_button}")
         return cfg

@@ -52,8 +52,11 @@ class BridgeConfig:
     publish_tracks: bool = False  # also publish [v_l, v_r]
     command_sources: Tuple[str, ...] = ("/safety_filter",)  # callerids whose safe commands are driven
     estop_release_sources: Tuple[str, ...] = ("/estop_panel",)  # callerids that may release the e-stop
+    drive_topic: str = "/cmd_vel"  # the drive computer's geometry_msgs/Twist topic (launch/robot.launch sets it)
 
     def __post_init__(self):
+        if not isinstance(self.drive_topic, str) or not self.drive_topic:
+            raise ValueError(f"BridgeConfig.drive_topic must be a topic name; got {self.drive_topic!r}")
         for name in ("rate", "timeout", "v_max", "w_max", "track_separation", "slip"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:

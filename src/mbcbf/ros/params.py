@@ -3,9 +3,19 @@
 A node reads its private namespace once (``rospy.get_param("~")``, a dict) and hands the dict
 to these functions, which reject unknown keys and bad values by name.
 """
+from dataclasses import dataclass
 from typing import Any, List, Mapping, Optional, Sequence, Tuple, Type, TypeVar
 
-from ..config import FilterConfig, from_mapping, goal_horizon, moved_goal_horizon
+from ..config import (
+    FilterConfig,
+    FromDict,
+    check_number,
+    from_mapping,
+    goal_horizon,
+    load_yaml,
+    moved_goal_horizon,
+    repo_path,
+)
 from ..obstacles import Obstacle
 from .bridge import source_list
 from .frames import BaseInImu
@@ -93,3 +103,56 @@ def obstacles(items: Optional[Sequence[Mapping[str, Any]]], where: str = "static
     if isinstance(items, Mapping) or isinstance(items, str):
         raise ValueError(f"{where} must be a list of {{x, y, vx, vy, radius}}; got {items!r}")
     return [obstacle(item, f"{where}[{i}]") for i, item in enumerate(items)]
+
+
+@dataclass(frozen=True)
+class StaticObstaclesConfig(FromDict):
+    """nodes/static_obstacles' params (config/perception.yaml, section static_obstacles; launch/robot.launch)."""
+
+    rate: float = 5.0  # [Hz] publish rate of the (latched) array
+    frame_id: str = "global"  # the filter's frame; a map in another frame is refused
+    obstacles: Optional[Sequence[Mapping[str, Any]]] = None  # [{x, y, vx, vy, radius}]; empty: obstacles_from
+    obstacles_from: str = "/safety_filter/static_obstacles"  # the param whose list is published ("" = none)
+    map: str = ""  # a map YAML (a path or a name under config/maps/; "" = none)
+    margin: Optional[float] = None  # [m] overrides the map's margin (None: the map's)
+    walls_as_discs: float = 0.0  # [m] > 0: every segment as discs this far apart (0 = segments)
+
+    def __post_init__(self):
+        check_number("static_obstacles", "rate", self.rate, strict=True)
+        check_number("static_obstacles", "walls_as_discs", self.walls_as_discs)
+        if self.margin is not None:
+            check_number("static_obstacles", "margin", self.margin)
+        for name in ("frame_id", "obstacles_from", "map"):
+            if not isinstance(getattr(self, name), str):
+                raise TypeError(f"static_obstacles.{name} must be a string; got {getattr(self, name)!r}")
+
+
+INTENTION_YAML = repo_path("config", "intention.yaml")  # launch/robot.launch loads it whole into ~ (for ~predictor)
+ON_MISSING_MODEL = ("least-intervention", "hold")
+
+
+@dataclass(frozen=True)
+class IntentionNodeConfig(FromDict):
+    """nodes/intention_node's params (config/robot.yaml, section intention_node; ~predictor from
+    config/intention.yaml, whose other sections are in its namespace too and are ignored: ``intention_node``)."""
+
+    model_path: str = ""  # the trained intention model file (set by the launch files)
+    cmd_timeout: float = 0.5  # [s] no desired command for this long -> u_des = 0 in the features
+    on_missing_model: str = "least-intervention"  # no usable model: request least-intervention (-1), or "hold"
+    obstacle_sources: Optional[Sequence[str]] = None  # None: the filter's (/safety_filter/obstacle_sources)
+    predictor: Optional[Mapping[str, Any]] = None  # the switching law (intention.config.PredictorConfig); {} if absent
+
+    def __post_init__(self):
+        if not isinstance(self.model_path, str):
+            raise TypeError(f"intention_node.model_path must be a path; got {self.model_path!r}")
+        check_number("intention_node", "cmd_timeout", self.cmd_timeout, strict=True)
+        object.__setattr__(self, "predictor", section({"predictor": self.predictor}, "predictor"))  # a mapping
+        if self.on_missing_model not in ON_MISSING_MODEL:
+            raise ValueError(f"intention_node: on_missing_model must be one of {ON_MISSING_MODEL}; "
+                             f"got {self.on_missing_model!r}")
+
+
+def intention_node(node_params: Mapping[str, Any], intention_yaml: str = INTENTION_YAML) -> IntentionNodeConfig:
+    """IntentionNodeConfig from the node's namespace: its own keys, plus the sections of ``intention_yaml``
+    (ignored, but for predictor); any other key raises ValueError naming it."""
+    return dataclass_from(IntentionNodeConfig, node_params, ignore=tuple(load_yaml(intention_yaml)))

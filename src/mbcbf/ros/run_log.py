@@ -19,6 +19,7 @@ from typing import Dict, List, Optional
 import numpy as np
 import yaml
 
+from ..config import load_yaml
 from . import params as P
 
 STATUS, ODOM, LABEL = "/mbcbf/safety_status", "/mbcbf/odom", "/mbcbf/backup_label"
@@ -88,8 +89,7 @@ def episode_arrays(series: Dict[str, List]) -> Dict[str, np.ndarray]:
 
 def write(bag: str, params_file: str, out: str) -> Dict[str, str]:
     """OUT/config.yaml and OUT/run.npz of the run (module docstring); returns their paths."""
-    with open(params_file) as fh:
-        all_params = yaml.safe_load(fh) or {}
+    all_params = load_yaml(params_file)
     config = effective_config(all_params)
     paths = {"config": os.path.join(out, CONFIG), "arrays": os.path.join(out, ARRAYS)}
     with open(paths["config"], "w") as fh:

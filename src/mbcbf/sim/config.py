@@ -2,14 +2,11 @@
 
 Every field's meaning is commented in ``config/sim.yaml``; the defaults here equal that file.
 """
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Tuple
 
-import yaml
-
-from ..config import REPO_ROOT, FromDict
+from ..config import REPO_ROOT, FromDict, check_number, load_yaml
 
 ROOT = Path(REPO_ROOT)  # the repository root
 CONFIG_DIR = ROOT / "config"
@@ -18,12 +15,12 @@ SIM_YAML = CONFIG_DIR / "sim.yaml"
 
 
 def _check_number(owner: str, name: str, value, low: float = 0.0, strict: bool = False):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ValueError(f"{owner}.{name} must be a finite number; got {value!r}")
-    if value < low or (strict and value == low):
-        raise ValueError(f"{owner}.{name} must be {'>' if strict else '>='} {low}; got {value!r}")
-
-
+    """mbcbf.config.check_number, whose TypeError for a non-number is a ValueError here (the simulator's settings
+    have always raised ValueError for any bad value)."""
+    try:
+        check_number(owner, name, value, low, strict)
+    except TypeError as exc:
+        raise ValueError(str(exc)) from None
 
 
 @dataclass(frozen=True)
@@ -166,8 +163,7 @@ SECTIONS = ("sim", "driver", "labels", "eval", "blocked", "driver_metrics", "bui
 
 
 def _read(path):
-    with open(path) as fh:
-        doc = yaml.safe_load(fh) or {}
+    doc = load_yaml(path)
     unknown = sorted(set(doc) - set(SECTIONS))
     if unknown:
         raise ValueError(f"{path}: unknown sections {unknown}; known: {', '.join(SECTIONS)}")

@@ -21,8 +21,8 @@ from dataclasses import asdict
 from typing import Dict, List, Optional
 
 import numpy as np
-import yaml
 
+from ..config import load_yaml
 from ..obstacles import Obstacle, Segment
 
 CONFIG, ARRAYS = "config.yaml", "run.npz"  # written by mbcbf.ros.run_log
@@ -53,8 +53,7 @@ def write(run: str, out: Optional[str] = None) -> Dict[str, str]:
     from .scenarios import Scenario
 
     out = out or run
-    with open(os.path.join(run, CONFIG)) as fh:
-        config = yaml.safe_load(fh) or {}
+    config = load_yaml(os.path.join(run, CONFIG))
     with np.load(os.path.join(run, ARRAYS)) as data:
         arrays = {k: data[k] for k in EPISODE_ARRAYS}
         label_t0, stop_steps = float(data["label_t0"]), int(data["stop_steps"])

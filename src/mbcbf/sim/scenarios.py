@@ -23,8 +23,8 @@ from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
-import yaml
 
+from ..config import load_yaml
 from ..maps import clearance, load_map, segment_distance
 from ..obstacles import Obstacle, Segment
 from .config import SCENARIO_DIR
@@ -184,9 +184,7 @@ def load_scenario(name_or_path: Union[str, Path]) -> Scenario:
     if not path.is_file():
         known = sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml"))
         raise ValueError(f"no scenario file {path}; bundled scenarios: {known}")
-    with open(path) as fh:
-        data = yaml.safe_load(fh)
-    return Scenario.from_dict(data, name=path.stem)
+    return Scenario.from_dict(load_yaml(path), name=path.stem)
 
 
 def bundled_scenarios() -> List[str]:
