@@ -11,9 +11,11 @@ from mbcbf.ground.keyboard import KeyboardConfig
 from mbcbf.ground.labels import LabelConfig
 from mbcbf.ground.markers import MarkersConfig
 from mbcbf.ground.teleop import TeleopConfig
-from mbcbf.ground.xbox import label_config, pad_config, teleop_config
+from mbcbf.ground.xbox import SECTIONS, label_config, pad_config, teleop_config
 from mbcbf.ros import params
 from mbcbf.ros.bridge import BridgeConfig
+from mbcbf.sim.scripted_pad import ScriptedJoyConfig, scripted_joy_config
+from mbcbf.sim.sensors import SimSensorsConfig
 
 XBOX = load_yaml(repo_path("config", "xbox.yaml"))
 GROUND = repo_path("config", "ground.yaml")
@@ -33,6 +35,9 @@ DOCUMENTED = [
     (params.StaticObstaclesConfig, yaml_section(repo_path("config", "perception.yaml"), "static_obstacles")),
     (params.IntentionNodeConfig, yaml_section(repo_path("config", "robot.yaml"), "intention_node")),
     (BridgeConfig, load_yaml(repo_path("config", "bridge.yaml"))),
+    (SimSensorsConfig, {k: v for k, v in yaml_section(repo_path("config", "perception.yaml"), "sim_sensors").items()
+                        if k in ("rate", "scan_rate", "base_frame", "seed")}),  # the scene and rig are the YAML's
+    (ScriptedJoyConfig, {k: v for k, v in load_yaml(repo_path("config", "scripted_joy.yaml")).items() if k != "legs"}),
 ]
 
 
@@ -85,6 +90,10 @@ NODES = [
     ("intention_node", params.intention_node,
      {**load_yaml(params.INTENTION_YAML), **yaml_section(repo_path("config", "robot.yaml"), "intention_node")}),
     ("gvrbot_bridge", lambda p: params.dataclass_from(BridgeConfig, p), load_yaml(repo_path("config", "bridge.yaml"))),
+    ("scripted_joy", lambda p: scripted_joy_config(p, foreign=[k for keys in SECTIONS.values() for k in keys]),
+     {**load_yaml(repo_path("config", "sim.yaml")), **load_yaml(repo_path("config", "scripted_joy.yaml")), **XBOX}),
+    ("sim_sensors", lambda p: params.dataclass_from(SimSensorsConfig, p),
+     {**yaml_section(repo_path("config", "perception.yaml"), "sim_sensors"), "map": "building"}),
 ]
 
 
@@ -105,10 +114,25 @@ def test_a_typo_in_a_node_namespace_is_refused_by_name(name, read, namespace):
     (params.intention_node, "on_missing_model", "stop"),
     (params.intention_node, "cmd_timeout", 0.0),
     (lambda p: params.dataclass_from(BridgeConfig, p), "drive_topic", ""),
+    (lambda p: params.dataclass_from(SimSensorsConfig, p), "scan_rate", -1.0),
+    (lambda p: params.dataclass_from(SimSensorsConfig, p), "cameras", {"name": "cam"}),
+    (lambda p: params.dataclass_from(SimSensorsConfig, p), "seed", 0.5),
+    (scripted_joy_config, "mode", "pad"),
+    (scripted_joy_config, "start_delay", -1.0),
+    (scripted_joy_config, "driver", 3),
 ])
 def test_a_bad_node_value_is_refused_by_name(read, key, value):
     with pytest.raises((TypeError, ValueError), match=key):
         read({key: value})
+
+
+def test_sim_sensors_builds_the_yaml_rig():
+    """perception.yaml's sim_sensors section: three cameras with the defaults merged in, no laser, two cylinders."""
+    c = params.dataclass_from(SimSensorsConfig, yaml_section(repo_path("config", "perception.yaml"), "sim_sensors"))
+    cams = c.camera_configs()
+    assert [cam.name for cam in cams] == ["cam_front", "cam_left", "cam_right"]
+    assert all(cam.width == 160 and cam.hfov == 87.0 for cam in cams) and c.laser_config() is None
+    assert len(c.scene) == 2
 
 
 def test_markers_refuse_the_moved_goal_horizon_before_anything_else():
@@ -122,7 +146,8 @@ def test_no_node_reads_a_raw_param_with_a_literal_default():
     nodes = repo_path("nodes")
     raw = re.compile(r"""get_param\(\s*["']~[a-z_]+["']|\bp\.get\(\s*["'][a-z_]+["']\s*,""")
     typed = ("joystick", "label_buttons", "teleop_joy", "markers", "teleop_keyboard", "static_obstacles",
-             "intention_node", "gvrbot_bridge", "haptics", "safety_filter", "obstacle_tracker", "sim_robot")
+             "intention_node", "gvrbot_bridge", "haptics", "safety_filter", "obstacle_tracker", "sim_robot",
+             "sim_sensors", "scripted_joy")
     hits = []
     for name in typed:
         with open(os.path.join(nodes, name)) as fh:

@@ -87,7 +87,7 @@ class LabelConfig(FromDict):
 
 @dataclass(frozen=True)
 class BlockedConfig(FromDict):
-    """When the filter blocks the driver (see ``mbcbf.sim.episode.blocked_mask``)."""
+    """When the filter blocks the driver (see ``mbcbf.sim.blocked.blocked_mask``)."""
 
     v_des_min: float = 0.3
     speed_max: float = 0.05

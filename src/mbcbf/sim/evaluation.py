@@ -134,7 +134,8 @@ def write_tables(rows: Sequence[Dict[str, Any]], out_dir,
                  metrics_config: Optional[DriverMetricsConfig] = None) -> Dict[str, str]:
     """summary.md, summary.csv, episodes.csv, reach.png, families.png and the driver tables
     (``write_driver_tables``) under out_dir; returns their paths."""
-    from .plots import plot_families, plot_reach, save
+    from .plots import save
+    from .summary_plots import plot_families, plot_reach
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -170,7 +171,8 @@ def write_driver_tables(rows: Sequence[Dict[str, Any]], out_dir,
     """driver.md (per family and selector: each driver metric's mean and bootstrap interval, then the paired
     differences of PAIRS), driver.csv and driver.png under out_dir; returns their paths."""
     from .driver_metrics import driver_markdown, paired_differences, paired_markdown, summarise_driver
-    from .plots import plot_driver_metrics, save
+    from .plots import save
+    from .summary_plots import plot_driver_metrics
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

@@ -13,8 +13,9 @@ from typing import Any, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ..config import FromDict, check_number, from_mapping
 from ..obstacles import Obstacle
-from .config import DriverParams
+from .config import SECTIONS, DriverParams
 from .drivers import LABELS, make_driver
 from .scenarios import Scenario
 
@@ -142,3 +143,40 @@ def layout_from(params: Mapping[str, Any]) -> PadLayout:
     if max(layout.label_buttons + (layout.enable_button,)) >= layout.n_buttons or min(layout.label_buttons) < 0:
         raise ValueError(f"pad layout has a button outside 0..{layout.n_buttons - 1}: {layout}")
     return layout
+
+
+MODES = ("joy", "twist")  # sensor_msgs/Joy through the teleop, or cmd_vel_desired + labels directly
+LAYOUT_PARAMS = ("axis_linear", "scale_linear", "axis_angular", "scale_angular", "enable_button", "label_buttons",
+                 "n_axes", "n_buttons")  # read by layout_from (config/xbox.yaml's names)
+
+
+@dataclass(frozen=True)
+class ScriptedJoyConfig(FromDict):
+    """nodes/scripted_joy's own params (config/scripted_joy.yaml, where each is explained); its pad layout is
+    ``layout_from``'s, its driver section ``driver`` (config/sim.yaml)."""
+
+    mode: str = "joy"  # one of MODES
+    rate: float = 50.0  # [Hz] publish rate
+    start_delay: float = 2.0  # [s] wait this long after the first odometry before driving
+    press_time: float = 0.3  # [s] a label button is held this long at the start of each leg
+    seed: int = 0  # seed of the drivers' noise (leg i uses seed + i)
+    legs: Optional[Sequence[Mapping[str, Any]]] = None  # the plan (legs_from)
+    driver: Optional[Mapping[str, Any]] = None  # DriverParams (config/sim.yaml, section driver)
+
+    def __post_init__(self):
+        if self.mode not in MODES:
+            raise ValueError(f"scripted_joy: mode must be one of {MODES}; got {self.mode!r}")
+        check_number("scripted_joy", "rate", self.rate, strict=True)
+        check_number("scripted_joy", "start_delay", self.start_delay)
+        check_number("scripted_joy", "press_time", self.press_time)
+        check_number("scripted_joy", "seed", self.seed, integer=True)
+        if self.driver is not None and not isinstance(self.driver, Mapping):
+            raise ValueError(f"scripted_joy.driver must be a mapping of DriverParams; got {self.driver!r}")
+
+
+def scripted_joy_config(params: Mapping[str, Any], foreign: Sequence[str] = ()) -> ScriptedJoyConfig:
+    """ScriptedJoyConfig from the node's namespace, which the launch files fill with config/sim.yaml (its other
+    sections are ignored), the pad layout (LAYOUT_PARAMS) and ``foreign``, the other keys of config/xbox.yaml
+    (the node passes them); any other key raises ValueError naming it."""
+    ignore = tuple(s for s in SECTIONS if s != "driver") + LAYOUT_PARAMS + tuple(foreign)
+    return from_mapping(ScriptedJoyConfig, params, ignore=ignore, what="params")

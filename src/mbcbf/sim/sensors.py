@@ -5,77 +5,28 @@ base, yawed to cover 261 degrees, and optionally a planar laser.  Each sensor ha
 yaw) in the robot's base frame.  A camera frame is an optical frame (z forward, x right, y down), as
 RealSense drivers publish; the laser frame is x forward, y left.
 
-A ray from origin o in direction d (world frame) hits cylinder (c, r, height) at the smallest s > 0
-with |o_xy + s d_xy - c| = r and 0 <= o_z + s d_z <= height; the ground z = 0 at s = -o_z / d_z.
-A wall (``Panel``: a vertical rectangle over the segment p1 p2, from the ground to its height; the
-walls and box edges of an mbcbf.maps.Map, ``panels_from_map``) is hit at the smallest s > 0 with
-o_xy + s d_xy = p1 + a (p2 - p1), 0 <= a <= 1 and 0 <= o_z + s d_z <= height.
+The scene (cylinders, wall panels) and the ray casting against it are mbcbf.sim.scene (its names are
+importable from here too).
 Range noise is Gaussian along the ray, std ``noise + noise_quadratic r^2`` (stereo depth error grows
 with the square of the range); a ``dropout`` fraction of the returns is lost (NaN in a cloud, inf in
 a scan), and so is anything outside [range_min, range_max].
 """
 import math
 from dataclasses import dataclass, field
-from typing import List, Optional, Sequence, Tuple
+from typing import Any, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..config import FromDict
+from ..config import FromDict, check_number
+from .scene import Cylinder, Panel, cast, cylinders_from_map, panels_from_map, panels_within, scene_arrays, true_h
+
+__all__ = ["OPTICAL", "CameraConfig", "LaserConfig", "three_cameras", "mount_rotation", "quaternion_from_matrix",
+           "camera_rays", "SensorRig", "SimSensorsConfig", "Cylinder", "Panel", "cast", "cylinders_from_map",
+           "panels_from_map", "true_h"]
 
 # Optical frame axes in the sensor's body-like frame (x forward, y left, z up): columns are the
 # optical x (right), y (down) and z (forward) axes.
 OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
-
-
-@dataclass(frozen=True)
-class Cylinder(FromDict):
-    """A vertical cylinder of the scene: centre (x, y) at t = 0 [m], velocity [m/s], radius and height [m]."""
-
-    x: float
-    y: float
-    vx: float = 0.0
-    vy: float = 0.0
-    radius: float = 0.15
-    height: float = 1.0
-
-    def __post_init__(self):
-        for name in ("x", "y", "vx", "vy", "radius", "height"):
-            if not math.isfinite(getattr(self, name)):
-                raise ValueError(f"Cylinder.{name} must be finite; got {getattr(self, name)!r}")
-        if self.radius <= 0 or self.height <= 0:
-            raise ValueError(f"Cylinder radius and height must be > 0; got {self.radius!r}, {self.height!r}")
-
-    def centre(self, t: float) -> np.ndarray:
-        """Centre at time t [s], shape (2,)."""
-        return np.array([self.x + self.vx * t, self.y + self.vy * t])
-
-
-@dataclass(frozen=True)
-class Panel(FromDict):
-    """A vertical wall over the segment (x1, y1)-(x2, y2) [m], from the ground to ``height`` [m]; static."""
-
-    x1: float
-    y1: float
-    x2: float
-    y2: float
-    height: float = 2.0
-
-    def __post_init__(self):
-        for name in ("x1", "y1", "x2", "y2", "height"):
-            if not math.isfinite(getattr(self, name)):
-                raise ValueError(f"Panel.{name} must be finite; got {getattr(self, name)!r}")
-        if self.height <= 0 or math.hypot(self.x2 - self.x1, self.y2 - self.y1) < 1e-3:
-            raise ValueError(f"Panel needs a height > 0 and a length >= 1 mm; got {self!r}")
-
-
-def panels_from_map(the_map) -> List[Panel]:
-    """The walls and box edges of an mbcbf.maps.Map as Panels (their heights from the map)."""
-    return [Panel(w.segment.x1, w.segment.y1, w.segment.x2, w.segment.y2, w.height) for w in the_map.all_walls()]
-
-
-def cylinders_from_map(the_map) -> List[Cylinder]:
-    """The discs of an mbcbf.maps.Map as Cylinders (physical radius, no margin; positions at t = 0)."""
-    return [Cylinder(d.x, d.y, d.vx, d.vy, d.radius, d.height) for d in the_map.discs]
 
 
 @dataclass(frozen=True)
@@ -195,53 +146,6 @@ def camera_rays(cfg: CameraConfig) -> np.ndarray:
     return d / np.linalg.norm(d, axis=-1, keepdims=True)
 
 
-def cast(origin, dirs, centres, radii, heights, ground: bool = True, panels: Sequence[Panel] = ()) -> np.ndarray:
-    """Range to the first hit of each ray (inf for none), shape (N,).
-
-    origin (3,) and dirs (N, 3) unit vectors in the world frame; centres (M, 2), radii (M,),
-    heights (M,) of the cylinders at the time of the measurement; ``panels`` the walls.
-    """
-    o = np.asarray(origin, dtype=float)
-    d = np.asarray(dirs, dtype=float).reshape(-1, 3)
-    best = np.full(d.shape[0], np.inf)
-    if ground:
-        with np.errstate(divide="ignore", invalid="ignore"):
-            s = np.where(d[:, 2] < -1e-12, -o[2] / d[:, 2], np.inf)
-        best = np.minimum(best, np.where(s > 0, s, np.inf))
-    a = d[:, 0] ** 2 + d[:, 1] ** 2
-    for (cx, cy), r, hgt in zip(np.asarray(centres, dtype=float).reshape(-1, 2), radii, heights):
-        ox, oy = o[0] - cx, o[1] - cy
-        b = d[:, 0] * ox + d[:, 1] * oy
-        c0 = ox * ox + oy * oy - r * r
-        disc = b * b - a * c0
-        hit = (disc >= 0) & (a > 1e-12)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            s = np.where(hit, (-b - np.sqrt(np.where(hit, disc, 0.0))) / np.where(a > 1e-12, a, 1.0), np.inf)
-        if c0 < 0:  # origin inside the cylinder: everything is blocked at zero range
-            s = np.zeros_like(s)
-        with np.errstate(invalid="ignore"):
-            z = o[2] + s * d[:, 2]
-        s = np.where((s > 0) & (z >= 0) & (z <= hgt), s, np.inf)
-        best = np.minimum(best, s)
-    for p in panels:
-        best = np.minimum(best, _panel_range(o, d, p))
-    return best
-
-
-def _panel_range(o, d, p: Panel) -> np.ndarray:
-    """Range along each ray to the panel p (inf for a miss), shape (N,): o_xy + s d_xy = p1 + a e."""
-    ex, ey = p.x2 - p.x1, p.y2 - p.y1
-    wx, wy = p.x1 - o[0], p.y1 - o[1]
-    denom = d[:, 0] * ey - d[:, 1] * ex  # cross(d_xy, e); 0 for rays parallel to the wall (or vertical)
-    ok = np.abs(denom) > 1e-12
-    safe = np.where(ok, denom, 1.0)
-    s = (wx * ey - wy * ex) / safe  # cross(w, e) / cross(d, e)
-    a = (wx * d[:, 1] - wy * d[:, 0]) / safe  # cross(w, d) / cross(d, e)
-    z = o[2] + s * d[:, 2]
-    hit = ok & (s > 0) & (a >= 0) & (a <= 1) & (z >= 0) & (z <= p.height)
-    return np.where(hit, s, np.inf)
-
-
 @dataclass
 class SensorRig:
     """The cameras and laser on the base; ``clouds`` and ``scan`` measure a scene from a robot pose."""
@@ -272,11 +176,11 @@ class SensorRig:
 
     def clouds(self, state, t: float, scene: Sequence[Cylinder], panels: Sequence[Panel] = ()) -> List[np.ndarray]:
         """One organized cloud per camera in its optical frame, shape (height, width, 3), NaN where no return."""
-        centres, radii, heights = _scene_at(scene, t)
+        centres, radii, heights = scene_arrays(scene, t)
         out = []
         for cfg, rays in zip(self.cameras, self._rays):
             R, o = self._pose(state, cfg)
-            near = _within(panels, o, cfg.range_max)
+            near = panels_within(panels, o, cfg.range_max)
             r = self._noisy(cast(o, rays.reshape(-1, 3) @ R.T, centres, radii, heights, panels=near), cfg)
             pts = rays * r.reshape(rays.shape[:2])[..., None]
             pts[~np.isfinite(r).reshape(rays.shape[:2])] = np.nan
@@ -288,34 +192,53 @@ class SensorRig:
         cfg = self.laser
         if cfg is None:
             raise ValueError("this rig has no laser")
-        centres, radii, heights = _scene_at(scene, t)
+        centres, radii, heights = scene_arrays(scene, t)
         R, o = self._pose(state, cfg)
         a = cfg.angles
         dirs = np.stack([np.cos(a), np.sin(a), np.zeros_like(a)], axis=1) @ R.T
-        near = _within(panels, o, cfg.range_max)
+        near = panels_within(panels, o, cfg.range_max)
         return self._noisy(cast(o, dirs, centres, radii, heights, ground=False, panels=near), cfg)
 
 
-def _within(panels: Sequence[Panel], o, reach: float) -> List[Panel]:
-    """The panels some point of which lies within ``reach`` of o in the plane: a farther one returns nothing
-    the sensor keeps (returns beyond range_max are dropped), so casting against it is skipped."""
-    out = []
-    for p in panels:
-        ex, ey = p.x2 - p.x1, p.y2 - p.y1
-        a = min(max(((o[0] - p.x1) * ex + (o[1] - p.y1) * ey) / (ex * ex + ey * ey), 0.0), 1.0)
-        if math.hypot(o[0] - p.x1 - a * ex, o[1] - p.y1 - a * ey) <= reach:
-            out.append(p)
-    return out
+def _mappings(name: str, value: Any) -> Tuple[Mapping[str, Any], ...]:
+    if value is None:
+        return ()
+    if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, (list, tuple)) \
+            or not all(isinstance(v, Mapping) for v in value):
+        raise ValueError(f"sim_sensors.{name} must be a list of mappings; got {value!r}")
+    return tuple(value)
 
 
-def _scene_at(scene: Sequence[Cylinder], t: float):
-    if not scene:
-        return np.zeros((0, 2)), np.zeros(0), np.zeros(0)
-    return (np.array([c.centre(t) for c in scene]), np.array([c.radius for c in scene]),
-            np.array([c.height for c in scene]))
+@dataclass(frozen=True)
+class SimSensorsConfig(FromDict):
+    """nodes/sim_sensors' params (config/perception.yaml, section sim_sensors, where each is explained)."""
 
+    rate: float = 30.0  # [Hz] camera frames per second
+    scan_rate: float = 10.0  # [Hz] laser scans per second (only with a laser)
+    base_frame: str = "base_link"  # the sensors' mounts are in this frame
+    seed: int = 0  # noise and dropout seed
+    camera_defaults: Optional[Mapping[str, Any]] = None  # CameraConfig keys every camera gets (its own override)
+    cameras: Sequence[Mapping[str, Any]] = ()  # CameraConfig mappings
+    laser: Optional[Mapping[str, Any]] = None  # a LaserConfig mapping; None or {} = no laser
+    scene: Sequence[Mapping[str, Any]] = ()  # Cylinder mappings (positions at the node's start)
+    map: str = ""  # a map YAML whose walls, boxes and discs are seen too ("" = none)
 
-def true_h(state, scene: Sequence[Cylinder], t: float, buffer: float) -> float:
-    """Ground-truth h: min over cylinders of |p - c(t)| - (radius + buffer) [m]; +inf without any."""
-    p = np.asarray(state, dtype=float)[:2]
-    return min((float(np.hypot(*(p - c.centre(t)))) - c.radius - buffer for c in scene), default=math.inf)
+    def __post_init__(self):
+        check_number("sim_sensors", "rate", self.rate, strict=True)
+        check_number("sim_sensors", "scan_rate", self.scan_rate, strict=True)
+        check_number("sim_sensors", "seed", self.seed, integer=True)
+        for name in ("base_frame", "map"):
+            if not isinstance(getattr(self, name), str):
+                raise TypeError(f"sim_sensors.{name} must be a string; got {getattr(self, name)!r}")
+        for name in ("camera_defaults", "laser"):
+            if getattr(self, name) is not None and not isinstance(getattr(self, name), Mapping):
+                raise ValueError(f"sim_sensors.{name} must be a mapping; got {getattr(self, name)!r}")
+        object.__setattr__(self, "cameras", _mappings("cameras", self.cameras))
+        object.__setattr__(self, "scene", _mappings("scene", self.scene))
+
+    def camera_configs(self) -> List["CameraConfig"]:
+        """One CameraConfig per camera: camera_defaults, overridden by the camera's own keys."""
+        return [CameraConfig.from_dict({**(self.camera_defaults or {}), **cam}) for cam in self.cameras]
+
+    def laser_config(self) -> Optional["LaserConfig"]:
+        return LaserConfig.from_dict(self.laser) if self.laser else None

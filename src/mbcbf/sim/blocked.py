@@ -1,0 +1,64 @@
+"""The blocked-driver metric: the driver asks to move and the robot does not (config/sim.yaml, section blocked)."""
+from typing import List, Optional
+
+import numpy as np
+
+from ..geometry import wrap_angle
+from .config import BlockedConfig
+
+_DEFAULT_BLOCKED: List[BlockedConfig] = []
+
+
+def default_blocked() -> BlockedConfig:
+    """The ``blocked`` section of config/sim.yaml (read once)."""
+    if not _DEFAULT_BLOCKED:
+        from .config import load_blocked
+
+        _DEFAULT_BLOCKED.append(load_blocked())
+    return _DEFAULT_BLOCKED[0]
+
+
+def blocked_mask(t, states, u_des, label=None, config: Optional[BlockedConfig] = None, final_state=None,
+                 dt: Optional[float] = None) -> np.ndarray:
+    """(N,) bool: the driver asks to move and the robot does not (the blocked-driver metric).
+
+    The odometry speed and yaw rate at step k come from the poses over [t_k, t_k + ``window``]
+    (``final_state`` closes the last step; near the end the window shrinks).  Step k is blocked
+    when the robot moves slower than ``speed_max`` while the driver asks |v_des| >= ``v_des_min``,
+    or asks |w_des| >= ``w_des_min`` and the robot turns slower than ``yaw_rate_max`` -- unless the
+    driver's label at k is one of ``exclude_labels`` (stopping near is meant to stop).
+    """
+    c = config if config is not None else default_blocked()
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(states, dtype=float).reshape(-1, 3)
+    n = len(t)
+    if n == 0:
+        return np.zeros(0, dtype=bool)
+    step = float(np.median(np.diff(t))) if n > 1 else (dt if dt is not None else 0.02)
+    last = np.asarray(final_state, dtype=float).reshape(1, 3) if final_state is not None else x[-1:]
+    xs = np.vstack([x, last])
+    ts = np.append(t, t[-1] + (dt if dt is not None else step))
+    if final_state is None and n > 1:
+        xs, ts = xs[:-1], ts[:-1]  # no pose after the last step
+    m = max(int(round(c.window / step)), 1)  # rates over [t_k, t_k+m] (noisy odometry), clipped at the end
+    j = np.minimum(np.arange(n) + m, len(ts) - 1)
+    i = np.minimum(np.arange(n), j - 1) if len(ts) > 1 else np.arange(n)
+    span = np.maximum(ts[j] - ts[i], 1e-9)
+    speed = np.hypot(xs[j, 0] - xs[i, 0], xs[j, 1] - xs[i, 1]) / span
+    yaw_rate = np.abs(wrap_angle(xs[j, 2] - xs[i, 2])) / span
+    u_des = np.asarray(u_des, dtype=float).reshape(-1, 2)
+    still = speed < c.speed_max
+    mask = still & ((np.abs(u_des[:, 0]) >= c.v_des_min) | ((np.abs(u_des[:, 1]) >= c.w_des_min)
+                                                           & (yaw_rate < c.yaw_rate_max)))
+    if label is not None and c.exclude_labels:
+        mask &= ~np.isin(np.asarray(label, dtype=int), c.exclude_labels)
+    return mask
+
+
+def longest_run(mask: np.ndarray) -> int:
+    """Length of the longest run of True in a bool array."""
+    best = run = 0
+    for m in np.asarray(mask, dtype=bool):
+        run = run + 1 if m else 0
+        best = max(best, run)
+    return best
