@@ -8,6 +8,7 @@ angular_sign: 1.0         # +1, or -1 when the drive computer turns the other wa
 track_separation: 0.42    # s: distance between the track centres [m] (measure on the robot)
 slip: 1.0                 # skid-steer multiplier on s (> 1: the tracks slip; fit w_measured = (v_r - v_l) / (slip s))
 publish_tracks: false     # also publish [v_left, v_right] = v -/+ w slip s / 2 on ~tracks (Float64MultiArray)
+drive_topic: /cmd_vel     # the drive computer's geometry_msgs/Twist topic (launch/robot.launch's drive_topic arg sets it)
 # Who may drive (ROS 1 has no authentication; see docs/robot.md, "Security"): the callerid of the publisher,
 # from the message's connection header.  Commands from any other node are refused and logged.
 command_sources: [/safety_filter]        # nodes whose /mbcbf/cmd_vel_safe is driven ("*": anyone; tests only)
