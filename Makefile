@@ -60,7 +60,7 @@ lint: setup
 	$(VENV)/bin/vermin -t=3.8- --no-tips --violations --eval-annotations src nodes test scripts
 
 unit: setup
-	$(RUN) python -m pytest -q test
+	$(RUN) python -m pytest -q --durations=25 test
 
 rostest: setup
 	$(RUN) bash scripts/run_rostests.sh

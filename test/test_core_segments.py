@@ -18,7 +18,8 @@ from mbcbf.backups import DEFAULT_BACKUPS, PAPER_SET
 from mbcbf.flow import backup_flow, constraint_rows
 from mbcbf.footprint import GVR_BOT, POINT, Footprint, kernel_params
 from mbcbf.model import UNICYCLE, unicycle_step
-from mbcbf.obstacles import Segment, _far_mask, nearest_point, pack, reachable_flow
+from mbcbf.obstacles import Segment, nearest_point, pack
+from mbcbf.reach import _far_mask, reachable_flow
 from mbcbf.reasons import Fallback
 
 OFFSET = Footprint(((0.3, 0.2),))  # one circle ahead of the reference point

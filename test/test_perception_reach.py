@@ -1,4 +1,4 @@
-"""Obstacles no flow can reach are skipped exactly (mbcbf.obstacles.reachable_flow, issue 12).
+"""Obstacles no flow can reach are skipped exactly (mbcbf.reach.reachable_flow, issue 12).
 
 Reference: the same filter with the skip disabled (every obstacle in every flow and QP).  The
 results must be identical -- the same u to the last bit, backups, fallbacks, h, flows -- on scenes
@@ -9,7 +9,8 @@ import pytest
 
 import mbcbf.filter as filter_mod
 from mbcbf import BackupFilter, FilterConfig, Obstacle
-from mbcbf.obstacles import _far_mask, pack, reachable_flow
+from mbcbf.obstacles import pack
+from mbcbf.reach import _far_mask, reachable_flow
 
 
 def _no_skip(flow, x0, obs, params, horizon, n_samples, alpha):

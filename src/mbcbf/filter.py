@@ -40,8 +40,9 @@ from numba import njit
 from .backups import BackupController, backup_set, evasive
 from .config import FilterConfig
 from .footprint import kernel_params
-from .obstacles import OVX, OVY, Obstacle, as_packed, h_each, reachable_flow
+from .obstacles import OVX, OVY, Obstacle, as_packed, h_each
 from .qp import BcbfQP, QPSolution
+from .reach import reachable_flow
 from .reasons import FALLBACKS, Fallback, Unblock  # noqa: F401  (FALLBACKS re-exported for older imports)
 
 
@@ -122,7 +123,7 @@ class BackupFilter:
         """Flow, sensitivity rows and C_E membership of one backup from state x."""
         c, bk = self.config, self.backups[index]
         all_obs = obs
-        # obstacles no flow can reach within T are skipped exactly (mbcbf.obstacles.reachable_flow, or the
+        # obstacles no flow can reach within T are skipped exactly (mbcbf.reach.reachable_flow, or the
         # controller's own exact skip, e.g. mbcbf.backups.stop.reachable)
         reach = getattr(bk, "reachable", None)
         if reach is not None:

@@ -42,7 +42,7 @@ S = I, so row i of obstacle j reads (n_j . q) v >= -alpha h_j(p, s + tau_i) + n_
 row for a static obstacle and its time-shifted copy for a moving one.  Against static structure alone
 the QP is the plain CBF-QP on h, which lets the robot drive along a wall at any h > 0.
 
-Exact skip of far obstacles (``reachable``): mbcbf.obstacles.reachable_flow's skip is exact for
+Exact skip of far obstacles (``reachable``): mbcbf.reach.reachable_flow's skip is exact for
 controllers that use the nearest obstacle only; h_3 uses every moving one, so it is not used here.
 Instead every moving obstacle and the nearest one are kept, and a static obstacle j is left out when
 min(alpha, alpha_b) h_j(x) >= v_max (plus slack): with S = I its flow rows (n . q) v >= -alpha h_j and,
@@ -59,7 +59,8 @@ from numba import njit
 
 from ..flow import backup_flow, constraint_rows
 from ..model import unicycle
-from ..obstacles import OR, OVX, OVY, OX, OY, SKIP_SLACK, _footprint_bounds, _rho0, circle, n_circles, obstacle_h
+from ..obstacles import OR, OVX, OVY, OX, OY, circle, n_circles, obstacle_h
+from ..reach import SKIP_SLACK, _footprint_bounds, _rho0
 from .base import BackupController
 
 
@@ -144,7 +145,7 @@ def rows_b3(x0, phi, sens, obs, params, alpha, alpha_b):
 @njit(cache=True)
 def _keep_mask(x0, obs, params, gain):
     """Obstacles whose rows may matter for k_b3: every moving one, the nearest, and the static ones whose lower
-    bound rho_j - D of h_j(x0) (mbcbf.obstacles.reachable_flow's footprint bound) has gain * (rho_j - D) <
+    bound rho_j - D of h_j(x0) (mbcbf.reach.reachable_flow's footprint bound) has gain * (rho_j - D) <
     v_max + d w_max (+ slack), d = max_k |d_k|: with the robot standing, S = I and a static row reads
     n.q v + d_k (n.r) w >= -alpha h_j, never live beyond that bound.  gain = min(alpha, alpha_b)."""
     n = obs.shape[0]
@@ -174,7 +175,7 @@ def reachable(flow, x0, obs, params, config):
 
 @dataclass(frozen=True)
 class HoldingController(BackupController):
-    """A backup that holds the robot where it is: ``reachable`` replaces mbcbf.obstacles.reachable_flow's
+    """A backup that holds the robot where it is: ``reachable`` replaces mbcbf.reach.reachable_flow's
     skip (called as ``reachable(flow, x0, obs, params, config)``), and ``evasive = False`` puts it after the
     evasive backups in the filter's fallback order (mbcbf.filter)."""
 

@@ -2,7 +2,7 @@
 
 1. Filter step with 100 obstacles in the scene: the states of mbcbf.bench's closed-loop run with
    its 2 obstacles plus 98 static ones scattered over 60 x 60 m (none within 1 m of the path),
-   with the exact skip of unreachable obstacles (mbcbf.obstacles.reachable_flow) and, in the same
+   with the exact skip of unreachable obstacles (mbcbf.reach.reachable_flow) and, in the same
    run, without it.
 2. Tracker step on three 640 x 480 organized clouds (the paper's three cameras), downsampled as
    config/perception.yaml configures it (stride 8): subsample + range limit + base frame for the
