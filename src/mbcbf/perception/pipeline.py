@@ -108,7 +108,8 @@ class Perception:
         parts = [m for d in dets for m in d.members]
         members = np.split(to_frame_xy(np.concatenate(parts), pose), np.cumsum([len(m) for m in parts])[:-1]) \
             if parts else []
-        dynamic = 1.0 - self.static_map.static_fraction(members, t)
+        static, owner, own = self.static_map.static_owned(members, t)
+        dynamic = 1.0 - static
         self.scan_segments = segments_to_frame(np.concatenate([d.segments for d in dets]) if dets else [], pose)
         inverse = inverse_pose(pose)
 
@@ -120,19 +121,24 @@ class Perception:
             ego = (np.asarray(pose[:2], dtype=float) - self._last_pose[1][:2]) / (t - self._last_pose[0])
         self._last_pose = (t, np.asarray(pose, dtype=float))
         sensor = to_frame_xy(scans[0].origin, pose)[0] if scans else None
-        self.tracker.update(t, objects, boxes, dynamic, seen_free, ego, sensor)
+        self.tracker.update(t, objects, boxes, dynamic, seen_free, ego, sensor, (owner, own))
         # the map learns from every return but those of moving tracks: a mover (even a slow one, whose body
-        # overlaps its last footprint) never makes its own cells static
-        keep, k0 = [], 0
+        # overlaps its last footprint) never makes its own cells static; a track's returns own their new cells
+        keep, owners, k0 = [], [], 0
         moving = set(self.tracker.moving_detections)
+        ids = self.tracker.detection_ids
         for d in dets:
             mask = np.ones(len(d.returns), dtype=bool)
+            who = np.full(len(d.returns), -1, dtype=np.int64)
             for j, idx in enumerate(d.member_index):
                 if k0 + j in moving:
                     mask[idx] = False
+                who[idx] = ids[k0 + j]
             keep.append(d.returns[mask])
+            owners.append(who[mask])
             k0 += len(d.member_index)
-        self.static_map.add(to_frame_xy(np.concatenate(keep), pose) if keep else [], t)
+        self.static_map.add(to_frame_xy(np.concatenate(keep), pose) if keep else [], t,
+                            np.concatenate(owners) if owners else None)
         return objects
 
     @property

@@ -34,7 +34,14 @@ significant (v^T P_v^-1 v > ``moving_gate``: two jittery detections of a new tra
 has ``moving_hits`` detections, its detections
 are mostly not on static structure (``dynamic``: an average of the fraction of each detection's returns
 that fall on cells the local map has seen occupied for long, mbcbf.perception.staticmap); it stays
-moving until its speed falls below half that.  Only moving tracks are published with a velocity;
+moving until its speed falls below half that.  Released from the static cells it made itself: a
+car that stood still made its own cells static, and its returns stay on them for a car's length after it
+drives off.  A track keeps an *anchor*, where it stood (its position while slower than half ``moving_speed``,
+the speed below which a moving track is stilled); once it moves significantly (faster than
+``moving_speed`` with v^T P_v^-1 v > ``moving_gate``) and is more than ``release_distance`` from its
+anchor, along its velocity, the static cells
+it owns (mbcbf.perception.staticmap) no longer count against it: only other structure does (and the
+average restarts at the release: it was measured against its own cells).  Only moving tracks are published with a velocity;
 the others are published still (v = 0): structure stays still in the fixed frame.
 
 The published obstacle (:meth:`Tracker.obstacles`): centre and velocity of the track, and
@@ -88,6 +95,8 @@ class TrackerConfig(FromDict):
     moving_speed: float = 0.15  # a track faster than this (and not on static structure) is moving [m/s]
     moving_gate: float = 4.0  # ... and its velocity significant: v^T P_v^-1 v above this (chi-square, 2 dof: 86 %)
     moving_hits: int = 5  # ... and it has been detected this often
+    release_distance: float = 0.15  # a track moving significantly this far from where it stood, along its
+                                    # velocity, is no longer held still by the static cells it made [m]
     dynamic_threshold: float = 0.5  # ... "not on static structure": average dynamic fraction above this
     dynamic_smoothing: float = 0.3  # weight of a new detection's dynamic fraction in that average
     box_memory: int = 40  # box extents remembered per track (detections)
@@ -102,7 +111,7 @@ class TrackerConfig(FromDict):
                 raise ValueError(f"TrackerConfig.{name} must be a finite number > 0; got {value!r}")
         for name in ("robot_buffer", "k_sigma", "max_margin", "gate_distance", "moving_speed", "max_jump",
                      "induced_min_range",
-                     "moving_gate", "tentative_time", "ego_match", "flat_width"):
+                     "moving_gate", "tentative_time", "ego_match", "flat_width", "release_distance"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < math.inf:
                 raise ValueError(f"TrackerConfig.{name} must be a finite number >= 0; got {value!r}")
@@ -141,6 +150,8 @@ class Track:
     dims: tuple = (0.0, 0.0)  # box: remembered (long, short) extents [m] (Tracker._shape)
     face: tuple = (0.0, 0.0, 0.0, 0.0)  # last detection: (shape, yaw, l1, l2)
     moved: int = 0  # frames in a row it moved in a way the sensor's motion does not explain (<= prove_frames)
+    anchor: np.ndarray = None  # where it stood: its position while not significantly moving (module docstring)
+    released: bool = False  # the last detection's own static cells did not count against it
 
     @property
     def sigma(self) -> float:
@@ -158,6 +169,7 @@ class Tracker:
     next_id: int = 0
     t: float = -math.inf  # time of the last frame [s]
     moving_detections: list = field(default_factory=list)  # the last frame's detections given to moving tracks
+    detection_ids: np.ndarray = None  # the last frame's track id per detection as given (-1: dropped row)
 
     def _q(self, dt):
         a2 = self.config.accel_std ** 2
@@ -178,24 +190,29 @@ class Tracker:
         tr.t = t
 
     def update(self, t: float, detections, boxes=None, dynamic=None, seen_free=None, ego_velocity=None,
-               sensor=None) -> None:
+               sensor=None, owned=None) -> None:
         """One frame at time t [s]: detections (K, 3) = (x, y, r) in the filter's frame.
 
         boxes (K, 5) = (shape, yaw, l1, l2, side) per detection (mbcbf.perception.scan; None: all round);
         dynamic (K,) = fraction of each detection's returns off static structure (None: 1, unknown);
         seen_free(xy (n, 2)) -> bool (n,): the laser sees through these points (None: never);
-        ego_velocity (2,), sensor (2,): the sensor's velocity and position in the filter's frame (None: unknown).
+        ego_velocity (2,), sensor (2,): the sensor's velocity and position in the filter's frame (None: unknown);
+        owned = (owner (K,), own (K,)): per detection, the track owning most of its static cells and the fraction
+        of its returns static only by that owner's cells (mbcbf.perception.staticmap.StaticMap.static_owned).
         A frame older than the last one is ignored (out-of-order message); NaN rows are dropped.
         """
         t = float(t)
         self.moving_detections = []
+        z = np.asarray(detections, dtype=float).reshape(-1, 3)
+        self.detection_ids = np.full(len(z), -1, dtype=np.int64)
         if not math.isfinite(t) or t < self.t:
             return
-        z = np.asarray(detections, dtype=float).reshape(-1, 3)
         bx = np.zeros((len(z), 5)) if boxes is None else np.asarray(boxes, dtype=float).reshape(-1, 5)
         dyn = np.ones(len(z)) if dynamic is None else np.asarray(dynamic, dtype=float).reshape(-1)
+        own_id, own = ((np.full(len(z), -1), np.zeros(len(z))) if owned is None
+                       else (np.asarray(owned[0]).reshape(-1), np.asarray(owned[1], dtype=float).reshape(-1)))
         keep = np.isfinite(z).all(axis=1) & (z[:, 2] > 0) & np.isfinite(bx).all(axis=1) & np.isfinite(dyn)
-        z, bx, dyn = z[keep], bx[keep], dyn[keep]
+        z, bx, dyn, own_id, own = z[keep], bx[keep], dyn[keep], own_id[keep], own[keep]
         self.t = t
         c = self.config
         self._predict_all(t)
@@ -221,13 +238,19 @@ class Tracker:
                 self._correct(tr, centred[i, k], R)
                 self._shape(tr, bx[k])
                 a = c.dynamic_smoothing
-                tr.dynamic = (1.0 - a) * tr.dynamic + a * float(dyn[k])
+                released = own_id[k] == tr.id and self._released(tr)
+                frac = float(dyn[k]) + (float(own[k]) if released else 0.0)
+                # the average so far counted its own cells against it: it restarts at release
+                tr.dynamic = frac if released and not tr.released else (1.0 - a) * tr.dynamic + a * frac
+                tr.released = released
                 tr.last_seen, tr.hits, tr.misses = t, tr.hits + 1, 0
             else:
                 tr.misses += 1
                 missed.append(i)
             self._classify(tr, ego_velocity, sensor)
         index = np.flatnonzero(keep)  # detections as given (rows dropped above are not counted)
+        for i, k in assigned.items():
+            self.detection_ids[index[k]] = self.tracks[i].id
         self.moving_detections = sorted(int(index[k]) for i, k in assigned.items() if self.tracks[i].moving)
         gone = set()
         if seen_free is not None and missed:
@@ -239,6 +262,7 @@ class Tracker:
             if k not in used:
                 self._birth(z[k], t)
                 tr = self.tracks[-1]
+                self.detection_ids[index[k]] = tr.id
                 self._shape(tr, bx[k])
                 tr.dynamic = float(dyn[k])
                 if bx[k, 0] == 1:  # the box completed from its first view, as later views will be
@@ -246,6 +270,7 @@ class Tracker:
                     zc = self.box_centres(z[k:k + 1], bx[k:k + 1])[0, 0]
                     self.tracks = saved
                     tr.s[:2], tr.radius = zc[:2], float(zc[2])
+                tr.anchor = tr.s[:2].copy()
 
     def _predict_all(self, t: float):
         """Every track predicted to t (they share the last frame's time; see :meth:`_predict`)."""
@@ -326,6 +351,24 @@ class Tracker:
         along = float(np.dot(ego_velocity, u))
         return abs(along) > c.ego_match and float(np.hypot(*(tr.s[2:] - along * u))) <= c.ego_match
 
+    def _significant(self, tr: Track) -> bool:
+        """Faster than ``moving_speed`` with a significant velocity (v^T P_v^-1 v > ``moving_gate``)."""
+        v, Pv = tr.s[2:], tr.P[2:, 2:]
+        if math.hypot(v[0], v[1]) <= self.config.moving_speed:
+            return False
+        det = Pv[0, 0] * Pv[1, 1] - Pv[0, 1] * Pv[1, 0]
+        d2 = (Pv[1, 1] * v[0] ** 2 - 2 * Pv[0, 1] * v[0] * v[1] + Pv[0, 0] * v[1] ** 2) / det if det > 0 else 0.0
+        return d2 > self.config.moving_gate
+
+    def _released(self, tr: Track) -> bool:
+        """The track drove off from where it stood (module docstring); its anchor follows it while it stands."""
+        if tr.anchor is None or math.hypot(tr.s[2], tr.s[3]) <= 0.5 * self.config.moving_speed:
+            tr.anchor = tr.s[:2].copy()
+        if not self._significant(tr):
+            return False
+        d = tr.s[:2] - tr.anchor
+        return math.hypot(d[0], d[1]) > self.config.release_distance and float(d @ tr.s[2:]) > 0
+
     def _classify(self, tr: Track, ego_velocity=None, sensor=None):
         c = self.config
         speed = math.hypot(tr.s[2], tr.s[3])
@@ -335,10 +378,7 @@ class Tracker:
         elif tr.moving:
             tr.moving = speed > 0.5 * c.moving_speed
         else:
-            v, Pv = tr.s[2:], tr.P[2:, 2:]
-            det = Pv[0, 0] * Pv[1, 1] - Pv[0, 1] * Pv[1, 0]
-            d2 = (Pv[1, 1] * v[0] ** 2 - 2 * Pv[0, 1] * v[0] * v[1] + Pv[0, 0] * v[1] ** 2) / det if det > 0 else 0.0
-            tr.moving = speed > c.moving_speed and d2 > c.moving_gate and tr.hits >= c.moving_hits
+            tr.moving = self._significant(tr) and tr.hits >= c.moving_hits
         if not tr.moving:
             tr.moved = 0
         elif not induced:
