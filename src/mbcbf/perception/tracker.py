@@ -190,7 +190,7 @@ class Tracker:
         tr.t = t
 
     def update(self, t: float, detections, boxes=None, dynamic=None, seen_free=None, ego_velocity=None,
-               sensor=None, owned=None) -> None:
+               sensor=None, owned=None, static_at=None) -> None:
         """One frame at time t [s]: detections (K, 3) = (x, y, r) in the filter's frame.
 
         boxes (K, 5) = (shape, yaw, l1, l2, side) per detection (mbcbf.perception.scan; None: all round);
@@ -253,6 +253,12 @@ class Tracker:
             self.detection_ids[index[k]] = self.tracks[i].id
         self.moving_detections = sorted(int(index[k]) for i, k in assigned.items() if self.tracks[i].moving)
         gone = set()
+        if static_at is not None and missed:  # a coasting mover where the map has structure is that structure
+            held = [i for i in missed if self.tracks[i].moving]
+            if held:
+                for i, on in zip(held, static_at(np.array([self.tracks[i].s[:2] for i in held]))):
+                    if on:
+                        self.tracks[i].moving, self.tracks[i].moved = False, 0
         if seen_free is not None and missed:
             free = seen_free(np.array([self.tracks[i].s[:2] for i in missed]))
             gone = {i for i, f in zip(missed, free) if f}
