@@ -1,0 +1,57 @@
+"""Boxes: a 2D laser sees one or two faces of a car (mbcbf.perception.tracker).
+
+A box detection carries its visible rectangle (yaw, extents l1, l2, and which side the sensor is on).
+A track remembers the largest extents it has shown (``box_memory`` detections, a high quantile), and
+the detection's centre is moved away from the sensor along each axis by half the hidden extent, so the
+centre is the box's, not the visible face's.  The long axis is the one nearer the track's velocity when
+it moves, else the longer visible extent.
+"""
+from typing import List
+
+import numpy as np
+
+from .track import Track
+from .tracker_config import TrackerConfig
+
+
+def box_centres(tracks: List[Track], z: np.ndarray, bx: np.ndarray) -> np.ndarray:
+    """Detections (K, 3) as each track (T) would see them, shape (T, K, 3): each box completed to the
+    track's remembered extents (module docstring); round detections unchanged."""
+    T = len(tracks)
+    out = np.broadcast_to(z, (T,) + z.shape).copy()
+    box = bx[:, 0] == 1
+    if not box.any() or T == 0:
+        return out
+    dims = np.array([tr.dims for tr in tracks])  # (T, 2)
+    L, W = dims[:, 0:1], dims[:, 1:2]
+    vel = np.array([tr.s[2:] for tr in tracks])
+    use_v = np.array([tr.moving for tr in tracks])[:, None] & (np.hypot(vel[:, 0], vel[:, 1]) > 0)[:, None]
+    heading = np.arctan2(vel[:, 1], vel[:, 0])[:, None]
+    yaw, l1, l2, side = bx[box, 1][None], bx[box, 2][None], bx[box, 3][None], bx[box, 4].astype(int)[None]
+    long1 = np.where(use_v, np.abs(np.cos(yaw - heading)) >= np.abs(np.sin(yaw - heading)), l1 >= l2)
+    e1 = np.where(long1, np.maximum(l1, L), np.maximum(l1, W))
+    e2 = np.where(long1, np.maximum(l2, W), np.maximum(l2, L))
+    s1 = np.where(side & 1, -0.5, 0.5) * (e1 - l1)
+    s2 = np.where(side & 2, -0.5, 0.5) * (e2 - l2)
+    cs, sn = np.cos(yaw), np.sin(yaw)
+    out[:, box, 0] += s1 * cs - s2 * sn
+    out[:, box, 1] += s1 * sn + s2 * cs
+    out[:, box, 2] = np.maximum(z[box, 2][None] + np.hypot(s1, s2), 0.5 * np.hypot(e1, e2))
+    return out
+
+
+def remember_shape(config: TrackerConfig, tr: Track, box) -> None:
+    """Remember a box detection's (long, short) extents.  The track's dims: the 0.9 quantile of the
+    long extents, and of the short ones among detections that showed two faces (deeper than
+    ``flat_width``): one face says nothing of the depth behind it."""
+    tr.face = (box[0], box[1], box[2], box[3])
+    if box[0] == 1:
+        tr.extents.append((max(box[2], box[3]), min(box[2], box[3])))
+        del tr.extents[:-config.box_memory]
+        if len(tr.extents) > 10 and len(tr.extents) % 4:
+            return  # the quantiles move slowly: refreshed every 4th detection once there are 10
+        longs = sorted(e[0] for e in tr.extents)
+        shorts = sorted(e[1] for e in tr.extents if e[1] > config.flat_width)
+        L = longs[int(0.9 * (len(longs) - 1))]
+        W = shorts[int(0.9 * (len(shorts) - 1))] if shorts else 0.0
+        tr.dims = (L, min(max(W, config.depth_prior * L), L))
