@@ -36,8 +36,10 @@ from typing import List
 
 import numpy as np
 
+from .line_kernel import segments_of_groups
 from .lines import merge, segment_of, segments_of, split, tls_line
 from .scan_config import ScanConfig
+from .shape_kernel import shapes_of_groups
 from .shapes import BOX, ROUND, kasa, lshape, object_of
 
 __all__ = ["BOX", "ROUND", "Scan", "ScanConfig", "ScanDetections", "detect_scan", "free_space", "groups", "kasa",
@@ -134,23 +136,13 @@ def detect_scan(scan: Scan, config: ScanConfig) -> ScanDetections:
     if not keep.any():
         return ScanDetections.empty(scan.origin)
     pts, rng = scan.points(keep), scan.ranges[keep]
-    objs, segs, pieces, members, index = [], [], [], [], []
-    for g in groups(pts, rng, config, scan.full_circle, scan.increment, np.flatnonzero(keep)):
-        p = pts[g]
-        c = p.sum(axis=0) / len(p)
-        if 2.0 * float(np.sqrt(((p - c) ** 2).sum(axis=1).max())) <= config.max_object_size:
-            objs.append(object_of(p, scan.origin, config))
-            members.append(p)
-            index.append(g)
-        else:
-            for sl in split(p, config):
-                if sl.stop - sl.start >= 2:
-                    segs.append(segment_of(p[sl]))
-                    pieces.append(p[sl])
-    segs = merge(segs, pieces, config)
-    o = np.array(objs, dtype=float).reshape(-1, 8)
-    return ScanDetections(o[:, :3].copy(), o[:, 3].astype(int), o[:, 4:].copy(),
-                          np.array(segs, dtype=float).reshape(-1, 4), scan.origin.copy(), members, pts, index)
+    found = groups(pts, rng, config, scan.full_circle, scan.increment, np.flatnonzero(keep))
+    is_object, rows = shapes_of_groups(pts, found, scan.origin, config)  # step 5, compiled (shapes.object_of)
+    index = [g for g, obj in zip(found, is_object) if obj]
+    segs = segments_of_groups(pts, [g for g, obj in zip(found, is_object) if not obj], config)  # step 4
+    o = rows[is_object]
+    return ScanDetections(o[:, :3].copy(), o[:, 3].astype(int), o[:, 4:].copy(), segs, scan.origin.copy(),
+                          [pts[g] for g in index], pts, index)
 
 
 def free_space(scans: List[Scan], xy: np.ndarray, margin: float, range_max: float) -> np.ndarray:

@@ -125,13 +125,12 @@ class StaticMap:
         on = hit.any(axis=0)
         owner = np.full(K, -1, dtype=np.int64)
         sel = own >= 0
-        if sel.any():
-            pairs, counts = np.unique(np.stack([np.broadcast_to(gid, own.shape)[sel], own[sel]]), axis=1,
-                                      return_counts=True)
-            order = np.lexsort((-counts, pairs[0]))  # per group, the most frequent owner first
-            g_sorted = pairs[0][order]
-            head = np.concatenate([[True], g_sorted[1:] != g_sorted[:-1]])
-            owner[g_sorted[head]] = pairs[1][order][head]
+        if sel.any():  # per group, the most frequent owner (the smallest id of a tie)
+            keys, counts = np.unique((np.broadcast_to(gid, own.shape)[sel] << 32) + own[sel], return_counts=True)
+            g, o = keys >> 32, keys & 0xFFFFFFFF
+            order = np.lexsort((-counts, g))
+            head = np.concatenate([[True], g[order][1:] != g[order][:-1]])
+            owner[g[order][head]] = o[order][head]
         other = (hit & (own != owner[gid][None, :])).any(axis=0)
         n = np.maximum(sizes, 1)
         frac = np.where(sizes > 0, np.bincount(gid, on, minlength=K) / n, 1.0)  # as static_fraction

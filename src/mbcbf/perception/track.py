@@ -98,6 +98,27 @@ def correct(tr: Track, zk, R: np.ndarray, radius_smoothing: float) -> None:
     tr.radius = (1.0 - a) * tr.radius + a * float(zk[2])
 
 
+def correct_all(tracks: List[Track], z: np.ndarray, meas_std: float, radius_smoothing: float) -> None:
+    """:func:`correct` of each track with its detection z (T, 3), at once."""
+    if not tracks:
+        return
+    P = np.array([tr.P for tr in tracks])
+    s = np.array([tr.s for tr in tracks])
+    r2 = meas_std ** 2
+    S = P[:, :2, :2] + np.eye(2) * r2
+    det = S[:, 0, 0] * S[:, 1, 1] - S[:, 0, 1] * S[:, 1, 0]
+    Sinv = np.stack([np.stack([S[:, 1, 1], -S[:, 0, 1]], -1), np.stack([-S[:, 1, 0], S[:, 0, 0]], -1)], 1) \
+        / det[:, None, None]
+    K = P[:, :, :2] @ Sinv  # (T, 4, 2)
+    s = s + (K @ (z[:, :2] - s[:, :2])[:, :, None])[:, :, 0]
+    IKH = np.eye(4) - K @ H
+    P = IKH @ P @ IKH.transpose(0, 2, 1) + r2 * (K @ K.transpose(0, 2, 1))
+    a = radius_smoothing
+    for k, tr in enumerate(tracks):
+        tr.s, tr.P = s[k], P[k]
+        tr.radius = (1.0 - a) * tr.radius + a * float(z[k, 2])
+
+
 def significant(tr: Track, speed: float, gate: float) -> bool:
     """Faster than speed [m/s] with a significant velocity: v^T P_v^-1 v > gate (chi-square, 2 dof)."""
     v, Pv = tr.s[2:], tr.P[2:, 2:]

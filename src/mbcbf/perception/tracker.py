@@ -38,11 +38,23 @@ from scipy.optimize import linear_sum_assignment
 from ..obstacles import Obstacle
 from . import motion
 from .boxes import box_centres, remember_shape
-from .track import Track, correct, predict_all
+from .track import Track, correct_all, predict_all
 from .tracker_config import TrackerConfig
 
 __all__ = ["Tracker", "TrackerConfig", "Track"]
 NO_MATCH = 1e9  # assignment cost of a gated-out pair
+
+
+def _inputs(z: np.ndarray, boxes, dynamic, owned):
+    """Tracker.update's per-detection inputs as arrays, defaults filled in, rows with a NaN (or r <= 0)
+    dropped: (kept mask, z, boxes, dynamic, owner, own)."""
+    n = len(z)
+    bx = np.zeros((n, 5)) if boxes is None else np.asarray(boxes, dtype=float).reshape(-1, 5)
+    dyn = np.ones(n) if dynamic is None else np.asarray(dynamic, dtype=float).reshape(-1)
+    own_id, own = ((np.full(n, -1), np.zeros(n)) if owned is None
+                   else (np.asarray(owned[0]).reshape(-1), np.asarray(owned[1], dtype=float).reshape(-1)))
+    keep = np.isfinite(z).all(axis=1) & (z[:, 2] > 0) & np.isfinite(bx).all(axis=1) & np.isfinite(dyn)
+    return keep, z[keep], bx[keep], dyn[keep], own_id[keep], own[keep]
 
 
 @dataclass
@@ -75,21 +87,18 @@ class Tracker:
         self.detection_ids = np.full(len(z), -1, dtype=np.int64)
         if not math.isfinite(t) or t < self.t:
             return
-        n = len(z)
-        bx = np.zeros((n, 5)) if boxes is None else np.asarray(boxes, dtype=float).reshape(-1, 5)
-        dyn = np.ones(n) if dynamic is None else np.asarray(dynamic, dtype=float).reshape(-1)
-        own_id, own = ((np.full(n, -1), np.zeros(n)) if owned is None
-                       else (np.asarray(owned[0]).reshape(-1), np.asarray(owned[1], dtype=float).reshape(-1)))
-        keep = np.isfinite(z).all(axis=1) & (z[:, 2] > 0) & np.isfinite(bx).all(axis=1) & np.isfinite(dyn)
-        z, bx, dyn, own_id, own = z[keep], bx[keep], dyn[keep], own_id[keep], own[keep]
+        keep, z, bx, dyn, own_id, own = _inputs(z, boxes, dynamic, owned)
         self.t = t
         predict_all(self.tracks, t, self.config.accel_std)
         assigned, centred = self._assign(z, bx)
+        if assigned:
+            correct_all([self.tracks[i] for i in assigned], np.array([centred[i, k] for i, k in assigned.items()]),
+                        self.config.meas_std, self.config.radius_smoothing)
         missed = []
         for i, tr in enumerate(self.tracks):
             if i in assigned:
                 k = assigned[i]
-                self._detected(tr, t, centred[i, k], bx[k], float(dyn[k]), int(own_id[k]), float(own[k]))
+                self._detected(tr, t, bx[k], float(dyn[k]), int(own_id[k]), float(own[k]))
             else:
                 tr.misses += 1
                 missed.append(i)
@@ -124,9 +133,9 @@ class Tracker:
         rows, cols = linear_sum_assignment(cost)
         return {int(i): int(k) for i, k in zip(rows, cols) if cost[i, k] < NO_MATCH}, centred
 
-    def _detected(self, tr: Track, t: float, zk, box, dynamic: float, owner: int, own: float) -> None:
+    def _detected(self, tr: Track, t: float, box, dynamic: float, owner: int, own: float) -> None:
+        """A corrected track's shape, dynamic fraction and counts after its detection at t."""
         c = self.config
-        correct(tr, zk, np.eye(2) * c.meas_std ** 2, c.radius_smoothing)
         remember_shape(c, tr, box)
         motion.update_dynamic(c, tr, dynamic, owner, own)
         tr.last_seen, tr.hits, tr.misses = t, tr.hits + 1, 0
@@ -173,13 +182,15 @@ class Tracker:
 
     def obstacles(self, t: float) -> List[Obstacle]:
         """Confirmed tracks as core obstacles predicted to time t [s] (no state change); still ones with v = 0."""
-        out = []
-        for tr in self.confirmed():
-            dt = max(t - tr.t, 0.0)
-            v = tr.s[2:].copy() if tr.moving else np.zeros(2)
-            speed = float(np.hypot(*v))
-            if speed > self.config.max_speed:
-                v *= self.config.max_speed / speed
-            p = tr.s[:2] + v * dt
-            out.append(Obstacle(float(p[0]), float(p[1]), float(v[0]), float(v[1]), self.radius(tr)))
-        return out
+        tracks = self.confirmed()
+        if not tracks:
+            return []
+        c = self.config
+        s = np.array([tr.s for tr in tracks])
+        v = np.where(np.array([tr.moving for tr in tracks])[:, None], s[:, 2:], 0.0)
+        speed = np.hypot(v[:, 0], v[:, 1])
+        fast = speed > c.max_speed
+        v[fast] *= (c.max_speed / speed[fast])[:, None]
+        p = s[:, :2] + v * np.maximum(t - np.array([tr.t for tr in tracks]), 0.0)[:, None]
+        rows = np.column_stack([p, v, [self.radius(tr) for tr in tracks]]).tolist()
+        return [Obstacle(*row) for row in rows]
