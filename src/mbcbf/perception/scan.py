@@ -42,8 +42,9 @@ from .scan_config import ScanConfig
 from .shape_kernel import shapes_of_groups
 from .shapes import BOX, ROUND, kasa, lshape, object_of
 
-__all__ = ["BOX", "ROUND", "Scan", "ScanConfig", "ScanDetections", "detect_scan", "free_space", "groups", "kasa",
-           "lshape", "merge", "object_of", "scan_from_laser", "segment_of", "segments_of", "split", "tls_line"]
+__all__ = ["BOX", "ROUND", "Scan", "ScanConfig", "ScanDetections", "compile_kernels", "detect_scan", "free_space",
+           "groups", "kasa", "lshape", "merge", "object_of", "scan_from_laser", "segment_of", "segments_of", "split",
+           "tls_line"]
 
 
 @dataclass
@@ -143,6 +144,14 @@ def detect_scan(scan: Scan, config: ScanConfig) -> ScanDetections:
     o = rows[is_object]
     return ScanDetections(o[:, :3].copy(), o[:, 3].astype(int), o[:, 4:].copy(), segs, scan.origin.copy(),
                           [pts[g] for g in index], pts, index)
+
+
+def compile_kernels() -> None:
+    """Compile (or load from numba's cache) the scan kernels now: the first scan otherwise waits for them
+    (tens of seconds when nothing is cached).  nodes/obstacle_tracker calls it before it subscribes."""
+    a = np.linspace(-1.0, 1.0, 60)
+    detect_scan(Scan(a, np.r_[np.full(30, 1.0), np.full(30, 3.0)], np.zeros(2), increment=float(a[1] - a[0])),
+                ScanConfig())
 
 
 def free_space(scans: List[Scan], xy: np.ndarray, margin: float, range_max: float) -> np.ndarray:
