@@ -8,7 +8,7 @@ import pytest
 from mbcbf.perception import Perception, PerceptionConfig, Tracker, TrackerConfig
 from mbcbf.perception.line_kernel import segments_of_groups
 from mbcbf.perception.lines import merge, segment_of, split
-from mbcbf.perception.scan import Scan, ScanConfig
+from mbcbf.perception.scan import Scan, ScanConfig, detect_scan
 from mbcbf.perception.shape_kernel import shapes_of_groups
 from mbcbf.perception.shapes import object_of
 from mbcbf.perception.staticmap import StaticMap, StaticMapConfig
@@ -156,3 +156,27 @@ def test_correct_all_matches_correct(rng):
         correct(rf, zk, np.eye(2) * 0.03 ** 2, 0.2)
         assert np.allclose(tr.s, rf.s, atol=1e-12) and np.allclose(tr.P, rf.P, atol=1e-12)
         assert tr.radius == pytest.approx(rf.radius, abs=1e-15)
+
+
+def test_an_end_hidden_by_something_nearer_is_occluded():
+    """Beams 1 degree apart: a far face (3 m) on each side of a post (1 m); the faces' ends beside the post
+    are hidden (also across a missing beam), the post's and a free face's are not."""
+    a = np.deg2rad(np.arange(-20.0, 20.0, 1.0))
+    r = np.full(len(a), np.inf)
+    r[5:15], r[15:20], r[20:30] = 3.0, 1.0, 3.0
+    r[15] = np.nan  # a missing beam beside the post
+    scan = Scan(a, r, np.zeros(2), increment=float(a[1] - a[0]))
+    det = detect_scan(scan, ScanConfig())
+    order = np.argsort(det.objects[:, 1])
+    assert det.occluded[order].tolist() == [True, False, True]
+    free = detect_scan(Scan(a, np.where(np.arange(len(a)) < 15, r, np.inf), np.zeros(2),
+                            increment=float(a[1] - a[0])), ScanConfig())
+    assert free.occluded.tolist() == [False]
+
+
+def test_occluded_track_is_not_made_moving():
+    for hidden in (False, True):
+        tr = Tracker(TrackerConfig(meas_std=0.01))
+        for k in range(15):
+            tr.update(k / 10, [[1.0 + 0.5 * k / 10, 0.0, 0.1]], occluded=[hidden])
+        assert tr.confirmed()[0].moving is not hidden

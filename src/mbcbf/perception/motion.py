@@ -6,7 +6,7 @@ A track is *moving* when its speed exceeds ``moving_speed``, its velocity is sig
 average of the fraction of each detection's returns off cells the local map has seen occupied for long,
 mbcbf.perception.staticmap); it stays moving until its speed falls below half ``moving_speed``.  Only
 moving tracks are published with a velocity; the others are published still (v = 0): structure stays
-still in the fixed frame.  Three rules refine this:
+still in the fixed frame.  Four rules refine this:
 
 - *Released from its own cells*: a car that stood still made its own cells static, and its returns stay
   on them for a car's length after it drives off.  A track keeps an *anchor*, where it stood (its
@@ -17,6 +17,9 @@ still in the fixed frame.  Three rules refine this:
 - *Motion induced by the sensor's own* (:func:`ego_induced`): the foot of the laser's view on a far
   flat wall slides with the sensor; such a track is still unless it proved itself a mover
   (``prove_frames`` frames of motion the sensor's does not explain).
+- *Occluded ends*: a detection with an end hidden by something nearer (mbcbf.perception.scan.occluded_ends:
+  the visible part of a wall seen past an object grows and slides as the sensor moves) gives no evidence
+  of motion: a track whose last detection is occluded is not made moving (one already moving stays so).
 - *Coasting on structure*: a moving track not detected this frame whose predicted centre lies on the
   map's static structure is held still (the structure explains what is there; a hidden mover's
   centre is in space that was free), see mbcbf.perception.tracker.
@@ -79,7 +82,7 @@ def classify(config: TrackerConfig, tr: Track, ego_velocity=None, sensor=None) -
     elif tr.moving:
         tr.moving = speed > 0.5 * c.moving_speed
     else:
-        tr.moving = significant(tr, c.moving_speed, c.moving_gate) and tr.hits >= c.moving_hits
+        tr.moving = significant(tr, c.moving_speed, c.moving_gate) and tr.hits >= c.moving_hits and not tr.occluded
     if not tr.moving:
         tr.moved = 0
     elif not induced:

@@ -121,8 +121,9 @@ class Perception:
             ego = (np.asarray(pose[:2], dtype=float) - self._last_pose[1][:2]) / (t - self._last_pose[0])
         self._last_pose = (t, np.asarray(pose, dtype=float))
         sensor = to_frame_xy(scans[0].origin, pose)[0] if scans else None
+        occluded = np.concatenate([d.occluded for d in dets]) if dets else np.zeros(0, dtype=bool)
         self.tracker.update(t, objects, boxes, dynamic, seen_free, ego, sensor, (owner, own),
-                            lambda xy: self.static_map.static_cells(xy, t))
+                            lambda xy: self.static_map.static_cells(xy, t), occluded)
         # the map learns from every return but those of moving tracks: a mover (even a slow one, whose body
         # overlaps its last footprint) never makes its own cells static; a track's returns own their new cells
         keep, owners, k0 = [], [], 0

@@ -104,6 +104,7 @@ class ScanDetections:
     members: list  # per object, its returns (n, 2)
     returns: np.ndarray  # every valid return (N, 2)
     member_index: list = None  # per object, the indices of its returns in ``returns``
+    occluded: np.ndarray = None  # per object: something nearer beside an end (:func:`occluded_ends`)
 
     @classmethod
     def empty(cls, origin=(0.0, 0.0)):
@@ -143,7 +144,30 @@ def detect_scan(scan: Scan, config: ScanConfig) -> ScanDetections:
     segs = segments_of_groups(pts, [g for g, obj in zip(found, is_object) if not obj], config)  # step 4
     o = rows[is_object]
     return ScanDetections(o[:, :3].copy(), o[:, 3].astype(int), o[:, 4:].copy(), segs, scan.origin.copy(),
-                          [pts[g] for g in index], pts, index)
+                          [pts[g] for g in index], pts, index, occluded_ends(scan, keep, index, config))
+
+
+def occluded_ends(scan: Scan, keep: np.ndarray, index, config: ScanConfig, reach: int = 3) -> np.ndarray:
+    """Per object (index arrays into the valid returns): True when, beside its first or last return, the
+    nearest valid beam within ``reach`` beams (beams without a return skipped, as in :func:`groups`)
+    returned nearer by more than ``max_group_distance``: something in front hides that end, so the
+    visible extent (and its centre) moves with the view, not with the object."""
+    beams = np.flatnonzero(keep)
+    n = len(scan.ranges)
+    out = np.zeros(len(index), dtype=bool)
+    if not index:
+        return out
+    r = np.nan_to_num(scan.ranges, nan=np.inf)
+    for end, step in ((beams[[g[0] for g in index]], -1), (beams[[g[-1] for g in index]], 1)):
+        decided = np.zeros(len(index), dtype=bool)
+        for m in range(1, reach + 1):
+            nb = end + step * m
+            inside = np.ones(len(nb), dtype=bool) if scan.full_circle else (nb >= 0) & (nb < n)
+            nb = nb % n
+            valid = inside & keep[nb] & ~decided
+            out |= valid & (r[nb] < r[end] - config.max_group_distance)
+            decided |= valid | ~inside
+    return out
 
 
 def compile_kernels() -> None:

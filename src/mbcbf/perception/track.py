@@ -35,6 +35,7 @@ class Track:
     moved: int = 0  # frames in a row it moved in a way the sensor's motion does not explain (<= prove_frames)
     anchor: np.ndarray = None  # where it stood (mbcbf.perception.motion.released)
     released: bool = False  # the last detection's own static cells did not count against it
+    occluded: bool = False  # the last detection had an end hidden by something nearer
 
     @property
     def sigma(self) -> float:

@@ -69,7 +69,7 @@ class Tracker:
     detection_ids: np.ndarray = None  # the last frame's track id per detection as given (-1: dropped row)
 
     def update(self, t: float, detections, boxes=None, dynamic=None, seen_free=None, ego_velocity=None,
-               sensor=None, owned=None, static_at=None) -> None:
+               sensor=None, owned=None, static_at=None, occluded=None) -> None:
         """One frame at time t [s]: detections (K, 3) = (x, y, r) in the filter's frame.
 
         boxes (K, 5) = (shape, yaw, l1, l2, side) per detection (mbcbf.perception.scan; None: all round);
@@ -78,7 +78,8 @@ class Tracker:
         ego_velocity (2,), sensor (2,): the sensor's velocity and position in the filter's frame (None: unknown);
         owned = (owner (K,), own (K,)): per detection, the track owning most of its static cells and the fraction
         of its returns static only by that owner's cells (mbcbf.perception.staticmap.StaticMap.static_owned);
-        static_at(xy (n, 2)) -> bool (n,): these points lie on static structure (None: never).
+        static_at(xy (n, 2)) -> bool (n,): these points lie on static structure (None: never);
+        occluded (K,): the detection has an end hidden by something nearer (None: none).
         A frame older than the last one is ignored (out-of-order message); NaN rows are dropped.
         """
         t = float(t)
@@ -88,6 +89,7 @@ class Tracker:
         if not math.isfinite(t) or t < self.t:
             return
         keep, z, bx, dyn, own_id, own = _inputs(z, boxes, dynamic, owned)
+        occ = np.zeros(len(z), dtype=bool) if occluded is None else np.asarray(occluded, dtype=bool).reshape(-1)[keep]
         self.t = t
         predict_all(self.tracks, t, self.config.accel_std)
         assigned, centred = self._assign(z, bx)
@@ -99,6 +101,7 @@ class Tracker:
             if i in assigned:
                 k = assigned[i]
                 self._detected(tr, t, bx[k], float(dyn[k]), int(own_id[k]), float(own[k]))
+                tr.occluded = bool(occ[k])
             else:
                 tr.misses += 1
                 missed.append(i)
