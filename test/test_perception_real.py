@@ -35,7 +35,7 @@ def test_moving_car_against_motion_capture(figures, name):
     assert f.car_pos_rms <= 0.10, f.lines()
     assert f.car_vel_rms <= 0.20, f.lines()  # [target 0.15 m/s: 0.156 / 0.123 measured, see docs/perception-real.md]
     assert f.car_ids <= 3, f.lines()
-    assert f.wall_fast_longest <= 1.0, f.lines()  # [target 0.5 s]
+    assert f.wall_fast_longest <= 0.5, f.lines()
     assert f.largest_disc <= f.disc_limit + 1e-9
     assert f.segments_per_frame >= 3  # the lab's walls come out as segments
 
