@@ -43,7 +43,7 @@ from .footprint import kernel_params
 from .obstacles import OVX, OVY, Obstacle, as_packed, h_each
 from .qp import BcbfQP, QPSolution
 from .reach import reachable_flow
-from .reasons import FALLBACKS, Fallback, Unblock  # noqa: F401  (FALLBACKS re-exported for older imports)
+from .reasons import Fallback, Unblock
 
 
 @dataclass
@@ -103,7 +103,6 @@ class BackupFilter:
     def n_backups(self) -> int:
         return len(self.backups)
 
-    # ---------------------------------------------------------------- checks
     def _check(self, state, u_des, obstacles, backup):
         x = np.array(state, dtype=float)  # a fresh C-contiguous copy, as the kernels require
         if x.shape != (3,) or not np.all(np.isfinite(x)):
