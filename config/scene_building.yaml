@@ -9,6 +9,11 @@ safety_filter:
   static_obstacles: []        # no traffic cone: every obstacle comes from static_obstacles (yaml) or the tracker (sensed)
   filter:
     footprint: [[-0.2967, 0.2993], [0.0, 0.2993], [0.2967, 0.2993]]  # mbcbf.footprint.GVR_BOT (0.89 x 0.52 m hull)
+    # the building profile (docs/buildings.md): k_b4 sidestep beside the paper's three and the stop, and every
+    # evasive maneuver's terminal set "then stand safely" (h_3); better in every building family at n = 30 and
+    # identical on the 13 open-field families at n = 20 (it is not the open-field default: config/default.yaml)
+    backups: [turn_away, straight_away, turn_toward_reverse, stop, sidestep]
+    terminal: stop
 
 static_obstacles:             # nodes/static_obstacles (obstacles:=yaml)
   obstacles_from: ""          # not the cone of robot.yaml
