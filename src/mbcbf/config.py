@@ -159,13 +159,14 @@ class UnblockConfig(FromDict):
     progress: float = 0.5  # a backup blocks when its input makes less than this share of the progress
     margin: float = 0.2  # switch only to a backup whose progress share is larger by this
     hold: float = 1.0  # keep a backup chosen by the law this long against other requests [s]
+    nudge: float = 0.0  # a driver refused a turn in place is offered it with this speed forward or back [m/s]; 0 off
     assist: AssistConfig = AssistConfig()
 
     def __post_init__(self):
         if not isinstance(self.enabled, bool):
             raise TypeError(f"unblock.enabled must be true or false; got {self.enabled!r}")
         check_number("unblock", "horizon", self.horizon, strict=True)
-        for name in ("v_min", "w_min", "heading_scale", "progress", "margin", "hold"):
+        for name in ("v_min", "w_min", "heading_scale", "progress", "margin", "hold", "nudge"):
             check_number("unblock", name, getattr(self, name))
         if isinstance(self.assist, Mapping):
             object.__setattr__(self, "assist", AssistConfig.from_dict(self.assist))

@@ -146,6 +146,10 @@ class Unblock(_Name):
     """The steering assist: u is the QP input, of a backup whose C_E holds x, closest to a turn along the
     nearest obstacle's edge (held, with its side, for ``unblock.assist.hold``)."""
 
+    NUDGE = "nudge"
+    """A driver turning in place was refused the turn (a long body beside furniture): u is the QP input, of a
+    backup whose C_E holds x, closest to the turn with a small move forward or backward (``unblock.nudge``)."""
+
 
 def qp_status_text(fallback: Fallback, qp_status: str) -> str:
     """``SafetyStatus.qp_status`` of a filtered step: the OSQP status, ``"<fallback>: <status>"`` when a

@@ -16,6 +16,10 @@ requested backup's step (docs/never-block.md):
    while the driver still heads into the obstacle, until ``assist.hold`` seconds after its last step,
    and goes first on those steps, blocked or not: a slow driver who steers back into the obstacle is
    not "blocked" on such a step (turning counts as progress), and taking its turn undid the assist's.
+4. **nudge.** Else, a driver turning in place (|v_des| < ``v_min``) who is refused the turn -- a long
+   footprint beside furniture swings a corner into it -- gets the C_E-holding backup's QP input for the
+   turn with ``nudge`` m/s forward or backward (``nudge_targets``), whichever makes more progress toward
+   the driver's own x_g, if that is ``margin`` more.
 
 Every candidate is a backup whose C_E holds x, solved with its own BCBF-QP: the law changes which
 backup is used and the QP's target and objective weight, never the constraints, so its result is
@@ -116,7 +120,9 @@ class NeverBlock:
             _, i, sol = best
             return self._unblocked(t0, sol, i, result, Unblock.SWITCH)
         alt = self.assist(state, result, obstacles, side)
-        return None if alt is None else replace(alt, solve_time=result.solve_time + time.perf_counter() - t0)
+        if alt is None:
+            return self._nudge(x, result, share, t0)
+        return replace(alt, solve_time=result.solve_time + time.perf_counter() - t0)
 
     def assist(self, state, result: FilterResult, obstacles: Sequence[Obstacle] = (),
                side: int = 0) -> Optional[FilterResult]:
@@ -161,6 +167,19 @@ class NeverBlock:
             if f[1] == prefer and f[0] >= best[0] - self.config.margin:
                 return f
         return best
+
+    def _nudge(self, x, result, share, t0):
+        """Step 4: the nudge (``nudge_targets``) whose QP input makes the most progress toward the driver's own
+        x_g, if that is ``margin`` more than ``share``, ``result``'s; else None."""
+        best = None
+        for target in nudge_targets(result.u_des, self.config):
+            found = self._most_progress(x, target, result.backups, heading=True)
+            if found is not None:
+                gain = self.progress_share(x, found[2].u, result.u_des)
+                best = (gain, found[1], found[2]) if best is None or gain > best[0] else best
+        if best is None or best[0] <= share + self.config.margin:
+            return None
+        return self._unblocked(t0, best[2], best[1], result, Unblock.NUDGE)
 
     def _unblocked(self, t0, sol, index, result, how):
         """``result`` with the law's choice; its solve_time includes the law's time since ``t0``."""
@@ -220,3 +239,12 @@ class NeverBlock:
         err = wrap_angle(heading - x[2])
         w = float(np.clip(a.gain * err, -w_max, w_max))
         return np.array([float(u_des[0]), w]), int(side)
+
+
+def nudge_targets(u_des, config: UnblockConfig) -> list:
+    """Step 4's QP targets: [(nudge, w_des), (-nudge, w_des)] for a driver turning in place (|v_des| < v_min,
+    |w_des| >= w_min); [] when ``config.nudge`` is 0 or the driver does not turn in place."""
+    v, w = float(u_des[0]), float(u_des[1])
+    if config.nudge <= 0 or abs(v) >= config.v_min or abs(w) < config.w_min:
+        return []
+    return [np.array([config.nudge, w]), np.array([-config.nudge, w])]
