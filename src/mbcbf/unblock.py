@@ -18,8 +18,8 @@ requested backup's step (docs/never-block.md):
    not "blocked" on such a step (turning counts as progress), and taking its turn undid the assist's.
 4. **nudge.** Else, a driver turning in place (|v_des| < ``v_min``) who is refused the turn -- a long
    footprint beside furniture swings a corner into it -- gets the C_E-holding backup's QP input for the
-   turn with ``nudge`` m/s forward or backward (``nudge_targets``), whichever makes more progress toward
-   the driver's own x_g, if that is ``margin`` more.
+   turn with ``nudge`` m/s forward or backward (``nudge_targets``), whichever keeps more of the driver's
+   turn rate (``turn_share``), if that is ``margin`` more than the refused step's.
 
 Every candidate is a backup whose C_E holds x, solved with its own BCBF-QP: the law changes which
 backup is used and the QP's target and objective weight, never the constraints, so its result is
@@ -121,7 +121,7 @@ class NeverBlock:
             return self._unblocked(t0, sol, i, result, Unblock.SWITCH)
         alt = self.assist(state, result, obstacles, side)
         if alt is None:
-            return self._nudge(x, result, share, t0)
+            return self._nudge(x, result, t0)
         return replace(alt, solve_time=result.solve_time + time.perf_counter() - t0)
 
     def assist(self, state, result: FilterResult, obstacles: Sequence[Obstacle] = (),
@@ -168,16 +168,16 @@ class NeverBlock:
                 return f
         return best
 
-    def _nudge(self, x, result, share, t0):
-        """Step 4: the nudge (``nudge_targets``) whose QP input makes the most progress toward the driver's own
-        x_g, if that is ``margin`` more than ``share``, ``result``'s; else None."""
-        best = None
+    def _nudge(self, x, result, t0):
+        """Step 4: the nudge (``nudge_targets``) whose QP input turns the most (``turn_share``), if that is
+        ``margin`` more than ``result``'s turn; else None.  The turn, not the pose distance, is the measure:
+        the nudge's small move is the price of the turn the driver asks for."""
+        best, w_des = None, result.u_des[1]
         for target in nudge_targets(result.u_des, self.config):
             found = self._most_progress(x, target, result.backups, heading=True)
-            if found is not None:
-                gain = self.progress_share(x, found[2].u, result.u_des)
-                best = (gain, found[1], found[2]) if best is None or gain > best[0] else best
-        if best is None or best[0] <= share + self.config.margin:
+            if found is not None and (best is None or turn_share(found[2].u, w_des) > turn_share(best[2].u, w_des)):
+                best = found
+        if best is None or turn_share(best[2].u, w_des) <= turn_share(result.u, w_des) + self.config.margin:
             return None
         return self._unblocked(t0, best[2], best[1], result, Unblock.NUDGE)
 
@@ -248,3 +248,8 @@ def nudge_targets(u_des, config: UnblockConfig) -> list:
     if config.nudge <= 0 or abs(v) >= config.v_min or abs(w) < config.w_min:
         return []
     return [np.array([config.nudge, w]), np.array([-config.nudge, w])]
+
+
+def turn_share(u, w_des: float) -> float:
+    """The share of the driver's turn rate ``w_des`` that ``u`` keeps: 1 - |w_des - w| / |w_des|."""
+    return 1.0 - abs(float(w_des) - float(u[1])) / abs(float(w_des))
