@@ -127,12 +127,15 @@ class NeverBlock:
     def assist(self, state, result: FilterResult, obstacles: Sequence[Obstacle] = (),
                side: int = 0) -> Optional[FilterResult]:
         """The steering assist on its own, whether or not ``result`` blocks: None without a feasible result,
-        with the assist off (``assist.gain`` = 0) or when the driver does not head into the nearest
-        obstacle; else the C_E-holding backup whose QP input for the assist's target (``assist_command``)
-        makes the most progress toward it.  That QP weighs its input by ``assist.weight``, so that it
-        keeps the assist's turn rather than trading it for a little speed.  The result's ``assist_side``
-        is the way round it took."""
+        with the assist off (``assist.gain`` = 0), for a driver turning in place (|v_des| < ``min_speed``: on, it
+        held such a driver still for 10 s and more in the room family) or when the driver does not head into
+        the nearest obstacle; else the C_E-holding backup whose QP input for the assist's target
+        (``assist_command``) makes the most progress toward it.  That QP weighs its input by
+        ``assist.weight``, so that it keeps the assist's turn rather than trading it for a little speed.
+        The result's ``assist_side`` is the way round it took."""
         if not result.feasible or not result.backups or self.config.assist.gain <= 0:
+            return None
+        if abs(result.u_des[0]) < self.config.assist.min_speed:  # turning in place: nothing to steer (step 4)
             return None
         t0 = time.perf_counter()
         x = np.asarray(state, dtype=float)
@@ -169,9 +172,8 @@ class NeverBlock:
         return best
 
     def _nudge(self, x, result, t0):
-        """Step 4: the nudge (``nudge_targets``) whose QP input turns the most (``turn_share``), if that is
-        ``margin`` more than ``result``'s turn; else None.  The turn, not the pose distance, is the measure:
-        the nudge's small move is the price of the turn the driver asks for."""
+        """Step 4: the nudge (``nudge_targets``) whose QP input turns the most (``turn_share``: the measure is the
+        turn, its small move is the turn's price), if that is ``margin`` more than ``result``'s; else None."""
         best, w_des = None, result.u_des[1]
         for target in nudge_targets(result.u_des, self.config):
             found = self._most_progress(x, target, result.backups, heading=True)
