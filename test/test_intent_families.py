@@ -75,7 +75,8 @@ def test_family_report_and_card_from_the_real_inputs():
     assert accs["held-out (pooled)"] == pytest.approx(np.mean(model.net(
         __import__("torch").from_numpy(model.normalise(pooled.X))).argmax(1).numpy() == pooled.y))
     card = model_card(model, ws, hist, ["mbcbf intent dataset --source bags", "mbcbf intent train --data robot.npz"],
-                      curve="out/mine-training.png", val_data="val.npz")
+                      curve="out/mine-training.png", val_data="val.npz", calibration="ECE (10 bins): 1.00 %")
+    assert "## Calibration on the validation windows\n\nECE (10 bins): 1.00 %" in card
     assert "run1.bag, run2.bag" in card and "Synthetic" not in card
     assert "obstacle point `centre`" in card and "masked" in card
     assert "`mine-training.png`" in card and "separate data set `val.npz`" in card

@@ -35,6 +35,8 @@ def test_card_matches_the_model(shipped):
     fam = meta["family_accuracy"]  # stored by `mbcbf intent eval --card ... --store`
     assert set(HELD_OUT) <= set(fam)
     assert f"**{fam['held-out (pooled)'] * 100:.2f} %**" in text
+    assert text.count("ECE (10 equal-width confidence bins)") >= 2  # held-out families and validation windows
+    assert "intent-lstm-reliability.png" in text and os.path.isfile(CARD.replace(".md", "-reliability.png"))
 
 
 def test_accuracy_on_fresh_held_out_families(shipped):

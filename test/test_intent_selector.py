@@ -36,7 +36,7 @@ def test_learned_requests_the_reversing_backup_when_backing_away(filt):
     assert ep.min_h >= -1e-3
     model = sel.inner.estimator.model
     window_steps = int(round(model.window / model.dataset.rate * sc.rate))  # until the buffer is full: initial
-    assert np.mean(np.array(sel.requests[window_steps:]) == 2) > 0.9
+    assert np.mean([r == 2 for r in sel.requests[window_steps:]]) > 0.9
     assert ep.reached_goal
 
 
@@ -47,7 +47,7 @@ def test_learned_goes_forward_when_passing(filt):
     assert ep.min_h >= -1e-3
     model = sel.inner.estimator.model
     window_steps = int(round(model.window / model.dataset.rate * sc.rate))  # until the buffer is full: the warm-up
-    assert np.mean(np.array(sel.requests[window_steps:]) == 0) > 0.9
+    assert np.mean([r == 0 for r in sel.requests[window_steps:]]) > 0.9
 
 
 def test_warmup_requests_least_intervention_until_the_window_is_full(filt):

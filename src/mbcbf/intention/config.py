@@ -152,8 +152,12 @@ class PredictorConfig(_Section):
     hold_steps: int = 1  # ... for this many consecutive feature steps
     initial: int = 0  # kappa(t_0), the backup requested before the buffer is full
     warmup: str = "initial"  # before the buffer is full request "initial" or "least-intervention"
+    defer_below: float = 0.0  # request least intervention when the top softmax probability is below this (0: never)
 
     def __post_init__(self):
+        if isinstance(self.defer_below, bool) or not isinstance(self.defer_below, (int, float)) or \
+                not 0.0 <= self.defer_below <= 1.0:
+            raise ValueError(f"PredictorConfig.defer_below must be in [0, 1]; got {self.defer_below!r}")
         _positive("PredictorConfig", "hysteresis", self.hysteresis, allow_zero=True)
         _positive("PredictorConfig", "hold_steps", self.hold_steps, integer=True)
         _positive("PredictorConfig", "initial", self.initial, integer=True, allow_zero=True)

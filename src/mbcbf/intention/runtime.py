@@ -35,6 +35,7 @@ import numpy as np
 from ..geometry import quaternion_from_yaw
 from ..obstacles import Obstacle
 from ..ros.frames import IDENTITY, BaseInImu, base_odometry
+from .calibration import probabilities_from_rewards
 from .config import FeatureConfig, PredictorConfig
 from .features import features
 from .model import IntentModel
@@ -121,7 +122,9 @@ class IntentionEstimator:
 
     Feed it ``command`` and ``obstacles`` as they come; ``odometry(t, pose,
     velocity)`` returns the new request on a feature step (else None); ``request`` holds the
-    latest one (``initial`` before the first step).
+    latest one (the warm-up request before the first full window).  When the model is unsure -- its
+    top softmax probability (mbcbf.intention.calibration) is below ``predictor.defer_below`` -- the
+    request is least intervention instead of kappa (the switching law still runs on R).
     """
 
     def __init__(self, model: IntentModel, predictor: PredictorConfig = PredictorConfig(), cmd_timeout: float = 0.5):
@@ -131,12 +134,14 @@ class IntentionEstimator:
         self.initial = predictor.initial
         # until the window is full: the initial backup, or least intervention (predictor.warmup)
         self.warmup_request: Request = LEAST_INTERVENTION if predictor.warmup == LEAST_INTERVENTION else self.initial
+        self.defer_below = predictor.defer_below
         self.reset()
 
     def reset(self) -> None:
         self.stream.reset()
         self.predictor.reset()
         self.gamma: Optional[np.ndarray] = None
+        self.confidence: Optional[float] = None  # top softmax probability of the last full window
         self.request: Request = self.warmup_request
 
     @property
@@ -162,5 +167,11 @@ class IntentionEstimator:
         self.gamma = gamma
         kappa = self.predictor.push(gamma)
         # kappa only: a backup that blocks the driver is handled by the supervisor's anti-blocking law
-        self.request = kappa if self.predictor.rewards is not None else self.warmup_request
+        rewards = self.predictor.rewards
+        if rewards is None:
+            self.request = self.warmup_request
+            return self.request
+        self.confidence = float(probabilities_from_rewards(rewards).max())
+        # unsure (top softmax probability below predictor.defer_below; 0 = never): least intervention
+        self.request = LEAST_INTERVENTION if self.confidence < self.defer_below else kappa
         return self.request

@@ -14,6 +14,7 @@ import sys
 import time
 
 from ..config import DEFAULT_CONFIG
+from ..model import DEFAULT_MODEL
 
 ROBOT_CONFIG = os.path.join(os.path.dirname(DEFAULT_CONFIG), "robot.yaml")  # base_in_imu for --source bags
 
@@ -63,6 +64,15 @@ def cmd_dataset(args) -> int:
         ws = sim_windows(cfg, progress=not args.quiet)
     elif args.source == "families":
         ws = family_windows(cfg, progress=not args.quiet)
+    elif args.source == "validation":
+        from ..model import ModelLoadError, load_model
+        from .simdata import validation_windows
+
+        try:
+            ws = validation_windows(load_model(args.model), cfg)
+        except (ModelLoadError, ValueError) as exc:
+            print(f"mbcbf intent dataset: {exc}", file=sys.stderr)
+            return 2
     else:
         if not args.bags:
             print("mbcbf intent dataset: --source bags needs --bags FILE [FILE ...]", file=sys.stderr)
@@ -94,6 +104,7 @@ def cmd_dataset(args) -> int:
 
 
 def cmd_train(args) -> int:
+    from ..calibration import calibration_report
     from ..model import save_model
     from .dataset import WindowSet
     from .pipeline import fit, model_card, report
@@ -117,6 +128,8 @@ def cmd_train(args) -> int:
           f"({len(set(va.episode.tolist()))} episodes) in {hist.seconds:.1f} s; kept epoch {hist.best_epoch} of "
           f"{len(hist.val_loss)}{' (stopped early)' if hist.stopped_early else ''} -> {args.out}")
     print(report(model, va))
+    calib = calibration_report(model, va, threshold=True)[0]
+    print(calib)
     if args.plot:
         plot_history(hist, args.plot)
         print(f"learning curves -> {args.plot}")
@@ -128,15 +141,17 @@ def cmd_train(args) -> int:
         cmds = [c for c in made if c]
         cmds.append(command or "mbcbf intent train ...")
         with open(args.card, "w") as fh:
-            fh.write(model_card(model, va, hist, cmds, curve=args.plot, val_data=meta["val_data"]))
+            fh.write(model_card(model, va, hist, cmds, curve=args.plot, val_data=meta["val_data"], calibration=calib))
         print(f"model card -> {args.card}")
     return 0
 
 
 def cmd_eval(args) -> int:
-    from ..model import ModelLoadError, load_model, save_model
+    from ..calibration import calibration_report
+    from ..config import load_config
+    from ..model import ModelLoadError, load_model
     from .dataset import WindowSet
-    from .pipeline import card_with_section, check_compatible, check_latency, family_report, held_out, report
+    from .pipeline import check_compatible, check_latency, family_report, held_out, report
 
     try:
         model = load_model(args.model, threads=args.threads)
@@ -146,10 +161,6 @@ def cmd_eval(args) -> int:
     ws = WindowSet.load(args.data)
     try:
         check_compatible(model, ws)
-    except ValueError as exc:
-        print(f"mbcbf intent eval: {args.data}: {exc}", file=sys.stderr)
-        return 2
-    try:
         differs = check_latency(model.dataset.latency, ws)
     except ValueError as exc:
         print(f"mbcbf intent eval: {args.data}: {exc}", file=sys.stderr)
@@ -165,23 +176,43 @@ def cmd_eval(args) -> int:
         text, accs = family_report(model, ws)
     else:
         text, accs = report(model, ws), None
-    print(text)
+    calib, table, _ = calibration_report(model, ws, threshold=ws.info.get("source") == "validation",
+                                         defer_below=load_config(args.config).predictor.defer_below)
+    print(text + "\n\n" + calib)
+    if args.reliability:
+        from ..calibration import plot_reliability
+
+        plot_reliability([(os.path.basename(args.data), table)], args.reliability,
+                         f"{os.path.basename(args.model)} on {os.path.basename(args.data)}")
+        print(f"reliability diagram -> {args.reliability}")
     if args.card:
-        src = ws.info.get("source")
-        header = "## Accuracy by held-out family" if families else f"## Accuracy on `{os.path.basename(args.data)}`"
-        what = f"({src}: {', '.join(ws.info.get('bags', []))})" if src == "bags" else f"({src})"
-        cmds = "\n".join(c for c in (ws.info.get("command"), _command()) if c)
-        body = f"Data {what}, made and evaluated by\n```\n{cmds}\n```\n\n" + (text if families else f"```\n{text}\n```")
-        with open(args.card) as fh:
-            card = fh.read()
-        with open(args.card, "w") as fh:
-            fh.write(card_with_section(card, header, body))
-        print(f"model card section '{header}' -> {args.card}")
-        if families and args.store:
-            model.meta["family_accuracy"] = accs
-            save_model(model, args.model)
-            print(f"per-family accuracy stored in {args.model}'s metadata")
+        _card_section(args, model, ws, text, accs, calib)
     return 0
+
+
+def _card_section(args, model, ws, text: str, accs, calib: str) -> None:
+    """Write eval's result (accuracy, calibration) as a section of the model card (and store the accuracy)."""
+    from ..model import save_model
+    from .pipeline import card_with_section
+
+    src = ws.info.get("source")
+    families = src == "families"
+    header = "## Accuracy by held-out family" if families else f"## Accuracy on `{os.path.basename(args.data)}`"
+    what = f"({src}: {', '.join(ws.info.get('bags', []))})" if src == "bags" else f"({src})"
+    cmds = "\n".join(c for c in (ws.info.get("command"), _command()) if c)
+    body = f"Data {what}, made and evaluated by\n```\n{cmds}\n```\n\n" + (text if families else f"```\n{text}\n```")
+    body += "\n\nCalibration (mbcbf.intention.calibration):\n\n" + calib
+    if args.reliability:
+        body += f"\n\nReliability diagram: `{os.path.basename(args.reliability)}`."
+    with open(args.card) as fh:
+        card = fh.read()
+    with open(args.card, "w") as fh:
+        fh.write(card_with_section(card, header, body))
+    print(f"model card section '{header}' -> {args.card}")
+    if families and args.store:
+        model.meta["family_accuracy"] = accs
+        save_model(model, args.model)
+        print(f"per-family accuracy stored in {args.model}'s metadata")
 
 
 def register(subparsers) -> None:
@@ -189,8 +220,10 @@ def register(subparsers) -> None:
     sub = p.add_subparsers(dest="intent_command", required=True)
 
     d = sub.add_parser("dataset", help="build labelled windows from the simulator or from rosbags")
-    d.add_argument("--source", choices=("sim", "families", "bags"), default="sim",
-                   help="sim: the training family; families: the evaluation families; bags: rosbags")
+    d.add_argument("--source", choices=("sim", "families", "bags", "validation"), default="sim",
+                   help="sim: the training family; families: the evaluation families; bags: rosbags; validation: "
+                        "the validation episodes of --model, regenerated (to choose predictor.defer_below)")
+    d.add_argument("--model", default=DEFAULT_MODEL, help="with --source validation (default %(default)s)")
     d.add_argument("--bags", nargs="*", default=[], help="rosbag files (with --source bags)")
     d.add_argument("--out", required=True, help="output .npz")
     d.add_argument("--episodes", type=int, help="synthetic episodes (per family with --source families)")
@@ -225,6 +258,7 @@ def register(subparsers) -> None:
     e.add_argument("--card", help="write the result as a section of this model card")
     e.add_argument("--store", action="store_true", help="with --card and families: keep the per-family "
                    "accuracy in the model file's metadata (the intention node logs it)")
+    e.add_argument("--reliability", help="reliability diagram to write (.png)")
     e.add_argument("--threads", type=int, default=1)
     e.set_defaults(func=cmd_eval)
 

@@ -227,7 +227,7 @@ def _data_lines(m: Dict) -> List[str]:
 
 
 def model_card(model: IntentModel, val: WindowSet, hist: History, commands: Sequence[str],
-               curve: Optional[str] = None, val_data: Optional[str] = None) -> str:
+               curve: Optional[str] = None, val_data: Optional[str] = None, calibration: Optional[str] = None) -> str:
     """A markdown card written from the run's real inputs: data, split, curve file, commands, accuracy."""
     m = model.meta
     c = model.net.config
@@ -265,6 +265,8 @@ def model_card(model: IntentModel, val: WindowSet, hist: History, commands: Sequ
         "```",
         report(model, val),
         "```",
+        "",
+        "## Calibration on the validation windows\n\n" + (calibration or "Not computed (no --card run)."),
         "",
         "## Commands that made this model",
         "```",

@@ -9,6 +9,7 @@ are recorded while the filter runs the chosen backup, as in the paper) and recor
 ``FeatureRecorder`` records gamma_t through mbcbf.intention.runtime.FeatureStream with the inputs
 the "learned" selector hands the IntentionEstimator at run time (mbcbf.intention.training.selector.feed_sim_step).
 """
+from dataclasses import replace
 from typing import Callable, List, Optional, Sequence
 
 import numpy as np
@@ -16,10 +17,10 @@ import numpy as np
 from ... import BackupFilter, FilterConfig
 from ...sim.episode import run_episode
 from ...sim.selectors import OracleSelector, SelectorContext
-from ..config import DatasetConfig, FeatureConfig, SimDataConfig
+from ..config import DatasetConfig, FeatureConfig, IntentConfig, SimDataConfig
 from ..runtime import FeatureStream
 from .data_families import TRAIN_FAMILY, Case, family_case
-from .dataset import Episode
+from .dataset import Episode, WindowSet, make_windows
 from .selector import feed_sim_step
 
 LABEL_SOURCES = ("driver", "hindsight")
@@ -113,3 +114,47 @@ def sim_episodes(config: SimDataConfig = SimDataConfig(), dataset: DatasetConfig
     """The training data: config.episodes episodes of the ``base`` family (kinds per cycle config.kinds)."""
     return family_episodes([TRAIN_FAMILY], config.episodes, config.seed, dataset, feat, filter_config,
                            config.duration, config.labels, config.kinds, progress)
+
+
+def episode_index(name: str) -> int:
+    """Episode i of a family from its name '<family>/<kind>-<i>-s<seed>' (ValueError otherwise)."""
+    try:
+        return int(name.rsplit("-s", 1)[0].rsplit("-", 1)[1])
+    except (IndexError, ValueError):
+        raise ValueError(f"episode name {name!r} is not '<family>/<kind>-<i>-s<seed>'") from None
+
+
+def validation_episodes(meta, dataset: DatasetConfig, feat: FeatureConfig,
+                        progress: Optional[Callable[[int], None]] = None) -> List[Episode]:
+    """A model's validation episodes, regenerated from its metadata: the training-family episodes listed in
+    ``val_episodes``, with the seed, duration, kinds and labels of ``data_info.simdata``.  ValueError for a
+    model that was not trained on simulated data with a split."""
+    info = meta.get("data_info", {})
+    names = meta.get("val_episodes") or []
+    if info.get("source") != "sim" or not names:
+        raise ValueError("the model was not trained on simulated data with a validation split: no validation "
+                         "episodes to regenerate")
+    sim = SimDataConfig.from_dict(info["simdata"])
+    filt, out = BackupFilter(), []
+    for k, name in enumerate(names):
+        i = episode_index(name)
+        case = family_case(TRAIN_FAMILY, i, sim.seed, sim.duration, sim.kinds)
+        ep = case_episode(case, sim.seed + i, filt, dataset, feat, sim.labels)
+        if ep.name != name:
+            raise ValueError(f"regenerated episode {ep.name!r} is not the model's {name!r}")
+        out.append(ep)
+        if progress is not None:
+            progress(k)
+    return out
+
+
+def validation_windows(model, cfg: IntentConfig) -> WindowSet:
+    """A model's validation windows, regenerated (validation_episodes) with the model's features, rate,
+    window and latency: the data on which predictor.defer_below is chosen (``mbcbf intent dataset --source
+    validation``)."""
+    dataset = replace(cfg.dataset, rate=model.dataset.rate, window=model.window, latency=model.dataset.latency)
+    ws = make_windows(validation_episodes(model.meta, dataset, model.features), dataset)
+    ws.info = {"source": "validation", "families": [TRAIN_FAMILY], "model": model.meta.get("name"),
+               "features": model.features.to_dict(), "rate": dataset.rate, "window": dataset.window,
+               "latency": dataset.latency}
+    return ws
