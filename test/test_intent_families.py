@@ -8,6 +8,7 @@ from mbcbf.intention.features import mirror
 from mbcbf.intention.training.data_families import (
     FAMILIES,
     HELD_OUT,
+    SCENE_FAMILIES,
     PlanDriver,
     family_case,
     family_names,
@@ -24,7 +25,7 @@ QUIET = DriverParams(noise_v=0.0, noise_w=0.0)  # no noise: the mirrored run is 
 
 def test_families_are_named_seeded_and_distinct():
     assert family_names("held-out") == list(HELD_OUT) and "base" not in HELD_OUT
-    assert family_names("all") == list(FAMILIES)
+    assert family_names("all") == list(SCENE_FAMILIES) and set(SCENE_FAMILIES) < set(FAMILIES)  # styles: own spec
     with pytest.raises(ValueError, match="unknown"):
         family_names("base,psychic")
     a, b = family_case("big-radius", 3, 7), family_case("big-radius", 3, 7)

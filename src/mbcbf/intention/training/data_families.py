@@ -23,6 +23,9 @@ two-obstacles  kind go-around (a slalom past two); stop, back away or plan with 
 plans          the shipped plan of config/scripted_joy.yaml and its mirror, cone at (3, 0)   no
 =============  ============================================================================  ==========
 
+The driver-style families (population, style-tapper, style-hesitant, style-brisk: base scenes driven in a
+mbcbf.sim.driver_styles style) are listed in mbcbf.intention.training.styles; ``family_names("styles")`` gives
+the held-out ones.
 "mirror" is held out as episodes, but training flips every window in y with probability 1/2
 (TrainConfig.mirror), so the model sees the mirrored world by symmetry.  Episode i of a family
 comes from ``np.random.default_rng([seed, i, crc32(family)])``; its driver's noise from seed + i.
@@ -41,8 +44,12 @@ from ...sim.scenarios import Scenario, random_scenario
 from ...sim.scripted_pad import Leg, ScriptedPad, legs_from
 
 TRAIN_FAMILY = "base"
-FAMILIES = ("base", "mirror", "fast", "slow", "noisy-delay", "big-radius", "moving", "two-obstacles", "plans")
-HELD_OUT = FAMILIES[1:]
+SCENE_FAMILIES = ("base", "mirror", "fast", "slow", "noisy-delay", "big-radius", "moving", "two-obstacles", "plans")
+HELD_OUT = SCENE_FAMILIES[1:]
+# driver-style families (mbcbf.intention.training.styles): a population for training, held-out styles to judge
+STYLE_FAMILIES = ("population", "style-tapper", "style-hesitant", "style-brisk")
+HELD_OUT_STYLES = STYLE_FAMILIES[1:]
+FAMILIES = SCENE_FAMILIES + STYLE_FAMILIES
 BASE_RADIUS = (0.5, 0.8)
 DRIVER_STYLE: Dict[str, Dict[str, float]] = {
     "fast": {"speed": 1.0, "k_heading": 3.0},
@@ -60,15 +67,24 @@ class PlanDriver:
     ``label(t)`` is the current leg's label (the button pressed at the leg's start, held).
     """
 
-    def __init__(self, legs: Sequence[Leg], obstacles: Sequence[Obstacle], params: DriverParams, seed: int = 0):
+    def __init__(self, legs: Sequence[Leg], obstacles: Sequence[Obstacle], params: DriverParams, seed: int = 0,
+                 arrival_dwell: Optional[float] = None):
         self.legs, self.obstacles, self.params = list(legs), list(obstacles), params
+        self.arrival_dwell = arrival_dwell  # end a leg once the driver has held still this long [s] (None: by time)
         self.reset(seed)
 
     def reset(self, seed: Optional[int] = None) -> None:
         self.pad = ScriptedPad(self.legs, self.obstacles, self.params, seed=int(seed or 0) % (2 ** 31))
+        self._still_since: Optional[float] = None
 
     def __call__(self, t: float, state, scenario) -> Tuple[float, float]:
         u, _ = self.pad.step(t, state)
+        if self.arrival_dwell is not None:  # arrival-ended legs: the driver, arrived, lets go (exactly (0, 0))
+            still = u[0] == 0.0 and u[1] == 0.0
+            self._still_since = (self._still_since if self._still_since is not None else t) if still else None
+            if still and t - self._still_since >= self.arrival_dwell:
+                self.pad.t_leg = t - self.pad.leg.duration  # the pad starts the next leg at its next step
+                self._still_since = None
         return float(u[0]), float(u[1])
 
     def label(self, t: float) -> int:
@@ -156,16 +172,31 @@ BASE_KINDS = (("pass-left", 1), ("pass-right", 1), ("change-mind", 2), ("approac
 
 
 def _kind_case(rng, kind: str, i: int, family: str, duration: float, params: DriverParams,
-               radius=BASE_RADIUS, extra: Optional[Callable] = None) -> Case:
+               radius=BASE_RADIUS, extra: Optional[Callable] = None, style=None) -> Case:
+    """Episode i of a kind; with ``style`` (a mbcbf.sim.driver_styles.DriverStyle) its driver drives in it."""
     if kind == "plan":
         legs, cone, start = random_plan(rng, radius)
         obstacles = extra(rng, [cone]) if extra else [cone]
-        return plan_case(f"{family}/plan-{i}", legs, obstacles, start, params, family)
+        if style is None:
+            return plan_case(f"{family}/plan-{i}", legs, obstacles, start, params, family)
+        dwell = style.dwell if style.arrival_ended else None
+        case = plan_case(f"{family}/plan-{i}", legs, obstacles, start, params, family)
+        sp = style.params(params)
+        return replace(case, make_driver=lambda: _styled(PlanDriver(legs, obstacles, sp, arrival_dwell=dwell), style))
     sc = random_scenario(rng, duration=duration, kind=kind, radius=radius)
     if extra:
         sc = replace(sc, obstacles=extra(rng, list(sc.obstacles)))
     spec = dict(sc.driver)
+    if style is not None:
+        sp = style.params(params)
+        return Case(f"{family}/{kind}-{i}", sc, lambda: _styled(_spec_driver(spec, sp), style), family)
     return Case(f"{family}/{kind}-{i}", sc, lambda: _spec_driver(spec, params), family)
+
+
+def _styled(driver, style):
+    from ...sim.driver_styles import StyledDriver
+
+    return StyledDriver(driver, style)
 
 
 def _spec_driver(spec, params):
@@ -206,6 +237,10 @@ def family_case(family: str, i: int, seed: int, duration: float = 15.0, kinds=BA
     if family not in FAMILIES:
         raise ValueError(f"unknown intention family {family!r}; known: {', '.join(FAMILIES)}")
     rng = np.random.default_rng([seed, i, zlib.crc32(family.encode())])
+    if family in STYLE_FAMILIES:
+        from .styles import style_case
+
+        return style_case(family, rng, i, duration, kinds, params)
     base = params if params is not None else DriverParams()
     styled = replace(base, **DRIVER_STYLE[family]) if family in DRIVER_STYLE else \
         _jitter(rng, base) if family in ("base", "mirror") and params is None else base
@@ -240,10 +275,11 @@ def mirror_case(case: Case) -> Case:
 
 
 def family_names(spec: str = "held-out") -> List[str]:
-    """'all', 'held-out' or a comma-separated list -> family names (checked)."""
+    """'all' (the scene families), 'held-out' (all but base), 'styles' (the held-out driver styles) or a
+    comma-separated list -> family names (checked)."""
     text = spec.strip()
-    names = list(FAMILIES) if text == "all" else list(HELD_OUT) if text == "held-out" else \
-        [s.strip() for s in text.split(",") if s.strip()]
+    names = list(SCENE_FAMILIES) if text == "all" else list(HELD_OUT) if text == "held-out" else \
+        list(HELD_OUT_STYLES) if text == "styles" else [s.strip() for s in text.split(",") if s.strip()]
     unknown = [n for n in names if n not in FAMILIES]
     if unknown or not names:
         raise ValueError(f"unknown intention families {unknown or spec!r}; known: {', '.join(FAMILIES)}")

@@ -8,7 +8,7 @@ import numpy as np
 from ..config import DEFAULT_CONFIG, FeatureConfig, IntentConfig, load_config  # noqa: F401 (re-exported)
 from ..features import FEATURE_NAMES
 from ..model import IntentModel, file_hash, summary  # noqa: F401 (re-exported)
-from .data_families import HELD_OUT, TRAIN_FAMILY, family_names, family_of
+from .data_families import HELD_OUT, HELD_OUT_STYLES, TRAIN_FAMILY, family_names, family_of
 from .dataset import Episode, WindowSet, late_labels, make_windows, split_by_episode
 from .train import History, confusion_matrix, evaluate_model, predictions, train
 
@@ -191,19 +191,21 @@ def family_report(model: IntentModel, ws: WindowSet) -> Tuple[str, Dict[str, flo
         mask = fam_of == fam
         acc, interval = scored(mask)
         accs[fam] = acc
-        held = "no" if fam == TRAIN_FAMILY else "by symmetry (mirror augmentation)" if fam == "mirror" else \
-            "yes" if fam in HELD_OUT else "-"
+        held = "no" if fam in (TRAIN_FAMILY, "population") else "by symmetry (mirror augmentation)" if \
+            fam == "mirror" else "yes" if fam in HELD_OUT else "yes (driver style)" if fam in HELD_OUT_STYLES else "-"
         rows.append(f"| {fam} | {held} | {len(np.unique(ws.episode[mask]))} | {int(mask.sum())} | {acc * 100:.2f} % | "
                     f"{interval} |")
         C = confusion_matrix(ws.y[mask], pred[mask], model.n_backups)
         blocks += [f"{fam}:", _report_text(int(mask.sum()), acc, C), ""]
-    strict = [f for f in accs if f in HELD_OUT and f != "mirror"]
-    if strict:
-        mask = np.isin(fam_of, strict)
-        acc, interval = scored(mask)
-        accs["held-out (pooled)"] = acc
-        rows.append(f"| **all never-seen families pooled** ({', '.join(strict)}) | yes | "
-                    f"{len(np.unique(ws.episode[mask]))} | {int(mask.sum())} | **{acc * 100:.2f} %** | {interval} |")
+    for key, what, pool in (("held-out (pooled)", "families", [f for f in accs if f in HELD_OUT and f != "mirror"]),
+                            ("held-out styles (pooled)", "driver styles", [f for f in accs if f in HELD_OUT_STYLES])):
+        if pool:
+            mask = np.isin(fam_of, pool)
+            acc, interval = scored(mask)
+            accs[key] = acc
+            n_eps = len(np.unique(ws.episode[mask]))
+            rows.append(f"| **all never-seen {what} pooled** ({', '.join(pool)}) | yes | {n_eps} | "
+                        f"{int(mask.sum())} | **{acc * 100:.2f} %** | {interval} |")
     rows += ["", "The interval resamples whole episodes (2000 bootstrap draws): windows of one episode are not "
                  "independent, so it is wider than a binomial one."]
     return "\n".join(rows) + "\n\n```\n" + "\n".join(blocks).rstrip() + "\n```", accs
