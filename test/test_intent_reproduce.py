@@ -36,6 +36,7 @@ def test_card_matches_the_model(shipped):
     assert set(HELD_OUT) <= set(fam)
     assert f"**{fam['held-out (pooled)'] * 100:.2f} %**" in text
     assert text.count("ECE (10 equal-width confidence bins)") >= 2  # held-out families and validation windows
+    assert "## Accuracy by held-out driver style" in text and "held-out styles" not in fam  # not stored as families
     assert "intent-lstm-reliability.png" in text and os.path.isfile(CARD.replace(".md", "-reliability.png"))
 
 

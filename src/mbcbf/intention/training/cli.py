@@ -193,11 +193,14 @@ def cmd_eval(args) -> int:
 def _card_section(args, model, ws, text: str, accs, calib: str) -> None:
     """Write eval's result (accuracy, calibration) as a section of the model card (and store the accuracy)."""
     from ..model import save_model
+    from .data_families import STYLE_FAMILIES
     from .pipeline import card_with_section
 
     src = ws.info.get("source")
     families = src == "families"
-    header = "## Accuracy by held-out family" if families else f"## Accuracy on `{os.path.basename(args.data)}`"
+    styles = families and set(ws.info.get("families") or []) <= set(STYLE_FAMILIES)
+    header = "## Accuracy by held-out driver style" if styles else "## Accuracy by held-out family" if families else \
+        f"## Accuracy on `{os.path.basename(args.data)}`"
     what = f"({src}: {', '.join(ws.info.get('bags', []))})" if src == "bags" else f"({src})"
     cmds = "\n".join(c for c in (ws.info.get("command"), _command()) if c)
     body = f"Data {what}, made and evaluated by\n```\n{cmds}\n```\n\n" + (text if families else f"```\n{text}\n```")
@@ -209,7 +212,7 @@ def _card_section(args, model, ws, text: str, accs, calib: str) -> None:
     with open(args.card, "w") as fh:
         fh.write(card_with_section(card, header, body))
     print(f"model card section '{header}' -> {args.card}")
-    if families and args.store:
+    if families and args.store and not styles:
         model.meta["family_accuracy"] = accs
         save_model(model, args.model)
         print(f"per-family accuracy stored in {args.model}'s metadata")
