@@ -70,13 +70,14 @@ predictor:
                           # docs/simulation.md) it cut the integrated intervention by 0.03-0.84 s in 10 of them, no
                           # driver metric worse than "initial" except 1-3 more backup switches per episode where the
                           # driver starts with a stop or a reverse
-  defer_below: 0.57       # when the model is unsure -- its top softmax probability is below this -- request
+  defer_below: 0.54       # when the model is unsure -- its top softmax probability is below this -- request
                           # "least-intervention" instead of its argmax (0: never defer, the behaviour before issue 22).
                           # Chosen on the model's VALIDATION windows by mbcbf.intention.calibration.choose_threshold
-                          # (the highest threshold whose deferred windows are mostly wrong, <= 20 % deferred):
-                          # `mbcbf intent dataset --source validation --out val.npz` then `mbcbf intent eval
-                          # --data val.npz` prints it (0.57 for the shipped model: 3.1 % of its validation windows
-                          # deferred, 47.6 % of them right); docs/intention.md#deferring-when-unsure
+                          # (the highest threshold whose deferred windows are mostly wrong, <= 20 % deferred), which
+                          # `mbcbf intent train` prints and writes in the card: 0.54 for the shipped model (0.9 % of
+                          # its validation windows deferred, 48.7 % of them right; 0.57 for the model before it).
+                          # For a model trained on the base family alone, `mbcbf intent dataset --source validation`
+                          # regenerates its validation windows; docs/intention.md#deferring-when-unsure
 
 # Synthetic training data: family "base" of mbcbf.intention.training.data_families (random scenarios with their scripted drivers,
 # and random plans of the scripted pad driver); labels = the driver's intention.

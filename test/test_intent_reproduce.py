@@ -1,17 +1,19 @@
 """The shipped model: its card's numbers, its accuracy on fresh held-out families, and its reproduction.
 
-The reproduction regenerates the training family (config/intention.yaml's simdata) and retrains on one
-thread (a few minutes on the 2-core CI machine); it must match the shipped model's validation accuracy
-within 1 percentage point.
+The reproduction regenerates the training family (config/intention.yaml's simdata) and the driver-style
+population the model's metadata lists, and retrains on one thread (about 15 minutes on the 2-core CI machine);
+it must match the shipped model's validation accuracy within 1 percentage point.
 """
 import os
+from dataclasses import replace
 
 import pytest
 
+from mbcbf.intention.config import FamiliesConfig
 from mbcbf.intention.model import load_model
 from mbcbf.intention.training.data_families import HELD_OUT
-from mbcbf.intention.training.dataset import make_windows
-from mbcbf.intention.training.pipeline import family_report, fit, load_config, sim_windows
+from mbcbf.intention.training.dataset import WindowSet, make_windows
+from mbcbf.intention.training.pipeline import family_report, family_windows, fit, load_config, sim_windows
 from mbcbf.intention.training.selector import DEFAULT_MODEL
 from mbcbf.intention.training.simdata import family_episodes
 
@@ -55,8 +57,15 @@ def test_accuracy_on_fresh_held_out_families(shipped):
 
 
 def test_reproduction_gives_the_same_accuracy(shipped):
+    """The card's commands: the base family (simdata) joined, when the model was trained so, with the driver-style
+    population (`mbcbf intent dataset --source families --families population ...`, settings from its metadata)."""
     cfg = load_config()
-    ws = sim_windows(cfg)
+    parts = [sim_windows(cfg)]
+    for part in shipped.meta["data_info"].get("parts", [])[1:]:
+        assert part["source"] == "families" and part["families"] == ["population"]
+        fam = FamiliesConfig.from_dict(part["config"])
+        parts.append(family_windows(replace(cfg, families=replace(fam, names="population"))))
+    ws = WindowSet.concat(parts)
     model, hist, tr, va = fit(ws, cfg)
     assert len(tr) == shipped.meta["n_train"]
     assert model.meta["val_accuracy"] == pytest.approx(shipped.meta["val_accuracy"], abs=0.01)
