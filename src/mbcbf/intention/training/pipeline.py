@@ -226,8 +226,8 @@ def _data_lines(m: Dict) -> List[str]:
     if src == "bags":
         return [f"- Rosbags: {', '.join(info.get('bags', []))} (in `{m.get('data')}`)."]
     if src == "families":
-        c = info.get("config", {})
-        return [f"- Simulated: {c.get('episodes')} episodes of each of the families {', '.join(info.get('families', []))} "
+        c, names = info.get("config", {}), ", ".join(info.get("families", []))
+        return [f"- Simulated: {c.get('episodes')} episodes of each of the families {names} "
                 f"(mbcbf.intention.training.data_families / .styles; seeds {c.get('seed')}.."
                 f"{c.get('seed', 0) + c.get('episodes', 1) - 1}, random scenarios at most {c.get('duration')} s)."]
     return [f"- {src}: file `{m.get('data')}`, {info}."]
