@@ -11,6 +11,7 @@ from mbcbf.intention.calibration import (
     probabilities_from_rewards,
     reliability,
     softmax,
+    top_probability,
 )
 from mbcbf.intention.config import PredictorConfig
 
@@ -72,6 +73,7 @@ def test_probabilities_from_rewards_are_the_softmax_of_the_logits():
     logits = np.array([[2.0, -1.0, 0.5], [-3.0, 4.0, 0.0]])
     rewards = 1.0 / (1.0 + np.exp(-logits))
     np.testing.assert_allclose(probabilities_from_rewards(rewards), softmax(logits), rtol=1e-9)
+    assert [top_probability(r) for r in rewards] == pytest.approx(softmax(logits).max(axis=1).tolist(), rel=1e-9)
 
 
 def test_threshold_rule_picks_the_highest_threshold_whose_deferred_windows_are_mostly_wrong():

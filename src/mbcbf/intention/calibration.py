@@ -38,6 +38,14 @@ def probabilities_from_rewards(rewards: np.ndarray) -> np.ndarray:
     return softmax(np.log(r) - np.log1p(-r))
 
 
+def top_probability(rewards) -> float:
+    """max_i softmax(logits)_i from the run-time rewards R (m_k,): max odds / sum odds, in plain floats (a few
+    microseconds per feature step, against ~40 us for the numpy path on the 2-core machine)."""
+    odds = [min(max(float(r), 1e-12), 1.0 - 1e-12) for r in rewards]
+    odds = [r / (1.0 - r) for r in odds]
+    return max(odds) / sum(odds)
+
+
 @dataclass(frozen=True)
 class Reliability:
     """Per-bin counts of a reliability diagram (equal-width bins over [0, 1])."""

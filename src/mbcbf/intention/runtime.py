@@ -35,7 +35,7 @@ import numpy as np
 from ..geometry import quaternion_from_yaw
 from ..obstacles import Obstacle
 from ..ros.frames import IDENTITY, BaseInImu, base_odometry
-from .calibration import probabilities_from_rewards
+from .calibration import top_probability
 from .config import FeatureConfig, PredictorConfig
 from .features import features
 from .model import IntentModel
@@ -171,7 +171,7 @@ class IntentionEstimator:
         if rewards is None:
             self.request = self.warmup_request
             return self.request
-        self.confidence = float(probabilities_from_rewards(rewards).max())
+        self.confidence = top_probability(rewards)
         # unsure (top softmax probability below predictor.defer_below; 0 = never): least intervention
         self.request = LEAST_INTERVENTION if self.confidence < self.defer_below else kappa
         return self.request
