@@ -128,3 +128,25 @@ def test_the_estimator_defers_to_least_intervention_below_the_threshold(filt):
     deferred = [req == "least-intervention" for _, _, _, req in some]
     assert deferred == [c < mid for c, _, _, _ in some] and any(deferred) and not all(deferred)
     assert all(req == k for c, _, k, req in some if c >= mid)
+
+
+def test_validation_episodes_are_regenerated_from_the_metadata(filt):
+    from mbcbf.intention.config import DatasetConfig, FeatureConfig, SimDataConfig
+    from mbcbf.intention.training.data_families import family_case
+    from mbcbf.intention.training.simdata import case_episode, episode_index, validation_episodes
+
+    sim = SimDataConfig(episodes=30, seed=1000)
+    meta = {"data_info": {"source": "sim", "simdata": sim.to_dict()},
+            "val_episodes": ["base/approach-and-stop-1-s1001", "base/plan-4-s1004"]}
+    eps = validation_episodes(meta, DatasetConfig(), FeatureConfig())
+    assert [e.name for e in eps] == meta["val_episodes"] and episode_index("base/plan-4-s1004") == 4
+    ref = case_episode(family_case("base", 1, 1000, sim.duration, sim.kinds), 1001, filt)
+    np.testing.assert_array_equal(eps[0].gamma, ref.gamma)
+    np.testing.assert_array_equal(eps[0].label, ref.label)
+    with pytest.raises(ValueError, match="is not the model's"):  # episode 1 is of another kind
+        validation_episodes({**meta, "val_episodes": ["base/reverse-away-1-s1001"]}, DatasetConfig(), FeatureConfig())
+    with pytest.raises(ValueError, match="joined"):
+        validation_episodes({**meta, "data_info": {**meta["data_info"], "parts": [{}, {}]}}, DatasetConfig(),
+                            FeatureConfig())
+    with pytest.raises(ValueError, match="not '<family>"):
+        episode_index("robot.bag")

@@ -131,9 +131,10 @@ def validation_episodes(meta, dataset: DatasetConfig, feat: FeatureConfig,
     model that was not trained on simulated data with a split."""
     info = meta.get("data_info", {})
     names = meta.get("val_episodes") or []
-    if info.get("source") != "sim" or not names:
-        raise ValueError("the model was not trained on simulated data with a validation split: no validation "
-                         "episodes to regenerate")
+    if info.get("source") != "sim" or not names or "parts" in info:
+        raise ValueError("the model was not trained on one simulated data set with a validation split: no validation "
+                         "episodes to regenerate (for joined sets, `mbcbf intent train` printed the calibration and "
+                         "the deferral threshold of its split, and the card holds them)")
     sim = SimDataConfig.from_dict(info["simdata"])
     filt, out = BackupFilter(), []
     for k, name in enumerate(names):
