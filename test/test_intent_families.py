@@ -8,6 +8,7 @@ from mbcbf.intention.features import mirror
 from mbcbf.intention.training.data_families import (
     FAMILIES,
     HELD_OUT,
+    SCENE_FAMILIES,
     PlanDriver,
     family_case,
     family_names,
@@ -24,7 +25,7 @@ QUIET = DriverParams(noise_v=0.0, noise_w=0.0)  # no noise: the mirrored run is 
 
 def test_families_are_named_seeded_and_distinct():
     assert family_names("held-out") == list(HELD_OUT) and "base" not in HELD_OUT
-    assert family_names("all") == list(FAMILIES)
+    assert family_names("all") == list(SCENE_FAMILIES) and set(SCENE_FAMILIES) < set(FAMILIES)  # styles: own spec
     with pytest.raises(ValueError, match="unknown"):
         family_names("base,psychic")
     a, b = family_case("big-radius", 3, 7), family_case("big-radius", 3, 7)
@@ -75,7 +76,8 @@ def test_family_report_and_card_from_the_real_inputs():
     assert accs["held-out (pooled)"] == pytest.approx(np.mean(model.net(
         __import__("torch").from_numpy(model.normalise(pooled.X))).argmax(1).numpy() == pooled.y))
     card = model_card(model, ws, hist, ["mbcbf intent dataset --source bags", "mbcbf intent train --data robot.npz"],
-                      curve="out/mine-training.png", val_data="val.npz")
+                      curve="out/mine-training.png", val_data="val.npz", calibration="ECE (10 bins): 1.00 %")
+    assert "## Calibration on the validation windows\n\nECE (10 bins): 1.00 %" in card
     assert "run1.bag, run2.bag" in card and "Synthetic" not in card
     assert "obstacle point `centre`" in card and "masked" in card
     assert "`mine-training.png`" in card and "separate data set `val.npz`" in card
