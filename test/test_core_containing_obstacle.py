@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from mbcbf import Obstacle, barrier
-from mbcbf.model import unicycle_step
+from mbcbf.plant import unicycle_step
 from mbcbf.reasons import Fallback
 
 DT = 0.02

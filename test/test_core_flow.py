@@ -7,8 +7,8 @@ from mbcbf import Obstacle
 from mbcbf.backups import DEFAULT_BACKUPS
 from mbcbf.flow import backup_flow, constraint_rows
 from mbcbf.footprint import GVR_BOT, Footprint, kernel_params
-from mbcbf.model import UNICYCLE
 from mbcbf.obstacles import nearest_point, pack
+from mbcbf.plant import UNICYCLE
 
 PARAMS = np.array([1.0, 1.5, 0.1])  # the point robot
 # the point robot, and a multi-circle footprint (h depends on theta: the controllers' and sets' theta terms)

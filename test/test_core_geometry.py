@@ -1,4 +1,4 @@
-"""mbcbf.geometry and mbcbf.model.unicycle_step against references written out literally."""
+"""mbcbf.geometry and mbcbf.plant.unicycle_step against references written out literally."""
 import math
 from collections import namedtuple
 
@@ -8,7 +8,7 @@ from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
 from mbcbf.geometry import quaternion_from_yaw, quaternion_norm, rotate_by_quaternion, yaw_from_quaternion
-from mbcbf.model import unicycle_step
+from mbcbf.plant import unicycle_step
 
 Q = namedtuple("Q", "x y z w")
 

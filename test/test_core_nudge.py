@@ -8,8 +8,8 @@ import pytest
 from mbcbf import BackupFilter, FilterConfig, Supervisor, barrier
 from mbcbf.config import UnblockConfig
 from mbcbf.footprint import GVR_BOT
-from mbcbf.model import unicycle_step
 from mbcbf.obstacles import Obstacle
+from mbcbf.plant import unicycle_step
 from mbcbf.reasons import Unblock
 from mbcbf.unblock import nudge_targets, turn_share
 

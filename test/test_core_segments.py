@@ -17,8 +17,8 @@ from mbcbf import BackupFilter, FilterConfig, Obstacle, Supervisor, barrier
 from mbcbf.backups import DEFAULT_BACKUPS, PAPER_SET
 from mbcbf.flow import backup_flow, constraint_rows
 from mbcbf.footprint import GVR_BOT, POINT, Footprint, kernel_params
-from mbcbf.model import UNICYCLE, unicycle_step
 from mbcbf.obstacles import Segment, nearest_point, pack
+from mbcbf.plant import UNICYCLE, unicycle_step
 from mbcbf.reach import _far_mask, reachable_flow
 from mbcbf.reasons import Fallback
 

@@ -9,8 +9,8 @@ from mbcbf import BackupFilter, FilterConfig, Obstacle, Supervisor, barrier
 from mbcbf.backups import PAPER_BACKUPS, STOP, backup_set
 from mbcbf.backups.stop import flow_b3, rows_b3, set_b3
 from mbcbf.filter import BackupDiagnostics, _flow_minima
-from mbcbf.model import unicycle_step
 from mbcbf.obstacles import pack
+from mbcbf.plant import unicycle_step
 
 PARAMS = np.array([1.0, 1.5, 0.1])
 PAPER = FilterConfig(backups=PAPER_BACKUPS)

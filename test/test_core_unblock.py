@@ -168,7 +168,7 @@ def test_steering_assist_turns_a_robot_pressed_against_the_cone(filt, law):
     backups made ~5 % of the assist's progress, so the active one won the tie and the robot stood 7.4 s
     (two-obstacles family, plan 39 of seed 60000).  Counting the heading, the assist turns it along the edge."""
     from mbcbf import Obstacle
-    from mbcbf.model import unicycle_step
+    from mbcbf.plant import unicycle_step
 
     obs = [Obstacle(2.8283, 0.2470, radius=0.5145), Obstacle(1.8365, -2.0633, radius=0.6130)]
     x, u_des = np.array([2.29, 0.34, 0.44]), np.array([0.79, -0.51])
@@ -193,7 +193,7 @@ def test_a_slow_driver_steering_into_the_cone_is_taken_round_it(filt, law):
     'blocked' and undid the assist's turn: the robot rocked at the edge (oracle 55 % of the run blocked, goal
     not reached).  Now the assist, once on, stays on (same side round) while the driver heads into the cone."""
     from mbcbf import Obstacle
-    from mbcbf.model import unicycle_step
+    from mbcbf.plant import unicycle_step
     from mbcbf.sim import Scenario
 
     obs = [Obstacle(3.0988, -0.0711, radius=0.5290)]

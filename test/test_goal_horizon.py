@@ -1,4 +1,4 @@
-"""The driver's intermediate goal x_g: one function (mbcbf.model.intermediate_goal) and one horizon T_g,
+"""The driver's intermediate goal x_g: one function (mbcbf.plant.intermediate_goal) and one horizon T_g,
 config/default.yaml's filter.unblock.horizon, read by the never-block law, the intention features and the markers;
 the keys that set it elsewhere before (config/intention.yaml features.goal_horizon, config/ground.yaml
 markers.goal_horizon) are refused with where it moved."""
@@ -11,8 +11,8 @@ from mbcbf.config import DEFAULT_FILTER_CONFIG, goal_horizon
 from mbcbf.ground.markers import goal_path
 from mbcbf.intention.config import DEFAULT_CONFIG, IntentConfig, load_config
 from mbcbf.intention.features import features
-from mbcbf.model import intermediate_goal, unicycle_step
 from mbcbf.obstacles import barrier, pack
+from mbcbf.plant import intermediate_goal, unicycle_step
 from mbcbf.ros import params
 
 

@@ -8,7 +8,7 @@ from mbcbf import Obstacle
 from mbcbf.geometry import wrap_angle
 from mbcbf.intention.config import FeatureConfig
 from mbcbf.intention.features import FEATURE_NAMES, features, velocity_from_command
-from mbcbf.model import unicycle_step
+from mbcbf.plant import unicycle_step
 
 
 def test_names_and_order():

@@ -147,8 +147,8 @@ def test_odometry_height_slope_and_side_slip_do_not_change_the_request():
     what is requested (before the dead features were masked, z = 0.05 m changed 67 % of the predictions)."""
     from mbcbf.geometry import quaternion_from_yaw
     from mbcbf.intention.runtime import Quaternion, odometry_inputs
-    from mbcbf.model import unicycle_step
     from mbcbf.obstacles import Obstacle
+    from mbcbf.plant import unicycle_step
 
     model = cached_model(DEFAULT_MODEL)
     assert set(model.dead) == {2, 5, 6}, f"the shipped model's constant training features changed: {model.dead}"

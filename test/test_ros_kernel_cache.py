@@ -18,7 +18,7 @@ def test_an_edit_of_any_core_file_changes_the_key(tmp_path):
     shutil.copytree(CORE, pkg, ignore=shutil.ignore_patterns("__pycache__"))
     key = _kernel_cache.kernel_key(str(pkg))
     assert key == _kernel_cache.kernel_key(CORE)
-    for rel in ("backups/straight_away.py", "model.py", "flow.py"):
+    for rel in ("backups/straight_away.py", "plant.py", "flow.py"):
         before = _kernel_cache.kernel_key(str(pkg))
         with open(pkg / rel, "a") as f:
             f.write("# edited\n")

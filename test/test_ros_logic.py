@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from mbcbf import LEAST_INTERVENTION, BackupFilter, FilterConfig, Obstacle, Supervisor
-from mbcbf.model import unicycle_step
+from mbcbf.plant import unicycle_step
 from mbcbf.reasons import StopReason
 from mbcbf.ros import params
 from mbcbf.ros.bridge import ESTOP, NO_COMMAND, OK, WATCHDOG, Bridge, BridgeConfig, track_speeds

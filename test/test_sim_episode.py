@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from mbcbf import BackupFilter, FilterConfig, Obstacle, barrier
-from mbcbf.model import unicycle_step
+from mbcbf.plant import unicycle_step
 from mbcbf.sim import Scenario, bundled_scenarios, load_scenario, register_selector, run_episode
 from mbcbf.sim import selectors as selectors_mod
 

@@ -149,7 +149,7 @@ def test_a_slow_reacting_noisy_driver_holds_still_at_its_goal(reverse):
     """With a 0.4 s reaction delay and twice the noise, the pure pursuit overshoots its goal by a few cm; the
     heading error to a point that close is arbitrary, and without ``arrive`` the driver spun on the spot at
     every goal (what a person at the pad does not do; it made up most of the intention errors there)."""
-    from mbcbf.model import unicycle_step
+    from mbcbf.plant import unicycle_step
     from mbcbf.sim.config import DriverParams
 
     def run(arrive):

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from mbcbf.geometry import wrap_angle
-from mbcbf.model import unicycle_step
+from mbcbf.plant import unicycle_step
 from mbcbf.sim import SimConfig, World
 
 

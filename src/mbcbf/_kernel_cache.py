@@ -1,7 +1,7 @@
 """Where numba caches the compiled kernels: a directory keyed on the core's source (no numba import).
 
 numba's ``cache=True`` checks only the cached function's own file, but the flow kernels inline code
-from the other core files (model, obstacles, flow, backups), so an edit there could keep running the
+from the other core files (plant, obstacles, flow, backups), so an edit there could keep running the
 old compiled math.  :func:`configure` runs when ``mbcbf`` is imported, before any kernel is compiled
 (under a plain ``roslaunch`` as under scripts/with_env.sh): it sets the cache to
 ``<base>/<key>``, with key the hash of every ``src/mbcbf/*.py`` and ``src/mbcbf/backups/*.py``, and

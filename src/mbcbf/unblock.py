@@ -36,8 +36,8 @@ import numpy as np
 from .config import UnblockConfig
 from .filter import BackupFilter, FilterResult
 from .geometry import wrap_angle
-from .model import intermediate_goal, unicycle_step
 from .obstacles import Obstacle, nearest_point
+from .plant import intermediate_goal, unicycle_step
 from .reasons import Fallback, Unblock
 
 

@@ -36,8 +36,8 @@ import numpy as np
 from numba import njit
 
 from ..flow import backup_flow, constraint_rows
-from ..model import unicycle
 from ..obstacles import N_BASE_PARAMS, n_circles
+from ..plant import unicycle
 from .stop import HoldingController, h3_pair, set_b3
 
 # Defaults of the tunables (mbcbf.config.SidestepConfig, config/default.yaml filter.sidestep, which the filter

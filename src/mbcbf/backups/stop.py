@@ -58,8 +58,8 @@ import numpy as np
 from numba import njit
 
 from ..flow import backup_flow, constraint_rows
-from ..model import unicycle
 from ..obstacles import OR, OVX, OVY, OX, OY, circle, n_circles, obstacle_h
+from ..plant import unicycle
 from ..reach import SKIP_SLACK, _footprint_bounds, _rho0
 from .base import BackupController
 

@@ -9,7 +9,7 @@ import math
 from numba import njit
 
 from ..flow import backup_flow, constraint_rows
-from ..model import unicycle
+from ..plant import unicycle
 from .base import BackupController, grad_n_dot, radial
 from .stop import rows_b3
 

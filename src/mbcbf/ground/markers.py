@@ -10,7 +10,7 @@ from typing import Any, Optional, Sequence, Tuple
 import numpy as np
 
 from ..config import FromDict, check_number
-from ..model import intermediate_goal
+from ..plant import intermediate_goal
 
 RGBA = Tuple[float, float, float, float]
 
@@ -107,7 +107,7 @@ def dial_color(value: float) -> RGBA:
 
 
 def goal_path(state: Sequence[float], v: float, w: float, horizon: float, steps: int) -> np.ndarray:
-    """The path to the driver's intermediate goal x_g: mbcbf.model.intermediate_goal at each of steps + 1 times
+    """The path to the driver's intermediate goal x_g: mbcbf.plant.intermediate_goal at each of steps + 1 times
     from 0 to ``horizon`` (T_g, the filter's filter.unblock.horizon) at the desired (v, w).  state: (x, y, theta).
     Returns the path, shape (steps + 1, 3); x_g is its last row.  NaN/inf in state, v or w: ValueError."""
     if horizon < 0.0 or steps < 1:

@@ -41,7 +41,7 @@ class FeatureConfig(_Section):
     """How one feature vector gamma_t (12,) is computed (paper, "Intention Estimation")."""
 
     frame: str = "robot"  # "robot": world-frame invariant; "obstacle": relative to the nearest obstacle; "inertial"
-    # T_g [s]: u_des held this long gives the intermediate goal x_g (mbcbf.model.intermediate_goal).  Not set in
+    # T_g [s]: u_des held this long gives the intermediate goal x_g (mbcbf.plant.intermediate_goal).  Not set in
     # config/intention.yaml: IntentConfig takes the filter's (config/default.yaml filter.unblock.horizon), and a
     # model file records the value it was trained with (checked against the filter's: model.check_goal_horizon)
     goal_horizon: float = UnblockConfig.horizon

@@ -25,7 +25,7 @@ gamma_t, shape (12,), in this order (``FEATURE_NAMES``):
   theta is wrapped to (-pi, pi];
 - the driver's command u_des = [v, w];
 - h(x) = min_j dist(p, obstacle_j) - R_j (|p - p_oj| - R_j for a disc), and h(x_g) at the
-  intermediate goal x_g (mbcbf.model.intermediate_goal, the filter's x_g): u_des held constant along the
+  intermediate goal x_g (mbcbf.plant.intermediate_goal, the filter's x_g): u_des held constant along the
   unicycle for ``goal_horizon`` = T_g seconds (config/default.yaml filter.unblock.horizon; a model file records
   the one it was trained with), against the obstacles moved on by the same time.  Both are clipped to
   <= ``h_clip``; without obstacles they equal ``h_clip`` and the relative position/velocity are
@@ -44,8 +44,8 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ..geometry import wrap_angle
-from ..model import intermediate_goal
 from ..obstacles import NearestPoint, Obstacle, barrier, nearest_point, pack
+from ..plant import intermediate_goal
 from .config import FeatureConfig
 
 FEATURE_NAMES = ("x", "y", "z", "theta", "xdot", "ydot", "zdot", "thetadot", "v_des", "w_des", "h", "h_goal")

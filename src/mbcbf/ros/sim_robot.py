@@ -1,4 +1,4 @@
-"""Params of the simulated robot (nodes/sim_robot); it integrates with mbcbf.model.unicycle_step (no rospy)."""
+"""Params of the simulated robot (nodes/sim_robot); it integrates with mbcbf.plant.unicycle_step (no rospy)."""
 import math
 from dataclasses import dataclass
 

@@ -51,7 +51,7 @@ from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple
 import numpy as np
 
 from ..geometry import wrap_angle
-from ..model import unicycle_step
+from ..plant import unicycle_step
 from .config import DriverMetricsConfig
 
 # key, display name, unit, which way is better (-1: lower is better)

@@ -2,7 +2,7 @@
 
 Over one control period dt the command u = [v, w] is held.  Each of the ``substeps`` fine steps
 advances the unicycle x' = v cos(theta), y' = v sin(theta), theta' = w exactly with
-``mbcbf.model.unicycle_step`` (a circular arc for a constant input), so without lag the result is
+``mbcbf.plant.unicycle_step`` (a circular arc for a constant input), so without lag the result is
 exact whatever ``substeps`` is.  With an actuation lag tau the applied input follows
 u_a' = (u - u_a)/tau; it is updated exactly per fine step and held over that step.
 Odometry noise is white Gaussian noise on what the driver and the filter see; the true state is
@@ -18,8 +18,8 @@ import numpy as np
 
 from ..footprint import POINT, Footprint
 from ..geometry import wrap_angle
-from ..model import unicycle_step
 from ..obstacles import barrier
+from ..plant import unicycle_step
 from .config import SimConfig
 
 
