@@ -7,9 +7,7 @@ import math
 from dataclasses import asdict, dataclass, fields
 from typing import Any, Dict, Mapping, Optional, Tuple
 
-import yaml
-
-from ..config import FromDict, UnblockConfig, goal_horizon, moved_goal_horizon, repo_path
+from ..config import FromDict, UnblockConfig, goal_horizon, load_yaml, moved_goal_horizon, repo_path
 
 FRAMES = ("robot", "obstacle", "inertial")
 DEFAULT_CONFIG = repo_path("config", "intention.yaml")
@@ -273,10 +271,7 @@ class IntentConfig:
 
     @classmethod
     def from_yaml(cls, path: str, horizon: Optional[float] = None) -> "IntentConfig":
-        with open(path) as fh:
-            doc = yaml.safe_load(fh) or {}
-        if not isinstance(doc, dict):
-            raise ValueError(f"{path}: expected a mapping of sections; got {type(doc).__name__}")
+        doc = load_yaml(path)  # ValueError naming the file when it is not a mapping of sections
         try:
             return cls.from_dict(doc, horizon)
         except ValueError as exc:

@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping, Optional, Sequence
 
 import numpy as np
-import yaml
 
+from ..config import yaml_section
 from ..obstacles import Segment
 from .scan import Scan, ScanConfig, detect_scan, free_space
 from .segment import SegmenterConfig, detect_parts, in_range, organized_subsample
@@ -49,9 +49,7 @@ class PerceptionConfig:
 
 def load_config(path: str, section: str = "obstacle_tracker") -> PerceptionConfig:
     """The perception sections of ``section`` in a YAML file (config/perception.yaml layout)."""
-    with open(path) as fh:
-        doc = yaml.safe_load(fh) or {}
-    params = doc.get(section) or {}
+    params = yaml_section(path, section, required=False)
     return PerceptionConfig.from_dict({k: params.get(k) for k in SECTIONS})
 
 

@@ -45,12 +45,10 @@ def _cfg(args):
 
 def _base_in_imu(args):
     """The base_in_imu of --robot-config (config/robot.yaml): the pose the filter used on the robot."""
-    import yaml
-
+    from ...config import load_yaml
     from ...ros.params import base_in_imu
 
-    with open(args.robot_config) as f:
-        return base_in_imu((yaml.safe_load(f) or {}).get("base_in_imu"))
+    return base_in_imu(load_yaml(args.robot_config).get("base_in_imu"))
 
 
 def cmd_dataset(args) -> int:

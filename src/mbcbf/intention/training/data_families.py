@@ -35,9 +35,8 @@ from dataclasses import dataclass, replace
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
-import yaml
 
-from ...config import repo_path
+from ...config import load_yaml, repo_path
 from ...obstacles import Obstacle
 from ...sim.config import DriverParams
 from ...sim.scenarios import Scenario, random_scenario
@@ -130,8 +129,7 @@ def random_plan(rng: np.random.Generator, radius: Tuple[float, float] = BASE_RAD
 
 def shipped_plan(path: str = PLAN_FILE) -> Tuple[List[Leg], Obstacle, Tuple[float, float, float]]:
     """The legs of config/scripted_joy.yaml with the cone of config/robot.yaml, from the origin."""
-    with open(path) as fh:
-        legs = legs_from((yaml.safe_load(fh) or {}).get("legs"))
+    legs = legs_from(load_yaml(path).get("legs"))
     return legs, Obstacle(3.0, 0.0, radius=0.6), (0.0, 0.0, 0.0)
 
 
