@@ -80,5 +80,7 @@ filter:
                         # obstacle, until this long after its last step, blocked or not [s]
       weight: [1.0, 1.0]  # the assist's QP objective diag(w_v, w_w): unlike input_weight it keeps the assist's
                           # turn rather than trade it for a little speed
-      min_speed: 0.1    # the assist steers only a driver asking |v_des| >= this; a slower one turns in place,
-                        # and the assist's target (its heading along the edge) held such a driver still [m/s]
+      min_speed: 0.0    # the assist steers only a driver asking |v_des| >= this [m/s]; 0: at any speed. 0.1 frees
+                        # a driver turning in place whom the assist held still beside a wall (room family,
+                        # scenario 8: 12 s), but alone it blocked others longer (room: 4.3 -> 6.4 % blocked):
+                        # docs/never-block.md; opt-in, with unblock.nudge

@@ -78,3 +78,18 @@ def test_no_nudge_where_neither_way_helps():
     on = supervisor(0.3).step(x, [0.0, 1.5], WEDGE, 0, t=0.0)
     assert on.unblocked is Unblock.NONE
     np.testing.assert_allclose(on.u, off.u, atol=1e-9)
+
+
+def test_assist_min_speed_leaves_a_driver_turning_in_place_to_the_filter():
+    from mbcbf.config import AssistConfig
+    from mbcbf.unblock import NeverBlock
+
+    filt = BackupFilter(FilterConfig(footprint=GVR_BOT))
+    obs = [Obstacle(1.0, 0.0, radius=0.05)]  # straight ahead: a creeping driver heads into it
+    x = np.array([0.0, 0.0, 0.0])
+    res = filt.filter(x, [0.05, 1.5], obs, 0)
+    assert NeverBlock(filt).assist(x, res, obs) is not None  # default 0: the assist acts at any speed
+    slow = NeverBlock(filt, UnblockConfig(assist=AssistConfig(min_speed=0.1)))
+    assert slow.assist(x, res, obs) is None  # 0.05 m/s < 0.1: turning in place, left to the filter (and the nudge)
+    res = filt.filter(x, [0.4, 1.5], obs, 0)
+    assert slow.assist(x, res, obs) is not None  # a driver who moves is still steered round

@@ -109,7 +109,7 @@ class AssistConfig(FromDict):
     clearance: float = 0.05  # the assist's path keeps this far off the edge [m]
     hold: float = 1.0  # the assist stays on (its side too) this long after its last step [s]
     weight: Tuple[float, float] = (1.0, 1.0)  # the assist's QP objective diag(w_v, w_w)
-    min_speed: float = 0.1  # the assist steers only a driver asking |v_des| >= this (else: turning in place) [m/s]
+    min_speed: float = 0.0  # the assist steers only a driver asking |v_des| >= this (else: turning in place) [m/s]
 
     def __post_init__(self):
         for name in ("gain", "outward", "hold", "min_speed"):
