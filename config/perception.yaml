@@ -58,8 +58,15 @@ obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.Tra
     max_object_radius: 0.6    # the track's own radius is capped at this: no disc is published larger than
                               # max_object_radius + robot_buffer + max_margin [m]
     max_speed: 2.0            # published velocities are clipped to this [m/s]
+    motion_model: cv          # cv: each track is one constant-velocity Kalman filter; imm: an IMM of a still and a
+                              # constant-velocity model (mbcbf.perception.imm) whose CV mode probability decides
+                              # moving (fewer still movers, but it did not meet the datmo velocity target and
+                              # publishes walking legs moving less often: docs/perception-real.md)
+    still_std: 0.05           # imm: random-walk std of a standing object's centre [m/sqrt(s)]
+    switch_rate: 1.0          # imm: rate of switching between standing and moving [1/s]
+    moving_probability: 0.5   # imm: evidence of motion = constant-velocity mode probability above this (0.5: the more likely mode)
     moving_speed: 0.15        # a track is published moving (with its velocity) when faster than this ...
-    moving_gate: 4.0          # ... with a significant velocity (v^T P_v^-1 v above this) ...
+    moving_gate: 4.0          # ... with evidence of motion (cv: a significant velocity, v^T P_v^-1 v above this) ...
     moving_hits: 5            # ... seen this often ...
     dynamic_threshold: 0.5    # ... and its returns mostly off static structure (average fraction above this)
     dynamic_smoothing: 0.3    # weight of a new detection in that average

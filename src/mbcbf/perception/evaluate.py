@@ -64,7 +64,7 @@ def moving_cylinder(duration: float = 5.0, speed: float = 0.3, rate: float = 30.
         tr = min(tracks, key=lambda tr: float(np.hypot(*(tr.s[:2] - truth))))
         if t - first >= settle:
             pos.append(float(np.hypot(*(tr.s[:2] - truth))))
-            vel.append(float(np.hypot(tr.s[2] - cyl.vx, tr.s[3] - cyl.vy)))
+            vel.append(float(np.hypot(tr.velocity[0] - cyl.vx, tr.velocity[1] - cyl.vy)))  # as published moving
     return TrackingErrors(_rms(pos), _rms(vel), len(pos), first, most)
 
 

@@ -1,7 +1,9 @@
 """Static versus moving: which tracks are published with a velocity (mbcbf.perception.tracker).
 
-A track is *moving* when its speed exceeds ``moving_speed``, its velocity is significant
-(v^T P_v^-1 v > ``moving_gate``: two jittery detections of a new track are no motion), it has
+A track is *moving* when its speed exceeds ``moving_speed``, there is evidence of motion (the IMM's
+constant-velocity mode probability above ``moving_probability``, mbcbf.perception.imm; with
+``motion_model: cv``, a significant velocity, v^T P_v^-1 v > ``moving_gate``: two jittery detections of
+a new track are no motion), it has
 ``moving_hits`` detections, and its detections are mostly not on static structure (``dynamic``: an
 average of the fraction of each detection's returns off cells the local map has seen occupied for long,
 mbcbf.perception.staticmap); it stays moving until its speed falls below half ``moving_speed``.  Only
@@ -32,11 +34,19 @@ from .track import Track, significant
 from .tracker_config import TrackerConfig
 
 
+def evidenced(config: TrackerConfig, tr: Track) -> bool:
+    """Faster than ``moving_speed``, with evidence of motion: the IMM's constant-velocity mode probability
+    above ``moving_probability`` (mbcbf.perception.imm), or for a plain CV filter a significant velocity."""
+    if tr.mu is None:
+        return significant(tr, config.moving_speed, config.moving_gate)
+    return math.hypot(tr.s[2], tr.s[3]) > config.moving_speed and tr.mu[1] > config.moving_probability
+
+
 def released(config: TrackerConfig, tr: Track) -> bool:
     """The track drove off from where it stood (module docstring); its anchor follows it while it stands."""
     if tr.anchor is None or math.hypot(tr.s[2], tr.s[3]) <= 0.5 * config.moving_speed:
         tr.anchor = tr.s[:2].copy()
-    if not significant(tr, config.moving_speed, config.moving_gate):
+    if not evidenced(config, tr):
         return False
     d = tr.s[:2] - tr.anchor
     return math.hypot(d[0], d[1]) > config.release_distance and float(d @ tr.s[2:]) > 0
@@ -75,14 +85,14 @@ def ego_induced(config: TrackerConfig, tr: Track, ego_velocity, sensor) -> bool:
 def classify(config: TrackerConfig, tr: Track, ego_velocity=None, sensor=None) -> None:
     """Set tr.moving (module docstring) and count its frames of unexplained motion (tr.moved)."""
     c = config
-    speed = math.hypot(tr.s[2], tr.s[3])
+    speed = math.hypot(*tr.velocity)  # given that it moves (the IMM mixture shrinks toward the still model)
     induced = tr.moved < c.prove_frames and ego_induced(c, tr, ego_velocity, sensor)
     if tr.dynamic < c.dynamic_threshold or induced:
         tr.moving = False
     elif tr.moving:
         tr.moving = speed > 0.5 * c.moving_speed
     else:
-        tr.moving = significant(tr, c.moving_speed, c.moving_gate) and tr.hits >= c.moving_hits and not tr.occluded
+        tr.moving = evidenced(c, tr) and tr.hits >= c.moving_hits and not tr.occluded
     if not tr.moving:
         tr.moved = 0
     elif not induced:

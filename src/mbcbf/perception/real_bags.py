@@ -132,7 +132,7 @@ class CarScore:
         if car is not None:
             self.frames += 1
             self.ids.add(car.id)
-            v = car.s[2:] if car.moving else np.zeros(2)
+            v = car.velocity if car.moving else np.zeros(2)
             self.pos.append(float(np.hypot(*(car.s[:2] - centre))))
             self.vel.append(float(np.hypot(*(v - vel))))
         for tr in confirmed:
@@ -143,7 +143,7 @@ class CarScore:
 
     def _streak(self, t: float, tr) -> None:
         """How long a track not on the car has been published faster than 0.3 m/s (on structure or not)."""
-        if tr.moving and math.hypot(tr.s[2], tr.s[3]) > 0.3:
+        if tr.moving and math.hypot(*tr.velocity) > 0.3:
             self.fast_longest = max(self.fast_longest, t - self.fast_since.setdefault(tr.id, t))
             if on_structure(self.walls, tr.s[:2]):
                 self.wall_longest = max(self.wall_longest, t - self.wall_since.setdefault(tr.id, t))

@@ -36,6 +36,15 @@ class Track:
     anchor: np.ndarray = None  # where it stood (mbcbf.perception.motion.released)
     released: bool = False  # the last detection's own static cells did not count against it
     occluded: bool = False  # the last detection had an end hidden by something nearer
+    mu: np.ndarray = None  # IMM: (still, constant-velocity) mode probabilities (None: a plain CV filter)
+    ms: np.ndarray = None  # IMM: the models' states (2, 4) (mbcbf.perception.imm)
+    mP: np.ndarray = None  # IMM: the models' covariances (2, 4, 4)
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """Velocity given that it moves (published when moving): the constant-velocity model's under an IMM
+        (the mixture s[2:] shrinks it by that model's probability), else the filter's [m/s]."""
+        return self.s[2:] if self.ms is None else self.ms[1, 2:]
 
     @property
     def sigma(self) -> float:

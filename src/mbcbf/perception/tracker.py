@@ -1,6 +1,7 @@
 """Multi-target tracking of the detections: gating, assignment, birth, death, and what is published.
 
-Each track is a constant-velocity Kalman filter (mbcbf.perception.track).  Each frame:
+Each track is an IMM of a still and a constant-velocity Kalman filter (mbcbf.perception.imm; with
+``motion_model: cv``, one constant-velocity filter, mbcbf.perception.track).  Each frame:
 1. every track is predicted to the frame's time;
 2. gating: detection k may go to track i only when the squared Mahalanobis distance
    d^2 = nu^T (H P H^T + R)^-1 nu <= ``gate`` (chi-square, 2 dof; 9.21 is the 99 % quantile);
@@ -22,7 +23,8 @@ The published obstacle (:meth:`Tracker.obstacles`): centre and velocity of the t
 
     radius = min(r_track, max_object_radius) + robot_buffer + min(k_sigma sqrt(lambda_max(P_xy)), max_margin)
 
-(never above the configured limit max_object_radius + robot_buffer + max_margin), where r_track is an
+(never above the configured limit max_object_radius + robot_buffer + max_margin; the velocity of a moving
+track is its velocity given that it moves, ``Track.velocity``), where r_track is an
 exponential average (``radius_smoothing``) of the detections' radii, the robot buffer stands for half
 the robot's length (as in the YAML obstacles) and the last term covers the position uncertainty
 (k_sigma standard deviations along the worst axis, capped so that a long-lost track cannot grow to
@@ -36,7 +38,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from ..obstacles import Obstacle
-from . import motion
+from . import imm, motion
 from .boxes import box_centres, remember_shape
 from .track import Track, correct_all, predict_all
 from .tracker_config import TrackerConfig
@@ -91,11 +93,13 @@ class Tracker:
         keep, z, bx, dyn, own_id, own = _inputs(z, boxes, dynamic, owned)
         occ = np.zeros(len(z), dtype=bool) if occluded is None else np.asarray(occluded, dtype=bool).reshape(-1)[keep]
         self.t = t
-        predict_all(self.tracks, t, self.config.accel_std)
+        self._predict(t)
         assigned, centred = self._assign(z, bx)
         if assigned:
-            correct_all([self.tracks[i] for i in assigned], np.array([centred[i, k] for i, k in assigned.items()]),
-                        self.config.meas_std, self.config.radius_smoothing)
+            c = self.config
+            fix = imm.correct_all if c.motion_model == "imm" else correct_all
+            fix([self.tracks[i] for i in assigned], np.array([centred[i, k] for i, k in assigned.items()]),
+                c.meas_std, c.radius_smoothing)
         missed = []
         for i, tr in enumerate(self.tracks):
             if i in assigned:
@@ -116,6 +120,13 @@ class Tracker:
         for k in range(len(z)):
             if k not in used:
                 self.detection_ids[index[k]] = self._birth(z[k], bx[k], float(dyn[k]), t)
+
+    def _predict(self, t: float) -> None:
+        c = self.config
+        if c.motion_model == "imm":
+            imm.predict_all(self.tracks, t, c.accel_std, c.still_std, c.switch_rate)
+        else:
+            predict_all(self.tracks, t, c.accel_std)
 
     def _assign(self, z: np.ndarray, bx: np.ndarray):
         """Gating and assignment (module docstring): {track index: detection index}, and the detections
@@ -172,6 +183,8 @@ class Tracker:
             zc = box_centres([tr], zk[None], box[None])[0, 0]
             tr.s[:2], tr.radius = zc[:2], float(zc[2])
         tr.anchor = tr.s[:2].copy()
+        if c.motion_model == "imm":
+            imm.start(tr)
         self.tracks.append(tr)
         return tr.id
 
@@ -190,7 +203,7 @@ class Tracker:
             return []
         c = self.config
         s = np.array([tr.s for tr in tracks])
-        v = np.where(np.array([tr.moving for tr in tracks])[:, None], s[:, 2:], 0.0)
+        v = np.where(np.array([tr.moving for tr in tracks])[:, None], [tr.velocity for tr in tracks], 0.0)
         speed = np.hypot(v[:, 0], v[:, 1])
         fast = speed > c.max_speed
         v[fast] *= (c.max_speed / speed[fast])[:, None]

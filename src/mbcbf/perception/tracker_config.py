@@ -30,8 +30,13 @@ class TrackerConfig(FromDict):
     induced_min_range: float = 1.5  # ... and farther than this (a near wall returns at any incidence: a segment) [m]
     prove_frames: int = 8  # a track moving this many frames in a row unexplained by the sensor's motion
                            # is a proven mover: the sensor-motion test no longer stills it
+    motion_model: str = "cv"  # "cv": one constant-velocity filter; "imm": still + CV models (mbcbf.perception.imm)
+    still_std: float = 0.05  # IMM still model: random-walk std of a standing object's centre [m/sqrt(s)]
+    switch_rate: float = 1.0  # IMM: rate of switching between still and moving [1/s]
+    moving_probability: float = 0.5  # IMM: a track moves when its CV mode probability is above this (0.5: the
+                                     # more likely mode)
     moving_speed: float = 0.15  # a track faster than this (and not on static structure) is moving [m/s]
-    moving_gate: float = 4.0  # ... and its velocity significant: v^T P_v^-1 v above this (chi-square, 2 dof: 86 %)
+    moving_gate: float = 4.0  # "cv": ... and its velocity significant: v^T P_v^-1 v above this (chi-square, 2 dof)
     moving_hits: int = 5  # ... and it has been detected this often
     release_distance: float = 0.15  # a track moving significantly this far from where it stood, along its
                                     # velocity, is no longer held still by the static cells it made [m]
@@ -58,6 +63,14 @@ class TrackerConfig(FromDict):
         for name in ("dynamic_threshold", "dynamic_smoothing", "depth_prior"):
             if not 0 <= getattr(self, name) <= 1:
                 raise ValueError(f"TrackerConfig.{name} must be in [0, 1]; got {getattr(self, name)!r}")
+        if self.motion_model not in ("imm", "cv"):
+            raise ValueError(f"TrackerConfig.motion_model must be 'imm' or 'cv'; got {self.motion_model!r}")
+        for name in ("still_std", "switch_rate"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
+                raise ValueError(f"TrackerConfig.{name} must be a finite number > 0; got {value!r}")
+        if not 0 < self.moving_probability < 1:
+            raise ValueError(f"TrackerConfig.moving_probability must be in (0, 1); got {self.moving_probability!r}")
         if not 0 <= self.normal_incidence <= 1:
             raise ValueError(f"TrackerConfig.normal_incidence must be in [0, 1]; got {self.normal_incidence!r}")
         if not 0 < self.max_object_radius < math.inf:
