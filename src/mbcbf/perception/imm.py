@@ -15,6 +15,9 @@ with the Markov switching matrix Pi = [[1 - p, p], [p, 1 - p]], p = 1 - exp(-``s
    L_j = N(z - H s_j; 0, H P_j H^T + R), and mu_j = c_j L_j / sum_k c_k L_k (a missed frame keeps c);
 4. the published estimate is the mixture: s = sum_j mu_j s_j, P = sum_j mu_j (P_j + (s_j - s)(s_j - s)^T).
 
+Gating (mbcbf.perception.tracker) uses the constant-velocity model's prediction and covariance, the wider
+of the two, so a standing target that starts to move stays in its gate.
+
 mu_1 (the constant-velocity mode probability, ``Track.mu[1]``) is the evidence that the object moves,
 accumulated over the frames (a sequential likelihood-ratio test): a car starting from rest makes the
 still model's predictions fall behind frame after frame, and mu_1 rises before its velocity alone is

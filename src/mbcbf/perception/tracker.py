@@ -135,8 +135,11 @@ class Tracker:
             return {}, None
         c = self.config
         centred = box_centres(self.tracks, z, bx)  # (T, K, 3)
-        pos = np.array([tr.s[:2] for tr in self.tracks])
-        S = np.array([tr.P[:2, :2] for tr in self.tracks]) + np.eye(2) * c.meas_std ** 2
+        # an IMM track is gated by its constant-velocity model (the widest: a standing target that starts to
+        # move stays in its gate); a plain CV track by its filter
+        pos = np.array([tr.s[:2] if tr.ms is None else tr.ms[1, :2] for tr in self.tracks])
+        S = np.array([tr.P[:2, :2] if tr.mP is None else tr.mP[1, :2, :2] for tr in self.tracks]) \
+            + np.eye(2) * c.meas_std ** 2
         nu = centred[:, :, :2] - pos[:, None, :]
         det = S[:, 0, 0] * S[:, 1, 1] - S[:, 0, 1] * S[:, 1, 0]  # d^2 = nu^T S^-1 nu, 2 x 2 inverse written out
         d2 = (S[:, None, 1, 1] * nu[..., 0] ** 2 - 2 * S[:, None, 0, 1] * nu[..., 0] * nu[..., 1]
