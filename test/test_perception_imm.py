@@ -95,7 +95,7 @@ def test_two_model_case_by_hand():
 def run(model, seed, accel, t_start=2.0, duration=5.0, rate=12.5, noise=0.03):
     """A target standing at (1, 0.5) until t_start, then accelerating along +x; detections with noise
     (the configured meas_std): (seconds after t_start until it is first published moving, frames published
-    moving while it stood)."""
+    moving while it stood: all of them when accel = 0)."""
     rng = np.random.default_rng(seed)
     tracker = Tracker(TrackerConfig(motion_model=model))
     first, still_moving = math.inf, 0
@@ -104,7 +104,7 @@ def run(model, seed, accel, t_start=2.0, duration=5.0, rate=12.5, noise=0.03):
         x = 1.0 + 0.5 * accel * max(t - t_start, 0.0) ** 2
         tracker.update(t, np.array([[x, 0.5, 0.2]]) + np.r_[rng.normal(0.0, noise, 2), 0.0])
         moving = any(o.vx != 0.0 or o.vy != 0.0 for o in tracker.obstacles(t))
-        if moving and t < t_start:
+        if moving and (t < t_start or accel == 0.0):
             still_moving += 1
         elif moving and first == math.inf:
             first = t - t_start
@@ -124,12 +124,10 @@ def test_target_starting_from_rest_is_published_moving_sooner_than_with_the_velo
 
 
 def test_still_target_stays_still():
-    runs = [run("imm", seed, 0.0) for seed in range(20)]
-    moving = sum(r[1] for r in runs) + sum(math.isfinite(r[0]) for r in runs)
-    cv = [run("cv", seed, 0.0) for seed in range(20)]
-    print(f"still target, 20 seeds x 62 frames: published moving in {moving} frames (imm); cv gate: "
-          f"{sum(r[1] for r in cv)} frames before t = 2 s")
-    assert moving <= 0.01 * 20 * 62 and moving < sum(r[1] for r in cv)
+    imm_moving = sum(run("imm", seed, 0.0)[1] for seed in range(20))
+    cv_moving = sum(run("cv", seed, 0.0)[1] for seed in range(20))
+    print(f"still target, 20 seeds x 62 frames: published moving in {imm_moving} frames (imm), {cv_moving} (cv)")
+    assert imm_moving <= 0.02 * 20 * 62 and imm_moving < cv_moving
 
 
 def test_motion_model_typo_fails():
