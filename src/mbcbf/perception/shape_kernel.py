@@ -10,6 +10,25 @@ from numba import njit
 from .shapes import _ANGLES, BOX, ROUND
 
 
+@njit(cache=True, inline="always")
+def _extents(p, a, b, c, s):
+    """(lo1, hi1, lo2, hi2): the extents of p[a:b] along the axes (c, s) and (-s, c)."""
+    lo1, hi1, lo2, hi2 = np.inf, -np.inf, np.inf, -np.inf
+    for i in range(a, b):
+        c1 = p[i, 0] * c + p[i, 1] * s
+        c2 = -p[i, 0] * s + p[i, 1] * c
+        lo1, hi1, lo2, hi2 = min(lo1, c1), max(hi1, c1), min(lo2, c2), max(hi2, c2)
+    return lo1, hi1, lo2, hi2
+
+
+@njit(cache=True, inline="always")
+def _edge_distance(p, i, c, s, lo1, hi1, lo2, hi2):
+    """The distance of p[i] to the nearest edge of the box of those extents."""
+    c1 = p[i, 0] * c + p[i, 1] * s
+    c2 = -p[i, 0] * s + p[i, 1] * c
+    return min(min(hi1 - c1, c1 - lo1), min(hi2 - c2, c2 - lo2))
+
+
 @njit(cache=True)
 def _lshape(p, a, b, ox, oy, cs, sn, angles, row):
     """L-shape fit of p[a:b] (as shapes.lshape) into row[0:2] centre, row[4:8] (yaw, l1, l2, side);
@@ -17,29 +36,17 @@ def _lshape(p, a, b, ox, oy, cs, sn, angles, row):
     n = b - a
     best, best_score = 0, -np.inf
     for k in range(len(angles)):
-        lo1, hi1, lo2, hi2 = np.inf, -np.inf, np.inf, -np.inf
-        for i in range(a, b):
-            c1 = p[i, 0] * cs[k] + p[i, 1] * sn[k]
-            c2 = -p[i, 0] * sn[k] + p[i, 1] * cs[k]
-            lo1, hi1, lo2, hi2 = min(lo1, c1), max(hi1, c1), min(lo2, c2), max(hi2, c2)
+        lo1, hi1, lo2, hi2 = _extents(p, a, b, cs[k], sn[k])
         score = 0.0
         for i in range(a, b):
-            c1 = p[i, 0] * cs[k] + p[i, 1] * sn[k]
-            c2 = -p[i, 0] * sn[k] + p[i, 1] * cs[k]
-            score += 1.0 / max(min(min(hi1 - c1, c1 - lo1), min(hi2 - c2, c2 - lo2)), 0.01)
+            score += 1.0 / max(_edge_distance(p, i, cs[k], sn[k], lo1, hi1, lo2, hi2), 0.01)
         if score > best_score:
             best, best_score = k, score
     k = best
-    lo1, hi1, lo2, hi2 = np.inf, -np.inf, np.inf, -np.inf
-    for i in range(a, b):
-        c1 = p[i, 0] * cs[k] + p[i, 1] * sn[k]
-        c2 = -p[i, 0] * sn[k] + p[i, 1] * cs[k]
-        lo1, hi1, lo2, hi2 = min(lo1, c1), max(hi1, c1), min(lo2, c2), max(hi2, c2)
+    lo1, hi1, lo2, hi2 = _extents(p, a, b, cs[k], sn[k])
     ss = 0.0
     for i in range(a, b):
-        c1 = p[i, 0] * cs[k] + p[i, 1] * sn[k]
-        c2 = -p[i, 0] * sn[k] + p[i, 1] * cs[k]
-        d = min(min(hi1 - c1, c1 - lo1), min(hi2 - c2, c2 - lo2))
+        d = _edge_distance(p, i, cs[k], sn[k], lo1, hi1, lo2, hi2)
         ss += d * d
     m1, m2 = 0.5 * (lo1 + hi1), 0.5 * (lo2 + hi2)
     row[0], row[1] = cs[k] * m1 - sn[k] * m2, sn[k] * m1 + cs[k] * m2
