@@ -28,6 +28,7 @@ def test_nudge_targets_only_for_a_driver_turning_in_place():
     assert nudge_targets([0.0, 1.5], UnblockConfig()) == []  # off by default
     assert nudge_targets([0.5, 1.5], on) == []  # the driver moves: steps 2-3 are the law's
     assert nudge_targets([0.0, 0.2], on) == []  # no turn asked for
+    assert nudge_targets([0.0, 0.0], UnblockConfig(nudge=0.3, w_min=0.0)) == []  # nothing to keep a share of
 
 
 def test_turn_share():

@@ -247,7 +247,7 @@ def nudge_targets(u_des, config: UnblockConfig) -> list:
     """Step 4's QP targets: [(nudge, w_des), (-nudge, w_des)] for a driver turning in place (|v_des| < v_min,
     |w_des| >= w_min); [] when ``config.nudge`` is 0 or the driver does not turn in place."""
     v, w = float(u_des[0]), float(u_des[1])
-    if config.nudge <= 0 or abs(v) >= config.v_min or abs(w) < config.w_min:
+    if config.nudge <= 0 or abs(v) >= config.v_min or abs(w) < config.w_min or w == 0.0:  # (w_min may be 0)
         return []
     return [np.array([config.nudge, w]), np.array([-config.nudge, w])]
 
