@@ -68,7 +68,8 @@ filter:
     hold: 1.0           # keep the backup the law chose this long against other requests (no chatter) [s]
     nudge: 0.0          # a driver turning in place (|v_des| < v_min) who is refused the turn -- a long body beside
                         # furniture swings a corner into it -- is offered the turn with this speed forward or
-                        # backward, whichever makes more progress, if that is `margin` more [m/s]; 0 off
+                        # backward, whichever keeps more of the turn rate, if `margin` more of it [m/s]; 0 off.
+                        # Opt-in: 0.3 rocked the building demo forward and back (docs/never-block.md)
     assist:             # no backup helps and the driver heads into the nearest obstacle: steer round it
       gain: 2.5         # turn rate per rad of heading error [1/s]; 0 off. The way round is the one the robot
                         # already heads (kept while the assist is on)
