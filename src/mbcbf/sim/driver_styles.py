@@ -35,7 +35,7 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-from .config import DriverParams
+from .config import DriverParams, _check_number
 
 STEERING = ("continuous", "pulse")
 
@@ -60,15 +60,10 @@ class DriverStyle:
         if self.steering not in STEERING:
             raise ValueError(f"DriverStyle.steering must be one of {STEERING}; got {self.steering!r}")
         for name in ("pulse_period", "w_pulse", "speed", "pause_length", "dwell"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                raise ValueError(f"DriverStyle.{name} must be > 0; got {value!r}")
+            _check_number("DriverStyle", name, getattr(self, name), strict=True)
         for name in ("delay", "pause_rate"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
-                raise ValueError(f"DriverStyle.{name} must be >= 0; got {value!r}")
-        if not isinstance(self.label_lag, (int, float)) or not math.isfinite(self.label_lag):
-            raise ValueError(f"DriverStyle.label_lag must be finite; got {self.label_lag!r}")
+            _check_number("DriverStyle", name, getattr(self, name))
+        _check_number("DriverStyle", "label_lag", self.label_lag, low=-math.inf)
 
     def params(self, base: Optional[DriverParams] = None) -> DriverParams:
         """The inner driver's parameters: ``base`` with this style's reaction time and speed."""
