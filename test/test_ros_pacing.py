@@ -59,5 +59,14 @@ def test_a_clock_that_goes_back_earns_nothing():
 @pytest.mark.parametrize("rate,burst", [(0.0, 2.0), (-1.0, 2.0), (float("inf"), 2.0), (float("nan"), 2.0),
                                         (True, 2.0), ("50", 2.0), (50.0, 0.5), (50.0, float("nan"))])
 def test_bad_settings_are_refused(rate, burst):
-    with pytest.raises(ValueError, match="StepPacer"):
+    with pytest.raises((ValueError, TypeError), match="StepPacer"):
         StepPacer(rate, burst)
+
+
+@pytest.mark.parametrize("burst", [0.5, float("nan"), "2", True])
+def test_bad_step_burst_in_the_loop_config_is_refused(burst):
+    from mbcbf.ros.safety import LoopConfig
+
+    with pytest.raises((ValueError, TypeError), match="step_burst"):
+        LoopConfig(step_burst=burst)
+    assert LoopConfig(step_burst=3).step_burst == 3

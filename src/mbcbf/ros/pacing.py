@@ -7,7 +7,7 @@ step of every short interval -- 41-43 Hz of safe commands from 48-49 Hz of odome
 ``python -m mbcbf.ros.bench`` on a loaded machine.  A token bucket keeps the cap on the average rate
 (odometry at 100 Hz still gives ``rate`` steps per second) and lets a short interval through.
 """
-import math
+from ..config import check_number
 
 
 class StepPacer:
@@ -20,10 +20,8 @@ class StepPacer:
     """
 
     def __init__(self, rate: float, burst: float = 2.0):
-        if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not 0 < rate < math.inf:
-            raise ValueError(f"StepPacer rate must be a finite number > 0 [Hz]; got {rate!r}")
-        if isinstance(burst, bool) or not isinstance(burst, (int, float)) or not 1 <= burst < math.inf:
-            raise ValueError(f"StepPacer burst must be a finite number >= 1 [steps]; got {burst!r}")
+        check_number("StepPacer", "rate", rate, strict=True)  # [Hz]
+        check_number("StepPacer", "burst", burst, low=1.0)  # [steps]
         self.period, self.burst = 1.0 / float(rate), float(burst)
         self._tokens, self._t = self.burst, None
 

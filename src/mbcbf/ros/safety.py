@@ -30,6 +30,7 @@ from typing import Callable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from ..config import check_number
 from ..filter import FilterResult
 from ..obstacles import Obstacle, Segment, barrier
 from ..reasons import StopReason
@@ -71,9 +72,7 @@ class LoopConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < math.inf:
                 raise ValueError(f"LoopConfig.{name} must be a finite number >= 0; got {value!r}")
-        if isinstance(self.step_burst, bool) or not isinstance(self.step_burst, (int, float)) \
-                or not 1 <= self.step_burst < math.inf:
-            raise ValueError(f"LoopConfig.step_burst must be a finite number >= 1; got {self.step_burst!r}")
+        check_number("LoopConfig", "step_burst", self.step_burst, low=1.0)
         for name in ("initial_backup", "flow_every"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < (1 if name == "flow_every" else 0):
