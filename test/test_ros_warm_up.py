@@ -33,7 +33,7 @@ with open("config/default.yaml") as f:
 filt = BackupFilter(params.filter_config(node))
 config = params.dataclass_from(LoopConfig, node, ignore=("filter", "static_obstacles", "input_limits"))
 static = params.obstacles(node.get("static_obstacles"))
-warm_up(lambda: Supervisor(filt), config, static)
+warm_up(filt, config, static)
 before = signatures()
 rng = np.random.default_rng(0)
 xy = rng.uniform(-20.0, 20.0, size=(2000, 2))

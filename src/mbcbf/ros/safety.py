@@ -26,12 +26,12 @@ latest of them into one safe command through the core :class:`~mbcbf.Supervisor`
 """
 import math
 from dataclasses import dataclass, field, replace
-from typing import Callable, List, Optional, Sequence, Tuple, Union
+from typing import List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from ..config import check_number
-from ..filter import FilterResult
+from ..filter import BackupFilter, FilterResult
 from ..obstacles import Obstacle, Segment, barrier
 from ..reasons import StopReason
 from ..supervisor import LEAST_INTERVENTION, Supervisor
@@ -232,7 +232,7 @@ class SafetyLoop:
                           str(detail))
 
 
-def warm_up(new_supervisor: Callable[[], Supervisor], config: LoopConfig, static_obstacles: Sequence = (),
+def warm_up(filt: BackupFilter, config: LoopConfig, static_obstacles: Sequence = (),
             limits: InputLimits = InputLimits()) -> None:
     """Take every compiled path a step can take once, before the node subscribes: numba compiles a kernel on
     its first call (seconds on a cold cache -- a 3.5 s stall was measured on the first 500-obstacle array when
@@ -240,21 +240,19 @@ def warm_up(new_supervisor: Callable[[], Supervisor], config: LoopConfig, static
     the packed arrays the live loop builds: near, far (the pruning) and moving discs beside a wall; a disc the
     driver pushes into (the QP's constraints bind); a disc that contains the robot (the fallbacks); and each
     backup's own input (Fallback.BACKUP_INPUT).
-    ``new_supervisor()`` gives a Supervisor of the node's filter.  test_ros_warm_up checks that no live step
-    compiles afterwards."""
+    ``filt`` is the node's filter.  test_ros_warm_up checks that no live step compiles afterwards."""
     wall = Segment(-1.0, 3.0, 4.0, 3.0, 0.3)
     scenes = [[Obstacle(3.0, 0.0, radius=0.5), Obstacle(40.0, 30.0, radius=0.5),
                Obstacle(5.0, 2.0, vx=-0.5, vy=-0.2, radius=0.4), wall],
               [Obstacle(0.9, 0.1, radius=0.5), Obstacle(2.0, -1.5, vx=-0.3, radius=0.4), wall],
               [Obstacle(0.0, 0.0, radius=2.0), wall]]
-    n_backups = new_supervisor().filter.n_backups
-    for backup in range(n_backups):
+    for backup in range(filt.n_backups):
         loop_config = replace(config, obstacle_sources=(ANY_SOURCE,), required_obstacle_sources=(),
                               obstacles_timeout=0.0, initial_backup=backup, least_intervention=False)
         for scene in scenes:
-            loop = SafetyLoop(new_supervisor(), loop_config, static_obstacles, limits)
+            loop = SafetyLoop(Supervisor(filt), loop_config, static_obstacles, limits)
             loop.on_obstacles(scene, 0.0, 0.0)
             loop.on_odom([0.0, 0.0, 0.0], 0.0, 0.0)
             loop.on_desired([0.8, 0.4], 0.0)
             loop.step(0.0)
-            loop.supervisor.filter.backup_input([0.0, 0.0, 0.0], scene, backup)  # the backup-input fallback
+            filt.backup_input([0.0, 0.0, 0.0], scene, backup)  # the backup-input fallback
