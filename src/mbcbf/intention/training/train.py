@@ -26,6 +26,8 @@ from ..features import MIRROR_SIGN
 from ..model import IntentModel, LstmDnn
 from .dataset import WindowSet, class_counts, normalisation
 
+CURVES = ("train_loss", "train_acc", "val_loss", "val_acc", "lr")  # History's per-epoch lists
+
 
 @dataclass
 class History:
@@ -113,7 +115,9 @@ def _run_info(meta, train_set, val_set, model: ModelConfig, training: TrainConfi
                 seed=training.seed, epochs=training.epochs, epochs_run=len(hist.val_loss),
                 best_epoch=hist.best_epoch, stopped_early=hist.stopped_early, mirror=training.mirror,
                 input_noise=training.input_noise,
-                train_seconds=round(hist.seconds, 1))
+                train_seconds=round(hist.seconds, 1),
+                # the per-epoch curves: a retrain's first epochs are checked against them (test_intent_reproduce)
+                history={k: list(getattr(hist, k)) for k in CURVES})
     return info
 
 
