@@ -27,7 +27,7 @@ APT_PACKAGES := ros-core-dev python3-rospy python3-rostest python3-rosbag python
   rviz xvfb x11-apps imagemagick python3-venv python3-catkin-pkg \
   build-essential cmake
 
-.PHONY: setup apt venv catkin test lint unit rostest launch-check demo bench clean
+.PHONY: setup apt venv catkin test lint unit reproduce rostest launch-check demo bench clean
 setup: apt venv catkin
 
 apt: $(STAMPS)/apt
@@ -59,8 +59,11 @@ lint: setup
 	$(VENV)/bin/ruff check src test scripts nodes/*
 	$(VENV)/bin/vermin -t=3.8- --no-tips --violations --eval-annotations src nodes test scripts
 
-unit: setup
-	$(RUN) python -m pytest -q --durations=25 test
+unit: setup  # every test but the intention model's full retrain, one worker per core (pytest-xdist)
+	$(RUN) python -m pytest -q -n auto --dist loadfile --durations=25 -m "not reproduce" test
+
+reproduce: setup  # the shipped intention model regenerated from its metadata and retrained (~8 min; .ci/run runs it)
+	$(RUN) python -m pytest -q -m reproduce test/test_intent_reproduce.py
 
 rostest: setup
 	$(RUN) bash scripts/run_rostests.sh

@@ -25,6 +25,7 @@ from ..config import DatasetConfig, FeatureConfig, ModelConfig, TrainConfig
 from ..features import MIRROR_SIGN
 from ..model import IntentModel, LstmDnn
 from .dataset import WindowSet, class_counts, normalisation
+from .fingerprint import fingerprints
 
 CURVES = ("train_loss", "train_acc", "val_loss", "val_acc", "lr")  # History's per-epoch lists
 
@@ -117,7 +118,9 @@ def _run_info(meta, train_set, val_set, model: ModelConfig, training: TrainConfi
                 input_noise=training.input_noise,
                 train_seconds=round(hist.seconds, 1),
                 # the per-epoch curves: a retrain's first epochs are checked against them (test_intent_reproduce)
-                history={k: list(getattr(hist, k)) for k in CURVES})
+                history={k: list(getattr(hist, k)) for k in CURVES},
+                # one per episode: a regenerated episode is checked against it (mbcbf.intention.training.fingerprint)
+                episode_fingerprints={**fingerprints(train_set), **fingerprints(val_set)})
     return info
 
 
