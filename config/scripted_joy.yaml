@@ -2,6 +2,8 @@
 mode: joy                 # joy: sensor_msgs/Joy on `joy` (through teleop); twist: /mbcbf/cmd_vel_desired + labels
 rate: 50.0                # publish rate [Hz]
 start_delay: 2.0          # wait this long after the first odometry before driving [s]
+wait_for_filter: true     # and start the plan only once the filter publishes /mbcbf/safety_status (it does
+                          # after its warm-up; a first run after a core edit compiles kernels for minutes)
 press_time: 0.3           # a label button is held this long at the start of each leg [s]
 seed: 0                   # seed of the drivers' noise (leg i uses seed + i)
 # The pad layout (axis_linear, scale_linear, axis_angular, scale_angular, enable_button, label_buttons, n_axes,

@@ -119,6 +119,7 @@ def test_a_typo_in_a_node_namespace_is_refused_by_name(name, read, namespace):
     (lambda p: params.dataclass_from(SimSensorsConfig, p), "seed", 0.5),
     (scripted_joy_config, "mode", "pad"),
     (scripted_joy_config, "start_delay", -1.0),
+    (scripted_joy_config, "wait_for_filter", "yes"),
     (scripted_joy_config, "driver", 3),
 ])
 def test_a_bad_node_value_is_refused_by_name(read, key, value):

@@ -157,7 +157,8 @@ class ScriptedJoyConfig(FromDict):
 
     mode: str = "joy"  # one of MODES
     rate: float = 50.0  # [Hz] publish rate
-    start_delay: float = 2.0  # [s] wait this long after the first odometry before driving
+    start_delay: float = 2.0  # [s] wait this long after the first odometry (and the filter's first status) to drive
+    wait_for_filter: bool = True  # start the plan's clock only once the safety filter publishes its first status
     press_time: float = 0.3  # [s] a label button is held this long at the start of each leg
     seed: int = 0  # seed of the drivers' noise (leg i uses seed + i)
     legs: Optional[Sequence[Mapping[str, Any]]] = None  # the plan (legs_from)
@@ -170,6 +171,8 @@ class ScriptedJoyConfig(FromDict):
         check_number("scripted_joy", "start_delay", self.start_delay)
         check_number("scripted_joy", "press_time", self.press_time)
         check_number("scripted_joy", "seed", self.seed, integer=True)
+        if not isinstance(self.wait_for_filter, bool):
+            raise ValueError(f"scripted_joy.wait_for_filter must be true or false; got {self.wait_for_filter!r}")
         if self.driver is not None and not isinstance(self.driver, Mapping):
             raise ValueError(f"scripted_joy.driver must be a mapping of DriverParams; got {self.driver!r}")
 
