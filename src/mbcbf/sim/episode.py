@@ -68,7 +68,7 @@ def run_episode(scenario: Scenario, driver=None, selector=0, seed: Optional[int]
                 filter_config: Optional[FilterConfig] = None, filt: Optional[BackupFilter] = None,
                 sim: Optional[SimConfig] = None, driver_params: Optional[DriverParams] = None,
                 hindsight: Optional[LabelConfig] = None, selector_options: Optional[Mapping[str, Any]] = None,
-                duration: Optional[float] = None) -> Episode:
+                duration: Optional[float] = None, view=None) -> Episode:
     """Simulate one episode.
 
     scenario: a Scenario; driver: a callable ``driver(t, state, scenario) -> (v, w)``, a driver spec
@@ -76,7 +76,8 @@ def run_episode(scenario: Scenario, driver=None, selector=0, seed: Optional[int]
     seed: seeds the driver's noise (through ``driver.reset(seed)`` when it has one) and the odometry
     noise; filt / filter_config: the filter (default FilterConfig()); sim: plant options (default
     SimConfig()); hindsight: a LabelConfig to also compute hindsight labels (slow: ~3 rollouts per
-    label); duration: overrides the scenario's.
+    label); duration: overrides the scenario's; view: ``view(obstacles, t, true_state, odometry) -> obstacles``,
+    what the filter and selector are given (default the truth, or walls as discs; mbcbf.perception.sensed_eval).
     """
     if not isinstance(scenario, Scenario):
         raise TypeError(f"scenario must be an mbcbf.sim.Scenario; got {type(scenario).__name__}")
@@ -88,7 +89,7 @@ def run_episode(scenario: Scenario, driver=None, selector=0, seed: Optional[int]
     world = World(scenario.start, dt, sim, np.random.default_rng(world_seed))
     n_steps, flow_every, label_every = _schedule(scenario, sim, hindsight, duration)
     goal = np.array(scenario.goal)
-    view, body = _filter_view(scenario, sim.walls_as_discs), filt.config.footprint  # true h: the body's clearance
+    base_view, body = _filter_view(scenario, sim.walls_as_discs), filt.config.footprint  # true h: the body's clearance
     rec: Dict[str, List] = {k: [] for k in RECORDED}
     flow_steps, flows = [], []
     last, time_to_goal, hs = None, None, -1
@@ -99,7 +100,7 @@ def run_episode(scenario: Scenario, driver=None, selector=0, seed: Optional[int]
         u_des = _command(driver, t, z, scenario)
         if label_every and k % label_every == 0:
             hs = hindsight_label(scenario, driver, filt, world, t, sup.active, hindsight, u_des)
-        seen = view(obstacles)
+        seen = base_view(obstacles) if view is None else view(obstacles, t, world.state, z)
         res = sup.step(z, u_des, seen, sel.choose(t, z, u_des, seen, last), t=t)
         _record(rec, t, world.state, res, true_h(world.state, obstacles, 0.0, body), _label_of(driver, t), hs)
         if flow_every and k % flow_every == 0 and res.backups:

@@ -35,12 +35,13 @@ def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
              driver_params: Optional[DriverParams] = None, progress: bool = True,
              selector_options: Optional[Dict[str, Any]] = None,
              families: Optional[Sequence[str]] = None,
-             metrics_config: Optional[DriverMetricsConfig] = None, buildings=None) -> List[Dict[str, Any]]:
+             metrics_config: Optional[DriverMetricsConfig] = None, buildings=None, view=None) -> List[Dict[str, Any]]:
     """Per-episode metrics rows (Episode.metrics(), the driver metrics of ``mbcbf.sim.driver_metrics``
     and ``request_accuracy``, plus ``kind``, ``family``, ``driver`` and ``index``).
 
     n random scenarios x selectors, or with ``families`` n scenarios of each family x selectors;
-    ``buildings`` (a BuildingConfig) sets the building families' margin (default config/sim.yaml's).
+    ``buildings`` (a BuildingConfig) sets the building families' margin (default config/sim.yaml's);
+    ``view(scenario, seed)`` makes each episode's run_episode ``view`` (what the filter is given; default the truth).
     """
     from .families import family_scenarios
 
@@ -60,7 +61,8 @@ def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
     rows = []
     for family, i, sc, spec in jobs:
         ep = run_episode(sc, selector=spec, seed=seed + i, filt=filt, sim=sim, driver_params=driver_params,
-                         selector_options=selector_options if spec == "learned" else None)
+                         selector_options=selector_options if spec == "learned" else None,
+                         view=view(sc, seed + i) if view is not None else None)
         row = ep.metrics()
         drv = sc.driver or {}
         row.update(index=i, kind=sc.name, family=family, driver=drv.get("kind", drv.get("intention")))

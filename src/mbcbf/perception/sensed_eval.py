@@ -1,0 +1,125 @@
+"""``mbcbf eval`` on sensed obstacles: the building families with the filter fed by the simulated sensors.
+
+The live stack's sensed path (nodes/sim_sensors -> nodes/obstacle_tracker -> the filter), in one process and on
+the episodes of mbcbf.sim: every ``1 / rate`` seconds the rig of config/perception.yaml (section sim_sensors: the
+three depth cameras, and the laser when one is set) ray-casts the episode's true scene -- the map's walls and box
+edges as panels, its discs and the walking people as cylinders of their physical size -- from the robot's true pose;
+the points go through mbcbf.perception.Perception (clusters, circles, wall segments, tracks) placed with the
+odometry pose; at every control step the filter and the selector are given only ``Perception.obstacles(t)``.  The
+truth (true h, with the footprint) is the episode's own, from the scene.
+
+    python -m mbcbf.perception.sensed_eval --families room,lab --n 10 --selectors least-intervention \\
+        --config C.yaml --sim-config S.yaml --overlay config/scene_building.yaml --out out/sensed
+
+``--overlay`` merges a node-keyed YAML's ``obstacle_tracker`` section over config/perception.yaml's (the building
+scene's 5 cm margins).  Only scenarios with a map (the building families) can be sensed: an open-field scenario's
+discs carry the robot's buffer in their radius, not a physical size.
+"""
+import argparse
+import sys
+from typing import Any, Mapping, Optional, Sequence
+
+import numpy as np
+
+from ..config import REPO_ROOT, load_yaml, yaml_section
+from ..obstacles import Obstacle
+from ..sim.sensors import Cylinder, SensorRig, SimSensorsConfig, mount_rotation, panels_from_map
+from .pipeline import SECTIONS, Perception, PerceptionConfig
+
+PERCEPTION_YAML = f"{REPO_ROOT}/config/perception.yaml"
+
+
+class SensedView:
+    """What the filter sees in one episode: the tracks and segments of the simulated sensors' frames."""
+
+    def __init__(self, scenario, seed: int, perception: PerceptionConfig, sensors: SimSensorsConfig):
+        if scenario.map is None:
+            raise ValueError(f"scenario {scenario.name!r} has no map: only the building families can be sensed "
+                             "(an open-field disc's radius holds the robot's buffer, not the object's size)")
+        self.discs = list(scenario.map.discs)  # the map's discs then the people, as in the scenario's obstacles
+        self.panels = panels_from_map(scenario.map)
+        self.rig = SensorRig(sensors.camera_configs(), sensors.laser_config(), rng=np.random.default_rng(seed))
+        self.perception = Perception(perception)
+        self.period, self.next_frame = 1.0 / sensors.rate, 0.0
+
+    def scene(self, obstacles: Sequence[Any]) -> list:
+        """The true discs at this step as Cylinders of their physical size (the map's radius and height)."""
+        now = [o for o in obstacles if isinstance(o, Obstacle)]
+        if len(now) != len(self.discs):
+            raise ValueError(f"{len(now)} discs in the episode but {len(self.discs)} in its map")
+        return [Cylinder(o.x, o.y, 0.0, 0.0, d.radius, d.height) for o, d in zip(now, self.discs)]
+
+    def points(self, state, t: float, scene) -> np.ndarray:
+        """Every camera's (and the laser's) returns of one frame, in the base frame (as the tracker node)."""
+        parts = [self.perception.prepare(cloud, mount_rotation(cfg), (cfg.x, cfg.y, cfg.z))
+                 for cfg, cloud in zip(self.rig.cameras, self.rig.clouds(state, t, scene, self.panels))]
+        laser = self.rig.laser
+        if laser is not None:
+            a, r = laser.angles, self.rig.scan(state, t, scene, self.panels)
+            ok = np.isfinite(r)
+            pts = np.stack([r[ok] * np.cos(a[ok]), r[ok] * np.sin(a[ok]), np.zeros(ok.sum())], axis=1)
+            parts.append(pts @ mount_rotation(laser).T + (laser.x, laser.y, laser.z))
+        return np.concatenate(parts) if parts else np.zeros((0, 3))
+
+    def __call__(self, obstacles, t: float, true_state, pose) -> list:
+        if t + 1e-9 >= self.next_frame:
+            self.perception.frame(t, self.points(true_state, t, self.scene(obstacles)), pose)
+            self.next_frame += self.period
+        return self.perception.obstacles(t)
+
+
+def perception_config(path: str = PERCEPTION_YAML, overlay: Optional[str] = None) -> PerceptionConfig:
+    """config/perception.yaml's obstacle_tracker sections, each merged with ``overlay``'s (a node-keyed YAML)."""
+    base = yaml_section(path, "obstacle_tracker", required=False)
+    extra = (load_yaml(overlay) or {}).get("obstacle_tracker", {}) if overlay else {}
+    return PerceptionConfig.from_dict({k: {**(base.get(k) or {}), **(extra.get(k) or {})} for k in SECTIONS})
+
+
+def view_factory(perception: PerceptionConfig, sensors: SimSensorsConfig):
+    """``make(scenario, seed) -> SensedView`` for mbcbf.sim.evaluation.run_eval."""
+    return lambda scenario, seed: SensedView(scenario, seed, perception, sensors)
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    from ..sim.cli import _filter_config, _selector_list, register_learned
+    from ..sim.config import SIM_YAML, load_buildings, load_driver_metrics, load_sim_yaml
+    from ..sim.evaluation import markdown_table, run_eval, summarise, write_tables
+    from ..sim.families import family_names
+
+    p = argparse.ArgumentParser(prog="python -m mbcbf.perception.sensed_eval", description=__doc__.split("\n")[0])
+    p.add_argument("--families", required=True, help="comma-separated building families (room, lab, ...)")
+    p.add_argument("--n", type=int, default=10, help="scenarios per family (default %(default)s)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--selectors", default="least-intervention", help="comma-separated (default %(default)s)")
+    p.add_argument("--duration", type=float, default=25.0)
+    p.add_argument("--config", help="filter YAML (default config/default.yaml)")
+    p.add_argument("--sim-config", default=SIM_YAML)
+    p.add_argument("--perception-config", default=PERCEPTION_YAML)
+    p.add_argument("--overlay", help="a node-keyed YAML whose obstacle_tracker section overrides (scene_building)")
+    p.add_argument("--out", required=True)
+    p.add_argument("--no-progress", action="store_true")
+    args = p.parse_args(argv)
+    register_learned()
+    sim, drv, _, _ = load_sim_yaml(args.sim_config)
+    sensors = SimSensorsConfig.from_dict(_sensors_section(args.perception_config))
+    rows = run_eval(args.n, _selector_list(args.selectors), seed=args.seed, duration=args.duration,
+                    filter_config=_filter_config(args.config), sim=sim, driver_params=drv,
+                    progress=not args.no_progress, families=family_names(args.families),
+                    metrics_config=load_driver_metrics(args.sim_config), buildings=load_buildings(args.sim_config),
+                    view=view_factory(perception_config(args.perception_config, args.overlay), sensors))
+    paths = write_tables(rows, args.out, load_driver_metrics(args.sim_config))
+    sys.stdout.write(markdown_table(summarise(rows)))
+    print(f"wrote {', '.join(paths.values())}")
+    return 0
+
+
+def _sensors_section(path: str) -> Mapping[str, Any]:
+    """The rig of sim_sensors (its scene and map are the episode's, not the node's)."""
+    section = dict(yaml_section(path, "sim_sensors", required=False))
+    section.pop("scene", None)
+    section.pop("map", None)
+    return section
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,79 @@
+"""mbcbf.perception.sensed_eval: building episodes whose filter sees only the simulated sensors' tracks."""
+import os
+
+import numpy as np
+import pytest
+
+from mbcbf import BackupFilter, FilterConfig, Obstacle
+from mbcbf.config import REPO_ROOT
+from mbcbf.obstacles import Segment
+from mbcbf.perception.sensed_eval import PERCEPTION_YAML, SensedView, _sensors_section, main, perception_config
+from mbcbf.sim.config import BuildingConfig
+from mbcbf.sim.episode import run_episode
+from mbcbf.sim.families import family_scenarios
+from mbcbf.sim.scenarios import Scenario
+from mbcbf.sim.sensors import SimSensorsConfig
+
+BUILDING = os.path.join(REPO_ROOT, "config", "scene_building.yaml")
+SENSORS = SimSensorsConfig.from_dict(_sensors_section(PERCEPTION_YAML))
+
+
+def _doorway():
+    return family_scenarios("doorway-narrow", 1, 0, 4.0, BuildingConfig(margin=0.05))[0]
+
+
+def test_the_overlay_sets_the_building_margins_and_keeps_the_rest():
+    base = perception_config(PERCEPTION_YAML)
+    bld = perception_config(PERCEPTION_YAML, BUILDING)
+    assert (base.tracker.robot_buffer, base.scan.segment_margin) == (0.45, 0.45)
+    assert (bld.tracker.robot_buffer, bld.scan.segment_margin) == (0.05, 0.05)
+    assert bld.tracker.k_sigma == base.tracker.k_sigma and bld.segmenter == base.segmenter
+
+
+def test_the_scene_is_the_true_discs_at_their_physical_size():
+    sc = _doorway()
+    view = SensedView(sc, 0, perception_config(), SENSORS)
+    obstacles = sc.obstacles_at(1.5)
+    discs = [o for o in obstacles if isinstance(o, Obstacle)]
+    scene = view.scene(obstacles)
+    assert len(scene) == len(discs) == len(sc.map.discs)
+    for cyl, o, d in zip(scene, discs, sc.map.discs):
+        assert (cyl.x, cyl.y, cyl.radius, cyl.height) == (o.x, o.y, d.radius, d.height)
+        assert cyl.radius < o.radius  # the obstacle's radius holds the margin, the cylinder's does not
+    assert len(view.panels) == sum(isinstance(o, Segment) for o in obstacles)
+    with pytest.raises(ValueError, match="discs in the episode"):
+        view.scene(discs[:-1] if discs else [Obstacle(1.0, 1.0)])
+
+
+def test_a_scenario_without_a_map_cannot_be_sensed():
+    sc = Scenario(start=(0.0, 0.0, 0.0), obstacles=[Obstacle(3.0, 0.0, radius=0.6)], goal=(6.0, 0.0))
+    with pytest.raises(ValueError, match="no map"):
+        SensedView(sc, 0, perception_config(), SENSORS)
+
+
+def test_a_sensed_doorway_episode_sees_the_wall_and_stays_clear():
+    """The filter is given only what the cameras saw: the wall ahead shows up (as segments or discs), the
+    sensor frames come at the rig's rate, and the body's true clearance stays >= 0."""
+    sc = _doorway()
+    filt = BackupFilter(FilterConfig())
+    seen = []
+
+    class Spy(SensedView):
+        def __call__(self, obstacles, t, true_state, pose):
+            out = super().__call__(obstacles, t, true_state, pose)
+            seen.append((t, len(out)))
+            return out
+
+    view = Spy(sc, 0, perception_config(PERCEPTION_YAML, BUILDING), SENSORS)
+    ep = run_episode(sc, selector="least-intervention", seed=0, filt=filt, view=view, duration=3.0)
+    assert max(n for _, n in seen) >= 1  # the wall (3-5 m ahead) was seen
+    assert abs(view.next_frame - (np.floor(3.0 * SENSORS.rate - 1e-6) + 1) / SENSORS.rate) < 1e-6
+    assert np.min(ep.h) >= 0.0 and len(ep.t) == 150
+
+
+def test_the_command_line_writes_the_tables(tmp_path, capsys):
+    assert main(["--families", "doorway-narrow", "--n", "1", "--duration", "1.0", "--overlay",
+                 BUILDING, "--out", str(tmp_path), "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert "doorway-narrow" in out and "least-intervention" in out
+    assert any(p.suffix == ".csv" for p in tmp_path.iterdir())
