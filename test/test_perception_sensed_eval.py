@@ -11,7 +11,7 @@ from mbcbf.perception.sensed_eval import PERCEPTION_YAML, SensedView, _sensors_s
 from mbcbf.sim.config import BuildingConfig
 from mbcbf.sim.episode import run_episode
 from mbcbf.sim.families import family_scenarios
-from mbcbf.sim.scenarios import Scenario
+from mbcbf.sim.scenarios import Scenario, Walker
 from mbcbf.sim.sensors import SimSensorsConfig
 
 BUILDING = os.path.join(REPO_ROOT, "config", "scene_building.yaml")
@@ -64,11 +64,23 @@ def test_a_sensed_doorway_episode_sees_the_wall_and_stays_clear():
             seen.append((t, len(out)))
             return out
 
-    view = Spy(sc, 0, perception_config(PERCEPTION_YAML, BUILDING), SENSORS)
+    view = Spy(sc, 0, perception_config(PERCEPTION_YAML, BUILDING), SENSORS, known_map=False)
     ep = run_episode(sc, selector="least-intervention", seed=0, filt=filt, view=view, duration=3.0)
     assert max(n for _, n in seen) >= 1  # the wall (3-5 m ahead) was seen
     assert abs(view.next_frame - (np.floor(3.0 * SENSORS.rate - 1e-6) + 1) / SENSORS.rate) < 1e-6
     assert np.min(ep.h) >= 0.0 and len(ep.t) == 150
+
+
+def test_with_the_map_the_filter_also_gets_its_walls_and_static_discs_but_not_the_people():
+    sc = family_scenarios("room", 1, 0, 4.0, BuildingConfig(margin=0.05))[0]
+    people = [o for o in sc.obstacles if isinstance(o, Walker)]
+    assert people  # the room has a person walking
+    view = SensedView(sc, 0, perception_config(), SENSORS)
+    assert view.static == [o for o in sc.obstacles if not isinstance(o, Walker)]
+    assert len(view.static) == len(sc.obstacles) - len(people) and any(isinstance(o, Segment) for o in view.static)
+    out = view(sc.obstacles_at(0.0), 0.0, np.array(sc.start), np.array(sc.start))
+    assert out[:len(view.static)] == view.static
+    assert SensedView(sc, 0, perception_config(), SENSORS, known_map=False).static == []
 
 
 def test_the_command_line_writes_the_tables(tmp_path, capsys):

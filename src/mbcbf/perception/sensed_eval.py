@@ -5,7 +5,9 @@ the episodes of mbcbf.sim: every ``1 / rate`` seconds the rig of config/percepti
 three depth cameras, and the laser when one is set) ray-casts the episode's true scene -- the map's walls and box
 edges as panels, its discs and the walking people as cylinders of their physical size -- from the robot's true pose;
 the points go through mbcbf.perception.Perception (clusters, circles, wall segments, tracks) placed with the
-odometry pose; at every control step the filter and the selector are given only ``Perception.obstacles(t)``.  The
+odometry pose; at every control step the filter and the selector are given ``Perception.obstacles(t)`` and, as
+nodes/obstacle_tracker does with its ``map``, the map's static structure (walls, box edges, static discs; not the
+people).  ``--no-map`` gives the filter the sensed obstacles only (a robot in a building it has no map of).  The
 truth (true h, with the footprint) is the episode's own, from the scene.
 
     python -m mbcbf.perception.sensed_eval --families room,lab --n 10 --selectors least-intervention \\
@@ -23,6 +25,7 @@ import numpy as np
 
 from ..config import REPO_ROOT, load_yaml, yaml_section
 from ..obstacles import Obstacle
+from ..sim.scenarios import Walker
 from ..sim.sensors import Cylinder, SensorRig, SimSensorsConfig, mount_rotation, panels_from_map
 from .pipeline import SECTIONS, Perception, PerceptionConfig
 
@@ -32,7 +35,8 @@ PERCEPTION_YAML = f"{REPO_ROOT}/config/perception.yaml"
 class SensedView:
     """What the filter sees in one episode: the tracks and segments of the simulated sensors' frames."""
 
-    def __init__(self, scenario, seed: int, perception: PerceptionConfig, sensors: SimSensorsConfig):
+    def __init__(self, scenario, seed: int, perception: PerceptionConfig, sensors: SimSensorsConfig,
+                 known_map: bool = True):
         if scenario.map is None:
             raise ValueError(f"scenario {scenario.name!r} has no map: only the building families can be sensed "
                              "(an open-field disc's radius holds the robot's buffer, not the object's size)")
@@ -41,6 +45,8 @@ class SensedView:
         self.rig = SensorRig(sensors.camera_configs(), sensors.laser_config(), rng=np.random.default_rng(seed))
         self.perception = Perception(perception)
         self.period, self.next_frame = 1.0 / sensors.rate, 0.0
+        # the map the tracker node publishes beside its tracks: everything but the people (Walkers)
+        self.static = [o for o in scenario.obstacles if not isinstance(o, Walker)] if known_map else []
 
     def scene(self, obstacles: Sequence[Any]) -> list:
         """The true discs at this step as Cylinders of their physical size (the map's radius and height)."""
@@ -65,7 +71,7 @@ class SensedView:
         if t + 1e-9 >= self.next_frame:
             self.perception.frame(t, self.points(true_state, t, self.scene(obstacles)), pose)
             self.next_frame += self.period
-        return self.perception.obstacles(t)
+        return self.static + self.perception.obstacles(t)
 
 
 def perception_config(path: str = PERCEPTION_YAML, overlay: Optional[str] = None) -> PerceptionConfig:
@@ -75,9 +81,9 @@ def perception_config(path: str = PERCEPTION_YAML, overlay: Optional[str] = None
     return PerceptionConfig.from_dict({k: {**(base.get(k) or {}), **(extra.get(k) or {})} for k in SECTIONS})
 
 
-def view_factory(perception: PerceptionConfig, sensors: SimSensorsConfig):
+def view_factory(perception: PerceptionConfig, sensors: SimSensorsConfig, known_map: bool = True):
     """``make(scenario, seed) -> SensedView`` for mbcbf.sim.evaluation.run_eval."""
-    return lambda scenario, seed: SensedView(scenario, seed, perception, sensors)
+    return lambda scenario, seed: SensedView(scenario, seed, perception, sensors, known_map)
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -96,6 +102,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--sim-config", default=SIM_YAML)
     p.add_argument("--perception-config", default=PERCEPTION_YAML)
     p.add_argument("--overlay", help="a node-keyed YAML whose obstacle_tracker section overrides (scene_building)")
+    p.add_argument("--no-map", dest="known_map", action="store_false",
+                   help="the filter gets the sensed obstacles only, not the map's walls (as the node without `map`)")
     p.add_argument("--out", required=True)
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
@@ -106,7 +114,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                     filter_config=_filter_config(args.config), sim=sim, driver_params=drv,
                     progress=not args.no_progress, families=family_names(args.families),
                     metrics_config=load_driver_metrics(args.sim_config), buildings=load_buildings(args.sim_config),
-                    view=view_factory(perception_config(args.perception_config, args.overlay), sensors))
+                    view=view_factory(perception_config(args.perception_config, args.overlay), sensors, args.known_map))
     paths = write_tables(rows, args.out, load_driver_metrics(args.sim_config))
     sys.stdout.write(markdown_table(summarise(rows)))
     print(f"wrote {', '.join(paths.values())}")
