@@ -78,7 +78,7 @@ obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.Tra
     normal_incidence: 0.25    # ... seen at normal incidence: |cos(ray, face)| below this
     induced_min_range: 1.5    # ... farther than this (a near wall returns at any incidence: it is a segment) [m]
     prove_frames: 8           # frames of motion unexplained by the sensor's that make a track a proven mover
-    box_memory: 40            # box extents remembered per track (detections)
+    box_memory: 40            # box extents remembered per track (detections); the remembered box never shrinks
     depth_prior: 0.5          # a box whose depth was never seen is taken this fraction of its length deep
 
 static_obstacles:             # nodes/static_obstacles: publishes the YAML obstacles when nothing is sensed

@@ -33,7 +33,7 @@ def test_moving_car_against_motion_capture(figures, name):
     f = figures[name]
     assert f.car_tracked >= 0.9, f.lines()
     assert f.car_pos_rms <= 0.10, f.lines()
-    assert f.car_vel_rms <= 0.20, f.lines()  # [target 0.15 m/s: 0.156 / 0.123 measured, see docs/perception-real.md]
+    assert f.car_vel_rms <= 0.15, f.lines()  # the target (0.145 / 0.123 measured, see docs/perception-real.md)
     assert f.car_ids <= 3, f.lines()
     assert f.wall_fast_longest <= 0.5, f.lines()
     assert f.largest_disc <= f.disc_limit + 1e-9

@@ -1,10 +1,16 @@
 """Boxes: a 2D laser sees one or two faces of a car (mbcbf.perception.tracker).
 
 A box detection carries its visible rectangle (yaw, extents l1, l2, and which side the sensor is on).
-A track remembers the largest extents it has shown (``box_memory`` detections, a high quantile), and
-the detection's centre is moved away from the sensor along each axis by half the hidden extent, so the
+A track remembers the largest extents it has shown (a high quantile of the last ``box_memory``
+detections, never shrinking: a rigid box does not get shorter when it is seen end-on), and the
+detection's centre is moved away from the sensor along each axis by half the hidden extent, so the
 centre is the box's, not the visible face's.  The long axis is the one nearer the track's velocity when
 it moves, else the longer visible extent.
+
+When the remembered extents grow (a car seen whole after a partial view, or a deeper face seen), the
+track's centre is moved with its box (:func:`learn_shape`): by the change in the completion of the
+detection its estimate rests on (the previous one).  Otherwise the filter would take the centre's step
+for motion (a velocity kick of the step over a frame's time).
 """
 from typing import List
 
@@ -43,15 +49,41 @@ def box_centres(tracks: List[Track], z: np.ndarray, bx: np.ndarray) -> np.ndarra
 def remember_shape(config: TrackerConfig, tr: Track, box) -> None:
     """Remember a box detection's (long, short) extents.  The track's dims: the 0.9 quantile of the
     long extents, and of the short ones among detections that showed two faces (deeper than
-    ``flat_width``): one face says nothing of the depth behind it."""
+    ``flat_width``): one face says nothing of the depth behind it; never below the dims it had."""
     tr.face = (box[0], box[1], box[2], box[3])
     if box[0] == 1:
         tr.extents.append((max(box[2], box[3]), min(box[2], box[3])))
         del tr.extents[:-config.box_memory]
-        if len(tr.extents) > 10 and len(tr.extents) % 4:
-            return  # the quantiles move slowly: refreshed every 4th detection once there are 10
+        if len(tr.extents) > 10 and len(tr.extents) % 4 and tr.extents[-1][0] <= tr.dims[0] \
+                and tr.extents[-1][1] <= tr.dims[1]:
+            return  # the quantiles move slowly: refreshed every 4th detection once there are 10, and at once
+            # when a detection shows more than the remembered box (its centre moves with it: learn_shape)
         longs = sorted(e[0] for e in tr.extents)
         shorts = sorted(e[1] for e in tr.extents if e[1] > config.flat_width)
         L = longs[int(0.9 * (len(longs) - 1))]
         W = shorts[int(0.9 * (len(shorts) - 1))] if shorts else 0.0
+        L, W = max(L, tr.dims[0]), max(W, tr.dims[1])  # a rigid box does not shrink when seen end-on
         tr.dims = (L, min(max(W, config.depth_prior * L), L))
+
+def learn_shape(config: TrackerConfig, tr: Track, box) -> None:
+    """:func:`remember_shape`, and the track's centre moved with its box when the extents changed: by the
+    change in the completion of the detection its estimate rests on (the previous one), so that learning
+    the extent (a car seen whole after a partial view, or deeper) is not taken for motion."""
+    before, last = tr.dims, tr.box
+    remember_shape(config, tr, box)
+    tr.box = tuple(float(b) for b in box)
+    if tr.dims == before or last is None or last[0] != 1:
+        return
+    now = tr.dims
+    tr.dims = before
+    old = _offset(tr, last)
+    tr.dims = now
+    shift = _offset(tr, last) - old
+    tr.s = tr.s + np.r_[shift, 0.0, 0.0]
+    if tr.ms is not None:
+        tr.ms = tr.ms + np.r_[shift, 0.0, 0.0][None]
+
+
+def _offset(tr: Track, box) -> np.ndarray:
+    """How far a box detection is moved by its completion to the track's extents (2,)."""
+    return box_centres([tr], np.zeros((1, 3)), np.asarray(box, dtype=float)[None])[0, 0, :2]

@@ -7,7 +7,9 @@ Each track is an IMM of a still and a constant-velocity Kalman filter (mbcbf.per
    d^2 = nu^T (H P H^T + R)^-1 nu <= ``gate`` (chi-square, 2 dof; 9.21 is the 99 % quantile);
    a box detection is first completed to the track's remembered extents (mbcbf.perception.boxes);
 3. assignment: scipy's linear_sum_assignment on the d^2 matrix (gated pairs at a large cost,
-   dropped afterwards);
+   dropped afterwards); an assigned track learns its detection's extents first (its centre moved with
+   its box when they change, mbcbf.perception.boxes.learn_shape), and is corrected with the detection
+   completed to what it learnt;
 4. birth: an unassigned detection starts a track with zero velocity and std ``init_vel_std``;
    a track is published (confirmed) once it has ``min_hits`` detections;
 5. death: a track with no detection for ``lost_time`` is dropped (a tentative one after one missed
@@ -39,7 +41,7 @@ from scipy.optimize import linear_sum_assignment
 
 from ..obstacles import Obstacle
 from . import imm, motion
-from .boxes import box_centres, remember_shape
+from .boxes import box_centres, learn_shape
 from .track import Track, correct_all, predict_all
 from .tracker_config import TrackerConfig
 
@@ -98,13 +100,13 @@ class Tracker:
         if assigned:
             c = self.config
             fix = imm.correct_all if c.motion_model == "imm" else correct_all
-            fix([self.tracks[i] for i in assigned], np.array([centred[i, k] for i, k in assigned.items()]),
-                c.meas_std, c.radius_smoothing)
+            fix([self.tracks[i] for i in assigned], self._learn(assigned, z, bx, centred), c.meas_std,
+                c.radius_smoothing)
         missed = []
         for i, tr in enumerate(self.tracks):
             if i in assigned:
                 k = assigned[i]
-                self._detected(tr, t, bx[k], float(dyn[k]), int(own_id[k]), float(own[k]))
+                self._detected(tr, t, float(dyn[k]), int(own_id[k]), float(own[k]))
                 tr.occluded = bool(occ[k])
             else:
                 tr.misses += 1
@@ -150,10 +152,20 @@ class Tracker:
         rows, cols = linear_sum_assignment(cost)
         return {int(i): int(k) for i, k in zip(rows, cols) if cost[i, k] < NO_MATCH}, centred
 
-    def _detected(self, tr: Track, t: float, box, dynamic: float, owner: int, own: float) -> None:
-        """A corrected track's shape, dynamic fraction and counts after its detection at t."""
+    def _learn(self, assigned, z: np.ndarray, bx: np.ndarray, centred: np.ndarray) -> np.ndarray:
+        """Each assigned track learns its detection's box (mbcbf.perception.boxes.learn_shape); the detections
+        (T, 3) completed to what their tracks learnt."""
+        out = []
+        for i, k in assigned.items():
+            tr = self.tracks[i]
+            before = tr.dims
+            learn_shape(self.config, tr, bx[k])
+            out.append(centred[i, k] if tr.dims == before else box_centres([tr], z[k:k + 1], bx[k:k + 1])[0, 0])
+        return np.array(out)
+
+    def _detected(self, tr: Track, t: float, dynamic: float, owner: int, own: float) -> None:
+        """A corrected track's dynamic fraction and counts after its detection at t."""
         c = self.config
-        remember_shape(c, tr, box)
         motion.update_dynamic(c, tr, dynamic, owner, own)
         tr.last_seen, tr.hits, tr.misses = t, tr.hits + 1, 0
 
@@ -180,7 +192,7 @@ class Tracker:
         P = np.diag([c.meas_std ** 2, c.meas_std ** 2, c.init_vel_std ** 2, c.init_vel_std ** 2])
         tr = Track(self.next_id, np.array([zk[0], zk[1], 0.0, 0.0]), P, float(zk[2]), t, t)
         self.next_id += 1
-        remember_shape(c, tr, box)
+        learn_shape(c, tr, box)
         tr.dynamic = dynamic
         if box[0] == 1:
             zc = box_centres([tr], zk[None], box[None])[0, 0]

@@ -42,7 +42,7 @@ class TrackerConfig(FromDict):
                                     # velocity, is no longer held still by the static cells it made [m]
     dynamic_threshold: float = 0.5  # ... "not on static structure": average dynamic fraction above this
     dynamic_smoothing: float = 0.3  # weight of a new detection's dynamic fraction in that average
-    box_memory: int = 40  # box extents remembered per track (detections)
+    box_memory: int = 40  # box extents remembered per track (detections); the remembered box never shrinks
     depth_prior: float = 0.5  # a box is taken at least this fraction of its length deep (its far faces are
                               # hidden from a 2D laser; a car is about half as wide as long)
     max_object_radius: float = 0.6  # published radius = min(r_track, this) + robot_buffer + margin [m]

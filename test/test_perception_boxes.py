@@ -1,0 +1,61 @@
+"""Boxes (mbcbf.perception.boxes): the remembered extents of a car, and its centre when they change."""
+import numpy as np
+import pytest
+
+from mbcbf.perception import Tracker, TrackerConfig
+from mbcbf.perception.boxes import box_centres, learn_shape
+from mbcbf.perception.scan import BOX
+
+
+def test_a_car_seen_end_on_keeps_the_length_it_showed():
+    """A 0.4 x 0.2 car driving along +x at 0.5 m/s, seen from its side for 1.5 s, then from behind (only its
+    0.2 m rear face) for longer than box_memory detections: the track keeps its 0.4 m length, so the rear
+    face is completed to the true centre (0.2 m ahead of it), not to the centre of a 0.2 m long box."""
+    tr = Tracker(TrackerConfig(meas_std=0.01, box_memory=40))
+    for k in range(75):
+        t = k / 10
+        x = -1.0 + 0.5 * t
+        if k < 15:  # the near side face (y = -0.9), the sensor on the high side of axis 2
+            tr.update(t, [[x, -0.9, 0.2]], [[BOX, 0.0, 0.4, 0.0, 2]])
+        else:  # the rear face (x - 0.2), the sensor behind it (low side of axis 1)
+            tr.update(t, [[x - 0.2, -1.0, 0.1]], [[BOX, 0.0, 0.0, 0.2, 0]])
+    (track,) = tr.confirmed()
+    assert track.dims[0] == pytest.approx(0.4)
+    assert track.s[:2] == pytest.approx((-1.0 + 0.5 * 7.4, -1.0), abs=0.02)
+    assert track.s[2:] == pytest.approx((0.5, 0.0), abs=0.05)
+
+
+def test_learning_the_depth_of_a_still_car_is_not_taken_for_motion():
+    """A still 0.4 x 0.3 car centred at (0, -1), the sensor at (0.5, 0): first only its near face is seen,
+    and it is taken depth_prior x 0.4 = 0.2 m deep (centre 0.05 m short of the truth); then the end face
+    too (an L: 0.3 m deep).  The track's centre moves with its box before the detection corrects it: its
+    velocity stays near 0 (the truth), and it ends at the true centre."""
+    tr = Tracker(TrackerConfig(depth_prior=0.5))
+    v = []
+    for k in range(30):
+        if k < 10 or k % 2:  # the near face (y = -0.85), x in [-0.2, 0.2]
+            tr.update(k / 10, [[0.0, -0.85, 0.2]], [[BOX, 0.0, 0.4, 0.0, 3]])
+        else:  # near and end faces: the rectangle x in [-0.2, 0.2], y in [-1.15, -0.85]
+            tr.update(k / 10, [[0.0, -1.0, 0.25]], [[BOX, 0.0, 0.4, 0.3, 3]])
+        v.append(float(np.hypot(*tr.tracks[0].s[2:])))
+    (track,) = tr.confirmed()
+    assert track.dims == pytest.approx((0.4, 0.3))
+    assert track.s[:2] == pytest.approx((0.0, -1.0), abs=1e-3)
+    assert max(v) < 0.01, v
+
+
+def test_learn_shape_moves_the_centre_with_the_previous_detection_s_completion():
+    """Against box_centres itself: when learn_shape changes the extents, the track's centre minus the
+    previous detection's completion is what it was (the box, not the track, changed)."""
+    tr = Tracker(TrackerConfig(depth_prior=0.5))
+    tr.update(0.0, [[1.0, -0.9, 0.15]], [[BOX, 0.3, 0.25, 0.0, 3]])
+    (track,) = tr.tracks
+    prev = np.array([[1.1, -0.9, 0.2]]), np.array([[BOX, 0.3, 0.45, 0.0, 3]])
+    learn_shape(tr.config, track, prev[1][0])  # two detections: their lower extent, 0.25 m, is remembered
+    assert track.dims == pytest.approx((0.25, 0.125))
+    old, centre = box_centres([track], *prev)[0, 0, :2], track.s[:2].copy()
+    learn_shape(tr.config, track, prev[1][0])  # three: 0.45 m
+    assert track.dims == pytest.approx((0.45, 0.225))
+    new = box_centres([track], *prev)[0, 0, :2]
+    assert np.hypot(*(new - old)) > 0.04  # the completion moved ...
+    assert track.s[:2] - new == pytest.approx(centre - old, abs=1e-12)  # ... and the track with it
