@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from mbcbf.perception import Tracker, TrackerConfig
-from mbcbf.perception.boxes import box_centres, learn_shape
+from mbcbf.perception.boxes import box_centres, learn_shapes
 from mbcbf.perception.scan import BOX
 
 
@@ -44,18 +44,20 @@ def test_learning_the_depth_of_a_still_car_is_not_taken_for_motion():
     assert max(v) < 0.01, v
 
 
-def test_learn_shape_moves_the_centre_with_the_previous_detection_s_completion():
-    """Against box_centres itself: when learn_shape changes the extents, the track's centre minus the
-    previous detection's completion is what it was (the box, not the track, changed)."""
+def test_learn_shapes_moves_the_centre_with_the_previous_detection_s_completion():
+    """Against box_centres itself: when learn_shapes changes the extents, the track's centre minus the
+    previous detection's completion is what it was (the box, not the track, changed), and the detection
+    it returns is box_centres' completion with the new extents."""
     tr = Tracker(TrackerConfig(depth_prior=0.5))
     tr.update(0.0, [[1.0, -0.9, 0.15]], [[BOX, 0.3, 0.25, 0.0, 3]])
     (track,) = tr.tracks
-    prev = np.array([[1.1, -0.9, 0.2]]), np.array([[BOX, 0.3, 0.45, 0.0, 3]])
-    learn_shape(tr.config, track, prev[1][0])  # two detections: their lower extent, 0.25 m, is remembered
+    z, bx = np.array([[1.1, -0.9, 0.2]]), np.array([[BOX, 0.3, 0.45, 0.0, 3]])
+    learn_shapes(tr.config, [track], z, bx, box_centres([track], z, bx)[0])  # two detections: the lower, 0.25 m
     assert track.dims == pytest.approx((0.25, 0.125))
-    old, centre = box_centres([track], *prev)[0, 0, :2], track.s[:2].copy()
-    learn_shape(tr.config, track, prev[1][0])  # three: 0.45 m
+    old, centre = box_centres([track], z, bx)[0, 0], track.s[:2].copy()
+    out = learn_shapes(tr.config, [track], z, bx, old[None])  # three: 0.45 m
     assert track.dims == pytest.approx((0.45, 0.225))
-    new = box_centres([track], *prev)[0, 0, :2]
-    assert np.hypot(*(new - old)) > 0.04  # the completion moved ...
-    assert track.s[:2] - new == pytest.approx(centre - old, abs=1e-12)  # ... and the track with it
+    new = box_centres([track], z, bx)[0, 0]
+    assert np.hypot(*(new[:2] - old[:2])) > 0.04  # the completion moved ...
+    assert track.s[:2] - new[:2] == pytest.approx(centre - old[:2], abs=1e-12)  # ... and the track with it
+    assert out[0] == pytest.approx(new, abs=1e-12)

@@ -8,7 +8,7 @@ Each track is an IMM of a still and a constant-velocity Kalman filter (mbcbf.per
    a box detection is first completed to the track's remembered extents (mbcbf.perception.boxes);
 3. assignment: scipy's linear_sum_assignment on the d^2 matrix (gated pairs at a large cost,
    dropped afterwards); an assigned track learns its detection's extents first (its centre moved with
-   its box when they change, mbcbf.perception.boxes.learn_shape), and is corrected with the detection
+   its box when they change, mbcbf.perception.boxes.learn_shapes), and is corrected with the detection
    completed to what it learnt;
 4. birth: an unassigned detection starts a track with zero velocity and std ``init_vel_std``;
    a track is published (confirmed) once it has ``min_hits`` detections;
@@ -41,7 +41,7 @@ from scipy.optimize import linear_sum_assignment
 
 from ..obstacles import Obstacle
 from . import imm, motion
-from .boxes import box_centres, learn_shape
+from .boxes import box_centres, learn_shapes, remember_shape
 from .track import Track, correct_all, predict_all
 from .tracker_config import TrackerConfig
 
@@ -153,15 +153,11 @@ class Tracker:
         return {int(i): int(k) for i, k in zip(rows, cols) if cost[i, k] < NO_MATCH}, centred
 
     def _learn(self, assigned, z: np.ndarray, bx: np.ndarray, centred: np.ndarray) -> np.ndarray:
-        """Each assigned track learns its detection's box (mbcbf.perception.boxes.learn_shape); the detections
+        """Each assigned track learns its detection's box (mbcbf.perception.boxes.learn_shapes); the detections
         (T, 3) completed to what their tracks learnt."""
-        out = []
-        for i, k in assigned.items():
-            tr = self.tracks[i]
-            before = tr.dims
-            learn_shape(self.config, tr, bx[k])
-            out.append(centred[i, k] if tr.dims == before else box_centres([tr], z[k:k + 1], bx[k:k + 1])[0, 0])
-        return np.array(out)
+        ks = list(assigned.values())
+        return learn_shapes(self.config, [self.tracks[i] for i in assigned], z[ks], bx[ks],
+                            np.array([centred[i, k] for i, k in assigned.items()]))
 
     def _detected(self, tr: Track, t: float, dynamic: float, owner: int, own: float) -> None:
         """A corrected track's dynamic fraction and counts after its detection at t."""
@@ -192,7 +188,8 @@ class Tracker:
         P = np.diag([c.meas_std ** 2, c.meas_std ** 2, c.init_vel_std ** 2, c.init_vel_std ** 2])
         tr = Track(self.next_id, np.array([zk[0], zk[1], 0.0, 0.0]), P, float(zk[2]), t, t)
         self.next_id += 1
-        learn_shape(c, tr, box)
+        remember_shape(c, tr, box)
+        tr.box = box
         tr.dynamic = dynamic
         if box[0] == 1:
             zc = box_centres([tr], zk[None], box[None])[0, 0]
