@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from mbcbf.perception import Tracker, TrackerConfig
-from mbcbf.perception.boxes import box_centres, learn_shapes
+from mbcbf.perception.boxes import _completion, box_centres, completion, learn_shapes
 from mbcbf.perception.scan import BOX
 
 
@@ -61,3 +61,17 @@ def test_learn_shapes_moves_the_centre_with_the_previous_detection_s_completion(
     assert np.hypot(*(new[:2] - old[:2])) > 0.04  # the completion moved ...
     assert track.s[:2] - new[:2] == pytest.approx(centre - old[:2], abs=1e-12)  # ... and the track with it
     assert out[0] == pytest.approx(new, abs=1e-12)
+
+
+def test_scalar_completion_matches_the_vectorised_one(rng):
+    """boxes.completion (plain floats, for the few tracks whose box changed) against boxes._completion
+    (numpy, box_centres'), on random boxes, extents, headings and sides."""
+    n = 200
+    L, W = rng.uniform(0, 0.8, n), rng.uniform(0, 0.5, n)
+    use_v, heading = rng.random(n) < 0.5, rng.uniform(-np.pi, np.pi, n)
+    bx = np.column_stack([np.ones(n), rng.uniform(0, np.pi / 2, n), rng.uniform(0, 0.6, n), rng.uniform(0, 0.4, n),
+                          rng.integers(0, 4, n)])
+    dx, dy, cover = _completion(L, W, use_v, heading, bx)
+    one = np.array([completion(L[k], W[k], bool(use_v[k]), heading[k], bx[k].tolist()) for k in range(n)])
+    assert one == pytest.approx(np.column_stack([dx, dy, cover]), abs=1e-12)
+    assert np.hypot(dx, dy).max() > 0.1  # boxes were completed

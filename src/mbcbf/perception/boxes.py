@@ -12,6 +12,7 @@ track's centre is moved with its box (:func:`learn_shapes`): by the change in th
 detection its estimate rests on (the previous one).  Otherwise the filter would take the centre's step
 for motion (a velocity kick of the step over a frame's time).
 """
+import math
 from typing import List
 
 import numpy as np
@@ -76,6 +77,7 @@ def remember_shape(config: TrackerConfig, tr: Track, box) -> None:
         L, W = max(L, tr.dims[0]), max(W, tr.dims[1])  # a rigid box does not shrink when seen end-on
         tr.dims = (L, min(max(W, config.depth_prior * L), L))
 
+
 def learn_shapes(config: TrackerConfig, tracks: List[Track], z: np.ndarray, boxes: np.ndarray,
                  completed: np.ndarray) -> np.ndarray:
     """:func:`remember_shape` of each track's detection (T, 3) with its box (T, 5), and a track's centre moved
@@ -83,36 +85,43 @@ def learn_shapes(config: TrackerConfig, tracks: List[Track], z: np.ndarray, boxe
     rests on (the previous one), so that learning the extent (a car seen whole after a partial view, or
     deeper) is not taken for motion.  completed (T, 3): the detections completed to the extents the tracks
     had (:func:`box_centres`); returns them completed to what each track learnt."""
-    out = np.array(completed, dtype=float).reshape(-1, 3)
-    changed, before, last = [], [], []
-    for j, (tr, box) in enumerate(zip(tracks, boxes)):
+    out = None
+    for j, tr in enumerate(tracks):
+        box = boxes[j]
         dims, prev = tr.dims, tr.box
         remember_shape(config, tr, box)
         tr.box = box
-        if tr.dims != dims:
-            changed.append(j)
-            before.append(dims)
-            last.append(prev if prev is not None and prev[0] == 1 else np.zeros(5))  # no box: no shift
-    if not changed:
-        return out
-    trs = [tracks[j] for j in changed]
-    use_v, heading = _axes(trs)
-    new, old = np.array([tr.dims for tr in trs]), np.array(before)
-    last = np.array(last, dtype=float)
-    # at once: the previous detections with the new and the old extents, this one with the new
-    L, W = np.r_[new[:, 0], old[:, 0], new[:, 0]], np.r_[new[:, 1], old[:, 1], new[:, 1]]
-    dx, dy, cover = _completion(L, W, np.tile(use_v, 3), np.tile(heading, 3),
-                                np.concatenate([last, last, boxes[changed]]))
-    n = len(trs)
-    was = last[:, 0] == 1
-    shift = np.column_stack([dx[:n] - dx[n:2 * n], dy[:n] - dy[n:2 * n]]) * was[:, None]
-    for tr, d in zip(trs, shift):
-        tr.s = tr.s + np.r_[d, 0.0, 0.0]
-        if tr.ms is not None:
-            tr.ms = tr.ms + np.r_[d, 0.0, 0.0][None]
-    box = boxes[changed, 0] == 1
-    c = np.array(changed)[box]
-    dx, dy = dx[2 * n:][box], dy[2 * n:][box]
-    out[c] = np.column_stack([z[c, 0] + dx, z[c, 1] + dy,
-                              np.maximum(z[c, 2] + np.hypot(dx, dy), cover[2 * n:][box])])
-    return out
+        if tr.dims == dims:
+            continue
+        v = tr.s[2:].tolist()
+        use_v, heading = tr.moving and (v[0] != 0.0 or v[1] != 0.0), math.atan2(v[1], v[0])  # as _axes
+        (L, W), (L0, W0) = tr.dims, dims
+        if prev is not None and prev[0] == 1:  # the previous detection with the new and the old extents
+            p = prev.tolist()
+            dx, dy, _ = completion(L, W, use_v, heading, p)
+            dx0, dy0, _ = completion(L0, W0, use_v, heading, p)
+            tr.s = tr.s.copy()
+            tr.s[:2] += (dx - dx0, dy - dy0)
+            if tr.ms is not None:
+                tr.ms = tr.ms.copy()
+                tr.ms[:, :2] += (dx - dx0, dy - dy0)
+        if box[0] == 1:  # this detection with the new extents
+            out = np.array(completed, dtype=float) if out is None else out
+            dx, dy, cover = completion(L, W, use_v, heading, box.tolist())
+            zj = z[j]
+            out[j] = (zj[0] + dx, zj[1] + dy, max(zj[2] + math.hypot(dx, dy), cover))
+    return completed if out is None else out
+
+
+def completion(L: float, W: float, use_v: bool, heading: float, box) -> tuple:
+    """:func:`_completion` of one box detection (shape, yaw, l1, l2, side) to extents L x W, in plain floats
+    (a frame's few changed tracks; test_perception_boxes holds it to _completion)."""
+    _, yaw, l1, l2, side = box
+    side = int(side)
+    a = yaw - heading
+    long1 = abs(math.cos(a)) >= abs(math.sin(a)) if use_v else l1 >= l2
+    e1, e2 = (max(l1, L), max(l2, W)) if long1 else (max(l1, W), max(l2, L))
+    s1 = (-0.5 if side & 1 else 0.5) * (e1 - l1)
+    s2 = (-0.5 if side & 2 else 0.5) * (e2 - l2)
+    cs, sn = math.cos(yaw), math.sin(yaw)
+    return s1 * cs - s2 * sn, s1 * sn + s2 * cs, 0.5 * math.hypot(e1, e2)
