@@ -32,7 +32,7 @@ class Track:
     extents: list = field(default_factory=list)  # box: recent (long, short) visible extents [m]
     dims: tuple = (0.0, 0.0)  # box: remembered (long, short) extents [m] (mbcbf.perception.boxes)
     face: tuple = (0.0, 0.0, 0.0, 0.0)  # last detection: (shape, yaw, l1, l2)
-    box: tuple = None  # last detection's (shape, yaw, l1, l2, side) (None: none yet)
+    box: np.ndarray = None  # last detection's box row (shape, yaw, l1, l2, side) (None: none yet)
     moved: int = 0  # frames in a row it moved in a way the sensor's motion does not explain (<= prove_frames)
     anchor: np.ndarray = None  # where it stood (mbcbf.perception.motion.released)
     released: bool = False  # the last detection's own static cells did not count against it
