@@ -1,11 +1,18 @@
 """Boxes: a 2D laser sees one or two faces of a car (mbcbf.perception.tracker).
 
 A box detection carries its visible rectangle (yaw, extents l1, l2, and which side the sensor is on).
-A track remembers the largest extents it has shown (``box_memory`` detections, a high quantile), and
-the detection's centre is moved away from the sensor along each axis by half the hidden extent, so the
+A track remembers the largest extents it has shown (a high quantile of the last ``box_memory``
+detections, never shrinking: a rigid box does not get shorter when it is seen end-on), and the
+detection's centre is moved away from the sensor along each axis by half the hidden extent, so the
 centre is the box's, not the visible face's.  The long axis is the one nearer the track's velocity when
 it moves, else the longer visible extent.
+
+When the remembered extents grow (a car seen whole after a partial view, or a deeper face seen), the
+track's centre is moved with its box (:func:`learn_shapes`): by the change in the completion of the
+detection its estimate rests on (the previous one).  Otherwise the filter would take the centre's step
+for motion (a velocity kick of the step over a frame's time).
 """
+import math
 from typing import List
 
 import numpy as np
@@ -23,35 +30,98 @@ def box_centres(tracks: List[Track], z: np.ndarray, bx: np.ndarray) -> np.ndarra
     if not box.any() or T == 0:
         return out
     dims = np.array([tr.dims for tr in tracks])  # (T, 2)
-    L, W = dims[:, 0:1], dims[:, 1:2]
-    vel = np.array([tr.s[2:] for tr in tracks])
-    use_v = np.array([tr.moving for tr in tracks])[:, None] & (np.hypot(vel[:, 0], vel[:, 1]) > 0)[:, None]
-    heading = np.arctan2(vel[:, 1], vel[:, 0])[:, None]
-    yaw, l1, l2, side = bx[box, 1][None], bx[box, 2][None], bx[box, 3][None], bx[box, 4].astype(int)[None]
+    use_v, heading = _axes(tracks)
+    dx, dy, cover = _completion(dims[:, 0:1], dims[:, 1:2], use_v[:, None], heading[:, None], bx[box][None])
+    out[:, box, 0] += dx
+    out[:, box, 1] += dy
+    out[:, box, 2] = np.maximum(z[box, 2][None] + np.hypot(dx, dy), cover)
+    return out
+
+
+def _axes(tracks: List[Track]):
+    """Per track: (its velocity gives the long axis (T,), that heading (T,) [rad])."""
+    vel = np.array([tr.s[2:] for tr in tracks]).reshape(-1, 2)
+    use_v = np.array([tr.moving for tr in tracks], dtype=bool) & (np.hypot(vel[:, 0], vel[:, 1]) > 0)
+    return use_v, np.arctan2(vel[:, 1], vel[:, 0])
+
+
+def _completion(L, W, use_v, heading, bx):
+    """How far box detections bx (..., 5) move when completed to extents L x W (broadcast against them),
+    and the radius that covers the completed box: (dx, dy, cover)."""
+    yaw, l1, l2, side = bx[..., 1], bx[..., 2], bx[..., 3], bx[..., 4].astype(int)
     long1 = np.where(use_v, np.abs(np.cos(yaw - heading)) >= np.abs(np.sin(yaw - heading)), l1 >= l2)
     e1 = np.where(long1, np.maximum(l1, L), np.maximum(l1, W))
     e2 = np.where(long1, np.maximum(l2, W), np.maximum(l2, L))
     s1 = np.where(side & 1, -0.5, 0.5) * (e1 - l1)
     s2 = np.where(side & 2, -0.5, 0.5) * (e2 - l2)
     cs, sn = np.cos(yaw), np.sin(yaw)
-    out[:, box, 0] += s1 * cs - s2 * sn
-    out[:, box, 1] += s1 * sn + s2 * cs
-    out[:, box, 2] = np.maximum(z[box, 2][None] + np.hypot(s1, s2), 0.5 * np.hypot(e1, e2))
-    return out
+    return s1 * cs - s2 * sn, s1 * sn + s2 * cs, 0.5 * np.hypot(e1, e2)
 
 
 def remember_shape(config: TrackerConfig, tr: Track, box) -> None:
     """Remember a box detection's (long, short) extents.  The track's dims: the 0.9 quantile of the
     long extents, and of the short ones among detections that showed two faces (deeper than
-    ``flat_width``): one face says nothing of the depth behind it."""
+    ``flat_width``): one face says nothing of the depth behind it; never below the dims it had."""
     tr.face = (box[0], box[1], box[2], box[3])
     if box[0] == 1:
         tr.extents.append((max(box[2], box[3]), min(box[2], box[3])))
         del tr.extents[:-config.box_memory]
-        if len(tr.extents) > 10 and len(tr.extents) % 4:
-            return  # the quantiles move slowly: refreshed every 4th detection once there are 10
+        if len(tr.extents) > 10 and len(tr.extents) % 4 and tr.extents[-1][0] <= tr.dims[0] \
+                and tr.extents[-1][1] <= tr.dims[1]:
+            return  # the quantiles move slowly: refreshed every 4th detection once there are 10, and at once
+            # when a detection shows more than the remembered box (its centre moves with it: learn_shapes)
         longs = sorted(e[0] for e in tr.extents)
         shorts = sorted(e[1] for e in tr.extents if e[1] > config.flat_width)
         L = longs[int(0.9 * (len(longs) - 1))]
         W = shorts[int(0.9 * (len(shorts) - 1))] if shorts else 0.0
+        L, W = max(L, tr.dims[0]), max(W, tr.dims[1])  # a rigid box does not shrink when seen end-on
         tr.dims = (L, min(max(W, config.depth_prior * L), L))
+
+
+def learn_shapes(config: TrackerConfig, tracks: List[Track], z: np.ndarray, boxes: np.ndarray,
+                 completed: np.ndarray) -> np.ndarray:
+    """:func:`remember_shape` of each track's detection (T, 3) with its box (T, 5), and a track's centre moved
+    with its box when its extents changed: by the change in the completion of the detection its estimate
+    rests on (the previous one), so that learning the extent (a car seen whole after a partial view, or
+    deeper) is not taken for motion.  completed (T, 3): the detections completed to the extents the tracks
+    had (:func:`box_centres`); returns them completed to what each track learnt."""
+    out = None
+    for j, tr in enumerate(tracks):
+        box = boxes[j]
+        dims, prev = tr.dims, tr.box
+        remember_shape(config, tr, box)
+        tr.box = box
+        if tr.dims == dims:
+            continue
+        v = tr.s[2:].tolist()
+        use_v, heading = tr.moving and (v[0] != 0.0 or v[1] != 0.0), math.atan2(v[1], v[0])  # as _axes
+        (L, W), (L0, W0) = tr.dims, dims
+        if prev is not None and prev[0] == 1:  # the previous detection with the new and the old extents
+            p = prev.tolist()
+            dx, dy, _ = completion(L, W, use_v, heading, p)
+            dx0, dy0, _ = completion(L0, W0, use_v, heading, p)
+            tr.s = tr.s.copy()
+            tr.s[:2] += (dx - dx0, dy - dy0)
+            if tr.ms is not None:
+                tr.ms = tr.ms.copy()
+                tr.ms[:, :2] += (dx - dx0, dy - dy0)
+        if box[0] == 1:  # this detection with the new extents
+            out = np.array(completed, dtype=float) if out is None else out
+            dx, dy, cover = completion(L, W, use_v, heading, box.tolist())
+            zj = z[j]
+            out[j] = (zj[0] + dx, zj[1] + dy, max(zj[2] + math.hypot(dx, dy), cover))
+    return completed if out is None else out
+
+
+def completion(L: float, W: float, use_v: bool, heading: float, box) -> tuple:
+    """:func:`_completion` of one box detection (shape, yaw, l1, l2, side) to extents L x W, in plain floats
+    (a frame's few changed tracks; test_perception_boxes holds it to _completion)."""
+    _, yaw, l1, l2, side = box
+    side = int(side)
+    a = yaw - heading
+    long1 = abs(math.cos(a)) >= abs(math.sin(a)) if use_v else l1 >= l2
+    e1, e2 = (max(l1, L), max(l2, W)) if long1 else (max(l1, W), max(l2, L))
+    s1 = (-0.5 if side & 1 else 0.5) * (e1 - l1)
+    s2 = (-0.5 if side & 2 else 0.5) * (e2 - l2)
+    cs, sn = math.cos(yaw), math.sin(yaw)
+    return s1 * cs - s2 * sn, s1 * sn + s2 * cs, 0.5 * math.hypot(e1, e2)
