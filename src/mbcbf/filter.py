@@ -40,7 +40,7 @@ from numba import njit
 from .backups import BackupController, backup_set, evasive
 from .config import FilterConfig
 from .footprint import kernel_params
-from .obstacles import OVX, OVY, Obstacle, as_packed, h_each
+from .obstacles import OVX, OVY, Obstacle, as_packed, h_each, h_min_each
 from .qp import BcbfQP, QPSolution
 from .reach import reachable_flow
 from .reasons import Fallback, Unblock
@@ -253,7 +253,7 @@ class BackupFilter:
                            (self.diagnose(x, outside_obs, i) for i in range(self.n_backups))]
         best, best_key = None, None
         for i, flow, against in candidates:
-            h_min = h_each(flow, tau, obs, self._params).min(axis=0)  # min over the flow of each h_j, (n_obs,)
+            h_min = h_min_each(flow, tau, obs, self._params)  # min over the flow of each h_j, (n_obs,)
             out_min = h_min[~inside].min() if (~inside).any() else math.inf
             key = (min(0.0, out_min), h_min[inside].min() if inside.any() else 0.0, out_min)
             if best_key is None or key > best_key:

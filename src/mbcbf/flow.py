@@ -23,14 +23,21 @@ import math
 import numpy as np
 from numba import njit
 
-from .obstacles import OVX, OVY, circle, obstacle_h
+from .obstacles import OVX, OVY, circle, circle_h, n_circles
+from .reach import max_offset, near_candidates, within_budget
 
 NX = 4  # time-augmented state dimension
 
 
 @njit(inline="always", error_model="numpy", fastmath=True)
-def backup_flow(dynamics, control, x0, obs, params, horizon, n_samples):
+def backup_flow(dynamics, control, x0, obs, params, horizon, n_samples, nearest_only=False):
     """phi at tau_i, shape (N+1, 4), and S at tau_i, shape (N+1, 4, 4); X(0) = [x0, 0].
+
+    ``nearest_only``: the controller reads the obstacles only through the nearest (circle, obstacle) pair
+    (mbcbf.obstacles.nearest; the paper's k_b0-k_b2).  Each stage then gives it only the obstacles that can
+    be the nearest there (mbcbf.reach.near_candidates, in their order, recomputed whenever the stage state
+    leaves the budget around the state they were computed at): the same pair, hence the same u, du and flow,
+    at a fraction of the cost.  False (k_b4, whose input uses every moving obstacle): every obstacle.
 
     RK4 stage k evaluates F = [f + g k_b; 1] and K = J S at (X + c_k F_{k-1}, S + c_k K_{k-1}).
     J = dF/dX has a zero last row and S's last row stays [0, 0, 0, 1], so only rows 0..2 of K
@@ -50,6 +57,9 @@ def backup_flow(dynamics, control, x0, obs, params, horizon, n_samples):
     phi[0, :3] = x0
     for i in range(NX):
         sens[0, i, i] = 1.0
+    cand, h_ref = np.empty_like(obs), np.empty(obs.shape[0])  # the candidates and their scratch
+    X_ref = np.full(NX, np.nan)  # the state they were computed at (none yet)
+    n_cand, off = 0, max_offset(params)
     h6 = dt / 6.0
     for step in range(n_samples):
         X, S = phi[step], sens[step]
@@ -59,7 +69,13 @@ def backup_flow(dynamics, control, x0, obs, params, horizon, n_samples):
                 Xs[a] = X[a] + c * Fk[st, a]
                 for b in range(NX):
                     Ss[a, b] = S[a, b] + c * Kk[st, a, b]
-            control(Xs, obs, params, u, du)
+            if not nearest_only:
+                control(Xs, obs, params, u, du)
+            else:
+                if not within_budget(Xs, X_ref, off):
+                    X_ref[:] = Xs
+                    n_cand = near_candidates(Xs, obs, params, h_ref, cand)
+                control(Xs, cand[:n_cand], params, u, du)
             dynamics(Xs, u, xdot, A, G)  # reads Xs[0..2] only
             F, K = Fk[st + 1], Kk[st + 1]
             for i in range(3):
@@ -96,6 +112,10 @@ def constraint_rows(dynamics, backup_set, x0, phi, sens, obs, params, alpha, alp
     dynamics(x0, np.zeros(2), xdot, A, G)  # f(x0) and g(x0)
     sf = np.zeros(NX)  # S [f; 1]
     sg = np.zeros((NX, 2))  # S [g; 0]
+    n_k = n_circles(params)
+    # h, n and dh/dtheta of each obstacle at the last sample: a static obstacle's are reused while the pose stays
+    # the same (k_b3 stands: the same inputs give the same floats; only moving obstacles depend on the time s)
+    last = np.empty((n_obs, 4))
     row = 0
     for i in range(n_pts):
         S = sens[i]
@@ -104,15 +124,25 @@ def constraint_rows(dynamics, backup_set, x0, phi, sens, obs, params, alpha, alp
             for c in range(2):
                 sg[a, c] = S[a, 0] * G[0, c] + S[a, 1] * G[1, c] + S[a, 2] * G[2, c]
         X = phi[i]
+        same = i > 0 and X[0] == phi[i - 1, 0] and X[1] == phi[i - 1, 1] and X[2] == phi[i - 1, 2]
         cth, sth = math.cos(X[2]), math.sin(X[2])
         for j in range(n_obs):
-            h, dx, dy, dist, k, _ = obstacle_h(X, cth, sth, obs, params, j)
-            if dist > 0.0:
-                nx, ny = dx / dist, dy / dist
+            if same and obs[j, OVX] == 0.0 and obs[j, OVY] == 0.0:
+                h, nx, ny, dth = last[j, 0], last[j, 1], last[j, 2], last[j, 3]
             else:
-                nx, ny = 0.0, 0.0
-            # dh/dX = [n, d_k n . r(theta), -n . v_o] (mbcbf.obstacles; 0 in theta for the point robot)
-            dth = circle(params, k)[0] * (ny * cth - nx * sth)
+                # obstacle_h's minimum over the circles, its loop written out (see mbcbf.obstacles.nearest)
+                h, dx, dy, dist, k = np.inf, 0.0, 0.0, 0.0, 0
+                for kk in range(n_k):
+                    hk, dxk, dyk, distk, _ = circle_h(X, cth, sth, obs, params, j, kk)
+                    if hk < h:
+                        h, dx, dy, dist, k = hk, dxk, dyk, distk, kk
+                if dist > 0.0:
+                    nx, ny = dx / dist, dy / dist
+                else:
+                    nx, ny = 0.0, 0.0
+                # dh/dX = [n, d_k n . r(theta), -n . v_o] (mbcbf.obstacles; 0 in theta for the point robot)
+                dth = circle(params, k)[0] * (ny * cth - nx * sth)
+                last[j, 0], last[j, 1], last[j, 2], last[j, 3] = h, nx, ny, dth
             ds = -(nx * obs[j, OVX] + ny * obs[j, OVY])
             for c in range(2):
                 Gq[row, c] = nx * sg[0, c] + ny * sg[1, c] + dth * sg[2, c] + ds * sg[3, c]

@@ -10,8 +10,9 @@ footprint (mbcbf.footprint: circles k at p_k = p + d_k q(theta), radii r_k)
     h(x) = min_{k, j} dist(p_k, obstacle_j(t)) - R_j - r_k,   dh/dtheta = n . d_k r(theta).
 
 ``nearest_point`` / ``barrier`` are the one Python-side h and nearest obstacle point; ``nearest`` and
-``obstacle_h`` are the kernels' (the flows, the BCBF rows and the far-obstacle skip all call them), both
-minima of ``circle_h``, the one formula of h for a (circle, obstacle) pair.
+``obstacle_h`` are the kernels', both minima of ``circle_h``, the one formula of h for a (circle, obstacle)
+pair.  Kernels needing every h_j (h_each, mbcbf.flow.constraint_rows, mbcbf.backups.stop.h3_pair) loop over
+the pairs and call circle_h: an inlined obstacle_h (a callee with a loop) per obstacle costs more (nearest).
 """
 import math
 from dataclasses import dataclass
@@ -45,6 +46,8 @@ class Obstacle:
                 raise ValueError(f"Obstacle.{name} must be finite; got {value!r}")
         if self.radius <= 0:
             raise ValueError(f"Obstacle.radius must be > 0; got {self.radius!r}")
+        # its row of the packed array (pack), made once: a disc is the zero-length segment at its centre
+        object.__setattr__(self, "packed_row", (self.x, self.y, self.vx, self.vy, self.radius, self.x, self.y))
 
     def at(self, t: float) -> "Obstacle":
         """The obstacle after t seconds of constant-velocity motion."""
@@ -75,6 +78,7 @@ class Segment:
         if self.length < MIN_SEGMENT_LENGTH:
             raise ValueError(f"Segment from ({self.x1}, {self.y1}) to ({self.x2}, {self.y2}) has length "
                              f"{self.length:.3g} m < {MIN_SEGMENT_LENGTH} m")
+        object.__setattr__(self, "packed_row", (self.x1, self.y1, 0.0, 0.0, self.margin, self.x2, self.y2))  # (pack)
 
     @property
     def length(self) -> float:
@@ -90,15 +94,12 @@ class Segment:
 
 def pack(obstacles: Sequence) -> np.ndarray:
     """Discs (Obstacle) and segments (Segment) as a float array, shape (n_obs, N_COLS), in the given order."""
-    rows = []
+    flat = []
     for i, o in enumerate(obstacles):
-        if isinstance(o, Obstacle):
-            rows.append((o.x, o.y, o.vx, o.vy, o.radius, o.x, o.y))
-        elif isinstance(o, Segment):
-            rows.append((o.x1, o.y1, 0.0, 0.0, o.margin, o.x2, o.y2))
-        else:
+        if not isinstance(o, (Obstacle, Segment)):
             raise TypeError(f"obstacles[{i}] must be an Obstacle or a Segment; got {type(o).__name__}")
-    return np.array(rows, dtype=float).reshape(len(rows), N_COLS)  # one conversion, not a row copy each
+        flat.extend(o.packed_row)
+    return np.array(flat, dtype=float).reshape(len(flat) // N_COLS, N_COLS)  # one conversion of a flat list
 
 
 # ---------------------------------------------------------------- h and the nearest obstacle point (kernels)
@@ -187,14 +188,42 @@ def nearest(X, obs, params):
 
 @njit(cache=True)
 def h_each(states, times, obs, params):
-    """h_j at each (states[i, :3], times[i]), shape (N, n_obs)."""
+    """h_j at each (states[i, :3], times[i]), shape (N, n_obs): obstacle_h's minimum over the circles, with the
+    circle loop written out here (not a call of obstacle_h per obstacle: see nearest)."""
     out = np.empty((states.shape[0], obs.shape[0]))
     X = np.zeros(4)
+    n_k = n_circles(params)
     for i in range(states.shape[0]):
         X[0], X[1], X[2], X[3] = states[i, 0], states[i, 1], states[i, 2], times[i]
         c, s = math.cos(X[2]), math.sin(X[2])
         for j in range(obs.shape[0]):
-            out[i, j] = obstacle_h(X, c, s, obs, params, j)[0]
+            best = np.inf
+            for k in range(n_k):
+                h = circle_h(X, c, s, obs, params, j, k)[0]
+                if h < best:
+                    best = h
+            out[i, j] = best
+    return out
+
+
+@njit(cache=True)
+def h_min_each(states, times, obs, params):
+    """min_i h_j(states[i, :3], times[i]) for each obstacle j, shape (n_obs,): h_each(...).min(axis=0) without
+    the (N, n_obs) array (h_each never holds a NaN, so the minima are the same)."""
+    out = np.full(obs.shape[0], np.inf)
+    X = np.zeros(4)
+    n_k = n_circles(params)
+    for i in range(states.shape[0]):
+        same = i > 0 and X[0] == states[i, 0] and X[1] == states[i, 1] and X[2] == states[i, 2]
+        X[0], X[1], X[2], X[3] = states[i, 0], states[i, 1], states[i, 2], times[i]
+        c, s = math.cos(X[2]), math.sin(X[2])
+        for j in range(obs.shape[0]):
+            if same and obs[j, OVX] == 0.0 and obs[j, OVY] == 0.0:
+                continue  # a static obstacle from the same pose: the same h (k_b3's flow stands)
+            for k in range(n_k):
+                h = circle_h(X, c, s, obs, params, j, k)[0]
+                if h < out[j]:
+                    out[j] = h
     return out
 
 

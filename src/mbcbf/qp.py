@@ -32,10 +32,9 @@ import osqp
 from numba import njit
 from scipy import sparse
 
+from .working_set import _INFEASIBLE_ROW, _U_DES_FEASIBLE, KKT_TOL, WORKING_ROWS, _check, _prepare
+
 INF = 1e30  # OSQP's infinity
-KKT_TOL = 1e-9
-_U_DES_FEASIBLE, _INFEASIBLE_ROW = 1, 2
-WORKING_ROWS = 8  # rows in the first constraint-generation round (and the smallest workspace)
 # osqp 1.x renamed the settings polish -> polishing and warm_start -> warm_starting and added
 # solve(raise_error=...); osqp 0.6 (pip's on ROS Noetic's Python 3.8) has the old names and raises
 # on none.  Both are tested (test/test_compat_osqp06.py, against osqp 0.6.7 in a throwaway venv).
@@ -96,7 +95,7 @@ class BcbfQP:
         # Constraint generation: solve with the rows closest to u_des, add any row the answer
         # violates, repeat.  Each round's answer is the exact optimum of a relaxation, so the
         # first one that satisfies every row is the exact optimum of the full problem.
-        work = order[:WORKING_ROWS]
+        work = order  # the WORKING_ROWS rows of least slack
         iters = 0
         while True:
             sol = self._solve_rows(Gl[work], bl[work], z_des)
@@ -251,47 +250,3 @@ def _kkt_polish(G, b, u_max, y, u_des, out):
             out[0], out[1] = ux, uy
             return True
     return False
-
-
-@njit(cache=True)
-def _prepare(G, b, u_max, u_des, scale):
-    """The live rows -- those some u in the input box violates -- scaled to unit norm, in z = scale * u.
-
-    The rows in z are G[:, c] / scale[c] and z_des = u_des * scale (u_max is the box in z), computed
-    element by element here: the same floats as numpy's G / scale and u_des * scale (scale = 1 gives
-    G and u_des themselves).  Returns Gl (k, 2), bl (k,), their indices in G, the order of their slack
-    at z_des (smallest first), a state: 0, _U_DES_FEASIBLE (z_des satisfies every row and the box)
-    or _INFEASIBLE_ROW (a live row with no gradient, i.e. 0 >= b with b > 0), and z_des.
-    """
-    m = G.shape[0]
-    z_des = np.empty(2)
-    z_des[0], z_des[1] = u_des[0] * scale[0], u_des[1] * scale[1]
-    live = np.empty(m, dtype=np.int64)
-    k = 0
-    for i in range(m):
-        if b[i] > -(abs(G[i, 0] / scale[0]) * u_max[0] + abs(G[i, 1] / scale[1]) * u_max[1]):
-            live[k] = i
-            k += 1
-    live = live[:k]
-    Gl, bl, slack = np.empty((k, 2)), np.empty(k), np.empty(k)
-    state = _U_DES_FEASIBLE if abs(z_des[0]) <= u_max[0] and abs(z_des[1]) <= u_max[1] else 0
-    for r in range(k):
-        i = live[r]
-        g0, g1 = G[i, 0] / scale[0], G[i, 1] / scale[1]
-        norm = np.hypot(g0, g1)
-        if norm < 1e-12:
-            return Gl, bl, live, np.argsort(slack), _INFEASIBLE_ROW, z_des
-        Gl[r, 0], Gl[r, 1], bl[r] = g0 / norm, g1 / norm, b[i] / norm
-        slack[r] = Gl[r, 0] * z_des[0] + Gl[r, 1] * z_des[1] - bl[r]
-        if slack[r] < 0.0:
-            state = 0 if state == _U_DES_FEASIBLE else state
-    return Gl, bl, live, np.argsort(slack), state, z_des
-
-
-@njit(cache=True)
-def _check(G, b, u):
-    """Rows u violates (beyond KKT_TOL, most violated first) and rows active at u."""
-    slack = G @ u - b
-    tol = KKT_TOL * (1.0 + np.abs(b))
-    bad = np.flatnonzero(slack < -tol)
-    return bad[np.argsort(slack[bad])], np.flatnonzero(np.abs(slack) <= 1e-7 * (1.0 + np.abs(b)))

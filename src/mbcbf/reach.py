@@ -2,16 +2,21 @@
 
 ``reachable_flow`` runs a backup's flow on the obstacles that can matter: the flow, its sensitivity, min h,
 h(x) and the QP (hence u) are the same as with every obstacle (the bound is in its docstring).
-mbcbf.backups.stop uses the same footprint bounds for k_b3's own exact skip.
+mbcbf.backups.stop uses the same footprint bounds for k_b3's own exact skip.  ``near_candidates`` is the
+same idea inside one flow: the obstacles that can be the nearest near a state, for mbcbf.flow.backup_flow.
 """
 import math
 
 import numpy as np
 from numba import njit
 
-from .obstacles import OR, OVX, OVY, circle, closest_point, n_circles
+from .obstacles import OR, OVX, OVY, circle, circle_h, closest_point, n_circles
 
 SKIP_SLACK = 1e-6  # [m]: round-off allowance of the distance tests in reachable_flow
+# near_candidates' budget around the state it is computed at (speed only: the flow is the same for any budget)
+BUDGET_DIST = 0.2  # [m]: |p - p_ref| + max_k |d_k| |theta - theta_ref|
+BUDGET_TIME = 0.4  # [s]: |s - s_ref|
+NEAR_SLACK = 1e-9  # [m]: round-off allowance of near_candidates' test
 
 
 def reachable_flow(flow, x0, obs, params, horizon: float, n_samples: int, alpha: float):
@@ -124,3 +129,47 @@ def _rows_may_live(x0, obs, far, sens, params, alpha, horizon):
             lhs = alpha * (_rho0(x0, obs, j) - big - (params[0] + speed) * horizon - SKIP_SLACK)
             back[j] = not lhs >= (worst + speed) * (1.0 + 1e-9) + SKIP_SLACK
     return back
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def max_offset(params):
+    """d = max_k |d_k| of the footprint (0 for the point robot)."""
+    return _footprint_bounds(params)[2]
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def within_budget(X, X_ref, off):
+    """Whether X lies within near_candidates' budget of X_ref: |p - p_ref| + off |theta - theta_ref| <=
+    BUDGET_DIST and |s - s_ref| <= BUDGET_TIME (off = max_offset; False when either holds a NaN)."""
+    dist = math.hypot(X[0] - X_ref[0], X[1] - X_ref[1]) + off * abs(X[2] - X_ref[2])
+    return dist <= BUDGET_DIST and abs(X[3] - X_ref[3]) <= BUDGET_TIME
+
+
+@njit(cache=True)
+def near_candidates(X, obs, params, h_ref, cand):
+    """Write into cand[:m] (in their order) the obstacles that can be the nearest (mbcbf.obstacles.nearest) at
+    any state Y within the budget of X (within_budget); returns m.  h_ref (n_obs,) is scratch.
+
+    Circle k's centre p + d_k q(theta) moves at most |p_Y - p_X| + |d_k| |theta_Y - theta_X| and obstacle j's
+    core |v_j| |s_Y - s_X|; a distance to a point or segment is 1-Lipschitz in both, so
+    |h_j(Y) - h_j(X)| <= e_j = BUDGET_DIST + |v_j| BUDGET_TIME.  Obstacle j with h_j(X) - e_j > min_i (h_i(X) +
+    e_i) (+ NEAR_SLACK) therefore has h_j(Y) > min_i h_i(Y): it is never the nearest pair nor tied with it,
+    so nearest over cand[:m] returns the pair (and its values) of nearest over obs.  A NaN state keeps all.
+    """
+    c, s = math.cos(X[2]), math.sin(X[2])
+    n_k = n_circles(params)
+    upper = np.inf
+    for j in range(obs.shape[0]):
+        best = np.inf
+        for k in range(n_k):
+            h = circle_h(X, c, s, obs, params, j, k)[0]
+            if h < best:
+                best = h
+        h_ref[j] = best
+        upper = min(upper, best + BUDGET_DIST + math.hypot(obs[j, OVX], obs[j, OVY]) * BUDGET_TIME)
+    m = 0
+    for j in range(obs.shape[0]):
+        if not h_ref[j] - BUDGET_DIST - math.hypot(obs[j, OVX], obs[j, OVY]) * BUDGET_TIME > upper + NEAR_SLACK:
+            cand[m, :] = obs[j, :]
+            m += 1
+    return m

@@ -57,8 +57,8 @@ from typing import Callable, Optional
 import numpy as np
 from numba import njit
 
-from ..flow import backup_flow, constraint_rows
-from ..obstacles import OR, OVX, OVY, OX, OY, circle, n_circles, obstacle_h
+from ..flow import constraint_rows
+from ..obstacles import OR, OVX, OVY, OX, OY, circle, circle_h, n_circles
 from ..plant import unicycle
 from ..reach import SKIP_SLACK, _footprint_bounds, _rho0
 from .base import BackupController
@@ -89,16 +89,16 @@ def h3_pair(X, obs, params):
     for j in range(obs.shape[0]):
         vx, vy = obs[j, OVX], obs[j, OVY]
         vv = vx * vx + vy * vy
-        if vv == 0.0:  # a wall or a standing obstacle: the distance now
-            h, dx, dy, dist, k, inner = obstacle_h(X, c, s, obs, params, j)
-            if h < best:
-                d, _ = circle(params, k)
-                dist = max(dist, 1e-9)
-                best, bgx, bgy, bd, bvx, bvy = h, dx / dist, dy / dist, d, 0.0, 0.0
-                bkap = 0.0 if inner else 1.0 / dist
-            continue
-        for k in range(n_circles(params)):  # a moving disc (a zero-length core: its centre)
+        for k in range(n_circles(params)):
             d, r = circle(params, k)
+            if vv == 0.0:  # a wall or a standing obstacle: the distance now (obstacle_h's pairs, in its order)
+                h, dx, dy, dist, inner = circle_h(X, c, s, obs, params, j, k)
+                if h < best:
+                    dist = max(dist, 1e-9)
+                    best, bgx, bgy, bd, bvx, bvy = h, dx / dist, dy / dist, d, 0.0, 0.0
+                    bkap = 0.0 if inner else 1.0 / dist
+                continue
+            # a moving disc (a zero-length core: its centre)
             dx = X[0] + d * c - (obs[j, OX] + vx * X[3])
             dy = X[1] + d * s - (obs[j, OY] + vy * X[3])
             dv = dx * vx + dy * vy
@@ -134,7 +134,19 @@ def set_b3(X, obs, params, grad):
 
 @njit(cache=True)
 def flow_b3(x0, obs, params, horizon, n_samples):
-    return backup_flow(unicycle, control_b3, x0, obs, params, horizon, n_samples)
+    """backup_flow of k_b3 (u = 0) written out: every RK4 increment of x, y, theta and S is zero, so phi = [x0, s_i]
+    and S = I exactly, and s follows RK4's own sum s + dt/6 (1 + 2 + 2 + 1) (test_core_stop holds it to backup_flow)."""
+    dt = horizon / n_samples
+    h6 = dt / 6.0
+    phi = np.zeros((n_samples + 1, 4))
+    sens = np.zeros((n_samples + 1, 4, 4))
+    for i in range(n_samples + 1):
+        phi[i, :3] = x0
+        if i > 0:
+            phi[i, 3] = phi[i - 1, 3] + h6 * (1.0 + 2.0 * 1.0 + 2.0 * 1.0 + 1.0)
+        for a in range(4):
+            sens[i, a, a] = 1.0
+    return phi, sens
 
 
 @njit(cache=True)

@@ -34,7 +34,7 @@ def set_b1(X, obs, params, grad):
 
 @njit(cache=True)
 def flow_b1(x0, obs, params, horizon, n_samples):
-    return backup_flow(unicycle, control_b1, x0, obs, params, horizon, n_samples)
+    return backup_flow(unicycle, control_b1, x0, obs, params, horizon, n_samples, True)  # nearest pair only
 
 
 @njit(cache=True)

@@ -60,7 +60,7 @@ def set_b2(X, obs, params, grad):
 
 @njit(cache=True)
 def flow_b0(x0, obs, params, horizon, n_samples):
-    return backup_flow(unicycle, control_b0, x0, obs, params, horizon, n_samples)
+    return backup_flow(unicycle, control_b0, x0, obs, params, horizon, n_samples, True)  # nearest pair only
 
 
 @njit(cache=True)
@@ -70,7 +70,7 @@ def rows_b0(x0, phi, sens, obs, params, alpha, alpha_b):
 
 @njit(cache=True)
 def flow_b2(x0, obs, params, horizon, n_samples):
-    return backup_flow(unicycle, control_b2, x0, obs, params, horizon, n_samples)
+    return backup_flow(unicycle, control_b2, x0, obs, params, horizon, n_samples, True)  # nearest pair only
 
 
 @njit(cache=True)

@@ -1,0 +1,200 @@
+"""The per-step kernels' speed paths held to the plain paths they replace (issue 18: a building at 50 Hz).
+
+- the paper's flows (k_b0-k_b2), which give the controller only the obstacles that can be the nearest
+  (mbcbf.reach.near_candidates), against mbcbf.flow.backup_flow on every obstacle, bit for bit;
+- k_b3's written-out flow against backup_flow of u = 0, bit for bit;
+- the BCBF rows and h_each / h_min_each (their circle loops written out, a standing pose's static h reused)
+  against obstacle_h per obstacle;
+- the QP's first working set (mbcbf.working_set._smallest) against a sort;
+- the whole filter step with the speed paths against the same filter on the plain flows: FilterResult equal.
+No timings here (make bench prints them).
+"""
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from numba import njit
+
+from mbcbf import BackupFilter, FilterConfig, Obstacle
+from mbcbf.backups import STOP, STRAIGHT_AWAY, TURN_AWAY, TURN_TOWARD_REVERSE
+from mbcbf.backups.stop import control_b3, flow_b3
+from mbcbf.backups.straight_away import control_b1, flow_b1, set_b1
+from mbcbf.backups.turn_away import control_b0, control_b2, flow_b0, flow_b2
+from mbcbf.flow import backup_flow, constraint_rows
+from mbcbf.footprint import GVR_BOT, POINT, kernel_params
+from mbcbf.obstacles import OVX, OVY, Segment, _nearest_at, h_each, h_min_each, obstacle_h, pack
+from mbcbf.plant import unicycle
+from mbcbf.reach import BUDGET_DIST, BUDGET_TIME, near_candidates
+from mbcbf.working_set import _smallest
+
+PARAMS = {"point": kernel_params(1.0, 1.5, 0.1, POINT), "gvr": kernel_params(1.0, 1.5, 0.1, GVR_BOT)}
+PAPER_BACKUPS = ("turn_away", "straight_away", "turn_toward_reverse")
+
+
+@njit
+def _plain_b0(x0, obs, params, horizon, n):
+    return backup_flow(unicycle, control_b0, x0, obs, params, horizon, n, False)
+
+
+@njit
+def _plain_b1(x0, obs, params, horizon, n):
+    return backup_flow(unicycle, control_b1, x0, obs, params, horizon, n, False)
+
+
+@njit
+def _plain_b2(x0, obs, params, horizon, n):
+    return backup_flow(unicycle, control_b2, x0, obs, params, horizon, n, False)
+
+
+@njit
+def _plain_b3(x0, obs, params, horizon, n):
+    return backup_flow(unicycle, control_b3, x0, obs, params, horizon, n, False)
+
+
+FLOWS = [(flow_b0, _plain_b0), (flow_b1, _plain_b1), (flow_b2, _plain_b2)]
+
+
+def building_scene(rng, n_walls=30, n_people=5):
+    """A corridor of wall pieces (touching ends, as maps give them), random segments and walking people."""
+    obs = []
+    for y in (-0.8, 0.8):
+        obs += [Segment(x, y, x + 2.0, y, margin=0.05) for x in range(-4, 8, 2)]
+    for _ in range(n_walls - len(obs)):
+        a = rng.uniform(-6, 6, 2)
+        t = rng.uniform(-math.pi, math.pi)
+        obs.append(Segment(*a, *(a + rng.uniform(0.3, 3.0) * np.array([math.cos(t), math.sin(t)])),
+                           margin=rng.uniform(0.0, 0.5)))
+    for _ in range(n_people):
+        obs.append(Obstacle(*rng.uniform(-5, 5, 2), *rng.uniform(-0.8, 0.8, 2), radius=rng.uniform(0.2, 0.8)))
+    order = rng.permutation(len(obs))
+    return pack([obs[i] for i in order])
+
+
+def random_state(rng):
+    return np.array([rng.uniform(-3, 3), rng.uniform(-0.5, 0.5), rng.uniform(-math.pi, math.pi)])
+
+
+@pytest.mark.parametrize("fp", sorted(PARAMS))
+def test_paper_flows_on_the_nearest_candidates_equal_the_flows_on_every_obstacle(fp, rng):
+    params = PARAMS[fp]
+    for _ in range(12):
+        obs, x = building_scene(rng), random_state(rng)
+        for fast, plain in FLOWS:
+            phi, sens = fast(x, obs, params, 3.0, 60)
+            ref_phi, ref_sens = plain(x, obs, params, 3.0, 60)
+            np.testing.assert_array_equal(phi, ref_phi)
+            np.testing.assert_array_equal(sens, ref_sens)
+
+
+def test_near_candidates_hold_the_nearest_pair_within_the_budget(rng):
+    """nearest over the candidates of X is nearest over every obstacle at states Y within the budget of X."""
+    for params in PARAMS.values():
+        off = max(abs(d) for d in params[4::2][:int(params[3])])
+        for _ in range(40):
+            obs = building_scene(rng)
+            X = np.append(random_state(rng), rng.uniform(0, 2))
+            cand, scratch = np.empty_like(obs), np.empty(len(obs))
+            m = near_candidates(X, obs, params, scratch, cand)
+            assert 1 <= m <= len(obs)
+            for _ in range(20):
+                step, turn = rng.uniform(0, 1) * BUDGET_DIST, rng.uniform(-1, 1)
+                dth = 0.0 if off == 0 else turn * (BUDGET_DIST - step) / off
+                a = rng.uniform(-math.pi, math.pi)
+                Y = X + [step * math.cos(a), step * math.sin(a), dth, rng.uniform(-1, 1) * BUDGET_TIME]
+                j, *near = _nearest_at(Y, obs, params)
+                jc, *near_c = _nearest_at(Y, cand[:m], params)
+                assert near_c == near and np.array_equal(cand[jc], obs[j])
+
+
+def test_stop_flow_is_backup_flow_of_u_zero(rng):
+    for params in PARAMS.values():
+        for n in (1, 7, 60):
+            x = random_state(rng)
+            phi, sens = flow_b3(x, np.zeros((0, 7)), params, 3.0, n)
+            ref_phi, ref_sens = _plain_b3(x, np.zeros((0, 7)), params, 3.0, n)
+            np.testing.assert_array_equal(phi, ref_phi)
+            np.testing.assert_array_equal(sens, ref_sens)
+
+
+def reference_rows(x0, phi, sens, obs, params, alpha):
+    """The flow rows from obstacle_h per (sample, obstacle) and dh/dX . S [g(x0); 0], dh/dX . S [0, 0, 0, 1]."""
+    g = np.array([[math.cos(x0[2]), 0.0], [math.sin(x0[2]), 0.0], [0.0, 1.0], [0.0, 0.0]])
+    G, b, hs = [], [], []
+    for X, S in zip(phi, sens):
+        c, s = math.cos(X[2]), math.sin(X[2])
+        for j in range(len(obs)):
+            h, dx, dy, dist, k, _ = obstacle_h(X, c, s, obs, params, j)
+            n = np.array([dx, dy]) / dist
+            off = params[4 + 2 * k]  # d_k
+            dh = np.array([n[0], n[1], off * (n[1] * c - n[0] * s), -(n[0] * obs[j, OVX] + n[1] * obs[j, OVY])])
+            G.append(dh @ S @ g)
+            b.append(-alpha * h - dh @ S[:, 3])
+            hs.append(h)
+    return np.array(G), np.array(b), np.array(hs)
+
+
+@pytest.mark.parametrize("fp", sorted(PARAMS))
+@pytest.mark.parametrize("flow", [flow_b1, flow_b3], ids=["straight_away", "stop"])
+def test_constraint_rows_equal_the_rows_of_obstacle_h_per_obstacle(fp, flow, rng):
+    """Along a moving flow, and along k_b3's standing one (where a static obstacle's h is reused)."""
+    params = PARAMS[fp]
+    for _ in range(6):
+        obs, x = building_scene(rng, 12, 3), random_state(rng)
+        phi, sens = flow(x, obs, params, 3.0, 20)
+        G, b, hs, hb = constraint_rows(unicycle, set_b1, x, phi, sens, obs, params, 1.0, 1.0)
+        ref_G, ref_b, ref_hs = reference_rows(x, phi, sens, obs, params, 1.0)
+        np.testing.assert_allclose(hs[:-1], ref_hs, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(G[:-1], ref_G, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(b[:-1], ref_b, rtol=1e-12, atol=1e-12)
+
+
+def test_h_each_and_h_min_each_equal_obstacle_h_per_obstacle(rng):
+    for params in PARAMS.values():
+        obs = building_scene(rng)
+        states = np.array([np.append(random_state(rng), t) for t in np.linspace(0.0, 3.0, 15)])
+        ref = np.array([[obstacle_h(X, math.cos(X[2]), math.sin(X[2]), obs, params, j)[0] for j in range(len(obs))]
+                        for X in states])
+        each = h_each(states[:, :3], states[:, 3], obs, params)
+        # obstacle_h compiled on its own may contract a multiply-add differently: 1e-12, not bit for bit
+        np.testing.assert_allclose(each, ref, rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(h_min_each(states[:, :3], states[:, 3], obs, params), each.min(axis=0))
+        standing = np.repeat(states[:1], 5, axis=0)  # k_b3's flow: the same pose, only the time moves
+        standing[:, 3] = np.linspace(0.0, 3.0, 5)
+        np.testing.assert_array_equal(h_min_each(standing[:, :3], standing[:, 3], obs, params),
+                                      h_each(standing[:, :3], standing[:, 3], obs, params).min(axis=0))
+
+
+def test_smallest_is_the_head_of_a_stable_sort(rng):
+    for size in (0, 1, 5, 8, 9, 40, 500):
+        values = rng.integers(0, 6, size).astype(float)  # many ties
+        values[rng.random(size) < 0.1] = np.nan
+        for n in (1, 8, 20):
+            np.testing.assert_array_equal(_smallest(values, n), np.argsort(values, kind="stable")[:n])
+
+
+def _plain_filter(config):
+    """The filter on the plain flows: every paper backup on backup_flow over every obstacle, k_b3 on backup_flow."""
+    plain = {"turn_away": replace(TURN_AWAY, flow=_plain_b0), "straight_away": replace(STRAIGHT_AWAY, flow=_plain_b1),
+             "turn_toward_reverse": replace(TURN_TOWARD_REVERSE, flow=_plain_b2), "stop": replace(STOP, flow=_plain_b3)}
+    return BackupFilter(config, [plain[name] for name in config.backups])
+
+
+def same_result(a, b):
+    assert a.backup == b.backup and a.requested == b.requested and a.feasible == b.feasible
+    assert a.fallback == b.fallback and a.qp_status == b.qp_status and list(a.active) == list(b.active)
+    np.testing.assert_allclose(a.u, b.u, rtol=0, atol=1e-9)
+    assert a.h == b.h
+    for d, e in zip(a.backups, b.backups):
+        assert (d.in_ce, d.min_h, d.h_b) == (e.in_ce, e.min_h, e.h_b)
+
+
+@pytest.mark.parametrize("footprint", [POINT, GVR_BOT], ids=["point", "gvr"])
+def test_filter_step_equals_the_filter_on_the_plain_flows(footprint, rng):
+    config = FilterConfig(footprint=footprint)
+    fast, plain = BackupFilter(config), _plain_filter(config)
+    for i in range(40):
+        obs, x = building_scene(rng), random_state(rng)
+        u_des = rng.uniform([-1.0, -1.5], [1.0, 1.5])
+        same_result(fast.filter(x, u_des, obs, i % fast.n_backups), plain.filter(x, u_des, obs, i % fast.n_backups))
+        same_result(fast.least_intervention(x, u_des, obs), plain.least_intervention(x, u_des, obs))
