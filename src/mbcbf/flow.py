@@ -27,6 +27,7 @@ from .obstacles import OVX, OVY, circle, circle_h, n_circles
 from .reach import max_offset, near_candidates, within_budget
 
 NX = 4  # time-augmented state dimension
+FEW_OBSTACLES = 3  # backup_flow's nearest_only skips nothing up to this many obstacles (the same flow, no cheaper)
 
 
 @njit(inline="always", error_model="numpy", fastmath=True)
@@ -69,7 +70,7 @@ def backup_flow(dynamics, control, x0, obs, params, horizon, n_samples, nearest_
                 Xs[a] = X[a] + c * Fk[st, a]
                 for b in range(NX):
                     Ss[a, b] = S[a, b] + c * Kk[st, a, b]
-            if not nearest_only:
+            if not nearest_only or obs.shape[0] <= FEW_OBSTACLES:
                 control(Xs, obs, params, u, du)
             else:
                 if not within_budget(Xs, X_ref, off):

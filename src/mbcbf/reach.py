@@ -49,17 +49,16 @@ def reachable_flow(flow, x0, obs, params, horizon: float, n_samples: int, alpha:
     ``params``: the kernels' vector (mbcbf.footprint.kernel_params); ``obs`` shape (n_obs, N_COLS).
     Rows keep their relative order, so QP row indices (``FilterResult.active``) refer to ``obs_used``.
     """
-    # The usual case, no far obstacle, costs one kernel call returning a bool (no mask, no numpy
-    # reduction on it: this runs for every backup of every step).
-    if obs.shape[0] < 2 or not _any_far(x0, obs, params, horizon):
+    # One kernel call before the flow and one after it, no numpy mask or reduction on the way (this runs
+    # for every backup of every step).
+    if obs.shape[0] < 2:
         return (obs,) + tuple(flow(x0, obs, params, horizon, n_samples))
-    far = _far_mask(x0, obs, params, horizon)
-    near = obs[~far]
+    far, near = _split_far(x0, obs, params, horizon)
+    if near.shape[0] == obs.shape[0]:
+        return (obs,) + tuple(flow(x0, obs, params, horizon, n_samples))
     phi, sens = flow(x0, near, params, horizon, n_samples)
-    back = _rows_may_live(x0, obs, far, sens, params, alpha, horizon)
-    if back.any():
-        near = obs[~(far & ~back)]
-    return near, phi, sens
+    back, kept = _put_back(x0, obs, far, sens, params, alpha, horizon)
+    return (kept if back else near), phi, sens
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
@@ -97,9 +96,17 @@ def _far_mask(x0, obs, params, horizon):
 
 
 @njit(cache=True)
-def _any_far(x0, obs, params, horizon):
-    """Whether _far_mask marks any obstacle (the same test)."""
-    return _far_mask(x0, obs, params, horizon).any()
+def _split_far(x0, obs, params, horizon):
+    """(_far_mask, the obstacles it keeps, in order)."""
+    far = _far_mask(x0, obs, params, horizon)
+    return far, obs[~far]
+
+
+@njit(cache=True)
+def _put_back(x0, obs, far, sens, params, alpha, horizon):
+    """(whether _rows_may_live puts any far obstacle back, the obstacles then used: not far or put back)."""
+    back = _rows_may_live(x0, obs, far, sens, params, alpha, horizon)
+    return back.any(), obs[~(far & ~back)]
 
 
 @njit(cache=True)
