@@ -3,8 +3,8 @@
 - the paper's flows (k_b0-k_b2), which give the controller only the obstacles that can be the nearest
   (mbcbf.reach.near_candidates), against mbcbf.flow.backup_flow on every obstacle, bit for bit;
 - k_b3's written-out flow against backup_flow of u = 0, bit for bit;
-- the BCBF rows and h_each / h_min_each (their circle loops written out, a standing pose's static h reused)
-  against obstacle_h per obstacle;
+- the BCBF rows and h_each (their circle loops written out; the rows reuse a standing pose's static h) against
+  obstacle_h per obstacle, and fallback 4's minima along a flow (mbcbf.reach.split_minima) against h_each;
 - the QP's first working set (mbcbf.working_set._smallest) against a sort;
 - the whole filter step with the speed paths against the same filter on the plain flows: FilterResult equal.
 No timings here (make bench prints them).
@@ -23,9 +23,9 @@ from mbcbf.backups.straight_away import control_b1, flow_b1, set_b1
 from mbcbf.backups.turn_away import control_b0, control_b2, flow_b0, flow_b2
 from mbcbf.flow import backup_flow, constraint_rows
 from mbcbf.footprint import GVR_BOT, POINT, kernel_params
-from mbcbf.obstacles import OVX, OVY, Segment, _nearest_at, h_each, h_min_each, obstacle_h, pack
+from mbcbf.obstacles import OVX, OVY, Segment, _nearest_at, h_each, obstacle_h, pack
 from mbcbf.plant import unicycle
-from mbcbf.reach import BUDGET_DIST, BUDGET_TIME, near_candidates
+from mbcbf.reach import BUDGET_DIST, BUDGET_TIME, near_candidates, split_minima
 from mbcbf.working_set import _smallest
 
 PARAMS = {"point": kernel_params(1.0, 1.5, 0.1, POINT), "gvr": kernel_params(1.0, 1.5, 0.1, GVR_BOT)}
@@ -149,20 +149,29 @@ def test_constraint_rows_equal_the_rows_of_obstacle_h_per_obstacle(fp, flow, rng
         np.testing.assert_allclose(b[:-1], ref_b, rtol=1e-12, atol=1e-12)
 
 
-def test_h_each_and_h_min_each_equal_obstacle_h_per_obstacle(rng):
+def test_h_each_equals_obstacle_h_per_obstacle(rng):
     for params in PARAMS.values():
         obs = building_scene(rng)
         states = np.array([np.append(random_state(rng), t) for t in np.linspace(0.0, 3.0, 15)])
         ref = np.array([[obstacle_h(X, math.cos(X[2]), math.sin(X[2]), obs, params, j)[0] for j in range(len(obs))]
                         for X in states])
-        each = h_each(states[:, :3], states[:, 3], obs, params)
         # obstacle_h compiled on its own may contract a multiply-add differently: 1e-12, not bit for bit
-        np.testing.assert_allclose(each, ref, rtol=0, atol=1e-12)
-        np.testing.assert_array_equal(h_min_each(states[:, :3], states[:, 3], obs, params), each.min(axis=0))
-        standing = np.repeat(states[:1], 5, axis=0)  # k_b3's flow: the same pose, only the time moves
-        standing[:, 3] = np.linspace(0.0, 3.0, 5)
-        np.testing.assert_array_equal(h_min_each(standing[:, :3], standing[:, 3], obs, params),
-                                      h_each(standing[:, :3], standing[:, 3], obs, params).min(axis=0))
+        np.testing.assert_allclose(h_each(states[:, :3], states[:, 3], obs, params), ref, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("fp", sorted(PARAMS))
+def test_split_minima_are_the_minima_of_every_pair_along_the_flows(fp, rng):
+    """Along each backup's flow (k_b3's stands) and over random groups: the minima of h_each, exactly."""
+    params = PARAMS[fp]
+    for _ in range(8):
+        obs, x = building_scene(rng), random_state(rng)
+        inside = rng.random(len(obs)) < rng.choice([0.0, 0.2, 1.0])
+        for flow in (flow_b0, flow_b1, flow_b2, flow_b3):
+            phi, _ = flow(x, obs, params, 3.0, 60)
+            tau = np.linspace(0.0, 3.0, 61)
+            each = h_each(phi[:, :3], tau, obs, params)
+            want = tuple(float(each[:, group].min()) if group.any() else math.inf for group in (~inside, inside))
+            assert split_minima(phi[:, :3], tau, obs, params, inside) == pytest.approx(want, rel=0, abs=1e-12)
 
 
 def test_smallest_is_the_head_of_a_stable_sort(rng):

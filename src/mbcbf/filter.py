@@ -40,9 +40,9 @@ from numba import njit
 from .backups import BackupController, backup_set, evasive
 from .config import FilterConfig
 from .footprint import kernel_params
-from .obstacles import OVX, OVY, Obstacle, as_packed, h_each, h_min_each
+from .obstacles import OVX, OVY, Obstacle, as_packed, h_each
 from .qp import BcbfQP, QPSolution
-from .reach import reachable_flow
+from .reach import reachable_flow, split_minima
 from .reasons import Fallback, Unblock
 
 
@@ -251,11 +251,11 @@ class BackupFilter:
         if inside.any() and len(outside_obs):
             candidates += [(d.index, d.flow, outside_obs) for d in
                            (self.diagnose(x, outside_obs, i) for i in range(self.n_backups))]
-        best, best_key = None, None
+        best, best_key, any_inside = None, None, bool(inside.any())
         for i, flow, against in candidates:
-            h_min = h_min_each(flow, tau, obs, self._params)  # min over the flow of each h_j, (n_obs,)
-            out_min = h_min[~inside].min() if (~inside).any() else math.inf
-            key = (min(0.0, out_min), h_min[inside].min() if inside.any() else 0.0, out_min)
+            # min over the flow of h_j over the obstacles x is outside of (inf: none), and over those containing x
+            out_min, in_min = split_minima(flow, tau, obs, self._params, inside)
+            key = (min(0.0, out_min), in_min if any_inside else 0.0, out_min)
             if best_key is None or key > best_key:
                 best, best_key = (i, against), key
         i, against = best

@@ -207,27 +207,6 @@ def h_each(states, times, obs, params):
 
 
 @njit(cache=True)
-def h_min_each(states, times, obs, params):
-    """min_i h_j(states[i, :3], times[i]) for each obstacle j, shape (n_obs,): h_each(...).min(axis=0) without
-    the (N, n_obs) array (h_each never holds a NaN, so the minima are the same)."""
-    out = np.full(obs.shape[0], np.inf)
-    X = np.zeros(4)
-    n_k = n_circles(params)
-    for i in range(states.shape[0]):
-        same = i > 0 and X[0] == states[i, 0] and X[1] == states[i, 1] and X[2] == states[i, 2]
-        X[0], X[1], X[2], X[3] = states[i, 0], states[i, 1], states[i, 2], times[i]
-        c, s = math.cos(X[2]), math.sin(X[2])
-        for j in range(obs.shape[0]):
-            if same and obs[j, OVX] == 0.0 and obs[j, OVY] == 0.0:
-                continue  # a static obstacle from the same pose: the same h (k_b3's flow stands)
-            for k in range(n_k):
-                h = circle_h(X, c, s, obs, params, j, k)[0]
-                if h < out[j]:
-                    out[j] = h
-    return out
-
-
-@njit(cache=True)
 def _nearest_at(X, obs, params):
     return nearest(X, obs, params)
 

@@ -180,3 +180,40 @@ def near_candidates(X, obs, params, h_ref, cand):
             cand[m, :] = obs[j, :]
             m += 1
     return m
+
+
+@njit(cache=True)
+def split_minima(states, times, obs, params, inside):
+    """(min of h_j over the samples (states[i, :3], times[i]) and the obstacles with inside[j] False, the same over
+    those with inside[j] True), inf for an empty group: h_each(...)[:, ~inside].min() and [:, inside].min().
+
+    Between samples h_j changes by at most |dp| + max_k |d_k| |dtheta| + |v_j| |ds| (near_candidates' bound);
+    summed since h_j was last evaluated it bounds h_j from below, and a pair whose bound is >= its group's minimum
+    so far (+ NEAR_SLACK) cannot lower it, so it is not evaluated: the minima are those of every pair.
+    """
+    off, n_k = max_offset(params), n_circles(params)
+    last, drift = np.zeros(obs.shape[0]), np.zeros(obs.shape[0])  # h_j at its last evaluation, the bound since
+    best = np.array([np.inf, np.inf])  # [outside, inside]
+    X = np.zeros(4)
+    step, dt = 0.0, 0.0
+    for i in range(states.shape[0]):
+        if i > 0:
+            step = math.hypot(states[i, 0] - X[0], states[i, 1] - X[1]) + off * abs(states[i, 2] - X[2])
+            dt = abs(times[i] - X[3])
+        X[0], X[1], X[2], X[3] = states[i, 0], states[i, 1], states[i, 2], times[i]
+        c, s = math.cos(X[2]), math.sin(X[2])
+        for j in range(obs.shape[0]):
+            g = 1 if inside[j] else 0
+            if i > 0:
+                drift[j] += step + math.hypot(obs[j, OVX], obs[j, OVY]) * dt
+                if last[j] - drift[j] - NEAR_SLACK >= best[g]:  # False for a NaN: evaluated
+                    continue
+            h = np.inf
+            for k in range(n_k):
+                hk = circle_h(X, c, s, obs, params, j, k)[0]
+                if hk < h:
+                    h = hk
+            last[j], drift[j] = h, 0.0
+            if h < best[g]:
+                best[g] = h
+    return best[0], best[1]
