@@ -2,16 +2,21 @@
 
 ``reachable_flow`` runs a backup's flow on the obstacles that can matter: the flow, its sensitivity, min h,
 h(x) and the QP (hence u) are the same as with every obstacle (the bound is in its docstring).
-mbcbf.backups.stop uses the same footprint bounds for k_b3's own exact skip.
+mbcbf.backups.stop uses the same footprint bounds for k_b3's own exact skip.  ``near_candidates`` is the
+same idea inside one flow: the obstacles that can be the nearest near a state, for mbcbf.flow.backup_flow.
 """
 import math
 
 import numpy as np
 from numba import njit
 
-from .obstacles import OR, OVX, OVY, circle, closest_point, n_circles
+from .obstacles import OR, OVX, OVY, circle, circle_h, closest_point, n_circles
 
 SKIP_SLACK = 1e-6  # [m]: round-off allowance of the distance tests in reachable_flow
+# near_candidates' budget around the state it is computed at (speed only: the flow is the same for any budget)
+BUDGET_DIST = 0.2  # [m]: |p - p_ref| + max_k |d_k| |theta - theta_ref|
+BUDGET_TIME = 0.4  # [s]: |s - s_ref|
+NEAR_SLACK = 1e-9  # [m]: round-off allowance of near_candidates' test
 
 
 def reachable_flow(flow, x0, obs, params, horizon: float, n_samples: int, alpha: float):
@@ -44,17 +49,16 @@ def reachable_flow(flow, x0, obs, params, horizon: float, n_samples: int, alpha:
     ``params``: the kernels' vector (mbcbf.footprint.kernel_params); ``obs`` shape (n_obs, N_COLS).
     Rows keep their relative order, so QP row indices (``FilterResult.active``) refer to ``obs_used``.
     """
-    # The usual case, no far obstacle, costs one kernel call returning a bool (no mask, no numpy
-    # reduction on it: this runs for every backup of every step).
-    if obs.shape[0] < 2 or not _any_far(x0, obs, params, horizon):
+    # One kernel call before the flow and one after it, no numpy mask or reduction on the way (this runs
+    # for every backup of every step).
+    if obs.shape[0] < 2:
         return (obs,) + tuple(flow(x0, obs, params, horizon, n_samples))
-    far = _far_mask(x0, obs, params, horizon)
-    near = obs[~far]
+    far, near = _split_far(x0, obs, params, horizon)
+    if near.shape[0] == obs.shape[0]:
+        return (obs,) + tuple(flow(x0, obs, params, horizon, n_samples))
     phi, sens = flow(x0, near, params, horizon, n_samples)
-    back = _rows_may_live(x0, obs, far, sens, params, alpha, horizon)
-    if back.any():
-        near = obs[~(far & ~back)]
-    return near, phi, sens
+    back, kept = _put_back(x0, obs, far, sens, params, alpha, horizon)
+    return (kept if back else near), phi, sens
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
@@ -92,9 +96,17 @@ def _far_mask(x0, obs, params, horizon):
 
 
 @njit(cache=True)
-def _any_far(x0, obs, params, horizon):
-    """Whether _far_mask marks any obstacle (the same test)."""
-    return _far_mask(x0, obs, params, horizon).any()
+def _split_far(x0, obs, params, horizon):
+    """(_far_mask, the obstacles it keeps, in order)."""
+    far = _far_mask(x0, obs, params, horizon)
+    return far, obs[~far]
+
+
+@njit(cache=True)
+def _put_back(x0, obs, far, sens, params, alpha, horizon):
+    """(whether _rows_may_live puts any far obstacle back, the obstacles then used: not far or put back)."""
+    back = _rows_may_live(x0, obs, far, sens, params, alpha, horizon)
+    return back.any(), obs[~(far & ~back)]
 
 
 @njit(cache=True)
@@ -124,3 +136,84 @@ def _rows_may_live(x0, obs, far, sens, params, alpha, horizon):
             lhs = alpha * (_rho0(x0, obs, j) - big - (params[0] + speed) * horizon - SKIP_SLACK)
             back[j] = not lhs >= (worst + speed) * (1.0 + 1e-9) + SKIP_SLACK
     return back
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def max_offset(params):
+    """d = max_k |d_k| of the footprint (0 for the point robot)."""
+    return _footprint_bounds(params)[2]
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def within_budget(X, X_ref, off):
+    """Whether X lies within near_candidates' budget of X_ref: |p - p_ref| + off |theta - theta_ref| <=
+    BUDGET_DIST and |s - s_ref| <= BUDGET_TIME (off = max_offset; False when either holds a NaN)."""
+    dist = math.hypot(X[0] - X_ref[0], X[1] - X_ref[1]) + off * abs(X[2] - X_ref[2])
+    return dist <= BUDGET_DIST and abs(X[3] - X_ref[3]) <= BUDGET_TIME
+
+
+@njit(cache=True)
+def near_candidates(X, obs, params, h_ref, cand):
+    """Write into cand[:m] (in their order) the obstacles that can be the nearest (mbcbf.obstacles.nearest) at
+    any state Y within the budget of X (within_budget); returns m.  h_ref (n_obs,) is scratch.
+
+    Circle k's centre p + d_k q(theta) moves at most |p_Y - p_X| + |d_k| |theta_Y - theta_X| and obstacle j's
+    core |v_j| |s_Y - s_X|; a distance to a point or segment is 1-Lipschitz in both, so
+    |h_j(Y) - h_j(X)| <= e_j = BUDGET_DIST + |v_j| BUDGET_TIME.  Obstacle j with h_j(X) - e_j > min_i (h_i(X) +
+    e_i) (+ NEAR_SLACK) therefore has h_j(Y) > min_i h_i(Y): it is never the nearest pair nor tied with it,
+    so nearest over cand[:m] returns the pair (and its values) of nearest over obs.  A NaN state keeps all.
+    """
+    c, s = math.cos(X[2]), math.sin(X[2])
+    n_k = n_circles(params)
+    upper = np.inf
+    for j in range(obs.shape[0]):
+        best = np.inf
+        for k in range(n_k):
+            h = circle_h(X, c, s, obs, params, j, k)[0]
+            if h < best:
+                best = h
+        h_ref[j] = best
+        upper = min(upper, best + BUDGET_DIST + math.hypot(obs[j, OVX], obs[j, OVY]) * BUDGET_TIME)
+    m = 0
+    for j in range(obs.shape[0]):
+        if not h_ref[j] - BUDGET_DIST - math.hypot(obs[j, OVX], obs[j, OVY]) * BUDGET_TIME > upper + NEAR_SLACK:
+            cand[m, :] = obs[j, :]
+            m += 1
+    return m
+
+
+@njit(cache=True)
+def split_minima(states, times, obs, params, inside):
+    """(min of h_j over the samples (states[i, :3], times[i]) and the obstacles with inside[j] False, the same over
+    those with inside[j] True), inf for an empty group: h_each(...)[:, ~inside].min() and [:, inside].min().
+
+    Between samples h_j changes by at most |dp| + max_k |d_k| |dtheta| + |v_j| |ds| (near_candidates' bound);
+    summed since h_j was last evaluated it bounds h_j from below, and a pair whose bound is >= its group's minimum
+    so far (+ NEAR_SLACK) cannot lower it, so it is not evaluated: the minima are those of every pair.
+    """
+    off, n_k = max_offset(params), n_circles(params)
+    last, drift = np.zeros(obs.shape[0]), np.zeros(obs.shape[0])  # h_j at its last evaluation, the bound since
+    best = np.array([np.inf, np.inf])  # [outside, inside]
+    X = np.zeros(4)
+    step, dt = 0.0, 0.0
+    for i in range(states.shape[0]):
+        if i > 0:
+            step = math.hypot(states[i, 0] - X[0], states[i, 1] - X[1]) + off * abs(states[i, 2] - X[2])
+            dt = abs(times[i] - X[3])
+        X[0], X[1], X[2], X[3] = states[i, 0], states[i, 1], states[i, 2], times[i]
+        c, s = math.cos(X[2]), math.sin(X[2])
+        for j in range(obs.shape[0]):
+            g = 1 if inside[j] else 0
+            if i > 0:
+                drift[j] += step + math.hypot(obs[j, OVX], obs[j, OVY]) * dt
+                if last[j] - drift[j] - NEAR_SLACK >= best[g]:  # False for a NaN: evaluated
+                    continue
+            h = np.inf
+            for k in range(n_k):
+                hk = circle_h(X, c, s, obs, params, j, k)[0]
+                if hk < h:
+                    h = hk
+            last[j], drift[j] = h, 0.0
+            if h < best[g]:
+                best[g] = h
+    return best[0], best[1]
