@@ -23,6 +23,11 @@ obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.Tra
     min_points: 4             # clusters with fewer cells are noise
     min_radius: 0.05          # fitted radii outside [min_radius, max_radius] -> enclosing circle [m]
     max_radius: 0.6           # a cluster whose circle would be larger is a wall: published as segments [m]
+    edge_columns: 1           # a cluster with a point in the outermost 1 column on either side of the subsampled
+                              # image is cut by the camera's field of view (it slides as the camera moves): it
+                              # cannot start a track moving (0: no edge)
+    edge_rows: 0              # ... likewise the outermost rows at the top and bottom (0: off; they cut a person's
+                              # height, not the outline the tracker follows)
   scan:                       # laser scans (ordered beams): mbcbf.perception.scan.ScanConfig; names as obstacle_detector
     range_max: 8.0            # returns farther than this are dropped (also the laser's own range_max) [m]
     min_group_points: 3       # groups of fewer consecutive returns are noise

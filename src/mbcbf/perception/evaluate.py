@@ -26,15 +26,24 @@ class TrackingErrors:
 
 def sensed_points(rig: SensorRig, perception: Perception, state, t: float, scene) -> np.ndarray:
     """All cameras' (and the laser's) points of one frame in the base frame, as the tracker node builds them."""
-    parts = [perception.prepare(cloud, mount_rotation(cfg), (cfg.x, cfg.y, cfg.z))
-             for cfg, cloud in zip(rig.cameras, rig.clouds(state, t, scene))]
+    return sensed_cloud(rig, perception, state, t, scene)[0]
+
+
+def sensed_cloud(rig: SensorRig, perception: Perception, state, t: float, scene, panels=()):
+    """(points (N, 3), edge (N,) bool) of one frame for ``Perception.frame``: every camera's points in the base
+    frame with their field-of-view edge flags (``Perception.prepare_cloud``), then the laser's (no edge),
+    concatenated as nodes/obstacle_tracker does.  ``panels``: the walls and box faces (mbcbf.sim.sensors)."""
+    parts = [perception.prepare_cloud(cloud, mount_rotation(cfg), (cfg.x, cfg.y, cfg.z))
+             for cfg, cloud in zip(rig.cameras, rig.clouds(state, t, scene, panels))]
     if rig.laser is not None:
-        a, r = rig.laser.angles, rig.scan(state, t, scene)
+        a, r = rig.laser.angles, rig.scan(state, t, scene, panels)
         ok = np.isfinite(r)
         pts = np.stack([r[ok] * np.cos(a[ok]), r[ok] * np.sin(a[ok]), np.zeros(ok.sum())], axis=1)
         cfg = rig.laser
-        parts.append(pts @ mount_rotation(cfg).T + (cfg.x, cfg.y, cfg.z))
-    return np.concatenate(parts) if parts else np.zeros((0, 3))
+        parts.append((pts @ mount_rotation(cfg).T + (cfg.x, cfg.y, cfg.z), np.zeros(len(pts), dtype=bool)))
+    if not parts:
+        return np.zeros((0, 3)), np.zeros(0, dtype=bool)
+    return np.concatenate([p for p, _ in parts]), np.concatenate([e for _, e in parts])
 
 
 def moving_cylinder(duration: float = 5.0, speed: float = 0.3, rate: float = 30.0, settle: float = 1.0,
@@ -53,7 +62,8 @@ def moving_cylinder(duration: float = 5.0, speed: float = 0.3, rate: float = 30.
     for k in range(int(duration * rate)):
         t = k / rate
         state = np.array([robot_speed * t, 0.0, 0.0])
-        perception.frame(t, sensed_points(rig, perception, state, t, [cyl]), state)
+        pts, edge = sensed_cloud(rig, perception, state, t, [cyl])
+        perception.frame(t, pts, state, edge)
         tracks = perception.tracker.confirmed()
         most = max(most, len(tracks))
         if not tracks:

@@ -4,7 +4,9 @@ Detections are found in the base frame (the height band is relative to the robot
 moved rigidly into the filter's frame with the base pose (x, y, yaw), where the tracker runs.
 
 - :meth:`Perception.frame`: clouds (depth cameras), unordered: band, clusters, circles; a cluster too
-  large for a disc becomes segments (mbcbf.perception.segment.detect_parts).
+  large for a disc becomes segments (mbcbf.perception.segment.detect_cloud).  A circle whose cluster touches a
+  camera's field-of-view edge (:meth:`Perception.prepare_cloud` flags those points) is cut by the view and
+  slides as the camera moves: it goes to the tracker as ``occluded`` (no evidence of motion).
 - :meth:`Perception.scan_frame`: ordered laser scans (one or several, each already in the base
   frame): segments and objects (mbcbf.perception.scan), the local static map
   (mbcbf.perception.staticmap) that tells structure from motion, and the free-space test that ends
@@ -21,7 +23,7 @@ import numpy as np
 from ..config import yaml_section
 from ..obstacles import Segment
 from .scan import Scan, ScanConfig, detect_scan, free_space
-from .segment import SegmenterConfig, detect_parts, in_range, organized_subsample
+from .segment import SegmenterConfig, detect_cloud, in_range_mask, subsample_edges
 from .staticmap import StaticMap, StaticMapConfig
 from .tracker import Tracker, TrackerConfig
 
@@ -83,16 +85,26 @@ class Perception:
     def prepare(self, cloud: np.ndarray, rotation, translation, subsampled: bool = False) -> np.ndarray:
         """A sensor's cloud (organized (H, W, 3) or (N, 3)) subsampled by ``stride`` (unless already
         ``subsampled``), range-limited, in the base frame."""
-        seg = self.config.segmenter
-        pts = in_range(cloud if subsampled else organized_subsample(cloud, seg.stride), seg.range_max)
-        return to_base(pts, rotation, translation)
+        return self.prepare_cloud(cloud, rotation, translation, subsampled)[0]
 
-    def frame(self, t: float, points_base: np.ndarray, pose) -> np.ndarray:
-        """Detect in the base-frame points (N, 3), update the tracks at t; returns the detections (filter frame)."""
-        circles, segments = detect_parts(points_base, self.config.segmenter, self.config.scan)
-        det = to_frame(circles, pose)
-        self.cloud_segments = segments_to_frame(segments, pose)
-        self.tracker.update(t, det)
+    def prepare_cloud(self, cloud: np.ndarray, rotation, translation, subsampled: bool = False):
+        """(points (N, 3), edge (N,) bool): :meth:`prepare`'s points and which of them lie on the camera's
+        field-of-view edge (the outermost columns / rows of the subsampled organized cloud,
+        mbcbf.perception.segment.subsample_edges; none for an (N, 3) cloud), for :meth:`frame`."""
+        seg = self.config.segmenter
+        pts, edge = subsample_edges(cloud, 1 if subsampled else seg.stride, seg.edge_columns, seg.edge_rows)
+        keep = in_range_mask(pts, seg.range_max)
+        return to_base(pts[keep], rotation, translation), edge[keep]
+
+    def frame(self, t: float, points_base: np.ndarray, pose, edge=None) -> np.ndarray:
+        """Detect in the base-frame points (N, 3), update the tracks at t; returns the detections (filter frame).
+
+        ``edge`` (N,) bool: the points on their camera's field-of-view edge (:meth:`prepare_cloud`; None: none);
+        a circle with one of them goes to the tracker as occluded: it cannot make a track moving."""
+        found = detect_cloud(points_base, self.config.segmenter, self.config.scan, edge)
+        det = to_frame(found.circles, pose)
+        self.cloud_segments = segments_to_frame(found.segments, pose)
+        self.tracker.update(t, det, occluded=None if edge is None else found.truncated)
         return det
 
     def scan_frame(self, t: float, scans: Sequence[Scan], pose) -> np.ndarray:

@@ -15,6 +15,14 @@
 5. A cluster whose circle would be larger than ``max_radius`` (a wall) is no disc: its points, ordered
    by bearing from the base origin as a laser would see them, are split into line segments
    (:func:`detect_parts`, mbcbf.perception.scan.segments_of).  No disc is ever larger than max_radius.
+6. Truncated clusters (:func:`detect_cloud`): a cluster with a point on a camera's field-of-view edge (the
+   outermost ``edge_columns`` image columns on each side, and ``edge_rows`` rows at the top and bottom, of the
+   organized cloud after the subsampling: :func:`subsample_edges`) is cut by the view: as the camera moves, its
+   visible piece slides with it (a wall seen by a side camera), so its motion is no evidence that the object
+   moves.  Its circle is flagged ``truncated``; mbcbf.perception.pipeline passes the flag to the tracker as
+   ``occluded`` (mbcbf.perception.motion: an occluded detection cannot make a track moving).  The rows are off by
+   default: the top and bottom rows cut an object's height, not its outline in xy (a person near the camera
+   reaches above the top row and still moves).
 """
 import math
 from dataclasses import dataclass
@@ -40,6 +48,8 @@ class SegmenterConfig(FromDict):
     min_points: int = 4  # clusters with fewer cells are dropped as noise
     min_radius: float = 0.05  # fitted radii outside [min_radius, max_radius] -> enclosing circle [m]
     max_radius: float = 1.0
+    edge_columns: int = 1  # organized clouds: the outermost columns on each side (after stride) are the view's edge
+    edge_rows: int = 0  # ... and the outermost rows at the top and bottom (0: none; module docstring, step 6)
 
     def __post_init__(self):
         for name in ("z_max", "range_max", "voxel", "cluster_tolerance", "min_radius", "max_radius"):
@@ -52,6 +62,10 @@ class SegmenterConfig(FromDict):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"SegmenterConfig.{name} must be an integer >= 1; got {value!r}")
+        for name in ("edge_columns", "edge_rows"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ValueError(f"SegmenterConfig.{name} must be an integer >= 0; got {value!r}")
         if self.min_radius >= self.max_radius:
             raise ValueError("SegmenterConfig: need min_radius < max_radius")
 
@@ -59,9 +73,15 @@ class SegmenterConfig(FromDict):
 def band(points: np.ndarray, z_min: float, z_max: float) -> np.ndarray:
     """The finite points (N, 3) with z_min <= z <= z_max, as xy, shape (K, 2)."""
     p = np.asarray(points, dtype=float).reshape(-1, 3)
+    return p[band_mask(p, z_min, z_max), :2]
+
+
+def band_mask(points: np.ndarray, z_min: float, z_max: float) -> np.ndarray:
+    """Which points (N, 3) :func:`band` keeps, shape (N,) bool."""
+    p = np.asarray(points, dtype=float).reshape(-1, 3)
     keep = np.isfinite(p).all(axis=1)
     keep[keep] = (p[keep, 2] >= z_min) & (p[keep, 2] <= z_max)
-    return p[keep, :2]
+    return keep
 
 
 def voxel_xy(xy: np.ndarray, size: float, return_inverse: bool = False):
@@ -151,27 +171,57 @@ def detect(points_base: np.ndarray, config: SegmenterConfig) -> np.ndarray:
     (all of them, so the fit does not jitter with the grid as an obstacle moves).  Circles of any
     size (see :func:`detect_parts` for walls as segments).
     """
-    return np.array([c for c, _ in _cluster_points(points_base, config)], dtype=float).reshape(-1, 3)
+    return np.array([c for c, _, _ in _cluster_points(points_base, config)], dtype=float).reshape(-1, 3)
 
 
 def detect_parts(points_base: np.ndarray, config: SegmenterConfig, scan_config=None):
     """(circles (K, 3), segments (M, 4)) in the base frame: step 5 of the module docstring."""
+    found = detect_cloud(points_base, config, scan_config)
+    return found.circles, found.segments
+
+
+@dataclass(frozen=True)
+class CloudDetections:
+    """What :func:`detect_cloud` finds in one cloud, in the base frame."""
+
+    circles: np.ndarray  # (K, 3) = (x, y, r)
+    segments: np.ndarray  # (M, 4) = (x1, y1, x2, y2): the clusters too large for a disc
+    truncated: np.ndarray  # (K,) bool: the circle's cluster has a point on a camera's field-of-view edge
+
+
+def detect_cloud(points_base: np.ndarray, config: SegmenterConfig, scan_config=None, edge=None) -> CloudDetections:
+    """Steps 1-6 of the module docstring on points (N, 3) in the base frame.
+
+    ``edge`` (N,) bool: the point lies on its camera's field-of-view edge (:func:`subsample_edges`; None: no
+    point does).  The circles and segments do not depend on it: they are those of :func:`detect_parts`.
+    """
     from .scan import ScanConfig, segments_of
 
     sc = scan_config if scan_config is not None else ScanConfig()
-    circles, segments = [], []
-    for circle, pts in _cluster_points(points_base, config):
+    circles, segments, truncated = [], [], []
+    for circle, pts, cut in _cluster_points(points_base, config, edge):
         if circle[2] <= config.max_radius:
             circles.append(circle)
+            truncated.append(cut)
             continue
         order = np.argsort(np.arctan2(pts[:, 1], pts[:, 0]))
         segments += segments_of(pts[order], sc)
-    return np.array(circles, dtype=float).reshape(-1, 3), np.array(segments, dtype=float).reshape(-1, 4)
+    return CloudDetections(np.array(circles, dtype=float).reshape(-1, 3),
+                           np.array(segments, dtype=float).reshape(-1, 4), np.array(truncated, dtype=bool))
 
 
-def _cluster_points(points_base: np.ndarray, config: SegmenterConfig):
-    """(circle (x, y, r), band points (n, 2)) per cluster."""
-    xy = band(points_base, config.z_min, config.z_max)
+def _cluster_points(points_base: np.ndarray, config: SegmenterConfig, edge=None):
+    """(circle (x, y, r), band points (n, 2), truncated: one of them is on a field-of-view edge) per cluster."""
+    p = np.asarray(points_base, dtype=float).reshape(-1, 3)
+    keep = band_mask(p, config.z_min, config.z_max)
+    if edge is None:
+        flags = np.zeros(int(keep.sum()), dtype=bool)
+    else:
+        e = np.asarray(edge, dtype=bool).reshape(-1)
+        if len(e) != len(p):
+            raise ValueError(f"edge must have one flag per point ({len(p)}); got {len(e)}")
+        flags = e[keep]
+    xy = p[keep, :2]
     cells, inverse = voxel_xy(xy, config.voxel, return_inverse=True)
     groups = clusters(cells, config.cluster_tolerance, config.min_points)
     label = np.full(len(cells), -1)
@@ -180,8 +230,8 @@ def _cluster_points(points_base: np.ndarray, config: SegmenterConfig):
     point_label = label[inverse]
     order = np.argsort(point_label, kind="stable")
     bounds = np.searchsorted(point_label[order], np.arange(len(groups) + 1))
-    parts = [xy[order[bounds[k]:bounds[k + 1]]] for k in range(len(groups))]
-    return [(circle_of(p, config), p) for p in parts]
+    parts = [order[bounds[k]:bounds[k + 1]] for k in range(len(groups))]
+    return [(circle_of(xy[i], config), xy[i], bool(flags[i].any())) for i in parts]
 
 
 def organized_subsample(cloud: np.ndarray, stride: int) -> np.ndarray:
@@ -193,9 +243,32 @@ def organized_subsample(cloud: np.ndarray, stride: int) -> np.ndarray:
     return c.reshape(-1, 3)[:: stride * stride]
 
 
+def subsample_edges(cloud: np.ndarray, stride: int, columns: int = 1, rows: int = 0):
+    """(points (N, 3), edge (N,) bool): :func:`organized_subsample` of the cloud, and which of its points lie on
+    the outermost ``columns`` columns on each side or ``rows`` rows at the top and bottom of the subsampled image
+    (the field-of-view edge, module docstring step 6).  An (N, 3) cloud has no image: no point is on its edge."""
+    c = np.asarray(cloud)
+    if c.ndim != 3:
+        pts = organized_subsample(c, stride)
+        return pts, np.zeros(len(pts), dtype=bool)
+    sub = c[::stride, ::stride]
+    h, w = sub.shape[:2]
+    edge = np.zeros((h, w), dtype=bool)
+    if columns > 0:
+        edge[:, :columns] = edge[:, max(w - columns, 0):] = True
+    if rows > 0:
+        edge[:rows] = edge[max(h - rows, 0):] = True
+    return sub.reshape(-1, 3), edge.reshape(-1)
+
+
 def in_range(points: np.ndarray, range_max: float) -> np.ndarray:
     """Points (N, 3) in the sensor frame within range_max of its origin (NaN rows dropped)."""
     p = np.asarray(points, dtype=float).reshape(-1, 3)
+    return p[in_range_mask(p, range_max)]
+
+
+def in_range_mask(points: np.ndarray, range_max: float) -> np.ndarray:
+    """Which points (N, 3) :func:`in_range` keeps, shape (N,) bool."""
+    p = np.asarray(points, dtype=float).reshape(-1, 3)
     with np.errstate(invalid="ignore"):
-        keep = np.einsum("ij,ij->i", p, p) <= range_max ** 2
-    return p[keep]
+        return np.einsum("ij,ij->i", p, p) <= range_max ** 2

@@ -26,7 +26,8 @@ import numpy as np
 from ..config import REPO_ROOT, load_yaml, yaml_section
 from ..obstacles import Obstacle
 from ..sim.scenarios import Walker
-from ..sim.sensors import Cylinder, SensorRig, SimSensorsConfig, mount_rotation, panels_from_map
+from ..sim.sensors import Cylinder, SensorRig, SimSensorsConfig, panels_from_map
+from .evaluate import sensed_cloud
 from .pipeline import SECTIONS, Perception, PerceptionConfig
 
 PERCEPTION_YAML = f"{REPO_ROOT}/config/perception.yaml"
@@ -55,21 +56,15 @@ class SensedView:
             raise ValueError(f"{len(now)} discs in the episode but {len(self.discs)} in its map")
         return [Cylinder(o.x, o.y, 0.0, 0.0, d.radius, d.height) for o, d in zip(now, self.discs)]
 
-    def points(self, state, t: float, scene) -> np.ndarray:
-        """Every camera's (and the laser's) returns of one frame, in the base frame (as the tracker node)."""
-        parts = [self.perception.prepare(cloud, mount_rotation(cfg), (cfg.x, cfg.y, cfg.z))
-                 for cfg, cloud in zip(self.rig.cameras, self.rig.clouds(state, t, scene, self.panels))]
-        laser = self.rig.laser
-        if laser is not None:
-            a, r = laser.angles, self.rig.scan(state, t, scene, self.panels)
-            ok = np.isfinite(r)
-            pts = np.stack([r[ok] * np.cos(a[ok]), r[ok] * np.sin(a[ok]), np.zeros(ok.sum())], axis=1)
-            parts.append(pts @ mount_rotation(laser).T + (laser.x, laser.y, laser.z))
-        return np.concatenate(parts) if parts else np.zeros((0, 3))
+    def points(self, state, t: float, scene):
+        """(points (N, 3), edge (N,) bool): every camera's (and the laser's) returns of one frame in the base
+        frame and their field-of-view edge flags, as the tracker node builds them (evaluate.sensed_cloud)."""
+        return sensed_cloud(self.rig, self.perception, state, t, scene, self.panels)
 
     def __call__(self, obstacles, t: float, true_state, pose) -> list:
         if t + 1e-9 >= self.next_frame:
-            self.perception.frame(t, self.points(true_state, t, self.scene(obstacles)), pose)
+            points, edge = self.points(true_state, t, self.scene(obstacles))
+            self.perception.frame(t, points, pose, edge)
             self.next_frame += self.period
         return self.static + self.perception.obstacles(t)
 
