@@ -12,7 +12,7 @@ from mbcbf.sim.config import BuildingConfig
 from mbcbf.sim.episode import run_episode
 from mbcbf.sim.families import family_scenarios
 from mbcbf.sim.scenarios import Scenario, Walker
-from mbcbf.sim.sensors import SimSensorsConfig
+from mbcbf.sim.sensors import SensorRig, SimSensorsConfig, mount_rotation
 
 BUILDING = os.path.join(REPO_ROOT, "config", "scene_building.yaml")
 SENSORS = SimSensorsConfig.from_dict(_sensors_section(PERCEPTION_YAML))
@@ -89,3 +89,18 @@ def test_the_command_line_writes_the_tables(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "doorway-narrow" in out and "least-intervention" in out
     assert any(p.suffix == ".csv" for p in tmp_path.iterdir())
+
+
+def test_the_view_gives_the_frame_each_camera_s_points_with_its_field_of_view_edge_flags():
+    """SensedView.points is the node's cloud path: per camera Perception.prepare_cloud on its organized cloud
+    (the same rig seed gives the same clouds), concatenated; in a corridor the side cameras' edge columns see the
+    walls, so some points are flagged and the frame gets them (a wall piece cut by the view cannot move)."""
+    sc = family_scenarios("corridor", 1, 0, 4.0, BuildingConfig(margin=0.05))[0]
+    view = SensedView(sc, 0, perception_config(PERCEPTION_YAML, BUILDING), SENSORS, known_map=False)
+    state = np.array(sc.start)
+    points, edge = view.points(state, 0.0, view.scene(sc.obstacles_at(0.0)))
+    rig = SensorRig(SENSORS.camera_configs(), SENSORS.laser_config(), rng=np.random.default_rng(0))
+    parts = [view.perception.prepare_cloud(c, mount_rotation(cfg), (cfg.x, cfg.y, cfg.z))
+             for cfg, c in zip(rig.cameras, rig.clouds(state, 0.0, view.scene(sc.obstacles_at(0.0)), view.panels))]
+    assert np.array_equal(points, np.concatenate([p for p, _ in parts]))
+    assert np.array_equal(edge, np.concatenate([e for _, e in parts])) and edge.any() and not edge.all()
