@@ -8,6 +8,7 @@ from dataclasses import asdict, dataclass, fields
 from typing import Any, Dict, Mapping, Optional, Tuple
 
 from ..config import FromDict, UnblockConfig, goal_horizon, load_yaml, moved_goal_horizon, repo_path
+from .commands import COMMANDS
 
 FRAMES = ("robot", "obstacle", "inertial")
 DEFAULT_CONFIG = repo_path("config", "intention.yaml")
@@ -46,6 +47,10 @@ class FeatureConfig(_Section):
     h_clip: float = 10.0  # h(x), h(x_g) are clipped to <= h_clip [m] (and set to it without obstacles)
     obstacle_point: str = "centre"  # robot frame: x, y of the nearest obstacle's "centre" or of its nearest "edge"
     #                                 point (the same for a small and a big obstacle at the same h and bearing)
+    commands: str = "none"  # "history": z, ydot, zdot carry v_hold, w_low, v_low (mbcbf.intention.commands);
+    #                         "none": as measured (the models before issue 22's command history)
+    w_tau: float = 1.0  # [s] time constant of w_low (commands: history)
+    v_tau: float = 2.0  # [s] time constant of v_low (commands: history)
 
     def __post_init__(self):
         if self.frame not in FRAMES:
@@ -54,6 +59,10 @@ class FeatureConfig(_Section):
             raise ValueError(f"FeatureConfig.obstacle_point must be 'centre' or 'edge'; got {self.obstacle_point!r}")
         _positive("FeatureConfig", "goal_horizon", self.goal_horizon)
         _positive("FeatureConfig", "h_clip", self.h_clip)
+        if self.commands not in COMMANDS:
+            raise ValueError(f"FeatureConfig.commands must be one of {COMMANDS}; got {self.commands!r}")
+        _positive("FeatureConfig", "w_tau", self.w_tau)
+        _positive("FeatureConfig", "v_tau", self.v_tau)
 
 
 @dataclass(frozen=True)

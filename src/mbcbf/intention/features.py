@@ -31,6 +31,10 @@ gamma_t, shape (12,), in this order (``FEATURE_NAMES``):
   <= ``h_clip``; without obstacles they equal ``h_clip`` and the relative position/velocity are
   those of the robot itself.
 
+With ``commands: history`` (config/intention.yaml) the slots z, ydot, zdot, constant for a planar robot,
+carry what the driver's commands did before this step instead (mbcbf.intention.commands: v_hold, w_low,
+v_low), which the caller's CommandHistory gives (FeatureStream keeps one).
+
 The mirror y -> -y (with w -> -w) is an exact symmetry of the task and of its labels: in every
 frame it flips the sign of y, theta, ydot, thetadot and w_des (``MIRROR_SIGN``, :func:`mirror`);
 training uses it as augmentation.
@@ -46,6 +50,7 @@ import numpy as np
 from ..geometry import wrap_angle
 from ..obstacles import NearestPoint, Obstacle, barrier, nearest_point, pack
 from ..plant import intermediate_goal
+from .commands import SLOTS
 from .config import FeatureConfig
 
 FEATURE_NAMES = ("x", "y", "z", "theta", "xdot", "ydot", "zdot", "thetadot", "v_des", "w_des", "h", "h_goal")
@@ -69,10 +74,12 @@ def _check(name: str, value, size: int) -> np.ndarray:
 
 
 def features(pose, velocity, u_des, obstacles: Sequence[Obstacle],
-             config: FeatureConfig = FeatureConfig()) -> np.ndarray:
+             config: FeatureConfig = FeatureConfig(), history: Optional[Sequence[float]] = None) -> np.ndarray:
     """gamma_t, shape (12,), from pose [x, y, z, theta] (4,), world-frame velocity (4,), u_des (2,).
 
-    ``obstacles`` are the obstacles at the time of the step.
+    ``obstacles`` are the obstacles at the time of the step.  With ``config.commands == "history"``,
+    ``history`` = (v_hold, w_low, v_low) of mbcbf.intention.commands.CommandHistory after this step's command
+    goes into the slots z, ydot, zdot (ValueError without it).
     """
     pose = _check("pose", pose, 4)
     vel = _check("velocity", velocity, 4)
@@ -92,6 +99,11 @@ def features(pose, velocity, u_des, obstacles: Sequence[Obstacle],
         g[0], g[1] = pose[0] - near.point[0], pose[1] - near.point[1]
         g[4], g[5] = vel[0] - near.velocity[0], vel[1] - near.velocity[1]
     g[10], g[11] = min(h, config.h_clip), min(h_g, config.h_clip)
+    if config.commands == "history":
+        if history is None:
+            raise ValueError("features with commands: history need the command history (v_hold, w_low, v_low) "
+                             "of mbcbf.intention.commands.CommandHistory")
+        g[[SLOTS["v_hold"], SLOTS["w_low"], SLOTS["v_low"]]] = _check("history", history, 3)
     return g
 
 

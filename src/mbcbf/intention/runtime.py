@@ -36,6 +36,7 @@ from ..geometry import quaternion_from_yaw
 from ..obstacles import Obstacle
 from ..ros.frames import IDENTITY, BaseInImu, base_odometry
 from .calibration import top_probability
+from .commands import CommandHistory
 from .config import FeatureConfig, PredictorConfig
 from .features import features
 from .model import IntentModel
@@ -77,9 +78,12 @@ class FeatureStream:
         if not (rate > 0 and math.isfinite(rate)) or not (cmd_timeout >= 0 and math.isfinite(cmd_timeout)):
             raise ValueError(f"FeatureStream needs rate > 0 and cmd_timeout >= 0; got {rate!r}, {cmd_timeout!r}")
         self.config, self.period, self.cmd_timeout = config, 1.0 / rate, cmd_timeout
+        self.history = CommandHistory(config.w_tau, config.v_tau) if config.commands == "history" else None
         self.reset()
 
     def reset(self) -> None:
+        if self.history is not None:
+            self.history.reset()
         self._u, self._t_cmd = np.zeros(2), -math.inf
         self._obstacles: List[Obstacle] = []
         self._t_obs: Optional[float] = None
@@ -114,7 +118,9 @@ class FeatureStream:
             return None
         nxt = t + self.period if self._t_next is None else self._t_next + self.period
         self._t_next = nxt if nxt > t + GRID_TOL else t + self.period  # fell behind: restart the grid at t
-        return features(pose, velocity, self.command_at(t), self.obstacles_at(t), self.config)
+        u = self.command_at(t)
+        history = None if self.history is None else self.history.update(t, u)  # on the feature grid only
+        return features(pose, velocity, u, self.obstacles_at(t), self.config, history)
 
 
 class IntentionEstimator:

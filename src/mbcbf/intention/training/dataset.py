@@ -19,6 +19,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from ...obstacles import Obstacle
+from ..commands import CommandHistory
 from ..config import DatasetConfig, FeatureConfig, LabelCheckConfig
 from ..features import FEATURE_NAMES, N_FEATURES, features
 from ..model import DEAD_STD
@@ -109,7 +110,10 @@ def episode_from_steps(name: str, t, pose, velocity, u_des, obstacles: ObstacleS
     grid = t[0] + np.arange(len(idx)) / dataset.rate
     at = obstacles if callable(obstacles) else (lambda s: [o.at(s - t[0]) for o in obstacles])
     pose, velocity, u_des = np.asarray(pose, float), np.asarray(velocity, float), np.asarray(u_des, float)
-    gamma = np.array([features(pose[i], velocity[i], u_des[i], at(t[i]), feat) for i in idx]).reshape(-1, N_FEATURES)
+    hist = CommandHistory(feat.w_tau, feat.v_tau) if feat.commands == "history" else None
+    gamma = np.array([features(pose[i], velocity[i], u_des[i], at(t[i]), feat,
+                               None if hist is None else hist.update(s, u_des[i]))
+                      for s, i in zip(grid, idx)]).reshape(-1, N_FEATURES)
     return Episode(name, grid, gamma, np.asarray(label, dtype=np.int64)[idx])
 
 
