@@ -13,6 +13,14 @@ features:
   obstacle_point: edge    # robot frame: x, y of the nearest obstacle's nearest "edge" point (the same for a small and
                           # a big obstacle at the same gap h and bearing; held-out families 94.6 % vs 93.9 % with
                           # "centre", the paper's, on the development families) or of its "centre"
+  commands: none          # "history": the slots z, ydot, zdot (constant for a planar robot, so masked) carry what
+                          # the driver's commands did before this step (mbcbf.intention.commands; issue 22):
+                          # v_hold = v_des at the last non-zero command (a deadman pause keeps the speed let go at),
+                          # w_low, v_low = w_des, v_des low-passed; "none": as measured. A model file records the
+                          # setting it was trained with. "history" measured no better on held-out styles (82.32 vs
+                          # 82.30 %, docs/intention.md#command-history), so the shipped model is trained without
+  w_tau: 1.0              # [s] time constant of w_low: a tap cycle (0.3-0.6 s in the population) is averaged out
+  v_tau: 2.0              # [s] time constant of v_low: the speed habit over the last seconds (the window is 1.5 s)
 
 # Windows and labels.
 dataset:

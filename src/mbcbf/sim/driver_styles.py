@@ -13,6 +13,8 @@ steering           "continuous": the stick follows w; "pulse": the driver taps t
 pulse_period       [s] one tap cycle (pulse steering)
 w_pulse            [rad/s] the turn rate of a tap (pulse steering)
 delay              [s] the reaction time: DriverParams.delay (acts on the odometry seen that long ago)
+k_heading          [rad/s per rad] the steering gain: DriverParams.k_heading (None: the inner driver's own);
+                   a high gain with a long reaction time weaves (the delayed heading loop overshoots)
 speed              [m/s] the habitual speed: DriverParams.speed
 pause_rate         [1/s] deadman pauses: the driver lets go of the deadman (command 0) at random times, a
                    Poisson process of this rate (0: never)
@@ -50,6 +52,7 @@ class DriverStyle:
     w_pulse: float = 1.0
     delay: float = 0.2
     speed: float = 0.8
+    k_heading: Optional[float] = None
     pause_rate: float = 0.0
     pause_length: float = 0.5
     label_lag: float = 0.0
@@ -64,10 +67,13 @@ class DriverStyle:
         for name in ("delay", "pause_rate"):
             _check_number("DriverStyle", name, getattr(self, name))
         _check_number("DriverStyle", "label_lag", self.label_lag, low=-math.inf)
+        if self.k_heading is not None:
+            _check_number("DriverStyle", "k_heading", self.k_heading, strict=True)
 
     def params(self, base: Optional[DriverParams] = None) -> DriverParams:
-        """The inner driver's parameters: ``base`` with this style's reaction time and speed."""
-        return replace(base if base is not None else DriverParams(), delay=float(self.delay), speed=float(self.speed))
+        """The inner driver's parameters: ``base`` with this style's reaction time and speed (and steering gain)."""
+        out = replace(base if base is not None else DriverParams(), delay=float(self.delay), speed=float(self.speed))
+        return out if self.k_heading is None else replace(out, k_heading=float(self.k_heading))
 
 
 class StyledDriver:
