@@ -18,7 +18,7 @@ features:
                           # v_hold = v_des at the last non-zero command (a deadman pause keeps the speed let go at),
                           # w_low, v_low = w_des, v_des low-passed; "none": as measured. A model file records the
                           # setting it was trained with. "history" measured no better on held-out styles (82.32 vs
-                          # 82.30 %, docs/intention.md#command-history), so the shipped model is trained without
+                          # 82.30 %; docs/intention.md, "Command history"), so the shipped model is trained without
   w_tau: 1.0              # [s] time constant of w_low: a tap cycle (0.3-0.6 s in the population) is averaged out
   v_tau: 2.0              # [s] time constant of v_low: the speed habit over the last seconds (the window is 1.5 s)
 
