@@ -7,7 +7,7 @@ from mbcbf.intention.config import DatasetConfig, TrainConfig
 from mbcbf.intention.training.data_families import HELD_OUT, HELD_OUT_STYLES, family_case, family_names
 from mbcbf.intention.training.dataset import WindowSet
 from mbcbf.intention.training.pipeline import family_report
-from mbcbf.intention.training.styles import HELD_OUT_STYLE, STEERING_GAIN, sample_style
+from mbcbf.intention.training.styles import HELD_OUT_STYLE, sample_style
 from mbcbf.intention.training.train import train
 from mbcbf.sim import run_episode
 from mbcbf.sim.config import DriverParams
@@ -35,17 +35,14 @@ def test_held_out_styles_lie_outside_the_population():
     assert brisk.speed > hi["speed"] and brisk.arrival_ended
     assert {s.steering for s in pop} == {"pulse", "continuous"}
     assert 0.2 < np.mean([s.arrival_ended for s in pop]) < 0.4
-    gains = [s.k_heading for s in pop]  # a habit of the population only: the held-out styles steer with the default
-    assert STEERING_GAIN[0] <= min(gains) < STEERING_GAIN[0] + 0.01 and STEERING_GAIN[1] - 0.01 < max(gains)
-    assert all(HELD_OUT_STYLE[f].k_heading is None for f in HELD_OUT_STYLES)
+    assert all(s.k_heading is None for s in pop + [HELD_OUT_STYLE[f] for f in HELD_OUT_STYLES])  # the default gain
 
 
 def test_a_style_sets_its_steering_gain_and_refuses_a_bad_one():
     base = DriverParams(k_heading=2.5, speed=0.7)
     assert DriverStyle(k_heading=3.5).params(base).k_heading == 3.5
     assert DriverStyle().params(base).k_heading == 2.5  # None: the inner driver's own
-    case = family_case("population", 3, 7)
-    assert case.make_driver().inner.params.k_heading == case.make_driver().style.k_heading
+    assert family_case("population", 3, 7).make_driver().inner.params.k_heading == DriverParams().k_heading
     for bad in (0.0, -1.0, float("nan")):
         with pytest.raises(ValueError, match="k_heading"):
             DriverStyle(k_heading=bad)

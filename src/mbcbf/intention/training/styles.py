@@ -9,7 +9,7 @@ family          style                                                           
 population      drawn per episode: steering pulse (p 0.3; period 0.3-0.6 s, w_pulse 0.8-1.2 rad/s) or  yes (for
                 continuous; reaction time 0.1-0.4 s; speed 0.6-0.9 m/s; deadman pauses (p 0.4; 0.03-  a model
                 0.1 per s, 0.3-0.8 s each); label press -0.3..+0.3 s from the motion; plan legs ended  trained
-                by arrival (p 0.3, dwell 0.5-1.5 s); steering gain k_heading 1.5-4.0 (default 2.5)    on it)
+                by arrival (p 0.3, dwell 0.5-1.5 s)                                                   on it)
 style-tapper    pulse steering, period 0.5 s at 1.5 rad/s; reaction 0.45 s; 0.8 m/s; presses 0.5 s    no
                 late
 style-hesitant  continuous; reaction 0.5 s; 0.5 m/s; a 1 s deadman pause every ~5 s; presses 0.5 s    no
@@ -19,9 +19,10 @@ style-brisk     continuous; reaction 0.1 s; 1.0 m/s; plan legs end 0.5 s after a
 
 The held-out styles lie outside the population's ranges: tapper in tap rate, reaction time and press timing;
 hesitant in reaction time, speed, pause rate and length and press timing; brisk in speed (with the shortest
-dwell and arrival-ended legs) -- test_intent_styles checks it.  The steering gain is a habit of the population
-only (the held-out styles keep DriverParams' 2.5): its product with the reaction time, which sets how much a
-driver weaves, reaches 1.6 in the population against the hesitant style's 1.25, from other parameters.
+dwell and arrival-ended legs) -- test_intent_styles checks it.  Every style steers with DriverParams' gain
+(k_heading 2.5; DriverStyle.k_heading can change it): a population that also drew it in 1.5-4.0, so that some
+of its drivers weave as the hesitant one does (gain x reaction time up to 1.6 against 1.25), scored worse on the
+held-out styles and families (docs/intention.md, "Steering gain"), so the population does not draw it.
 The labels are the presses (as on a bag): a late presser's label changes after its motion did.
 """
 from dataclasses import replace
@@ -32,9 +33,6 @@ import numpy as np
 from ...sim.config import DriverParams
 from ...sim.driver_styles import DriverStyle
 
-STEERING_GAIN = (1.5, 4.0)  # the population's k_heading [rad/s per rad] (DriverParams default 2.5; the held-out
-#                             styles keep the default): with reaction times up to 0.4 s the steering loop ranges
-#                             from well damped to weaving (gain x reaction time 0.15-1.6)
 HELD_OUT_STYLE = {
     "style-tapper": DriverStyle("tapper", steering="pulse", pulse_period=0.5, w_pulse=1.5, delay=0.45, speed=0.8,
                                 label_lag=0.5),
@@ -50,12 +48,11 @@ def sample_style(rng: np.random.Generator) -> DriverStyle:
     pulse = u() < 0.3
     pauses = u() < 0.4
     arrival = u() < 0.3
-    style = DriverStyle("population", steering="pulse" if pulse else "continuous",
-                        pulse_period=float(u(0.3, 0.6)), w_pulse=float(u(0.8, 1.2)), delay=float(u(0.1, 0.4)),
-                        speed=float(u(0.6, 0.9)), pause_rate=float(u(0.03, 0.1)) if pauses else 0.0,
-                        pause_length=float(u(0.3, 0.8)), label_lag=float(u(-0.3, 0.3)), arrival_ended=bool(arrival),
-                        dwell=float(u(0.5, 1.5)))
-    return replace(style, k_heading=float(u(*STEERING_GAIN)))  # drawn last: the draws before it are as they were
+    return DriverStyle("population", steering="pulse" if pulse else "continuous",
+                       pulse_period=float(u(0.3, 0.6)), w_pulse=float(u(0.8, 1.2)), delay=float(u(0.1, 0.4)),
+                       speed=float(u(0.6, 0.9)), pause_rate=float(u(0.03, 0.1)) if pauses else 0.0,
+                       pause_length=float(u(0.3, 0.8)), label_lag=float(u(-0.3, 0.3)), arrival_ended=bool(arrival),
+                       dwell=float(u(0.5, 1.5)))
 
 
 def style_case(family: str, rng: np.random.Generator, i: int, duration: float, kinds,
