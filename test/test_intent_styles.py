@@ -10,6 +10,8 @@ from mbcbf.intention.training.pipeline import family_report
 from mbcbf.intention.training.styles import HELD_OUT_STYLE, sample_style
 from mbcbf.intention.training.train import train
 from mbcbf.sim import run_episode
+from mbcbf.sim.config import DriverParams
+from mbcbf.sim.driver_styles import DriverStyle
 
 
 def test_style_families_are_seeded_and_named():
@@ -33,6 +35,17 @@ def test_held_out_styles_lie_outside_the_population():
     assert brisk.speed > hi["speed"] and brisk.arrival_ended
     assert {s.steering for s in pop} == {"pulse", "continuous"}
     assert 0.2 < np.mean([s.arrival_ended for s in pop]) < 0.4
+    assert all(s.k_heading is None for s in pop + [HELD_OUT_STYLE[f] for f in HELD_OUT_STYLES])  # the default gain
+
+
+def test_a_style_sets_its_steering_gain_and_refuses_a_bad_one():
+    base = DriverParams(k_heading=2.5, speed=0.7)
+    assert DriverStyle(k_heading=3.5).params(base).k_heading == 3.5
+    assert DriverStyle().params(base).k_heading == 2.5  # None: the inner driver's own
+    assert family_case("population", 3, 7).make_driver().inner.params.k_heading == DriverParams().k_heading
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="k_heading"):
+            DriverStyle(k_heading=bad)
 
 
 def test_arrival_ended_plan_legs_drive_more_legs_than_their_durations_allow():

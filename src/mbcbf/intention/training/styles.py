@@ -19,8 +19,11 @@ style-brisk     continuous; reaction 0.1 s; 1.0 m/s; plan legs end 0.5 s after a
 
 The held-out styles lie outside the population's ranges: tapper in tap rate, reaction time and press timing;
 hesitant in reaction time, speed, pause rate and length and press timing; brisk in speed (with the shortest
-dwell and arrival-ended legs) -- test_intent_styles checks it.  The labels are the presses (as on a bag): a late
-presser's label changes after its motion did.
+dwell and arrival-ended legs) -- test_intent_styles checks it.  Every style steers with DriverParams' gain
+(k_heading 2.5; DriverStyle.k_heading can change it): a population that also drew it in 1.5-4.0, so that some
+of its drivers weave as the hesitant one does (gain x reaction time up to 1.6 against 1.25), scored worse on the
+held-out styles and families (docs/intention.md, "Steering gain"), so the population does not draw it.
+The labels are the presses (as on a bag): a late presser's label changes after its motion did.
 """
 from dataclasses import replace
 from typing import Optional
