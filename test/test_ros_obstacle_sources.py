@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from mbcbf import BackupFilter, FilterConfig, Obstacle, Supervisor
-from mbcbf.obstacles import Segment
+from mbcbf.obstacles import Segment, pack
 from mbcbf.reasons import StopReason
 from mbcbf.ros.bridge import Refused
 from mbcbf.ros.faults import FaultLog, report_dropped
@@ -226,6 +226,9 @@ def test_decoders_equal_the_checked_construction_one_by_one():
     assert raw_obs == ref and raw_stamp == stamp and frame == "global"
     assert [type(o) for o in raw_obs] == [type(o) for o in ref]
     assert obs[0].at(2.0) == ref[0].at(2.0)
+    # the filter packs what the decoders made (their objects skip __post_init__): the same array as the checked ones
+    np.testing.assert_array_equal(pack(obs), pack(ref))
+    np.testing.assert_array_equal(pack(raw_obs), pack(ref))
     with pytest.raises(Exception, match="cannot assign"):
         obs[0].x = 1.0  # still frozen
     empty = _array(0, 0)

@@ -16,6 +16,7 @@ the pairs and call circle_h: an inlined obstacle_h (a callee with a loop) per ob
 """
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Optional, Sequence
 
 import numpy as np
@@ -46,8 +47,12 @@ class Obstacle:
                 raise ValueError(f"Obstacle.{name} must be finite; got {value!r}")
         if self.radius <= 0:
             raise ValueError(f"Obstacle.radius must be > 0; got {self.radius!r}")
-        # its row of the packed array (pack), made once: a disc is the zero-length segment at its centre
-        object.__setattr__(self, "packed_row", (self.x, self.y, self.vx, self.vy, self.radius, self.x, self.y))
+
+    @cached_property
+    def packed_row(self) -> tuple:
+        """Its row of the packed array (pack), made on first use and kept: a disc is the zero-length segment at
+        its centre.  Not set in __post_init__: the ROS decoders fill checked obstacles without running it."""
+        return (self.x, self.y, self.vx, self.vy, self.radius, self.x, self.y)
 
     def at(self, t: float) -> "Obstacle":
         """The obstacle after t seconds of constant-velocity motion."""
@@ -78,7 +83,11 @@ class Segment:
         if self.length < MIN_SEGMENT_LENGTH:
             raise ValueError(f"Segment from ({self.x1}, {self.y1}) to ({self.x2}, {self.y2}) has length "
                              f"{self.length:.3g} m < {MIN_SEGMENT_LENGTH} m")
-        object.__setattr__(self, "packed_row", (self.x1, self.y1, 0.0, 0.0, self.margin, self.x2, self.y2))  # (pack)
+
+    @cached_property
+    def packed_row(self) -> tuple:
+        """Its row of the packed array (pack), made on first use and kept (as Obstacle.packed_row)."""
+        return (self.x1, self.y1, 0.0, 0.0, self.margin, self.x2, self.y2)
 
     @property
     def length(self) -> float:
@@ -153,6 +162,18 @@ def circle_h(X, c, s, obs, params, j, k):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def min_circle_h(X, c, s, obs, params, j, n_k):
+    """min over the n_k footprint circles of circle_h's h for obstacle j (the value only: h_each, and the
+    nearest-pair budget and group minima of mbcbf.reach)."""
+    best = np.inf
+    for k in range(n_k):
+        h = circle_h(X, c, s, obs, params, j, k)[0]
+        if h < best:
+            best = h
+    return best
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def obstacle_h(X, c, s, obs, params, j):
     """h_j(X) = min_k |p_k - c_kj| - R_j - r_k at time X[3], with (c, s) = (cos, sin) of X[2].
 
@@ -197,12 +218,7 @@ def h_each(states, times, obs, params):
         X[0], X[1], X[2], X[3] = states[i, 0], states[i, 1], states[i, 2], times[i]
         c, s = math.cos(X[2]), math.sin(X[2])
         for j in range(obs.shape[0]):
-            best = np.inf
-            for k in range(n_k):
-                h = circle_h(X, c, s, obs, params, j, k)[0]
-                if h < best:
-                    best = h
-            out[i, j] = best
+            out[i, j] = min_circle_h(X, c, s, obs, params, j, n_k)
     return out
 
 

@@ -10,7 +10,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .obstacles import OR, OVX, OVY, circle, circle_h, closest_point, n_circles
+from .obstacles import OR, OVX, OVY, circle, closest_point, min_circle_h, n_circles
 
 SKIP_SLACK = 1e-6  # [m]: round-off allowance of the distance tests in reachable_flow
 # near_candidates' budget around the state it is computed at (speed only: the flow is the same for any budget)
@@ -167,11 +167,7 @@ def near_candidates(X, obs, params, h_ref, cand):
     n_k = n_circles(params)
     upper = np.inf
     for j in range(obs.shape[0]):
-        best = np.inf
-        for k in range(n_k):
-            h = circle_h(X, c, s, obs, params, j, k)[0]
-            if h < best:
-                best = h
+        best = min_circle_h(X, c, s, obs, params, j, n_k)
         h_ref[j] = best
         upper = min(upper, best + BUDGET_DIST + math.hypot(obs[j, OVX], obs[j, OVY]) * BUDGET_TIME)
     m = 0
@@ -208,11 +204,7 @@ def split_minima(states, times, obs, params, inside):
                 drift[j] += step + math.hypot(obs[j, OVX], obs[j, OVY]) * dt
                 if last[j] - drift[j] - NEAR_SLACK >= best[g]:  # False for a NaN: evaluated
                     continue
-            h = np.inf
-            for k in range(n_k):
-                hk = circle_h(X, c, s, obs, params, j, k)[0]
-                if hk < h:
-                    h = hk
+            h = min_circle_h(X, c, s, obs, params, j, n_k)
             last[j], drift[j] = h, 0.0
             if h < best[g]:
                 best[g] = h
