@@ -32,24 +32,17 @@ PARAMS = {"point": kernel_params(1.0, 1.5, 0.1, POINT), "gvr": kernel_params(1.0
 PAPER_BACKUPS = ("turn_away", "straight_away", "turn_toward_reverse")
 
 
-@njit
-def _plain_b0(x0, obs, params, horizon, n):
-    return backup_flow(unicycle, control_b0, x0, obs, params, horizon, n, False)
+def _plain(control):
+    """The flow of ``control`` on every obstacle (no nearest-pair pruning): the reference of the fast flows."""
+
+    @njit
+    def flow(x0, obs, params, horizon, n):
+        return backup_flow(unicycle, control, x0, obs, params, horizon, n, False)
+
+    return flow
 
 
-@njit
-def _plain_b1(x0, obs, params, horizon, n):
-    return backup_flow(unicycle, control_b1, x0, obs, params, horizon, n, False)
-
-
-@njit
-def _plain_b2(x0, obs, params, horizon, n):
-    return backup_flow(unicycle, control_b2, x0, obs, params, horizon, n, False)
-
-
-@njit
-def _plain_b3(x0, obs, params, horizon, n):
-    return backup_flow(unicycle, control_b3, x0, obs, params, horizon, n, False)
+_plain_b0, _plain_b1, _plain_b2, _plain_b3 = (_plain(c) for c in (control_b0, control_b1, control_b2, control_b3))
 
 
 FLOWS = [(flow_b0, _plain_b0), (flow_b1, _plain_b1), (flow_b2, _plain_b2)]

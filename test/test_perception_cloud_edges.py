@@ -176,6 +176,7 @@ def test_the_node_concatenates_each_cloud_s_edge_flags_as_it_concatenates_the_cl
     rospy = pytest.importorskip("rospy", reason="the node's code needs rospy (the catkin environment)")
     from geometry_msgs.msg import TransformStamped
     from std_msgs.msg import Header
+    from test_perception_node import Recorder  # the publishers' fake, shared with the node's own tests
 
     from mbcbf.ros import perception as rp
     from mbcbf.ros.faults import FaultLog
@@ -204,13 +205,6 @@ def test_the_node_concatenates_each_cloud_s_edge_flags_as_it_concatenates_the_cl
             r = tf.transform.rotation
             r.x, r.y, r.z, r.w = q
             return tf
-
-    class Recorder:
-        def __init__(self):
-            self.messages = []
-
-        def publish(self, msg):
-            self.messages.append(msg)
 
     node.tf, node.pub, node.pub_markers = Tf(), Recorder(), Recorder()
     clock = [rospy.Time(100.1)]
