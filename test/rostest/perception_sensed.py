@@ -97,10 +97,16 @@ class SensedRun(TimedLog, unittest.TestCase):
         h = self.true_h(self.t0, self.t2)
         pts = self.values(self.odom, self.t0, self.t1)
         travelled = sum(math.hypot(b[1] - a[1], b[2] - a[2]) for a, b in zip(pts, pts[1:]))
-        print(f"min true h {min(v for _, v in h):.3f} m over {len(h)} odometry messages, travelled {travelled:.1f} m")
+        steps = [s for s in self.values(self.status, self.t0, self.t1) if not s.stop_reason]
+        acted = max((s.intervention for s in steps), default=0.0)
+        print(f"min true h {min(v for _, v in h):.3f} m over {len(h)} odometry messages, travelled {travelled:.1f} m, "
+              f"largest intervention {acted:.3f} over {len(steps)} filter steps")
         self.assertGreater(len(h), 500)
         self.assertGreater(travelled, 3.0, "the robot barely moved: the run proves nothing")
-        self.assertLess(min(v for _, v in h), 0.5, "the robot never came near an obstacle: the run proves nothing")
+        # not vacuous: the robot passed near what it sensed, and the filter changed the driver's command for it
+        self.assertLess(min(v for _, v in h), 1.0, "the robot never came near an obstacle: the run proves nothing")
+        self.assertGreater(acted, 0.05, "the filter never changed the command on the sensed obstacles: the run "
+                                        "proves nothing")
         self.assertGreaterEqual(min(v for _, v in h), -H_TOL)
         drive = self.values(self.drive, self.t0, self.t2)
         self.assertTrue(all(math.isfinite(v) and math.isfinite(w) and abs(v) <= 1.0 + 1e-9 for v, w in drive))
