@@ -62,7 +62,7 @@ lint: setup
 unit: setup  # every test but the intention model's full retrain, one worker per core (pytest-xdist)
 	$(RUN) python -m pytest -q -n auto --dist loadfile --durations=25 -m "not reproduce" test
 
-reproduce: setup  # the shipped intention model regenerated from its metadata and retrained (~8 min; .ci/run runs it)
+reproduce: setup  # the shipped intention model regenerated from its metadata and retrained (~10 min; .ci/run runs it)
 	$(RUN) python -m pytest -q -m reproduce test/test_intent_reproduce.py
 
 rostest: setup

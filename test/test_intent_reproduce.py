@@ -6,7 +6,7 @@ change anywhere that would change the shipped model's data fails in seconds.
 
 The full reproduction (marked ``reproduce``: `make reproduce`, which .ci/run runs after `make test`) regenerates
 the whole training family (config/intention.yaml's simdata) and the driver-style population the metadata lists,
-checks every episode's fingerprint, and retrains on one thread (about 8 minutes on the 2-core CI machine): the
+checks every episode's fingerprint, and retrains on one thread (about 10 minutes on the 2-core CI machine): the
 first epoch must give the shipped model's first-epoch curves and the result its validation accuracy within 1
 percentage point.
 """
