@@ -209,8 +209,8 @@ def nearest(X, obs, params):
 
 @njit(cache=True)
 def h_each(states, times, obs, params):
-    """h_j at each (states[i, :3], times[i]), shape (N, n_obs): obstacle_h's minimum over the circles, with the
-    circle loop written out here (not a call of obstacle_h per obstacle: see nearest)."""
+    """h_j at each (states[i, :3], times[i]), shape (N, n_obs): obstacle_h's minimum over the circles, through the
+    inlined min_circle_h (value only; not a call of obstacle_h per obstacle: see nearest)."""
     out = np.empty((states.shape[0], obs.shape[0]))
     X = np.zeros(4)
     n_k = n_circles(params)
