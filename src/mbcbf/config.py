@@ -89,6 +89,15 @@ def check_number(owner: str, name: str, value, low: float = 0.0, strict: bool = 
     return value
 
 
+def check_finite(owner: str, obj, names: Iterable[str]) -> None:
+    """ValueError naming the first of ``names`` whose value on ``obj`` is not finite (``owner.name must be finite``):
+    the shapes' own check (obstacles, segments, the simulated scene's cylinders and panels)."""
+    for name in names:
+        value = getattr(obj, name)
+        if not math.isfinite(value):
+            raise ValueError(f"{owner}.{name} must be finite; got {value!r}")
+
+
 def check_weight(owner: str, name: str, value) -> Tuple[float, float]:
     """A QP objective weight diag(w_v, w_w): 2 finite numbers > 0, returned as a tuple of floats."""
     try:

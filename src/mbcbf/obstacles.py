@@ -22,6 +22,7 @@ from typing import Optional, Sequence
 import numpy as np
 from numba import njit
 
+from .config import check_finite
 from .footprint import N_BASE_PARAMS, Footprint, kernel_params
 
 # Column layout of the packed obstacle array, shape (n_obs, N_COLS).  A disc has OX2, OY2 = OX, OY.
@@ -41,10 +42,7 @@ class Obstacle:
     radius: float = 0.6
 
     def __post_init__(self):
-        for name in ("x", "y", "vx", "vy", "radius"):
-            value = getattr(self, name)
-            if not math.isfinite(value):
-                raise ValueError(f"Obstacle.{name} must be finite; got {value!r}")
+        check_finite("Obstacle", self, ("x", "y", "vx", "vy", "radius"))
         if self.radius <= 0:
             raise ValueError(f"Obstacle.radius must be > 0; got {self.radius!r}")
 
@@ -74,10 +72,7 @@ class Segment:
     margin: float = 0.0
 
     def __post_init__(self):
-        for name in ("x1", "y1", "x2", "y2", "margin"):
-            value = getattr(self, name)
-            if not math.isfinite(value):
-                raise ValueError(f"Segment.{name} must be finite; got {value!r}")
+        check_finite("Segment", self, ("x1", "y1", "x2", "y2", "margin"))
         if self.margin < 0:
             raise ValueError(f"Segment.margin must be >= 0; got {self.margin!r}")
         if self.length < MIN_SEGMENT_LENGTH:

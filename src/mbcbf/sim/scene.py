@@ -13,7 +13,7 @@ from typing import List, Sequence
 
 import numpy as np
 
-from ..config import FromDict
+from ..config import FromDict, check_finite
 
 
 @dataclass(frozen=True)
@@ -28,9 +28,7 @@ class Cylinder(FromDict):
     height: float = 1.0
 
     def __post_init__(self):
-        for name in ("x", "y", "vx", "vy", "radius", "height"):
-            if not math.isfinite(getattr(self, name)):
-                raise ValueError(f"Cylinder.{name} must be finite; got {getattr(self, name)!r}")
+        check_finite("Cylinder", self, ("x", "y", "vx", "vy", "radius", "height"))
         if self.radius <= 0 or self.height <= 0:
             raise ValueError(f"Cylinder radius and height must be > 0; got {self.radius!r}, {self.height!r}")
 
@@ -50,9 +48,7 @@ class Panel(FromDict):
     height: float = 2.0
 
     def __post_init__(self):
-        for name in ("x1", "y1", "x2", "y2", "height"):
-            if not math.isfinite(getattr(self, name)):
-                raise ValueError(f"Panel.{name} must be finite; got {getattr(self, name)!r}")
+        check_finite("Panel", self, ("x1", "y1", "x2", "y2", "height"))
         if self.height <= 0 or math.hypot(self.x2 - self.x1, self.y2 - self.y1) < 1e-3:
             raise ValueError(f"Panel needs a height > 0 and a length >= 1 mm; got {self!r}")
 
