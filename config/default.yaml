@@ -51,6 +51,11 @@ filter:
   # makes turning 50x cheaper than braking, so that the filter steers a driver round an obstacle before it slows
   # them down; the constraints (hence safety) do not depend on W. See docs/never-block.md.
   input_weight: [1.0, 0.02]
+  # What a request (the intention model's, a label button's) may cost the driver (mbcbf.supervisor): > 0, every
+  # backup's QP is solved and the requested backup is used while its objective exceeds the smallest by at most
+  # this [same units as the objective: (m/s)^2]; beyond it the step is least intervention's. 0: the request is
+  # always tried first (the paper's switching).  docs/filter.md, "Request tolerance".
+  request_tolerance: 0.0
   # Never block the driver (mbcbf.unblock.NeverBlock, run by mbcbf.Supervisor after each BCBF step; docs/never-block.md):
   # when the safe input of the backup in use makes less than `progress` of the driver's progress toward the
   # intermediate goal x_g (u_des held for `horizon`), switch to the backup whose C_E holds x and whose QP input makes

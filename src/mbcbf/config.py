@@ -208,6 +208,9 @@ class FilterConfig(FromDict):
     osqp_eps_refine: float = 1e-7  # tolerance of the re-solve when the polish cannot certify
     osqp_max_iter: int = 4000  # OSQP iteration cap
     input_weight: Tuple[float, float] = (1.0, 0.02)  # QP objective (u - u_des)^T diag(w_v, w_w) (u - u_des)
+    # > 0: a requested backup is used only while its QP objective is within this of the least intervention's;
+    # beyond it the step is least intervention's (mbcbf.supervisor; 0: the request is always tried first)
+    request_tolerance: float = 0.0
     unblock: UnblockConfig = UnblockConfig()  # the never-block law (mbcbf.unblock)
     sidestep: SidestepConfig = SidestepConfig()  # k_b4's tunables (when backups lists "sidestep")
     # the backup set by name (mbcbf.backups.BACKUPS), k_b0 first; the paper's three come first, in order
@@ -226,6 +229,7 @@ class FilterConfig(FromDict):
         for name in ("n_samples", "osqp_max_iter"):
             check_number("FilterConfig", name, getattr(self, name), low=1, integer=True)
         check_number("FilterConfig", "membership_tol", self.membership_tol)
+        check_number("FilterConfig", "request_tolerance", self.request_tolerance)
         names = self.backups
         if isinstance(names, str) or not isinstance(names, (list, tuple)) or not names \
                 or not all(isinstance(n, str) for n in names):

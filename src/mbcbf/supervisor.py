@@ -9,12 +9,19 @@ default) may pick another C_E-holding backup, or the steering assist, when the s
 driver; a backup it chose is then kept for ``unblock.hold`` seconds whatever is requested.  Every input
 is still the BCBF-QP solution of a backup whose C_E holds x.  ``Supervisor(filt, unblock=False)`` turns
 the law off (the paper's plain switching, and the single-backup baselines of ``mbcbf eval``).
+
+``FilterConfig.request_tolerance`` > 0 bounds what a request may cost the driver: every backup is solved as
+for least intervention, and the requested one is used only when its C_E holds x and its QP objective
+(u - u_des)^T W (u - u_des) exceeds the smallest one by at most the tolerance; otherwise the step is least
+intervention's (``Fallback.OTHER_BACKUP``).  Either way the input is a C_E-holding backup's BCBF-QP solution, so
+the switching rule above still holds.  0 (the default): the request is tried first, then the active backup.
 """
 import time
 from typing import Optional, Sequence, Union
 
 from .filter import BackupFilter, FilterResult
 from .obstacles import Obstacle
+from .reasons import Fallback
 from .unblock import NeverBlock
 
 LEAST_INTERVENTION = "least-intervention"
@@ -51,8 +58,11 @@ class Supervisor:
         """One control step; ``request=None`` keeps the active backup."""
         now = time.monotonic() if t is None else float(t)
         held = self.law is not None and self.law.holds(now)
+        tolerance = self.filter.config.request_tolerance
         if request == LEAST_INTERVENTION and not held:
             res = self.filter.least_intervention(state, u_des, obstacles)
+        elif tolerance > 0.0 and request is not None and not held:
+            res = self._within_tolerance(state, u_des, obstacles, request, tolerance)
         else:
             target = self.active if request is None or request == LEAST_INTERVENTION or held else request
             res = self.filter.filter(state, u_des, obstacles, target, prefer=self.active)
@@ -62,3 +72,28 @@ class Supervisor:
             self.switches += 1
         self.active = res.backup
         return res
+
+    def _within_tolerance(self, state, u_des, obstacles, request: int, tolerance: float) -> FilterResult:
+        """The requested backup's BCBF-QP input while its objective is within ``tolerance`` of least
+        intervention's; else least intervention's step, marked as a fallback from the request."""
+        t0 = time.perf_counter()
+        filt = self.filter
+        filt._check_index(request)
+        best = filt.least_intervention(state, u_des, obstacles)
+        if not best.backups or best.backup == request:  # no obstacles, or the request is the least intervention
+            return filt.rebuild(best, requested=request)
+        diag = best.backups[request]
+        if best.feasible and diag.in_ce:
+            sol = filt.solve(diag, best.u_des)
+            if sol.solved and _objective(sol.u, best.u_des, filt.config) <= \
+                    _objective(best.u, best.u_des, filt.config) + tolerance:
+                return filt.rebuild(best, u=sol.u, backup=request, requested=request, fallback=Fallback.NONE,
+                                    qp_status=sol.status, active=sol.active, solve_time=time.perf_counter() - t0)
+        fallback = Fallback.OTHER_BACKUP if best.feasible else best.fallback
+        return filt.rebuild(best, requested=request, fallback=fallback, solve_time=time.perf_counter() - t0)
+
+
+def _objective(u, u_des, config) -> float:
+    """The BCBF-QP's objective (u - u_des)^T diag(input_weight) (u - u_des)."""
+    w = config.input_weight
+    return float(w[0] * (u[0] - u_des[0]) ** 2 + w[1] * (u[1] - u_des[1]) ** 2)
