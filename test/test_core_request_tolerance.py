@@ -4,12 +4,11 @@ import math
 
 import numpy as np
 import pytest
+from test_core_closed_loop import episode, random_scene
 
 from mbcbf import LEAST_INTERVENTION, BackupFilter, FilterConfig, Supervisor
 from mbcbf.obstacles import as_packed
 from mbcbf.reasons import Fallback
-
-from test_core_closed_loop import episode, random_scene
 
 
 def objective(u, u_des, w=(1.0, 0.02)):
