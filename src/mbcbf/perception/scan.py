@@ -39,7 +39,7 @@ import numpy as np
 from .line_kernel import segments_of_groups
 from .lines import merge, segment_of, segments_of, split, tls_line
 from .scan_config import ScanConfig
-from .shape_kernel import shapes_of_groups
+from .shape_kernel import occluded, shapes_of_groups
 from .shapes import BOX, ROUND, kasa, lshape, object_of
 
 __all__ = ["BOX", "ROUND", "Scan", "ScanConfig", "ScanDetections", "compile_kernels", "detect_scan", "free_space",
@@ -61,6 +61,17 @@ class Scan:
     full_circle: bool = False
     range_min: float = 0.0
     increment: float = 0.0  # |angular increment| [rad]
+    layout: "Layout" = None  # the beams' cos, sin and signed step (None: worked out from angles when needed)
+
+    def __post_init__(self):
+        if self.layout is None or len(self.layout.cos) != len(self.angles):
+            self.layout = None
+
+    def geometry(self) -> "Layout":
+        """The beams' :class:`Layout` (worked out once per scan when it came without one)."""
+        if self.layout is None:
+            self.layout = Layout.of(self.angles)
+        return self.layout
 
     def valid(self, range_max: float) -> np.ndarray:
         r = self.ranges
@@ -68,8 +79,38 @@ class Scan:
             return np.isfinite(r) & (r >= self.range_min) & (r <= range_max)
 
     def points(self, keep: np.ndarray) -> np.ndarray:
-        r, a = self.ranges[keep], self.angles[keep]
-        return np.column_stack([self.origin[0] + r * np.cos(a), self.origin[1] + r * np.sin(a)])
+        g = self.geometry()
+        r = self.ranges[keep]
+        out = np.empty((len(r), 2))
+        np.multiply(r, g.cos[keep], out=out[:, 0])
+        np.multiply(r, g.sin[keep], out=out[:, 1])
+        out += self.origin[:2]
+        return out
+
+
+@dataclass(frozen=True)
+class Layout:
+    """What a scan's beam directions give every scan of that layout: cos and sin of each beam's angle in the
+    base frame, and the signed angular increment [rad] (:func:`free_space`).  :func:`scan_from_laser` keeps
+    one per laser layout (the angles, mount and beam count of a laser do not change between its scans)."""
+
+    cos: np.ndarray
+    sin: np.ndarray
+    step: float
+
+    @classmethod
+    def of(cls, angles: np.ndarray) -> "Layout":
+        a = np.asarray(angles, dtype=float)
+        step = float(np.unwrap(a[:2])[1] - a[0]) if len(a) >= 2 else 0.0
+        return cls(_frozen(np.cos(a)), _frozen(np.sin(a)), step)
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
+
+
+_LAYOUTS = {}  # (beams, angle_min, angle_increment, rotation) -> (angles, norm, Layout), see scan_from_laser
 
 
 def scan_from_laser(ranges, angle_min: float, angle_increment: float, rotation, translation,
@@ -80,15 +121,25 @@ def scan_from_laser(ranges, angle_min: float, angle_increment: float, rotation, 
     its mount height does not matter: a planar laser sees its own plane).
     """
     r = np.asarray(ranges, dtype=float).ravel()
-    a = angle_min + angle_increment * np.arange(len(r))
     R = np.asarray(rotation, dtype=float)
-    d = R[:2, 0][:, None] * np.cos(a) + R[:2, 1][:, None] * np.sin(a)  # (2, N) beam directions in the plane
-    norm = np.hypot(d[0], d[1])
-    norm[norm < 1e-9] = np.nan  # a beam along the base's z axis: unusable
+    key = (len(r), float(angle_min), float(angle_increment), R[:2, :2].tobytes())
+    known = _LAYOUTS.get(key)
+    if known is None:  # the beams' directions, once per laser layout (the same arithmetic every scan would do)
+        a = angle_min + angle_increment * np.arange(len(r))
+        d = R[:2, 0][:, None] * np.cos(a) + R[:2, 1][:, None] * np.sin(a)  # (2, N) beam directions in the plane
+        norm = np.hypot(d[0], d[1])
+        norm[norm < 1e-9] = np.nan  # a beam along the base's z axis: unusable
+        angles = _frozen(np.arctan2(d[1], d[0]))
+        known = (angles, _frozen(norm), Layout.of(angles))
+        if len(_LAYOUTS) >= 64:  # a bound, should a caller vary the layout every scan
+            _LAYOUTS.clear()
+        _LAYOUTS[key] = known
+    angles, norm, layout = known
     r = r * norm
     span = abs(angle_increment) * len(r)
-    return Scan(np.arctan2(d[1], d[0]), r, np.asarray(translation, dtype=float)[:2].copy(),
-                span >= 2 * math.pi - 1.5 * abs(angle_increment), float(range_min), abs(float(angle_increment)))
+    return Scan(angles, r, np.asarray(translation, dtype=float)[:2].copy(),
+                span >= 2 * math.pi - 1.5 * abs(angle_increment), float(range_min), abs(float(angle_increment)),
+                layout)
 
 
 @dataclass
@@ -152,22 +203,12 @@ def occluded_ends(scan: Scan, keep: np.ndarray, index, config: ScanConfig, reach
     nearest valid beam within ``reach`` beams (beams without a return skipped, as in :func:`groups`)
     returned nearer by more than ``max_group_distance``: something in front hides that end, so the
     visible extent (and its centre) moves with the view, not with the object."""
-    beams = np.flatnonzero(keep)
-    n = len(scan.ranges)
-    out = np.zeros(len(index), dtype=bool)
     if not index:
-        return out
-    r = np.nan_to_num(scan.ranges, nan=np.inf)
-    for end, step in ((beams[[g[0] for g in index]], -1), (beams[[g[-1] for g in index]], 1)):
-        decided = np.zeros(len(index), dtype=bool)
-        for m in range(1, reach + 1):
-            nb = end + step * m
-            inside = np.ones(len(nb), dtype=bool) if scan.full_circle else (nb >= 0) & (nb < n)
-            nb = nb % n
-            valid = inside & keep[nb] & ~decided
-            out |= valid & (r[nb] < r[end] - config.max_group_distance)
-            decided |= valid | ~inside
-    return out
+        return np.zeros(0, dtype=bool)
+    beams = np.flatnonzero(keep)
+    first = beams[[g[0] for g in index]]
+    last = beams[[g[-1] for g in index]]
+    return occluded(scan.ranges, keep, first, last, scan.full_circle, float(config.max_group_distance), reach)
 
 
 def compile_kernels() -> None:
@@ -187,13 +228,14 @@ def free_space(scans: List[Scan], xy: np.ndarray, margin: float, range_max: floa
         n = len(s.angles)
         if n < 3 or len(q) == 0:
             continue
-        good = s.valid(range_max)
+        step = s.geometry().step  # signed increment
+        if abs(step) < 1e-9:
+            continue
+        with np.errstate(invalid="ignore"):  # a valid beam's range, -inf where the beam has no return
+            beyond = np.where(s.valid(range_max), s.ranges, -np.inf)
         d = q - s.origin
         dist = np.hypot(d[:, 0], d[:, 1])
         bearing = np.arctan2(d[:, 1], d[:, 0])
-        step = float(np.unwrap(s.angles[:2])[1] - s.angles[0])  # signed increment
-        if abs(step) < 1e-9:
-            continue
         rel = ((bearing - s.angles[0]) * math.copysign(1.0, step)) % (2 * math.pi)
         k = np.rint(rel / abs(step)).astype(int)
         res = np.abs(rel - k * abs(step)) <= 0.75 * abs(step)
@@ -201,8 +243,8 @@ def free_space(scans: List[Scan], xy: np.ndarray, margin: float, range_max: floa
             k %= n
         else:
             res &= (k >= 1) & (k <= n - 2)
+        far = dist + margin
         for dk in (-1, 0, 1):
-            kk = (k + dk) % n
-            res &= good[kk] & (np.nan_to_num(s.ranges[kk]) > dist + margin)
+            res &= beyond[(k + dk) % n] > far
         out |= res
     return out

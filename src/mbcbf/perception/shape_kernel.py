@@ -138,3 +138,24 @@ def shapes_of_groups(points: np.ndarray, groups, origin, config):
     p = np.ascontiguousarray(points[np.concatenate(groups)], dtype=float)
     return group_shapes(p, offsets, float(origin[0]), float(origin[1]), float(config.max_object_size),
                         float(config.min_radius), float(config.max_circle_radius), _ANGLES)
+
+
+@njit(cache=True)
+def occluded(ranges, keep, first, last, full_circle, gap, reach):
+    """Per object, its first and last beams (K,) in a scan of ranges (N,) with valid returns keep (N,): True
+    when the nearest valid beam within ``reach`` beams beyond either end returned nearer by more than
+    ``gap`` (mbcbf.perception.scan.occluded_ends, which documents the rule)."""
+    n = len(ranges)
+    out = np.zeros(len(first), dtype=np.bool_)
+    for j in range(len(first)):
+        for end, step in ((first[j], -1), (last[j], 1)):
+            for m in range(1, reach + 1):
+                nb = end + step * m
+                if not full_circle and (nb < 0 or nb >= n):
+                    break
+                nb %= n
+                if keep[nb]:
+                    if ranges[nb] < ranges[end] - gap:
+                        out[j] = True
+                    break
+    return out
