@@ -14,14 +14,16 @@ Each cell also keeps its *owner*: the track whose detection's returns started it
 (mbcbf.perception.tracker releases a track that drove off from the cells it made, see there).
 
 :meth:`StaticMap.static_fraction` gives, per group of points, the fraction that lie on a static cell
-or next to one (3 x 3 neighbourhood: scan skew and pose error are a cell or so).  Sorted int64 keys,
-numpy only.
+or next to one (3 x 3 neighbourhood: scan skew and pose error are a cell or so).  The cells are sorted int64
+keys (x index in the high 32 bits, y in the low); the per-point lookups and the merge of a frame's cells run
+compiled (numba), one pass each (test_perception_staticmap holds them to a plain dictionary of cells).
 """
 import math
 from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
+from numba import njit
 
 from ..config import FromDict
 
@@ -45,6 +47,91 @@ def _keys(ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
     return (ix.astype(np.int64) << 32) + (iy.astype(np.int64) & 0xFFFFFFFF)
 
 
+@njit(cache=True)
+def _merge(keys, first, last, owner, new, new_owner, t, forget):
+    """The map's cells (sorted keys with first / last hit and owner) without those not hit for ``forget``,
+    merged with the cells new (n,) hit at t (unsorted, repeats allowed; a new cell takes the owner of its
+    first point in new_owner (n,)): (keys, first, last, owner)."""
+    order = np.argsort(new, kind="mergesort")  # stable: the first point of each cell comes first
+    n_old, n_new = len(keys), len(new)
+    k_out = np.empty(n_old + n_new, dtype=np.int64)
+    f_out = np.empty(n_old + n_new)
+    l_out = np.empty(n_old + n_new)
+    o_out = np.empty(n_old + n_new, dtype=np.int64)
+    i = j = m = 0
+    while i < n_old or j < n_new:
+        if i < n_old and not t - last[i] <= forget:  # not hit for too long: free again
+            i += 1
+            continue
+        kn = new[order[j]] if j < n_new else 0
+        if j >= n_new or (i < n_old and keys[i] < kn):
+            k_out[m], f_out[m], l_out[m], o_out[m] = keys[i], first[i], last[i], owner[i]
+            i += 1
+        elif i < n_old and keys[i] == kn:  # hit again: its occupancy goes on
+            k_out[m], f_out[m], l_out[m], o_out[m] = keys[i], first[i], t, owner[i]
+            i += 1
+        else:  # a new cell
+            k_out[m], f_out[m], l_out[m], o_out[m] = kn, t, t, new_owner[order[j]]
+        if j < n_new and k_out[m] == kn:
+            while j < n_new and new[order[j]] == kn:  # the cell's other points
+                j += 1
+        m += 1
+    return k_out[:m].copy(), f_out[:m].copy(), l_out[:m].copy(), o_out[:m].copy()
+
+
+@njit(cache=True)
+def _neighbour_owners(ix, iy, keys, first, owner, t, static_age):
+    """Per point (cell indices ix, iy (n,)) and each of the 9 cells around it: the owner of that cell when it
+    is static (-1: a static cell of no track), -2 when it is not static (absent or too young), shape (n, 9)."""
+    out = np.full((len(ix), 9), -2, dtype=np.int64)
+    if len(keys) == 0:
+        return out
+    for i in range(len(ix)):
+        j = 0
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                k = ((ix[i] + dx) << 32) + ((iy[i] + dy) & 0xFFFFFFFF)
+                pos = np.searchsorted(keys, k)
+                if pos < len(keys) and keys[pos] == k and t - first[pos] >= static_age:
+                    out[i, j] = owner[pos]
+                j += 1
+    return out
+
+
+@njit(cache=True)
+def _owned(hits, offsets):
+    """:meth:`StaticMap.static_owned` of the groups of points hits[offsets[g]:offsets[g + 1]]
+    (:func:`_neighbour_owners`): (static fraction, owner, own fraction) per group."""
+    K = len(offsets) - 1
+    frac, only, best = np.ones(K), np.zeros(K), np.full(K, -1, dtype=np.int64)
+    for g in range(K):
+        a, b = offsets[g], offsets[g + 1]
+        if b == a:
+            continue
+        owners = hits[a:b].ravel()
+        owners = np.sort(owners[owners >= 0])
+        count = run = 0
+        for q in range(len(owners)):  # the most frequent owner (sorted: the smallest id of a tie comes first)
+            count = count + 1 if q > 0 and owners[q] == owners[q - 1] else 1
+            if count > run:
+                best[g], run = owners[q], count
+        on = clean = 0
+        for i in range(a, b):
+            hit = other = False
+            for j in range(9):
+                h = hits[i, j]
+                if h != -2:
+                    hit = True
+                    other = other or h != best[g]
+            if hit:
+                on += 1
+                if not other:
+                    clean += 1
+        frac[g] = on / (b - a)
+        only[g] = clean / (b - a) if best[g] >= 0 else 0.0
+    return frac, best, only
+
+
 class StaticMap:
     """Cells hit by the returns, with the first and last hit of each (module docstring)."""
 
@@ -62,77 +149,39 @@ class StaticMap:
     def add(self, xy: np.ndarray, t: float, owner=None) -> None:
         """Mark the cells of points (n, 2) hit at t [s]; drop cells not hit for ``forget``.  owner (n,):
         each point's track id (-1 or None: none); a new cell takes the owner of one of its points."""
-        alive = t - self.last <= self.config.forget
-        self.keys, self.first, self.last = self.keys[alive], self.first[alive], self.last[alive]
-        self.owner = self.owner[alive]
         xy = np.asarray(xy, dtype=float).reshape(-1, 2)
         own = np.full(len(xy), -1, dtype=np.int64) if owner is None else np.asarray(owner, dtype=np.int64).ravel()
         if len(own) != len(xy):
             raise ValueError(f"owner must have one id per point ({len(xy)}); got {len(own)}")
         good = np.isfinite(xy).all(axis=1)
-        xy, own = xy[good], own[good]
-        if len(xy) == 0:
-            return
-        k, first = np.unique(_keys(*self._cells(xy)), return_index=True)
-        pos = np.searchsorted(self.keys, k)
-        found = pos < len(self.keys)
-        found[found] = self.keys[pos[found]] == k[found]
-        self.last[pos[found]] = t
-        new = k[~found]
-        at = pos[~found]
-        self.keys = np.insert(self.keys, at, new)
-        self.first = np.insert(self.first, at, t)
-        self.last = np.insert(self.last, at, t)
-        self.owner = np.insert(self.owner, at, own[first][~found])
+        if not good.all():
+            xy, own = xy[good], own[good]
+        self.keys, self.first, self.last, self.owner = _merge(self.keys, self.first, self.last, self.owner,
+                                                              _keys(*self._cells(xy)), own, float(t),
+                                                              float(self.config.forget))
 
-    def _neighbours(self, xy: np.ndarray, t: float):
-        """Per point (n, 2) and each of the 9 cells around it: (9, n) static hit, (9, n) its owner (-1: none)."""
+    def _neighbours(self, xy: np.ndarray, t: float) -> np.ndarray:
+        """:func:`_neighbour_owners` of points (n, 2): (n, 9), -2 where that cell is not static."""
         ix, iy = self._cells(xy)
-        if len(self.keys) == 0 or len(ix) == 0:
-            return np.zeros((9, len(ix)), dtype=bool), np.full((9, len(ix)), -1, dtype=np.int64)
-        d = np.array([-1, 0, 1])
-        k = _keys((ix[None, :] + np.repeat(d, 3)[:, None]), (iy[None, :] + np.tile(d, 3)[:, None]))
-        pos = np.minimum(np.searchsorted(self.keys, k), len(self.keys) - 1)
-        hit = (self.keys[pos] == k) & (t - self.first[pos] >= self.config.static_age)
-        return hit, np.where(hit, self.owner[pos], -1)
+        return _neighbour_owners(ix, iy, self.keys, self.first, self.owner, float(t), float(self.config.static_age))
 
     def static_cells(self, xy: np.ndarray, t: float) -> np.ndarray:
         """Per point (n, 2): on a static cell or next to one."""
-        return self._neighbours(xy, t)[0].any(axis=0)
+        return (self._neighbours(xy, t) != -2).any(axis=1)
 
     def static_fraction(self, groups: Sequence[np.ndarray], t: float) -> np.ndarray:
         """Fraction (K,) of each group's points (n_k, 2) on static structure (1 for an empty group)."""
-        if not groups:
-            return np.zeros(0)
-        sizes = np.array([len(g) for g in groups])
-        on = self.static_cells(np.concatenate([np.asarray(g).reshape(-1, 2) for g in groups]), t)
-        sums = np.add.reduceat(on.astype(float), np.concatenate([[0], np.cumsum(sizes)[:-1]])) if on.size else 0.0
-        return np.where(sizes > 0, sums / np.maximum(sizes, 1), 1.0)
+        return self.static_owned(groups, t)[0]
 
     def static_owned(self, groups: Sequence[np.ndarray], t: float):
         """Per group of points (n_k, 2): (static fraction (K,), owner (K,), own fraction (K,)).  owner: the
         track that owns most of the static cells around the group's points (-1: none); own fraction: the
         share of the group's points whose static neighbours all belong to that owner (static only by the
         owner's own earlier returns)."""
-        K = len(groups)
-        if K == 0:
+        if len(groups) == 0:
             return np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros(0)
-        sizes = np.array([len(g) for g in groups])
-        if sizes.sum() == 0:
-            return np.ones(K), np.full(K, -1, dtype=np.int64), np.zeros(K)
-        hit, own = self._neighbours(np.concatenate([np.asarray(g).reshape(-1, 2) for g in groups]), t)
-        gid = np.repeat(np.arange(K), sizes)
-        on = hit.any(axis=0)
-        owner = np.full(K, -1, dtype=np.int64)
-        sel = own >= 0
-        if sel.any():  # per group, the most frequent owner (the smallest id of a tie)
-            keys, counts = np.unique((np.broadcast_to(gid, own.shape)[sel] << 32) + own[sel], return_counts=True)
-            g, o = keys >> 32, keys & 0xFFFFFFFF
-            order = np.lexsort((-counts, g))
-            head = np.concatenate([[True], g[order][1:] != g[order][:-1]])
-            owner[g[order][head]] = o[order][head]
-        other = (hit & (own != owner[gid][None, :])).any(axis=0)
-        n = np.maximum(sizes, 1)
-        frac = np.where(sizes > 0, np.bincount(gid, on, minlength=K) / n, 1.0)  # as static_fraction
-        only = np.bincount(gid, on & ~other, minlength=K) / n
-        return frac, owner, np.where(owner >= 0, only, 0.0)
+        sizes = [len(g) for g in groups]
+        offsets = np.zeros(len(groups) + 1, dtype=np.int64)
+        np.cumsum(sizes, out=offsets[1:])
+        xy = np.concatenate([np.asarray(g, dtype=float).reshape(-1, 2) for g in groups])
+        return _owned(self._neighbours(xy, t), offsets)
