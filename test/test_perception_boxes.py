@@ -3,8 +3,37 @@ import numpy as np
 import pytest
 
 from mbcbf.perception import Tracker, TrackerConfig
-from mbcbf.perception.boxes import _completion, box_centres, completion, learn_shapes
+from mbcbf.perception.boxes import box_centres, completion, learn_shapes
 from mbcbf.perception.scan import BOX
+from mbcbf.perception.track import Track
+
+
+def _completion(L, W, use_v, heading, bx):
+    """The completion of box detections bx (..., 5) to extents L x W, written with numpy arrays (the rule of
+    boxes.completion, broadcast): (dx, dy, cover)."""
+    yaw, l1, l2, side = bx[..., 1], bx[..., 2], bx[..., 3], bx[..., 4].astype(int)
+    long1 = np.where(use_v, np.abs(np.cos(yaw - heading)) >= np.abs(np.sin(yaw - heading)), l1 >= l2)
+    e1 = np.where(long1, np.maximum(l1, L), np.maximum(l1, W))
+    e2 = np.where(long1, np.maximum(l2, W), np.maximum(l2, L))
+    s1 = np.where(side & 1, -0.5, 0.5) * (e1 - l1)
+    s2 = np.where(side & 2, -0.5, 0.5) * (e2 - l2)
+    cs, sn = np.cos(yaw), np.sin(yaw)
+    return s1 * cs - s2 * sn, s1 * sn + s2 * cs, 0.5 * np.hypot(e1, e2)
+
+
+def numpy_box_centres(tracks, z, bx):
+    """box_centres with numpy arrays over (tracks, detections): the reference of the compiled loop."""
+    out = np.broadcast_to(z, (len(tracks),) + z.shape).copy()
+    box = bx[:, 0] == 1
+    dims = np.array([tr.dims for tr in tracks])
+    vel = np.array([tr.s[2:] for tr in tracks])
+    use_v = np.array([tr.moving for tr in tracks]) & (np.hypot(vel[:, 0], vel[:, 1]) > 0)
+    heading = np.arctan2(vel[:, 1], vel[:, 0])
+    dx, dy, cover = _completion(dims[:, 0:1], dims[:, 1:2], use_v[:, None], heading[:, None], bx[box][None])
+    out[:, box, 0] += dx
+    out[:, box, 1] += dy
+    out[:, box, 2] = np.maximum(z[box, 2][None] + np.hypot(dx, dy), cover)
+    return out
 
 
 def test_a_car_seen_end_on_keeps_the_length_it_showed():
@@ -75,3 +104,22 @@ def test_scalar_completion_matches_the_vectorised_one(rng):
     one = np.array([completion(L[k], W[k], bool(use_v[k]), heading[k], bx[k].tolist()) for k in range(n)])
     assert one == pytest.approx(np.column_stack([dx, dy, cover]), abs=1e-12)
     assert np.hypot(dx, dy).max() > 0.1  # boxes were completed
+
+
+def test_box_centres_matches_numpy_over_tracks_and_detections(rng):
+    """The compiled box_centres against the same rule broadcast with numpy (numpy_box_centres): random tracks
+    (extents, velocities, moving or not, one standing still while moving) and round and box detections."""
+    for _ in range(20):
+        T, K = int(rng.integers(1, 8)), int(rng.integers(1, 9))
+        tracks = []
+        for i in range(T):
+            tr = Track(i, np.r_[rng.uniform(-3, 3, 2), rng.normal(0, 0.5, 2) * (i != 0)], np.eye(4), 0.1, 0.0, 0.0)
+            tr.dims, tr.moving = (float(rng.uniform(0, 0.8)), float(rng.uniform(0, 0.4))), bool(rng.random() < 0.6)
+            tracks.append(tr)
+        z = np.column_stack([rng.uniform(-3, 3, (K, 2)), rng.uniform(0.05, 0.4, K)])
+        bx = np.column_stack([rng.integers(0, 2, K), rng.uniform(0, np.pi / 2, K), rng.uniform(0, 0.6, K),
+                              rng.uniform(0, 0.4, K), rng.integers(0, 4, K)]).astype(float)
+        got, want = box_centres(tracks, z, bx), numpy_box_centres(tracks, z, bx)
+        assert got == pytest.approx(want, abs=1e-12)
+        if (bx[:, 0] == 1).any():
+            assert np.abs(got - z[None]).max() > 0.0  # boxes were completed

@@ -16,6 +16,7 @@ import math
 from typing import List
 
 import numpy as np
+from numba import njit
 
 from .track import Track
 from .tracker_config import TrackerConfig
@@ -23,39 +24,50 @@ from .tracker_config import TrackerConfig
 
 def box_centres(tracks: List[Track], z: np.ndarray, bx: np.ndarray) -> np.ndarray:
     """Detections (K, 3) as each track (T) would see them, shape (T, K, 3): each box completed to the
-    track's remembered extents (module docstring); round detections unchanged."""
+    track's remembered extents (module docstring, :func:`completion`); round detections unchanged.  The long
+    axis of a moving track (with a velocity) is the one nearer its velocity."""
     T = len(tracks)
-    out = np.broadcast_to(z, (T,) + z.shape).copy()
-    box = bx[:, 0] == 1
-    if not box.any() or T == 0:
-        return out
-    dims = np.array([tr.dims for tr in tracks])  # (T, 2)
-    use_v, heading = _axes(tracks)
-    dx, dy, cover = _completion(dims[:, 0:1], dims[:, 1:2], use_v[:, None], heading[:, None], bx[box][None])
-    out[:, box, 0] += dx
-    out[:, box, 1] += dy
-    out[:, box, 2] = np.maximum(z[box, 2][None] + np.hypot(dx, dy), cover)
+    z = np.asarray(z, dtype=float).reshape(-1, 3)
+    if T == 0 or not (bx[:, 0] == 1).any():
+        return np.broadcast_to(z, (T,) + z.shape).copy()
+    state = np.empty((T, 5))  # per track: long and short extents, velocity, moving
+    for i, tr in enumerate(tracks):
+        state[i, 0], state[i, 1] = tr.dims
+        state[i, 2], state[i, 3] = tr.s[2], tr.s[3]
+        state[i, 4] = tr.moving
+    return _centres(state, z, np.asarray(bx, dtype=float))
+
+
+@njit(cache=True)
+def _centres(state, z, bx):
+    """:func:`box_centres` for tracks' state (T, 5) = (long, short, vx, vy, moving), compiled."""
+    T, K = len(state), len(z)
+    out = np.empty((T, K, 3))
+    for i in range(T):
+        vx, vy = state[i, 2], state[i, 3]
+        use_v, heading = state[i, 4] != 0.0 and math.hypot(vx, vy) > 0, math.atan2(vy, vx)
+        for k in range(K):
+            out[i, k, 0], out[i, k, 1], out[i, k, 2] = z[k, 0], z[k, 1], z[k, 2]
+            if bx[k, 0] != 1:
+                continue
+            dx, dy, cover = _complete(state[i, 0], state[i, 1], use_v, heading, bx[k, 1], bx[k, 2], bx[k, 3],
+                                      int(bx[k, 4]))
+            out[i, k, 0] += dx
+            out[i, k, 1] += dy
+            out[i, k, 2] = max(z[k, 2] + math.hypot(dx, dy), cover)
     return out
 
 
-def _axes(tracks: List[Track]):
-    """Per track: (its velocity gives the long axis (T,), that heading (T,) [rad])."""
-    vel = np.array([tr.s[2:] for tr in tracks]).reshape(-1, 2)
-    use_v = np.array([tr.moving for tr in tracks], dtype=bool) & (np.hypot(vel[:, 0], vel[:, 1]) > 0)
-    return use_v, np.arctan2(vel[:, 1], vel[:, 0])
-
-
-def _completion(L, W, use_v, heading, bx):
-    """How far box detections bx (..., 5) move when completed to extents L x W (broadcast against them),
-    and the radius that covers the completed box: (dx, dy, cover)."""
-    yaw, l1, l2, side = bx[..., 1], bx[..., 2], bx[..., 3], bx[..., 4].astype(int)
-    long1 = np.where(use_v, np.abs(np.cos(yaw - heading)) >= np.abs(np.sin(yaw - heading)), l1 >= l2)
-    e1 = np.where(long1, np.maximum(l1, L), np.maximum(l1, W))
-    e2 = np.where(long1, np.maximum(l2, W), np.maximum(l2, L))
-    s1 = np.where(side & 1, -0.5, 0.5) * (e1 - l1)
-    s2 = np.where(side & 2, -0.5, 0.5) * (e2 - l2)
-    cs, sn = np.cos(yaw), np.sin(yaw)
-    return s1 * cs - s2 * sn, s1 * sn + s2 * cs, 0.5 * np.hypot(e1, e2)
+@njit(cache=True)
+def _complete(L, W, use_v, heading, yaw, l1, l2, side):
+    """:func:`completion` of one box (yaw, l1, l2, side), compiled."""
+    a = yaw - heading
+    long1 = abs(math.cos(a)) >= abs(math.sin(a)) if use_v else l1 >= l2
+    e1, e2 = (max(l1, L), max(l2, W)) if long1 else (max(l1, W), max(l2, L))
+    s1 = (-0.5 if side & 1 else 0.5) * (e1 - l1)
+    s2 = (-0.5 if side & 2 else 0.5) * (e2 - l2)
+    cs, sn = math.cos(yaw), math.sin(yaw)
+    return s1 * cs - s2 * sn, s1 * sn + s2 * cs, 0.5 * math.hypot(e1, e2)
 
 
 def remember_shape(config: TrackerConfig, tr: Track, box) -> None:
@@ -94,7 +106,7 @@ def learn_shapes(config: TrackerConfig, tracks: List[Track], z: np.ndarray, boxe
         if tr.dims == dims:
             continue
         v = tr.s[2:].tolist()
-        use_v, heading = tr.moving and (v[0] != 0.0 or v[1] != 0.0), math.atan2(v[1], v[0])  # as _axes
+        use_v, heading = tr.moving and (v[0] != 0.0 or v[1] != 0.0), math.atan2(v[1], v[0])  # as box_centres
         (L, W), (L0, W0) = tr.dims, dims
         if prev is not None and prev[0] == 1:  # the previous detection with the new and the old extents
             p = prev.tolist()
@@ -114,14 +126,10 @@ def learn_shapes(config: TrackerConfig, tracks: List[Track], z: np.ndarray, boxe
 
 
 def completion(L: float, W: float, use_v: bool, heading: float, box) -> tuple:
-    """:func:`_completion` of one box detection (shape, yaw, l1, l2, side) to extents L x W, in plain floats
-    (a frame's few changed tracks; test_perception_boxes holds it to _completion)."""
+    """How far a box detection (shape, yaw, l1, l2, side) moves when completed to extents L x W, and the radius
+    that covers the completed box: (dx, dy, cover).  The long axis is l1 when (use_v) the track's ``heading``
+    [rad] is nearer yaw than yaw + pi/2, else (not use_v) when l1 >= l2.  Each visible extent grows to its
+    remembered one, away from the sensor (``side``: bit 0 set when the sensor is on the high side of axis 1,
+    bit 1 of axis 2)."""
     _, yaw, l1, l2, side = box
-    side = int(side)
-    a = yaw - heading
-    long1 = abs(math.cos(a)) >= abs(math.sin(a)) if use_v else l1 >= l2
-    e1, e2 = (max(l1, L), max(l2, W)) if long1 else (max(l1, W), max(l2, L))
-    s1 = (-0.5 if side & 1 else 0.5) * (e1 - l1)
-    s2 = (-0.5 if side & 2 else 0.5) * (e2 - l2)
-    cs, sn = math.cos(yaw), math.sin(yaw)
-    return s1 * cs - s2 * sn, s1 * sn + s2 * cs, 0.5 * math.hypot(e1, e2)
+    return _complete(float(L), float(W), bool(use_v), float(heading), float(yaw), float(l1), float(l2), int(side))
