@@ -74,19 +74,22 @@ def remember_shape(config: TrackerConfig, tr: Track, box) -> None:
     """Remember a box detection's (long, short) extents.  The track's dims: the 0.9 quantile of the
     long extents, and of the short ones among detections that showed two faces (deeper than
     ``flat_width``): one face says nothing of the depth behind it; never below the dims it had."""
-    tr.face = (box[0], box[1], box[2], box[3])
-    if box[0] == 1:
-        tr.extents.append((max(box[2], box[3]), min(box[2], box[3])))
-        del tr.extents[:-config.box_memory]
-        if len(tr.extents) > 10 and len(tr.extents) % 4 and tr.extents[-1][0] <= tr.dims[0] \
-                and tr.extents[-1][1] <= tr.dims[1]:
+    shape, yaw, l1, l2 = box[0], box[1], box[2], box[3]
+    tr.face = (shape, yaw, l1, l2)
+    if shape == 1:
+        extents = tr.extents
+        extents.append((max(l1, l2), min(l1, l2)))
+        del extents[:-config.box_memory]
+        n, (L0, W0) = len(extents), tr.dims
+        if n > 10 and n % 4 and extents[-1][0] <= L0 and extents[-1][1] <= W0:
             return  # the quantiles move slowly: refreshed every 4th detection once there are 10, and at once
             # when a detection shows more than the remembered box (its centre moves with it: learn_shapes)
-        longs = sorted(e[0] for e in tr.extents)
-        shorts = sorted(e[1] for e in tr.extents if e[1] > config.flat_width)
+        flat = config.flat_width
+        longs = sorted([e[0] for e in extents])
+        shorts = sorted([e[1] for e in extents if e[1] > flat])
         L = longs[int(0.9 * (len(longs) - 1))]
         W = shorts[int(0.9 * (len(shorts) - 1))] if shorts else 0.0
-        L, W = max(L, tr.dims[0]), max(W, tr.dims[1])  # a rigid box does not shrink when seen end-on
+        L, W = max(L, L0), max(W, W0)  # a rigid box does not shrink when seen end-on
         tr.dims = (L, min(max(W, config.depth_prior * L), L))
 
 
@@ -98,10 +101,11 @@ def learn_shapes(config: TrackerConfig, tracks: List[Track], z: np.ndarray, boxe
     deeper) is not taken for motion.  completed (T, 3): the detections completed to the extents the tracks
     had (:func:`box_centres`); returns them completed to what each track learnt."""
     out = None
+    rows = boxes.tolist()
     for j, tr in enumerate(tracks):
         box = boxes[j]
         dims, prev = tr.dims, tr.box
-        remember_shape(config, tr, box)
+        remember_shape(config, tr, rows[j])
         tr.box = box
         if tr.dims == dims:
             continue
@@ -117,9 +121,9 @@ def learn_shapes(config: TrackerConfig, tracks: List[Track], z: np.ndarray, boxe
             if tr.ms is not None:
                 tr.ms = tr.ms.copy()
                 tr.ms[:, :2] += (dx - dx0, dy - dy0)
-        if box[0] == 1:  # this detection with the new extents
+        if rows[j][0] == 1:  # this detection with the new extents
             out = np.array(completed, dtype=float) if out is None else out
-            dx, dy, cover = completion(L, W, use_v, heading, box.tolist())
+            dx, dy, cover = completion(L, W, use_v, heading, rows[j])
             zj = z[j]
             out[j] = (zj[0] + dx, zj[1] + dy, max(zj[2] + math.hypot(dx, dy), cover))
     return completed if out is None else out

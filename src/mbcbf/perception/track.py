@@ -56,17 +56,20 @@ class Track:
 
 def process_noise(accel_std: float, dt: float) -> np.ndarray:
     """Q (4, 4) of the white-acceleration model over dt [s]."""
-    q = np.zeros((4, 4))
-    q[:2, :2] = np.eye(2) * dt ** 3 / 3
-    q[:2, 2:] = q[2:, :2] = np.eye(2) * dt ** 2 / 2
-    q[2:, 2:] = np.eye(2) * dt
-    return accel_std ** 2 * q
+    a2, q = accel_std ** 2, np.zeros((4, 4))
+    q[0, 0] = q[1, 1] = a2 * (dt ** 3 / 3)
+    q[0, 2] = q[1, 3] = q[2, 0] = q[3, 1] = a2 * (dt ** 2 / 2)
+    q[2, 2] = q[3, 3] = a2 * dt
+    return q
 
 
 def transition(dt: float) -> np.ndarray:
     F = np.eye(4)
     F[0, 2] = F[1, 3] = dt
     return F
+
+
+EYE4 = np.eye(4)
 
 
 def predict(tr: Track, t: float, accel_std: float) -> None:
@@ -116,18 +119,18 @@ def correct_all(tracks: List[Track], z: np.ndarray, meas_std: float, radius_smoo
     P = np.array([tr.P for tr in tracks])
     s = np.array([tr.s for tr in tracks])
     r2 = meas_std ** 2
-    S = P[:, :2, :2] + np.eye(2) * r2
-    det = S[:, 0, 0] * S[:, 1, 1] - S[:, 0, 1] * S[:, 1, 0]
-    Sinv = np.stack([np.stack([S[:, 1, 1], -S[:, 0, 1]], -1), np.stack([-S[:, 1, 0], S[:, 0, 0]], -1)], 1) \
-        / det[:, None, None]
+    a, b, c, d = P[:, 0, 0] + r2, P[:, 0, 1], P[:, 1, 0], P[:, 1, 1] + r2  # S = P_xy + R
+    Sinv = np.empty((len(P), 2, 2))  # S^-1 of a 2 x 2
+    Sinv[:, 0, 0], Sinv[:, 0, 1], Sinv[:, 1, 0], Sinv[:, 1, 1] = d, -b, -c, a
+    Sinv /= (a * d - b * c)[:, None, None]
     K = P[:, :, :2] @ Sinv  # (T, 4, 2)
     s = s + (K @ (z[:, :2] - s[:, :2])[:, :, None])[:, :, 0]
-    IKH = np.eye(4) - K @ H
+    IKH = EYE4 - K @ H
     P = IKH @ P @ IKH.transpose(0, 2, 1) + r2 * (K @ K.transpose(0, 2, 1))
-    a = radius_smoothing
-    for k, tr in enumerate(tracks):
+    w = radius_smoothing
+    for k, (tr, r) in enumerate(zip(tracks, z[:, 2].tolist())):
         tr.s, tr.P = s[k], P[k]
-        tr.radius = (1.0 - a) * tr.radius + a * float(z[k, 2])
+        tr.radius = (1.0 - w) * tr.radius + w * r
 
 
 def significant(tr: Track, speed: float, gate: float) -> bool:

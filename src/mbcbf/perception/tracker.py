@@ -188,7 +188,7 @@ class Tracker:
         P = np.diag([c.meas_std ** 2, c.meas_std ** 2, c.init_vel_std ** 2, c.init_vel_std ** 2])
         tr = Track(self.next_id, np.array([zk[0], zk[1], 0.0, 0.0]), P, float(zk[2]), t, t)
         self.next_id += 1
-        remember_shape(c, tr, box)
+        remember_shape(c, tr, box.tolist())
         tr.box = box
         tr.dynamic = dynamic
         if box[0] == 1:
@@ -214,11 +214,16 @@ class Tracker:
         if not tracks:
             return []
         c = self.config
-        s = np.array([tr.s for tr in tracks])
-        v = np.where(np.array([tr.moving for tr in tracks])[:, None], [tr.velocity for tr in tracks], 0.0)
+        rows = np.zeros((len(tracks), 8))  # x, y, vx, vy (0: still), radius, and the track's x, y, time
+        for k, tr in enumerate(tracks):
+            rows[k, 5:] = tr.s[0], tr.s[1], tr.t
+            if tr.moving:
+                rows[k, 2:4] = tr.velocity
+        rows[:, 4] = [self.radius(tr) for tr in tracks]
+        v = rows[:, 2:4]
         speed = np.hypot(v[:, 0], v[:, 1])
         fast = speed > c.max_speed
-        v[fast] *= (c.max_speed / speed[fast])[:, None]
-        p = s[:, :2] + v * np.maximum(t - np.array([tr.t for tr in tracks]), 0.0)[:, None]
-        rows = np.column_stack([p, v, [self.radius(tr) for tr in tracks]]).tolist()
-        return [Obstacle(*row) for row in rows]
+        if fast.any():
+            v[fast] *= (c.max_speed / speed[fast])[:, None]
+        rows[:, :2] = rows[:, 5:7] + v * np.maximum(t - rows[:, 7], 0.0)[:, None]
+        return [Obstacle(*row[:5]) for row in rows.tolist()]
