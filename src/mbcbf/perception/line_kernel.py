@@ -117,6 +117,14 @@ def segments_of_groups(points: np.ndarray, groups, config) -> np.ndarray:
     if not groups:
         return np.zeros((0, 4))
     offsets = np.concatenate([[0], np.cumsum([len(g) for g in groups])]).astype(np.int64)
-    p = np.ascontiguousarray(points[np.concatenate(groups)], dtype=float)
-    return structure_segments(p, offsets, float(config.max_split_distance), float(config.max_merge_separation),
+    return segments_of_ordered(points[np.concatenate(groups)], offsets, config)
+
+
+def segments_of_ordered(points: np.ndarray, offsets: np.ndarray, config) -> np.ndarray:
+    """:func:`segments_of_groups` of the groups points[offsets[g]:offsets[g + 1]] (points (N, 2), one group
+    after the other)."""
+    if len(offsets) < 2:
+        return np.zeros((0, 4))
+    return structure_segments(np.ascontiguousarray(points, dtype=float), np.asarray(offsets, dtype=np.int64),
+                              float(config.max_split_distance), float(config.max_merge_separation),
                               float(config.max_merge_spread))

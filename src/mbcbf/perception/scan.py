@@ -36,10 +36,10 @@ from typing import List
 
 import numpy as np
 
-from .line_kernel import segments_of_groups
+from .line_kernel import segments_of_ordered
 from .lines import merge, segment_of, segments_of, split, tls_line
 from .scan_config import ScanConfig
-from .shape_kernel import occluded, shapes_of_groups
+from .shape_kernel import occluded, shapes_of_ordered
 from .shapes import BOX, ROUND, kasa, lshape, object_of
 
 __all__ = ["BOX", "ROUND", "Scan", "ScanConfig", "ScanDetections", "compile_kernels", "detect_scan", "free_space",
@@ -167,20 +167,35 @@ def groups(points: np.ndarray, ranges: np.ndarray, config: ScanConfig, full_circ
            increment: float = 0.0, beams=None) -> List[np.ndarray]:
     """Index arrays of consecutive returns (step 2); ``beams``: each return's beam index (a gap of m
     beams without a return between two returns allows m times the spacing, up to 3)."""
+    order, offsets = ordered_groups(points, ranges, config, full_circle, increment, beams)
+    return [order[a:b] for a, b in zip(offsets[:-1].tolist(), offsets[1:].tolist())]
+
+
+def ordered_groups(points: np.ndarray, ranges: np.ndarray, config: ScanConfig, full_circle: bool = False,
+                   increment: float = 0.0, beams=None):
+    """:func:`groups` as one index array, the groups one after the other, and their offsets (G + 1,): group g
+    is order[offsets[g]:offsets[g + 1]]."""
     n = len(points)
     if n == 0:
-        return []
+        return np.zeros(0, dtype=np.int64), np.zeros(1, dtype=np.int64)
     k = config.distance_proportion * increment
     span = np.ones(n - 1) if beams is None else np.minimum(np.diff(beams), 3)
     gap = np.hypot(*(points[1:] - points[:-1]).T)
     breaks = np.flatnonzero(gap > config.max_group_distance + ranges[1:] * k * span) + 1
     bounds = np.concatenate([[0], breaks, [n]])
-    out = [np.arange(bounds[k], bounds[k + 1]) for k in range(len(bounds) - 1)]
-    if full_circle and len(out) > 1:
+    order = np.arange(n)
+    if full_circle and len(bounds) > 2:
         d = float(np.hypot(*(points[0] - points[-1])))
-        if d <= config.max_group_distance + ranges[0] * k:
-            out[0] = np.concatenate([out.pop(), out[0]])
-    return [g for g in out if len(g) >= config.min_group_points]
+        if d <= config.max_group_distance + ranges[0] * k:  # the last group goes on in the first
+            last = int(bounds[-2])
+            order = np.concatenate([order[last:], order[:last]])
+            bounds = np.concatenate([[0], bounds[1:-1] + (n - last)])
+    sizes = np.diff(bounds)
+    big = sizes >= config.min_group_points
+    if not big.all():
+        order = order[np.repeat(big, sizes)]
+        bounds = np.concatenate([[0], np.cumsum(sizes[big])])
+    return order, bounds
 
 
 def detect_scan(scan: Scan, config: ScanConfig) -> ScanDetections:
@@ -189,13 +204,18 @@ def detect_scan(scan: Scan, config: ScanConfig) -> ScanDetections:
     if not keep.any():
         return ScanDetections.empty(scan.origin)
     pts, rng = scan.points(keep), scan.ranges[keep]
-    found = groups(pts, rng, config, scan.full_circle, scan.increment, np.flatnonzero(keep))
-    is_object, rows = shapes_of_groups(pts, found, scan.origin, config)  # step 5, compiled (shapes.object_of)
-    index = [g for g, obj in zip(found, is_object) if obj]
-    segs = segments_of_groups(pts, [g for g, obj in zip(found, is_object) if not obj], config)  # step 4
+    order, offsets = ordered_groups(pts, rng, config, scan.full_circle, scan.increment, np.flatnonzero(keep))
+    p = pts[order]  # the groups' returns, one group after the other
+    is_object, rows = shapes_of_ordered(p, offsets, scan.origin, config)  # step 5, compiled (shapes.object_of)
+    sizes = np.diff(offsets)
+    structure = ~is_object
+    segs = segments_of_ordered(p[np.repeat(structure, sizes)], np.concatenate([[0], np.cumsum(sizes[structure])]),
+                               config)  # step 4
+    bounds = [(a, b) for a, b, obj in zip(offsets[:-1].tolist(), offsets[1:].tolist(), is_object.tolist()) if obj]
+    index = [order[a:b] for a, b in bounds]
     o = rows[is_object]
     return ScanDetections(o[:, :3].copy(), o[:, 3].astype(int), o[:, 4:].copy(), segs, scan.origin.copy(),
-                          [pts[g] for g in index], pts, index, occluded_ends(scan, keep, index, config))
+                          [p[a:b] for a, b in bounds], pts, index, occluded_ends(scan, keep, index, config))
 
 
 def occluded_ends(scan: Scan, keep: np.ndarray, index, config: ScanConfig, reach: int = 3) -> np.ndarray:

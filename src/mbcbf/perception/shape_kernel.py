@@ -135,9 +135,17 @@ def shapes_of_groups(points: np.ndarray, groups, origin, config):
     if not groups:
         return np.zeros(0, dtype=bool), np.zeros((0, 8))
     offsets = np.concatenate([[0], np.cumsum([len(g) for g in groups])]).astype(np.int64)
-    p = np.ascontiguousarray(points[np.concatenate(groups)], dtype=float)
-    return group_shapes(p, offsets, float(origin[0]), float(origin[1]), float(config.max_object_size),
-                        float(config.min_radius), float(config.max_circle_radius), _ANGLES)
+    return shapes_of_ordered(points[np.concatenate(groups)], offsets, origin, config)
+
+
+def shapes_of_ordered(points: np.ndarray, offsets: np.ndarray, origin, config):
+    """:func:`shapes_of_groups` of the groups points[offsets[g]:offsets[g + 1]] (points (N, 2), one group after
+    the other)."""
+    if len(offsets) < 2:
+        return np.zeros(0, dtype=bool), np.zeros((0, 8))
+    return group_shapes(np.ascontiguousarray(points, dtype=float), np.asarray(offsets, dtype=np.int64),
+                        float(origin[0]), float(origin[1]), float(config.max_object_size), float(config.min_radius),
+                        float(config.max_circle_radius), _ANGLES)
 
 
 @njit(cache=True)
