@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 from typing import List
 
 import numpy as np
+from numba import njit
 from scipy.optimize import linear_sum_assignment
 
 from ..obstacles import Obstacle
@@ -59,6 +60,23 @@ def _inputs(z: np.ndarray, boxes, dynamic, owned):
                    else (np.asarray(owned[0]).reshape(-1), np.asarray(owned[1], dtype=float).reshape(-1)))
     keep = np.isfinite(z).all(axis=1) & (z[:, 2] > 0) & np.isfinite(bx).all(axis=1) & np.isfinite(dyn)
     return keep, z[keep], bx[keep], dyn[keep], own_id[keep], own[keep]
+
+
+@njit(cache=True)
+def _gated(centred, pos, S, gate, gate_distance, max_jump):
+    """Assignment costs (T, K): d^2 = nu^T S^-1 nu of each track's innovation nu (the 2 x 2 inverse written
+    out), NO_MATCH where the pair is gated out (module docstring, step 2)."""
+    T, K = centred.shape[0], centred.shape[1]
+    cost = np.empty((T, K))
+    for i in range(T):
+        a, b, c, d = S[i, 0, 0], S[i, 0, 1], S[i, 1, 0], S[i, 1, 1]
+        det = a * d - b * c
+        for k in range(K):
+            n0, n1 = centred[i, k, 0] - pos[i, 0], centred[i, k, 1] - pos[i, 1]
+            d2 = (d * n0 ** 2 - 2 * b * n0 * n1 + a * n1 ** 2) / det
+            dist = math.hypot(n0, n1)
+            cost[i, k] = d2 if (d2 <= gate or dist <= gate_distance) and dist <= max_jump else NO_MATCH
+    return cost
 
 
 @dataclass
@@ -103,11 +121,12 @@ class Tracker:
             fix([self.tracks[i] for i in assigned], self._learn(assigned, z, bx, centred), c.meas_std,
                 c.radius_smoothing)
         missed = []
+        dyn_k, own_id_k, own_k, occ_k = dyn.tolist(), own_id.tolist(), own.tolist(), occ.tolist()
         for i, tr in enumerate(self.tracks):
             if i in assigned:
                 k = assigned[i]
-                self._detected(tr, t, float(dyn[k]), int(own_id[k]), float(own[k]))
-                tr.occluded = bool(occ[k])
+                self._detected(tr, t, dyn_k[k], int(own_id_k[k]), own_k[k])
+                tr.occluded = bool(occ_k[k])
             else:
                 tr.misses += 1
                 missed.append(i)
@@ -142,13 +161,7 @@ class Tracker:
         pos = np.array([tr.s[:2] if tr.ms is None else tr.ms[1, :2] for tr in self.tracks])
         S = np.array([tr.P[:2, :2] if tr.mP is None else tr.mP[1, :2, :2] for tr in self.tracks]) \
             + np.eye(2) * c.meas_std ** 2
-        nu = centred[:, :, :2] - pos[:, None, :]
-        det = S[:, 0, 0] * S[:, 1, 1] - S[:, 0, 1] * S[:, 1, 0]  # d^2 = nu^T S^-1 nu, 2 x 2 inverse written out
-        d2 = (S[:, None, 1, 1] * nu[..., 0] ** 2 - 2 * S[:, None, 0, 1] * nu[..., 0] * nu[..., 1]
-              + S[:, None, 0, 0] * nu[..., 1] ** 2) / det[:, None]
-        dist = np.hypot(nu[..., 0], nu[..., 1])
-        ok = ((d2 <= c.gate) | (dist <= c.gate_distance)) & (dist <= c.max_jump)
-        cost = np.where(ok, d2, NO_MATCH)
+        cost = _gated(centred, pos, S, float(c.gate), float(c.gate_distance), float(c.max_jump))
         rows, cols = linear_sum_assignment(cost)
         return {int(i): int(k) for i, k in zip(rows, cols) if cost[i, k] < NO_MATCH}, centred
 
