@@ -120,17 +120,8 @@ class Tracker:
             fix = imm.correct_all if c.motion_model == "imm" else correct_all
             fix([self.tracks[i] for i in assigned], self._learn(assigned, z, bx, centred), c.meas_std,
                 c.radius_smoothing)
-        missed = []
-        dyn_k, own_id_k, own_k, occ_k = dyn.tolist(), own_id.tolist(), own.tolist(), occ.tolist()
-        for i, tr in enumerate(self.tracks):
-            if i in assigned:
-                k = assigned[i]
-                self._detected(tr, t, dyn_k[k], int(own_id_k[k]), own_k[k])
-                tr.occluded = bool(occ_k[k])
-            else:
-                tr.misses += 1
-                missed.append(i)
-            motion.classify(self.config, tr, ego_velocity, sensor)
+        missed = self._classify(t, assigned, (dyn.tolist(), own_id.tolist(), own.tolist(), occ.tolist()),
+                                ego_velocity, sensor)
         index = np.flatnonzero(keep)  # detections as given (rows dropped above are not counted)
         for i, k in assigned.items():
             self.detection_ids[index[k]] = self.tracks[i].id
@@ -141,6 +132,23 @@ class Tracker:
         for k in range(len(z)):
             if k not in used:
                 self.detection_ids[index[k]] = self._birth(z[k], bx[k], float(dyn[k]), t)
+
+    def _classify(self, t: float, assigned, inputs, ego_velocity, sensor) -> List[int]:
+        """Each track after the frame's corrections: counts, dynamic fraction, occlusion of the detected ones
+        (inputs: per detection, its dynamic fraction, owner, own fraction and occluded flag), static or moving
+        (mbcbf.perception.motion); the indices of the tracks missed."""
+        dyn, own_id, own, occ = inputs
+        missed = []
+        for i, tr in enumerate(self.tracks):
+            if i in assigned:
+                k = assigned[i]
+                self._detected(tr, t, dyn[k], int(own_id[k]), own[k])
+                tr.occluded = bool(occ[k])
+            else:
+                tr.misses += 1
+                missed.append(i)
+            motion.classify(self.config, tr, ego_velocity, sensor)
+        return missed
 
     def _predict(self, t: float) -> None:
         c = self.config
