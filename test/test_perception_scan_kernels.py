@@ -2,6 +2,8 @@
 groups (mbcbf.perception.scan.ordered_groups), the compiled occluded-ends loop, the compiled gating costs
 (mbcbf.perception.tracker) and the per-layout beam geometry of scan_from_laser."""
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -124,3 +126,19 @@ def test_scan_from_laser_reuses_a_layout_and_gives_fresh_ranges():
     assert np.allclose(s3.layout.cos, np.cos(s3.angles)) and s3.layout.step == pytest.approx(-0.02)
     with pytest.raises(ValueError):
         s1.angles[0] = 0.0  # shared: read-only
+
+
+def test_compile_kernels_compiles_every_kernel_of_the_scan_path():
+    """nodes/obstacle_tracker calls compile_kernels before its first scan: afterwards no scan-path kernel is left
+    to compile (or to load) at the first frame.  In a fresh interpreter (here, other tests have run them)."""
+    code = """
+from mbcbf.perception import boxes, line_kernel, shape_kernel, staticmap, tracker
+from mbcbf.perception.scan import compile_kernels
+compile_kernels()
+kernels = [boxes._centres, boxes._complete, staticmap._merge, staticmap._neighbour_owners, staticmap._owned,
+           tracker._gated, shape_kernel.occluded, shape_kernel.group_shapes, line_kernel.structure_segments]
+print([k.py_func.__name__ for k in kernels if not k.signatures])
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip().splitlines()[-1] == "[]"

@@ -232,11 +232,25 @@ def occluded_ends(scan: Scan, keep: np.ndarray, index, config: ScanConfig, reach
 
 
 def compile_kernels() -> None:
-    """Compile (or load from numba's cache) the scan kernels now: the first scan otherwise waits for them
-    (tens of seconds when nothing is cached).  nodes/obstacle_tracker calls it before it subscribes."""
+    """Compile (or load from numba's cache) the scan path's kernels now (segmentation, static map, box completion,
+    gating): the first scan otherwise waits for them (tens of seconds when nothing is cached).
+    nodes/obstacle_tracker calls it before it subscribes."""
+    from .boxes import completion
+    from .pipeline import Perception  # the pipeline uses this module
+
+    completion(0.4, 0.2, False, 0.0, (1.0, 0.0, 0.3, 0.1, 1.0))
+
     a = np.linspace(-1.0, 1.0, 60)
     detect_scan(Scan(a, np.r_[np.full(30, 1.0), np.full(30, 3.0)], np.zeros(2), increment=float(a[1] - a[0])),
                 ScanConfig())
+    perception = Perception()
+    b = np.linspace(-0.6, 0.6, 120)
+    for k in range(4):  # a wall, and a box corner in front of it whose far face shows from the third frame
+        r = np.full(len(b), 3.0)
+        r[40:60] = 1.5 + 0.002 * k
+        r[60:65 + 5 * (k >= 2)] = np.linspace(1.5, 1.7, 5 + 5 * (k >= 2))
+        perception.scan_frame(0.1 * k, [Scan(b, r, np.zeros(2), increment=float(b[1] - b[0]))], np.zeros(3))
+    perception.obstacles(0.4)
 
 
 def free_space(scans: List[Scan], xy: np.ndarray, margin: float, range_max: float) -> np.ndarray:
