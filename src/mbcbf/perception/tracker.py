@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 from typing import List
 
 import numpy as np
+from numba import njit
 from scipy.optimize import linear_sum_assignment
 
 from ..obstacles import Obstacle
@@ -59,6 +60,23 @@ def _inputs(z: np.ndarray, boxes, dynamic, owned):
                    else (np.asarray(owned[0]).reshape(-1), np.asarray(owned[1], dtype=float).reshape(-1)))
     keep = np.isfinite(z).all(axis=1) & (z[:, 2] > 0) & np.isfinite(bx).all(axis=1) & np.isfinite(dyn)
     return keep, z[keep], bx[keep], dyn[keep], own_id[keep], own[keep]
+
+
+@njit(cache=True)
+def _gated(centred, pos, S, gate, gate_distance, max_jump):
+    """Assignment costs (T, K): d^2 = nu^T S^-1 nu of each track's innovation nu (the 2 x 2 inverse written
+    out), NO_MATCH where the pair is gated out (module docstring, step 2)."""
+    T, K = centred.shape[0], centred.shape[1]
+    cost = np.empty((T, K))
+    for i in range(T):
+        a, b, c, d = S[i, 0, 0], S[i, 0, 1], S[i, 1, 0], S[i, 1, 1]
+        det = a * d - b * c
+        for k in range(K):
+            n0, n1 = centred[i, k, 0] - pos[i, 0], centred[i, k, 1] - pos[i, 1]
+            d2 = (d * n0 ** 2 - 2 * b * n0 * n1 + a * n1 ** 2) / det
+            dist = math.hypot(n0, n1)
+            cost[i, k] = d2 if (d2 <= gate or dist <= gate_distance) and dist <= max_jump else NO_MATCH
+    return cost
 
 
 @dataclass
@@ -102,16 +120,8 @@ class Tracker:
             fix = imm.correct_all if c.motion_model == "imm" else correct_all
             fix([self.tracks[i] for i in assigned], self._learn(assigned, z, bx, centred), c.meas_std,
                 c.radius_smoothing)
-        missed = []
-        for i, tr in enumerate(self.tracks):
-            if i in assigned:
-                k = assigned[i]
-                self._detected(tr, t, float(dyn[k]), int(own_id[k]), float(own[k]))
-                tr.occluded = bool(occ[k])
-            else:
-                tr.misses += 1
-                missed.append(i)
-            motion.classify(self.config, tr, ego_velocity, sensor)
+        missed = self._classify(t, assigned, (dyn.tolist(), own_id.tolist(), own.tolist(), occ.tolist()),
+                                ego_velocity, sensor)
         index = np.flatnonzero(keep)  # detections as given (rows dropped above are not counted)
         for i, k in assigned.items():
             self.detection_ids[index[k]] = self.tracks[i].id
@@ -122,6 +132,23 @@ class Tracker:
         for k in range(len(z)):
             if k not in used:
                 self.detection_ids[index[k]] = self._birth(z[k], bx[k], float(dyn[k]), t)
+
+    def _classify(self, t: float, assigned, inputs, ego_velocity, sensor) -> List[int]:
+        """Each track after the frame's corrections: counts, dynamic fraction, occlusion of the detected ones
+        (inputs: per detection, its dynamic fraction, owner, own fraction and occluded flag), static or moving
+        (mbcbf.perception.motion); the indices of the tracks missed."""
+        dyn, own_id, own, occ = inputs
+        missed = []
+        for i, tr in enumerate(self.tracks):
+            if i in assigned:
+                k = assigned[i]
+                self._detected(tr, t, dyn[k], int(own_id[k]), own[k])
+                tr.occluded = bool(occ[k])
+            else:
+                tr.misses += 1
+                missed.append(i)
+            motion.classify(self.config, tr, ego_velocity, sensor)
+        return missed
 
     def _predict(self, t: float) -> None:
         c = self.config
@@ -142,13 +169,7 @@ class Tracker:
         pos = np.array([tr.s[:2] if tr.ms is None else tr.ms[1, :2] for tr in self.tracks])
         S = np.array([tr.P[:2, :2] if tr.mP is None else tr.mP[1, :2, :2] for tr in self.tracks]) \
             + np.eye(2) * c.meas_std ** 2
-        nu = centred[:, :, :2] - pos[:, None, :]
-        det = S[:, 0, 0] * S[:, 1, 1] - S[:, 0, 1] * S[:, 1, 0]  # d^2 = nu^T S^-1 nu, 2 x 2 inverse written out
-        d2 = (S[:, None, 1, 1] * nu[..., 0] ** 2 - 2 * S[:, None, 0, 1] * nu[..., 0] * nu[..., 1]
-              + S[:, None, 0, 0] * nu[..., 1] ** 2) / det[:, None]
-        dist = np.hypot(nu[..., 0], nu[..., 1])
-        ok = ((d2 <= c.gate) | (dist <= c.gate_distance)) & (dist <= c.max_jump)
-        cost = np.where(ok, d2, NO_MATCH)
+        cost = _gated(centred, pos, S, float(c.gate), float(c.gate_distance), float(c.max_jump))
         rows, cols = linear_sum_assignment(cost)
         return {int(i): int(k) for i, k in zip(rows, cols) if cost[i, k] < NO_MATCH}, centred
 
@@ -188,7 +209,7 @@ class Tracker:
         P = np.diag([c.meas_std ** 2, c.meas_std ** 2, c.init_vel_std ** 2, c.init_vel_std ** 2])
         tr = Track(self.next_id, np.array([zk[0], zk[1], 0.0, 0.0]), P, float(zk[2]), t, t)
         self.next_id += 1
-        remember_shape(c, tr, box)
+        remember_shape(c, tr, box.tolist())
         tr.box = box
         tr.dynamic = dynamic
         if box[0] == 1:
@@ -214,11 +235,16 @@ class Tracker:
         if not tracks:
             return []
         c = self.config
-        s = np.array([tr.s for tr in tracks])
-        v = np.where(np.array([tr.moving for tr in tracks])[:, None], [tr.velocity for tr in tracks], 0.0)
+        rows = np.zeros((len(tracks), 8))  # x, y, vx, vy (0: still), radius, and the track's x, y, time
+        for k, tr in enumerate(tracks):
+            rows[k, 5:] = tr.s[0], tr.s[1], tr.t
+            if tr.moving:
+                rows[k, 2:4] = tr.velocity
+        rows[:, 4] = [self.radius(tr) for tr in tracks]
+        v = rows[:, 2:4]
         speed = np.hypot(v[:, 0], v[:, 1])
         fast = speed > c.max_speed
-        v[fast] *= (c.max_speed / speed[fast])[:, None]
-        p = s[:, :2] + v * np.maximum(t - np.array([tr.t for tr in tracks]), 0.0)[:, None]
-        rows = np.column_stack([p, v, [self.radius(tr) for tr in tracks]]).tolist()
-        return [Obstacle(*row) for row in rows]
+        if fast.any():
+            v[fast] *= (c.max_speed / speed[fast])[:, None]
+        rows[:, :2] = rows[:, 5:7] + v * np.maximum(t - rows[:, 7], 0.0)[:, None]
+        return [Obstacle(*row[:5]) for row in rows.tolist()]
