@@ -28,6 +28,9 @@ obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.Tra
                               # cannot start a track moving (0: no edge)
     edge_rows: 0              # ... likewise the outermost rows at the top and bottom (0: off; they cut a person's
                               # height, not the outline the tracker follows)
+    hidden_end_angle: 0.1     # a disc's cluster is hidden (occluded: its motion is no evidence) when, within this
+                              # bearing beyond one of its ends (about the base), a point lies nearer than that end
+    hidden_end_gap: 0.3       # by more than this: a side wall's far pieces between the columns [rad, m] (0: off)
   scan:                       # laser scans (ordered beams): mbcbf.perception.scan.ScanConfig; names as obstacle_detector
     range_max: 8.0            # returns farther than this are dropped (also the laser's own range_max) [m]
     min_group_points: 3       # groups of fewer consecutive returns are noise
@@ -45,6 +48,8 @@ obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.Tra
     cell: 0.1                 # [m]
     static_age: 0.8           # a cell occupied this long is static structure [s]
     forget: 2.5               # a cell not hit for this long is free again [s]
+    clouds: true              # the depth cameras' clusters use the map as the laser's do (a wall piece that slides
+                              # with the camera's view stays on the wall's cells: still); false: cameras without it
   tracker:                    # mbcbf.perception.tracker.TrackerConfig
     meas_std: 0.03            # std of a detected centre [m]
     accel_std: 0.5            # white-acceleration std of the constant-velocity model [m/s^2]

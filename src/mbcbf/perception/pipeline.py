@@ -6,7 +6,9 @@ moved rigidly into the filter's frame with the base pose (x, y, yaw), where the 
 - :meth:`Perception.frame`: clouds (depth cameras), unordered: band, clusters, circles; a cluster too
   large for a disc becomes segments (mbcbf.perception.segment.detect_cloud).  A circle whose cluster touches a
   camera's field-of-view edge (:meth:`Perception.prepare_cloud` flags those points) is cut by the view and
-  slides as the camera moves: it goes to the tracker as ``occluded`` (no evidence of motion).
+  slides as the camera moves: it goes to the tracker as ``occluded`` (no evidence of motion).  The clusters'
+  band points use and teach the local static map as the laser's returns do (``static_map.clouds``): a wall
+  piece that slides with the camera's view stays on the wall's fixed-frame cells, so it is structure, still.
 - :meth:`Perception.scan_frame`: ordered laser scans (one or several, each already in the base
   frame): segments and objects (mbcbf.perception.scan), the local static map
   (mbcbf.perception.staticmap) that tells structure from motion, and the free-space test that ends
@@ -104,7 +106,13 @@ class Perception:
         found = detect_cloud(points_base, self.config.segmenter, self.config.scan, edge)
         det = to_frame(found.circles, pose)
         self.cloud_segments = segments_to_frame(found.segments, pose)
-        self.tracker.update(t, det, occluded=None if edge is None else found.truncated)
+        if not self.config.static_map.clouds:
+            self.tracker.update(t, det, occluded=found.truncated)
+            return det
+        dynamic, owned = self._static_support(found.members, pose, t)
+        self.tracker.update(t, det, None, dynamic, None, None, None, owned,
+                            lambda xy: self.static_map.static_cells(xy, t), found.truncated)
+        self._learn_map([(found.returns, found.member_index)], pose, t)
         return det
 
     def scan_frame(self, t: float, scans: Sequence[Scan], pose) -> np.ndarray:
@@ -115,11 +123,7 @@ class Perception:
         objects = to_frame(np.concatenate([d.objects for d in dets]) if dets else np.zeros((0, 3)), pose)
         boxes = np.concatenate([np.column_stack([d.shape, d.boxes]) for d in dets]) if dets else np.zeros((0, 5))
         boxes[:, 1] += pose[2]
-        parts = [m for d in dets for m in d.members]
-        members = np.split(to_frame_xy(np.concatenate(parts), pose), np.cumsum([len(m) for m in parts])[:-1]) \
-            if parts else []
-        static, owner, own = self.static_map.static_owned(members, t)
-        dynamic = 1.0 - static
+        dynamic, owned = self._static_support([m for d in dets for m in d.members], pose, t)
         self.scan_segments = segments_to_frame(np.concatenate([d.segments for d in dets]) if dets else [], pose)
         inverse = inverse_pose(pose)
 
@@ -132,26 +136,39 @@ class Perception:
         self._last_pose = (t, np.asarray(pose, dtype=float))
         sensor = to_frame_xy(scans[0].origin, pose)[0] if scans else None
         occluded = np.concatenate([d.occluded for d in dets]) if dets else np.zeros(0, dtype=bool)
-        self.tracker.update(t, objects, boxes, dynamic, seen_free, ego, sensor, (owner, own),
+        self.tracker.update(t, objects, boxes, dynamic, seen_free, ego, sensor, owned,
                             lambda xy: self.static_map.static_cells(xy, t), occluded)
-        # the map learns from every return but those of moving tracks: a mover (even a slow one, whose body
-        # overlaps its last footprint) never makes its own cells static; a track's returns own their new cells
+        self._learn_map([(d.returns, d.member_index) for d in dets], pose, t)
+        return objects
+
+    def _static_support(self, parts: Sequence[np.ndarray], pose, t: float):
+        """Per detection, its returns (n_k, 2) in the base frame -> (dynamic (K,), owned = (owner (K,), own (K,))):
+        the fraction off the static map's structure and its owner (StaticMap.static_owned), for Tracker.update."""
+        members = np.split(to_frame_xy(np.concatenate(parts), pose), np.cumsum([len(m) for m in parts])[:-1]) \
+            if parts else []
+        static, owner, own = self.static_map.static_owned(members, t)
+        return 1.0 - static, (owner, own)
+
+    def _learn_map(self, sources, pose, t: float) -> None:
+        """The map learns from the frame's returns, given per source as (returns (n, 2) in the base frame, the
+        indices of each detection's returns), detections numbered across the sources as given to the tracker:
+        from every return but those of moving tracks (a mover, even a slow one whose body overlaps its last
+        footprint, never makes its own cells static); a track's returns own their new cells."""
         keep, owners, k0 = [], [], 0
         moving = set(self.tracker.moving_detections)
         ids = self.tracker.detection_ids
-        for d in dets:
-            mask = np.ones(len(d.returns), dtype=bool)
-            who = np.full(len(d.returns), -1, dtype=np.int64)
-            for j, idx in enumerate(d.member_index):
+        for returns, member_index in sources:
+            mask = np.ones(len(returns), dtype=bool)
+            who = np.full(len(returns), -1, dtype=np.int64)
+            for j, idx in enumerate(member_index):
                 if k0 + j in moving:
                     mask[idx] = False
                 who[idx] = ids[k0 + j]
-            keep.append(d.returns[mask])
+            keep.append(returns[mask])
             owners.append(who[mask])
-            k0 += len(d.member_index)
+            k0 += len(member_index)
         self.static_map.add(to_frame_xy(np.concatenate(keep), pose) if keep else [], t,
                             np.concatenate(owners) if owners else None)
-        return objects
 
     @property
     def segments(self) -> np.ndarray:

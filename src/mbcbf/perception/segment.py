@@ -25,7 +25,7 @@
    reaches above the top row and still moves).
 """
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -50,6 +50,8 @@ class SegmenterConfig(FromDict):
     max_radius: float = 1.0
     edge_columns: int = 1  # organized clouds: the outermost columns on each side (after stride) are the view's edge
     edge_rows: int = 0  # ... and the outermost rows at the top and bottom (0: none; module docstring, step 6)
+    hidden_end_angle: float = 0.1  # a circle's bearing end with a nearer point within this angle beyond it [rad]
+    hidden_end_gap: float = 0.3  # ... nearer by more than this [m] is hidden: step 7 (angle 0: off)
 
     def __post_init__(self):
         for name in ("z_max", "range_max", "voxel", "cluster_tolerance", "min_radius", "max_radius"):
@@ -66,6 +68,10 @@ class SegmenterConfig(FromDict):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                 raise ValueError(f"SegmenterConfig.{name} must be an integer >= 0; got {value!r}")
+        for name in ("hidden_end_angle", "hidden_end_gap"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < math.inf:
+                raise ValueError(f"SegmenterConfig.{name} must be a finite number >= 0; got {value!r}")
         if self.min_radius >= self.max_radius:
             raise ValueError("SegmenterConfig: need min_radius < max_radius")
 
@@ -187,6 +193,13 @@ class CloudDetections:
     circles: np.ndarray  # (K, 3) = (x, y, r)
     segments: np.ndarray  # (M, 4) = (x1, y1, x2, y2): the clusters too large for a disc
     truncated: np.ndarray  # (K,) bool: the circle's cluster has a point on a camera's field-of-view edge
+    returns: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # (n, 2): every cluster's band points
+    member_index: tuple = ()  # (K,): per circle, the indices of its cluster's points in ``returns``
+
+    @property
+    def members(self) -> list:
+        """Per circle, its cluster's band points (n_k, 2) (a laser detection's ``members``)."""
+        return [self.returns[i] for i in self.member_index]
 
 
 def detect_cloud(points_base: np.ndarray, config: SegmenterConfig, scan_config=None, edge=None) -> CloudDetections:
@@ -198,20 +211,45 @@ def detect_cloud(points_base: np.ndarray, config: SegmenterConfig, scan_config=N
     from .scan import ScanConfig, segments_of
 
     sc = scan_config if scan_config is not None else ScanConfig()
-    circles, segments, truncated = [], [], []
-    for circle, pts, cut in _cluster_points(points_base, config, edge):
+    circles, segments, truncated, returns, index, n = [], [], [], [], [], 0
+    xy, parts, flags = _clustered(points_base, config, edge)
+    for i in parts:
+        circle, pts = circle_of(xy[i], config), xy[i]
+        returns.append(pts)
+        n += len(pts)
         if circle[2] <= config.max_radius:
             circles.append(circle)
-            truncated.append(cut)
+            truncated.append(bool(flags[i].any()) or hidden_end(xy, i, config.hidden_end_angle, config.hidden_end_gap))
+            index.append(np.arange(n - len(pts), n))
             continue
         order = np.argsort(np.arctan2(pts[:, 1], pts[:, 0]))
         segments += segments_of(pts[order], sc)
     return CloudDetections(np.array(circles, dtype=float).reshape(-1, 3),
-                           np.array(segments, dtype=float).reshape(-1, 4), np.array(truncated, dtype=bool))
+                           np.array(segments, dtype=float).reshape(-1, 4), np.array(truncated, dtype=bool),
+                           np.concatenate(returns) if returns else np.zeros((0, 2)), tuple(index))
 
 
-def _cluster_points(points_base: np.ndarray, config: SegmenterConfig, edge=None):
-    """(circle (x, y, r), band points (n, 2), truncated: one of them is on a field-of-view edge) per cluster."""
+def hidden_end(xy: np.ndarray, members: np.ndarray, angle: float, gap: float) -> bool:
+    """Step 7: the cluster of band points xy[members] (base frame) has an end of its bearing extent about the base
+    origin with another point of xy, within ``angle`` [rad] beyond it, nearer than that end by more than ``gap``
+    (the laser's occluded ends, mbcbf.perception.scan, on the cameras' columns).  False when ``angle`` is 0."""
+    if angle <= 0 or len(members) == 0:
+        return False
+    a, r = np.arctan2(xy[:, 1], xy[:, 0]), np.hypot(xy[:, 0], xy[:, 1])
+    centre = math.atan2(np.sin(a[members]).mean(), np.cos(a[members]).mean())
+    d = (a - centre + math.pi) % (2 * math.pi) - math.pi  # bearing relative to the cluster's
+    other = np.ones(len(xy), dtype=bool)
+    other[members] = False
+    dm = d[members]
+    for end, sign in ((int(np.argmax(dm)), 1.0), (int(np.argmin(dm)), -1.0)):
+        beyond = sign * (d - dm[end])
+        if (other & (beyond > 0) & (beyond <= angle) & (r < r[members][end] - gap)).any():
+            return True
+    return False
+
+
+def _clustered(points_base: np.ndarray, config: SegmenterConfig, edge=None):
+    """(band points xy (n, 2), the point indices of each cluster, per band point: on a field-of-view edge)."""
     p = np.asarray(points_base, dtype=float).reshape(-1, 3)
     keep = band_mask(p, config.z_min, config.z_max)
     if edge is None:
@@ -230,7 +268,12 @@ def _cluster_points(points_base: np.ndarray, config: SegmenterConfig, edge=None)
     point_label = label[inverse]
     order = np.argsort(point_label, kind="stable")
     bounds = np.searchsorted(point_label[order], np.arange(len(groups) + 1))
-    parts = [order[bounds[k]:bounds[k + 1]] for k in range(len(groups))]
+    return xy, [order[bounds[k]:bounds[k + 1]] for k in range(len(groups))], flags
+
+
+def _cluster_points(points_base: np.ndarray, config: SegmenterConfig, edge=None):
+    """(circle (x, y, r), band points (n, 2), truncated: one of them is on a field-of-view edge) per cluster."""
+    xy, parts, flags = _clustered(points_base, config, edge)
     return [(circle_of(xy[i], config), xy[i], bool(flags[i].any())) for i in parts]
 
 

@@ -33,8 +33,11 @@ class StaticMapConfig(FromDict):
     cell: float = 0.1  # cell size [m]
     static_age: float = 0.8  # a cell occupied for this long is static structure [s]
     forget: float = 2.5  # a cell not hit for this long is free again [s]
+    clouds: bool = True  # the depth cameras' clusters use (and teach) the map too, as the laser's (pipeline.Perception)
 
     def __post_init__(self):
+        if not isinstance(self.clouds, bool):
+            raise ValueError(f"StaticMapConfig.clouds must be true or false; got {self.clouds!r}")
         for name in ("cell", "static_age", "forget"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
