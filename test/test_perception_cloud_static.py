@@ -15,9 +15,10 @@ import numpy as np
 import pytest
 
 from mbcbf.config import REPO_ROOT
+from mbcbf.perception.cloud_cuts import hidden_end
 from mbcbf.perception.evaluate import sensed_cloud
 from mbcbf.perception.pipeline import Perception
-from mbcbf.perception.segment import SegmenterConfig, detect_cloud, detect_parts, hidden_end
+from mbcbf.perception.segment import SegmenterConfig, detect_cloud, detect_parts
 from mbcbf.perception.sensed_eval import PERCEPTION_YAML, _sensors_section, perception_config
 from mbcbf.perception.staticmap import StaticMapConfig
 from mbcbf.sim.sensors import Cylinder, Panel, SensorRig, SimSensorsConfig
@@ -31,6 +32,11 @@ def _polar(bearings, ranges):
     return np.column_stack([r * np.cos(b), r * np.sin(b)])
 
 
+def _hidden(xy, members, angle, gap):
+    """hidden_end on points given in xy (its polar coordinates computed here from xy)."""
+    return hidden_end((np.arctan2(xy[:, 1], xy[:, 0]), np.hypot(xy[:, 0], xy[:, 1])), members, angle, gap)
+
+
 @pytest.mark.parametrize("bearing,rng,expected", [
     (0.15, 3.0, True),  # just beyond the upper end, 1 m nearer: hidden
     (-0.05, 3.0, True),  # just beyond the lower end
@@ -42,14 +48,14 @@ def _polar(bearings, ranges):
 def test_a_cluster_end_is_hidden_only_by_a_nearer_point_just_beyond_it(bearing, rng, expected):
     cluster = _polar(np.linspace(0.0, 0.1, 6), np.full(6, 4.0))
     xy = np.vstack([cluster, _polar([bearing], [rng]), _polar([1.5], [1.0])])  # and a near point far off in bearing
-    assert hidden_end(xy, np.arange(6), 0.1, 0.3) is expected
-    assert hidden_end(xy, np.arange(6), 0.0, 0.3) is False  # angle 0: the rule is off
+    assert _hidden(xy, np.arange(6), 0.1, 0.3) is expected
+    assert _hidden(xy, np.arange(6), 0.0, 0.3) is False  # angle 0: the rule is off
 
 
 def test_the_hidden_end_rule_measures_bearings_across_the_rear():
     cluster = _polar([3.10, 3.12, -3.13, -3.11], np.full(4, 4.0))  # straddles +-pi
-    assert hidden_end(np.vstack([cluster, _polar([-3.05], [2.0])]), np.arange(4), 0.1, 0.3)
-    assert not hidden_end(np.vstack([cluster, _polar([-3.05], [6.0])]), np.arange(4), 0.1, 0.3)
+    assert _hidden(np.vstack([cluster, _polar([-3.05], [2.0])]), np.arange(4), 0.1, 0.3)
+    assert not _hidden(np.vstack([cluster, _polar([-3.05], [6.0])]), np.arange(4), 0.1, 0.3)
 
 
 def test_detect_cloud_gives_each_circle_its_cluster_points_and_the_same_discs():

@@ -23,6 +23,7 @@
    ``occluded`` (mbcbf.perception.motion: an occluded detection cannot make a track moving).  The rows are off by
    default: the top and bottom rows cut an object's height, not its outline in xy (a person near the camera
    reaches above the top row and still moves).
+7. Hidden ends: a circle with a nearer point just beyond a bearing end is ``truncated`` too (cloud_cuts.hidden_end).
 """
 import math
 from dataclasses import dataclass, field
@@ -33,6 +34,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from ..config import FromDict
+from .cloud_cuts import hidden_end
 
 
 @dataclass(frozen=True)
@@ -213,13 +215,13 @@ def detect_cloud(points_base: np.ndarray, config: SegmenterConfig, scan_config=N
     sc = scan_config if scan_config is not None else ScanConfig()
     circles, segments, truncated, returns, index, n = [], [], [], [], [], 0
     xy, parts, flags = _clustered(points_base, config, edge)
+    polar, hide = (np.arctan2(xy[:, 1], xy[:, 0]), np.hypot(xy[:, 0], xy[:, 1])), config.hidden_end_angle
     for i in parts:
-        circle, pts = circle_of(xy[i], config), xy[i]
+        circle, pts, n = circle_of(xy[i], config), xy[i], n + len(i)
         returns.append(pts)
-        n += len(pts)
         if circle[2] <= config.max_radius:
             circles.append(circle)
-            truncated.append(bool(flags[i].any()) or hidden_end(xy, i, config.hidden_end_angle, config.hidden_end_gap))
+            truncated.append(bool(flags[i].any()) or hidden_end(polar, i, hide, config.hidden_end_gap))
             index.append(np.arange(n - len(pts), n))
             continue
         order = np.argsort(np.arctan2(pts[:, 1], pts[:, 0]))
@@ -227,25 +229,6 @@ def detect_cloud(points_base: np.ndarray, config: SegmenterConfig, scan_config=N
     return CloudDetections(np.array(circles, dtype=float).reshape(-1, 3),
                            np.array(segments, dtype=float).reshape(-1, 4), np.array(truncated, dtype=bool),
                            np.concatenate(returns) if returns else np.zeros((0, 2)), tuple(index))
-
-
-def hidden_end(xy: np.ndarray, members: np.ndarray, angle: float, gap: float) -> bool:
-    """Step 7: the cluster of band points xy[members] (base frame) has an end of its bearing extent about the base
-    origin with another point of xy, within ``angle`` [rad] beyond it, nearer than that end by more than ``gap``
-    (the laser's occluded ends, mbcbf.perception.scan, on the cameras' columns).  False when ``angle`` is 0."""
-    if angle <= 0 or len(members) == 0:
-        return False
-    a, r = np.arctan2(xy[:, 1], xy[:, 0]), np.hypot(xy[:, 0], xy[:, 1])
-    centre = math.atan2(np.sin(a[members]).mean(), np.cos(a[members]).mean())
-    d = (a - centre + math.pi) % (2 * math.pi) - math.pi  # bearing relative to the cluster's
-    other = np.ones(len(xy), dtype=bool)
-    other[members] = False
-    dm = d[members]
-    for end, sign in ((int(np.argmax(dm)), 1.0), (int(np.argmin(dm)), -1.0)):
-        beyond = sign * (d - dm[end])
-        if (other & (beyond > 0) & (beyond <= angle) & (r < r[members][end] - gap)).any():
-            return True
-    return False
 
 
 def _clustered(points_base: np.ndarray, config: SegmenterConfig, edge=None):
