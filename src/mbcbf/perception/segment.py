@@ -23,9 +23,10 @@
    ``occluded`` (mbcbf.perception.motion: an occluded detection cannot make a track moving).  The rows are off by
    default: the top and bottom rows cut an object's height, not its outline in xy (a person near the camera
    reaches above the top row and still moves).
+7. Hidden ends: a circle with a nearer point just beyond a bearing end is ``truncated`` too (cloud_cuts.hidden_end).
 """
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -33,6 +34,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from ..config import FromDict
+from .cloud_cuts import hidden_end
 
 
 @dataclass(frozen=True)
@@ -50,6 +52,8 @@ class SegmenterConfig(FromDict):
     max_radius: float = 1.0
     edge_columns: int = 1  # organized clouds: the outermost columns on each side (after stride) are the view's edge
     edge_rows: int = 0  # ... and the outermost rows at the top and bottom (0: none; module docstring, step 6)
+    hidden_end_angle: float = 0.1  # a circle's bearing end with a nearer point within this angle beyond it [rad]
+    hidden_end_gap: float = 0.3  # ... nearer by more than this [m] is hidden: step 7 (angle 0: off)
 
     def __post_init__(self):
         for name in ("z_max", "range_max", "voxel", "cluster_tolerance", "min_radius", "max_radius"):
@@ -66,6 +70,10 @@ class SegmenterConfig(FromDict):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                 raise ValueError(f"SegmenterConfig.{name} must be an integer >= 0; got {value!r}")
+        for name in ("hidden_end_angle", "hidden_end_gap"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < math.inf:
+                raise ValueError(f"SegmenterConfig.{name} must be a finite number >= 0; got {value!r}")
         if self.min_radius >= self.max_radius:
             raise ValueError("SegmenterConfig: need min_radius < max_radius")
 
@@ -187,6 +195,13 @@ class CloudDetections:
     circles: np.ndarray  # (K, 3) = (x, y, r)
     segments: np.ndarray  # (M, 4) = (x1, y1, x2, y2): the clusters too large for a disc
     truncated: np.ndarray  # (K,) bool: the circle's cluster has a point on a camera's field-of-view edge
+    returns: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # (n, 2): every cluster's band points
+    member_index: tuple = ()  # (K,): per circle, the indices of its cluster's points in ``returns``
+
+    @property
+    def members(self) -> list:
+        """Per circle, its cluster's band points (n_k, 2) (a laser detection's ``members``)."""
+        return [self.returns[i] for i in self.member_index]
 
 
 def detect_cloud(points_base: np.ndarray, config: SegmenterConfig, scan_config=None, edge=None) -> CloudDetections:
@@ -198,20 +213,26 @@ def detect_cloud(points_base: np.ndarray, config: SegmenterConfig, scan_config=N
     from .scan import ScanConfig, segments_of
 
     sc = scan_config if scan_config is not None else ScanConfig()
-    circles, segments, truncated = [], [], []
-    for circle, pts, cut in _cluster_points(points_base, config, edge):
+    circles, segments, truncated, returns, index, n = [], [], [], [], [], 0
+    xy, parts, flags = _clustered(points_base, config, edge)
+    polar, hide = (np.arctan2(xy[:, 1], xy[:, 0]), np.hypot(xy[:, 0], xy[:, 1])), config.hidden_end_angle
+    for i in parts:
+        circle, pts, n = circle_of(xy[i], config), xy[i], n + len(i)
+        returns.append(pts)
         if circle[2] <= config.max_radius:
             circles.append(circle)
-            truncated.append(cut)
+            truncated.append(bool(flags[i].any()) or hidden_end(polar, i, hide, config.hidden_end_gap))
+            index.append(np.arange(n - len(pts), n))
             continue
         order = np.argsort(np.arctan2(pts[:, 1], pts[:, 0]))
         segments += segments_of(pts[order], sc)
     return CloudDetections(np.array(circles, dtype=float).reshape(-1, 3),
-                           np.array(segments, dtype=float).reshape(-1, 4), np.array(truncated, dtype=bool))
+                           np.array(segments, dtype=float).reshape(-1, 4), np.array(truncated, dtype=bool),
+                           np.concatenate(returns) if returns else np.zeros((0, 2)), tuple(index))
 
 
-def _cluster_points(points_base: np.ndarray, config: SegmenterConfig, edge=None):
-    """(circle (x, y, r), band points (n, 2), truncated: one of them is on a field-of-view edge) per cluster."""
+def _clustered(points_base: np.ndarray, config: SegmenterConfig, edge=None):
+    """(band points xy (n, 2), the point indices of each cluster, per band point: on a field-of-view edge)."""
     p = np.asarray(points_base, dtype=float).reshape(-1, 3)
     keep = band_mask(p, config.z_min, config.z_max)
     if edge is None:
@@ -230,7 +251,12 @@ def _cluster_points(points_base: np.ndarray, config: SegmenterConfig, edge=None)
     point_label = label[inverse]
     order = np.argsort(point_label, kind="stable")
     bounds = np.searchsorted(point_label[order], np.arange(len(groups) + 1))
-    parts = [order[bounds[k]:bounds[k + 1]] for k in range(len(groups))]
+    return xy, [order[bounds[k]:bounds[k + 1]] for k in range(len(groups))], flags
+
+
+def _cluster_points(points_base: np.ndarray, config: SegmenterConfig, edge=None):
+    """(circle (x, y, r), band points (n, 2), truncated: one of them is on a field-of-view edge) per cluster."""
+    xy, parts, flags = _clustered(points_base, config, edge)
     return [(circle_of(xy[i], config), xy[i], bool(flags[i].any())) for i in parts]
 
 
