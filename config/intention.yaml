@@ -103,6 +103,25 @@ simdata:
     reverse-away: 12
     plan: 3
 
+# The driver-style population (family "population" of mbcbf.intention.training.styles; issue 22): the ranges and
+# shares from which one mbcbf.sim.driver_styles.DriverStyle is drawn per episode (`mbcbf intent dataset --source
+# families --families population`). A data set records them, so a model's episodes regenerate from its own ranges.
+population:
+  p_pulse: 0.3              # share of drivers who tap the stick (pulse steering); the rest steer continuously
+  pulse_period: [0.3, 0.6]  # [s] one tap cycle
+  w_pulse: [0.8, 1.2]       # [rad/s] the turn rate of a tap
+  delay: [0.1, 0.5]         # [s] reaction time
+  speed: [0.4, 1.0]         # [m/s] habitual speed
+  p_pauses: 0.4             # share of drivers who let go of the deadman now and then
+  pause_rate: [0.03, 0.25] # [1/s] their pauses (a Poisson process)
+  pause_length: [0.3, 1.2]  # [s] each pause
+  label_lag: [-0.6, 0.6]    # [s] the label press against the motion: > 0 late, < 0 early
+  p_arrival: 0.3            # share of drivers whose plan legs end on arrival
+  dwell: [0.5, 1.5]         # [s] how long they hold still after arriving
+  noise: [0.5, 1.5]         # factor on the driver's command noise
+  exclusion: 0.3            # a draw closer than this to a held-out style (styles.style_distance: each parameter's
+                            # difference over its range's width, Euclidean; inf when a habit differs) is drawn again
+
 # Evaluation by held-out family (`mbcbf intent dataset --source families`; mbcbf.intention.training.data_families).
 families:
   names: held-out         # "held-out" (all but base), "all", or a comma-separated list of family names

@@ -1,13 +1,24 @@
-"""Driver-style families (mbcbf.intention.training.styles): seeded, held-out styles outside the population,
-arrival-ended plan legs, and the pooled held-out-style row of the family report."""
+"""Driver-style families (mbcbf.intention.training.styles): seeded, held-out styles outside the shipped model's
+population and never drawn by the configured one (config/intention.yaml population:), the population's ranges as
+data (recorded and regenerated), arrival-ended plan legs, and the pooled held-out-style row of the family report."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
-from mbcbf.intention.config import DatasetConfig, TrainConfig
+from mbcbf.intention.config import DatasetConfig, TrainConfig, load_config
+from mbcbf.intention.population import LEGACY, PopulationConfig, population_of
 from mbcbf.intention.training.data_families import HELD_OUT, HELD_OUT_STYLES, family_case, family_names
 from mbcbf.intention.training.dataset import WindowSet
+from mbcbf.intention.training.fingerprint import _case
 from mbcbf.intention.training.pipeline import family_report
-from mbcbf.intention.training.styles import HELD_OUT_STYLE, sample_style
+from mbcbf.intention.training.styles import (
+    HELD_OUT_STYLE,
+    nearest_held_out,
+    outside_ranges,
+    sample_style,
+    style_distance,
+)
 from mbcbf.intention.training.train import train
 from mbcbf.sim import run_episode
 from mbcbf.sim.config import DriverParams
@@ -73,3 +84,74 @@ def test_family_report_pools_the_held_out_styles():
     styles = np.isin(np.arange(n) // 40, [1, 2])
     assert accs["held-out styles (pooled)"] == pytest.approx(np.mean(pred[styles] == y[styles]))
     assert accs["held-out (pooled)"] == pytest.approx(np.mean(pred[np.arange(n) // 40 == 3] == y[n - 40:]))
+
+
+def test_the_configured_population_never_draws_a_held_out_style():
+    """The population of config/intention.yaml: no draw within its exclusion of any held-out style (the distance
+    written out here, brute force), and the documented parameters of each style inside / outside its ranges."""
+    pop = load_config().population
+    assert pop.exclusion > 0
+    rng = np.random.default_rng(1)
+    for _ in range(20000):
+        s = sample_style(rng, pop)
+        for held in HELD_OUT_STYLE.values():
+            if (s.steering, s.pause_rate > 0, s.arrival_ended) != (held.steering, held.pause_rate > 0,
+                                                                   held.arrival_ended):
+                continue
+            names = ["delay", "speed", "label_lag"] + (["pulse_period", "w_pulse"] if held.steering == "pulse" else
+                                                       []) + (["pause_rate", "pause_length"] if held.pause_rate else
+                                                              []) + (["dwell"] if held.arrival_ended else [])
+            d2 = sum(((getattr(s, n) - getattr(held, n)) / (getattr(pop, n)[1] - getattr(pop, n)[0])) ** 2
+                     for n in names)
+            assert d2 >= pop.exclusion ** 2
+    tapper, hesitant, brisk = (HELD_OUT_STYLE[f] for f in HELD_OUT_STYLES)
+    assert outside_ranges(tapper, pop) == ["w_pulse"]  # as the styles module docstring and docs/intention.md say
+    assert outside_ranges(hesitant, pop) == [] and outside_ranges(brisk, pop) == []
+    assert outside_ranges(tapper) == ["delay", "label_lag", "w_pulse"]  # the shipped model's (LEGACY) population
+    assert outside_ranges(hesitant) == ["delay", "speed", "label_lag", "pause_rate", "pause_length"]
+    assert outside_ranges(brisk) == ["speed"]
+
+
+def test_the_exclusion_redraws_a_held_out_style_and_refuses_ranges_that_hold_nothing_else():
+    hesitant = HELD_OUT_STYLE["style-hesitant"]
+    point = {n: (getattr(hesitant, n), getattr(hesitant, n)) for n in ("delay", "speed", "label_lag", "pause_rate",
+                                                                        "pause_length")}
+    only = PopulationConfig(p_pulse=0.0, p_pauses=1.0, p_arrival=0.0, **point)
+    drawn = sample_style(np.random.default_rng(0), only)
+    assert style_distance(drawn, hesitant, only) == 0.0 and nearest_held_out(drawn, only) == ("style-hesitant", 0.0)
+    with pytest.raises(ValueError, match="exclusion"):
+        sample_style(np.random.default_rng(0), replace(only, exclusion=0.1))
+    near = replace(only, delay=(0.5, 0.6), exclusion=0.5)  # only delays > 0.55 are far enough from 0.5
+    assert all(sample_style(np.random.default_rng(i), near).delay > 0.55 for i in range(50))
+
+
+def test_style_distance_is_normalised_by_the_ranges_and_infinite_across_habits():
+    pop = PopulationConfig(delay=(0.1, 0.5), speed=(0.4, 1.0))
+    a, b = DriverStyle(delay=0.2, speed=0.5), DriverStyle(delay=0.4, speed=0.8, label_lag=0.3)
+    want = np.sqrt((0.2 / 0.4) ** 2 + (0.3 / 0.6) ** 2 + (0.3 / 0.6) ** 2)
+    assert style_distance(a, b, pop) == pytest.approx(want) and style_distance(b, a, pop) == pytest.approx(want)
+    assert style_distance(a, replace(a, steering="pulse"), pop) == np.inf
+    assert style_distance(a, replace(a, pause_rate=0.1), pop) == np.inf
+    assert style_distance(a, replace(a, arrival_ended=True), pop) == np.inf
+
+
+def test_a_population_part_regenerates_from_its_recorded_ranges():
+    wide = PopulationConfig(delay=(0.45, 0.5), speed=(0.4, 0.45))
+    part = {"source": "families", "families": ["population"], "population": wide.to_dict(),
+            "config": {"names": "population", "episodes": 4, "seed": 2000, "duration": 15.0}}
+    case, seed, _ = _case({"parts": [part]}, "population/plan-2-s2002")
+    style = case.make_driver().style
+    assert seed == 2002 and 0.45 <= style.delay <= 0.5 and 0.4 <= style.speed <= 0.45
+    assert population_of({}) == LEGACY and population_of(part) == wide
+    old, _, _ = _case({"parts": [dict(part, population=None)]}, "population/plan-2-s2002")
+    assert old.make_driver().style == family_case("population", 2, 2000).make_driver().style
+
+
+@pytest.mark.parametrize("bad, match", [({"delay": (0.5, 0.1)}, "delay"), ({"speed": (0.0, 1.0)}, "speed"),
+                                        ({"p_pulse": 1.5}, "p_pulse"), ({"exclusion": -0.1}, "exclusion"),
+                                        ({"dwell": (1.0,)}, "dwell"), ({"noise": (0.5, float("nan"))}, "noise")])
+def test_a_bad_population_is_refused_by_name(bad, match):
+    with pytest.raises(ValueError, match=match):
+        PopulationConfig(**bad)
+    with pytest.raises(ValueError, match="unknown PopulationConfig"):
+        PopulationConfig.from_dict({"delays": [0.1, 0.2]})

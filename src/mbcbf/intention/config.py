@@ -9,6 +9,7 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 
 from ..config import FromDict, UnblockConfig, goal_horizon, load_yaml, moved_goal_horizon, repo_path
 from .commands import COMMANDS
+from .population import PopulationConfig
 
 FRAMES = ("robot", "obstacle", "inertial")
 DEFAULT_CONFIG = repo_path("config", "intention.yaml")
@@ -259,6 +260,7 @@ class IntentConfig:
     simdata: SimDataConfig = SimDataConfig()
     families: FamiliesConfig = FamiliesConfig()
     label_check: LabelCheckConfig = LabelCheckConfig()
+    population: PopulationConfig = PopulationConfig()  # the population family's driver styles (issue 22)
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], horizon: Optional[float] = None) -> "IntentConfig":
@@ -272,7 +274,7 @@ class IntentConfig:
             raise moved_goal_horizon("features.goal_horizon of the intention config (config/intention.yaml)")
         kinds = {"features": FeatureConfig, "dataset": DatasetConfig, "model": ModelConfig,
                  "training": TrainConfig, "predictor": PredictorConfig, "simdata": SimDataConfig,
-                 "families": FamiliesConfig, "label_check": LabelCheckConfig}
+                 "families": FamiliesConfig, "label_check": LabelCheckConfig, "population": PopulationConfig}
         out = {name: kinds[name].from_dict(data[name] or {}) for name in data if name != "features"}
         features = dict(data.get("features") or {})
         features["goal_horizon"] = goal_horizon() if horizon is None else horizon

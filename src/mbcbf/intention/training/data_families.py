@@ -230,15 +230,16 @@ def _schedule(kinds) -> List[str]:
 
 
 def family_case(family: str, i: int, seed: int, duration: float = 15.0, kinds=BASE_KINDS,
-                params: Optional[DriverParams] = None) -> Case:
-    """Episode i of a family (see the module docstring)."""
+                params: Optional[DriverParams] = None, population=None) -> Case:
+    """Episode i of a family (see the module docstring); ``population`` (a PopulationConfig, default LEGACY): the
+    ranges the population family draws its styles from."""
     if family not in FAMILIES:
         raise ValueError(f"unknown intention family {family!r}; known: {', '.join(FAMILIES)}")
     rng = np.random.default_rng([seed, i, zlib.crc32(family.encode())])
     if family in STYLE_FAMILIES:
         from .styles import style_case
 
-        return style_case(family, rng, i, duration, kinds, params)
+        return style_case(family, rng, i, duration, kinds, params, population)
     base = params if params is not None else DriverParams()
     styled = replace(base, **DRIVER_STYLE[family]) if family in DRIVER_STYLE else \
         _jitter(rng, base) if family in ("base", "mirror") and params is None else base

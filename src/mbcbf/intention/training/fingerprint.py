@@ -17,6 +17,7 @@ from typing import Dict, List, Sequence, Tuple
 import numpy as np
 
 from ..config import FamiliesConfig, SimDataConfig
+from ..population import population_of
 from .dataset import WindowSet, make_windows
 
 REL_TOL = 1e-6
@@ -74,7 +75,7 @@ def _case(info: dict, name: str) -> Tuple[object, int, str]:
         return family_case(family, i, sim.seed, sim.duration, sim.kinds), sim.seed + i, sim.labels
     fam = FamiliesConfig.from_dict(part["config"])
     labels = info.get("simdata", {}).get("labels", SimDataConfig().labels)
-    return family_case(family, i, fam.seed, fam.duration), fam.seed + i, labels
+    return family_case(family, i, fam.seed, fam.duration, population=population_of(part)), fam.seed + i, labels
 
 
 def regenerate(model, names: Sequence[str]) -> Dict[str, list]:

@@ -80,11 +80,13 @@ def family_windows(cfg: IntentConfig, names: Optional[Sequence[str]] = None, pro
     names = list(names) if names is not None else family_names(fam.names)
     bar, tick = _bar(fam.episodes * len(names), "simulate families", progress)
     eps = family_episodes(names, fam.episodes, fam.seed, cfg.dataset, cfg.features, duration=fam.duration,
-                          labels=cfg.simdata.labels, progress=tick)
+                          labels=cfg.simdata.labels, progress=tick, population=cfg.population)
     if bar:
         bar.close()
     ws = make_windows(eps, cfg.dataset)
     ws.info = {"source": "families", "families": names, "config": fam.to_dict(), **_made_with(cfg)}
+    if "population" in names:
+        ws.info["population"] = cfg.population.to_dict()
     return ws
 
 

@@ -93,14 +93,15 @@ def case_episode(case: Case, seed: int, filt: BackupFilter, dataset: DatasetConf
 def family_episodes(families: Sequence[str], n: int, seed: int, dataset: DatasetConfig = DatasetConfig(),
                     feat: FeatureConfig = FeatureConfig(), filter_config: Optional[FilterConfig] = None,
                     duration: float = 15.0, labels: str = "driver", kinds=None,
-                    progress: Optional[Callable[[int], None]] = None) -> List[Episode]:
-    """n episodes of each family; episode i uses family_case(family, i, seed) and the episode seed seed + i."""
+                    progress: Optional[Callable[[int], None]] = None, population=None) -> List[Episode]:
+    """n episodes of each family; episode i uses family_case(family, i, seed) and the episode seed seed + i
+    (``population``: the PopulationConfig the population family draws from, default LEGACY)."""
     filt = BackupFilter(filter_config)
     out, k = [], 0
     extra = {} if kinds is None else {"kinds": kinds}
     for fam in families:
         for i in range(n):
-            case = family_case(fam, i, seed, duration, **extra)
+            case = family_case(fam, i, seed, duration, population=population, **extra)
             out.append(case_episode(case, seed + i, filt, dataset, feat, labels))
             if progress is not None:
                 progress(k)
