@@ -17,6 +17,7 @@ import pytest
 
 from mbcbf.intention.config import FamiliesConfig
 from mbcbf.intention.model import load_model
+from mbcbf.intention.population import population_of
 from mbcbf.intention.training.data_families import HELD_OUT
 from mbcbf.intention.training.dataset import WindowSet, make_windows
 from mbcbf.intention.training.fingerprint import differences, fingerprints, regenerate
@@ -98,13 +99,15 @@ def test_a_changed_episode_is_named_by_the_fingerprint_check():
 @pytest.mark.reproduce
 def test_reproduction_gives_the_same_accuracy(shipped):
     """The card's commands: the base family (simdata) joined, when the model was trained so, with the driver-style
-    population (`mbcbf intent dataset --source families --families population ...`, settings from its metadata)."""
+    population (`mbcbf intent dataset --source families --families population ...`, settings and population ranges
+    from its metadata)."""
     cfg = load_config()
     parts = [sim_windows(cfg)]
     for part in shipped.meta["data_info"].get("parts", [])[1:]:
         assert part["source"] == "families" and part["families"] == ["population"]
         fam = FamiliesConfig.from_dict(part["config"])
-        parts.append(family_windows(replace(cfg, families=replace(fam, names="population"))))
+        parts.append(family_windows(replace(cfg, families=replace(fam, names="population"),
+                                            population=population_of(part))))  # the ranges it was drawn from
     ws = WindowSet.concat(parts)
     assert differences(shipped.meta["episode_fingerprints"], fingerprints(ws)) == []
     model, hist, tr, va = fit(ws, cfg)

@@ -231,7 +231,8 @@ def _data_lines(m: Dict) -> List[str]:
         c, names = info.get("config", {}), ", ".join(info.get("families", []))
         return [f"- Simulated: {c.get('episodes')} episodes of each of the families {names} "
                 f"(mbcbf.intention.training.data_families / .styles; seeds {c.get('seed')}.."
-                f"{c.get('seed', 0) + c.get('episodes', 1) - 1}, random scenarios at most {c.get('duration')} s)."]
+                f"{c.get('seed', 0) + c.get('episodes', 1) - 1}, random scenarios at most {c.get('duration')} s)"
+                + (f"; driver styles drawn from `population: {info['population']}`." if "population" in info else ".")]
     return [f"- {src}: file `{m.get('data')}`, {info}."]
 
 

@@ -6,10 +6,14 @@ Each family draws the scenes of ``base`` (the same kinds and geometry ranges, mb
 ==============  ===================================================================================  ========
 family          style                                                                                in training
 ==============  ===================================================================================  ========
-population      drawn per episode: steering pulse (p 0.3; period 0.3-0.6 s, w_pulse 0.8-1.2 rad/s) or  yes (for
-                continuous; reaction time 0.1-0.4 s; speed 0.6-0.9 m/s; deadman pauses (p 0.4; 0.03-  a model
-                0.1 per s, 0.3-0.8 s each); label press -0.3..+0.3 s from the motion; plan legs ended  trained
-                by arrival (p 0.3, dwell 0.5-1.5 s)                                                   on it)
+population      drawn per episode from config/intention.yaml ``population:`` (mbcbf.intention        yes (for
+                .population; a data set records it): steering pulse (p 0.3; period 0.3-0.6 s,        a model
+                w_pulse 0.8-1.2 rad/s) or continuous; reaction time 0.1-0.5 s; speed 0.4-1.0 m/s;    trained
+                deadman pauses (p 0.4; 0.03-0.25 per s, 0.3-1.2 s each); label press -0.6..+0.6 s    on it)
+                from the motion; plan legs ended by arrival (p 0.3, dwell 0.5-1.5 s); a draw within
+                0.3 of a held-out style is drawn again.  LEGACY (the model shipped on 2026-12-23):
+                reaction 0.1-0.4 s, speed 0.6-0.9 m/s, pauses 0.03-0.1 per s of 0.3-0.8 s, presses
+                -0.3..+0.3 s, no exclusion
 style-tapper    pulse steering, period 0.5 s at 1.5 rad/s; reaction 0.45 s; 0.8 m/s; presses 0.5 s    no
                 late
 style-hesitant  continuous; reaction 0.5 s; 0.5 m/s; a 1 s deadman pause every ~5 s; presses 0.5 s    no
@@ -17,12 +21,15 @@ style-hesitant  continuous; reaction 0.5 s; 0.5 m/s; a 1 s deadman pause every ~
 style-brisk     continuous; reaction 0.1 s; 1.0 m/s; plan legs end 0.5 s after arrival; on-time       no
 ==============  ===================================================================================  ========
 
-The held-out styles lie outside the population's ranges: tapper in tap rate, reaction time and press timing;
-hesitant in reaction time, speed, pause rate and length and press timing; brisk in speed (with the shortest
-dwell and arrival-ended legs) -- test_intent_styles checks it.  Every style steers with DriverParams' gain
-(k_heading 2.5; DriverStyle.k_heading can change it): a population that also drew it in 1.5-4.0, so that some
-of its drivers weave as the hesitant one does (gain x reaction time up to 1.6 against 1.25), scored worse on the
-held-out styles and families (docs/intention.md, "Steering gain"), so the population does not draw it.
+Held out as STYLES, not as parameter values: against LEGACY every held-out style lies outside the ranges (tapper
+in tap rate, reaction time and press timing; hesitant in reaction time, speed, pause rate and length and press
+timing; brisk in speed).  Against the widened ranges only the tapper's tap rate (1.5 rad/s) lies outside; every
+other parameter of the three lies inside, and what keeps them held out is the exclusion: no draw comes within
+``exclusion`` (0.3) of one in ``style_distance`` (each parameter's difference over the width of its range,
+Euclidean; infinite when a habit differs), so their combinations are never drawn -- test_intent_styles checks
+both.  Every style steers with DriverParams' gain (k_heading 2.5; DriverStyle.k_heading can change it): a
+population that also drew it in 1.5-4.0 scored worse on the held-out styles and families (docs/intention.md,
+"Steering gain"), so the population does not draw it.
 The labels are the presses (as on a bag): a late presser's label changes after its motion did.
 """
 import math
