@@ -78,12 +78,13 @@ predictor:
                           # docs/simulation.md) it cut the integrated intervention by 0.03-0.84 s in 10 of them, no
                           # driver metric worse than "initial" except 1-3 more backup switches per episode where the
                           # driver starts with a stop or a reverse
-  defer_below: 0.54       # when the model is unsure -- its top softmax probability is below this -- request
+  defer_below: 0.51       # when the model is unsure -- its top softmax probability is below this -- request
                           # "least-intervention" instead of its argmax (0: never defer, the behaviour before issue 22).
                           # Chosen on the model's VALIDATION windows by mbcbf.intention.calibration.choose_threshold
                           # (the highest threshold whose deferred windows are mostly wrong, <= 20 % deferred), which
-                          # `mbcbf intent train` prints and writes in the card: 0.54 for the shipped model (0.9 % of
-                          # its validation windows deferred, 48.7 % of them right; 0.57 for the model before it).
+                          # `mbcbf intent train` prints and writes in the card: 0.51 for the shipped model (0.8 % of
+                          # its validation windows deferred, 50.0 % of them right; 0.54 and 0.57 for the two models
+                          # before it)
                           # For a model trained on the base family alone, `mbcbf intent dataset --source validation`
                           # regenerates its validation windows; docs/intention.md#deferring-when-unsure
 
@@ -105,22 +106,30 @@ simdata:
 
 # The driver-style population (family "population" of mbcbf.intention.training.styles; issue 22): the ranges and
 # shares from which one mbcbf.sim.driver_styles.DriverStyle is drawn per episode (`mbcbf intent dataset --source
-# families --families population`). A data set records them, so a model's episodes regenerate from its own ranges.
+# families --families population`). A data set records them, so a model's episodes regenerate from its own ranges
+# (a data set made before the record was drawn from mbcbf.intention.population.LEGACY: reaction 0.1-0.4 s, pauses
+# 0.03-0.1 /s of 0.3-0.8 s, presses -0.3..+0.3 s, no exclusion; otherwise as here). These are the shipped model's
+# (2026-12-23, session 9): held-out styles 86.42 % against 82.30 % for the LEGACY-trained model, held-out families
+# 95.13 % against 95.41 % (interval across 0). With speed 0.4-1.0 too: styles +3.6, families -2.3 points (beyond
+# the interval), not shipped; docs/intention.md, "Population ranges as data".
 population:
   p_pulse: 0.3              # share of drivers who tap the stick (pulse steering); the rest steer continuously
   pulse_period: [0.3, 0.6]  # [s] one tap cycle
-  w_pulse: [0.8, 1.2]       # [rad/s] the turn rate of a tap
-  delay: [0.1, 0.5]         # [s] reaction time
-  speed: [0.4, 1.0]         # [m/s] habitual speed
+  w_pulse: [0.8, 1.2]       # [rad/s] the turn rate of a tap (the held-out tapper's 1.5 lies outside)
+  delay: [0.1, 0.5]         # [s] reaction time (the range issue 22 asks for)
+  speed: [0.6, 0.9]         # [m/s] habitual speed (the hesitant's 0.5 and the brisk's 1.0, and the held-out
+                            # families slow and fast, lie outside)
   p_pauses: 0.4             # share of drivers who let go of the deadman now and then
-  pause_rate: [0.03, 0.25] # [1/s] their pauses (a Poisson process)
+  pause_rate: [0.03, 0.25]  # [1/s] their pauses (a Poisson process)
   pause_length: [0.3, 1.2]  # [s] each pause
   label_lag: [-0.6, 0.6]    # [s] the label press against the motion: > 0 late, < 0 early
   p_arrival: 0.3            # share of drivers whose plan legs end on arrival
   dwell: [0.5, 1.5]         # [s] how long they hold still after arriving
   noise: [0.5, 1.5]         # factor on the driver's command noise
-  exclusion: 0.3            # a draw closer than this to a held-out style (styles.style_distance: each parameter's
-                            # difference over its range's width, Euclidean; inf when a habit differs) is drawn again
+  exclusion: 0.3            # a draw closer than this to a held-out style is drawn again, so that their combinations
+                            # are never drawn (styles.style_distance: each parameter's difference over its range's
+                            # width, Euclidean over the parameters of the habits both have; inf when a habit --
+                            # steering kind, pauses, arrival-ended legs -- differs). 0: never
 
 # Evaluation by held-out family (`mbcbf intent dataset --source families`; mbcbf.intention.training.data_families).
 families:

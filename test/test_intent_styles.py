@@ -86,12 +86,29 @@ def test_family_report_pools_the_held_out_styles():
     assert accs["held-out (pooled)"] == pytest.approx(np.mean(pred[np.arange(n) // 40 == 3] == y[n - 40:]))
 
 
-def test_the_configured_population_never_draws_a_held_out_style():
-    """The population of config/intention.yaml: no draw within its exclusion of any held-out style (the distance
-    written out here, brute force), and the documented parameters of each style inside / outside its ranges."""
-    pop = load_config().population
-    assert pop.exclusion > 0
+# the populations measured in session 9 (docs/intention.md, "Population ranges as data"): WIDER (speed 0.4-1.0 as
+# well; not shipped) and the configured one (the shipped model's)
+WIDER = PopulationConfig(delay=(0.1, 0.5), speed=(0.4, 1.0), pause_rate=(0.03, 0.25), pause_length=(0.3, 1.2),
+                         label_lag=(-0.6, 0.6), exclusion=0.3)
+WIDENED = replace(WIDER, speed=(0.6, 0.9))
+
+
+def test_the_configured_population_is_the_shipped_models():
+    """config/intention.yaml's population: is the one the shipped model's population part was drawn from, so that
+    `mbcbf intent dataset --source families --families population` (docs/intention.md) rebuilds its data."""
+    from mbcbf.intention.model import load_model
+    from mbcbf.intention.training.selector import DEFAULT_MODEL
+
+    parts = load_model(DEFAULT_MODEL).meta["data_info"]["parts"]
+    assert [population_of(p) for p in parts if p["source"] == "families"] == [load_config().population]
+
+
+@pytest.mark.parametrize("pop", [LEGACY, WIDENED, WIDER], ids=["legacy", "widened", "wider"])
+def test_the_population_never_draws_a_held_out_style(pop):
+    """No draw within the exclusion of any held-out style (the distance written out here, brute force; LEGACY has
+    none and needs none: every held-out style lies outside its ranges, test_held_out_styles_lie_outside_...)."""
     rng = np.random.default_rng(1)
+    nearest = np.inf
     for _ in range(20000):
         s = sample_style(rng, pop)
         for held in HELD_OUT_STYLE.values():
@@ -103,11 +120,19 @@ def test_the_configured_population_never_draws_a_held_out_style():
                                                               []) + (["dwell"] if held.arrival_ended else [])
             d2 = sum(((getattr(s, n) - getattr(held, n)) / (getattr(pop, n)[1] - getattr(pop, n)[0])) ** 2
                      for n in names)
-            assert d2 >= pop.exclusion ** 2
+            nearest = min(nearest, np.sqrt(d2))
+    assert nearest >= pop.exclusion and (pop.exclusion == 0 or nearest < pop.exclusion + 0.2)  # close, not closer
+
+
+def test_which_held_out_parameters_lie_inside_the_ranges():
+    """As the styles module docstring and docs/intention.md say."""
     tapper, hesitant, brisk = (HELD_OUT_STYLE[f] for f in HELD_OUT_STYLES)
-    assert outside_ranges(tapper, pop) == ["w_pulse"]  # as the styles module docstring and docs/intention.md say
-    assert outside_ranges(hesitant, pop) == [] and outside_ranges(brisk, pop) == []
-    assert outside_ranges(tapper) == ["delay", "label_lag", "w_pulse"]  # the shipped model's (LEGACY) population
+    assert load_config().population == WIDENED
+    assert outside_ranges(tapper, WIDENED) == ["w_pulse"]
+    assert outside_ranges(hesitant, WIDENED) == ["speed"] and outside_ranges(brisk, WIDENED) == ["speed"]
+    assert outside_ranges(tapper, WIDER) == ["w_pulse"]
+    assert outside_ranges(hesitant, WIDER) == [] and outside_ranges(brisk, WIDER) == []
+    assert outside_ranges(tapper) == ["delay", "label_lag", "w_pulse"]  # LEGACY
     assert outside_ranges(hesitant) == ["delay", "speed", "label_lag", "pause_rate", "pause_length"]
     assert outside_ranges(brisk) == ["speed"]
 

@@ -7,12 +7,12 @@ Each family draws the scenes of ``base`` (the same kinds and geometry ranges, mb
 family          style                                                                                in training
 ==============  ===================================================================================  ========
 population      drawn per episode from config/intention.yaml ``population:`` (mbcbf.intention        yes (for
-                .population; a data set records it): steering pulse (p 0.3; period 0.3-0.6 s,        a model
-                w_pulse 0.8-1.2 rad/s) or continuous; reaction time 0.1-0.5 s; speed 0.4-1.0 m/s;    trained
-                deadman pauses (p 0.4; 0.03-0.25 per s, 0.3-1.2 s each); label press -0.6..+0.6 s    on it)
-                from the motion; plan legs ended by arrival (p 0.3, dwell 0.5-1.5 s); a draw within
-                0.3 of a held-out style is drawn again.  LEGACY (the model shipped on 2026-12-23):
-                reaction 0.1-0.4 s, speed 0.6-0.9 m/s, pauses 0.03-0.1 per s of 0.3-0.8 s, presses
+                .population; a data set records it; the shipped model's since session 9): steering   a model
+                pulse (p 0.3; period 0.3-0.6 s, w_pulse 0.8-1.2 rad/s) or continuous; reaction time  trained
+                0.1-0.5 s; speed 0.6-0.9 m/s; deadman pauses (p 0.4; 0.03-0.25 per s, 0.3-1.2 s      on it)
+                each); label press -0.6..+0.6 s from the motion; plan legs ended by arrival (p 0.3,
+                dwell 0.5-1.5 s); a draw within 0.3 of a held-out style is drawn again.  LEGACY
+                (the model before): reaction 0.1-0.4 s, pauses 0.03-0.1 per s of 0.3-0.8 s, presses
                 -0.3..+0.3 s, no exclusion
 style-tapper    pulse steering, period 0.5 s at 1.5 rad/s; reaction 0.45 s; 0.8 m/s; presses 0.5 s    no
                 late
@@ -21,13 +21,15 @@ style-hesitant  continuous; reaction 0.5 s; 0.5 m/s; a 1 s deadman pause every ~
 style-brisk     continuous; reaction 0.1 s; 1.0 m/s; plan legs end 0.5 s after arrival; on-time       no
 ==============  ===================================================================================  ========
 
-Held out as STYLES, not as parameter values: against LEGACY every held-out style lies outside the ranges (tapper
-in tap rate, reaction time and press timing; hesitant in reaction time, speed, pause rate and length and press
-timing; brisk in speed).  Against the widened ranges only the tapper's tap rate (1.5 rad/s) lies outside; every
-other parameter of the three lies inside, and what keeps them held out is the exclusion: no draw comes within
-``exclusion`` (0.3) of one in ``style_distance`` (each parameter's difference over the width of its range,
-Euclidean; infinite when a habit differs), so their combinations are never drawn -- test_intent_styles checks
-both.  Every style steers with DriverParams' gain (k_heading 2.5; DriverStyle.k_heading can change it): a
+Held out as STYLES, not only as parameter values.  Against LEGACY every held-out style lies outside the ranges
+(tapper in tap rate, reaction time and press timing; hesitant in reaction time, speed, pause rate and length and
+press timing; brisk in speed).  Against the configured ranges the tapper's tap rate (1.5 rad/s) and the hesitant's
+and brisk's speeds (0.5, 1.0 m/s) lie outside; every other parameter of the three lies INSIDE (the tapper's
+reaction 0.45 s and late presses, the hesitant's reaction 0.5 s, pauses and early presses, the brisk's reaction
+0.1 s and dwell), and what keeps their combinations out is the exclusion: no draw comes within ``exclusion`` of
+one in ``style_distance`` (each parameter's difference over the width of its range, Euclidean; infinite when a
+habit differs) -- test_intent_styles checks both.
+Every style steers with DriverParams' gain (k_heading 2.5; DriverStyle.k_heading can change it): a
 population that also drew it in 1.5-4.0 scored worse on the held-out styles and families (docs/intention.md,
 "Steering gain"), so the population does not draw it.
 The labels are the presses (as on a bag): a late presser's label changes after its motion did.
