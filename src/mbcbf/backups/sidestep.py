@@ -36,9 +36,9 @@ import numpy as np
 from numba import njit
 
 from ..flow import backup_flow, constraint_rows
-from ..obstacles import N_BASE_PARAMS, n_circles
+from ..obstacles import N_BASE_PARAMS, OR, OVX, OVY, OX, OX2, OY, OY2, circle, n_circles
 from ..plant import unicycle
-from .stop import HoldingController, h3_pair, set_b3
+from .stop import HoldingController, h3_min, set_b3
 
 # Defaults of the tunables (mbcbf.config.SidestepConfig, config/default.yaml filter.sidestep, which the filter
 # appends to the kernels' parameters after the footprint; these apply to a vector without them, e.g. in tests):
@@ -58,20 +58,79 @@ def tunables(params):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def room(ox, oy, dx, dy, obs, skip):
+    """How far the ray o + l d (|d| = 1) runs before it meets the margin of a static obstacle (not ``skip``):
+    a disc's by its closest approach, a segment's where the ray crosses the segment's line offset by its margin
+    (end caps ignored); inf when it meets none."""
+    best = np.inf
+    for i in range(obs.shape[0]):
+        if i == skip or obs[i, OVX] != 0.0 or obs[i, OVY] != 0.0:
+            continue
+        ax, ay, ex, ey, rad = obs[i, OX], obs[i, OY], obs[i, OX2] - obs[i, OX], obs[i, OY2] - obs[i, OY], obs[i, OR]
+        if ex == 0.0 and ey == 0.0:  # a disc
+            t = (ax - ox) * dx + (ay - oy) * dy
+            e2 = (ax - ox) ** 2 + (ay - oy) ** 2 - t * t
+            if t > 0.0 and e2 < rad * rad:
+                best = min(best, max(t - math.sqrt(rad * rad - e2), 0.0))
+            continue
+        den = dx * ey - dy * ex  # o + l d = a + m e: l = ((a - o) x e) / (d x e), m = ((a - o) x d) / (d x e)
+        if den == 0.0:
+            continue
+        lam = ((ax - ox) * ey - (ay - oy) * ex) / den
+        mu = ((ax - ox) * dy - (ay - oy) * dx) / den
+        if lam > 0.0 and 0.0 <= mu <= 1.0:
+            best = min(best, max(lam - rad * math.sqrt(ex * ex + ey * ey) / abs(den), 0.0))
+    return best
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def free_side(X, obs, params, j):
+    """+1 or -1: the side of approaching disc j's line (its left normal n = (-v_y, v_x)/|v| times this) that k_b4
+    steps to -- the side with room for the robot beside the person: room_+- (room() from the person's centre along
+    +-n, less its radius) capped at the footprint's width 2 max_k r_k; the larger one, and where both are equal
+    (both fit, or neither) the side of the robot's centre p (base_link; +1 on the line).
+
+    Why not the minimising circle's side (dh_3/dp_k): the footprint's circles straddle the person's line while
+    the robot turns out of the lane, and the minimising circle flips sides -- k_b4's direction g, forward/backward
+    choice and turn flipped with it, and its flow stalled in the lane (issue 18's corridor episode 4: C_E^4 lost
+    at t = 14.96 s, h < 0 in the dead end).  The side is piecewise constant in X (dg/dX = 0 there, as for
+    h3_min's approaching branch); k_b4's set, and so C_E^4's validity, do not depend on it."""
+    vx, vy = obs[j, OVX], obs[j, OVY]
+    v = math.sqrt(vx * vx + vy * vy)
+    nx, ny = -vy / v, vx / v
+    px, py = obs[j, OX] + vx * X[3], obs[j, OY] + vy * X[3]
+    width = 0.0
+    for k in range(n_circles(params)):
+        width = max(width, 2.0 * circle(params, k)[1])
+    plus = min(room(px, py, nx, ny, obs, j) - obs[j, OR], width)
+    minus = min(room(px, py, -nx, -ny, obs, j) - obs[j, OR], width)
+    if plus > minus:
+        return 1.0
+    if minus > plus:
+        return -1.0
+    return 1.0 if (X[0] - px) * nx + (X[1] - py) * ny >= 0.0 else -1.0
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def control_b4(X, obs, params, u, du):
     v_max, w_max = params[0], params[1]
     speed, sin_beta, h_t, delta, eps_h, eps_c, bias = tunables(params)
-    h, gx, gy, kap, d, vx, vy = h3_pair(X, obs, params)
+    h, gx, gy, kap, d, vx, vy, j, approaching = h3_min(X, obs, params)
     if h == np.inf:  # no obstacle: stand
         u[0], u[1] = 0.0, 0.0
         for i in range(4):
             du[0, i], du[1, i] = 0.0, 0.0
         return
     cs, sn = math.cos(X[2]), math.sin(X[2])
+    # dh_3/dX (as set_b3), with the minimising pair's own g
+    G = (gx, gy, d * (-gx * sn + gy * cs), -(gx * vx + gy * vy))
+    if approaching:  # step to the person's free side (free_side), not the minimising circle's (then kap = 0)
+        side = free_side(X, obs, params, j)
+        jvx, jvy = obs[j, OVX], obs[j, OVY]
+        jv = math.sqrt(jvx * jvx + jvy * jvy)
+        gx, gy = -side * jvy / jv, side * jvx / jv
     c = gx * cs + gy * sn  # g . q
     s = -gx * sn + gy * cs  # g . r
-    # dh_3/dX (as set_b3)
-    G = (gx, gy, d * s, -(gx * vx + gy * vy))
     # dg/dX = [P, d P r, -P v] with P = kap (I - g g^T)
     p00, p01, p11 = kap * (1.0 - gx * gx), -kap * gx * gy, kap * (1.0 - gy * gy)
     rx, ry = -sn, cs

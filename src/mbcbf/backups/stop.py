@@ -73,18 +73,27 @@ def control_b3(X, obs, params, u, du):
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def h3_pair(X, obs, params):
+    """h_3(X) and its gradient's parts (h3_min's first seven values)."""
+    h, gx, gy, kap, d, vx, vy, _, _ = h3_min(X, obs, params)
+    return h, gx, gy, kap, d, vx, vy
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def h3_min(X, obs, params):
     """h_3(X) = min_j (min over t >= s of h_j(p, t)) and what its gradient is made of (module docstring), over
     the footprint's circles: a wall or a standing obstacle counts with its distance now (mbcbf.obstacles.obstacle_h;
     segments: to their nearest point); a moving disc, per circle k, with its closest approach while it approaches
     circle k and its distance now while it recedes.
 
-    Returns (h_3, gx, gy, kappa, d_k, vx, vy) of the minimising (circle k, obstacle j): g = dh_3/dp_k (a unit
+    Returns (h_3, gx, gy, kappa, d_k, vx, vy, j, approaching) of the minimising (circle k, obstacle j) (j = -1
+    without obstacles; approaching: j is a moving disc and h_3 its closest approach): g = dh_3/dp_k (a unit
     vector: the normal n, or e/|e| at the closest approach), kappa with dg/dp_k = kappa (I - g g^T) (1/dist at a
     disc or a segment's end or for a receding disc, 0 in a segment's interior and for an approaching disc, whose
     e/|e| is the fixed normal of its line), d_k the circle's offset and v_j the obstacle's velocity (0 when it
     approaches: then dh_3/ds = 0 and dg/ds = 0; else dh_3/ds = -g . v_j and dg/ds = -kappa (I - g g^T) v_j).
     """
     best, bgx, bgy, bkap, bd, bvx, bvy = np.inf, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    bj, bapp = -1, False
     c, s = math.cos(X[2]), math.sin(X[2])
     for j in range(obs.shape[0]):
         vx, vy = obs[j, OVX], obs[j, OVY]
@@ -97,6 +106,7 @@ def h3_pair(X, obs, params):
                     dist = max(dist, 1e-9)
                     best, bgx, bgy, bd, bvx, bvy = h, dx / dist, dy / dist, d, 0.0, 0.0
                     bkap = 0.0 if inner else 1.0 / dist
+                    bj, bapp = j, False
                 continue
             # a moving disc (a zero-length core: its centre)
             dx = X[0] + d * c - (obs[j, OX] + vx * X[3])
@@ -108,6 +118,7 @@ def h3_pair(X, obs, params):
                 h = e - obs[j, OR] - r
                 if h < best:
                     best, bkap, bd, bvx, bvy = h, 0.0, d, 0.0, 0.0
+                    bj, bapp = j, True
                     if e > 1e-9:
                         bgx, bgy = ex / e, ey / e
                     else:  # heading straight at the robot: any side is as good (h_3 = -R < 0 here)
@@ -117,7 +128,8 @@ def h3_pair(X, obs, params):
                 h = dist - obs[j, OR] - r
                 if h < best:
                     best, bgx, bgy, bkap, bd, bvx, bvy = h, dx / dist, dy / dist, 1.0 / dist, d, vx, vy
-    return best, bgx, bgy, bkap, bd, bvx, bvy
+                    bj, bapp = j, False
+    return best, bgx, bgy, bkap, bd, bvx, bvy, bj, bapp
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
