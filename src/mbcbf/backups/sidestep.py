@@ -5,19 +5,24 @@ who walks toward the robot.  In a corridor the robot is often in that lane when 
 paper's three backups (turn away / straight away / turn toward and reverse at v_max for T) run into a wall.
 k_b4 moves the robot out of the lane, slowly, and stops there:
 
-    g = dh_3/dp_k       the direction in which standing becomes safer (mbcbf.backups.stop.h3_pair: the normal
-                        of the nearest wall, or of an approaching person's line, away from it)
+    g = dh_3/dp_k       the direction in which standing becomes safer (mbcbf.backups.stop.h3_min: the normal
+                        of the nearest wall, or of an approaching person's line, away from it); for an
+                        approaching person, the normal of their line toward the side with room for the robot
+                        (free_side), whichever side the minimising footprint circle is on
     c = g . q,  s = g . r            (q = [cos, sin], r = [-sin, cos] of the heading)
     a = (1 - tanh((h_3 - h_t) / eps_h)) / 2   how much it still has to move: ~1 where standing is unsafe,
                                                ~0 once h_3 is past the target h_t
     v = a v_s tanh((c - b) / eps_c)  along the heading, forward or backward, whichever increases h_3 (b: a
                                      slight preference for backing out, which also breaks the tie at c = 0)
-    w = w_max tanh((c_t - c) s / eps_w),   c_t = sin(beta) tanh((h_t - h_3) / delta) tanh((c - b) / eps_c)
+    w = w_max tanh((c_t - c) s / eps_w),   c_t = sin(beta) tanh((h_t - h_3) / delta) tanh((c - b) / eps_c) t_s
+    t_s = tanh(max(h_s, 0) / eps_h)  h_s: the clearance to the static structure it steps toward (far_clearance)
 
 The heading is turned to ``beta`` off the lane (the diagonal that faces g; not across the corridor: a
 robot 0.89 m long turned across a 1.3 m corridor would block it), so the robot drives diagonally out of
 the lane at v_s, forward or backward as it already faces; as h_3 nears h_t the diagonal flattens (c_t ->
-0: it turns back parallel to the lane, within ``delta`` of the target), and it stands once h_3 > h_t.
+0: it turns back parallel to the lane, within ``delta`` of the target), and it stands once h_3 > h_t; it
+flattens too as the wall it steps toward comes within a few ``eps_h`` (t_s), so that the far end of a long robot does
+not swing into that wall in a narrow free lane.
 
 Backup set: h_b4 = h_3 (k_b3's set).  The backup is "k_b4 for T, then k_b3": C_E^4 holds the states
 whose k_b4 flow is safe on [0, T] and ends where standing is safe for all time, and {h_3 >= 0} is forward
@@ -25,8 +30,9 @@ invariant under k_b3 (proof in mbcbf.backups.stop), so C_E^4 is a valid backup-s
 k_b4 does in between.  Like k_b3 it is a holding backup (``evasive = False``): the filter tries it after
 every evasive one, and the anti-blocking law when the others block the driver; the model never asks for it.
 
-Jacobian: dg/dX = [P, d_k P r, -P v_j] with P = kappa (I - g g^T) (h3_pair), dc/dX = q^T dg/dX + s e_theta,
-ds/dX = r^T dg/dX - c e_theta, da/dX = -(1 - tanh^2)/(2 eps_h) dh_3/dX; checked against finite
+Jacobian: dg/dX = [P, d_k P r, -P v_j] with P = kappa (I - g g^T) (h3_min; 0 for an approaching person),
+dc/dX = q^T dg/dX + s e_theta, ds/dX = r^T dg/dX - c e_theta, da/dX = -(1 - tanh^2)/(2 eps_h) dh_3/dX,
+dt_s/dX = (1 - t_s^2)/eps_h [n, d_k n . r, 0] (far_clearance's pair; 0 inside the margin); checked against finite
 differences in test/test_core_sidestep.py.  Obstacles are not skipped (h_3 uses every moving one).
 Tunables: config/default.yaml, filter.sidestep (mbcbf.config.SidestepConfig).
 """
@@ -36,7 +42,7 @@ import numpy as np
 from numba import njit
 
 from ..flow import backup_flow, constraint_rows
-from ..obstacles import N_BASE_PARAMS, OR, OVX, OVY, OX, OX2, OY, OY2, circle, n_circles
+from ..obstacles import N_BASE_PARAMS, OR, OVX, OVY, OX, OX2, OY, OY2, circle, circle_h, n_circles
 from ..plant import unicycle
 from .stop import HoldingController, h3_min, set_b3
 
@@ -112,6 +118,26 @@ def free_side(X, obs, params, j):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
+def far_clearance(X, obs, params, gx, gy):
+    """(h_s, dh_s/dX as a 4-tuple): the smallest clearance of a footprint circle to static structure (walls, box
+    edges, standing discs) that lies ahead in the step direction g (the pair's normal n = (p_k - c)/|p_k - c|
+    has n . g < 0: the robot steps toward it); (inf, 0) when there is none.  dh_s/dX = [n, d_k n . r, 0]."""
+    best, bx, by, bd = np.inf, 0.0, 0.0, 0.0
+    c, s = math.cos(X[2]), math.sin(X[2])
+    for j in range(obs.shape[0]):
+        if obs[j, OVX] != 0.0 or obs[j, OVY] != 0.0:
+            continue
+        for k in range(n_circles(params)):
+            h, dx, dy, dist, _ = circle_h(X, c, s, obs, params, j, k)
+            if h < best and dx * gx + dy * gy < 0.0:
+                dist = max(dist, 1e-9)
+                best, bx, by, bd = h, dx / dist, dy / dist, circle(params, k)[0]
+    if best == np.inf:
+        return best, (0.0, 0.0, 0.0, 0.0)
+    return best, (bx, by, bd * (-bx * s + by * c), 0.0)
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def control_b4(X, obs, params, u, du):
     v_max, w_max = params[0], params[1]
     speed, sin_beta, h_t, delta, eps_h, eps_c, bias = tunables(params)
@@ -143,7 +169,15 @@ def control_b4(X, obs, params, u, du):
     dtc_k = (1.0 - tc * tc) / eps_c
     tl = math.tanh((h_t - h) / delta)
     dtl_k = -(1.0 - tl * tl) / delta
-    ct = sin_beta * tl * tc
+    # the diagonal also flattens as the structure it steps toward comes within a few eps_h: the far end swings
+    # out by d_k sin(angle off the lane), and in a narrow free lane that end met the far wall first (corridor
+    # episode 3: 1.37 m, 5.6 cm of play beside the person)
+    hs, dhs = far_clearance(X, obs, params, gx, gy)
+    ts, dts_k = 1.0, 0.0
+    if hs < np.inf:
+        ts = math.tanh(max(hs, 0.0) / eps_h)
+        dts_k = (1.0 - ts * ts) / eps_h if hs > 0.0 else 0.0
+    ct = sin_beta * tl * tc * ts
     z = (ct - c) * s / EPS_W
     tz = math.tanh(z)
     v_s = speed * v_max
@@ -156,7 +190,7 @@ def control_b4(X, obs, params, u, du):
             dc += s
             dsv -= c
         da = da_k * G[i]
-        dct = sin_beta * (tc * dtl_k * G[i] + tl * dtc_k * dc)
+        dct = sin_beta * (ts * (tc * dtl_k * G[i] + tl * dtc_k * dc) + tl * tc * dts_k * dhs[i])
         dz = ((dct - dc) * s + (ct - c) * dsv) / EPS_W
         du[0, i] = v_s * (tc * da + a * dtc_k * dc)
         du[1, i] = w_max * (1.0 - tz * tz) * dz
