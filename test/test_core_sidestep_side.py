@@ -127,3 +127,22 @@ def test_a_narrow_free_lane_is_entered_without_the_far_end_meeting_the_wall():
     assert d4.in_ce and d4.min_h > 0.0 and d4.h_b >= 0.0
     obs = pack(obstacles)
     assert all(far_clearance(np.r_[p, 0.0], obs, PARAMS, 0.0, -1.0)[0] > 0.0 for p in d4.flow)
+
+
+def test_no_forward_backward_tie_while_parallel_to_an_approaching_persons_lane():
+    """The old choice tanh((c - b)/eps_c), c = g . q, had its tie at c = b, a heading ~3 deg off the lane, where
+    the filter held the robot (corridor episodes 4 and 10): k_b4 switched there between backing out and driving
+    at the person. Now it backs away from the person (q . v_j < 0) at every heading near the lane's, on both
+    sides of the old tie, and drives forward when it faces the way the person walks."""
+    half = 0.689
+    obs = pack([Segment(11.0, half, -4.0, half, 0.05), Segment(-4.0, -half, 11.0, -half, 0.05),
+                Obstacle(1.2, -0.3, -0.6, 0.0, 0.3)])
+    from mbcbf.backups.sidestep import control_b4
+
+    tie = math.asin(0.05)  # c = b with g = (0, 1): the default bias
+    for theta in np.linspace(tie - 0.1, tie + 0.1, 21):
+        u, du = np.zeros(2), np.zeros((2, 4))
+        control_b4(np.array([0.0, -0.175, theta, 0.0]), obs, PARAMS, u, du)
+        assert u[0] < -0.05, theta  # backs out, away from the person walking -x
+        control_b4(np.array([0.0, -0.175, math.pi + theta, 0.0]), obs, PARAMS, u, du)
+        assert u[0] > 0.05, theta  # facing -x (the person's way): forward is away from them

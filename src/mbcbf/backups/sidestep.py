@@ -150,6 +150,7 @@ def control_b4(X, obs, params, u, du):
     cs, sn = math.cos(X[2]), math.sin(X[2])
     # dh_3/dX (as set_b3), with the minimising pair's own g
     G = (gx, gy, d * (-gx * sn + gy * cs), -(gx * vx + gy * vy))
+    jvx, jvy, jv = 0.0, 0.0, 1.0
     if approaching:  # step to the person's free side (free_side), not the minimising circle's (then kap = 0)
         side = free_side(X, obs, params, j)
         jvx, jvy = obs[j, OVX], obs[j, OVY]
@@ -165,7 +166,14 @@ def control_b4(X, obs, params, u, du):
     ta = math.tanh((h - h_t) / eps_h)
     a = 0.5 * (1.0 - ta)
     da_k = -0.5 * (1.0 - ta * ta) / eps_h
-    tc = math.tanh((c - bias) / eps_c)
+    # forward or backward: against a wall, whichever faces g (c - b); against an approaching person, whichever
+    # moves away from them along their walk (q . v_j/|v_j| - b): the choice c - b had its tie where the QP held
+    # the heading, parallel to the lane (c = b), and the flow switched between backing out and driving at the person
+    cm, dcm_th = c - bias, 0.0
+    if approaching:
+        cm = (cs * jvx + sn * jvy) / jv - bias
+        dcm_th = (-sn * jvx + cs * jvy) / jv
+    tc = math.tanh(cm / eps_c)
     dtc_k = (1.0 - tc * tc) / eps_c
     tl = math.tanh((h_t - h) / delta)
     dtl_k = -(1.0 - tl * tl) / delta
@@ -190,9 +198,10 @@ def control_b4(X, obs, params, u, du):
             dc += s
             dsv -= c
         da = da_k * G[i]
-        dct = sin_beta * (ts * (tc * dtl_k * G[i] + tl * dtc_k * dc) + tl * tc * dts_k * dhs[i])
+        dcm = dc if not approaching else (dcm_th if i == 2 else 0.0)
+        dct = sin_beta * (ts * (tc * dtl_k * G[i] + tl * dtc_k * dcm) + tl * tc * dts_k * dhs[i])
         dz = ((dct - dc) * s + (ct - c) * dsv) / EPS_W
-        du[0, i] = v_s * (tc * da + a * dtc_k * dc)
+        du[0, i] = v_s * (tc * da + a * dtc_k * dcm)
         du[1, i] = w_max * (1.0 - tz * tz) * dz
 
 
