@@ -12,9 +12,10 @@ k_b4 moves the robot out of the lane, slowly, and stops there:
     c = g . q,  s = g . r            (q = [cos, sin], r = [-sin, cos] of the heading)
     a = (1 - tanh((h_3 - h_t) / eps_h)) / 2   how much it still has to move: ~1 where standing is unsafe,
                                                ~0 once h_3 is past the target h_t
-    v = a v_s tanh((c - b) / eps_c)  along the heading, forward or backward, whichever increases h_3 (b: a
-                                     slight preference for backing out, which also breaks the tie at c = 0)
-    w = w_max tanh((c_t - c) s / eps_w),   c_t = sin(beta) tanh((h_t - h_3) / delta) tanh((c - b) / eps_c) t_s
+    v = a v_s tanh(m / eps_c)        along the heading, forward or backward: m = c - b against a wall (whichever
+                                     increases h_3; b: a slight preference for backing out), m = q . v_j/|v_j| - b
+                                     against an approaching person j (away from them along their walk)
+    w = w_max tanh((c_t - c) s / eps_w),   c_t = sin(beta) tanh((h_t - h_3) / delta) tanh(m / eps_c) t_s
     t_s = tanh(max(h_s, 0) / eps_h)  h_s: the clearance to the static structure it steps toward (far_clearance)
 
 The heading is turned to ``beta`` off the lane (the diagonal that faces g; not across the corridor: a
