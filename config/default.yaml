@@ -27,7 +27,8 @@ filter:
   # k_b4 "sidestep" (mbcbf.backups.sidestep; only when `backups` lists it): step out of the lane of a person walking
   # toward the robot, diagonally, turn back parallel and stand -- "k_b4 for T, then stop" (its set is k_b3's h_3).
   sidestep:
-    speed: 0.5          # v_s / v_max: how fast it steps aside
+    speed: 1.0          # v_s / v_max: how fast it steps aside (at 0.5 a person walking at 0.57 m/s caught its
+                        # front end in the corridor family; docs/buildings.md, the corridor in session 9)
     angle: 30.0         # beta: the diagonal's angle off the lane [deg] (not across: the robot is long)
     target: 0.03        # h_t: the standing clearance h_3 it steps aside to [m]
     flatten: 0.2        # delta: the diagonal flattens (the heading turns back parallel) over this much of h_3

@@ -108,7 +108,8 @@ def test_no_obstacles_stands():
 
 
 def test_tunables_come_from_the_filter_config():
-    """filter.sidestep reaches the kernel through the parameter vector; a slower step aside halves the speed."""
+    """filter.sidestep reaches the kernel through the parameter vector; a step aside at a quarter of v_max quarters
+    the speed."""
     from mbcbf.config import SidestepConfig
 
     obs = pack([Segment(-6.0, 0.75, 12.0, 0.75, 0.05), Segment(-6.0, -0.75, 12.0, -0.75, 0.05),
@@ -118,7 +119,7 @@ def test_tunables_come_from_the_filter_config():
     slow = kernel_params(1.0, 1.5, 0.1, GVR_BOT, SidestepConfig(speed=0.25).kernel_values())
     u_default, u_base, u_slow = _u(X, obs, PARAMS)[0], _u(X, obs, base)[0], _u(X, obs, slow)[0]
     np.testing.assert_allclose(u_base, u_default)  # the YAML defaults are the kernel's defaults
-    assert u_slow[0] == pytest.approx(0.5 * u_base[0]) and u_slow[1] == pytest.approx(u_base[1])
+    assert u_slow[0] == pytest.approx(0.25 * u_base[0]) and u_slow[1] == pytest.approx(u_base[1])
     filt = BackupFilter(FilterConfig.from_dict({"sidestep": {"speed": 0.25}, "footprint": [[0.0, 0.3]]}))
     assert filt.config.sidestep.speed == 0.25
     for bad in ({"angle": 95.0}, {"speed": 0.0}, {"speed": 1.5}, {"flatten": -1.0}, {"typo": 1.0}):

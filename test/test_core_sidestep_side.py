@@ -93,7 +93,7 @@ def test_in_the_open_it_is_the_robots_side():
 def test_episode_4_state_steps_out_to_the_free_lane_and_is_in_its_ce():
     """At the state where the old rule lost C_E^4 (flow min h -0.52), k_b4 now crosses to the free lane without
     stepping back toward the person's line, never closer than 0 to anything, and ends where standing is safe --
-    at the building profile's speed v_s = v_max (config/building.yaml): at 0.5 v_max (the default) it backs
+    at k_b4's default speed v_s = v_max: at 0.5 v_max (the default before session 9) it backs
     along the diagonal at 0.43 m/s and this person (0.565 m/s) catches its front end (min h -0.05)."""
     obstacles = _corridor()
     obs = pack(obstacles)
@@ -107,7 +107,7 @@ def test_episode_4_state_steps_out_to_the_free_lane_and_is_in_its_ce():
     filt = BackupFilter(FilterConfig(backups=BACKUPS, footprint=GVR_BOT, terminal="stop", sidestep={"speed": 1.0}))
     d4 = filt.filter(x0, np.array([0.86, 0.0]), obstacles, 4).backups[4]
     assert d4.in_ce and d4.min_h >= 0.0
-    slow = BackupFilter(FilterConfig(backups=BACKUPS, footprint=GVR_BOT, terminal="stop"))
+    slow = BackupFilter(FilterConfig(backups=BACKUPS, footprint=GVR_BOT, terminal="stop", sidestep={"speed": 0.5}))
     assert not slow.filter(x0, np.array([0.86, 0.0]), obstacles, 4).backups[4].in_ce
 
 

@@ -132,7 +132,7 @@ class SidestepConfig(FromDict):
     """k_b4 "sidestep" (mbcbf.backups.sidestep; used only when filter.backups lists it); config/default.yaml,
     filter.sidestep."""
 
-    speed: float = 0.5  # v_s / v_max: how fast it steps aside
+    speed: float = 1.0  # v_s / v_max: how fast it steps aside (0.5 is too slow for a person at 0.6 m/s)
     angle: float = 30.0  # beta: the diagonal's angle off the lane [deg]
     target: float = 0.03  # h_t: the standing clearance h_3 it steps aside to [m]
     flatten: float = 0.2  # delta: the diagonal flattens over this much of h_3 below the target [m]

@@ -50,7 +50,7 @@ from .stop import HoldingController, h3_min, set_b3
 # Defaults of the tunables (mbcbf.config.SidestepConfig, config/default.yaml filter.sidestep, which the filter
 # appends to the kernels' parameters after the footprint; these apply to a vector without them, e.g. in tests):
 # v_s / v_max, sin(beta), h_t [m], delta [m], eps_h [m], eps_c, b
-DEFAULTS = (0.5, 0.5, 0.03, 0.2, 0.05, 0.1, 0.05)
+DEFAULTS = (1.0, 0.5, 0.03, 0.2, 0.05, 0.1, 0.05)
 EPS_W = 0.1  # tanh smoothing of the turn (as the paper's eps for its backups' turns)
 
 
