@@ -12,9 +12,10 @@ k_b4 moves the robot out of the lane, slowly, and stops there:
     c = g . q,  s = g . r            (q = [cos, sin], r = [-sin, cos] of the heading)
     a = (1 - tanh((h_3 - h_t) / eps_h)) / 2   how much it still has to move: ~1 where standing is unsafe,
                                                ~0 once h_3 is past the target h_t
-    v = a v_s tanh((c - b) / eps_c)  along the heading, forward or backward, whichever increases h_3 (b: a
-                                     slight preference for backing out, which also breaks the tie at c = 0)
-    w = w_max tanh((c_t - c) s / eps_w),   c_t = sin(beta) tanh((h_t - h_3) / delta) tanh((c - b) / eps_c) t_s
+    v = a v_s tanh(m / eps_c)        along the heading, forward or backward: m = c - b against a wall (whichever
+                                     increases h_3; b: a slight preference for backing out), m = q . v_j/|v_j| - b
+                                     against an approaching person j (away from them along their walk)
+    w = w_max tanh((c_t - c) s / eps_w),   c_t = sin(beta) tanh((h_t - h_3) / delta) tanh(m / eps_c) t_s
     t_s = tanh(max(h_s, 0) / eps_h)  h_s: the clearance to the static structure it steps toward (far_clearance)
 
 The heading is turned to ``beta`` off the lane (the diagonal that faces g; not across the corridor: a
@@ -49,7 +50,7 @@ from .stop import HoldingController, h3_min, set_b3
 # Defaults of the tunables (mbcbf.config.SidestepConfig, config/default.yaml filter.sidestep, which the filter
 # appends to the kernels' parameters after the footprint; these apply to a vector without them, e.g. in tests):
 # v_s / v_max, sin(beta), h_t [m], delta [m], eps_h [m], eps_c, b
-DEFAULTS = (0.5, 0.5, 0.03, 0.2, 0.05, 0.1, 0.05)
+DEFAULTS = (1.0, 0.5, 0.03, 0.2, 0.05, 0.1, 0.05)
 EPS_W = 0.1  # tanh smoothing of the turn (as the paper's eps for its backups' turns)
 
 
@@ -150,6 +151,7 @@ def control_b4(X, obs, params, u, du):
     cs, sn = math.cos(X[2]), math.sin(X[2])
     # dh_3/dX (as set_b3), with the minimising pair's own g
     G = (gx, gy, d * (-gx * sn + gy * cs), -(gx * vx + gy * vy))
+    jvx, jvy, jv = 0.0, 0.0, 1.0
     if approaching:  # step to the person's free side (free_side), not the minimising circle's (then kap = 0)
         side = free_side(X, obs, params, j)
         jvx, jvy = obs[j, OVX], obs[j, OVY]
@@ -165,7 +167,14 @@ def control_b4(X, obs, params, u, du):
     ta = math.tanh((h - h_t) / eps_h)
     a = 0.5 * (1.0 - ta)
     da_k = -0.5 * (1.0 - ta * ta) / eps_h
-    tc = math.tanh((c - bias) / eps_c)
+    # forward or backward: against a wall, whichever faces g (c - b); against an approaching person, whichever
+    # moves away from them along their walk (q . v_j/|v_j| - b): the choice c - b had its tie where the QP held
+    # the heading, parallel to the lane (c = b), and the flow switched between backing out and driving at the person
+    cm, dcm_th = c - bias, 0.0
+    if approaching:
+        cm = (cs * jvx + sn * jvy) / jv - bias
+        dcm_th = (-sn * jvx + cs * jvy) / jv
+    tc = math.tanh(cm / eps_c)
     dtc_k = (1.0 - tc * tc) / eps_c
     tl = math.tanh((h_t - h) / delta)
     dtl_k = -(1.0 - tl * tl) / delta
@@ -190,9 +199,10 @@ def control_b4(X, obs, params, u, du):
             dc += s
             dsv -= c
         da = da_k * G[i]
-        dct = sin_beta * (ts * (tc * dtl_k * G[i] + tl * dtc_k * dc) + tl * tc * dts_k * dhs[i])
+        dcm = dc if not approaching else (dcm_th if i == 2 else 0.0)
+        dct = sin_beta * (ts * (tc * dtl_k * G[i] + tl * dtc_k * dcm) + tl * tc * dts_k * dhs[i])
         dz = ((dct - dc) * s + (ct - c) * dsv) / EPS_W
-        du[0, i] = v_s * (tc * da + a * dtc_k * dc)
+        du[0, i] = v_s * (tc * da + a * dtc_k * dcm)
         du[1, i] = w_max * (1.0 - tz * tz) * dz
 
 
