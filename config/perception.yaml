@@ -48,8 +48,11 @@ obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.Tra
     cell: 0.1                 # [m]
     static_age: 0.8           # a cell occupied this long is static structure [s]
     forget: 2.5               # a cell not hit for this long is free again [s]
-    clouds: true              # the depth cameras' clusters use the map as the laser's do (a wall piece that slides
-                              # with the camera's view stays on the wall's cells: still); false: cameras without it
+    clouds: false             # true: the depth cameras' clusters use the map as the laser's do (a wall piece that
+                              # slides with the camera's view stays on the wall's cells: still; false movers in the
+                              # sensed corridor 37 -> 2 %), but a person crossing at 0.3 m/s then becomes static
+                              # structure (rostest perception_sensed: tracked moving in 7-21 arrays, > 60 needed):
+                              # off until the map tells a slow walker from a wall (docs/buildings.md)
   tracker:                    # mbcbf.perception.tracker.TrackerConfig
     meas_std: 0.03            # std of a detected centre [m]
     accel_std: 0.5            # white-acceleration std of the constant-velocity model [m/s^2]

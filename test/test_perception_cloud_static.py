@@ -90,7 +90,9 @@ def test_a_bad_clouds_switch_is_refused_and_the_yaml_documents_the_defaults():
     cfg = perception_config(PERCEPTION_YAML)
     seg, default = cfg.segmenter, SegmenterConfig()
     assert (seg.hidden_end_angle, seg.hidden_end_gap) == (default.hidden_end_angle, default.hidden_end_gap)
-    assert cfg.static_map.clouds is StaticMapConfig().clouds is True and default.hidden_end_angle > 0
+    # the map for clouds is off by default (a slow walker became structure: rostest perception_sensed); the
+    # hidden-end rule is on
+    assert cfg.static_map.clouds is StaticMapConfig().clouds is False and default.hidden_end_angle > 0
 
 
 def _config(stride, rules):

@@ -35,7 +35,7 @@ class StaticMapConfig(FromDict):
     cell: float = 0.1  # cell size [m]
     static_age: float = 0.8  # a cell occupied for this long is static structure [s]
     forget: float = 2.5  # a cell not hit for this long is free again [s]
-    clouds: bool = True  # the depth cameras' clusters use (and teach) the map too, as the laser's (pipeline.Perception)
+    clouds: bool = False  # true: the depth cameras' clusters use (and teach) the map too (config/perception.yaml)
 
     def __post_init__(self):
         if not isinstance(self.clouds, bool):
