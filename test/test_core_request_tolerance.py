@@ -103,7 +103,7 @@ def test_least_intervention_requests_and_no_obstacles_are_unchanged():
     assert a.backup == b.backup
     np.testing.assert_array_equal(a.u, b.u)
     free = Supervisor(filt).step(x, u_des, [], 2)
-    assert free.fallback is Fallback.NO_OBSTACLES and free.requested == 2
+    assert free.fallback is Fallback.NO_OBSTACLES and free.requested == free.backup == 2
     np.testing.assert_array_equal(free.u, np.clip(u_des, [-1.0, -1.5], [1.0, 1.5]))
 
 

@@ -80,7 +80,9 @@ class Supervisor:
         filt = self.filter
         filt._check_index(request)
         best = filt.least_intervention(state, u_des, obstacles)
-        if not best.backups or best.backup == request:  # no obstacles, or the request is the least intervention
+        if not best.backups:  # no obstacles: nothing to choose, the request stays the active backup
+            return filt.rebuild(best, backup=request, requested=request)
+        if best.backup == request:  # the request is the least intervention
             return filt.rebuild(best, requested=request)
         diag = best.backups[request]
         if best.feasible and diag.in_ce:
