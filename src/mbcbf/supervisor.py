@@ -87,15 +87,9 @@ class Supervisor:
         diag = best.backups[request]
         if best.feasible and diag.in_ce:
             sol = filt.solve(diag, best.u_des)
-            if sol.solved and _objective(sol.u, best.u_des, filt.config) <= \
-                    _objective(best.u, best.u_des, filt.config) + tolerance:
+            if sol.solved and filt._objective(sol.u, best.u_des) <= filt._objective(best.u, best.u_des) + tolerance:
                 return filt.rebuild(best, u=sol.u, backup=request, requested=request, fallback=Fallback.NONE,
                                     qp_status=sol.status, active=sol.active, solve_time=time.perf_counter() - t0)
         fallback = Fallback.OTHER_BACKUP if best.feasible else best.fallback
         return filt.rebuild(best, requested=request, fallback=fallback, solve_time=time.perf_counter() - t0)
 
-
-def _objective(u, u_des, config) -> float:
-    """The BCBF-QP's objective (u - u_des)^T diag(input_weight) (u - u_des)."""
-    w = config.input_weight
-    return float(w[0] * (u[0] - u_des[0]) ** 2 + w[1] * (u[1] - u_des[1]) ** 2)

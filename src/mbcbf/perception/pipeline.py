@@ -6,9 +6,10 @@ moved rigidly into the filter's frame with the base pose (x, y, yaw), where the 
 - :meth:`Perception.frame`: clouds (depth cameras), unordered: band, clusters, circles; a cluster too
   large for a disc becomes segments (mbcbf.perception.segment.detect_cloud).  A circle whose cluster touches a
   camera's field-of-view edge (:meth:`Perception.prepare_cloud` flags those points) is cut by the view and
-  slides as the camera moves: it goes to the tracker as ``occluded`` (no evidence of motion).  The clusters'
-  band points use and teach the local static map as the laser's returns do (``static_map.clouds``): a wall
-  piece that slides with the camera's view stays on the wall's fixed-frame cells, so it is structure, still.
+  slides as the camera moves: it goes to the tracker as ``occluded`` (no evidence of motion).  With
+  ``static_map.clouds`` (off by default: a slow walker became structure) the clusters' band points use and teach
+  the local static map as the laser's returns do: a wall piece that slides with the camera's view stays on the
+  wall's fixed-frame cells, so it is structure, still.
 - :meth:`Perception.scan_frame`: ordered laser scans (one or several, each already in the base
   frame): segments and objects (mbcbf.perception.scan), the local static map
   (mbcbf.perception.staticmap) that tells structure from motion, and the free-space test that ends
