@@ -35,7 +35,12 @@ filter:
                         # below the target [m]
     eps_h: 0.05         # its speed falls to 0 over a few of these beyond the target [m]
     eps_c: 0.1          # tanh smoothing of its forward/backward choice
-    bias: 0.05          # that choice leans this much toward backing out (and the tie at parallel is broken)
+    bias: 0.05          # that choice ("away") leans this much toward backing out (and the tie at parallel is broken)
+    # ahead: it steps aside driving forward, so the robot leaves the person's lane early and stands beside it (the
+    # corridor family at n = 30: 90 % of goals reached); away: backward, away from an approaching person along
+    # their walk -- it outruns the person, so the filter held the robot in their lane, reversing ahead of them
+    # for up to 9 s (50 % reached). docs/buildings.md, the corridor in session 10.
+    direction: ahead
   membership_tol: 1.0e-4  # x counts as in C_E when min h >= -tol and h_b >= -tol [m]
   # The robot's footprint (mbcbf.footprint): circles [offset along the heading from the odometry's base_link [m],
   # radius [m]]; h = min over circles k and obstacles j of dist(circle centre, obstacle) - R_j - r_k.

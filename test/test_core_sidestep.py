@@ -9,10 +9,13 @@ from mbcbf import BackupFilter, FilterConfig, Obstacle
 from mbcbf.backups import SIDESTEP, backup_set
 from mbcbf.backups.sidestep import control_b4, flow_b4
 from mbcbf.backups.stop import set_b3
+from mbcbf.config import SidestepConfig
 from mbcbf.footprint import GVR_BOT, kernel_params
 from mbcbf.obstacles import Segment, pack
 
-PARAMS = kernel_params(1.0, 1.5, 0.1, GVR_BOT)
+PARAMS = kernel_params(1.0, 1.5, 0.1, GVR_BOT)  # the kernel's defaults: direction "ahead"
+DIRECTIONS = {d: kernel_params(1.0, 1.5, 0.1, GVR_BOT, SidestepConfig(direction=d).kernel_values())
+              for d in ("ahead", "away")}
 
 
 def _u(X, obs, params=PARAMS):
@@ -30,33 +33,35 @@ def _scene(rng):
     return pack(walls + [person])
 
 
-def test_control_jacobian_matches_finite_differences(rng):
-    checked = 0
+@pytest.mark.parametrize("direction", sorted(DIRECTIONS))
+def test_control_jacobian_matches_finite_differences(rng, direction):
+    checked, params = 0, DIRECTIONS[direction]
     for _ in range(80):
         obs = _scene(rng)
         X = np.array([rng.uniform(-0.5, 1.0), rng.uniform(-0.3, 0.3), rng.uniform(-1.0, 1.0), rng.uniform(0, 1)])
-        _, du = _u(X, obs)
+        _, du = _u(X, obs, params)
         fd, step = np.zeros((2, 4)), 1e-6
         for a in range(4):
             e = np.zeros(4)
             e[a] = step
-            fd[:, a] = (_u(X + e, obs)[0] - _u(X - e, obs)[0]) / (2 * step)
+            fd[:, a] = (_u(X + e, obs, params)[0] - _u(X - e, obs, params)[0]) / (2 * step)
         checked += bool(np.allclose(du, fd, atol=1e-4, rtol=1e-4))
     assert checked >= 70, checked  # off the switching lines of h_3's minimising pair
 
 
-def test_flow_sensitivity_matches_finite_differences(rng):
-    ok = 0
+@pytest.mark.parametrize("direction", sorted(DIRECTIONS))
+def test_flow_sensitivity_matches_finite_differences(rng, direction):
+    ok, params = 0, DIRECTIONS[direction]
     for _ in range(12):
         obs = _scene(rng)
         x0 = np.array([rng.uniform(-0.5, 0.5), rng.uniform(-0.2, 0.2), rng.uniform(-0.5, 0.5)])
-        phi, S = flow_b4(x0, obs, PARAMS, 3.0, 60)
+        phi, S = flow_b4(x0, obs, params, 3.0, 60)
         fd, step = np.zeros((3, 3)), 1e-6
         for a in range(3):
             e = np.zeros(3)
             e[a] = step
-            fd[:, a] = (flow_b4(x0 + e, obs, PARAMS, 3.0, 60)[0][-1, :3]
-                        - flow_b4(x0 - e, obs, PARAMS, 3.0, 60)[0][-1, :3]) / (2 * step)
+            fd[:, a] = (flow_b4(x0 + e, obs, params, 3.0, 60)[0][-1, :3]
+                        - flow_b4(x0 - e, obs, params, 3.0, 60)[0][-1, :3]) / (2 * step)
         ok += bool(np.allclose(S[-1, :3, :3], fd, atol=1e-3))
     assert ok >= 10, ok
 
@@ -69,22 +74,26 @@ def test_its_set_is_the_stop_backups_set(rng):
     np.testing.assert_array_equal(g3, g4)
 
 
-def test_it_stands_where_standing_is_safe_and_moves_out_of_the_lane_where_not():
+@pytest.mark.parametrize("direction", sorted(DIRECTIONS))
+def test_it_stands_where_standing_is_safe_and_moves_out_of_the_lane_where_not(direction):
     """Away from everything it stands (u ~ 0). In a 1.5 m corridor with a person walking up the robot's lane it
-    drives out of the lane and ends where standing is safe (h_3 >= 0), which standing from the start is not."""
+    drives out of the lane and ends where standing is safe (h_3 >= 0), which standing from the start is not:
+    "ahead" driving forward (toward the person, who is 4 m off), "away" backing away from them."""
+    params = DIRECTIONS[direction]
     far = pack([Segment(-5.0, 3.0, 5.0, 3.0, 0.05)])
-    u, _ = _u([0.0, 0.0, 0.0, 0.0], far)
+    u, _ = _u([0.0, 0.0, 0.0, 0.0], far, params)
     assert abs(u[0]) < 1e-6  # (it may still turn parallel to the wall)
     walls = [Segment(-6.0, 0.75, 12.0, 0.75, 0.05), Segment(-6.0, -0.75, 12.0, -0.75, 0.05)]
     person = Obstacle(4.0, -0.3, -0.5, 0.0, 0.25 + 0.05)
     obs = pack(walls + [person])
     x0 = np.array([0.0, -0.15, 0.05])
-    assert set_b3(np.r_[x0, 0.0], obs, PARAMS, np.zeros(4)) < 0  # standing here: the person walks into it
-    phi, _ = flow_b4(x0, obs, PARAMS, 3.0, 60)
+    assert set_b3(np.r_[x0, 0.0], obs, params, np.zeros(4)) < 0  # standing here: the person walks into it
+    phi, _ = flow_b4(x0, obs, params, 3.0, 60)
     end = phi[-1]
-    assert set_b3(end, obs, PARAMS, np.zeros(4)) >= 0.0
+    assert set_b3(end, obs, params, np.zeros(4)) >= 0.0
     assert end[1] > x0[1] + 0.1  # it stepped to the free side, away from the person's line
-    hs = [min(set_b3(np.r_[p[:3], p[3]], pack(walls), PARAMS, np.zeros(4)), 9.0) for p in phi]
+    assert (end[0] > x0[0] + 0.1) if direction == "ahead" else (end[0] < x0[0] - 0.1)
+    hs = [min(set_b3(np.r_[p[:3], p[3]], pack(walls), params, np.zeros(4)), 9.0) for p in phi]
     assert min(hs) > 0.0  # and never into a wall
 
 
@@ -122,7 +131,8 @@ def test_tunables_come_from_the_filter_config():
     assert u_slow[0] == pytest.approx(0.25 * u_base[0]) and u_slow[1] == pytest.approx(u_base[1])
     filt = BackupFilter(FilterConfig.from_dict({"sidestep": {"speed": 0.25}, "footprint": [[0.0, 0.3]]}))
     assert filt.config.sidestep.speed == 0.25
-    for bad in ({"angle": 95.0}, {"speed": 0.0}, {"speed": 1.5}, {"flatten": -1.0}, {"typo": 1.0}):
+    for bad in ({"angle": 95.0}, {"speed": 0.0}, {"speed": 1.5}, {"flatten": -1.0}, {"typo": 1.0},
+                {"direction": "sideways"}):
         with pytest.raises((ValueError, TypeError)):
             FilterConfig.from_dict({"sidestep": bad})
 

@@ -18,6 +18,7 @@ from mbcbf.footprint import GVR_BOT, kernel_params
 from mbcbf.obstacles import Segment, pack
 
 PARAMS = kernel_params(1.0, 1.5, 0.1, GVR_BOT)
+AWAY = kernel_params(1.0, 1.5, 0.1, GVR_BOT, SidestepConfig(direction="away").kernel_values())
 BACKUPS = ["turn_away", "straight_away", "turn_toward_reverse", "stop", "sidestep"]
 
 
@@ -94,20 +95,23 @@ def test_episode_4_state_steps_out_to_the_free_lane_and_is_in_its_ce():
     """At the state where the old rule lost C_E^4 (flow min h -0.52), k_b4 now crosses to the free lane without
     stepping back toward the person's line, never closer than 0 to anything, and ends where standing is safe --
     at k_b4's default speed v_s = v_max: at 0.5 v_max (the default before session 9) it backs
-    along the diagonal at 0.43 m/s and this person (0.565 m/s) catches its front end (min h -0.05)."""
+    along the diagonal at 0.43 m/s and this person (0.565 m/s) catches its front end (min h -0.05).  The state is
+    "away"'s (backing along the diagonal, 0.55 m ahead of the person): "ahead" never lets the robot get there."""
     obstacles = _corridor()
     obs = pack(obstacles)
-    params = kernel_params(1.0, 1.5, 0.1, GVR_BOT, SidestepConfig(speed=1.0).kernel_values())
+    params = kernel_params(1.0, 1.5, 0.1, GVR_BOT, SidestepConfig(speed=1.0, direction="away").kernel_values())
     x0 = np.array([-1.5424, -0.4728, 0.0467])
     _, _, _, _, _, _, _, j, approaching = h3_min(np.r_[x0, 0.0], obs, PARAMS)
     assert approaching and j == 3
     phi, _ = flow_b4(x0, obs, params, 3.0, 60)
     assert np.all(np.diff(phi[:, 1]) > -1e-3)  # no step back toward the person's line (y = -0.56)
     assert set_b3(phi[-1], obs, params, np.zeros(4)) >= 0.0
-    filt = BackupFilter(FilterConfig(backups=BACKUPS, footprint=GVR_BOT, terminal="stop", sidestep={"speed": 1.0}))
+    filt = BackupFilter(FilterConfig(backups=BACKUPS, footprint=GVR_BOT, terminal="stop",
+                                     sidestep={"speed": 1.0, "direction": "away"}))
     d4 = filt.filter(x0, np.array([0.86, 0.0]), obstacles, 4).backups[4]
     assert d4.in_ce and d4.min_h >= 0.0
-    slow = BackupFilter(FilterConfig(backups=BACKUPS, footprint=GVR_BOT, terminal="stop", sidestep={"speed": 0.5}))
+    slow = BackupFilter(FilterConfig(backups=BACKUPS, footprint=GVR_BOT, terminal="stop",
+                                     sidestep={"speed": 0.5, "direction": "away"}))
     assert not slow.filter(x0, np.array([0.86, 0.0]), obstacles, 4).backups[4].in_ce
 
 
@@ -133,7 +137,8 @@ def test_no_forward_backward_tie_while_parallel_to_an_approaching_persons_lane()
     """The old choice tanh((c - b)/eps_c), c = g . q, had its tie at c = b, a heading ~3 deg off the lane, where
     the filter held the robot (corridor episodes 4 and 10): k_b4 switched there between backing out and driving
     at the person. Now it backs away from the person (q . v_j < 0) at every heading near the lane's, on both
-    sides of the old tie, and drives forward when it faces the way the person walks."""
+    sides of the old tie, and drives forward when it faces the way the person walks (``direction: away``); "ahead"
+    drives forward at every one of these headings."""
     half = 0.689
     obs = pack([Segment(11.0, half, -4.0, half, 0.05), Segment(-4.0, -half, 11.0, -half, 0.05),
                 Obstacle(1.2, -0.3, -0.6, 0.0, 0.3)])
@@ -142,7 +147,10 @@ def test_no_forward_backward_tie_while_parallel_to_an_approaching_persons_lane()
     tie = math.asin(0.05)  # c = b with g = (0, 1): the default bias
     for theta in np.linspace(tie - 0.1, tie + 0.1, 21):
         u, du = np.zeros(2), np.zeros((2, 4))
-        control_b4(np.array([0.0, -0.175, theta, 0.0]), obs, PARAMS, u, du)
+        control_b4(np.array([0.0, -0.175, theta, 0.0]), obs, AWAY, u, du)
         assert u[0] < -0.05, theta  # backs out, away from the person walking -x
-        control_b4(np.array([0.0, -0.175, math.pi + theta, 0.0]), obs, PARAMS, u, du)
+        control_b4(np.array([0.0, -0.175, math.pi + theta, 0.0]), obs, AWAY, u, du)
         assert u[0] > 0.05, theta  # facing -x (the person's way): forward is away from them
+        for heading in (theta, math.pi + theta):
+            control_b4(np.array([0.0, -0.175, heading, 0.0]), obs, PARAMS, u, du)
+            assert u[0] > 0.05, heading  # ahead: forward, whichever way it faces

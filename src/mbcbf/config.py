@@ -127,6 +127,9 @@ class AssistConfig(FromDict):
         object.__setattr__(self, "weight", check_weight("assist", "weight", self.weight))
 
 
+SIDESTEP_DIRECTIONS = ("ahead", "away")
+
+
 @dataclass(frozen=True)
 class SidestepConfig(FromDict):
     """k_b4 "sidestep" (mbcbf.backups.sidestep; used only when filter.backups lists it); config/default.yaml,
@@ -138,9 +141,12 @@ class SidestepConfig(FromDict):
     flatten: float = 0.2  # delta: the diagonal flattens over this much of h_3 below the target [m]
     eps_h: float = 0.05  # its speed falls to 0 over a few of these beyond the target [m]
     eps_c: float = 0.1  # tanh smoothing of the forward/backward choice
-    bias: float = 0.05  # the forward/backward choice leans this much toward backing out
+    bias: float = 0.05  # the forward/backward choice ("away") leans this much toward backing out
+    direction: str = "ahead"  # "ahead": steps aside driving forward; "away": backward, away from an approaching person
 
     def __post_init__(self):
+        if self.direction not in SIDESTEP_DIRECTIONS:
+            raise ValueError(f"sidestep.direction must be one of {list(SIDESTEP_DIRECTIONS)}; got {self.direction!r}")
         for name in ("speed", "flatten", "eps_h", "eps_c"):
             check_number("sidestep", name, getattr(self, name), strict=True)
         check_number("sidestep", "target", self.target)
@@ -151,9 +157,9 @@ class SidestepConfig(FromDict):
                              f"{self.angle!r}, {self.speed!r}")
 
     def kernel_values(self) -> Tuple[float, ...]:
-        """The seven values mbcbf.backups.sidestep reads after the footprint in the kernels' parameters."""
+        """The eight values mbcbf.backups.sidestep reads after the footprint in the kernels' parameters."""
         return (self.speed, math.sin(math.radians(self.angle)), self.target, self.flatten, self.eps_h, self.eps_c,
-                self.bias)
+                self.bias, 1.0 if self.direction == "ahead" else 0.0)
 
 
 @dataclass(frozen=True)

@@ -88,5 +88,5 @@ GVR_BOT = Footprint.covering(GVR_LENGTH, GVR_WIDTH, 3)
 def kernel_params(v_max: float, w_max: float, eps: float, footprint: Footprint = POINT,
                   extra: Sequence[float] = ()) -> np.ndarray:
     """The kernels' parameter vector [v_max, w_max, eps, K, d_0, r_0, ..., extra...], shape (4 + 2K + len(extra),):
-    ``extra`` are a backup's own tunables (mbcbf.backups.sidestep reads its seven there)."""
+    ``extra`` are a backup's own tunables (mbcbf.backups.sidestep reads its eight there)."""
     return np.concatenate([[v_max, w_max, eps], footprint.params(), np.asarray(extra, dtype=float)])

@@ -12,7 +12,8 @@ k_b4 moves the robot out of the lane, slowly, and stops there:
     c = g . q,  s = g . r            (q = [cos, sin], r = [-sin, cos] of the heading)
     a = (1 - tanh((h_3 - h_t) / eps_h)) / 2   how much it still has to move: ~1 where standing is unsafe,
                                                ~0 once h_3 is past the target h_t
-    v = a v_s tanh(m / eps_c)        along the heading, forward or backward: m = c - b against a wall (whichever
+    v = a v_s tanh(m / eps_c)        along the heading: with ``direction: ahead`` (the default) m = 1, forward;
+                                     with ``away``, forward or backward: m = c - b against a wall (whichever
                                      increases h_3; b: a slight preference for backing out), m = q . v_j/|v_j| - b
                                      against an approaching person j (away from them along their walk)
     w = w_max tanh((c_t - c) s / eps_w),   c_t = sin(beta) tanh((h_t - h_3) / delta) tanh(m / eps_c) t_s
@@ -24,6 +25,12 @@ the lane at v_s, forward or backward as it already faces; as h_3 nears h_t the d
 0: it turns back parallel to the lane, within ``delta`` of the target), and it stands once h_3 > h_t; it
 flattens too as the wall it steps toward comes within a few ``eps_h`` (t_s), so that the far end of a long robot does
 not swing into that wall in a narrow free lane.
+
+Why ahead by default: "away" outruns an approaching person (v_s = v_max > their walk), so its flow stays safe
+from deep in their lane and the filter kept the robot there, reversing ahead of them for up to 9 s while the
+driver pushed forward; "ahead" is safe only while the robot can still cross the lane before the person arrives,
+so the filter moves it out early, and it stands beside the lane as they pass (issue 18's corridor family, n = 30,
+least intervention: 50 % -> 90 % of goals, true h >= 0 in every episode either way; docs/buildings.md).
 
 Backup set: h_b4 = h_3 (k_b3's set).  The backup is "k_b4 for T, then k_b3": C_E^4 holds the states
 whose k_b4 flow is safe on [0, T] and ends where standing is safe for all time, and {h_3 >= 0} is forward
@@ -49,18 +56,19 @@ from .stop import HoldingController, h3_min, set_b3
 
 # Defaults of the tunables (mbcbf.config.SidestepConfig, config/default.yaml filter.sidestep, which the filter
 # appends to the kernels' parameters after the footprint; these apply to a vector without them, e.g. in tests):
-# v_s / v_max, sin(beta), h_t [m], delta [m], eps_h [m], eps_c, b
-DEFAULTS = (1.0, 0.5, 0.03, 0.2, 0.05, 0.1, 0.05)
+# v_s / v_max, sin(beta), h_t [m], delta [m], eps_h [m], eps_c, b, ahead (1: step aside driving forward; 0: away)
+DEFAULTS = (1.0, 0.5, 0.03, 0.2, 0.05, 0.1, 0.05, 1.0)
 EPS_W = 0.1  # tanh smoothing of the turn (as the paper's eps for its backups' turns)
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def tunables(params):
-    """(v_s / v_max, sin(beta), h_t, delta, eps_h, eps_c, b) from after the footprint in ``params``, or DEFAULTS."""
+    """(v_s / v_max, sin(beta), h_t, delta, eps_h, eps_c, b, ahead) from after the footprint in ``params``, or
+    DEFAULTS."""
     at = N_BASE_PARAMS + 1 + 2 * n_circles(params) if params.shape[0] > N_BASE_PARAMS else N_BASE_PARAMS
-    if params.shape[0] >= at + 7:
+    if params.shape[0] >= at + 8:
         return (params[at], params[at + 1], params[at + 2], params[at + 3], params[at + 4], params[at + 5],
-                params[at + 6])
+                params[at + 6], params[at + 7])
     return DEFAULTS
 
 
@@ -141,7 +149,8 @@ def far_clearance(X, obs, params, gx, gy):
 @njit(cache=True, inline="always", error_model="numpy", fastmath=True)
 def control_b4(X, obs, params, u, du):
     v_max, w_max = params[0], params[1]
-    speed, sin_beta, h_t, delta, eps_h, eps_c, bias = tunables(params)
+    speed, sin_beta, h_t, delta, eps_h, eps_c, bias, ahead_value = tunables(params)
+    ahead = ahead_value > 0.5
     h, gx, gy, kap, d, vx, vy, j, approaching = h3_min(X, obs, params)
     if h == np.inf:  # no obstacle: stand
         u[0], u[1] = 0.0, 0.0
@@ -171,7 +180,9 @@ def control_b4(X, obs, params, u, du):
     # moves away from them along their walk (q . v_j/|v_j| - b): the choice c - b had its tie where the QP held
     # the heading, parallel to the lane (c = b), and the flow switched between backing out and driving at the person
     cm, dcm_th = c - bias, 0.0
-    if approaching:
+    if ahead:
+        cm = 1.0
+    elif approaching:
         cm = (cs * jvx + sn * jvy) / jv - bias
         dcm_th = (-sn * jvx + cs * jvy) / jv
     tc = math.tanh(cm / eps_c)
@@ -199,7 +210,7 @@ def control_b4(X, obs, params, u, du):
             dc += s
             dsv -= c
         da = da_k * G[i]
-        dcm = dc if not approaching else (dcm_th if i == 2 else 0.0)
+        dcm = 0.0 if ahead else (dc if not approaching else (dcm_th if i == 2 else 0.0))
         dct = sin_beta * (ts * (tc * dtl_k * G[i] + tl * dtc_k * dcm) + tl * tc * dts_k * dhs[i])
         dz = ((dct - dc) * s + (ct - c) * dsv) / EPS_W
         du[0, i] = v_s * (tc * da + a * dtc_k * dcm)
