@@ -49,7 +49,6 @@ def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
         raise ValueError(f"n must be >= 1; got {n}")
     if not selectors:
         raise ValueError("at least one selector is needed")
-    filt = BackupFilter(filter_config)
     if families:
         scenarios = [(f, i, sc) for f in families
                      for i, sc in enumerate(family_scenarios(f, n, seed, duration, buildings))]
@@ -60,7 +59,10 @@ def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
     bar = _progress(len(jobs), progress)
     rows = []
     for family, i, sc, spec in jobs:
-        ep = run_episode(sc, selector=spec, seed=seed + i, filt=filt, sim=sim, driver_params=driver_params,
+        # a fresh filter per episode: its OSQP workspaces are warm-started, so a shared one made an episode's
+        # outcome depend on the episodes run before it (the same family gave 80 % or 83 % by grouping)
+        ep = run_episode(sc, selector=spec, seed=seed + i, filt=BackupFilter(filter_config), sim=sim,
+                         driver_params=driver_params,
                          selector_options=selector_options if spec == "learned" else None,
                          view=view(sc, seed + i) if view is not None else None)
         row = ep.metrics()
