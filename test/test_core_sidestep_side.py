@@ -154,3 +154,25 @@ def test_no_forward_backward_tie_while_parallel_to_an_approaching_persons_lane()
         for heading in (theta, math.pi + theta):
             control_b4(np.array([0.0, -0.175, heading, 0.0]), obs, PARAMS, u, du)
             assert u[0] > 0.05, heading  # ahead: forward, whichever way it faces
+
+
+def test_a_person_appearing_close_in_the_lane_is_survived_by_the_fallback_with_k_b4_ahead():
+    """k_b4 "ahead" needs time to cross the lane: a person appearing 1.3 m ahead in the robot's lane (a door, a
+    corner) leaves C_E empty ("away" would still be in C_E^4). The filter's fallback (the flow of least harm) keeps
+    the robot's body clear: closed loop, 4 s, the driver pushing forward at 0.8 m/s."""
+    from mbcbf import Supervisor
+    from mbcbf.sim.world import true_h
+
+    half = 0.8
+    walls = [Segment(12.0, half, -4.0, half, 0.05), Segment(-4.0, half, -4.0, -half, 0.05),
+             Segment(-4.0, -half, 12.0, -half, 0.05)]
+    sup = Supervisor(BackupFilter(FilterConfig(backups=BACKUPS, footprint=GVR_BOT, terminal="stop")))
+    x, dt, min_h, fallbacks = np.array([0.0, 0.0, 0.0]), 0.02, math.inf, set()
+    for k in range(200):
+        t = k * dt
+        res = sup.step(x, np.array([0.8, 0.0]), walls + [Obstacle(1.3 - 0.6 * t, 0.25, -0.6, 0.0, 0.3)], 0, t=t)
+        fallbacks.add(res.fallback.value)
+        x = x + dt * np.array([res.u[0] * math.cos(x[2]), res.u[0] * math.sin(x[2]), res.u[1]])
+        min_h = min(min_h, true_h(x, walls + [Obstacle(1.3 - 0.6 * (t + dt), 0.25, -0.6, 0.0, 0.3)], 0.0, GVR_BOT))
+    assert "best_flow" in fallbacks  # C_E was empty at first
+    assert min_h >= 0.0
