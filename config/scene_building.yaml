@@ -23,6 +23,10 @@ static_obstacles:             # nodes/static_obstacles (obstacles:=yaml)
     - {x: 11.4, y: 2.1, radius: 0.3}
 
 obstacle_tracker:             # obstacles:=sensed: the same 5 cm margins on what the sensors see
+  segmenter:
+    max_radius: 0.4           # a camera cluster wider than 0.8 m is a wall: segments, as the laser's max_object_size;
+                              # at 0.6 a side camera's 1 m piece of the corridor wall became a disc of radius 0.63
+                              # centred on the wall (0.6 m into a 1.6 m corridor): blocked 86 % (docs/buildings.md)
   scan:
     segment_margin: 0.05
   tracker:

@@ -239,13 +239,18 @@ def warm_up(filt: BackupFilter, config: LoopConfig, static_obstacles: Sequence =
     the warm-up stepped the Supervisor on objects only), so throwaway loops step, with each backup active, on
     the packed arrays the live loop builds: near, far (the pruning) and moving discs beside a wall; a disc the
     driver pushes into (the QP's constraints bind); a disc that contains the robot (the fallbacks); and each
-    backup's own input (Fallback.BACKUP_INPUT).
-    ``filt`` is the node's filter.  test_ros_warm_up checks that no live step compiles afterwards."""
-    wall = Segment(-1.0, 3.0, 4.0, 3.0, 0.3)
-    scenes = [[Obstacle(3.0, 0.0, radius=0.5), Obstacle(40.0, 30.0, radius=0.5),
-               Obstacle(5.0, 2.0, vx=-0.5, vy=-0.2, radius=0.4), wall],
-              [Obstacle(0.9, 0.1, radius=0.5), Obstacle(2.0, -1.5, vx=-0.3, radius=0.4), wall],
-              [Obstacle(0.0, 0.0, radius=2.0), wall]]
+    backup's own input (Fallback.BACKUP_INPUT).  The scenes stand off by the footprint's reach, so that with a
+    footprint (the building profile) the pushed-into disc still binds the QP instead of overlapping the robot:
+    placed for the point robot, it left the QP's polish to the first live step (a 17 s stall, sensed building
+    demo, 2026-12-23).
+    ``filt`` is the node's filter.  test_ros_warm_up checks that no live step compiles afterwards, for the
+    default filter and the building profile."""
+    d = filt.config.footprint.reach  # 0 for the point robot: the scenes it was written for
+    wall = Segment(-1.0, 3.0 + d, 4.0, 3.0 + d, 0.3)
+    scenes = [[Obstacle(3.0 + d, 0.0, radius=0.5), Obstacle(40.0, 30.0, radius=0.5),
+               Obstacle(5.0 + d, 2.0, vx=-0.5, vy=-0.2, radius=0.4), wall],
+              [Obstacle(0.9 + d, 0.1, radius=0.5), Obstacle(2.0 + d, -1.5 - d, vx=-0.3, radius=0.4), wall],
+              [Obstacle(0.0, 0.0, radius=2.0 + d), wall]]
     for backup in range(filt.n_backups):
         loop_config = replace(config, obstacle_sources=(ANY_SOURCE,), required_obstacle_sources=(),
                               obstacles_timeout=0.0, initial_backup=backup, least_intervention=False)
