@@ -31,6 +31,10 @@ obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.Tra
     hidden_end_angle: 0.1     # a disc's cluster is hidden (occluded: its motion is no evidence) when, within this
                               # bearing beyond one of its ends (about the base), a point lies nearer than that end
     hidden_end_gap: 0.3       # by more than this: a side wall's far pieces between the columns [rad, m] (0: off)
+    round_discs: false        # true: a cluster is a disc only when its circle's centre lies beyond its points by a
+                              # quarter of its radius (a round body: a person, a post); an inner corner (a door's
+                              # frame: its circle's centre is in front of it) or a flat wall piece is segments
+                              # (config/scene_building.yaml sets it; off here: not measured on the real bags)
   scan:                       # laser scans (ordered beams): mbcbf.perception.scan.ScanConfig; names as obstacle_detector
     range_max: 8.0            # returns farther than this are dropped (also the laser's own range_max) [m]
     min_group_points: 3       # groups of fewer consecutive returns are noise

@@ -27,11 +27,14 @@ obstacle_tracker:             # obstacles:=sensed: the same 5 cm margins on what
     max_radius: 0.4           # a camera cluster wider than 0.8 m is a wall: segments, as the laser's max_object_size;
                               # at 0.6 a side camera's 1 m piece of the corridor wall became a disc of radius 0.63
                               # centred on the wall (0.6 m into a 1.6 m corridor): blocked 86 % (docs/buildings.md)
+    round_discs: true         # the door's frame seen from the corridor (an inner corner) fitted discs of radius
+                              # 0.5-0.6 centred in the doorway: segments instead (mbcbf.perception.cloud_cuts)
   scan:
     segment_margin: 0.05
   tracker:
     robot_buffer: 0.05
-  # map: set by launch/sim.launch (arg map); walls_as_discs: set by the launch arg walls_as_discs
+  # no map: the tracker has none, so with obstacles:=sensed the filter knows only what the three cameras see
+  # (as mbcbf.perception.sensed_eval --no-map); the map reaches only sim_sensors, which ray-casts it
 
 sim_sensors:                  # nodes/sim_sensors (obstacles:=sensed): the same people as cylinders, the map as panels
   scene:

@@ -36,6 +36,23 @@ def test_no_and_stale_odometry_stop(filt):
     assert out.h == pytest.approx(3.0 - 0.6)
 
 
+def test_h_is_the_footprints():
+    """SafetyStatus.h is the filter's h(x): with a footprint (the building profile), the distance of its nearest
+    circle, written out here (it was the point's h: 0.3 m too safe for the GVR-Bot beside a wall)."""
+    fp = [[-0.2967, 0.2993], [0.0, 0.2993], [0.2967, 0.2993]]
+    gvr = BackupFilter(FilterConfig(footprint=fp))
+    loop = SafetyLoop(Supervisor(gvr), LoopConfig(), [CONE])
+    state = [1.0, 0.5, 0.3]
+    loop.on_odom(state, 1.0)
+    loop.on_desired([0.0, 0.0], 1.0)
+    out = loop.step(1.0)
+    ref = min(math.hypot(3.0 - (state[0] + d * math.cos(state[2])), 0.0 - (state[1] + d * math.sin(state[2])))
+              - 0.6 - r for d, r in fp)
+    assert out.stop_reason is StopReason.NONE
+    assert out.h == pytest.approx(ref, abs=1e-9)
+    assert out.h == pytest.approx(out.result.h, abs=1e-9)  # the core's h(x) at the same state
+
+
 def test_step_matches_the_supervisor(filt):
     loop = loop_with(filt)
     ref = Supervisor(filt)

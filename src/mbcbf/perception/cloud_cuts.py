@@ -5,6 +5,11 @@ Past ~2.5 m the front camera's columns hit a side wall at a grazing angle farthe
 the wall breaks into small pieces at fixed bearings that slide with the robot.  Each piece's near end has, one
 column beyond it, the wall again, nearer: that end is hidden, so the piece's motion is no evidence that anything
 moves.  A person in a corridor has the far background beyond both ends.
+
+A round body (a person, a bin, a post) shows the camera its near side: the circle fitted to its points has its
+centre beyond them.  An inner corner (a door's frame seen from the corridor) fits a circle whose centre lies
+nearer than its points, in the free space in front of the corner, and a flat piece of wall gets the enclosing
+circle about its centroid, on the wall: either disc fills free space that the robot needs (:func:`round_body`).
 """
 import math
 
@@ -28,3 +33,12 @@ def hidden_end(polar, members: np.ndarray, angle: float, gap: float) -> bool:
         if (other & (beyond > 0) & (beyond <= angle) & (r < r[members][end] - gap)).any():
             return True
     return False
+
+
+def round_body(xy: np.ndarray, circle, depth: float = 0.25) -> bool:
+    """Step 8 of mbcbf.perception.segment: the circle (cx, cy, r) of a cluster's points xy (n, 2) (base frame) is
+    a round body's seen from the base origin: its centre lies beyond the points' mean range by at least ``depth``
+    x r (a whole cylinder of radius r seen from 1.2 r to 20 r away: 0.93 r to 0.79 r with its points even in
+    bearing, 0.81 r to 0.64 r even along its arc)."""
+    cx, cy, r = circle
+    return math.hypot(cx, cy) >= float(np.hypot(xy[:, 0], xy[:, 1]).mean()) + depth * r

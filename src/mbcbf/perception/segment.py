@@ -24,6 +24,7 @@
    default: the top and bottom rows cut an object's height, not its outline in xy (a person near the camera
    reaches above the top row and still moves).
 7. Hidden ends: a circle with a nearer point just beyond a bearing end is ``truncated`` too (cloud_cuts.hidden_end).
+8. ``round_discs``: a disc only if the circle's centre lies beyond its points (cloud_cuts.round_body); else step 5.
 """
 import math
 from dataclasses import dataclass, field
@@ -34,7 +35,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from ..config import FromDict
-from .cloud_cuts import hidden_end
+from .cloud_cuts import hidden_end, round_body
 
 
 @dataclass(frozen=True)
@@ -54,6 +55,7 @@ class SegmenterConfig(FromDict):
     edge_rows: int = 0  # ... and the outermost rows at the top and bottom (0: none; module docstring, step 6)
     hidden_end_angle: float = 0.1  # a circle's bearing end with a nearer point within this angle beyond it [rad]
     hidden_end_gap: float = 0.3  # ... nearer by more than this [m] is hidden: step 7 (angle 0: off)
+    round_discs: bool = False  # step 8: a disc only for a cluster whose circle's centre lies beyond its points
 
     def __post_init__(self):
         for name in ("z_max", "range_max", "voxel", "cluster_tolerance", "min_radius", "max_radius"):
@@ -62,14 +64,12 @@ class SegmenterConfig(FromDict):
                 raise ValueError(f"SegmenterConfig.{name} must be a finite number > 0; got {value!r}")
         if not math.isfinite(self.z_min) or self.z_min >= self.z_max:
             raise ValueError(f"SegmenterConfig: need z_min < z_max; got {self.z_min!r}, {self.z_max!r}")
-        for name in ("stride", "min_points"):
+        for name, low in (("stride", 1), ("min_points", 1), ("edge_columns", 0), ("edge_rows", 0)):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ValueError(f"SegmenterConfig.{name} must be an integer >= 1; got {value!r}")
-        for name in ("edge_columns", "edge_rows"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise ValueError(f"SegmenterConfig.{name} must be an integer >= 0; got {value!r}")
+            if isinstance(value, bool) or not isinstance(value, int) or value < low:
+                raise ValueError(f"SegmenterConfig.{name} must be an integer >= {low}; got {value!r}")
+        if not isinstance(self.round_discs, bool):
+            raise ValueError(f"SegmenterConfig.round_discs must be true or false; got {self.round_discs!r}")
         for name in ("hidden_end_angle", "hidden_end_gap"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < math.inf:
@@ -176,8 +176,7 @@ def detect(points_base: np.ndarray, config: SegmenterConfig) -> np.ndarray:
     """Circle detections (K, 3) = (x, y, r) in the base frame from points (N, 3) in the base frame.
 
     Clusters are found on the voxel cells; each circle is fitted to the band points of its cells
-    (all of them, so the fit does not jitter with the grid as an obstacle moves).  Circles of any
-    size (see :func:`detect_parts` for walls as segments).
+    (all of them, so the fit does not jitter with the grid as an obstacle moves).  Circles of any size.
     """
     return np.array([c for c, _, _ in _cluster_points(points_base, config)], dtype=float).reshape(-1, 3)
 
@@ -219,13 +218,14 @@ def detect_cloud(points_base: np.ndarray, config: SegmenterConfig, scan_config=N
     for i in parts:
         circle, pts, n = circle_of(xy[i], config), xy[i], n + len(i)
         returns.append(pts)
-        if circle[2] <= config.max_radius:
+        small = circle[2] <= config.max_radius
+        pieces = [] if small and (not config.round_discs or round_body(pts, circle)) else \
+            segments_of(pts[np.argsort(np.arctan2(pts[:, 1], pts[:, 0]))], sc)  # steps 5 and 8
+        if small and not pieces:  # a round body, or too few points for a segment: a disc
             circles.append(circle)
             truncated.append(bool(flags[i].any()) or hidden_end(polar, i, hide, config.hidden_end_gap))
             index.append(np.arange(n - len(pts), n))
-            continue
-        order = np.argsort(np.arctan2(pts[:, 1], pts[:, 0]))
-        segments += segments_of(pts[order], sc)
+        segments += pieces
     return CloudDetections(np.array(circles, dtype=float).reshape(-1, 3),
                            np.array(segments, dtype=float).reshape(-1, 4), np.array(truncated, dtype=bool),
                            np.concatenate(returns) if returns else np.zeros((0, 2)), tuple(index))

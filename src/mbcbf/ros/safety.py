@@ -211,7 +211,7 @@ class SafetyLoop:
         try:
             obstacles = self.obstacles.at(stamp)
             packed = self.obstacles.packed_at(stamp)  # the same obstacles, packed once per array (issue 20)
-            h = barrier(state, packed)
+            h = barrier(state, packed, footprint=self.supervisor.filter.config.footprint)  # the filter's own h(x)
         except (ValueError, TypeError, ArithmeticError) as exc:
             return self._stop(StopReason.FILTER_ERROR, stamp, u_des, request, math.nan, [], str(exc))
         if now - stamp > self.config.odom_timeout:
