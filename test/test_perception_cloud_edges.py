@@ -109,8 +109,10 @@ def _speeds(frames):
 
 def _drive(cameras, stride, speed, scene_at, panels, edges, frames=90, rate=30.0):
     """Published discs per frame [(x, y, vx, vy)] of a robot driving along x at ``speed`` through the cloud path."""
-    cfg = perception_config(PERCEPTION_YAML, BUILDING)
-    cfg = dataclasses.replace(cfg, segmenter=dataclasses.replace(cfg.segmenter, stride=stride))
+    cfg = perception_config(PERCEPTION_YAML, BUILDING)  # with session 9's shapes: the wall piece is a disc (the
+    # building profile's max_radius 0.4 and round_discs make it segments, which never move: the edge rule alone here)
+    cfg = dataclasses.replace(cfg, segmenter=dataclasses.replace(cfg.segmenter, stride=stride, max_radius=0.6,
+                                                                 round_discs=False))
     rig = SensorRig(cameras, None, rng=np.random.default_rng(0))
     perception = Perception(cfg)
     out = []

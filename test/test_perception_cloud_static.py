@@ -95,10 +95,15 @@ def test_a_bad_clouds_switch_is_refused_and_the_yaml_documents_the_defaults():
     assert cfg.static_map.clouds is StaticMapConfig().clouds is False and default.hidden_end_angle > 0
 
 
+OLD_SHAPES = {"max_radius": 0.6, "round_discs": False}  # session 9's cloud shapes: a wall piece up to 1.2 m is a disc
+
+
 def _config(stride, rules):
-    """The building profile's perception at ``stride``; ``rules`` False: main's cloud path (no map, no hidden end)."""
+    """The building profile's perception at ``stride``; ``rules`` False: session 9's cloud path (no map, no hidden
+    end, and its shapes: without the profile's max_radius 0.4 and round_discs no wall piece is a disc at all)."""
     cfg = perception_config(PERCEPTION_YAML, BUILDING)
-    seg = dataclasses.replace(cfg.segmenter, stride=stride, **({} if rules else {"hidden_end_angle": 0.0}))
+    seg = dataclasses.replace(cfg.segmenter, stride=stride,
+                              **({} if rules else dict(OLD_SHAPES, hidden_end_angle=0.0)))
     return dataclasses.replace(cfg, segmenter=seg, static_map=dataclasses.replace(cfg.static_map, clouds=rules))
 
 

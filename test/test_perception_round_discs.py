@@ -1,0 +1,97 @@
+"""mbcbf.perception.segment step 8 (``round_discs``, mbcbf.perception.cloud_cuts.round_body): a camera cluster is a
+disc only when its circle's centre lies beyond its points, as a round body's does; an inner corner (a door's frame
+seen from the corridor) and a flat piece of wall are segments that lie on their points.
+
+References: the points themselves (every point within a few cm of a published segment, brute force) and the
+geometry of the inner corner (its old disc was centred nearer the sensor than any of its points).
+"""
+import math
+
+import numpy as np
+import pytest
+
+from mbcbf.perception.cloud_cuts import round_body
+from mbcbf.perception.segment import SegmenterConfig, circle_of, detect_cloud
+
+Z = 0.5  # inside the default height band
+
+
+def with_z(xy):
+    xy = np.asarray(xy, dtype=float)
+    return np.column_stack([xy, np.full(len(xy), Z)])
+
+
+def cylinder(cx, cy, r, n=60):
+    """The half of a cylinder's outline that faces the origin, even in arc."""
+    toward = math.atan2(-cy, -cx)
+    a = toward + np.linspace(-0.45 * math.pi, 0.45 * math.pi, n)
+    return np.column_stack([cx + r * np.cos(a), cy + r * np.sin(a)])
+
+
+def inner_corner():
+    """The corridor's side wall y = 0.8 up to its end x = 2.0 and the door's face x = 2.0 (0.45 < y < 0.8),
+    3 cm apart, seen from the origin (a door frame in front of the robot, to its left)."""
+    side = np.column_stack([np.arange(1.6, 2.0, 0.03), np.full(14, 0.8)])
+    face = np.column_stack([np.full(12, 2.0), np.arange(0.45, 0.8, 0.03)])
+    return np.vstack([side, face])
+
+
+def wall_piece():
+    return np.column_stack([np.full(18, 1.2), np.linspace(-0.9, -0.4, 18)])
+
+
+def distance_to_segments(p, segs):
+    """Brute force: each point's distance to the nearest segment (x1, y1, x2, y2)."""
+    out = []
+    for x, y in p:
+        best = math.inf
+        for x1, y1, x2, y2 in segs:
+            dx, dy = x2 - x1, y2 - y1
+            t = max(0.0, min(1.0, ((x - x1) * dx + (y - y1) * dy) / max(dx * dx + dy * dy, 1e-18)))
+            best = min(best, math.hypot(x - x1 - t * dx, y - y1 - t * dy))
+        out.append(best)
+    return np.array(out)
+
+
+@pytest.mark.parametrize("centre, r", [((2.0, 0.0), 0.25), ((1.0, -0.6), 0.2), ((4.5, 1.5), 0.3)])
+def test_a_round_body_stays_a_disc(centre, r):
+    pts = cylinder(*centre, r)
+    assert round_body(pts, circle_of(pts, SegmenterConfig()))
+    found = detect_cloud(with_z(pts), SegmenterConfig(round_discs=True))
+    assert len(found.circles) == 1 and len(found.segments) == 0
+    assert found.circles[0][:2] == pytest.approx(centre, abs=0.02)
+
+
+@pytest.mark.parametrize("make", [inner_corner, wall_piece], ids=["inner corner", "flat wall piece"])
+def test_a_corner_or_a_wall_piece_becomes_segments_on_its_points(make):
+    pts = make()
+    old = detect_cloud(with_z(pts), SegmenterConfig())
+    assert len(old.circles) == 1  # without the rule: one disc ...
+    assert not round_body(pts, old.circles[0])
+    new = detect_cloud(with_z(pts), SegmenterConfig(round_discs=True))
+    assert len(new.circles) == 0 and len(new.segments) >= 1
+    assert distance_to_segments(pts, new.segments).max() <= 0.06  # every point is on a segment
+
+
+def test_the_inner_corners_old_disc_was_centred_in_front_of_it():
+    """What the rule removes: the corner's circle has its centre nearer the sensor than its points (on average),
+    so the disc covers free space in front of the door frame: (1.75, 0.5) is 0.3 m from the side wall and 0.25 m
+    from the face."""
+    pts = inner_corner()
+    cx, cy, r = circle_of(pts, SegmenterConfig())
+    assert math.hypot(cx, cy) < np.hypot(pts[:, 0], pts[:, 1]).mean()
+    assert math.hypot(1.75 - cx, 0.5 - cy) < r
+
+
+def test_a_cluster_too_small_for_a_segment_stays_a_disc():
+    pts = np.array([[1.5, 0.0], [1.5, 0.06], [1.5, 0.12], [1.5, 0.18]])  # 4 cells in a line: flat, but tiny
+    cfg = SegmenterConfig(round_discs=True, min_points=4)
+    found = detect_cloud(with_z(pts), cfg)
+    assert len(found.circles) + len(found.segments) >= 1  # never dropped
+    if len(found.segments):
+        assert distance_to_segments(pts, found.segments).max() <= 0.06
+
+
+def test_a_bad_switch_is_refused_by_name():
+    with pytest.raises(ValueError, match="round_discs"):
+        SegmenterConfig(round_discs="yes")
