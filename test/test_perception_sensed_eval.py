@@ -1,4 +1,5 @@
 """mbcbf.perception.sensed_eval: building episodes whose filter sees only the simulated sensors' tracks."""
+import dataclasses
 import os
 
 import numpy as np
@@ -27,7 +28,9 @@ def test_the_overlay_sets_the_building_margins_and_keeps_the_rest():
     bld = perception_config(PERCEPTION_YAML, BUILDING)
     assert (base.tracker.robot_buffer, base.scan.segment_margin) == (0.45, 0.45)
     assert (bld.tracker.robot_buffer, bld.scan.segment_margin) == (0.05, 0.05)
-    assert bld.tracker.k_sigma == base.tracker.k_sigma and bld.segmenter == base.segmenter
+    assert bld.tracker.k_sigma == base.tracker.k_sigma
+    # the building's camera shapes: a cluster wider than 0.8 m, or not round, is segments (session 10)
+    assert bld.segmenter == dataclasses.replace(base.segmenter, max_radius=0.4, round_discs=True)
 
 
 def test_the_scene_is_the_true_discs_at_their_physical_size():
