@@ -35,6 +35,10 @@ obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.Tra
                               # quarter of its radius (a round body: a person, a post); an inner corner (a door's
                               # frame: its circle's centre is in front of it) or a flat wall piece is segments
                               # (config/scene_building.yaml sets it; off here: not measured on the real bags)
+    bearing_step: 0.0         # > 0: a cluster split into segments keeps only its nearest point per bearing bin of
+                              # this width, as a laser's one return per beam (several rows per column zigzag
+                              # across a far wall: one short segment per zigzag) [rad]; 0: every point (off here,
+                              # as round_discs)
   scan:                       # laser scans (ordered beams): mbcbf.perception.scan.ScanConfig; names as obstacle_detector
     range_max: 8.0            # returns farther than this are dropped (also the laser's own range_max) [m]
     min_group_points: 3       # groups of fewer consecutive returns are noise

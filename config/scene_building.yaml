@@ -29,6 +29,8 @@ obstacle_tracker:             # obstacles:=sensed: the same 5 cm margins on what
                               # centred on the wall (0.6 m into a 1.6 m corridor): blocked 86 % (docs/buildings.md)
     round_discs: true         # the door's frame seen from the corridor (an inner corner) fitted discs of radius
                               # 0.5-0.6 centred in the doorway: segments instead (mbcbf.perception.cloud_cuts)
+    bearing_step: 0.02        # one point per bearing bin (about one column of the 80 per camera) before the split:
+                              # the far walls' zigzag segments (median 84 per array) made the filter step 15 ms
   scan:
     segment_margin: 0.05
   tracker:

@@ -112,7 +112,7 @@ def _drive(cameras, stride, speed, scene_at, panels, edges, frames=90, rate=30.0
     cfg = perception_config(PERCEPTION_YAML, BUILDING)  # with session 9's shapes: the wall piece is a disc (the
     # building profile's max_radius 0.4 and round_discs make it segments, which never move: the edge rule alone here)
     cfg = dataclasses.replace(cfg, segmenter=dataclasses.replace(cfg.segmenter, stride=stride, max_radius=0.6,
-                                                                 round_discs=False))
+                                                                 round_discs=False, bearing_step=0.0))
     rig = SensorRig(cameras, None, rng=np.random.default_rng(0))
     perception = Perception(cfg)
     out = []

@@ -95,7 +95,7 @@ def test_a_bad_clouds_switch_is_refused_and_the_yaml_documents_the_defaults():
     assert cfg.static_map.clouds is StaticMapConfig().clouds is False and default.hidden_end_angle > 0
 
 
-OLD_SHAPES = {"max_radius": 0.6, "round_discs": False}  # session 9's cloud shapes: a wall piece up to 1.2 m is a disc
+OLD_SHAPES = {"max_radius": 0.6, "round_discs": False, "bearing_step": 0.0}  # session 9's cloud shapes
 
 
 def _config(stride, rules):

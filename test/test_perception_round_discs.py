@@ -1,4 +1,4 @@
-"""mbcbf.perception.segment step 8 (``round_discs``, mbcbf.perception.cloud_cuts.round_body): a camera cluster is a
+"""mbcbf.perception.segment steps 5 (``bearing_step``) and 8 (``round_discs``, mbcbf.perception.cloud_cuts.round_body): a camera cluster is a
 disc only when its circle's centre lies beyond its points, as a round body's does; an inner corner (a door's frame
 seen from the corridor) and a flat piece of wall are segments that lie on their points.
 
@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from mbcbf.perception.cloud_cuts import round_body
+from mbcbf.perception.cloud_cuts import bearing_scan, round_body
 from mbcbf.perception.segment import SegmenterConfig, circle_of, detect_cloud
 
 Z = 0.5  # inside the default height band
@@ -95,3 +95,31 @@ def test_a_cluster_too_small_for_a_segment_stays_a_disc():
 def test_a_bad_switch_is_refused_by_name():
     with pytest.raises(ValueError, match="round_discs"):
         SegmenterConfig(round_discs="yes")
+
+
+def test_a_far_wall_seen_by_several_rows_is_one_segment_with_a_bearing_step():
+    """A wall 4 m ahead (x = 4), 43 columns 0.019 rad apart (the simulated cameras' 80 columns over 87 deg) x 6
+    rows, each return with its own 3 cm depth noise (the simulator's at 4 m): in bearing order every point (step 0)
+    zigzags across the wall into 62-81 short segments (seeds 0-7); one nearest point per 0.02 rad bin gives 2-9,
+    and every point stays within the noise of them (brute force)."""
+    rng = np.random.default_rng(3)
+    bearings = np.repeat(np.arange(-0.4, 0.4, 0.019), 6)
+    rng_ = 4.0 / np.cos(bearings) + rng.normal(0.0, 0.03, bearings.size)
+    pts = np.column_stack([rng_ * np.cos(bearings), rng_ * np.sin(bearings)])
+    zig = detect_cloud(with_z(pts), SegmenterConfig(max_radius=0.4, round_discs=True))
+    one = detect_cloud(with_z(pts), SegmenterConfig(max_radius=0.4, round_discs=True, bearing_step=0.02))
+    assert len(zig.circles) == len(one.circles) == 0
+    assert 5 * len(one.segments) < len(zig.segments)
+    assert distance_to_segments(pts, one.segments).max() <= 0.15  # 5 sigma of the noise
+
+
+def test_the_bearing_scan_keeps_the_nearest_point_of_each_bin_in_bearing_order():
+    rng = np.random.default_rng(4)
+    pts = rng.uniform(-3.0, 3.0, size=(400, 2))
+    step = 0.05
+    out = bearing_scan(pts, step)
+    a, r = np.arctan2(pts[:, 1], pts[:, 0]), np.hypot(pts[:, 0], pts[:, 1])
+    bins = np.floor(a / step).astype(int)
+    ref = np.array([pts[np.flatnonzero(bins == k)[np.argmin(r[bins == k])]] for k in sorted(set(bins))])
+    assert np.array_equal(out, ref)
+    assert np.array_equal(bearing_scan(pts, 0.0), pts[np.argsort(a)])

@@ -42,3 +42,18 @@ def round_body(xy: np.ndarray, circle, depth: float = 0.25) -> bool:
     bearing, 0.81 r to 0.64 r even along its arc)."""
     cx, cy, r = circle
     return math.hypot(cx, cy) >= float(np.hypot(xy[:, 0], xy[:, 1]).mean()) + depth * r
+
+
+def bearing_scan(xy: np.ndarray, step: float) -> np.ndarray:
+    """Step 5 of mbcbf.perception.segment: a cluster's points xy (n, 2) (base frame) in bearing order about the base
+    origin, as a laser returns them.  ``step`` > 0 [rad]: only the nearest point of each bearing bin of that width
+    (several image rows see each column's bearing, each with its own depth noise: in bearing order they zigzag
+    across a far wall, one short segment per zigzag); 0: every point."""
+    a = np.arctan2(xy[:, 1], xy[:, 0])
+    if step <= 0:
+        return xy[np.argsort(a)]
+    k = np.floor(a / step).astype(np.int64)
+    order = np.lexsort((np.hypot(xy[:, 0], xy[:, 1]), k))  # by bin, nearest first within a bin
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = k[order][1:] != k[order][:-1]
+    return xy[order[first]]

@@ -7,13 +7,12 @@
 3. Clusters: cells closer than ``cluster_tolerance`` are connected (scipy cKDTree.query_pairs and
    the connected components of that graph); clusters with fewer than ``min_points`` cells are noise.
 4. A circle per cluster, fitted to the band points of its cells: the algebraic (Kasa) fit,
-   refined by Gauss-Newton on the geometric error sum (|p_i - c| - r)^2.  A cluster whose fit
-   fails or gives a radius outside [min_radius, max_radius] (a wall, a flat face) gets its
-   enclosing circle about the centroid, which is conservative.  The reported radius is never
-   smaller than the largest distance of a cluster point from the centre, so the circle covers
-   every point seen.
-5. A cluster whose circle would be larger than ``max_radius`` (a wall) is no disc: its points, ordered
-   by bearing from the base origin as a laser would see them, are split into line segments
+   refined by Gauss-Newton on the geometric error sum (|p_i - c| - r)^2.  A cluster whose fit fails or gives a
+   radius outside [min_radius, max_radius] (a wall, a flat face) gets its enclosing circle about the centroid,
+   which is conservative.  The reported radius is never smaller than the largest distance of a cluster point
+   from the centre, so the circle covers every point seen.
+5. A cluster whose circle would be larger than ``max_radius`` (a wall) is no disc: its points, ordered by bearing
+   from the base origin as a laser would see them (cloud_cuts.bearing_scan), are split into line segments
    (:func:`detect_parts`, mbcbf.perception.scan.segments_of).  No disc is ever larger than max_radius.
 6. Truncated clusters (:func:`detect_cloud`): a cluster with a point on a camera's field-of-view edge (the
    outermost ``edge_columns`` image columns on each side, and ``edge_rows`` rows at the top and bottom, of the
@@ -35,7 +34,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from ..config import FromDict
-from .cloud_cuts import hidden_end, round_body
+from .cloud_cuts import bearing_scan, hidden_end, round_body
 
 
 @dataclass(frozen=True)
@@ -56,6 +55,7 @@ class SegmenterConfig(FromDict):
     hidden_end_angle: float = 0.1  # a circle's bearing end with a nearer point within this angle beyond it [rad]
     hidden_end_gap: float = 0.3  # ... nearer by more than this [m] is hidden: step 7 (angle 0: off)
     round_discs: bool = False  # step 8: a disc only for a cluster whose circle's centre lies beyond its points
+    bearing_step: float = 0.0  # step 5: > 0, a segment cluster keeps its nearest point per bearing bin [rad]
 
     def __post_init__(self):
         for name in ("z_max", "range_max", "voxel", "cluster_tolerance", "min_radius", "max_radius"):
@@ -70,7 +70,7 @@ class SegmenterConfig(FromDict):
                 raise ValueError(f"SegmenterConfig.{name} must be an integer >= {low}; got {value!r}")
         if not isinstance(self.round_discs, bool):
             raise ValueError(f"SegmenterConfig.round_discs must be true or false; got {self.round_discs!r}")
-        for name in ("hidden_end_angle", "hidden_end_gap"):
+        for name in ("hidden_end_angle", "hidden_end_gap", "bearing_step"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < math.inf:
                 raise ValueError(f"SegmenterConfig.{name} must be a finite number >= 0; got {value!r}")
@@ -220,7 +220,7 @@ def detect_cloud(points_base: np.ndarray, config: SegmenterConfig, scan_config=N
         returns.append(pts)
         small = circle[2] <= config.max_radius
         pieces = [] if small and (not config.round_discs or round_body(pts, circle)) else \
-            segments_of(pts[np.argsort(np.arctan2(pts[:, 1], pts[:, 0]))], sc)  # steps 5 and 8
+            segments_of(bearing_scan(pts, config.bearing_step), sc)  # steps 5 and 8
         if small and not pieces:  # a round body, or too few points for a segment: a disc
             circles.append(circle)
             truncated.append(bool(flags[i].any()) or hidden_end(polar, i, hide, config.hidden_end_gap))
