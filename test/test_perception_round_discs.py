@@ -1,6 +1,8 @@
-"""mbcbf.perception.segment steps 5 (``bearing_step``) and 8 (``round_discs``, mbcbf.perception.cloud_cuts.round_body): a camera cluster is a
-disc only when its circle's centre lies beyond its points, as a round body's does; an inner corner (a door's frame
-seen from the corridor) and a flat piece of wall are segments that lie on their points.
+"""mbcbf.perception.segment steps 5 (``bearing_step``) and 8 (``round_discs``, cloud_cuts.round_body).
+
+With ``round_discs`` a camera cluster is a disc only when its circle's centre lies beyond its points, as a round
+body's does; an inner corner (a door's frame seen from the corridor) and a flat piece of wall are segments that lie
+on their points.  With ``bearing_step`` a cluster split into segments keeps its nearest point per bearing bin.
 
 References: the points themselves (every point within a few cm of a published segment, brute force) and the
 geometry of the inner corner (its old disc was centred nearer the sensor than any of its points).
