@@ -61,6 +61,11 @@ obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.Tra
                               # sensed corridor 37 -> 2 %), but a person crossing at 0.3 m/s then becomes static
                               # structure (rostest perception_sensed: tracked moving in 7-21 arrays, > 60 needed):
                               # off until the map tells a slow walker from a wall (docs/buildings.md)
+    segment_hold: 0.0         # > 0: a camera wall segment's pieces (0.2 m) out of view are published this long after
+                              # the frame that saw them -- the blind wedges beside the front corners, behind the
+                              # robot (mbcbf.perception.segment_hold) [s]; 0: each frame's own segments only
+    hold_tolerance: 0.1       # a held piece is seen again (dropped: the frame's own segments describe it) when a
+                              # band point lies within this of its middle [m]
   tracker:                    # mbcbf.perception.tracker.TrackerConfig
     meas_std: 0.03            # std of a detected centre [m]
     accel_std: 0.5            # white-acceleration std of the constant-velocity model [m/s^2]
@@ -101,6 +106,10 @@ obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.Tra
     prove_frames: 8           # frames of motion unexplained by the sensor's that make a track a proven mover
     box_memory: 40            # box extents remembered per track (detections); the remembered box never shrinks
     depth_prior: 0.5          # a box whose depth was never seen is taken this fraction of its length deep
+    hold_still: false         # true: a still track (not published moving) that misses frames is published where it
+                              # was last seen, not predicted with its velocity, which is no evidence of motion (a
+                              # chair whose faces changed as the robot turned coasted 0.3-0.5 m toward it in the
+                              # building demo); off here: not measured on the real bags (config/scene_building.yaml)
 
 static_obstacles:             # nodes/static_obstacles: publishes the YAML obstacles when nothing is sensed
   rate: 5.0                   # [Hz]

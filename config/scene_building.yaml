@@ -31,10 +31,15 @@ obstacle_tracker:             # obstacles:=sensed: the same 5 cm margins on what
                               # 0.5-0.6 centred in the doorway: segments instead (mbcbf.perception.cloud_cuts)
     bearing_step: 0.02        # one point per bearing bin (about one column of the 80 per camera) before the split:
                               # the far walls' zigzag segments (median 84 per array) made the filter step 15 ms
+  static_map:
+    segment_hold: 2.0         # wall pieces out of the cameras' view stay 2 s: leaving the room the door post fell
+                              # into the blind wedge by the front corner and the footprint entered its margin (4 cm)
   scan:
     segment_margin: 0.05
   tracker:
     robot_buffer: 0.05
+    hold_still: true          # a still track out of view stays where it was seen (a chair's and a door post's discs
+                              # coasted toward the robot, r growing: the filter read h -0.3..-0.45 m, 2026-12-24)
   # no map: the tracker has none, so with obstacles:=sensed the filter knows only what the three cameras see
   # (as mbcbf.perception.sensed_eval --no-map); the map reaches only sim_sensors, which ray-casts it
 

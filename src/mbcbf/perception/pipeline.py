@@ -27,6 +27,7 @@ from ..config import yaml_section
 from ..obstacles import Segment
 from .scan import Scan, ScanConfig, detect_scan, free_space
 from .segment import SegmenterConfig, detect_cloud, in_range_mask, subsample_edges
+from .segment_hold import SegmentHold
 from .staticmap import StaticMap, StaticMapConfig
 from .tracker import Tracker, TrackerConfig
 
@@ -81,7 +82,9 @@ class Perception:
     def __post_init__(self):
         self.tracker = Tracker(self.config.tracker)
         self.static_map = StaticMap(self.config.static_map)
-        self.cloud_segments = np.zeros((0, 4))  # the last cloud frame's segments, filter frame (x1, y1, x2, y2)
+        self.cloud_segments = np.zeros((0, 4))  # the last cloud frame's segments, filter frame (x1, y1, x2, y2),
+        # then the earlier frames' pieces held out of view (static_map.segment_hold; 0: none)
+        self.segment_hold = SegmentHold(self.config.static_map.segment_hold, self.config.static_map.hold_tolerance)
         self.scan_segments = np.zeros((0, 4))  # the last scan frame's segments
         self._last_pose = None  # (t, pose) of the last scan frame, for the sensor's velocity
 
@@ -106,7 +109,7 @@ class Perception:
         a circle with one of them goes to the tracker as occluded: it cannot make a track moving."""
         found = detect_cloud(points_base, self.config.segmenter, self.config.scan, edge)
         det = to_frame(found.circles, pose)
-        self.cloud_segments = segments_to_frame(found.segments, pose)
+        self.cloud_segments = self.segment_hold.update(t, segments_to_frame(found.segments, pose), det)
         if not self.config.static_map.clouds:
             self.tracker.update(t, det, occluded=found.truncated)
             return det

@@ -36,14 +36,18 @@ class StaticMapConfig(FromDict):
     static_age: float = 0.8  # a cell occupied for this long is static structure [s]
     forget: float = 2.5  # a cell not hit for this long is free again [s]
     clouds: bool = False  # true: the depth cameras' clusters use (and teach) the map too (config/perception.yaml)
+    segment_hold: float = 0.0  # camera segments out of view are held this long [s] (mbcbf.perception.segment_hold)
+    hold_tolerance: float = 0.1  # ... while no band point lies within this of them [m]
 
     def __post_init__(self):
         if not isinstance(self.clouds, bool):
             raise ValueError(f"StaticMapConfig.clouds must be true or false; got {self.clouds!r}")
-        for name in ("cell", "static_age", "forget"):
+        for name in ("cell", "static_age", "forget", "segment_hold", "hold_tolerance"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
-                raise ValueError(f"StaticMapConfig.{name} must be a finite number > 0; got {value!r}")
+            low_ok = value >= 0 if name == "segment_hold" else value > 0
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (low_ok and value < math.inf):
+                raise ValueError(f"StaticMapConfig.{name} must be a finite number "
+                                 f"{'>= 0' if name == 'segment_hold' else '> 0'}; got {value!r}")
 
 
 def _keys(ix: np.ndarray, iy: np.ndarray) -> np.ndarray:

@@ -40,6 +40,7 @@ class Track:
     mu: np.ndarray = None  # IMM: (still, constant-velocity) mode probabilities (None: a plain CV filter)
     ms: np.ndarray = None  # IMM: the models' states (2, 4) (mbcbf.perception.imm)
     mP: np.ndarray = None  # IMM: the models' covariances (2, 4, 4)
+    seen_xy: np.ndarray = None  # centre after its last detection (TrackerConfig.hold_still publishes it when still)
 
     @property
     def velocity(self) -> np.ndarray:

@@ -13,7 +13,9 @@ Each track is an IMM of a still and a constant-velocity Kalman filter (mbcbf.per
 4. birth: an unassigned detection starts a track with zero velocity and std ``init_vel_std``;
    a track is published (confirmed) once it has ``min_hits`` detections;
 5. death: a track with no detection for ``lost_time`` is dropped (a tentative one after one missed
-   frame).  Until then it is kept and published, predicted at constant velocity: its growing
+   frame).  Until then it is kept and published, predicted at constant velocity (with ``hold_still``, a still
+   track where it was last seen: its velocity is no evidence of motion, and a chair whose visible faces
+   changed as the robot turned coasted 0.3-0.5 m toward it, 2026-12-24): its growing
    position uncertainty enlarges its radius (see below), so an obstacle that leaves the field of
    view, or is hidden for a moment, stays in the filter.  Coasting is bounded: a missed track whose
    predicted centre a laser sees through (``seen_free``, mbcbf.perception.scan.free_space) is dropped
@@ -184,7 +186,7 @@ class Tracker:
         """A corrected track's dynamic fraction and counts after its detection at t."""
         c = self.config
         motion.update_dynamic(c, tr, dynamic, owner, own)
-        tr.last_seen, tr.hits, tr.misses = t, tr.hits + 1, 0
+        tr.last_seen, tr.hits, tr.misses, tr.seen_xy = t, tr.hits + 1, 0, tr.s[:2].copy()
 
     def _coast(self, missed: List[int], seen_free, static_at) -> set:
         """Missed tracks: held still on static structure; the indices of those a laser sees through."""
@@ -215,7 +217,7 @@ class Tracker:
         if box[0] == 1:
             zc = box_centres([tr], zk[None], box[None])[0, 0]
             tr.s[:2], tr.radius = zc[:2], float(zc[2])
-        tr.anchor = tr.s[:2].copy()
+        tr.anchor, tr.seen_xy = tr.s[:2].copy(), tr.s[:2].copy()
         if c.motion_model == "imm":
             imm.start(tr)
         self.tracks.append(tr)
@@ -237,7 +239,8 @@ class Tracker:
         c = self.config
         rows = np.zeros((len(tracks), 8))  # x, y, vx, vy (0: still), radius, and the track's x, y, time
         for k, tr in enumerate(tracks):
-            rows[k, 5:] = tr.s[0], tr.s[1], tr.t
+            held = c.hold_still and not tr.moving and tr.seen_xy is not None  # a still one coasts where last seen
+            rows[k, 5:] = (tr.seen_xy if held else tr.s[:2]).tolist() + [tr.t]
             if tr.moving:
                 rows[k, 2:4] = tr.velocity
         rows[:, 4] = [self.radius(tr) for tr in tracks]

@@ -46,8 +46,12 @@ class TrackerConfig(FromDict):
     depth_prior: float = 0.5  # a box is taken at least this fraction of its length deep (its far faces are
                               # hidden from a 2D laser; a car is about half as wide as long)
     max_object_radius: float = 0.6  # published radius = min(r_track, this) + robot_buffer + margin [m]
+    hold_still: bool = False  # true: a still track that misses frames is published where it was last seen, not
+                              # predicted with its unproven velocity (its radius still grows with P)
 
     def __post_init__(self):
+        if not isinstance(self.hold_still, bool):
+            raise ValueError(f"TrackerConfig.hold_still must be true or false; got {self.hold_still!r}")
         for name in ("meas_std", "accel_std", "init_vel_std", "gate", "lost_time", "max_speed"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
