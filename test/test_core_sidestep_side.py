@@ -161,6 +161,7 @@ def test_a_person_appearing_close_in_the_lane_is_survived_by_the_fallback_with_k
     corner) leaves C_E empty ("away" would still be in C_E^4). The filter's fallback (the flow of least harm) keeps
     the robot's body clear: closed loop, 4 s, the driver pushing forward at 0.8 m/s."""
     from mbcbf import Supervisor
+    from mbcbf.reasons import Fallback
     from mbcbf.sim.world import true_h
 
     half = 0.8
@@ -171,8 +172,8 @@ def test_a_person_appearing_close_in_the_lane_is_survived_by_the_fallback_with_k
     for k in range(200):
         t = k * dt
         res = sup.step(x, np.array([0.8, 0.0]), walls + [Obstacle(1.3 - 0.6 * t, 0.25, -0.6, 0.0, 0.3)], 0, t=t)
-        fallbacks.add(res.fallback.value)
+        fallbacks.add(res.fallback)
         x = x + dt * np.array([res.u[0] * math.cos(x[2]), res.u[0] * math.sin(x[2]), res.u[1]])
         min_h = min(min_h, true_h(x, walls + [Obstacle(1.3 - 0.6 * (t + dt), 0.25, -0.6, 0.0, 0.3)], 0.0, GVR_BOT))
-    assert "best_flow" in fallbacks  # C_E was empty at first
+    assert Fallback.BEST_FLOW in fallbacks  # C_E was empty at first
     assert min_h >= 0.0
