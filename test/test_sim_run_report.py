@@ -49,3 +49,17 @@ def test_the_report_reads_only_the_run_log_files(tmp_path):
     metrics = json.loads(open(paths["metrics"]).read())
     assert metrics["stop_steps"] == 7 and metrics["legs"][0]["reached"]
     assert "blocked_rule" in metrics
+    assert len(metrics["backup_share"]) == 3  # no backup names in the log: the paper's three at least
+    config["backups"] = ["turn_away", "straight_away", "turn_toward_reverse", "stop", "sidestep"]
+    (tmp_path / CONFIG).write_text(yaml.safe_dump(config))
+    metrics = json.loads(open(write(str(tmp_path))["metrics"]).read())
+    assert metrics["backup_share"] == [1.0, 0.0, 0.0, 0.0, 0.0]  # every backup of the filter, used or not
+
+
+def test_the_run_log_names_the_filters_backups():
+    """config.yaml carries the node's backup set (params over config/default.yaml), so the plots show each one."""
+    from mbcbf.ros.run_log import effective_config
+
+    building = ["turn_away", "straight_away", "turn_toward_reverse", "stop", "sidestep"]
+    assert effective_config({"safety_filter": {"filter": {"backups": building}}})["backups"] == building
+    assert effective_config({})["backups"] == ["turn_away", "straight_away", "turn_toward_reverse", "stop"]

@@ -28,7 +28,8 @@ CONFIG, ARRAYS = "config.yaml", "run.npz"  # the file names mbcbf.sim.run_report
 
 def effective_config(all_params: Dict) -> Dict:
     """The run's params, with the obstacles as [{x, y, vx, vy, radius}] (discs) and [{x1, y1, x2, y2, margin}]
-    (the walls and box edges of the map the static_obstacles or sim_sensors node loaded), v_max, w_max on top."""
+    (the walls and box edges of the map the static_obstacles or sim_sensors node loaded), v_max, w_max and the
+    filter's backup names on top."""
     filt = all_params.get("safety_filter", {})
     cfg = P.filter_config(filt)
     obstacles = [o.to_dict() for o in P.obstacles(filt.get("static_obstacles"))]
@@ -39,7 +40,8 @@ def effective_config(all_params: Dict) -> Dict:
 
         obstacles += [o.to_dict() for o in load_map(map_file, margin=static.get("margin")).obstacles()]
         obstacles += [o.to_dict() for o in P.obstacles(static.get("obstacles"))]
-    return {"obstacles": obstacles, "v_max": cfg.v_max, "w_max": cfg.w_max, "params": all_params}
+    return {"obstacles": obstacles, "v_max": cfg.v_max, "w_max": cfg.w_max, "backups": list(cfg.backups),
+            "params": all_params}
 
 
 def read_bag(path: str) -> Dict[str, List]:

@@ -58,8 +58,9 @@ def write(run: str, out: Optional[str] = None) -> Dict[str, str]:
         arrays = {k: data[k] for k in EPISODE_ARRAYS}
         label_t0, stop_steps = float(data["label_t0"]), int(data["stop_steps"])
     obstacles = [Segment(**o) if "x1" in o else Obstacle(**o) for o in config.get("obstacles") or []]
-    ep = Episode.from_arrays(obstacles=obstacles, name="demo", selector="ros",
-                             v_max=config["v_max"], w_max=config["w_max"], **arrays)
+    backups = config.get("backups")  # the filter's backup set (a log without it: the backups the run used)
+    ep = Episode.from_arrays(obstacles=obstacles, name="demo", selector="ros", v_max=config["v_max"],
+                             w_max=config["w_max"], n_backups=len(backups) if backups else None, **arrays)
     paths = write_report(ep, out)
     with open(paths["metrics"]) as fh:
         metrics = json.load(fh)
