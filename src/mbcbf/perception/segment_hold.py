@@ -31,28 +31,29 @@ def pieces(segments: np.ndarray, piece: float) -> np.ndarray:
     return np.concatenate(out) if out else np.zeros((0, 4))
 
 
-def nearest_distance(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
-    """For each segment (M, 4): the distance of the nearest of points (n, 2) to it, shape (M,) (inf without
-    points)."""
+def distances(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
+    """Distance of each of points (n, 2) to each of segments (M, 4), shape (n, M)."""
     p = np.asarray(points, dtype=float).reshape(-1, 2)
     seg = np.asarray(segments, dtype=float).reshape(-1, 4)
-    if len(p) == 0:
-        return np.full(len(seg), math.inf)
     a, d = seg[:, :2], seg[:, 2:] - seg[:, :2]  # (M, 2)
     rel = p[:, None, :] - a[None, :, :]  # (n, M, 2)
     L2 = np.maximum((d * d).sum(axis=1), 1e-18)
     u = np.clip((rel * d[None]).sum(axis=2) / L2, 0.0, 1.0)  # (n, M)
     gap = rel - u[:, :, None] * d[None]
-    return np.sqrt((gap * gap).sum(axis=2)).min(axis=0)
+    return np.sqrt((gap * gap).sum(axis=2))
+
+
+def nearest_distance(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
+    """For each segment (M, 4): the distance of the nearest of points (n, 2) to it, shape (M,) (inf without
+    points)."""
+    d = distances(points, segments)
+    return d.min(axis=0) if d.shape[0] else np.full(d.shape[1], math.inf)
 
 
 def nearest_distance_to(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
     """For each of points (n, 2): its distance to the nearest of segments (M, 4), shape (n,) (inf without any)."""
-    p = np.asarray(points, dtype=float).reshape(-1, 2)
-    seg = np.asarray(segments, dtype=float).reshape(-1, 4)
-    if len(seg) == 0:
-        return np.full(len(p), math.inf)
-    return np.array([nearest_distance(p[i:i + 1], seg).min() for i in range(len(p))])
+    d = distances(points, segments)
+    return d.min(axis=1) if d.shape[1] else np.full(d.shape[0], math.inf)
 
 
 class SegmentHold:

@@ -37,17 +37,18 @@ class StaticMapConfig(FromDict):
     forget: float = 2.5  # a cell not hit for this long is free again [s]
     clouds: bool = False  # true: the depth cameras' clusters use (and teach) the map too (config/perception.yaml)
     segment_hold: float = 0.0  # camera segments out of view are held this long [s] (mbcbf.perception.segment_hold)
-    hold_tolerance: float = 0.1  # ... while no band point lies within this of them [m]
+    hold_tolerance: float = 0.1  # ... while no segment of the frame lies within this of a held piece's middle (and
+    # no detected circle within its radius + this) [m]
 
     def __post_init__(self):
         if not isinstance(self.clouds, bool):
             raise ValueError(f"StaticMapConfig.clouds must be true or false; got {self.clouds!r}")
         for name in ("cell", "static_age", "forget", "segment_hold", "hold_tolerance"):
-            value = getattr(self, name)
-            low_ok = value >= 0 if name == "segment_hold" else value > 0
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (low_ok and value < math.inf):
-                raise ValueError(f"StaticMapConfig.{name} must be a finite number "
-                                 f"{'>= 0' if name == 'segment_hold' else '> 0'}; got {value!r}")
+            value, zero_ok = getattr(self, name), name == "segment_hold"  # segment_hold 0: off
+            if (isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < math.inf
+                    or (value == 0 and not zero_ok)):
+                raise ValueError(f"StaticMapConfig.{name} must be a finite number {'>= 0' if zero_ok else '> 0'}; "
+                                 f"got {value!r}")
 
 
 def _keys(ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
