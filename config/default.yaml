@@ -50,6 +50,12 @@ filter:
   # mbcbf.footprint.GVR_BOT) is [[-0.2967, 0.2993], [0.0, 0.2993], [0.2967, 0.2993]]; with it, radii and margins
   # mean the obstacle's own size plus a safety margin only.
   footprint: [[0.0, 0.0]]
+  # With two or more circles the filter adds a row at x for every (circle, obstacle) pair besides the obstacle's
+  # nearest circle (mbcbf.flow.circle_rows): circle k may close on obstacle j no faster than it would reach the
+  # nearest circle's h in `circle_lead` seconds (plus the CBF's alpha h). Without it a circle nearly as near could
+  # overtake the nearest one within a control step (a stool between two circles as the robot turns: -4 mm).
+  # Smaller is stricter; unused by the point robot [s]
+  circle_lead: 0.05
   osqp_eps: 1.0e-3      # OSQP eps_abs = eps_rel: enough to find the active set, then polished exactly
   osqp_eps_refine: 1.0e-7  # OSQP tolerance of the re-solve when the exact polish cannot certify
   osqp_max_iter: 4000   # OSQP iteration cap per solve

@@ -52,6 +52,9 @@ blocked:
   w_des_min: 0.5          # the driver asks to turn: |w_des| >= this [rad/s] ...
   yaw_rate_max: 0.1       # ... and the robot does not turn: its odometry yaw rate < this [rad/s] (nor moves)
   window: 0.2             # speed and yaw rate of step k from the poses over [t_k, t_k + window] (odometry noise) [s]
+  net_window: 1.0         # ... and step k is blocked too when the driver's mean command over [t_k, t_k + net_window]
+                          # asks to move or turn and the robot's NET motion over it is below the same rates: a robot
+                          # turning back and forth (dithering) moves on every 0.2 s window and gets nowhere [s]; 0 off
   exclude_labels: [1]     # steps whose driver label is one of these never count (k_b1 = stop near: stopping is meant)
 
 # Driver metrics (mbcbf.sim.driver_metrics; `mbcbf eval` writes driver.md, driver.csv, paired.md and driver.png).

@@ -41,6 +41,46 @@ def test_blocked_mask_by_hand():
     assert blocked_mask(t, x, u_des, label, BlockedConfig(exclude_labels=()), final, dt).sum() == expected.sum()
 
 
+def test_blocked_mask_counts_a_robot_dithering_in_place():
+    """A driver holding a turn in place (w_des = -1.5) while the robot turns back and forth, as in lab scenario 12
+    (18 s): it turns on most 0.2 s windows, gets nowhere over 1 s, and is blocked; with
+    ``net_window: 0`` (the old rule) it is not.  A robot turning as asked, or slowing to a stand, is not flagged
+    by the net rule, nor a robot that follows a driver who alternates the command."""
+    dt, n = 0.02, 300
+    t = np.arange(n) * dt
+    u_des = np.tile([0.0, -1.5], (n, 1))
+    x = np.zeros((n, 3))
+    x[:, 2] = 0.1 * np.sin(2 * np.pi * t / 0.5) - 0.02 * t  # swings +-0.1 rad twice a second, drifts 0.02 rad/s
+    final = x[-1]
+    old = blocked_mask(t, x, u_des, config=BlockedConfig(net_window=0.0), final_state=final, dt=dt)
+    new = blocked_mask(t, x, u_des, config=BlockedConfig(), final_state=final, dt=dt)
+    assert old.mean() < 0.2  # the 0.2 s window sees the robot turning most of the time
+    assert new[: n - 50].all() and longest_run(new) >= n - 50  # blocked all along (the last second is clipped)
+    # turning as asked: never blocked
+    x_ok = np.zeros((n, 3))
+    x_ok[:, 2] = -1.5 * t
+    assert not blocked_mask(t, x_ok, u_des, config=BlockedConfig(), final_state=x_ok[-1] + [0, 0, -1.5 * dt],
+                             dt=dt).any()
+    # slowing to a stand while the driver pushes: the net rule adds nothing before the stand
+    v = np.clip(1.0 - t, 0.0, None)
+    x_stop = np.zeros((n, 3))
+    x_stop[1:, 0] = np.cumsum(v[:-1] * dt)
+    push = np.tile([0.8, 0.0], (n, 1))
+    a = blocked_mask(t, x_stop, push, config=BlockedConfig(net_window=0.0), final_state=x_stop[-1], dt=dt)
+    b = blocked_mask(t, x_stop, push, config=BlockedConfig(), final_state=x_stop[-1], dt=dt)
+    np.testing.assert_array_equal(a, b)
+    # a driver who alternates left and right every 0.3 s, followed faithfully: the mean command asks nothing
+    alt = np.column_stack([np.zeros(n), np.where((np.arange(n) // 15) % 2 == 0, 1.5, -1.5)])
+    x_alt = np.zeros((n, 3))
+    x_alt[1:, 2] = np.cumsum(alt[:-1, 1] * dt)
+    end = x_alt[-1] + [0, 0, alt[-1, 1] * dt]
+    np.testing.assert_array_equal(blocked_mask(t, x_alt, alt, config=BlockedConfig(), final_state=end, dt=dt),
+                                  blocked_mask(t, x_alt, alt, config=BlockedConfig(net_window=0.0), final_state=end,
+                                               dt=dt))  # (the 0.2 s rule flags the instants of reversal, as before)
+    with pytest.raises(ValueError, match="net_window"):
+        BlockedConfig(net_window=-1.0)
+
+
 def test_families_are_named_seeded_and_valid():
     assert set(FAMILIES) >= {"hold-their-line", "steer-late", "small-clearance", "reversed", "moving",
                              "two-obstacles", "stop-near", "back-away"}

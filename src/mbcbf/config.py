@@ -228,9 +228,13 @@ class FilterConfig(FromDict):
     # the robot's footprint: circles (offset along the heading [m], radius [m]); the default is the point robot,
     # whose obstacles' radii carry the robot's size (mbcbf.footprint)
     footprint: Footprint = POINT
+    # with two or more circles: a circle other than an obstacle's nearest may close on it no faster than it would
+    # reach the nearest circle's h in this time (mbcbf.flow.circle_rows) [s]; smaller is stricter
+    circle_lead: float = 0.05
 
     def __post_init__(self):
-        for name in ("v_max", "w_max", "eps", "horizon", "alpha", "alpha_b", "osqp_eps", "osqp_eps_refine"):
+        for name in ("v_max", "w_max", "eps", "horizon", "alpha", "alpha_b", "osqp_eps", "osqp_eps_refine",
+                     "circle_lead"):
             check_number("FilterConfig", name, getattr(self, name), strict=True)
         for name in ("n_samples", "osqp_max_iter"):
             check_number("FilterConfig", name, getattr(self, name), low=1, integer=True)

@@ -40,7 +40,9 @@ from numba import njit
 from .backups import BackupController, backup_set, evasive
 from .config import FilterConfig
 from .footprint import kernel_params
+from .flow import circle_rows
 from .obstacles import OVX, OVY, Obstacle, as_packed, h_each
+from .plant import unicycle
 from .qp import BcbfQP, QPSolution
 from .reach import reachable_flow, split_minima
 from .reasons import Fallback, Unblock
@@ -96,6 +98,7 @@ class BackupFilter:
         self.u_max = np.array([c.v_max, c.w_max])
         # the kernels' vector, footprint included, then k_b4's tunables (read by it only)
         self._params = kernel_params(c.v_max, c.w_max, c.eps, c.footprint, c.sidestep.kernel_values())
+        self._circles = len(c.footprint.circles)
         self._weight = np.array(c.input_weight)  # W = diag(w_v, w_w) of the QP objective
         self._qps = {}  # backup -> BcbfQP (OSQP workspaces set up once)
 
@@ -132,6 +135,11 @@ class BackupFilter:
         rows, obs = _terminal_rows(bk, c, obs, all_obs)
         G, b, hs, hb = rows(x, phi, sens, obs, self._params, c.alpha, c.alpha_b)
         min_h, h_x = _flow_minima(hs, obs.shape[0])
+        if self._circles > 1:  # every footprint circle's own CBF row at x (mbcbf.flow.circle_rows)
+            xdot, Gx = np.zeros(3), np.zeros((3, 2))
+            unicycle(x, np.zeros(2), xdot, np.zeros((3, 3)), Gx)
+            Gc, bc = circle_rows(xdot, Gx, phi[0], sens[0], obs, self._params, c.alpha, c.circle_lead)
+            G, b = np.vstack((G, Gc)), np.concatenate((b, bc))
         tol = c.membership_tol
         return BackupDiagnostics(index, bool(min_h >= -tol and hb >= -tol), min_h, float(hb), phi[:, :3], G, b, h_x)
 

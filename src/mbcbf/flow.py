@@ -97,6 +97,56 @@ def backup_flow(dynamics, control, x0, obs, params, horizon, n_samples, nearest_
     return phi, sens
 
 
+@njit(cache=True, error_model="numpy", fastmath=True)
+def circle_rows(xdot, G, X, S, obs, params, alpha, lead):
+    """Rows at the flow's first sample X = phi(0) (the current state; S = S(0)) for every (obstacle j,
+    footprint circle k) pair but j's nearest circle k*, whose row constraint_rows already writes:
+    (G_c (M, 2), b_c (M,)), M = (K - 1) n_obs; none for the point robot (K = 1).  ``xdot``, ``G``: f(x0) and
+    g(x0) of the model.  Row (j, k):
+
+        dh_kj/dt >= -alpha h_k*j - (h_kj - h_k*j) / lead
+
+    constraint_rows' row is the gradient of h_j = min_k h_kj where that minimum is smooth: it does not see
+    another circle closing in.  A circle nearly as near (a stool between two circles of a turning robot; the
+    middle circle's row does not see a turn at all) could then overtake the nearest one's h within one control
+    step, below 0 (lab scenario 2: from +4.5 mm to -4 mm in 0.02 s at 1.4 rad/s).  Row (j, k) lets circle k
+    close in no faster than it would reach h_k*j's level in ``lead`` seconds, plus the decay the CBF allows
+    h_k*j: free while it is far behind, the CBF condition itself as it draws level (then it may be the nearest).
+    The circle's gradient and the obstacle's motion enter as in constraint_rows."""
+    n_obs, n_k = obs.shape[0], n_circles(params)
+    m = (n_k - 1) * n_obs
+    Gq, b = np.zeros((m, 2)), np.zeros(m)
+    if m == 0:
+        return Gq, b
+    sf, sg = np.zeros(NX), np.zeros((NX, 2))  # S [f; 1] and S [g; 0]
+    for a in range(NX):
+        sf[a] = S[a, 0] * xdot[0] + S[a, 1] * xdot[1] + S[a, 2] * xdot[2] + S[a, 3]
+        for c in range(2):
+            sg[a, c] = S[a, 0] * G[0, c] + S[a, 1] * G[1, c] + S[a, 2] * G[2, c]
+    cth, sth = math.cos(X[2]), math.sin(X[2])
+    hk, dxk, dyk, distk = np.zeros(n_k), np.zeros(n_k), np.zeros(n_k), np.zeros(n_k)
+    row = 0
+    for j in range(n_obs):
+        near = 0
+        for kk in range(n_k):
+            hk[kk], dxk[kk], dyk[kk], distk[kk], _ = circle_h(X, cth, sth, obs, params, j, kk)
+            if hk[kk] < hk[near]:
+                near = kk  # strict <: the circle constraint_rows picks
+        for kk in range(n_k):
+            if kk == near:
+                continue
+            dist = distk[kk]
+            nx, ny = (dxk[kk] / dist, dyk[kk] / dist) if dist > 0.0 else (0.0, 0.0)
+            dth = circle(params, kk)[0] * (ny * cth - nx * sth)
+            ds = -(nx * obs[j, OVX] + ny * obs[j, OVY])
+            for c in range(2):
+                Gq[row, c] = nx * sg[0, c] + ny * sg[1, c] + dth * sg[2, c] + ds * sg[3, c]
+            b[row] = -alpha * hk[near] - (hk[kk] - hk[near]) / lead - (nx * sf[0] + ny * sf[1] + dth * sf[2]
+                                                                       + ds * sf[3])
+            row += 1
+    return Gq, b
+
+
 @njit(inline="always", error_model="numpy", fastmath=True)
 def constraint_rows(dynamics, backup_set, x0, phi, sens, obs, params, alpha, alpha_b):
     """BCBF-QP rows G u >= b along one backup flow.

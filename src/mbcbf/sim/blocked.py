@@ -27,6 +27,13 @@ def blocked_mask(t, states, u_des, label=None, config: Optional[BlockedConfig] =
     when the robot moves slower than ``speed_max`` while the driver asks |v_des| >= ``v_des_min``,
     or asks |w_des| >= ``w_des_min`` and the robot turns slower than ``yaw_rate_max`` -- unless the
     driver's label at k is one of ``exclude_labels`` (stopping near is meant to stop).
+
+    A robot that dithers -- turns back and forth, or rocks forward and back, while the driver holds a
+    command -- moves on every short window and gets nowhere.  So step k is blocked too when, over
+    [t_k, t_k + ``net_window``], the driver's mean command asks to move (|mean v_des| >= ``v_des_min``)
+    or to turn (|mean w_des| >= ``w_des_min``) and the robot's net displacement and net heading change
+    over that window fall below ``speed_max`` and ``yaw_rate_max`` times its length although its gross
+    motion (path length, heading swept) does not (``_dithers``; ``net_window`` 0: off).
     """
     c = config if config is not None else default_blocked()
     t = np.asarray(t, dtype=float)
@@ -50,9 +57,35 @@ def blocked_mask(t, states, u_des, label=None, config: Optional[BlockedConfig] =
     still = speed < c.speed_max
     mask = still & ((np.abs(u_des[:, 0]) >= c.v_des_min) | ((np.abs(u_des[:, 1]) >= c.w_des_min)
                                                            & (yaw_rate < c.yaw_rate_max)))
+    if c.net_window > 0.0:
+        mask |= _dithers(ts, xs, u_des, n, max(int(round(c.net_window / step)), 1), c)
     if label is not None and c.exclude_labels:
         mask &= ~np.isin(np.asarray(label, dtype=int), c.exclude_labels)
     return mask
+
+
+def _dithers(ts, xs, u_des, n, m, c) -> np.ndarray:
+    """(n,) bool: the net-window rule of ``blocked_mask`` over m steps (clipped at the end): the driver's mean
+    command asks to move (or turn), the robot's gross motion over the window reaches the rates and its net motion
+    does not.  A robot slowing to a stand moves as far gross as net, so this never flags a stop early."""
+    j = np.minimum(np.arange(n) + m, len(ts) - 1)
+    i = np.minimum(np.arange(n), j - 1) if len(ts) > 1 else np.arange(n)
+    span = np.maximum(ts[j] - ts[i], 1e-9)
+    step = np.hypot(np.diff(xs[:, 0]), np.diff(xs[:, 1]))
+    turn = np.abs(wrap_angle(np.diff(xs[:, 2])))
+    path = np.concatenate([[0.0], np.cumsum(step)])
+    swept = np.concatenate([[0.0], np.cumsum(turn)])
+    gross_speed, gross_yaw = (path[j] - path[i]) / span, (swept[j] - swept[i]) / span
+    net_speed = np.hypot(xs[j, 0] - xs[i, 0], xs[j, 1] - xs[i, 1]) / span
+    net_yaw = np.abs(wrap_angle(xs[j, 2] - xs[i, 2])) / span
+    # the driver's mean command over the window's steps i .. j-1 (cumulative sums)
+    cum = np.vstack([np.zeros((1, 2)), np.cumsum(u_des, axis=0)])
+    stop = np.minimum(j, n)
+    mean = (cum[stop] - cum[i]) / np.maximum(stop - i, 1)[:, None]
+    moved = (gross_speed >= c.speed_max) | (gross_yaw >= c.yaw_rate_max)
+    nowhere = (net_speed < c.speed_max) & ((np.abs(mean[:, 0]) >= c.v_des_min)
+                                          | ((np.abs(mean[:, 1]) >= c.w_des_min) & (net_yaw < c.yaw_rate_max)))
+    return moved & nowhere
 
 
 def longest_run(mask: np.ndarray) -> int:

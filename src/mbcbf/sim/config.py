@@ -94,11 +94,13 @@ class BlockedConfig(FromDict):
     w_des_min: float = 0.5
     yaw_rate_max: float = 0.1
     window: float = 0.2
+    net_window: float = 1.0  # a robot dithering in place: net motion over this long [s]; 0 off
     exclude_labels: Tuple = (1,)
 
     def __post_init__(self):
         for name in ("v_des_min", "speed_max", "w_des_min", "yaw_rate_max", "window"):
             _check_number("BlockedConfig", name, getattr(self, name), strict=True)
+        _check_number("BlockedConfig", "net_window", self.net_window)
         labels = tuple(self.exclude_labels)
         if any(isinstance(v, bool) or not isinstance(v, int) for v in labels):
             raise ValueError(f"BlockedConfig.exclude_labels must be integers; got {self.exclude_labels!r}")
