@@ -39,8 +39,8 @@ from numba import njit
 
 from .backups import BackupController, backup_set, evasive
 from .config import FilterConfig
-from .footprint import kernel_params
 from .flow import circle_rows
+from .footprint import kernel_params
 from .obstacles import OVX, OVY, Obstacle, as_packed, h_each
 from .plant import unicycle
 from .qp import BcbfQP, QPSolution
