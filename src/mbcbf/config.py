@@ -127,6 +127,23 @@ class AssistConfig(FromDict):
         object.__setattr__(self, "weight", check_weight("assist", "weight", self.weight))
 
 
+@dataclass(frozen=True)
+class BackoffConfig(FromDict):
+    """The back-off of the never-block law (mbcbf.unblock): a driver refused a turn in place is backed off
+    straight, turning what the rows allow, then given the turn again; config/default.yaml, filter.unblock.backoff."""
+
+    speed: float = 0.3  # the back-off's speed forward or backward [m/s]; 0 off
+    after: float = 1.0  # it starts when over this long the robot turned less than `progress` of the turn asked [s]
+    time: float = 1.0  # and lasts at most this long (while the driver still turns in place the same way) [s]
+    v_des_max: float = 0.1  # only for a driver asking |v_des| below this: turning in place, not creeping [m/s]
+
+    def __post_init__(self):
+        check_number("backoff", "speed", self.speed)
+        check_number("backoff", "v_des_max", self.v_des_max)
+        check_number("backoff", "after", self.after, strict=True)
+        check_number("backoff", "time", self.time, strict=True)
+
+
 SIDESTEP_DIRECTIONS = ("ahead", "away")
 
 
@@ -176,7 +193,9 @@ class UnblockConfig(FromDict):
     margin: float = 0.2  # switch only to a backup whose progress share is larger by this
     hold: float = 1.0  # keep a backup chosen by the law this long against other requests [s]
     nudge: float = 0.0  # a driver refused a turn in place is offered it with this speed forward or back [m/s]; 0 off
+    switch_turns: bool = True  # no backup makes `margin` more progress: compare them again with the heading counted
     assist: AssistConfig = AssistConfig()
+    backoff: BackoffConfig = BackoffConfig()
 
     def __post_init__(self):
         if not isinstance(self.enabled, bool):
@@ -188,6 +207,12 @@ class UnblockConfig(FromDict):
             object.__setattr__(self, "assist", AssistConfig.from_dict(self.assist))
         if not isinstance(self.assist, AssistConfig):
             raise TypeError(f"unblock.assist must be a mapping of AssistConfig fields; got {self.assist!r}")
+        if not isinstance(self.switch_turns, bool):
+            raise TypeError(f"unblock.switch_turns must be true or false; got {self.switch_turns!r}")
+        if isinstance(self.backoff, Mapping):
+            object.__setattr__(self, "backoff", BackoffConfig.from_dict(self.backoff))
+        if not isinstance(self.backoff, BackoffConfig):
+            raise TypeError(f"unblock.backoff must be a mapping of BackoffConfig fields; got {self.backoff!r}")
 
 
 def _pairs(value):

@@ -150,6 +150,11 @@ class Unblock(_Name):
     """A driver turning in place was refused the turn (a long body beside furniture): u is the QP input, of a
     backup whose C_E holds x, closest to the turn with a small move forward or backward (``unblock.nudge``)."""
 
+    BACKOFF = "backoff"
+    """A driver turning in place was refused most of the turn for ``unblock.backoff.after`` seconds: u is the QP
+    input, of a backup whose C_E holds x, closest to the turn while backing off straight at
+    ``unblock.backoff.speed``, away from the nearest obstacle (kept up to ``unblock.backoff.time``)."""
+
 
 def qp_status_text(fallback: Fallback, qp_status: str) -> str:
     """``SafetyStatus.qp_status`` of a filtered step: the OSQP status, ``"<fallback>: <status>"`` when a

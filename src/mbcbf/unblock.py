@@ -20,6 +20,17 @@ requested backup's step (docs/never-block.md):
    footprint beside furniture swings a corner into it -- gets the C_E-holding backup's QP input for the
    turn with ``nudge`` m/s forward or backward (``nudge_targets``), whichever keeps more of the driver's
    turn rate (``turn_share``), if that is ``margin`` more than the refused step's.
+5. **back off.** A driver who turns in place (|v_des| < ``backoff.v_des_max``: a creeping driver is not backed
+   off against their own push) and for ``backoff.after`` seconds got less than ``progress`` of the
+   turn asked (net, so a robot turning back and forth is refused too) is backed off straight at
+   ``backoff.speed`` -- away from the nearest obstacle along the heading, or the other way if that one does not
+   move -- turning what the rows allow, for up to ``backoff.time`` seconds while the driver still turns the same
+   way; then the turn is tried again.  At h ~ 0 beside furniture the rows allow only motions that do not shrink
+   h, often a straight move the driver never asks for: the back-off is that move (a person backs off, then turns).
+
+Step 2 compares the progress toward x_g in position; with ``switch_turns`` a second comparison counts the
+heading too (``heading_scale``), so that a backup that turns the robot toward the driver's heading is taken
+over one that holds it still (lab scenario 26: the stop turned 1.5 rad/s, the backup in use 0).
 
 Every candidate is a backup whose C_E holds x, solved with its own BCBF-QP: the law changes which
 backup is used and the QP's target and objective weight, never the constraints, so its result is
@@ -54,6 +65,10 @@ class NeverBlock:
         self._hold_until = -math.inf  # keep the backup the law chose until then
         self._assist_until = -math.inf  # the steering assist stays on until then, while the driver heads in
         self._assist_side = 0  # its way round (FilterResult.assist_side) while it is on
+        # step 5: the driver's turn in place watched over backoff.after (its sign, start, turn asked and turned)
+        self._turn_sign, self._turn_start, self._asked, self._turned = 0.0, None, 0.0, 0.0
+        self._last_now = None
+        self._backoff_until, self._backoff_dir = -math.inf, 0.0
 
     def holds(self, now: float) -> bool:
         """Whether the backup the law last chose is still held against other requests at ``now`` [s]."""
@@ -63,20 +78,88 @@ class NeverBlock:
              now: float) -> FilterResult:
         """``result`` (the BCBF step of the requested backup) after the law, at time ``now`` [s];
         ``active`` is the backup the supervisor used on the previous step."""
+        dt = 0.0 if self._last_now is None else min(max(now - self._last_now, 0.0), 0.5)
+        self._last_now = now
+        sign = self._watch_turn(result)
+        alt = self._backoff_step(state, result) if now < self._backoff_until else None  # step 5, while it lasts
         # while the assist is on it goes first, blocked or not (module docstring, step 3)
-        alt = self.assist(state, result, obstacles, side=self._assist_side) if now < self._assist_until else None
+        if alt is None and now < self._assist_until:
+            alt = self.assist(state, result, obstacles, side=self._assist_side)
         if alt is None:
             alt = self.unblock(state, result, obstacles)
+        out = result
         if alt is None:
             self._assist_until = -math.inf  # the driver no longer heads into the obstacle: the assist is off
-            return result
-        if alt.unblocked is Unblock.ASSIST:
-            self._assist_until = now + self.config.assist.hold
-            self._assist_side = alt.assist_side
-        self.unblocks += 1
-        if alt.backup != active:
-            self._hold_until = now + self.config.hold
-        return alt
+        else:
+            if alt.unblocked is Unblock.ASSIST:
+                self._assist_until = now + self.config.assist.hold
+                self._assist_side = alt.assist_side
+            self.unblocks += 1
+            if alt.backup != active:
+                self._hold_until = now + self.config.hold
+            out = alt
+        if sign and now >= self._backoff_until:
+            self._count_turn(state, result, out, obstacles, sign, dt, now)
+        return out
+
+    # ---------------------------------------------------------------- step 5: the back-off
+    def _watch_turn(self, result: FilterResult) -> float:
+        """The sign of the turn in place the driver asks for (0: none, or the back-off is off); a new turn, or none,
+        starts the watch afresh and ends a back-off."""
+        c, u_des = self.config, result.u_des
+        turning = (c.backoff.speed > 0.0 and result.feasible and bool(result.backups)
+                   and abs(u_des[0]) < min(c.v_min, c.backoff.v_des_max)
+                   and abs(u_des[1]) >= c.w_min and u_des[1] != 0.0)
+        sign = math.copysign(1.0, u_des[1]) if turning else 0.0
+        if sign != self._turn_sign:
+            self._turn_sign, self._turn_start, self._backoff_until = sign, None, -math.inf
+        return sign
+
+    def _count_turn(self, state, result, out, obstacles, sign, dt, now):
+        """Add this step's turn to the watch; at its end, back off (``_backoff_direction``) if the robot turned less
+        than ``progress`` of the turn asked, net."""
+        if self._turn_start is None:
+            self._turn_start, self._asked, self._turned = now, 0.0, 0.0
+        self._asked += abs(float(result.u_des[1])) * dt
+        self._turned += sign * float(out.u[1]) * dt
+        if now - self._turn_start < self.config.backoff.after:
+            return
+        if self._turned < self.config.progress * self._asked:
+            d = self._backoff_direction(state, result, obstacles)
+            if d:
+                self._backoff_until, self._backoff_dir = now + self.config.backoff.time, d
+        self._turn_start = None
+
+    def _backoff_target(self, result, d: float) -> np.ndarray:
+        return np.array([d * self.config.backoff.speed, float(result.u_des[1])])
+
+    def _backoff_direction(self, state, result, obstacles) -> float:
+        """+1 (forward) or -1 (backward): away from the nearest obstacle point along the heading, else the other way,
+        whichever a C_E-holding backup's QP moves at least half the back-off speed; 0 if neither."""
+        x = np.asarray(state, dtype=float)
+        near = nearest_point(x, obstacles, footprint=self.filter.config.footprint)
+        first = -1.0
+        if near is not None:
+            n = near.centre - near.point
+            first = 1.0 if n[0] * math.cos(x[2]) + n[1] * math.sin(x[2]) > 0.0 else -1.0
+        for d in (first, -first):
+            found = self._most_progress(x, self._backoff_target(result, d), result.backups, heading=True)
+            if found is not None and d * found[2].u[0] >= 0.5 * self.config.backoff.speed:
+                return d
+        return 0.0
+
+    def _backoff_step(self, state, result) -> Optional[FilterResult]:
+        """The back-off's step: the C_E-holding backup's QP input for (direction x speed, w_des) that makes the most
+        progress toward it; None (and the back-off ends) once it no longer moves a fifth of the speed that way."""
+        if self._turn_sign == 0.0:
+            return None
+        t0 = time.perf_counter()
+        x, d = np.asarray(state, dtype=float), self._backoff_dir
+        found = self._most_progress(x, self._backoff_target(result, d), result.backups, heading=True)
+        if found is None or d * found[2].u[0] < 0.2 * self.config.backoff.speed:
+            self._backoff_until = -math.inf
+            return None
+        return self._unblocked(t0, found[2], found[1], result, Unblock.BACKOFF)
 
     # ---------------------------------------------------------------- progress toward x_g
     def progress_share(self, state, u, u_des, heading: bool = False) -> float:
@@ -119,6 +202,12 @@ class NeverBlock:
         if best is not None and best[0] > share + self.config.margin:
             _, i, sol = best
             return self._unblocked(t0, sol, i, result, Unblock.SWITCH)
+        if self.config.switch_turns:  # the same comparison with the heading counted (module docstring)
+            share = self.progress_share(x, result.u, u_des, heading=True)
+            best = self._most_progress(x, u_des, result.backups, exclude=result.backup, heading=True)
+            if best is not None and best[0] > share + self.config.margin:
+                _, i, sol = best
+                return self._unblocked(t0, sol, i, result, Unblock.SWITCH)
         alt = self.assist(state, result, obstacles, side)
         if alt is None:
             return self._nudge(x, result, t0)
