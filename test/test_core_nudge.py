@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from mbcbf import BackupFilter, FilterConfig, Supervisor, barrier
-from mbcbf.config import UnblockConfig
+from mbcbf.config import BackoffConfig, UnblockConfig
 from mbcbf.footprint import GVR_BOT
 from mbcbf.obstacles import Obstacle
 from mbcbf.plant import unicycle_step
@@ -18,7 +18,9 @@ WEDGE = [Obstacle(0.40, 0.40, radius=0.05), Obstacle(-0.40, -0.40, radius=0.05)]
 
 
 def supervisor(nudge):
-    return Supervisor(BackupFilter(FilterConfig(footprint=GVR_BOT, unblock=UnblockConfig(nudge=nudge))))
+    """The nudge alone: the back-off (step 5, test_core_backoff.py) is off, so the two are not measured together."""
+    return Supervisor(BackupFilter(FilterConfig(footprint=GVR_BOT, unblock=UnblockConfig(
+        nudge=nudge, backoff=BackoffConfig(speed=0.0)))))
 
 
 def test_nudge_targets_only_for_a_driver_turning_in_place():

@@ -153,7 +153,8 @@ def test_every_reason_the_core_and_the_loop_emit_is_a_member():
 
 # ------------------------------------------------------------------ FilterResult.unblocked
 def test_unblock_values_are_the_strings_results_carried():
-    assert {m.name: m.value for m in Unblock} == {"NONE": "", "SWITCH": "switch", "ASSIST": "assist", "NUDGE": "nudge"}
+    assert {m.name: m.value for m in Unblock} == {"NONE": "", "SWITCH": "switch", "ASSIST": "assist", "NUDGE": "nudge",
+                                                 "BACKOFF": "backoff"}
     assert Unblock.ASSIST == "assist" and f"{Unblock.SWITCH}" == "switch" and not Unblock.NONE
     assert "Unblock" in [n.name for n in ast.parse(open(REASONS).read()).body if isinstance(n, ast.ClassDef)]
 

@@ -28,9 +28,10 @@ requested backup's step (docs/never-block.md):
    way; then the turn is tried again.  At h ~ 0 beside furniture the rows allow only motions that do not shrink
    h, often a straight move the driver never asks for: the back-off is that move (a person backs off, then turns).
 
-Step 2 compares the progress toward x_g in position; with ``switch_turns`` a second comparison counts the
-heading too (``heading_scale``), so that a backup that turns the robot toward the driver's heading is taken
-over one that holds it still (lab scenario 26: the stop turned 1.5 rad/s, the backup in use 0).
+Step 2 compares the progress toward x_g in position; with ``switch_turns``, when neither it nor the assist
+(step 3, which goes first: it steers round an obstacle the driver heads into) acts, the comparison is made again
+with the heading counted (``heading_scale``), so that a backup that turns the robot toward the driver's heading
+is taken over one that holds it still (lab scenario 26: the stop turned 1.5 rad/s, the backup in use 0).
 
 Every candidate is a backup whose C_E holds x, solved with its own BCBF-QP: the law changes which
 backup is used and the QP's target and objective weight, never the constraints, so its result is
@@ -202,16 +203,16 @@ class NeverBlock:
         if best is not None and best[0] > share + self.config.margin:
             _, i, sol = best
             return self._unblocked(t0, sol, i, result, Unblock.SWITCH)
-        if self.config.switch_turns:  # the same comparison with the heading counted (module docstring)
+        alt = self.assist(state, result, obstacles, side)
+        if alt is not None:
+            return replace(alt, solve_time=result.solve_time + time.perf_counter() - t0)
+        if self.config.switch_turns:  # the switch's comparison with the heading counted (module docstring)
             share = self.progress_share(x, result.u, u_des, heading=True)
             best = self._most_progress(x, u_des, result.backups, exclude=result.backup, heading=True)
             if best is not None and best[0] > share + self.config.margin:
                 _, i, sol = best
                 return self._unblocked(t0, sol, i, result, Unblock.SWITCH)
-        alt = self.assist(state, result, obstacles, side)
-        if alt is None:
-            return self._nudge(x, result, t0)
-        return replace(alt, solve_time=result.solve_time + time.perf_counter() - t0)
+        return self._nudge(x, result, t0)
 
     def assist(self, state, result: FilterResult, obstacles: Sequence[Obstacle] = (),
                side: int = 0) -> Optional[FilterResult]:
