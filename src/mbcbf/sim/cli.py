@@ -51,6 +51,7 @@ def cmd_sim(args) -> int:
     from .selectors import parse_spec
 
     register_learned()
+    _predictor_flags_unused(args, [parse_spec(args.selector)])
     sim, drv, labels, _ = load_sim_yaml(args.sim_config)
     sim = _with_walls(sim, args)
     scenario = load_scenario(args.scenario)
@@ -67,9 +68,62 @@ def cmd_sim(args) -> int:
     return 0
 
 
+def _intention_predictor(path: str):
+    """argparse type of ``--intention-config``: the predictor section (a PredictorConfig) of that intention YAML;
+    a missing file or a bad value is an error naming the flag."""
+    try:
+        from ..intention.config import load_config
+    except ModuleNotFoundError as err:
+        raise argparse.ArgumentTypeError(f"needs the intention package ({err})") from None
+    try:
+        return load_config(path).predictor
+    except OSError as err:
+        raise argparse.ArgumentTypeError(f"cannot read {path!r}: {err.strerror or err}") from None
+    except (TypeError, ValueError) as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+
+
+def _defer_below(text: str) -> float:
+    """argparse type of ``--defer-below``: a number in [0, 1] (PredictorConfig.defer_below's rule)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number in [0, 1]; got {text!r}") from None
+    if not 0.0 <= value <= 1.0:  # NaN fails too
+        raise argparse.ArgumentTypeError(f"must be in [0, 1] (0: never defer); got {text!r}")
+    return value
+
+
 def _learned_options(args):
-    """Options for the "learned" selector from the command line (``--model PATH``)."""
-    return {"model": args.model} if getattr(args, "model", None) else {}
+    """Options for the "learned" selector from the command line: ``--model PATH``, and ``predictor`` when
+    ``--intention-config PATH`` or ``--defer-below P`` is given (that file's predictor section, default
+    config/intention.yaml's, with defer_below replaced by P); without them the selector reads config/intention.yaml
+    itself."""
+    import dataclasses
+
+    options = {"model": args.model} if getattr(args, "model", None) else {}
+    predictor = getattr(args, "intention_config", None)
+    defer = getattr(args, "defer_below", None)
+    if defer is not None:
+        if predictor is None:
+            from ..intention.config import load_config
+
+            predictor = load_config().predictor
+        predictor = dataclasses.replace(predictor, defer_below=defer)
+    if predictor is not None:
+        options["predictor"] = predictor
+    return options
+
+
+def _predictor_flags_unused(args, selectors) -> None:
+    """Say on stderr when --intention-config / --defer-below are given but no 'learned' selector runs."""
+    from .selectors import LEARNED
+
+    given = [flag for flag, dest in (("--intention-config", "intention_config"), ("--defer-below", "defer_below"))
+             if getattr(args, dest, None) is not None]
+    if given and LEARNED not in selectors:
+        print(f"mbcbf {getattr(args, 'command', 'eval')}: {' and '.join(given)} only set the 'learned' selector, "
+              "which this run does not include", file=sys.stderr)
 
 
 def _learned_ready(config_path, options=None) -> bool:
@@ -106,6 +160,7 @@ def cmd_eval(args) -> int:
         selectors = list(ev.selectors)
         if LEARNED not in selectors and _learned_ready(args.config, _learned_options(args)):
             selectors.append(LEARNED)
+    _predictor_flags_unused(args, selectors)
     n = args.n if args.n is not None else ev.n
     seed = args.seed if args.seed is not None else ev.seed
     families = None
@@ -135,6 +190,14 @@ def register(subparsers) -> None:
                              "default: config/sim.yaml sim.walls_as_discs)")
     common.add_argument("--model", default=None, metavar="PATH",
                         help="intention model for the 'learned' selector (default models/intent-lstm.pt)")
+    common.add_argument("--intention-config", type=_intention_predictor, default=None, metavar="PATH",
+                        help="intention YAML whose 'predictor' section (defer_below, warmup, hysteresis, ...) the "
+                             "'learned' selector runs with (default config/intention.yaml; the model's features "
+                             "come from the model file)")
+    common.add_argument("--defer-below", type=_defer_below, default=None, metavar="P",
+                        help="the 'learned' selector requests least intervention while the model's top softmax "
+                             "probability is below P, in [0, 1] (0: never defer; default: the intention YAML's "
+                             "predictor.defer_below)")
     p = subparsers.add_parser("sim", parents=[common], help="simulate one scenario and plot it",
                               description="Run one scenario and write metrics.json, trajectory.png, safety.png "
                                           "and backup.png.")
