@@ -84,7 +84,9 @@ predictor:
                           # (the highest threshold whose deferred windows are mostly wrong, <= 20 % deferred), which
                           # `mbcbf intent train` prints and writes in the card: 0.51 for the shipped model (0.8 % of
                           # its validation windows deferred, 50.0 % of them right; 0.54 and 0.57 for the two models
-                          # before it)
+                          # before it). Closed loop (2026-12-24, 13 families x 30 scenarios, docs/simulation.md): at 0.51
+                          # 0.1 % of the steps defer and no driver metric differs from 0 (never); 0.7 and 0.9 trade
+                          # slow-into-cone's time to goal (+0.05, +0.08 s) for its smoothness; kept at 0.51.
                           # For a model trained on the base family alone, `mbcbf intent dataset --source validation`
                           # regenerates its validation windows; docs/intention.md#deferring-when-unsure
 
