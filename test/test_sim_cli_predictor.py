@@ -6,7 +6,7 @@ import pytest
 
 from mbcbf.cli import build_parser, main
 from mbcbf.intention.config import PredictorConfig, load_config
-from mbcbf.intention.training.selector import DEFAULT_MODEL, LearnedSelector, learned_factory
+from mbcbf.intention.training.selector import DEFAULT_MODEL, LearnedSelector, learned_factory, predictor_config
 from mbcbf.sim import selectors
 from mbcbf.sim.cli import _learned_options
 
@@ -28,20 +28,25 @@ def test_without_the_flags_the_selector_reads_config_intention_yaml_itself():
     assert _options("--model", "m.pt") == {"model": "m.pt"}
 
 
+def _predictor(*argv):
+    """The PredictorConfig the learned selector builds from the command line's options."""
+    return predictor_config(_options(*argv)["predictor"])
+
+
 def test_defer_below_replaces_only_the_threshold_of_the_shipped_predictor():
     assert SHIPPED.defer_below not in (0.0, 0.7)  # else the test below could not tell the flag from the file
-    pred = _options("--defer-below", "0.7")["predictor"]
-    assert pred == dataclasses.replace(SHIPPED, defer_below=0.7)
-    assert _options("--defer-below", "0")["predictor"].defer_below == 0.0  # 0: never defer, not "not given"
+    assert _predictor("--defer-below", "0.7") == dataclasses.replace(SHIPPED, defer_below=0.7)
+    assert _predictor("--defer-below", "0").defer_below == 0.0  # 0: never defer, not "not given"
 
 
 def test_intention_config_gives_that_files_predictor_and_defer_below_overrides_it(tmp_path):
     path = _yaml(tmp_path, "predictor:\n  warmup: initial\n  hysteresis: 0.05\n  defer_below: 0.3\n")
     want = PredictorConfig(warmup="initial", hysteresis=0.05, defer_below=0.3)
     assert want != SHIPPED
-    assert _options("--intention-config", path)["predictor"] == want
+    assert _predictor("--intention-config", path) == want
     both = _options("--intention-config", path, "--defer-below", "0.65", "--model", "x.pt")
-    assert both == {"model": "x.pt", "predictor": dataclasses.replace(want, defer_below=0.65)}
+    assert set(both) == {"model", "predictor"} and both["model"] == "x.pt"
+    assert predictor_config(both["predictor"]) == dataclasses.replace(want, defer_below=0.65)
 
 
 @pytest.mark.parametrize("flag, value, message", [
@@ -53,6 +58,8 @@ def test_intention_config_gives_that_files_predictor_and_defer_below_overrides_i
     ("--intention-config", "predictor:\n  defer_below: 2\n", "PredictorConfig.defer_below"),
     ("--intention-config", "predictor:\n  defer_belo: 0.2\n", "unknown PredictorConfig keys"),
     ("--intention-config", "predictor: [1\n", "not valid YAML"),
+    ("--intention-config", "features:\n  frame: robot\n", "no 'predictor' section"),
+    ("--intention-config", "predictor:\n  warmup: sometimes\n", "PredictorConfig.warmup"),
 ])
 @pytest.mark.parametrize("command", ["eval", "sim"])
 def test_bad_values_are_refused_naming_the_flag(tmp_path, capsys, command, flag, value, message):
@@ -107,3 +114,18 @@ def test_the_flags_without_a_learned_selector_say_so(tmp_path, capsys):
     assert main(["eval", "--n", "1", "--selectors", "least-intervention", "--duration", "1", "--no-progress",
                  "--defer-below", "0.5", "--out", str(tmp_path / "o")]) == 0
     assert "--defer-below only set the 'learned' selector" in capsys.readouterr().err
+
+
+def test_check_options_refuses_a_bad_predictor_without_loading_a_model(monkeypatch):
+    import mbcbf.intention.training.selector as learned
+
+    def no_model(path):
+        raise AssertionError("check_options loaded a model")
+
+    monkeypatch.setattr(learned, "cached_model", no_model)
+    selectors.check_options("learned", predictor={"defer_below": 0.7}, model="anything.pt")
+    with pytest.raises(ValueError, match="defer_below"):
+        selectors.check_options("learned", predictor={"defer_below": 2})
+    with pytest.raises(ValueError, match="on_error"):
+        selectors.check_options("learned", on_error="ignore")
+    selectors.check_options("not-registered", predictor={"defer_below": 2})  # make_selector reports that one

@@ -51,6 +51,7 @@ def cmd_sim(args) -> int:
     from .selectors import parse_spec
 
     register_learned()
+    _check_predictor(args, _learned_options(args))
     _predictor_flags_unused(args, [parse_spec(args.selector)])
     sim, drv, labels, _ = load_sim_yaml(args.sim_config)
     sim = _with_walls(sim, args)
@@ -68,19 +69,29 @@ def cmd_sim(args) -> int:
     return 0
 
 
-def _intention_predictor(path: str):
-    """argparse type of ``--intention-config``: the predictor section (a PredictorConfig) of that intention YAML;
-    a missing file or a bad value is an error naming the flag."""
+INTENTION_YAML = ("config", "intention.yaml")  # repo_path of the intention YAML the "learned" selector reads
+
+
+class PredictorSection(dict):
+    """The predictor section of an intention YAML, and ``path``, the file it came from."""
+
+    path = ""
+
+
+def _intention_predictor(path: str) -> PredictorSection:
+    """argparse type of ``--intention-config``: the ``predictor`` section of that intention YAML, as a mapping (its
+    keys and values are checked by the learned selector's ``check_options`` before anything runs:
+    ``_check_predictor``); a missing file, invalid YAML or a missing section is an error naming the flag."""
+    from ..config import yaml_section
+
     try:
-        from ..intention.config import load_config
-    except ModuleNotFoundError as err:
-        raise argparse.ArgumentTypeError(f"needs the intention package ({err})") from None
-    try:
-        return load_config(path).predictor
+        section = PredictorSection(yaml_section(path, "predictor"))
     except OSError as err:
         raise argparse.ArgumentTypeError(f"cannot read {path!r}: {err.strerror or err}") from None
-    except (TypeError, ValueError) as err:
+    except ValueError as err:
         raise argparse.ArgumentTypeError(str(err)) from None
+    section.path = path
+    return section
 
 
 def _defer_below(text: str) -> float:
@@ -95,24 +106,42 @@ def _defer_below(text: str) -> float:
 
 
 def _learned_options(args):
-    """Options for the "learned" selector from the command line: ``--model PATH``, and ``predictor`` when
-    ``--intention-config PATH`` or ``--defer-below P`` is given (that file's predictor section, default
-    config/intention.yaml's, with defer_below replaced by P); without them the selector reads config/intention.yaml
+    """Options for the "learned" selector from the command line: ``--model PATH``, and ``predictor`` (a mapping)
+    when ``--intention-config PATH`` or ``--defer-below P`` is given: that file's predictor section (default
+    config/intention.yaml's) with defer_below replaced by P.  Without them the selector reads config/intention.yaml
     itself."""
-    import dataclasses
+    from ..config import repo_path, yaml_section
 
     options = {"model": args.model} if getattr(args, "model", None) else {}
     predictor = getattr(args, "intention_config", None)
     defer = getattr(args, "defer_below", None)
     if defer is not None:
-        if predictor is None:
-            from ..intention.config import load_config
-
-            predictor = load_config().predictor
-        predictor = dataclasses.replace(predictor, defer_below=defer)
+        predictor = dict(yaml_section(repo_path(*INTENTION_YAML), "predictor") if predictor is None else predictor,
+                         defer_below=defer)
     if predictor is not None:
         options["predictor"] = predictor
     return options
+
+
+def _check_predictor(args, options) -> None:
+    """Refuse a bad predictor (from --intention-config / --defer-below) before anything runs, naming the flag:
+    the registered "learned" factory's ``check_options`` (mbcbf.sim.selectors.check_options) validates it."""
+    from .selectors import LEARNED, check_options
+
+    if "predictor" not in options:
+        return
+    try:
+        check_options(LEARNED, predictor=options["predictor"])
+    except (TypeError, ValueError) as err:
+        given = getattr(args, "intention_config", None)
+        if given is not None:
+            flag = "--intention-config"
+            path = getattr(given, "path", "")
+            err = f"{path}: {err}" if path else err
+        else:
+            flag = f"--defer-below (with {'/'.join(INTENTION_YAML)}'s predictor)"
+        print(f"mbcbf {getattr(args, 'command', 'eval')}: error: argument {flag}: {err}", file=sys.stderr)
+        raise SystemExit(2) from None
 
 
 def _predictor_flags_unused(args, selectors) -> None:
@@ -152,6 +181,7 @@ def cmd_eval(args) -> int:
         print(f"wrote {', '.join(str(p) for p in paths.values())}")
         return 0
     register_learned()
+    _check_predictor(args, _learned_options(args))
     sim, drv, _, ev = load_sim_yaml(args.sim_config)
     sim = _with_walls(sim, args)
     if args.selectors:

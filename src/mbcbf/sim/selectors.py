@@ -23,7 +23,9 @@ does not import the intention estimator: ``mbcbf.intention.training.selector`` c
 (the ``mbcbf sim`` / ``mbcbf eval`` command line, ``mbcbf.sim.cli.register_learned``; in Python,
 ``import mbcbf.intention.training.selector``).  A factory is called as ``factory(context, **options)`` and
 returns a selector; ``context`` is a ``SelectorContext`` (filter, scenario, driver).  Unregistered,
-"learned" raises a ValueError that says what to import.
+"learned" raises a ValueError that says what to import.  A factory may also have ``check_options(**options)``,
+which refuses bad options (ValueError / TypeError) without building a selector: ``check_options(name, **options)``
+calls it, so that the command line refuses a bad ``--intention-config`` before any episode runs.
 """
 from dataclasses import dataclass
 from typing import Any, Callable, Dict, List, Union
@@ -101,6 +103,15 @@ def register_selector(name: str, factory: Factory) -> None:
     if not callable(factory):
         raise TypeError(f"factory for selector {name!r} must be callable")
     _REGISTRY[name] = factory
+
+
+def check_options(name: str, **options) -> None:
+    """Validate ``options`` for the registered selector ``name`` without building one: its factory's
+    ``check_options(**options)`` when it has one (ValueError / TypeError on a bad option); nothing for a name that is
+    not registered or whose factory has no such check (make_selector reports those)."""
+    check = getattr(_REGISTRY.get(name), "check_options", None)
+    if callable(check):
+        check(**options)
 
 
 def _not_registered(name: str) -> ValueError:

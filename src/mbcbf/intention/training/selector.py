@@ -1,7 +1,8 @@
 """The "learned" selector for mbcbf.sim (and ``mbcbf eval``), registered at import.
 
 mbcbf.sim.selectors imports this module when a selector named ``"learned"`` is asked for; the
-import calls ``register_selector("learned", learned_factory)``.  ``LearnedSelector.choose`` feeds
+import calls ``learned_factory.check_options = check_options
+register_selector("learned", learned_factory)``.  ``LearnedSelector.choose`` feeds
 mbcbf.intention.runtime.IntentionEstimator -- the same object nodes/intention_node runs -- with
 what the robot's odometry and topics would carry: the pose and the velocity the robot holds (the
 previous safe command, zero at the first step; ``runtime.sim_odometry``), the driver's u_des and the
@@ -76,16 +77,28 @@ class LearnedSelector:
         return self.estimator.request
 
 
-def learned_factory(context, model: Optional[str] = None, predictor=None, on_error: str = "raise"):
-    """Build a LearnedSelector for one episode (see the module docstring for the options)."""
+def predictor_config(predictor=None) -> PredictorConfig:
+    """The ``predictor`` option as a PredictorConfig: None -> config/intention.yaml's predictor section; a mapping
+    is checked by PredictorConfig (unknown keys and bad values raise ValueError / TypeError)."""
+    if predictor is None:
+        return load_config().predictor
+    if isinstance(predictor, PredictorConfig):
+        return predictor
+    return PredictorConfig.from_dict(predictor)
+
+
+def check_options(model: Optional[str] = None, predictor=None, on_error: str = "raise") -> None:
+    """Refuse bad options without loading a model (mbcbf.sim.selectors.check_options; the command line's
+    ``--intention-config`` / ``--defer-below``)."""
     if on_error not in ("raise", LEAST_INTERVENTION):
         raise ValueError(f"on_error must be 'raise' or {LEAST_INTERVENTION!r}; got {on_error!r}")
-    if predictor is None:
-        pcfg = load_config().predictor  # config/intention.yaml's predictor section
-    elif isinstance(predictor, PredictorConfig):
-        pcfg = predictor
-    else:
-        pcfg = PredictorConfig.from_dict(predictor)
+    predictor_config(predictor)
+
+
+def learned_factory(context, model: Optional[str] = None, predictor=None, on_error: str = "raise"):
+    """Build a LearnedSelector for one episode (see the module docstring for the options)."""
+    check_options(model, predictor, on_error)
+    pcfg = predictor_config(predictor)
     try:
         net = cached_model(model or DEFAULT_MODEL)
         check_goal_horizon(net, context.filter.config.goal_horizon, model or DEFAULT_MODEL)
@@ -98,4 +111,5 @@ def learned_factory(context, model: Optional[str] = None, predictor=None, on_err
     return LearnedSelector(net, pcfg)
 
 
+learned_factory.check_options = check_options
 register_selector("learned", learned_factory)
