@@ -51,6 +51,8 @@ def cmd_sim(args) -> int:
     from .selectors import parse_spec
 
     register_learned()
+    _check_predictor(args, _learned_options(args))
+    _predictor_flags_unused(args, [parse_spec(args.selector)])
     sim, drv, labels, _ = load_sim_yaml(args.sim_config)
     sim = _with_walls(sim, args)
     scenario = load_scenario(args.scenario)
@@ -67,9 +69,90 @@ def cmd_sim(args) -> int:
     return 0
 
 
+INTENTION_YAML = ("config", "intention.yaml")  # repo_path of the intention YAML the "learned" selector reads
+
+
+class PredictorSection(dict):
+    """The predictor section of an intention YAML, and ``path``, the file it came from."""
+
+    path = ""
+
+
+def _intention_predictor(path: str) -> PredictorSection:
+    """argparse type of ``--intention-config``: the ``predictor`` section of that intention YAML, as a mapping (its
+    keys and values are checked by the learned selector's ``check_options`` before anything runs:
+    ``_check_predictor``); a missing file, invalid YAML or a missing section is an error naming the flag."""
+    from ..config import yaml_section
+
+    try:
+        section = PredictorSection(yaml_section(path, "predictor"))
+    except OSError as err:
+        raise argparse.ArgumentTypeError(f"cannot read {path!r}: {err.strerror or err}") from None
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+    section.path = path
+    return section
+
+
+def _defer_below(text: str) -> float:
+    """argparse type of ``--defer-below``: a number in [0, 1] (PredictorConfig.defer_below's rule)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number in [0, 1]; got {text!r}") from None
+    if not 0.0 <= value <= 1.0:  # NaN fails too
+        raise argparse.ArgumentTypeError(f"must be in [0, 1] (0: never defer); got {text!r}")
+    return value
+
+
 def _learned_options(args):
-    """Options for the "learned" selector from the command line (``--model PATH``)."""
-    return {"model": args.model} if getattr(args, "model", None) else {}
+    """Options for the "learned" selector from the command line: ``--model PATH``, and ``predictor`` (a mapping)
+    when ``--intention-config PATH`` or ``--defer-below P`` is given: that file's predictor section (default
+    config/intention.yaml's) with defer_below replaced by P.  Without them the selector reads config/intention.yaml
+    itself."""
+    from ..config import repo_path, yaml_section
+
+    options = {"model": args.model} if getattr(args, "model", None) else {}
+    predictor = getattr(args, "intention_config", None)
+    defer = getattr(args, "defer_below", None)
+    if defer is not None:
+        predictor = dict(yaml_section(repo_path(*INTENTION_YAML), "predictor") if predictor is None else predictor,
+                         defer_below=defer)
+    if predictor is not None:
+        options["predictor"] = predictor
+    return options
+
+
+def _check_predictor(args, options) -> None:
+    """Refuse a bad predictor (from --intention-config / --defer-below) before anything runs, naming the flag:
+    the registered "learned" factory's ``check_options`` (mbcbf.sim.selectors.check_options) validates it."""
+    from .selectors import LEARNED, check_options
+
+    if "predictor" not in options:
+        return
+    try:
+        check_options(LEARNED, predictor=options["predictor"])
+    except (TypeError, ValueError) as err:
+        given = getattr(args, "intention_config", None)
+        if given is not None:
+            flag = "--intention-config"
+            path = getattr(given, "path", "")
+            err = f"{path}: {err}" if path else err
+        else:
+            flag = f"--defer-below (with {'/'.join(INTENTION_YAML)}'s predictor)"
+        print(f"mbcbf {getattr(args, 'command', 'eval')}: error: argument {flag}: {err}", file=sys.stderr)
+        raise SystemExit(2) from None
+
+
+def _predictor_flags_unused(args, selectors) -> None:
+    """Say on stderr when --intention-config / --defer-below are given but no 'learned' selector runs."""
+    from .selectors import LEARNED
+
+    given = [flag for flag, dest in (("--intention-config", "intention_config"), ("--defer-below", "defer_below"))
+             if getattr(args, dest, None) is not None]
+    if given and LEARNED not in selectors:
+        print(f"mbcbf {getattr(args, 'command', 'eval')}: {' and '.join(given)} only set the 'learned' selector, "
+              "which this run does not include", file=sys.stderr)
 
 
 def _learned_ready(config_path, options=None) -> bool:
@@ -98,6 +181,7 @@ def cmd_eval(args) -> int:
         print(f"wrote {', '.join(str(p) for p in paths.values())}")
         return 0
     register_learned()
+    _check_predictor(args, _learned_options(args))
     sim, drv, _, ev = load_sim_yaml(args.sim_config)
     sim = _with_walls(sim, args)
     if args.selectors:
@@ -106,6 +190,7 @@ def cmd_eval(args) -> int:
         selectors = list(ev.selectors)
         if LEARNED not in selectors and _learned_ready(args.config, _learned_options(args)):
             selectors.append(LEARNED)
+    _predictor_flags_unused(args, selectors)
     n = args.n if args.n is not None else ev.n
     seed = args.seed if args.seed is not None else ev.seed
     families = None
@@ -135,6 +220,14 @@ def register(subparsers) -> None:
                              "default: config/sim.yaml sim.walls_as_discs)")
     common.add_argument("--model", default=None, metavar="PATH",
                         help="intention model for the 'learned' selector (default models/intent-lstm.pt)")
+    common.add_argument("--intention-config", type=_intention_predictor, default=None, metavar="PATH",
+                        help="intention YAML whose 'predictor' section (defer_below, warmup, hysteresis, ...) the "
+                             "'learned' selector runs with (default config/intention.yaml; the model's features "
+                             "come from the model file)")
+    common.add_argument("--defer-below", type=_defer_below, default=None, metavar="P",
+                        help="the 'learned' selector requests least intervention while the model's top softmax "
+                             "probability is below P, in [0, 1] (0: never defer; default: the intention YAML's "
+                             "predictor.defer_below)")
     p = subparsers.add_parser("sim", parents=[common], help="simulate one scenario and plot it",
                               description="Run one scenario and write metrics.json, trajectory.png, safety.png "
                                           "and backup.png.")
