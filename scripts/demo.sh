@@ -35,14 +35,22 @@ rosbag record -O "$OUT/run.bag" -e '/mbcbf/.*' /cmd_vel /joy /tf __name:=demo_re
 roslaunch "$ROOT/launch/sim.launch" headless:=true scripted_driver:=true obstacles:="${OBSTACLES:-yaml}" \
   scene:="${SCENE:-cone}" walls_as_discs:="${WALLS_AS_DISCS:-0.0}" \
   > "$LOG/roslaunch.out" 2>&1 & pids+=($!)
-echo "demo: waiting for the safety filter ..."
-timeout 180 python - <<'PY'
+# The first run after the core's sources change compiles every kernel (src/mbcbf/_kernel_cache.py) in each node at
+# once: the sensed building demo took over 3 minutes on 2 cores before the filter's first status.  So wait up to
+# DEMO_WAIT seconds (default 900), saying so every minute.
+echo "demo: waiting for the safety filter (the first run after an update compiles the kernels: minutes) ..."
+timeout "${DEMO_WAIT:-900}" python - <<'PY'
 import rospy
 from mbcbf.msg import SafetyStatus
 rospy.init_node("demo_wait", anonymous=True)
+waited = 0
 while not rospy.is_shutdown():
-    if len(rospy.wait_for_message("/mbcbf/safety_status", SafetyStatus, timeout=170).in_backup_set):
-        break
+    try:
+        if len(rospy.wait_for_message("/mbcbf/safety_status", SafetyStatus, timeout=60).in_backup_set):
+            break
+    except rospy.exceptions.ROSException:
+        waited += 60
+        print(f"demo: still waiting for the safety filter after {waited} s (compiling kernels?)", flush=True)
 PY
 echo "demo: recording for ${DURATION} s ..."
 sleep "$DURATION"

@@ -122,7 +122,8 @@ class BackupFilter:
 
     # ---------------------------------------------------------------- flows
     def diagnose(self, x: np.ndarray, obs: np.ndarray, index: int) -> BackupDiagnostics:
-        """Flow, sensitivity rows and C_E membership of one backup from state x."""
+        """Flow, sensitivity rows and C_E membership of one backup from state x; with a footprint of two or more
+        circles the rows end with every circle's own row at x (mbcbf.flow.circle_rows)."""
         c, bk = self.config, self.backups[index]
         all_obs = obs
         # obstacles no flow can reach within T are skipped exactly (mbcbf.reach.reachable_flow, or the
