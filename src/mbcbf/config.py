@@ -109,6 +109,16 @@ def check_weight(owner: str, name: str, value) -> Tuple[float, float]:
     return weight
 
 
+def _section(obj, owner: str, name: str, cls) -> None:
+    """A nested config section of a frozen dataclass: a YAML mapping becomes ``cls``; anything else but a ``cls`` is a
+    TypeError naming ``owner.name``."""
+    value = getattr(obj, name)
+    if isinstance(value, Mapping):
+        object.__setattr__(obj, name, cls.from_dict(value))
+    elif not isinstance(value, cls):
+        raise TypeError(f"{owner}.{name} must be a mapping of {cls.__name__} fields; got {value!r}")
+
+
 @dataclass(frozen=True)
 class AssistConfig(FromDict):
     """The steering assist of the never-block law (mbcbf.unblock); config/default.yaml, filter.unblock.assist."""
@@ -203,16 +213,10 @@ class UnblockConfig(FromDict):
         check_number("unblock", "horizon", self.horizon, strict=True)
         for name in ("v_min", "w_min", "heading_scale", "progress", "margin", "hold", "nudge"):
             check_number("unblock", name, getattr(self, name))
-        if isinstance(self.assist, Mapping):
-            object.__setattr__(self, "assist", AssistConfig.from_dict(self.assist))
-        if not isinstance(self.assist, AssistConfig):
-            raise TypeError(f"unblock.assist must be a mapping of AssistConfig fields; got {self.assist!r}")
+        _section(self, "unblock", "assist", AssistConfig)
         if not isinstance(self.switch_turns, bool):
             raise TypeError(f"unblock.switch_turns must be true or false; got {self.switch_turns!r}")
-        if isinstance(self.backoff, Mapping):
-            object.__setattr__(self, "backoff", BackoffConfig.from_dict(self.backoff))
-        if not isinstance(self.backoff, BackoffConfig):
-            raise TypeError(f"unblock.backoff must be a mapping of BackoffConfig fields; got {self.backoff!r}")
+        _section(self, "unblock", "backoff", BackoffConfig)
 
 
 def _pairs(value):
@@ -275,14 +279,8 @@ class FilterConfig(FromDict):
         if not isinstance(self.holding_last, bool):
             raise TypeError(f"FilterConfig.holding_last must be true or false; got {self.holding_last!r}")
         object.__setattr__(self, "input_weight", check_weight("FilterConfig", "input_weight", self.input_weight))
-        if isinstance(self.unblock, Mapping):
-            object.__setattr__(self, "unblock", UnblockConfig.from_dict(self.unblock))
-        if not isinstance(self.unblock, UnblockConfig):
-            raise TypeError(f"FilterConfig.unblock must be a mapping of UnblockConfig fields; got {self.unblock!r}")
-        if isinstance(self.sidestep, Mapping):
-            object.__setattr__(self, "sidestep", SidestepConfig.from_dict(self.sidestep))
-        if not isinstance(self.sidestep, SidestepConfig):
-            raise TypeError(f"FilterConfig.sidestep must be a mapping of SidestepConfig fields; got {self.sidestep!r}")
+        _section(self, "FilterConfig", "unblock", UnblockConfig)
+        _section(self, "FilterConfig", "sidestep", SidestepConfig)
         if not isinstance(self.footprint, Footprint):  # YAML: a list of [offset, radius] pairs
             object.__setattr__(self, "footprint", Footprint(_pairs(self.footprint)))
 
