@@ -1,6 +1,6 @@
-"""Every footprint circle's own CBF row at the current state (mbcbf.flow.circle_rows, added by
-BackupFilter.diagnose): the rows against finite differences of each circle's h, and the closed loop they exist
-for -- a turn in place beside a stool that sits between two of the GVR-Bot's circles."""
+"""A row at the current state for every footprint circle besides each obstacle's nearest (mbcbf.flow.circle_rows,
+added by BackupFilter.diagnose; filter.circle_lead): the rows against finite differences of each circle's h, and
+the closed loop they exist for -- a turn in place beside a stool that sits between two of the GVR-Bot's circles."""
 import math
 
 import numpy as np
