@@ -87,12 +87,15 @@ filter:
                         # furniture swings a corner into it -- is offered the turn with this speed forward or
                         # backward, whichever keeps more of the turn rate, if `margin` more of it [m/s]; 0 off.
                         # Opt-in: 0.3 rocked the building demo forward and back (docs/never-block.md)
-    switch_turns: true  # no backup makes `margin` more progress toward x_g: compare them again with the heading
+    # switch_turns and backoff serve a long footprint beside furniture: on in the building profile
+    # (config/scene_building.yaml), off here, where the intention model's training data were simulated without
+    # them (on, 7 of its episodes come out otherwise: a retrain; the 13 open-field families: 25 of 26 rows the same)
+    switch_turns: false # no backup makes `margin` more progress toward x_g: compare them again with the heading
                         # counted (heading_scale), so a backup that turns the robot as asked beats one that holds it
                         # still (lab scenario 26: the stop turned 1.5 rad/s where the backup in use gave 0)
     backoff:            # a driver turning in place refused the turn (a long body beside furniture): back off
                         # straight, away from the nearest obstacle, turning what the rows allow; then the turn again
-      speed: 0.3        # [m/s]; 0 off
+      speed: 0.0        # [m/s]; 0 off (the building profile: 0.3)
       after: 1.0        # starts when over this long the robot turned (net) less than `progress` of the turn asked [s]
       time: 1.0         # lasts at most this long, while the driver still turns in place the same way [s]
       v_des_max: 0.1    # only for a driver asking |v_des| below this (turning in place): a driver creeping forward

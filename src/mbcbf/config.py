@@ -142,7 +142,7 @@ class BackoffConfig(FromDict):
     """The back-off of the never-block law (mbcbf.unblock): a driver refused a turn in place is backed off
     straight, turning what the rows allow, then given the turn again; config/default.yaml, filter.unblock.backoff."""
 
-    speed: float = 0.3  # the back-off's speed forward or backward [m/s]; 0 off
+    speed: float = 0.0  # the back-off's speed forward or backward [m/s]; 0 off (the building profile: 0.3)
     after: float = 1.0  # it starts when over this long the robot turned less than `progress` of the turn asked [s]
     time: float = 1.0  # and lasts at most this long (while the driver still turns in place the same way) [s]
     v_des_max: float = 0.1  # only for a driver asking |v_des| below this: turning in place, not creeping [m/s]
@@ -203,7 +203,7 @@ class UnblockConfig(FromDict):
     margin: float = 0.2  # switch only to a backup whose progress share is larger by this
     hold: float = 1.0  # keep a backup chosen by the law this long against other requests [s]
     nudge: float = 0.0  # a driver refused a turn in place is offered it with this speed forward or back [m/s]; 0 off
-    switch_turns: bool = True  # no backup makes `margin` more progress: compare them again with the heading counted
+    switch_turns: bool = False  # no backup makes `margin` more progress: compare again with the heading counted
     assist: AssistConfig = AssistConfig()
     backoff: BackoffConfig = BackoffConfig()
 
