@@ -1,8 +1,8 @@
 """The "learned" selector for mbcbf.sim (and ``mbcbf eval``), registered at import.
 
 mbcbf.sim.selectors imports this module when a selector named ``"learned"`` is asked for; the
-import calls ``learned_factory.check_options = check_options
-register_selector("learned", learned_factory)``.  ``LearnedSelector.choose`` feeds
+import calls ``register_selector("learned", learned_factory)``, the factory carrying ``check_options`` (its options
+checked without loading a model: mbcbf.sim.selectors.check_options).  ``LearnedSelector.choose`` feeds
 mbcbf.intention.runtime.IntentionEstimator -- the same object nodes/intention_node runs -- with
 what the robot's odometry and topics would carry: the pose and the velocity the robot holds (the
 previous safe command, zero at the first step; ``runtime.sim_odometry``), the driver's u_des and the
