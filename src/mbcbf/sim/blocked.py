@@ -48,9 +48,7 @@ def blocked_mask(t, states, u_des, label=None, config: Optional[BlockedConfig] =
     if final_state is None and n > 1:
         xs, ts = xs[:-1], ts[:-1]  # no pose after the last step
     m = max(int(round(c.window / step)), 1)  # rates over [t_k, t_k+m] (noisy odometry), clipped at the end
-    j = np.minimum(np.arange(n) + m, len(ts) - 1)
-    i = np.minimum(np.arange(n), j - 1) if len(ts) > 1 else np.arange(n)
-    span = np.maximum(ts[j] - ts[i], 1e-9)
+    i, j, span = _windows(ts, n, m)
     speed = np.hypot(xs[j, 0] - xs[i, 0], xs[j, 1] - xs[i, 1]) / span
     yaw_rate = np.abs(wrap_angle(xs[j, 2] - xs[i, 2])) / span
     u_des = np.asarray(u_des, dtype=float).reshape(-1, 2)
@@ -64,13 +62,19 @@ def blocked_mask(t, states, u_des, label=None, config: Optional[BlockedConfig] =
     return mask
 
 
+def _windows(ts, n, m):
+    """(i, j, span) of the windows [t_i, t_j] that start at each of the n steps and span m of them, clipped at the
+    end (the last pose closes the last step)."""
+    j = np.minimum(np.arange(n) + m, len(ts) - 1)
+    i = np.minimum(np.arange(n), j - 1) if len(ts) > 1 else np.arange(n)
+    return i, j, np.maximum(ts[j] - ts[i], 1e-9)
+
+
 def _dithers(ts, xs, u_des, n, m, c) -> np.ndarray:
     """(n,) bool: the net-window rule of ``blocked_mask`` over m steps (clipped at the end): the driver's mean
     command asks to move (or turn), the robot's gross motion over the window reaches the rates and its net motion
     does not.  A robot slowing to a stand moves as far gross as net, so this never flags a stop early."""
-    j = np.minimum(np.arange(n) + m, len(ts) - 1)
-    i = np.minimum(np.arange(n), j - 1) if len(ts) > 1 else np.arange(n)
-    span = np.maximum(ts[j] - ts[i], 1e-9)
+    i, j, span = _windows(ts, n, m)
     step = np.hypot(np.diff(xs[:, 0]), np.diff(xs[:, 1]))
     turn = np.abs(wrap_angle(np.diff(xs[:, 2])))
     path = np.concatenate([[0.0], np.cumsum(step)])
