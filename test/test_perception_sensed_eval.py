@@ -8,7 +8,14 @@ import pytest
 from mbcbf import BackupFilter, FilterConfig, Obstacle
 from mbcbf.config import REPO_ROOT
 from mbcbf.obstacles import Segment
-from mbcbf.perception.sensed_eval import PERCEPTION_YAML, SensedView, _sensors_section, main, perception_config
+from mbcbf.perception.sensed_eval import (
+    PERCEPTION_YAML,
+    SIM_STRIDE,
+    SensedView,
+    _sensors_section,
+    main,
+    perception_config,
+)
 from mbcbf.sim.config import BuildingConfig
 from mbcbf.sim.episode import run_episode
 from mbcbf.sim.families import family_scenarios
@@ -92,6 +99,25 @@ def test_the_command_line_writes_the_tables(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "doorway-narrow" in out and "least-intervention" in out
     assert any(p.suffix == ".csv" for p in tmp_path.iterdir())
+
+
+def test_the_stride_is_the_sim_launch_s_for_the_simulated_images():
+    """config/perception.yaml's stride (8) is for 640 x 480 images; the simulated cameras render 160 x 120 and
+    launch/sim.launch sets 2 (the same 80 columns): sensed_eval measures what the live simulated stack runs."""
+    import xml.etree.ElementTree as ET
+    launch = ET.parse(os.path.join(REPO_ROOT, "launch", "sim.launch")).getroot()
+    (value,) = [p.get("value") for p in launch.iter("param") if p.get("name") == "/obstacle_tracker/segmenter/stride"]
+    assert int(value) == SIM_STRIDE == 2
+    assert SENSORS.camera_configs()[0].width * 8 // 640 == SIM_STRIDE  # the same columns as the RealSense's 8
+    assert perception_config(PERCEPTION_YAML).segmenter.stride == 8
+    assert perception_config(PERCEPTION_YAML, BUILDING, SIM_STRIDE).segmenter.stride == SIM_STRIDE
+
+
+@pytest.mark.parametrize("bad", ["0", "-2", "1.5", "two"])
+def test_a_bad_stride_is_refused_by_name(bad, capsys):
+    with pytest.raises(SystemExit) as err:
+        main(["--families", "doorway-narrow", "--n", "1", "--stride", bad, "--out", "/tmp/never"])
+    assert err.value.code == 2 and "--stride" in capsys.readouterr().err
 
 
 def test_the_view_gives_the_frame_each_camera_s_points_with_its_field_of_view_edge_flags():

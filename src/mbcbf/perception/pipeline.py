@@ -106,16 +106,18 @@ class Perception:
         """Detect in the base-frame points (N, 3), update the tracks at t; returns the detections (filter frame).
 
         ``edge`` (N,) bool: the points on their camera's field-of-view edge (:meth:`prepare_cloud`; None: none);
-        a circle with one of them goes to the tracker as occluded: it cannot make a track moving."""
+        a circle with one of them goes to the tracker as occluded: it cannot make a track moving.  The tracker is
+        given the robot's position: a track lost beside it (in the cameras' blind zone) is kept (tracker
+        ``blind_radius``; scan frames do not: a laser sees round the robot, and through what left)."""
         found = detect_cloud(points_base, self.config.segmenter, self.config.scan, edge)
         det = to_frame(found.circles, pose)
         self.cloud_segments = self.segment_hold.update(t, segments_to_frame(found.segments, pose), det)
         if not self.config.static_map.clouds:
-            self.tracker.update(t, det, occluded=found.truncated)
+            self.tracker.update(t, det, occluded=found.truncated, robot=pose[:2])
             return det
         dynamic, owned = self._static_support(found.members, pose, t)
         self.tracker.update(t, det, None, dynamic, None, None, None, owned,
-                            lambda xy: self.static_map.static_cells(xy, t), found.truncated)
+                            lambda xy: self.static_map.static_cells(xy, t), found.truncated, pose[:2])
         self._learn_map([(found.returns, found.member_index)], pose, t)
         return det
 

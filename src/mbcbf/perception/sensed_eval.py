@@ -14,8 +14,11 @@ truth (true h, with the footprint) is the episode's own, from the scene.
         --config C.yaml --sim-config S.yaml --overlay config/scene_building.yaml --out out/sensed
 
 ``--overlay`` merges a node-keyed YAML's ``obstacle_tracker`` section over config/perception.yaml's (the building
-scene's 5 cm margins).  Only scenarios with a map (the building families) can be sensed: an open-field scenario's
-discs carry the robot's buffer in their radius, not a physical size.
+scene's 5 cm margins).  The segmenter's ``stride`` is ``--stride`` (default SIM_STRIDE = 2, what launch/sim.launch
+sets for the simulated cameras' 160 x 120 images: config/perception.yaml's 8 is for the RealSense's 640 x 480, and
+on the simulated images it would see a person with a sixteenth of the points the live stack does).  Only
+scenarios with a map (the building families) can be sensed: an open-field scenario's discs carry the robot's
+buffer in their radius, not a physical size.
 """
 import argparse
 import sys
@@ -31,6 +34,7 @@ from .evaluate import sensed_cloud
 from .pipeline import SECTIONS, Perception, PerceptionConfig
 
 PERCEPTION_YAML = f"{REPO_ROOT}/config/perception.yaml"
+SIM_STRIDE = 2  # the segmenter stride launch/sim.launch sets for the simulated images (a test pins the two)
 
 
 class SensedView:
@@ -69,11 +73,16 @@ class SensedView:
         return self.static + self.perception.obstacles(t)
 
 
-def perception_config(path: str = PERCEPTION_YAML, overlay: Optional[str] = None) -> PerceptionConfig:
-    """config/perception.yaml's obstacle_tracker sections, each merged with ``overlay``'s (a node-keyed YAML)."""
+def perception_config(path: str = PERCEPTION_YAML, overlay: Optional[str] = None,
+                      stride: Optional[int] = None) -> PerceptionConfig:
+    """config/perception.yaml's obstacle_tracker sections, each merged with ``overlay``'s (a node-keyed YAML);
+    ``stride`` (not None) replaces the segmenter's (the simulated images are smaller: SIM_STRIDE)."""
     base = yaml_section(path, "obstacle_tracker", required=False)
     extra = (load_yaml(overlay) or {}).get("obstacle_tracker", {}) if overlay else {}
-    return PerceptionConfig.from_dict({k: {**(base.get(k) or {}), **(extra.get(k) or {})} for k in SECTIONS})
+    merged = {k: {**(base.get(k) or {}), **(extra.get(k) or {})} for k in SECTIONS}
+    if stride is not None:
+        merged["segmenter"]["stride"] = stride
+    return PerceptionConfig.from_dict(merged)
 
 
 def view_factory(perception: PerceptionConfig, sensors: SimSensorsConfig, known_map: bool = True):
@@ -97,6 +106,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--sim-config", default=SIM_YAML)
     p.add_argument("--perception-config", default=PERCEPTION_YAML)
     p.add_argument("--overlay", help="a node-keyed YAML whose obstacle_tracker section overrides (scene_building)")
+    p.add_argument("--stride", type=_stride, default=SIM_STRIDE,
+                   help="segmenter stride on the simulated images (default %(default)s, as launch/sim.launch)")
     p.add_argument("--no-map", dest="known_map", action="store_false",
                    help="the filter gets the sensed obstacles only, not the map's walls (as the node without `map`)")
     p.add_argument("--out", required=True)
@@ -109,11 +120,22 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                     filter_config=_filter_config(args.config), sim=sim, driver_params=drv,
                     progress=not args.no_progress, families=family_names(args.families),
                     metrics_config=load_driver_metrics(args.sim_config), buildings=load_buildings(args.sim_config),
-                    view=view_factory(perception_config(args.perception_config, args.overlay), sensors, args.known_map))
+                    view=view_factory(perception_config(args.perception_config, args.overlay, args.stride), sensors,
+                                      args.known_map))
     paths = write_tables(rows, args.out, load_driver_metrics(args.sim_config))
     sys.stdout.write(markdown_table(summarise(rows)))
     print(f"wrote {', '.join(paths.values())}")
     return 0
+
+
+def _stride(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--stride must be an integer >= 1; got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"--stride must be an integer >= 1; got {text!r}")
+    return value
 
 
 def _sensors_section(path: str) -> Mapping[str, Any]:

@@ -41,6 +41,7 @@ class Track:
     ms: np.ndarray = None  # IMM: the models' states (2, 4) (mbcbf.perception.imm)
     mP: np.ndarray = None  # IMM: the models' covariances (2, 4, 4)
     seen_xy: np.ndarray = None  # centre after its last detection (TrackerConfig.hold_still publishes it when still)
+    blind: bool = False  # kept past lost_time beside the robot, out of the sensors' view (TrackerConfig.blind_radius)
 
     @property
     def velocity(self) -> np.ndarray:

@@ -20,7 +20,12 @@ Each track is an IMM of a still and a constant-velocity Kalman filter (mbcbf.per
    view, or is hidden for a moment, stays in the filter.  Coasting is bounded: a missed track whose
    predicted centre a laser sees through (``seen_free``, mbcbf.perception.scan.free_space) is dropped
    at once, so it never drifts into space the laser sees as free; a missed moving track whose centre
-   lies on static structure (``static_at``) is held still.
+   lies on static structure (``static_at``) is held still.  *Beside the robot* (``blind_radius``, given the
+   robot's position, as Perception.frame does for the cameras' clouds): a published track last seen within
+   ``blind_radius`` of the robot's base is not dropped at ``lost_time`` but kept, still where it was last
+   seen, until ``blind_time`` after its last detection: a person who walks up to the robot leaves the cameras'
+   view (nearer than their range_min, or in the unseen rear wedge) while still there, and dropping them let
+   the filter drive into them (sensed corridor, 2026-12-24).
 Static versus moving (which tracks carry a velocity): mbcbf.perception.motion.
 
 The published obstacle (:meth:`Tracker.obstacles`): centre and velocity of the track, and
@@ -93,7 +98,7 @@ class Tracker:
     detection_ids: np.ndarray = None  # the last frame's track id per detection as given (-1: dropped row)
 
     def update(self, t: float, detections, boxes=None, dynamic=None, seen_free=None, ego_velocity=None,
-               sensor=None, owned=None, static_at=None, occluded=None) -> None:
+               sensor=None, owned=None, static_at=None, occluded=None, robot=None) -> None:
         """One frame at time t [s]: detections (K, 3) = (x, y, r) in the filter's frame.
 
         boxes (K, 5) = (shape, yaw, l1, l2, side) per detection (mbcbf.perception.scan; None: all round);
@@ -103,7 +108,8 @@ class Tracker:
         owned = (owner (K,), own (K,)): per detection, the track owning most of its static cells and the fraction
         of its returns static only by that owner's cells (mbcbf.perception.staticmap.StaticMap.static_owned);
         static_at(xy (n, 2)) -> bool (n,): these points lie on static structure (None: never);
-        occluded (K,): the detection has an end hidden by something nearer (None: none).
+        occluded (K,): the detection has an end hidden by something nearer (None: none);
+        robot (2,): the robot's base position in the filter's frame (None: unknown, no track is kept as blind).
         A frame older than the last one is ignored (out-of-order message); NaN rows are dropped.
         """
         t = float(t)
@@ -129,7 +135,8 @@ class Tracker:
             self.detection_ids[index[k]] = self.tracks[i].id
         self.moving_detections = sorted(int(index[k]) for i, k in assigned.items() if self.tracks[i].moving)
         gone = self._coast(missed, seen_free, static_at)
-        self.tracks = [tr for i, tr in enumerate(self.tracks) if i not in gone and self._alive(tr, t)]
+        near = None if robot is None else np.asarray(robot, dtype=float).reshape(2)
+        self.tracks = [tr for i, tr in enumerate(self.tracks) if i not in gone and self._alive(tr, t, near)]
         used = set(assigned.values())
         for k in range(len(z)):
             if k not in used:
@@ -187,6 +194,7 @@ class Tracker:
         c = self.config
         motion.update_dynamic(c, tr, dynamic, owner, own)
         tr.last_seen, tr.hits, tr.misses, tr.seen_xy = t, tr.hits + 1, 0, tr.s[:2].copy()
+        tr.blind = False
 
     def _coast(self, missed: List[int], seen_free, static_at) -> set:
         """Missed tracks: held still on static structure; the indices of those a laser sees through."""
@@ -200,10 +208,31 @@ class Tracker:
         free = seen_free(np.array([self.tracks[i].s[:2] for i in missed]))
         return {i for i, f in zip(missed, free) if f}
 
-    def _alive(self, tr: Track, t: float) -> bool:
-        if tr.hits < self.config.min_hits:
-            return t - tr.last_seen <= self.config.tentative_time
-        return t - tr.last_seen <= self.config.lost_time
+    def _alive(self, tr: Track, t: float, robot) -> bool:
+        """Kept after this frame: seen recently enough, or held beside the robot (``blind``, module docstring)."""
+        c, age = self.config, t - tr.last_seen
+        if tr.hits < c.min_hits:
+            return age <= c.tentative_time
+        if age <= c.lost_time:
+            return True
+        blind = (c.blind_radius > 0 and robot is not None and age <= c.blind_time
+                 and math.hypot(tr.seen_xy[0] - robot[0], tr.seen_xy[1] - robot[1]) <= c.blind_radius)
+        if blind and not tr.blind:
+            self._stand(tr)
+        tr.blind = blind
+        return blind
+
+    def _stand(self, tr: Track) -> None:
+        """A track kept beside the robot stands where it was last seen: its state restarts there with zero velocity
+        (std ``init_vel_std``, its position covariance kept), so a new detection of the person gates to it."""
+        c = self.config
+        P = np.zeros((4, 4))
+        P[:2, :2] = tr.P[:2, :2]
+        P[2, 2] = P[3, 3] = c.init_vel_std ** 2
+        tr.s, tr.P = np.r_[tr.seen_xy, 0.0, 0.0], P
+        tr.moving, tr.moved, tr.anchor = False, 0, tr.seen_xy.copy()
+        if c.motion_model == "imm":
+            imm.start(tr)
 
     def _birth(self, zk, box, dynamic: float, t: float) -> int:
         """A new track from a detection (a box completed from its first view, as later views will be); its id."""
@@ -239,9 +268,10 @@ class Tracker:
         c = self.config
         rows = np.zeros((len(tracks), 8))  # x, y, vx, vy (0: still), radius, and the track's x, y, time
         for k, tr in enumerate(tracks):
-            held = c.hold_still and not tr.moving and tr.seen_xy is not None  # a still one coasts where last seen
+            # a still one coasts where last seen (hold_still); one kept beside the robot stands there (blind)
+            held = tr.blind or (c.hold_still and not tr.moving and tr.seen_xy is not None)
             rows[k, 5:] = (tr.seen_xy if held else tr.s[:2]).tolist() + [tr.t]
-            if tr.moving:
+            if tr.moving and not tr.blind:
                 rows[k, 2:4] = tr.velocity
         rows[:, 4] = [self.radius(tr) for tr in tracks]
         v = rows[:, 2:4]

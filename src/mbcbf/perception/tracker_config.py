@@ -46,6 +46,11 @@ class TrackerConfig(FromDict):
     depth_prior: float = 0.5  # a box is taken at least this fraction of its length deep (its far faces are
                               # hidden from a 2D laser; a car is about half as wide as long)
     max_object_radius: float = 0.6  # published radius = min(r_track, this) + robot_buffer + margin [m]
+    blind_radius: float = 1.0  # a published track last seen within this of the robot's base is not dropped at
+                               # lost_time: the cameras cannot see a body that near (range_min, the rear wedge);
+                               # it is kept still where last seen (0 = off) [m] ...
+    blind_time: float = 3.0  # ... for at most this long after its last detection (a laser seeing through it
+                             # still drops it at once) [s]
     hold_still: bool = False  # true: a still track that misses frames is published where it was last seen, not
                               # predicted with its unproven velocity (its radius still grows with P)
 
@@ -58,7 +63,8 @@ class TrackerConfig(FromDict):
                 raise ValueError(f"TrackerConfig.{name} must be a finite number > 0; got {value!r}")
         for name in ("robot_buffer", "k_sigma", "max_margin", "gate_distance", "moving_speed", "max_jump",
                      "induced_min_range",
-                     "moving_gate", "tentative_time", "ego_match", "flat_width", "release_distance"):
+                     "moving_gate", "tentative_time", "ego_match", "flat_width", "release_distance",
+                     "blind_radius", "blind_time"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < math.inf:
                 raise ValueError(f"TrackerConfig.{name} must be a finite number >= 0; got {value!r}")

@@ -1,0 +1,119 @@
+"""Tracks beside the robot (mbcbf.perception.tracker, ``blind_radius`` / ``blind_time``).
+
+A person who walks up to the robot leaves the depth cameras' view while still there: nearer than a camera's
+range_min (0.3 m, the front camera 0.2 m ahead of the base) or in the rear wedge no camera sees.  Dropping their track
+at ``lost_time`` told the filter the space was free, and in the sensed corridor (sensed_eval, corridor 3) it drove
+at 0.46 m/s into the person it had just seen (true h -0.10 m).  A published track last seen within ``blind_radius``
+of the robot's base is kept, still where it was last seen, until ``blind_time`` after its last detection."""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from mbcbf.perception import Tracker, TrackerConfig
+from mbcbf.perception.evaluate import sensed_cloud
+from mbcbf.perception.pipeline import Perception
+from mbcbf.perception.sensed_eval import PERCEPTION_YAML, SIM_STRIDE, _sensors_section, perception_config
+from mbcbf.sim.sensors import Cylinder, SensorRig, SimSensorsConfig
+
+RATE = 30.0
+
+
+def _run(config, path, seen_until, end, robot=(0.0, 0.0)):
+    """A disc at path(t) detected every frame until seen_until, then never; the published obstacles per frame."""
+    tracker, out = Tracker(config), []
+    for k in range(int(round(end * RATE)) + 1):
+        t = k / RATE
+        det = [[*path(t), 0.2]] if t <= seen_until else np.zeros((0, 3))
+        tracker.update(t, det, robot=robot)
+        out.append((t, [(o.x, o.y, o.vx, o.vy) for o in tracker.obstacles(t)]))
+    return out
+
+
+def _still(t):
+    return (0.8, 0.3)
+
+
+def _published(out, t0, t1):
+    return [discs for t, discs in out if t0 <= t <= t1]
+
+
+def test_a_track_lost_beside_the_robot_is_kept_where_it_was_seen_until_blind_time():
+    cfg = TrackerConfig()
+    assert cfg.lost_time < 1.0 < cfg.blind_radius + 0.5 and cfg.blind_time > 2.0  # the shipped defaults
+    out = _run(cfg, _still, 1.0, 1.0 + cfg.blind_time + 0.5)
+    held = _published(out, 1.0 + cfg.lost_time + 0.1, 1.0 + cfg.blind_time - 0.05)
+    assert held and all(len(d) == 1 for d in held)
+    assert all(math.hypot(x - 0.8, y - 0.3) < 1e-6 and vx == vy == 0.0 for d in held for x, y, vx, vy in d)
+    assert all(d == [] for d in _published(out, 1.0 + cfg.blind_time + 0.05, 99.0))
+
+
+@pytest.mark.parametrize("change,robot", [({}, (3.0, 0.0)),  # last seen 2.2 m from the base
+                                          ({}, None),  # the robot's position unknown (an old caller)
+                                          ({"blind_radius": 0.0}, (0.0, 0.0))])  # the rule off
+def test_a_track_lost_away_from_the_robot_is_dropped_at_lost_time(change, robot):
+    cfg = dataclasses.replace(TrackerConfig(), **change)
+    out = _run(cfg, _still, 1.0, 3.0, robot)
+    assert all(len(d) == 1 for d in _published(out, 0.1, 1.0 + cfg.lost_time - 0.05))
+    assert all(d == [] for d in _published(out, 1.0 + cfg.lost_time + 0.05, 99.0))
+
+
+def test_a_mover_lost_beside_the_robot_stands_where_it_was_last_seen_and_is_taken_up_again():
+    """Walking at the robot at 1 m/s, lost 0.7 m away: kept still there (not coasting on through the robot); seen
+    again, the same track is corrected and the rule lets it go."""
+    cfg = TrackerConfig()
+
+    def walk(t):
+        return (max(3.0 - 1.0 * t, 0.7), 0.0)
+
+    tracker = Tracker(cfg)
+    for k in range(int(2.3 * RATE) + 1):
+        t = k / RATE
+        tracker.update(t, [[*walk(t), 0.2]], robot=(0.0, 0.0))
+    moving = tracker.obstacles(2.3)
+    assert len(moving) == 1 and tracker.tracks[0].moving  # published moving before it is lost
+    ident = tracker.tracks[0].id
+    for k in range(1, int(1.5 * RATE)):
+        tracker.update(2.3 + k / RATE, np.zeros((0, 3)), robot=(0.0, 0.0))
+    (o,) = tracker.obstacles(3.8)
+    assert tracker.tracks[0].blind and (o.vx, o.vy) == (0.0, 0.0)
+    assert math.hypot(o.x - 0.7, o.y) < 0.1  # where last seen, not 1.5 m on (through the robot)
+    tracker.update(3.85, [[0.8, 0.0, 0.2]], robot=(0.0, 0.0))  # seen again, a step back
+    assert [tr.id for tr in tracker.tracks] == [ident] and not tracker.tracks[0].blind
+
+
+@pytest.mark.parametrize("name", ["blind_radius", "blind_time"])
+@pytest.mark.parametrize("value", [-0.1, math.nan, math.inf, True])
+def test_a_bad_blind_setting_is_refused_by_name(name, value):
+    with pytest.raises(ValueError, match=name):
+        TrackerConfig(**{name: value})
+
+
+def test_a_person_who_walks_up_to_the_cameras_is_still_published_once_out_of_their_view():
+    """The simulated rig (three depth cameras, the launch's stride) on a standing robot; a person walks at it at
+    0.6 m/s from 4 m and stops 0.55 m ahead of the base (0.1 m from the front camera, inside its range_min): the
+    cameras lose them.  With the rule the filter still gets a disc on them 2 s later; without, nothing."""
+    cameras = SimSensorsConfig.from_dict(_sensors_section(PERCEPTION_YAML)).camera_configs()
+
+    def person(t):
+        x = max(4.0 - 0.6 * t, 0.55)
+        return Cylinder(x, 0.0, 0.0, 0.0, radius=0.25, height=1.7)
+
+    def run(blind_radius):
+        base = perception_config(PERCEPTION_YAML, None, SIM_STRIDE)
+        cfg = dataclasses.replace(base, tracker=dataclasses.replace(base.tracker, blind_radius=blind_radius))
+        rig, perception, state = SensorRig(cameras, None, rng=np.random.default_rng(0)), Perception(cfg), np.zeros(3)
+        seen, near = [], []
+        for k in range(int(9.0 * RATE)):
+            t = k / RATE
+            pts, edge = sensed_cloud(rig, perception, state, t, [person(t)])
+            seen.append(len(perception.frame(t, pts, state, edge)) > 0)
+            near.append(any(math.hypot(o.x - person(t).x, o.y) < 0.3 for o in perception.tracker.obstacles(t)))
+        return seen, near
+
+    seen, near = run(TrackerConfig().blind_radius)
+    assert any(seen[:int(3 * RATE)]) and not any(seen[int(7 * RATE):])  # seen walking in, unseen once there
+    assert all(near[int(7.5 * RATE):int(8.5 * RATE)])  # 2 s after they stopped (5.75 s), still in the filter
+    _, near_off = run(0.0)
+    assert not any(near_off[int(7.5 * RATE):int(8.5 * RATE)])  # the bug: forgotten
