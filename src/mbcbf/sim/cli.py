@@ -6,6 +6,8 @@ from pathlib import Path
 
 from .config import CONFIG_DIR, SIM_YAML
 
+DEFAULT_FILTER_YAML = str(CONFIG_DIR / "default.yaml")
+
 
 def register_learned() -> bool:
     """The composition root: import the intention estimator, which registers the "learned" selector.
@@ -44,29 +46,65 @@ def _with_walls(sim, args):
 
 
 def cmd_sim(args) -> int:
-    from .config import load_sim_yaml
+    from .config import load_buildings, load_driver_metrics, load_sim_yaml
     from .episode import run_episode
     from .plots import write_report
-    from .scenarios import load_scenario
+    from .scenarios import load_scenario, scenario_path
     from .selectors import parse_spec
 
     register_learned()
     _check_predictor(args, _learned_options(args))
-    _predictor_flags_unused(args, [parse_spec(args.selector)])
-    sim, drv, labels, _ = load_sim_yaml(args.sim_config)
+    spec = parse_spec(args.selector)
+    _predictor_flags_unused(args, [spec])
+    sim, drv, labels, ev = load_sim_yaml(args.sim_config)
     sim = _with_walls(sim, args)
     scenario = load_scenario(args.scenario)
-    ep = run_episode(scenario, selector=parse_spec(args.selector), seed=args.seed,
-                     filter_config=_filter_config(args.config), sim=sim, driver_params=drv,
+    filter_config = _filter_config(args.config)
+    options = _learned_options(args) if spec == "learned" else None
+    ep = run_episode(scenario, selector=spec, seed=args.seed,
+                     filter_config=filter_config, sim=sim, driver_params=drv,
                      hindsight=labels if args.hindsight else None, duration=args.duration,
-                     selector_options=_learned_options(args) if parse_spec(args.selector) == "learned" else None)
+                     selector_options=options)
     out = Path(args.out) if args.out else Path("out") / f"sim-{scenario.name}-{ep.selector}"
     paths = write_report(ep, out)
+    scenario_file = scenario_path(args.scenario)
+    run = {"scenario": args.scenario, "scenario_file": str(scenario_file.resolve()),
+           "scenario_sha256": _sha256(scenario_file), "selector": spec, "seed": args.seed,
+           "duration": args.duration if args.duration is not None else scenario.duration,
+           "hindsight": bool(args.hindsight)}
+    paths["run"] = _write_run_yaml(args, out, run, filter_config,
+                                   (sim, drv, labels, ev, load_driver_metrics(args.sim_config),
+                                    load_buildings(args.sim_config)), [spec], options or {})
     m = ep.metrics()
     print(json.dumps({k: m[k] for k in ("scenario", "selector", "reached_goal", "time_to_goal", "min_h",
                                         "mean_intervention", "fallbacks", "switches")}))
     print(f"wrote {', '.join(paths.values())}")
     return 0
+
+
+def _sha256(path):
+    from .run_record import file_sha256
+
+    return file_sha256(path)
+
+
+def _write_run_yaml(args, out, run, filter_config, sim_used, selectors, options) -> str:
+    """OUT/run.yaml (mbcbf.sim.run_record): the command line, commit, date, versions and every setting as used;
+    ``sim_used`` is (sim, driver, labels, eval, driver_metrics, buildings) as the run used them."""
+    from . import run_record
+    from .blocked import default_blocked
+    from .selectors import LEARNED, describe_options
+
+    sim, drv, labels, ev, dmc, buildings = sim_used
+    learned = describe_options(LEARNED, **options) if LEARNED in selectors else None
+    given = getattr(args, "intention_config", None)
+    paths = {"config": args.config, "sim_config": str(args.sim_config), "model": getattr(args, "model", None),
+             "intention_config": getattr(given, "path", None) if given is not None else None,
+             "defer_below": getattr(args, "defer_below", None), "rerun": getattr(args, "rerun", None)}
+    doc = run_record.record(getattr(args, "command", "eval"), run, filter_config,
+                            run_record.sim_sections(sim, drv, labels, ev, dmc, buildings, default_blocked()),
+                            learned=learned, paths=paths)
+    return run_record.write(out, doc)
 
 
 INTENTION_YAML = ("config", "intention.yaml")  # repo_path of the intention YAML the "learned" selector reads
@@ -168,21 +206,15 @@ def _learned_ready(config_path, options=None) -> bool:
     return True
 
 
-def cmd_eval(args) -> int:
-    from .config import load_driver_metrics, load_sim_yaml
-    from .evaluation import markdown_table, run_eval, summarise, write_tables
+def _eval_settings(args):
+    """What ``mbcbf eval`` runs with, from the command line: a mapping of run_eval's keyword arguments
+    (selectors, n, seed, duration, families, filter_config, sim, driver_params, selector_options, metrics_config,
+    buildings) and ``labels``, ``eval``."""
+    from .config import load_buildings, load_driver_metrics, load_sim_yaml
     from .selectors import LEARNED
 
-    dmc = load_driver_metrics(args.sim_config)
-    if args.from_episodes:
-        from .evaluation import read_episodes, write_driver_tables
-
-        paths = write_driver_tables(read_episodes(args.from_episodes), Path(args.out), dmc)
-        print(f"wrote {', '.join(str(p) for p in paths.values())}")
-        return 0
-    register_learned()
     _check_predictor(args, _learned_options(args))
-    sim, drv, _, ev = load_sim_yaml(args.sim_config)
+    sim, drv, labels, ev = load_sim_yaml(args.sim_config)
     sim = _with_walls(sim, args)
     if args.selectors:
         selectors = _selector_list(args.selectors)
@@ -191,20 +223,85 @@ def cmd_eval(args) -> int:
         if LEARNED not in selectors and _learned_ready(args.config, _learned_options(args)):
             selectors.append(LEARNED)
     _predictor_flags_unused(args, selectors)
-    n = args.n if args.n is not None else ev.n
-    seed = args.seed if args.seed is not None else ev.seed
     families = None
     if args.families:
         from .families import family_names
 
         families = family_names(args.families)
-    from .config import load_buildings
+    return {"selectors": selectors, "n": args.n if args.n is not None else ev.n,
+            "seed": args.seed if args.seed is not None else ev.seed,
+            "duration": args.duration if args.duration is not None else ev.duration, "families": families,
+            "filter_config": _filter_config(args.config), "sim": sim, "driver_params": drv,
+            "selector_options": _learned_options(args), "metrics_config": load_driver_metrics(args.sim_config),
+            "buildings": load_buildings(args.sim_config), "labels": labels, "eval": ev}
 
-    rows = run_eval(n, selectors, seed=seed, duration=args.duration if args.duration is not None else ev.duration,
-                    filter_config=_filter_config(args.config), sim=sim, driver_params=drv,
-                    progress=not args.no_progress, selector_options=_learned_options(args), families=families,
-                    metrics_config=dmc, buildings=load_buildings(args.sim_config))
-    paths = write_tables(rows, args.out, dmc)
+
+RERUN_EXCLUSIVE = ("n", "seed", "families", "selectors", "duration", "model", "intention_config", "defer_below",
+                   "walls_as_discs", "from_episodes")  # flags --rerun takes from run.yaml (and --from-episodes)
+
+
+def _rerun_error(message: str):
+    print(f"mbcbf eval: error: argument --rerun: {message}", file=sys.stderr)
+    raise SystemExit(2)
+
+
+def _rerun_settings(args):
+    """``_eval_settings`` from an earlier run's run.yaml (``--rerun PATH``): every setting is the record's; a flag
+    that would change one is refused, and so are a model whose sha256 differs and a blocked-driver rule (always
+    config/sim.yaml's) that differs from the record's; another commit or a dirty tree is warned about."""
+    from . import run_record
+    from .blocked import default_blocked
+    from .selectors import parse_spec
+
+    clash = ["--" + name.replace("_", "-") for name in RERUN_EXCLUSIVE if getattr(args, name, None) is not None]
+    clash += [flag for flag, dest, default in (("--config", "config", DEFAULT_FILTER_YAML),
+                                               ("--sim-config", "sim_config", str(SIM_YAML)))
+              if str(getattr(args, dest)) != default]
+    if clash:
+        _rerun_error(f"takes every setting from the run.yaml; cannot be combined with {', '.join(clash)}")
+    try:
+        doc = run_record.read(args.rerun)
+        if doc["command"] != "eval":
+            raise ValueError(f"{args.rerun} records an 'mbcbf {doc['command']}' run, not an eval")
+        c = run_record.configs(doc)
+        if run_record.plain(c["blocked"]) != run_record.plain(default_blocked()):
+            raise ValueError("the run's blocked-driver rule (sim_config.blocked) is not config/sim.yaml's blocked "
+                             "section, which every episode reads: restore that section to rerun")
+        options = run_record.selector_options(doc)
+    except (OSError, ValueError, TypeError, KeyError) as err:
+        _rerun_error(str(err))
+    for note in run_record.differences(doc):
+        print(f"mbcbf eval: --rerun: note: {note}; the numbers may differ", file=sys.stderr)
+    run = doc["run"]
+    return {"selectors": [parse_spec(str(s)) for s in run["selectors"]], "n": int(run["n"]),
+            "seed": int(run["seed"]), "duration": float(run["duration"]), "families": run["families"],
+            "filter_config": c["filter"], "sim": c["sim"], "driver_params": c["driver"],
+            "selector_options": options or {}, "metrics_config": c["driver_metrics"], "buildings": c["buildings"],
+            "labels": c["labels"], "eval": c["eval"]}
+
+
+def cmd_eval(args) -> int:
+    from .config import load_driver_metrics
+    from .evaluation import markdown_table, run_eval, summarise, write_tables
+
+    if args.from_episodes and not getattr(args, "rerun", None):
+        from .evaluation import read_episodes, write_driver_tables
+
+        # runs nothing, so it writes no run.yaml (the folder's run.yaml, if any, stays the run's)
+        dmc = load_driver_metrics(args.sim_config)
+        paths = write_driver_tables(read_episodes(args.from_episodes), Path(args.out), dmc)
+        print(f"wrote {', '.join(str(p) for p in paths.values())}")
+        return 0
+    register_learned()
+    settings = _rerun_settings(args) if getattr(args, "rerun", None) else _eval_settings(args)
+    kwargs = {k: v for k, v in settings.items() if k not in ("labels", "eval")}
+    rows = run_eval(progress=not args.no_progress, **kwargs)
+    paths = write_tables(rows, args.out, settings["metrics_config"])
+    run = {k: settings[k] for k in ("selectors", "families", "n", "seed", "duration")}
+    paths["run"] = _write_run_yaml(args, args.out, run, settings["filter_config"],
+                                   (settings["sim"], settings["driver_params"], settings["labels"], settings["eval"],
+                                    settings["metrics_config"], settings["buildings"]),
+                                   settings["selectors"], settings["selector_options"])
     sys.stdout.write(markdown_table(summarise(rows)))
     print(f"wrote {', '.join(paths.values())}")
     return 0
@@ -213,7 +310,8 @@ def cmd_eval(args) -> int:
 def register(subparsers) -> None:
     """Add ``sim`` and ``eval`` to the mbcbf command."""
     common = argparse.ArgumentParser(add_help=False)
-    common.add_argument("--config", default=str(CONFIG_DIR / "default.yaml"), help="filter YAML (section 'filter')")
+    common.add_argument("--config", default=DEFAULT_FILTER_YAML,
+                        help="filter YAML (section 'filter'; a run.yaml's filter section too)")
     common.add_argument("--sim-config", default=str(SIM_YAML), help="simulation YAML (config/sim.yaml)")
     common.add_argument("--walls-as-discs", type=float, default=None, metavar="M",
                         help="the filter sees walls and box edges as discs every M metres (the discs-only baseline; "
@@ -229,8 +327,8 @@ def register(subparsers) -> None:
                              "probability is below P, in [0, 1] (0: never defer; default: the intention YAML's "
                              "predictor.defer_below)")
     p = subparsers.add_parser("sim", parents=[common], help="simulate one scenario and plot it",
-                              description="Run one scenario and write metrics.json, trajectory.png, safety.png "
-                                          "and backup.png.")
+                              description="Run one scenario and write metrics.json, trajectory.png, safety.png, "
+                                          "backup.png and run.yaml (what the run ran with).")
     p.add_argument("scenario", help="scenario YAML, or a name under config/scenarios/ (e.g. pass-left)")
     p.add_argument("--selector", default="0", help="0|1|2|least-intervention|oracle|learned (default 0)")
     p.add_argument("--seed", type=int, default=0, help="episode seed (driver and odometry noise)")
@@ -241,7 +339,8 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("eval", parents=[common], help="compare selectors on seeded scenarios",
                               description="Run N seeded random scenarios (or N per named family) for each selector; "
                                           "write summary.md, summary.csv, episodes.csv, reach.png (random), "
-                                          "families.png and the driver metrics driver.md, driver.csv, driver.png.")
+                                          "families.png, the driver metrics driver.md, driver.csv, driver.png, "
+                                          "and run.yaml: what the run ran with (mbcbf.sim.run_record).")
     p.add_argument("--n", type=int, default=None,
                    help="number of random scenarios, or of scenarios per family (default: config/sim.yaml)")
     p.add_argument("--families", default=None,
@@ -254,5 +353,9 @@ def register(subparsers) -> None:
     p.add_argument("--from-episodes", default=None, metavar="CSV",
                    help="run nothing: write the driver tables (driver.md, driver.csv, driver.png) of an "
                         "episodes.csv an earlier eval wrote")
+    p.add_argument("--rerun", default=None, metavar="RUN_YAML",
+                   help="run the evaluation an earlier run's run.yaml records, with every setting from it (the "
+                        "configs as used, the model checked by its sha256); only --out and --no-progress may be "
+                        "given with it")
     p.add_argument("--out", default="out/eval", help="output folder (default out/eval)")
     p.set_defaults(func=cmd_eval)

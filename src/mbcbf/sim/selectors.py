@@ -25,7 +25,10 @@ does not import the intention estimator: ``mbcbf.intention.training.selector`` c
 returns a selector; ``context`` is a ``SelectorContext`` (filter, scenario, driver).  Unregistered,
 "learned" raises a ValueError that says what to import.  A factory may also have ``check_options(**options)``,
 which refuses bad options (ValueError / TypeError) without building a selector: ``check_options(name, **options)``
-calls it, so that the command line refuses a bad ``--intention-config`` before any episode runs.
+calls it, so that the command line refuses a bad ``--intention-config`` before any episode runs.  It may also have
+``describe_options(**options)``, which returns what a selector built with those options runs with, as plain data
+(the learned selector: its model file, the file's sha256 and the predictor settings): ``describe_options(name,
+**options)`` calls it, for the run.yaml that ``mbcbf eval`` / ``mbcbf sim`` write (mbcbf.sim.run_record).
 """
 from dataclasses import dataclass
 from typing import Any, Callable, Dict, List, Union
@@ -112,6 +115,13 @@ def check_options(name: str, **options) -> None:
     check = getattr(_REGISTRY.get(name), "check_options", None)
     if callable(check):
         check(**options)
+
+
+def describe_options(name: str, **options):
+    """What the registered selector ``name`` runs with under ``options``, as plain data: its factory's
+    ``describe_options(**options)``; None for a name that is not registered or whose factory cannot say."""
+    describe = getattr(_REGISTRY.get(name), "describe_options", None)
+    return describe(**options) if callable(describe) else None
 
 
 def _not_registered(name: str) -> ValueError:

@@ -111,5 +111,19 @@ def learned_factory(context, model: Optional[str] = None, predictor=None, on_err
     return LearnedSelector(net, pcfg)
 
 
+def describe_options(model: Optional[str] = None, predictor=None, on_error: str = "raise") -> Dict[str, object]:
+    """What a selector built with these options runs with (mbcbf.sim.selectors.describe_options, for run.yaml): the
+    model file (its real path), its sha256 and size (None when it is not there) and every predictor setting."""
+    from ...sim.run_record import file_sha256
+
+    check_options(model, predictor, on_error)
+    path = os.path.realpath(model or DEFAULT_MODEL)
+    there = os.path.isfile(path)
+    return {"model": path, "model_sha256": file_sha256(path) if there else None,
+            "model_bytes": os.path.getsize(path) if there else None,
+            "predictor": predictor_config(predictor).to_dict(), "on_error": on_error}
+
+
 learned_factory.check_options = check_options
+learned_factory.describe_options = describe_options
 register_selector("learned", learned_factory)
