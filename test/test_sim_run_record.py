@@ -19,7 +19,7 @@ from mbcbf.intention.config import load_config
 from mbcbf.intention.training.selector import DEFAULT_MODEL, LearnedSelector, learned_factory
 from mbcbf.sim import run_record, selectors
 from mbcbf.sim.blocked import default_blocked
-from mbcbf.sim.config import SIM_YAML, load_buildings, load_driver_metrics, load_sim_yaml
+from mbcbf.sim.config import load_buildings, load_driver_metrics, load_sim_yaml
 
 SHIPPED = load_config().predictor
 DEFAULT_YAML = os.path.join(REPO_ROOT, "config", "default.yaml")

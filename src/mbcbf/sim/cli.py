@@ -49,9 +49,11 @@ def cmd_sim(args) -> int:
     from .config import load_buildings, load_driver_metrics, load_sim_yaml
     from .episode import run_episode
     from .plots import write_report
+    from .run_record import started
     from .scenarios import load_scenario, scenario_path
     from .selectors import parse_spec
 
+    start = started()
     register_learned()
     _check_predictor(args, _learned_options(args))
     spec = parse_spec(args.selector)
@@ -74,7 +76,7 @@ def cmd_sim(args) -> int:
            "hindsight": bool(args.hindsight)}
     paths["run"] = _write_run_yaml(args, out, run, filter_config,
                                    (sim, drv, labels, ev, load_driver_metrics(args.sim_config),
-                                    load_buildings(args.sim_config)), [spec], options or {})
+                                    load_buildings(args.sim_config)), [spec], options or {}, start)
     m = ep.metrics()
     print(json.dumps({k: m[k] for k in ("scenario", "selector", "reached_goal", "time_to_goal", "min_h",
                                         "mean_intervention", "fallbacks", "switches")}))
@@ -88,9 +90,10 @@ def _sha256(path):
     return file_sha256(path)
 
 
-def _write_run_yaml(args, out, run, filter_config, sim_used, selectors, options) -> str:
+def _write_run_yaml(args, out, run, filter_config, sim_used, selectors, options, start) -> str:
     """OUT/run.yaml (mbcbf.sim.run_record): the command line, commit, date, versions and every setting as used;
-    ``sim_used`` is (sim, driver, labels, eval, driver_metrics, buildings) as the run used them."""
+    ``sim_used`` is (sim, driver, labels, eval, driver_metrics, buildings) as the run used them, ``start`` the
+    date and git state at its start (run_record.started)."""
     from . import run_record
     from .blocked import default_blocked
     from .selectors import LEARNED, describe_options
@@ -103,7 +106,7 @@ def _write_run_yaml(args, out, run, filter_config, sim_used, selectors, options)
              "defer_below": getattr(args, "defer_below", None), "rerun": getattr(args, "rerun", None)}
     doc = run_record.record(getattr(args, "command", "eval"), run, filter_config,
                             run_record.sim_sections(sim, drv, labels, ev, dmc, buildings, default_blocked()),
-                            learned=learned, paths=paths)
+                            learned=learned, paths=paths, start=start)
     return run_record.write(out, doc)
 
 
@@ -292,6 +295,9 @@ def cmd_eval(args) -> int:
         paths = write_driver_tables(read_episodes(args.from_episodes), Path(args.out), dmc)
         print(f"wrote {', '.join(str(p) for p in paths.values())}")
         return 0
+    from .run_record import started
+
+    start = started()
     register_learned()
     settings = _rerun_settings(args) if getattr(args, "rerun", None) else _eval_settings(args)
     kwargs = {k: v for k, v in settings.items() if k not in ("labels", "eval")}
@@ -301,7 +307,7 @@ def cmd_eval(args) -> int:
     paths["run"] = _write_run_yaml(args, args.out, run, settings["filter_config"],
                                    (settings["sim"], settings["driver_params"], settings["labels"], settings["eval"],
                                     settings["metrics_config"], settings["buildings"]),
-                                   settings["selectors"], settings["selector_options"])
+                                   settings["selectors"], settings["selector_options"], start)
     sys.stdout.write(markdown_table(summarise(rows)))
     print(f"wrote {', '.join(paths.values())}")
     return 0

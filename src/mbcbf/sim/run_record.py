@@ -2,7 +2,8 @@
 
 The record holds, besides the process's command line (``argv``), the git commit (and whether the tree was
 dirty: the changed paths and a sha256 of ``git diff HEAD``), the date (UTC), the package versions that decide
-the numbers (``PACKAGES``), and every setting *as used*:
+the numbers (``PACKAGES``) -- the date and the git state as they were when the run started (``started``) -- and
+every setting *as used*:
 
 - ``run``: eval: ``selectors``, ``families`` (null: random scenarios), ``n``, ``seed``, ``duration``; sim: the
   scenario (its file and sha256), ``selector``, ``seed``, ``duration``, ``hindsight``;
@@ -121,16 +122,22 @@ def sim_sections(sim, driver, labels, ev, driver_metrics, buildings, blocked) ->
             "blocked": plain(blocked), "driver_metrics": plain(driver_metrics), "buildings": plain(buildings)}
 
 
+def started() -> Dict[str, Any]:
+    """The date (UTC) and the checkout's git state now: taken when a run starts, so that an edit made while it runs
+    does not show in its record."""
+    return {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"), "git": git_state()}
+
+
 def record(command: str, run: Mapping[str, Any], filter_config, sim_config: Mapping[str, Any],
            learned: Optional[Mapping[str, Any]] = None, paths: Optional[Mapping[str, Any]] = None,
-           argv: Optional[Sequence[str]] = None) -> Dict[str, Any]:
-    """The run.yaml mapping (see the module docstring)."""
+           argv: Optional[Sequence[str]] = None, start: Optional[Mapping[str, Any]] = None) -> Dict[str, Any]:
+    """The run.yaml mapping (see the module docstring); ``start``: ``started()`` at the run's start (default now)."""
     argv = list(sys.argv if argv is None else argv)
+    start = started() if start is None else start
     doc: Dict[str, Any] = {
         "format": FORMAT, "command": command, "command_line": command_line(argv), "argv": argv,
-        "cwd": os.getcwd(),
-        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-        "git": git_state(), "versions": package_versions(), "run": plain(dict(run)),
+        "cwd": os.getcwd(), "date": start["date"], "git": start["git"], "versions": package_versions(),
+        "run": plain(dict(run)),
         "filter": plain(filter_config), "sim_config": plain(dict(sim_config)),
         "learned": plain(dict(learned)) if learned is not None else None,
         "paths": plain(dict(paths or {})),
