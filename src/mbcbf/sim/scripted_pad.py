@@ -6,6 +6,12 @@ run one after the other and looped.  Each leg starts a fresh :class:`~mbcbf.sim.
 on a scenario from the robot's pose to the leg's goal, so the person "at the pad" reacts to where the
 robot really is.  Its (v, w) is written as a Joy reading (sticks scaled back through the teleop
 params, deadman held) and the label of each leg's intention is a press of that label's button.
+
+:class:`StyledPad` drives the same plan in a :class:`~mbcbf.sim.driver_styles.DriverStyle` (the ``style`` param of
+nodes/scripted_joy): the whole pad wrapped in a ``StyledDriver``, as the intention estimator's styled plan episodes
+are (mbcbf.intention.training.data_families), so that collect.launch can record a bag of a held-out driver style:
+pulse steering, reaction time, speed, deadman pauses (zero command) and the press timing (a late presser presses
+``label_lag`` s after the leg began; an early one presses at the leg's start and moves ``-label_lag`` s later).
 """
 import math
 from dataclasses import dataclass
@@ -16,6 +22,7 @@ import numpy as np
 from ..config import FromDict, check_number, from_mapping
 from ..obstacles import Obstacle
 from .config import SECTIONS, DriverParams
+from .driver_styles import DriverStyle, StyledDriver
 from .drivers import LABELS, make_driver
 from .scenarios import Scenario
 
@@ -115,6 +122,63 @@ class ScriptedPad:
         return u, label
 
 
+class _PadAsDriver:
+    """A ScriptedPad as a driver callable with ``label(t)`` (the current leg's label), for StyledDriver."""
+
+    def __init__(self, pad: ScriptedPad):
+        self.pad = pad
+
+    def reset(self, seed: Optional[int] = None) -> None:
+        pass
+
+    def __call__(self, t: float, state, scenario) -> Tuple[float, float]:
+        u, _ = self.pad.step(t, state)
+        return float(u[0]), float(u[1])
+
+    def label(self, t: float) -> int:
+        return self.pad.leg.label if self.pad.driver is not None else self.pad.legs[0].label
+
+
+class StyledPad:
+    """``step(t, state) -> (u, label)`` of a ScriptedPad driven in ``style`` (see the module docstring); the label
+    button is held ``press_time`` s from each change of the label the styled driver presses."""
+
+    def __init__(self, legs: Sequence[Leg], obstacles: Sequence[Obstacle], driver: DriverParams, style: DriverStyle,
+                 press_time: float = 0.3, seed: int = 0):
+        if style.arrival_ended:
+            raise ValueError(f"scripted_joy: style {style.name!r} ends legs on arrival (arrival_ended), which the "
+                             "scripted pad does not do: its legs end at their duration")
+        self.style, self.press_time = style, press_time
+        self.pad = ScriptedPad(legs, obstacles, style.params(driver), press_time, seed)
+        self.driver = StyledDriver(_PadAsDriver(self.pad), style, seed=seed)
+        self._label: Optional[int] = None
+        self._since = 0.0
+
+    def step(self, t: float, state) -> Tuple[np.ndarray, Optional[int]]:
+        u = np.array(self.driver(t, state, None))
+        label = int(self.driver.label(t))
+        if label != self._label:
+            self._label, self._since = label, t
+        return u, (label if t - self._since < self.press_time else None)
+
+
+def style_from(mapping: Optional[Mapping[str, Any]]) -> Optional[DriverStyle]:
+    """A DriverStyle from the ``style`` param (its fields; unknown keys raise naming them), or None."""
+    if mapping is None:
+        return None
+    if not isinstance(mapping, Mapping):
+        raise ValueError(f"scripted_joy.style must be a mapping of DriverStyle fields; got {mapping!r}")
+    return from_mapping(DriverStyle, mapping, what="style keys")
+
+
+def make_pad(legs: Sequence[Leg], obstacles: Sequence[Obstacle], driver: DriverParams,
+             style: Optional[DriverStyle] = None, press_time: float = 0.3, seed: int = 0):
+    """The node's pad: a ScriptedPad, or a StyledPad when ``style`` is given."""
+    if style is None:
+        return ScriptedPad(legs, obstacles, driver, press_time, seed)
+    return StyledPad(legs, obstacles, driver, style, press_time, seed)
+
+
 def _pick(value, key: str, what: str):
     """teleop_twist_joy allows ``axis_linear: 1`` or ``axis_linear: {x: 1}``."""
     if isinstance(value, Mapping):
@@ -163,6 +227,7 @@ class ScriptedJoyConfig(FromDict):
     seed: int = 0  # seed of the drivers' noise (leg i uses seed + i)
     legs: Optional[Sequence[Mapping[str, Any]]] = None  # the plan (legs_from)
     driver: Optional[Mapping[str, Any]] = None  # DriverParams (config/sim.yaml, section driver)
+    style: Optional[Mapping[str, Any]] = None  # a DriverStyle (mbcbf.sim.driver_styles) to drive the plan in
 
     def __post_init__(self):
         if self.mode not in MODES:
@@ -175,6 +240,7 @@ class ScriptedJoyConfig(FromDict):
             raise ValueError(f"scripted_joy.wait_for_filter must be true or false; got {self.wait_for_filter!r}")
         if self.driver is not None and not isinstance(self.driver, Mapping):
             raise ValueError(f"scripted_joy.driver must be a mapping of DriverParams; got {self.driver!r}")
+        style_from(self.style)  # a bad style is refused here, by name
 
 
 def scripted_joy_config(params: Mapping[str, Any], foreign: Sequence[str] = ()) -> ScriptedJoyConfig:
