@@ -49,6 +49,21 @@ def test_a_track_lost_beside_the_robot_is_kept_where_it_was_seen_until_blind_tim
     assert all(d == [] for d in _published(out, 1.0 + cfg.blind_time + 0.05, 99.0))
 
 
+def test_a_track_kept_beside_the_robot_keeps_the_radius_it_had():
+    """What stands beside the robot does not grow while unseen (a chair passed at 0.3 m would otherwise swell by
+    max_margin and hold the robot); its covariance still grows, so a new detection of it gates in."""
+    cfg = TrackerConfig()
+    tracker = Tracker(cfg)
+    for k in range(31):
+        tracker.update(k / RATE, [[0.8, 0.3, 0.2]], robot=(0.0, 0.0))
+    r_seen = tracker.obstacles(1.0)[0].radius
+    for k in range(1, 60):
+        tracker.update(1.0 + k / RATE, np.zeros((0, 3)), robot=(0.0, 0.0))
+    (tr,) = tracker.tracks
+    assert tr.blind and tracker.obstacles(2.95)[0].radius <= r_seen + 0.02
+    assert tr.sigma > 5 * tr.seen_sigma
+
+
 @pytest.mark.parametrize("change,robot", [({}, (3.0, 0.0)),  # last seen 2.2 m from the base
                                           ({}, None),  # the robot's position unknown (an old caller)
                                           ({"blind_radius": 0.0}, (0.0, 0.0))])  # the rule off

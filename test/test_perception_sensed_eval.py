@@ -99,6 +99,11 @@ def test_the_command_line_writes_the_tables(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "doorway-narrow" in out and "least-intervention" in out
     assert any(p.suffix == ".csv" for p in tmp_path.iterdir())
+    from mbcbf.sim import run_record
+    doc = run_record.read(tmp_path / "run.yaml")  # what it ran with: the overlay's tracker, the sim stride
+    assert doc["command"] == "sensed_eval" and doc["run"]["stride"] == SIM_STRIDE
+    assert doc["perception"]["tracker"]["robot_buffer"] == 0.05 and doc["perception"]["segmenter"]["stride"] == 2
+    assert doc["run"]["families"] == ["doorway-narrow"] and doc["paths"]["overlay"] == BUILDING
 
 
 def test_the_stride_is_the_sim_launch_s_for_the_simulated_images():

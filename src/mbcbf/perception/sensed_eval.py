@@ -91,6 +91,8 @@ def view_factory(perception: PerceptionConfig, sensors: SimSensorsConfig, known_
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
+    from ..sim import run_record
+    from ..sim.blocked import default_blocked
     from ..sim.cli import _filter_config, _selector_list, register_learned
     from ..sim.config import SIM_YAML, load_buildings, load_driver_metrics, load_sim_yaml
     from ..sim.evaluation import markdown_table, run_eval, summarise, write_tables
@@ -114,15 +116,27 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
     register_learned()
-    sim, drv, _, _ = load_sim_yaml(args.sim_config)
+    start = run_record.started()
+    sim, drv, labels, ev = load_sim_yaml(args.sim_config)
     sensors = SimSensorsConfig.from_dict(_sensors_section(args.perception_config))
-    rows = run_eval(args.n, _selector_list(args.selectors), seed=args.seed, duration=args.duration,
-                    filter_config=_filter_config(args.config), sim=sim, driver_params=drv,
-                    progress=not args.no_progress, families=family_names(args.families),
-                    metrics_config=load_driver_metrics(args.sim_config), buildings=load_buildings(args.sim_config),
-                    view=view_factory(perception_config(args.perception_config, args.overlay, args.stride), sensors,
-                                      args.known_map))
-    paths = write_tables(rows, args.out, load_driver_metrics(args.sim_config))
+    perception = perception_config(args.perception_config, args.overlay, args.stride)
+    filter_config, selectors = _filter_config(args.config), _selector_list(args.selectors)
+    families, metrics, buildings = family_names(args.families), load_driver_metrics(args.sim_config), \
+        load_buildings(args.sim_config)
+    rows = run_eval(args.n, selectors, seed=args.seed, duration=args.duration, filter_config=filter_config, sim=sim,
+                    driver_params=drv, progress=not args.no_progress, families=families, metrics_config=metrics,
+                    buildings=buildings, view=view_factory(perception, sensors, args.known_map))
+    paths = write_tables(rows, args.out, metrics)
+    doc = run_record.record("sensed_eval", {"selectors": selectors, "families": families, "n": args.n,
+                                            "seed": args.seed, "duration": args.duration, "stride": args.stride,
+                                            "known_map": args.known_map},
+                            filter_config, run_record.sim_sections(sim, drv, labels, ev, metrics, buildings,
+                                                                   default_blocked()),
+                            paths={"config": args.config, "sim_config": args.sim_config,
+                                   "perception_config": args.perception_config, "overlay": args.overlay},
+                            start=start)
+    doc["perception"], doc["sim_sensors"] = run_record.plain(perception), run_record.plain(sensors)
+    paths["run"] = run_record.write(args.out, doc)
     sys.stdout.write(markdown_table(summarise(rows)))
     print(f"wrote {', '.join(paths.values())}")
     return 0

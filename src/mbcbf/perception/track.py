@@ -41,6 +41,7 @@ class Track:
     ms: np.ndarray = None  # IMM: the models' states (2, 4) (mbcbf.perception.imm)
     mP: np.ndarray = None  # IMM: the models' covariances (2, 4, 4)
     seen_xy: np.ndarray = None  # centre after its last detection (TrackerConfig.hold_still publishes it when still)
+    seen_sigma: float = 0.0  # sigma after its last detection (the published margin while kept beside the robot)
     blind: bool = False  # kept past lost_time beside the robot, out of the sensors' view (TrackerConfig.blind_radius)
 
     @property

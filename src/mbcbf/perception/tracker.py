@@ -194,7 +194,7 @@ class Tracker:
         c = self.config
         motion.update_dynamic(c, tr, dynamic, owner, own)
         tr.last_seen, tr.hits, tr.misses, tr.seen_xy = t, tr.hits + 1, 0, tr.s[:2].copy()
-        tr.blind = False
+        tr.seen_sigma, tr.blind = tr.sigma, False
 
     def _coast(self, missed: List[int], seen_free, static_at) -> set:
         """Missed tracks: held still on static structure; the indices of those a laser sees through."""
@@ -224,7 +224,9 @@ class Tracker:
 
     def _stand(self, tr: Track) -> None:
         """A track kept beside the robot stands where it was last seen: its state restarts there with zero velocity
-        (std ``init_vel_std``, its position covariance kept), so a new detection of the person gates to it."""
+        (std ``init_vel_std``, its position covariance kept), so a new detection of the person gates to it; its
+        published radius keeps the position margin it had when last seen (seen_sigma): what stands there does not
+        grow."""
         c = self.config
         P = np.zeros((4, 4))
         P[:2, :2] = tr.P[:2, :2]
@@ -258,7 +260,8 @@ class Tracker:
     def radius(self, tr: Track) -> float:
         """Published radius: r_track + robot_buffer + min(k_sigma sigma, max_margin) (module docstring)."""
         c = self.config
-        return min(tr.radius, c.max_object_radius) + c.robot_buffer + min(c.k_sigma * tr.sigma, c.max_margin)
+        sigma = tr.seen_sigma if tr.blind else tr.sigma
+        return min(tr.radius, c.max_object_radius) + c.robot_buffer + min(c.k_sigma * sigma, c.max_margin)
 
     def obstacles(self, t: float) -> List[Obstacle]:
         """Confirmed tracks as core obstacles predicted to time t [s] (no state change); still ones with v = 0."""
