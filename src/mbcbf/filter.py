@@ -121,28 +121,43 @@ class BackupFilter:
             raise ValueError(f"backup must be an index in 0..{self.n_backups - 1}; got {backup!r}")
 
     # ---------------------------------------------------------------- flows
-    def diagnose(self, x: np.ndarray, obs: np.ndarray, index: int) -> BackupDiagnostics:
+    def diagnose(self, x: np.ndarray, obs: np.ndarray, index: int, at_x=None) -> BackupDiagnostics:
         """Flow, sensitivity rows and C_E membership of one backup from state x; with a footprint of two or more
-        circles the rows end with every circle's own row at x (mbcbf.flow.circle_rows)."""
+        circles the rows end with every circle's own row at x (mbcbf.flow.circle_rows).  ``at_x``: f(x) and g(x)
+        (``_model_at``), which the circle rows read; the step computes them once for all its backups."""
         c, bk = self.config, self.backups[index]
-        all_obs = obs
-        # obstacles no flow can reach within T are skipped exactly (mbcbf.reach.reachable_flow, or the
-        # controller's own exact skip, e.g. mbcbf.backups.stop.reachable)
-        reach = getattr(bk, "reachable", None)
-        if reach is not None:
-            obs, phi, sens = reach(bk.flow, x, obs, self._params, c)
-        else:
-            obs, phi, sens = reachable_flow(bk.flow, x, obs, self._params, c.horizon, c.n_samples, c.alpha)
-        rows, obs = _terminal_rows(bk, c, obs, all_obs)
-        G, b, hs, hb = rows(x, phi, sens, obs, self._params, c.alpha, c.alpha_b)
-        min_h, h_x = _flow_minima(hs, obs.shape[0])
+        used, phi, sens = self._flow(x, obs, index)
+        rows, used = _terminal_rows(bk, c, used, obs)
+        G, b, hs, hb = rows(x, phi, sens, used, self._params, c.alpha, c.alpha_b)
+        min_h, h_x = _flow_minima(hs, used.shape[0])
         if self._circles > 1:  # every footprint circle's own CBF row at x (mbcbf.flow.circle_rows)
-            xdot, Gx = np.zeros(3), np.zeros((3, 2))
-            unicycle(x, np.zeros(2), xdot, np.zeros((3, 3)), Gx)
-            Gc, bc = circle_rows(xdot, Gx, phi[0], sens[0], obs, self._params, c.alpha, c.circle_lead)
-            G, b = np.vstack((G, Gc)), np.concatenate((b, bc))
+            xdot, Gx = self._model_at(x) if at_x is None else at_x
+            Gc, bc = circle_rows(xdot, Gx, phi[0], sens[0], used, self._params, c.alpha, c.circle_lead)
+            G, b = np.concatenate((G, Gc)), np.concatenate((b, bc))
         tol = c.membership_tol
         return BackupDiagnostics(index, bool(min_h >= -tol and hb >= -tol), min_h, float(hb), phi[:, :3], G, b, h_x)
+
+    def _flow(self, x, obs, index):
+        """(the obstacles used, phi, S) of one backup's flow from x: obstacles no flow can reach within T are
+        skipped exactly (mbcbf.reach.reachable_flow, or the controller's own exact skip, e.g.
+        mbcbf.backups.stop.reachable)."""
+        c, bk = self.config, self.backups[index]
+        reach = getattr(bk, "reachable", None)
+        if reach is not None:
+            return reach(bk.flow, x, obs, self._params, c)
+        return reachable_flow(bk.flow, x, obs, self._params, c.horizon, c.n_samples, c.alpha)
+
+    @staticmethod
+    def _model_at(x):
+        """(f(x), g(x)) of the unicycle, shapes (3,) and (3, 2)."""
+        xdot, Gx = np.zeros(3), np.zeros((3, 2))
+        unicycle(x, np.zeros(2), xdot, np.zeros((3, 3)), Gx)
+        return xdot, Gx
+
+    def _diagnose_all(self, x, obs):
+        """Every backup's diagnose at x; f(x) and g(x) once for all of them."""
+        at_x = self._model_at(x) if self._circles > 1 else None
+        return [self.diagnose(x, obs, i, at_x) for i in range(self.n_backups)]
 
     def in_backup_set(self, state, obstacles: Sequence[Obstacle], backup: int) -> bool:
         """x in C_E of ``backup``: every h along its flow >= 0 and h_b(phi_T) >= 0 (within tol)."""
@@ -186,7 +201,7 @@ class BackupFilter:
             return self._result(t0, u=u, u_des=u_des, feasible=True, backup=backup, requested=backup, h=math.inf,
                                 fallback=Fallback.NO_OBSTACLES, qp_status="unconstrained",
                                 active=np.zeros(0, dtype=int), backups=[])
-        diags = [self.diagnose(x, obs, i) for i in range(self.n_backups)]
+        diags = self._diagnose_all(x, obs)
         h = diags[0].h_x
         order = [backup] + ([prefer] if prefer is not None and prefer != backup and prefer not in self._last else [])
         return self._decide(t0, x, u_des, obs, backup, h, diags, order)
@@ -198,7 +213,7 @@ class BackupFilter:
         x, u_des, obs = self._check(state, u_des, obstacles, 0)
         if len(obs) == 0:
             return self.filter(state, u_des, obstacles, 0)
-        diags = [self.diagnose(x, obs, i) for i in range(self.n_backups)]
+        diags = self._diagnose_all(x, obs)
         h = diags[0].h_x
         best = self._best_qp(diags, u_des, self._evasive(range(self.n_backups))) \
             or self._best_qp(diags, u_des, self._last)
@@ -257,9 +272,8 @@ class BackupFilter:
         inside = h_each(x[None, :], np.zeros(1), obs, self._params)[0] < -c.membership_tol
         outside_obs = obs[~inside]
         candidates = [(d.index, d.flow, obs) for d in diags]
-        if inside.any() and len(outside_obs):
-            candidates += [(d.index, d.flow, outside_obs) for d in
-                           (self.diagnose(x, outside_obs, i) for i in range(self.n_backups))]
+        if inside.any() and len(outside_obs):  # the flows against those alone (their rows are not needed)
+            candidates += [(i, self._flow(x, outside_obs, i)[1][:, :3], outside_obs) for i in range(self.n_backups)]
         best, best_key, any_inside = None, None, bool(inside.any())
         for i, flow, against in candidates:
             # min over the flow of h_j over the obstacles x is outside of (inf: none), and over those containing x

@@ -136,7 +136,7 @@ class _Workspace:
 
     def __init__(self, cap: int, u_max, eps: float, max_iter: int):
         self.cap, self.eps = cap, eps
-        self._G = np.zeros((cap, 2))
+        self._ax = np.ones(2 * cap + 2)  # A's values in CSC order: G's two columns, each followed by a bound's 1
         self._lower = np.concatenate([np.full(cap, -INF), -u_max])
         upper = np.concatenate([np.full(cap, INF), u_max])
         # Dense column pattern for G plus the identity for the input bounds (CSC order); entries
@@ -160,10 +160,10 @@ class _Workspace:
 
     def solve(self, G, b, u_des, eps=None):
         """OSQP's duals for the k = len(b) rows and the bounds, its status and iterations."""
-        k = b.size
-        self._G[:k], self._G[k:] = G, 0.0
-        self._lower[:k], self._lower[k:self.cap] = b, -INF
-        ax = np.concatenate([self._G[:, 0], [1.0], self._G[:, 1], [1.0]])
+        k, cap, ax = b.size, self.cap, self._ax
+        ax[:k], ax[k:cap] = G[:, 0], 0.0  # the padding rows 0 u >= -INF always hold
+        ax[cap + 1:cap + 1 + k], ax[cap + 1 + k:2 * cap + 1] = G[:, 1], 0.0
+        self._lower[:k], self._lower[k:cap] = b, -INF
         if eps is not None:
             self._solver.update_settings(eps_abs=eps, eps_rel=eps)
         if self._ext is not None:
@@ -179,7 +179,7 @@ class _Workspace:
             self._solver.update_settings(eps_abs=self.eps, eps_rel=self.eps)
         if y_all is not None:  # osqp 0.6 gives an object array of None when it has no solution
             y_all = np.asarray(y_all, dtype=float)
-        y = None if y_all is None else np.concatenate([y_all[:k], y_all[self.cap:]])
+        y = None if y_all is None else np.concatenate([y_all[:k], y_all[cap:]])
         return y, info.status, info.iter
 
 @njit(cache=True, inline="always")
