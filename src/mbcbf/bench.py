@@ -32,8 +32,8 @@ def trajectory(filt, n=1500):
         now = [o.at(t) for o in obs]
         u_des = np.array([1.0, 0.8 * math.sin(0.4 * t)])
         out.append((x.copy(), u_des, now, k // 250 % 3))
-        res = sup.step(x, u_des, now, request=k // 250 % 3)
-        v, w = res.u
+        res = sup.step(x, u_des, now, request=k // 250 % 3, t=t)  # the run's own clock: the never-block law's
+        v, w = res.u                                                 # holds must not count the machine's speed
         x = x + 0.02 * np.array([v * math.cos(x[2]), v * math.sin(x[2]), w])
     return out
 
