@@ -185,3 +185,23 @@ def test_rerun_refuses_a_changed_model_and_other_flags(tmp_path, monkeypatch, ca
         main(["eval", "--rerun", record, "--out", str(tmp_path / "r")])
     assert exc.value.code == 2 and "changed: sha256" in capsys.readouterr().err
     assert not (tmp_path / "r").exists()
+
+
+def test_the_sim_config_s_blocked_rule_is_the_one_the_metrics_use(tmp_path, monkeypatch):
+    """--sim-config's blocked section sets the blocked-driver rule (it was always config/sim.yaml's): a rule that
+    counts every step with a command as blocked (speed_max above any speed, no label excluded) gives a larger
+    share than the shipped rule, and run.yaml records the rule used."""
+    sim = load_yaml(os.path.join(REPO_ROOT, "config", "sim.yaml"))
+    sim["blocked"].update(v_des_min=0.01, speed_max=50.0, w_des_min=0.01, yaw_rate_max=50.0, exclude_labels=[])
+    path = tmp_path / "sim.yaml"
+    path.write_text(__import__("yaml").safe_dump(sim))
+    shipped = _eval(tmp_path, monkeypatch, out="a", selectors_="least-intervention")
+    strict = _eval(tmp_path, monkeypatch, "--sim-config", str(path), out="b", selectors_="least-intervention")
+    assert shipped["sim_config"]["blocked"] == run_record.plain(default_blocked())
+    assert strict["sim_config"]["blocked"]["speed_max"] == 50.0
+
+    def share(out):
+        with open(tmp_path / out / "episodes.csv") as fh:
+            return [float(r["blocked_share"]) for r in csv.DictReader(fh)]
+
+    assert share("b")[0] > share("a")[0]

@@ -92,9 +92,8 @@ def view_factory(perception: PerceptionConfig, sensors: SimSensorsConfig, known_
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     from ..sim import run_record
-    from ..sim.blocked import default_blocked
     from ..sim.cli import _filter_config, _selector_list, register_learned
-    from ..sim.config import SIM_YAML, load_buildings, load_driver_metrics, load_sim_yaml
+    from ..sim.config import SIM_YAML, load_blocked, load_buildings, load_driver_metrics, load_sim_yaml
     from ..sim.evaluation import markdown_table, run_eval, summarise, write_tables
     from ..sim.families import family_names
 
@@ -123,15 +122,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     filter_config, selectors = _filter_config(args.config), _selector_list(args.selectors)
     families, metrics, buildings = family_names(args.families), load_driver_metrics(args.sim_config), \
         load_buildings(args.sim_config)
+    blocked = load_blocked(args.sim_config)
     rows = run_eval(args.n, selectors, seed=args.seed, duration=args.duration, filter_config=filter_config, sim=sim,
                     driver_params=drv, progress=not args.no_progress, families=families, metrics_config=metrics,
-                    buildings=buildings, view=view_factory(perception, sensors, args.known_map))
+                    buildings=buildings, view=view_factory(perception, sensors, args.known_map), blocked=blocked)
     paths = write_tables(rows, args.out, metrics)
     doc = run_record.record("sensed_eval", {"selectors": selectors, "families": families, "n": args.n,
                                             "seed": args.seed, "duration": args.duration, "stride": args.stride,
                                             "known_map": args.known_map},
                             filter_config, run_record.sim_sections(sim, drv, labels, ev, metrics, buildings,
-                                                                   default_blocked()),
+                                                                   blocked),
                             paths={"config": args.config, "sim_config": args.sim_config,
                                    "perception_config": args.perception_config, "overlay": args.overlay},
                             start=start)

@@ -46,7 +46,7 @@ def _with_walls(sim, args):
 
 
 def cmd_sim(args) -> int:
-    from .config import load_buildings, load_driver_metrics, load_sim_yaml
+    from .config import load_blocked, load_buildings, load_driver_metrics, load_sim_yaml
     from .episode import run_episode
     from .plots import write_report
     from .run_record import started
@@ -68,7 +68,8 @@ def cmd_sim(args) -> int:
                      hindsight=labels if args.hindsight else None, duration=args.duration,
                      selector_options=options)
     out = Path(args.out) if args.out else Path("out") / f"sim-{scenario.name}-{ep.selector}"
-    paths = write_report(ep, out)
+    blocked = load_blocked(args.sim_config)
+    paths = write_report(ep, out, blocked_rule=blocked)
     scenario_file = scenario_path(args.scenario)
     run = {"scenario": args.scenario, "scenario_file": str(scenario_file.resolve()),
            "scenario_sha256": _sha256(scenario_file), "selector": spec, "seed": args.seed,
@@ -76,8 +77,8 @@ def cmd_sim(args) -> int:
            "hindsight": bool(args.hindsight)}
     paths["run"] = _write_run_yaml(args, out, run, filter_config,
                                    (sim, drv, labels, ev, load_driver_metrics(args.sim_config),
-                                    load_buildings(args.sim_config)), [spec], options or {}, start)
-    m = ep.metrics()
+                                    load_buildings(args.sim_config), blocked), [spec], options or {}, start)
+    m = ep.metrics(blocked)
     print(json.dumps({k: m[k] for k in ("scenario", "selector", "reached_goal", "time_to_goal", "min_h",
                                         "mean_intervention", "fallbacks", "switches")}))
     print(f"wrote {', '.join(paths.values())}")
@@ -92,20 +93,19 @@ def _sha256(path):
 
 def _write_run_yaml(args, out, run, filter_config, sim_used, selectors, options, start) -> str:
     """OUT/run.yaml (mbcbf.sim.run_record): the command line, commit, date, versions and every setting as used;
-    ``sim_used`` is (sim, driver, labels, eval, driver_metrics, buildings) as the run used them, ``start`` the
-    date and git state at its start (run_record.started)."""
+    ``sim_used`` is (sim, driver, labels, eval, driver_metrics, buildings, blocked) as the run used them, ``start``
+    the date and git state at its start (run_record.started)."""
     from . import run_record
-    from .blocked import default_blocked
     from .selectors import LEARNED, describe_options
 
-    sim, drv, labels, ev, dmc, buildings = sim_used
+    sim, drv, labels, ev, dmc, buildings, blocked = sim_used
     learned = describe_options(LEARNED, **options) if LEARNED in selectors else None
     given = getattr(args, "intention_config", None)
     paths = {"config": args.config, "sim_config": str(args.sim_config), "model": getattr(args, "model", None),
              "intention_config": getattr(given, "path", None) if given is not None else None,
              "defer_below": getattr(args, "defer_below", None), "rerun": getattr(args, "rerun", None)}
     doc = run_record.record(getattr(args, "command", "eval"), run, filter_config,
-                            run_record.sim_sections(sim, drv, labels, ev, dmc, buildings, default_blocked()),
+                            run_record.sim_sections(sim, drv, labels, ev, dmc, buildings, blocked),
                             learned=learned, paths=paths, start=start)
     return run_record.write(out, doc)
 
@@ -213,7 +213,7 @@ def _eval_settings(args):
     """What ``mbcbf eval`` runs with, from the command line: a mapping of run_eval's keyword arguments
     (selectors, n, seed, duration, families, filter_config, sim, driver_params, selector_options, metrics_config,
     buildings) and ``labels``, ``eval``."""
-    from .config import load_buildings, load_driver_metrics, load_sim_yaml
+    from .config import load_blocked, load_buildings, load_driver_metrics, load_sim_yaml
     from .selectors import LEARNED
 
     _check_predictor(args, _learned_options(args))
@@ -236,7 +236,8 @@ def _eval_settings(args):
             "duration": args.duration if args.duration is not None else ev.duration, "families": families,
             "filter_config": _filter_config(args.config), "sim": sim, "driver_params": drv,
             "selector_options": _learned_options(args), "metrics_config": load_driver_metrics(args.sim_config),
-            "buildings": load_buildings(args.sim_config), "labels": labels, "eval": ev}
+            "buildings": load_buildings(args.sim_config), "blocked": load_blocked(args.sim_config),
+            "labels": labels, "eval": ev}
 
 
 RERUN_EXCLUSIVE = ("n", "seed", "families", "selectors", "duration", "model", "intention_config", "defer_below",
@@ -250,10 +251,9 @@ def _rerun_error(message: str):
 
 def _rerun_settings(args):
     """``_eval_settings`` from an earlier run's run.yaml (``--rerun PATH``): every setting is the record's; a flag
-    that would change one is refused, and so are a model whose sha256 differs and a blocked-driver rule (always
-    config/sim.yaml's) that differs from the record's; another commit or a dirty tree is warned about."""
+    that would change one is refused, and so is a model whose sha256 differs; another commit or a dirty tree is
+    warned about."""
     from . import run_record
-    from .blocked import default_blocked
     from .selectors import parse_spec
 
     clash = ["--" + name.replace("_", "-") for name in RERUN_EXCLUSIVE if getattr(args, name, None) is not None]
@@ -267,9 +267,6 @@ def _rerun_settings(args):
         if doc["command"] != "eval":
             raise ValueError(f"{args.rerun} records an 'mbcbf {doc['command']}' run, not an eval")
         c = run_record.configs(doc)
-        if run_record.plain(c["blocked"]) != run_record.plain(default_blocked()):
-            raise ValueError("the run's blocked-driver rule (sim_config.blocked) is not config/sim.yaml's blocked "
-                             "section, which every episode reads: restore that section to rerun")
         options = run_record.selector_options(doc)
     except (OSError, ValueError, TypeError, KeyError) as err:
         _rerun_error(str(err))
@@ -280,7 +277,7 @@ def _rerun_settings(args):
             "seed": int(run["seed"]), "duration": float(run["duration"]), "families": run["families"],
             "filter_config": c["filter"], "sim": c["sim"], "driver_params": c["driver"],
             "selector_options": options or {}, "metrics_config": c["driver_metrics"], "buildings": c["buildings"],
-            "labels": c["labels"], "eval": c["eval"]}
+            "blocked": c["blocked"], "labels": c["labels"], "eval": c["eval"]}
 
 
 def cmd_eval(args) -> int:
@@ -306,7 +303,7 @@ def cmd_eval(args) -> int:
     run = {k: settings[k] for k in ("selectors", "families", "n", "seed", "duration")}
     paths["run"] = _write_run_yaml(args, args.out, run, settings["filter_config"],
                                    (settings["sim"], settings["driver_params"], settings["labels"], settings["eval"],
-                                    settings["metrics_config"], settings["buildings"]),
+                                    settings["metrics_config"], settings["buildings"], settings["blocked"]),
                                    settings["selectors"], settings["selector_options"], start)
     sys.stdout.write(markdown_table(summarise(rows)))
     print(f"wrote {', '.join(paths.values())}")

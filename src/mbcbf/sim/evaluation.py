@@ -35,13 +35,15 @@ def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
              driver_params: Optional[DriverParams] = None, progress: bool = True,
              selector_options: Optional[Dict[str, Any]] = None,
              families: Optional[Sequence[str]] = None,
-             metrics_config: Optional[DriverMetricsConfig] = None, buildings=None, view=None) -> List[Dict[str, Any]]:
+             metrics_config: Optional[DriverMetricsConfig] = None, buildings=None, view=None,
+             blocked=None) -> List[Dict[str, Any]]:
     """Per-episode metrics rows (Episode.metrics(), the driver metrics of ``mbcbf.sim.driver_metrics``
     and ``request_accuracy``, plus ``kind``, ``family``, ``driver`` and ``index``).
 
     n random scenarios x selectors, or with ``families`` n scenarios of each family x selectors;
     ``buildings`` (a BuildingConfig) sets the building families' margin (default config/sim.yaml's);
-    ``view(scenario, seed)`` makes each episode's run_episode ``view`` (what the filter is given; default the truth).
+    ``view(scenario, seed)`` makes each episode's run_episode ``view`` (what the filter is given; default the truth);
+    ``blocked`` (a BlockedConfig) is the blocked-driver rule of the metrics (default config/sim.yaml's).
     """
     from .families import family_scenarios
 
@@ -65,7 +67,7 @@ def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
                          driver_params=driver_params,
                          selector_options=selector_options if spec == "learned" else None,
                          view=view(sc, seed + i) if view is not None else None)
-        row = ep.metrics()
+        row = ep.metrics(blocked)
         drv = sc.driver or {}
         row.update(index=i, kind=sc.name, family=family, driver=drv.get("kind", drv.get("intention")))
         row.update(_driver_row(ep, sc, driver_params, metrics_config))

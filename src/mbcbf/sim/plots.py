@@ -184,8 +184,9 @@ def _shade_backups(ax, ep):
         ax.axvspan(ep.t[s], ep.t[e - 1] + dt, color=backup_color(ep.backup[s]), alpha=0.08, lw=0)
 
 
-def plot_safety(ep):
-    """h(t) >= 0 and the inputs within their bounds (bounds and h = 0 dashed grey)."""
+def plot_safety(ep, blocked_rule=None):
+    """h(t) >= 0 and the inputs within their bounds (bounds and h = 0 dashed grey); the driver's blocked stretches
+    by ``blocked_rule`` (a BlockedConfig; default config/sim.yaml's)."""
     fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True, constrained_layout=True)
     ax = axes[0]
     ax.plot(ep.t, ep.h, color="k", lw=1.5, label="$h(x)$")
@@ -202,14 +203,14 @@ def plot_safety(ep):
         ax.axhline(-bound, **BOUND_STYLE)
         ax.set_ylim(-1.15 * bound, 1.15 * bound)
         ax.set_ylabel(f"${name}$ [{unit}]")
-    blocked = ep.blocked() if hasattr(ep, "blocked") else np.zeros(len(ep.t), dtype=bool)
+    blocked = ep.blocked(blocked_rule) if hasattr(ep, "blocked") else np.zeros(len(ep.t), dtype=bool)
     if blocked.any():  # the blocked-driver metric: stretches where the driver asks to move and the robot does not
         dt = float(np.median(np.diff(ep.t))) if len(ep.t) > 1 else ep.scenario.dt
         edges = np.diff(np.concatenate([[0], blocked.astype(int), [0]]))
         for k, (s, e) in enumerate(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1))):
             axes[1].axvspan(ep.t[s], ep.t[e - 1] + dt, color="tab:red", alpha=0.25, lw=0,
                             label="driver blocked" if k == 0 else None)
-    m = ep.metrics()
+    m = ep.metrics(blocked_rule)
     axes[1].set_title(f"driver blocked {100 * m['blocked_share']:.1f}% of the run, "
                       f"longest {m['blocked_longest']:.1f} s", fontsize=9)
     for ax in axes:
@@ -253,8 +254,9 @@ def save(fig, path: Path) -> Path:
     return path
 
 
-def write_report(ep, out_dir, prefix: str = "") -> Dict[str, str]:
-    """Write metrics.json, trajectory.png, safety.png and backup.png for one episode into out_dir.
+def write_report(ep, out_dir, prefix: str = "", blocked_rule=None) -> Dict[str, str]:
+    """Write metrics.json, trajectory.png, safety.png and backup.png for one episode into out_dir (the
+    blocked-driver figures by ``blocked_rule``, default config/sim.yaml's).
 
     Returns {"metrics": path, "trajectory": path, "safety": path, "backup": path}.
     """
@@ -262,8 +264,8 @@ def write_report(ep, out_dir, prefix: str = "") -> Dict[str, str]:
     out.mkdir(parents=True, exist_ok=True)
     paths = {"metrics": out / f"{prefix}metrics.json"}
     with open(paths["metrics"], "w") as fh:
-        json.dump(ep.metrics(), fh, indent=2)
+        json.dump(ep.metrics(blocked_rule), fh, indent=2)
     paths["trajectory"] = save(plot_trajectory(ep), out / f"{prefix}trajectory.png")
-    paths["safety"] = save(plot_safety(ep), out / f"{prefix}safety.png")
+    paths["safety"] = save(plot_safety(ep, blocked_rule), out / f"{prefix}safety.png")
     paths["backup"] = save(plot_backups(ep), out / f"{prefix}backup.png")
     return {k: str(v) for k, v in paths.items()}

@@ -10,16 +10,16 @@ every setting *as used*:
 - ``filter``: the whole FilterConfig (every field, the nested sections too) -- ``--config run.yaml`` reads it,
   as it reads config/default.yaml's ``filter`` section;
 - ``sim_config``: every section of config/sim.yaml the run used, merged (``--walls-as-discs`` applied): sim,
-  driver, labels, eval, driver_metrics, buildings, and blocked (the blocked-driver rule, which always comes from
-  config/sim.yaml: ``mbcbf.sim.blocked.default_blocked``);
+  driver, labels, eval, driver_metrics, buildings, and blocked (the blocked-driver rule of the metrics, from the
+  ``--sim-config`` file as the other sections);
 - ``learned`` (when the "learned" selector runs): the model file, its sha256 and size, and the predictor settings
   the selector runs with (after ``--intention-config`` / ``--defer-below``), as the registered factory describes
   them (``mbcbf.sim.selectors.describe_options``; this package does not import the intention estimator);
 - ``paths``: the config files named on the command line (for the record; the values above are what counts).
 
 ``mbcbf eval --rerun OUT/run.yaml`` runs the same evaluation from the record alone (``eval_settings``); it refuses
-a model file whose sha256 differs and a blocked rule that differs from the record's, and warns when the commit
-differs or either tree is dirty.
+a model file whose sha256 differs (the recorded blocked rule is used), and warns when the commit differs or
+either tree is dirty.
 """
 import dataclasses
 import datetime
