@@ -49,7 +49,7 @@ def cmd_sim(args) -> int:
     from .config import load_blocked, load_buildings, load_driver_metrics, load_sim_yaml
     from .episode import run_episode
     from .plots import write_report
-    from .run_record import started
+    from .run_record import file_sha256, started
     from .scenarios import load_scenario, scenario_path
     from .selectors import parse_spec
 
@@ -72,7 +72,7 @@ def cmd_sim(args) -> int:
     paths = write_report(ep, out, blocked_rule=blocked)
     scenario_file = scenario_path(args.scenario)
     run = {"scenario": args.scenario, "scenario_file": str(scenario_file.resolve()),
-           "scenario_sha256": _sha256(scenario_file), "selector": spec, "seed": args.seed,
+           "scenario_sha256": file_sha256(scenario_file), "selector": spec, "seed": args.seed,
            "duration": args.duration if args.duration is not None else scenario.duration,
            "hindsight": bool(args.hindsight)}
     paths["run"] = _write_run_yaml(args, out, run, filter_config,
@@ -83,12 +83,6 @@ def cmd_sim(args) -> int:
                                         "mean_intervention", "fallbacks", "switches")}))
     print(f"wrote {', '.join(paths.values())}")
     return 0
-
-
-def _sha256(path):
-    from .run_record import file_sha256
-
-    return file_sha256(path)
 
 
 def _write_run_yaml(args, out, run, filter_config, sim_used, selectors, options, start) -> str:
@@ -212,7 +206,7 @@ def _learned_ready(config_path, options=None) -> bool:
 def _eval_settings(args):
     """What ``mbcbf eval`` runs with, from the command line: a mapping of run_eval's keyword arguments
     (selectors, n, seed, duration, families, filter_config, sim, driver_params, selector_options, metrics_config,
-    buildings) and ``labels``, ``eval``."""
+    buildings, blocked) and ``labels``, ``eval``."""
     from .config import load_blocked, load_buildings, load_driver_metrics, load_sim_yaml
     from .selectors import LEARNED
 
