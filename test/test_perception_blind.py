@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pytest
 
+from mbcbf.config import repo_path
 from mbcbf.perception import Tracker, TrackerConfig
 from mbcbf.perception.evaluate import sensed_cloud
 from mbcbf.perception.pipeline import Perception
@@ -18,6 +19,7 @@ from mbcbf.perception.sensed_eval import PERCEPTION_YAML, SIM_STRIDE, _sensors_s
 from mbcbf.sim.sensors import Cylinder, SensorRig, SimSensorsConfig
 
 RATE = 30.0
+BUILDING = perception_config(PERCEPTION_YAML, repo_path("config", "scene_building.yaml")).tracker  # the rule on
 
 
 def _run(config, path, seen_until, end, robot=(0.0, 0.0)):
@@ -40,8 +42,9 @@ def _published(out, t0, t1):
 
 
 def test_a_track_lost_beside_the_robot_is_kept_where_it_was_seen_until_blind_time():
-    cfg = TrackerConfig()
-    assert cfg.lost_time < 1.0 < cfg.blind_radius + 0.5 and cfg.blind_time > 2.0  # the shipped defaults
+    cfg = BUILDING
+    assert cfg.lost_time < 1.0 < cfg.blind_radius + 0.5 and cfg.blind_time > 2.0  # the building profile's
+    assert TrackerConfig().blind_radius == 0.0  # off by default (config/perception.yaml)
     out = _run(cfg, _still, 1.0, 1.0 + cfg.blind_time + 0.5)
     held = _published(out, 1.0 + cfg.lost_time + 0.1, 1.0 + cfg.blind_time - 0.05)
     assert held and all(len(d) == 1 for d in held)
@@ -52,7 +55,7 @@ def test_a_track_lost_beside_the_robot_is_kept_where_it_was_seen_until_blind_tim
 def test_a_track_kept_beside_the_robot_keeps_the_radius_it_had():
     """What stands beside the robot does not grow while unseen (a chair passed at 0.3 m would otherwise swell by
     max_margin and hold the robot); its covariance still grows, so a new detection of it gates in."""
-    cfg = TrackerConfig()
+    cfg = BUILDING
     tracker = Tracker(cfg)
     for k in range(31):
         tracker.update(k / RATE, [[0.8, 0.3, 0.2]], robot=(0.0, 0.0))
@@ -68,7 +71,7 @@ def test_a_track_kept_beside_the_robot_keeps_the_radius_it_had():
                                           ({}, None),  # the robot's position unknown (an old caller)
                                           ({"blind_radius": 0.0}, (0.0, 0.0))])  # the rule off
 def test_a_track_lost_away_from_the_robot_is_dropped_at_lost_time(change, robot):
-    cfg = dataclasses.replace(TrackerConfig(), **change)
+    cfg = dataclasses.replace(BUILDING, **change)
     out = _run(cfg, _still, 1.0, 3.0, robot)
     assert all(len(d) == 1 for d in _published(out, 0.1, 1.0 + cfg.lost_time - 0.05))
     assert all(d == [] for d in _published(out, 1.0 + cfg.lost_time + 0.05, 99.0))
@@ -77,7 +80,7 @@ def test_a_track_lost_away_from_the_robot_is_dropped_at_lost_time(change, robot)
 def test_a_mover_lost_beside_the_robot_stands_where_it_was_last_seen_and_is_taken_up_again():
     """Walking at the robot at 1 m/s, lost 0.7 m away: kept still there (not coasting on through the robot); seen
     again, the same track is corrected and the rule lets it go."""
-    cfg = TrackerConfig()
+    cfg = BUILDING
 
     def walk(t):
         return (max(3.0 - 1.0 * t, 0.7), 0.0)
@@ -127,7 +130,7 @@ def test_a_person_who_walks_up_to_the_cameras_is_still_published_once_out_of_the
             near.append(any(math.hypot(o.x - person(t).x, o.y) < 0.3 for o in perception.tracker.obstacles(t)))
         return seen, near
 
-    seen, near = run(TrackerConfig().blind_radius)
+    seen, near = run(BUILDING.blind_radius)
     assert any(seen[:int(3 * RATE)]) and not any(seen[int(7 * RATE):])  # seen walking in, unseen once there
     assert all(near[int(7.5 * RATE):int(8.5 * RATE)])  # 2 s after they stopped (5.75 s), still in the filter
     _, near_off = run(0.0)
