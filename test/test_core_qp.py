@@ -153,3 +153,69 @@ def test_osqp_fast_path_matches_the_public_api(rng):
         y_pub, status_pub, _ = public.solve(G, b, u_des)
         assert status_fast == status_pub
         np.testing.assert_allclose(y_fast, y_pub, atol=1e-9)
+
+
+def _lp_margin(G, b, u_max):
+    """max s such that G z - s >= b and |z| <= u_max (an LP, scipy's HiGHS): > 0 strictly feasible, < 0 infeasible."""
+    from scipy.optimize import linprog
+
+    m = G.shape[0]
+    res = linprog(c=[0.0, 0.0, -1.0], A_ub=np.hstack([-G, np.ones((m, 1))]), b_ub=-b,
+                  bounds=[(-u_max[0], u_max[0]), (-u_max[1], u_max[1]), (-10.0, 10.0)], method="highs")
+    assert res.status == 0, res.message
+    return -res.fun
+
+
+def test_the_emptiness_certificate_agrees_with_an_lp(rng):
+    """working_set._empty (the box clipped by each row) against an LP: never empty where some z holds every row
+    with 1e-7 to spare, always empty where every z misses some row by 1e-7; both outcomes are drawn often."""
+    from mbcbf.working_set import _empty
+
+    seen = {True: 0, False: 0}
+    for m in (1, 2, 3, 5, 8, 16, 30):
+        for _ in range(150):
+            G = rng.normal(size=(m, 2))
+            G /= np.linalg.norm(G, axis=1, keepdims=True)
+            b = G @ (rng.uniform(-1.2, 1.2, size=2) * U_MAX) + rng.normal(0.0, 0.4, size=m)
+            margin = _lp_margin(G, b, U_MAX)
+            if abs(margin) < 1e-7:
+                continue
+            assert _empty(G, b, U_MAX) == (margin < 0), (G, b, margin)
+            seen[margin < 0] += 1
+    assert min(seen.values()) > 100, seen
+
+
+def test_a_set_reduced_to_a_point_is_not_certified_empty():
+    """v >= 0.5 and v <= 0.5, w >= 0.2 and w <= 0.2: one input left, which the QP finds (not a certificate)."""
+    from mbcbf.working_set import _empty
+
+    G = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+    b = np.array([0.5, -0.5, 0.2, -0.2])
+    assert not _empty(G, b, U_MAX)
+    sol = BcbfQP(U_MAX).solve(G, b, np.array([-1.0, 1.0]))
+    assert sol.solved
+    np.testing.assert_allclose(sol.u, [0.5, 0.2], atol=1e-9)
+    assert not _empty(np.array([[1.0, 0.0]]), np.array([U_MAX[0]]), U_MAX)  # v >= v_max: the box's edge
+    assert _empty(np.array([[1.0, 0.0]]), np.array([U_MAX[0] + 1e-6]), U_MAX)
+
+
+def test_infeasible_working_sets_are_certified_without_osqp(rng, monkeypatch):
+    """Random infeasible QPs (brute force finds no candidate): reported unsolved with the certificate's status,
+    and OSQP is never called for them."""
+    calls = []
+    real = mbcbf.qp._Workspace.solve
+    monkeypatch.setattr(mbcbf.qp._Workspace, "solve", lambda self, *a, **k: calls.append(1) or real(self, *a, **k))
+    qp, checked = BcbfQP(U_MAX), 0
+    for _ in range(300):
+        G = rng.normal(size=(6, 2))
+        b = G @ (rng.uniform(-1, 1, size=2) * U_MAX) + rng.uniform(0.0, 1.0, size=6)
+        if brute_force(G, b, np.zeros(2)) is not None:
+            continue
+        n = len(calls)
+        sol = qp.solve(G, b, rng.uniform(-1, 1, size=2) * U_MAX)
+        assert not sol.solved and np.all(np.isnan(sol.u))
+        if sol.status != "infeasible_row":
+            assert sol.status == mbcbf.qp.CERTIFIED_INFEASIBLE and sol.iterations == 0
+            assert len(calls) == n  # the certificate came from the first working set alone
+        checked += 1
+    assert checked > 50

@@ -15,7 +15,10 @@ unit norm, which conditions rows whose sensitivities reach 1e4 and more.  OSQP t
 a working set: the 8 rows closest to u_des, plus any row a round's answer violates (constraint
 generation; one round is usual).
 Each working set goes to an OSQP workspace of the next power-of-two size (padded with rows that
-always hold), set up once per size and updated every step.
+always hold), set up once per size and updated every step -- unless the working set, clipped from the
+input box as a polygon, leaves nothing (``working_set._empty``): then it is infeasible, certified exactly, and
+OSQP is not asked (detecting infeasibility took it 100-4000 iterations; in the bench's building a quarter of
+its solves).
 
 OSQP's ADMM answer, at a loose tolerance (``eps``), only needs to find the active set; it is
 then polished exactly: the constraints that OSQP's duals mark active (at most two matter for
@@ -32,9 +35,10 @@ import osqp
 from numba import njit
 from scipy import sparse
 
-from .working_set import _INFEASIBLE_ROW, _U_DES_FEASIBLE, KKT_TOL, WORKING_ROWS, _check, _prepare
+from .working_set import _INFEASIBLE_ROW, _U_DES_FEASIBLE, KKT_TOL, WORKING_ROWS, _check, _empty, _prepare
 
 INF = 1e30  # OSQP's infinity
+CERTIFIED_INFEASIBLE = "infeasible (certified)"  # a working set that leaves no input (working_set._empty)
 # osqp 1.x renamed the settings polish -> polishing and warm_start -> warm_starting and added
 # solve(raise_error=...); osqp 0.6 (pip's on ROS Noetic's Python 3.8) has the old names and raises
 # on none.  Both are tested (test/test_compat_osqp06.py, against osqp 0.6.7 in a throwaway venv).
@@ -108,7 +112,10 @@ class BcbfQP:
             work = np.concatenate([work, violated[:WORKING_ROWS]])
 
     def _solve_rows(self, G, b, u_des) -> QPSolution:
-        """OSQP then the exact polish on the rows G u >= b (unit-norm rows)."""
+        """OSQP then the exact polish on the rows G u >= b (unit-norm rows); OSQP is not asked when the rows and
+        the box leave nothing (``_empty``: status "infeasible (certified)")."""
+        if _empty(G, b, self.u_max):
+            return QPSolution(np.full(2, np.nan), False, CERTIFIED_INFEASIBLE, np.zeros(0, dtype=int), 0)
         cap = max(WORKING_ROWS, 1 << int(b.size - 1).bit_length())
         ws = self._workspaces.get(cap)
         if ws is None:

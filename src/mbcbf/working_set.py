@@ -3,7 +3,10 @@
 Rows that every admissible u satisfies (min over the input box of G_i u >= b_i) cannot be active and are
 dropped; the rest are scaled to unit norm.  Constraint generation starts from the WORKING_ROWS rows with
 the least slack at u_des (``_smallest``: one pass, not a sort of every live row) and adds any row an
-answer violates (``_check``).
+answer violates (``_check``).  Before OSQP sees a working set, ``_empty`` clips the input box by its rows (two
+unknowns: a convex polygon): when nothing is left, even with every row relaxed by 10 x the polish's tolerance,
+no answer can pass the polish's KKT check, so the set is infeasible and OSQP is not asked (its infeasibility
+detection, or its iteration limit on a nearly infeasible set, was the costliest part of a step in a building).
 """
 import numpy as np
 from numba import njit
@@ -11,6 +14,7 @@ from numba import njit
 KKT_TOL = 1e-9
 _U_DES_FEASIBLE, _INFEASIBLE_ROW = 1, 2
 WORKING_ROWS = 8  # rows in the first constraint-generation round (and the smallest workspace)
+EMPTY_RELAX = 10.0 * KKT_TOL  # _empty's relaxation of each row, relative to 1 + |b_i|: wider than the polish's
 
 
 @njit(cache=True)
@@ -71,3 +75,43 @@ def _check(G, b, u):
     tol = KKT_TOL * (1.0 + np.abs(b))
     bad = np.flatnonzero(slack < -tol)
     return bad[np.argsort(slack[bad])], np.flatnonzero(np.abs(slack) <= 1e-7 * (1.0 + np.abs(b)))
+
+
+@njit(cache=True)
+def _empty(G, b, u_max):
+    """True when no z has G z >= b - EMPTY_RELAX (1 + |b|) and |z_k| <= u_max_k + EMPTY_RELAX (1 + u_max_k).
+
+    G's rows must have unit norm (as ``_prepare`` gives them).  The box, clipped by each row in turn
+    (Sutherland-Hodgman on a convex polygon: each clip adds at most one vertex), is empty or not.  The relaxed set
+    holds a disc of radius 9 KKT_TOL about any point that passes the polish's check (rows relaxed by KKT_TOL), far
+    above the clip's rounding, so True means that no candidate of the polish can be certified.  A polygon
+    reduced to a point or a segment counts as not empty.
+    """
+    m = G.shape[0]
+    cap = 4 + m
+    px, py, qx, qy = np.empty(cap), np.empty(cap), np.empty(cap), np.empty(cap)
+    bx = u_max[0] + EMPTY_RELAX * (1.0 + u_max[0])
+    by = u_max[1] + EMPTY_RELAX * (1.0 + u_max[1])
+    px[0], py[0], px[1], py[1], px[2], py[2], px[3], py[3] = bx, by, -bx, by, -bx, -by, bx, -by
+    n = 4
+    for i in range(m):
+        a0, a1 = G[i, 0], G[i, 1]
+        c = b[i] - EMPTY_RELAX * (1.0 + abs(b[i]))
+        k = 0
+        for j in range(n):
+            jn = j + 1 if j + 1 < n else 0
+            sj = a0 * px[j] + a1 * py[j] - c
+            sn = a0 * px[jn] + a1 * py[jn] - c
+            if sj >= 0.0:
+                qx[k], qy[k] = px[j], py[j]
+                k += 1
+            if (sj >= 0.0) != (sn >= 0.0):  # the edge crosses the row's line
+                t = sj / (sj - sn)
+                qx[k], qy[k] = px[j] + t * (px[jn] - px[j]), py[j] + t * (py[jn] - py[j])
+                k += 1
+        if k == 0:
+            return True
+        px, qx = qx, px
+        py, qy = qy, py
+        n = k
+    return False
