@@ -77,11 +77,11 @@ obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.Tra
     tentative_time: 0.15      # a track not yet published is dropped when not seen for this long [s]
     lost_time: 0.5            # a published track not seen for this long is dropped; until then it coasts
                               # (and is dropped at once when a laser sees through it) [s]
-    blind_radius: 0.0         # ... except beside the robot (camera clouds only): a published track last seen
+    blind_radius: 1.0         # ... except beside the robot (camera clouds only): a published track last seen
                               # within this of the base is kept, still where last seen: a person who walks up to
                               # the robot leaves the cameras' view (nearer than range_min, or the rear wedge)
-                              # while still there (0: off; 1.0 in config/scene_building.yaml: off here until the
-                              # live camera + laser rostest is checked with it, docs/buildings.md) [m]
+                              # while still there (0: off; on since 2026-12-24: the live camera + laser rostest
+                              # tracks the crossing person as well with it as without, docs/perception.md) [m]
     blind_time: 3.0           # ... for at most this long after its last detection [s]
     radius_smoothing: 0.2     # weight of a new detection's radius in the track's average radius
     robot_buffer: 0.45        # added to every radius: half the robot's length, as in the YAML obstacles [m]

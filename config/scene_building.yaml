@@ -41,8 +41,6 @@ obstacle_tracker:             # obstacles:=sensed: the same 5 cm margins on what
     segment_margin: 0.05
   tracker:
     robot_buffer: 0.05
-    blind_radius: 1.0         # a track lost within 1 m of the base stays where last seen (up to blind_time): a
-                              # person who walked up to the robot, inside the cameras' range_min (docs/buildings.md)
     hold_still: true          # a still track out of view stays where it was seen (a chair's and a door post's discs
                               # coasted toward the robot, r growing: the filter read h -0.3..-0.45 m, 2026-12-24)
   # no map: the tracker has none, so with obstacles:=sensed the filter knows only what the three cameras see

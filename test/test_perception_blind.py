@@ -19,7 +19,7 @@ from mbcbf.perception.sensed_eval import PERCEPTION_YAML, SIM_STRIDE, _sensors_s
 from mbcbf.sim.sensors import Cylinder, SensorRig, SimSensorsConfig
 
 RATE = 30.0
-BUILDING = perception_config(PERCEPTION_YAML, repo_path("config", "scene_building.yaml")).tracker  # the rule on
+BUILDING = perception_config(PERCEPTION_YAML, repo_path("config", "scene_building.yaml")).tracker  # the building's
 
 
 def _run(config, path, seen_until, end, robot=(0.0, 0.0)):
@@ -44,7 +44,7 @@ def _published(out, t0, t1):
 def test_a_track_lost_beside_the_robot_is_kept_where_it_was_seen_until_blind_time():
     cfg = BUILDING
     assert cfg.lost_time < 1.0 < cfg.blind_radius + 0.5 and cfg.blind_time > 2.0  # the building profile's
-    assert TrackerConfig().blind_radius == 0.0  # off by default (config/perception.yaml)
+    assert TrackerConfig().blind_radius == cfg.blind_radius == 1.0  # on by default (config/perception.yaml too)
     out = _run(cfg, _still, 1.0, 1.0 + cfg.blind_time + 0.5)
     held = _published(out, 1.0 + cfg.lost_time + 0.1, 1.0 + cfg.blind_time - 0.05)
     assert held and all(len(d) == 1 for d in held)

@@ -112,19 +112,24 @@ class SensedRun(TimedLog, unittest.TestCase):
         self.assertTrue(all(math.isfinite(v) and math.isfinite(w) and abs(v) <= 1.0 + 1e-9 for v, w in drive))
 
     def test_3_the_moving_person_is_tracked(self):
-        """Some published obstacle sits within 0.15 m of the person, moving within 0.15 m/s of its velocity."""
+        """Some published obstacle sits within 0.15 m of the person, moving within 0.15 m/s of its velocity, for
+        more than 2 s of the run: in more than 20 of its 0.1 s bins (a count of arrays would depend on the rate the
+        tracker keeps on a loaded machine; its runs here gave 167-534 good arrays of ~600)."""
         truth = self.values(self.truth, self.t0, self.t1)
-        good = 0
+        good, bins, arrays = 0, set(), 0
         for msg in self.values(self.obstacles, self.t0, self.t1):
             t = msg.header.stamp.to_sec()
             ref = min(truth, key=lambda m: abs(m.header.stamp.to_sec() - t))
             p = ref.obstacles[1]
             dt = t - ref.header.stamp.to_sec()
             px, py = p.x + p.vx * dt, p.y + p.vy * dt
-            good += any(math.hypot(o.x - px, o.y - py) < 0.15 and math.hypot(o.vx - p.vx, o.vy - p.vy) < 0.15
-                        for o in msg.obstacles)
-        print(f"person tracked in {good} obstacle arrays")
-        self.assertGreater(good, 60)  # 2 s at 30 Hz
+            arrays += 1
+            if any(math.hypot(o.x - px, o.y - py) < 0.15 and math.hypot(o.vx - p.vx, o.vy - p.vy) < 0.15
+                   for o in msg.obstacles):
+                good += 1
+                bins.add(int(math.floor(t / 0.1)))
+        print(f"person tracked in {good} of {arrays} obstacle arrays, {len(bins)} bins of 0.1 s")
+        self.assertGreater(len(bins), 20)  # 2 s
 
     def test_4_bad_input_warned_and_survived(self):
         logs = self.values(self.logs, self.t1, self.t2 + 1.0)

@@ -46,9 +46,9 @@ class TrackerConfig(FromDict):
     depth_prior: float = 0.5  # a box is taken at least this fraction of its length deep (its far faces are
                               # hidden from a 2D laser; a car is about half as wide as long)
     max_object_radius: float = 0.6  # published radius = min(r_track, this) + robot_buffer + margin [m]
-    blind_radius: float = 0.0  # a published track last seen within this of the robot's base is not dropped at
+    blind_radius: float = 1.0  # a published track last seen within this of the robot's base is not dropped at
                                # lost_time: the cameras cannot see a body that near (range_min, the rear wedge);
-                               # it is kept still where last seen (0 = off; 1.0 in the building overlay) [m] ...
+                               # it is kept still where last seen (0 = off) [m] ...
     blind_time: float = 3.0  # ... for at most this long after its last detection (a laser seeing through it
                              # still drops it at once) [s]
     hold_still: bool = False  # true: a still track that misses frames is published where it was last seen, not
