@@ -136,7 +136,9 @@ class Tracker:
         self.moving_detections = sorted(int(index[k]) for i, k in assigned.items() if self.tracks[i].moving)
         gone = self._coast(missed, seen_free, static_at)
         near = None if robot is None else np.asarray(robot, dtype=float).reshape(2)
-        self.tracks = [tr for i, tr in enumerate(self.tracks) if i not in gone and self._alive(tr, t, near)]
+        self.tracks = [tr for i, tr in enumerate(self.tracks) if i not in gone]
+        self._hold_beside(t, near)
+        self.tracks = [tr for tr in self.tracks if self._alive(tr, t)]
         used = set(assigned.values())
         for k in range(len(z)):
             if k not in used:
@@ -208,19 +210,27 @@ class Tracker:
         free = seen_free(np.array([self.tracks[i].s[:2] for i in missed]))
         return {i for i, f in zip(missed, free) if f}
 
-    def _alive(self, tr: Track, t: float, robot) -> bool:
-        """Kept after this frame: seen recently enough, or held beside the robot (``blind``, module docstring)."""
+    def _hold_beside(self, t: float, robot) -> None:
+        """Mark the published tracks past ``lost_time`` that were last seen within ``blind_radius`` of the robot's
+        base (robot (2,); None: unknown, none is) and not longer ago than ``blind_time`` as held (``blind``,
+        module docstring); one held from now on stands where it was seen (:meth:`_stand`)."""
+        c = self.config
+        for tr in self.tracks:
+            age = t - tr.last_seen
+            if tr.hits < c.min_hits or age <= c.lost_time:
+                continue
+            blind = (c.blind_radius > 0 and robot is not None and age <= c.blind_time
+                     and math.hypot(tr.seen_xy[0] - robot[0], tr.seen_xy[1] - robot[1]) <= c.blind_radius)
+            if blind and not tr.blind:
+                self._stand(tr)
+            tr.blind = blind
+
+    def _alive(self, tr: Track, t: float) -> bool:
+        """Kept after this frame: seen recently enough, or held beside the robot (``blind``, :meth:`_hold_beside`)."""
         c, age = self.config, t - tr.last_seen
         if tr.hits < c.min_hits:
             return age <= c.tentative_time
-        if age <= c.lost_time:
-            return True
-        blind = (c.blind_radius > 0 and robot is not None and age <= c.blind_time
-                 and math.hypot(tr.seen_xy[0] - robot[0], tr.seen_xy[1] - robot[1]) <= c.blind_radius)
-        if blind and not tr.blind:
-            self._stand(tr)
-        tr.blind = blind
-        return blind
+        return age <= c.lost_time or tr.blind
 
     def _stand(self, tr: Track) -> None:
         """A track kept beside the robot stands where it was last seen: its state restarts there with zero velocity
