@@ -19,11 +19,10 @@ import os
 
 import numpy as np
 import pytest
-import yaml
 
 from mbcbf import BackupFilter, FilterConfig, Obstacle, Supervisor
 from mbcbf.bench import building
-from mbcbf.config import repo_path, yaml_section
+from mbcbf.config import repo_path
 from mbcbf.footprint import GVR_BOT
 
 DATA = os.path.join(os.path.dirname(__file__), "data", "filter_steps.json")
@@ -32,19 +31,9 @@ STEPS, EVERY = 1500, 10  # the closed loop's steps (50 Hz), every EVERY-th store
 
 
 def _profile_config() -> FilterConfig:
-    """config/default.yaml's filter with config/scene_building.yaml's filter section over it."""
-    data = dict(yaml_section(repo_path("config", "default.yaml"), "filter"))
-    with open(repo_path("config", "scene_building.yaml")) as f:
-        over = yaml.safe_load(f)["safety_filter"]["filter"]
-    for key, value in over.items():
-        if key == "unblock":
-            unblock = dict(data.get("unblock", {}))
-            unblock["switch_turns"] = value["switch_turns"]
-            unblock["backoff"] = {**unblock.get("backoff", {}), **value["backoff"]}
-            data["unblock"] = unblock
-        else:
-            data[key] = value
-    return FilterConfig.from_dict(data)
+    """config/default.yaml's filter with config/scene_building.yaml's filter section over it (the building profile)."""
+    return FilterConfig.from_yaml(repo_path("config", "default.yaml"),
+                                  overlay=repo_path("config", "scene_building.yaml"))
 
 
 # scene -> (filter config, building margin or None for the open field)

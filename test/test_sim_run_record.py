@@ -205,3 +205,47 @@ def test_the_sim_config_s_blocked_rule_is_the_one_the_metrics_use(tmp_path, monk
             return [float(r["blocked_share"]) for r in csv.DictReader(fh)]
 
     assert share("b")[0] > share("a")[0]
+
+
+SCENE_BUILDING = os.path.join(REPO_ROOT, "config", "scene_building.yaml")
+
+
+def test_the_overlay_is_the_building_profile_and_is_recorded(tmp_path, monkeypatch):
+    """--overlay config/scene_building.yaml: the filter is config/default.yaml's with the scene's safety_filter.filter
+    merged over it key by key (the five backups, terminal stop, the footprint, the law's back-off beside the rest of
+    its section), the building families' margin is the scene's static_obstacles.margin, and run.yaml has both."""
+    doc = _eval(tmp_path, monkeypatch, "--overlay", SCENE_BUILDING, "--families", "corridor",
+                selectors_="least-intervention")
+    used = FilterConfig.from_dict(doc["filter"])
+    base = FilterConfig.from_yaml(DEFAULT_YAML)
+    assert used == FilterConfig.from_yaml(DEFAULT_YAML, overlay=SCENE_BUILDING) != base
+    scene = load_yaml(SCENE_BUILDING)
+    assert doc["filter"]["backups"] == scene["safety_filter"]["filter"]["backups"]
+    assert doc["filter"]["terminal"] == "stop" and len(used.footprint.circles) == 3
+    assert used.unblock.backoff.speed == 0.3 and used.unblock.backoff.after == base.unblock.backoff.after
+    assert used.unblock.hold == base.unblock.hold  # the keys the overlay does not set stay default.yaml's
+    assert doc["sim_config"]["buildings"]["margin"] == scene["static_obstacles"]["margin"] == 0.05
+    assert doc["paths"]["overlay"] == SCENE_BUILDING
+    assert FilterConfig.from_yaml(str(tmp_path / "o" / "run.yaml")) == used  # --config run.yaml: the same filter
+
+
+def test_a_bad_overlay_is_refused_by_name(tmp_path, capsys):
+    (tmp_path / "none.yaml").write_text("obstacle_tracker:\n  tracker: {lost_time: 1.0}\n")
+    (tmp_path / "bad.yaml").write_text("safety_filter: 3\n")
+    (tmp_path / "key.yaml").write_text("safety_filter:\n  filter: {no_such_key: 1}\n")
+    for name, needle in (("none.yaml", "sets neither safety_filter.filter nor static_obstacles.margin"),
+                         ("bad.yaml", "'safety_filter' must be a mapping"), ("missing.yaml", "missing.yaml")):
+        with pytest.raises(SystemExit) as exc:
+            main(["eval", "--overlay", str(tmp_path / name), "--n", "1", "--out", str(tmp_path / "x")])
+        assert exc.value.code == 2 and needle in capsys.readouterr().err, name
+    with pytest.raises(ValueError, match="no_such_key"):
+        FilterConfig.from_yaml(DEFAULT_YAML, overlay=str(tmp_path / "key.yaml"))
+    assert not (tmp_path / "x").exists()
+
+
+def test_rerun_refuses_an_overlay(tmp_path, monkeypatch, capsys):
+    _eval(tmp_path, monkeypatch, selectors_="least-intervention")
+    with pytest.raises(SystemExit) as exc:
+        main(["eval", "--rerun", str(tmp_path / "o" / "run.yaml"), "--overlay", SCENE_BUILDING,
+              "--out", str(tmp_path / "r")])
+    assert exc.value.code == 2 and "cannot be combined with --overlay" in capsys.readouterr().err

@@ -51,7 +51,34 @@ def yaml_section(path, section: str, required: bool = True) -> dict:
     return dict(value)
 
 
+def deep_merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict:
+    """``base`` with ``over``'s keys over it, nested mappings merged key by key (as ``rosparam load`` sets a
+    node-keyed YAML's leaves over the parameters already there): {a: {b: 1, c: 2}} + {a: {c: 3}} = {a: {b: 1, c: 3}}."""
+    out = dict(base)
+    for key, value in over.items():
+        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
+            out[key] = deep_merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def overlay_section(path, *keys: str) -> dict:
+    """The mapping at ``keys`` (e.g. "safety_filter", "filter") of a node-keyed overlay YAML such as
+    config/scene_building.yaml, which launch files load at the root namespace ({} when the overlay does not
+    set it); ValueError naming the file and the keys when something on the way is not a mapping."""
+    node = load_yaml(path)
+    for depth, key in enumerate(keys):
+        node = node.get(key) if isinstance(node, Mapping) else None
+        if node is None:
+            return {}
+        if not isinstance(node, Mapping):
+            raise ValueError(f"{path}: '{'.'.join(keys[:depth + 1])}' must be a mapping; got {node!r}")
+    return dict(node)
+
+
 DEFAULT_FILTER_CONFIG = repo_path("config", "default.yaml")
+OVERLAY_FILTER_KEYS = ("safety_filter", "filter")  # where a node-keyed overlay sets the filter (scene_building.yaml)
 # Where the horizon T_g of the driver's intermediate goal x_g is set: the one value the never-block law, the
 # intention features and the rviz markers use.  Keys that set it elsewhere before are refused with this text.
 GOAL_HORIZON_KEY = "filter.unblock.horizon of config/default.yaml"
@@ -304,9 +331,14 @@ class FilterConfig(FromDict):
         return self.horizon / self.n_samples
 
     @classmethod
-    def from_yaml(cls, path: str, section: str = "filter") -> "FilterConfig":
-        """Read ``section`` of a YAML file (``config/default.yaml`` layout)."""
-        return cls.from_dict(yaml_section(path, section))
+    def from_yaml(cls, path: str, section: str = "filter", overlay: Optional[str] = None) -> "FilterConfig":
+        """Read ``section`` of a YAML file (``config/default.yaml`` layout); ``overlay``: a node-keyed YAML whose
+        ``safety_filter.filter`` section is merged over it key by key, as the launch files load it (the building
+        profile: config/scene_building.yaml)."""
+        data = yaml_section(path, section)
+        if overlay:
+            data = deep_merge(data, overlay_section(overlay, *OVERLAY_FILTER_KEYS))
+        return cls.from_dict(data)
 
 
 def goal_horizon(path: Optional[str] = None) -> float:

@@ -11,10 +11,12 @@ people).  ``--no-map`` gives the filter the sensed obstacles only (a robot in a 
 truth (true h, with the footprint) is the episode's own, from the scene.
 
     python -m mbcbf.perception.sensed_eval --families room,lab --n 10 --selectors least-intervention \\
-        --config C.yaml --sim-config S.yaml --overlay config/scene_building.yaml --out out/sensed
+        --overlay config/scene_building.yaml --out out/sensed
 
-``--overlay`` merges a node-keyed YAML's ``obstacle_tracker`` section over config/perception.yaml's (the building
-scene's 5 cm margins).  The segmenter's ``stride`` is ``--stride`` (default SIM_STRIDE = 2, what launch/sim.launch
+``--overlay`` merges a node-keyed YAML's ``obstacle_tracker`` section over config/perception.yaml's, its
+``safety_filter.filter`` section over the filter's, and takes its ``static_obstacles.margin`` as the building
+families' margin: ``--overlay config/scene_building.yaml`` is the building scene of the demo (its 5 cm margins, the
+building profile).  The segmenter's ``stride`` is ``--stride`` (default SIM_STRIDE = 2, what launch/sim.launch
 sets for the simulated cameras' 160 x 120 images: config/perception.yaml's 8 is for the RealSense's 640 x 480, and
 on the simulated images it would see a person with a sixteenth of the points the live stack does).  Only
 scenarios with a map (the building families) can be sensed: an open-field scenario's discs carry the robot's
@@ -106,7 +108,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p.add_argument("--config", help="filter YAML (default config/default.yaml)")
     p.add_argument("--sim-config", default=SIM_YAML)
     p.add_argument("--perception-config", default=PERCEPTION_YAML)
-    p.add_argument("--overlay", help="a node-keyed YAML whose obstacle_tracker section overrides (scene_building)")
+    p.add_argument("--overlay", help="a node-keyed YAML (config/scene_building.yaml): its obstacle_tracker sections "
+                                     "over config/perception.yaml's, its safety_filter.filter over --config's filter, "
+                                     "its static_obstacles.margin as the building margin (as mbcbf eval --overlay)")
     p.add_argument("--stride", type=_stride, default=SIM_STRIDE,
                    help="segmenter stride on the simulated images (default %(default)s, as launch/sim.launch)")
     p.add_argument("--no-map", dest="known_map", action="store_false",
@@ -119,9 +123,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     sim, drv, labels, ev = load_sim_yaml(args.sim_config)
     sensors = SimSensorsConfig.from_dict(_sensors_section(args.perception_config))
     perception = perception_config(args.perception_config, args.overlay, args.stride)
-    filter_config, selectors = _filter_config(args.config), _selector_list(args.selectors)
+    filter_config, selectors = _filter_config(args.config, args.overlay), _selector_list(args.selectors)
     families, metrics, buildings = family_names(args.families), load_driver_metrics(args.sim_config), \
-        load_buildings(args.sim_config)
+        load_buildings(args.sim_config, args.overlay)
     blocked = load_blocked(args.sim_config)
     rows = run_eval(args.n, selectors, seed=args.seed, duration=args.duration, filter_config=filter_config, sim=sim,
                     driver_params=drv, progress=not args.no_progress, families=families, metrics_config=metrics,

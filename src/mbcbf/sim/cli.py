@@ -31,10 +31,29 @@ def _selector_list(text: str):
     return [parse_spec(s) for s in text.split(",") if s.strip()]
 
 
-def _filter_config(path):
+def _filter_config(path, overlay=None):
+    """FilterConfig of the filter YAML ``path`` (None: the defaults), with a node-keyed ``overlay``'s
+    safety_filter.filter section over it (``--overlay``: the building profile of config/scene_building.yaml)."""
     from .. import FilterConfig
+    from ..config import DEFAULT_FILTER_CONFIG
 
-    return FilterConfig.from_yaml(path) if path else FilterConfig()
+    if not path and not overlay:
+        return FilterConfig()
+    return FilterConfig.from_yaml(path or DEFAULT_FILTER_CONFIG, overlay=overlay)
+
+
+def _overlay(text: str) -> str:
+    """``--overlay``: a readable YAML mapping that sets the filter or the building margin (a typo'd file or one
+    with neither is refused, so the run does not silently ignore it)."""
+    from ..config import OVERLAY_FILTER_KEYS, overlay_section
+
+    try:
+        found = overlay_section(text, *OVERLAY_FILTER_KEYS) or overlay_section(text, "static_obstacles").get("margin")
+    except (OSError, ValueError) as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+    if not found:
+        raise argparse.ArgumentTypeError(f"{text}: sets neither safety_filter.filter nor static_obstacles.margin")
+    return text
 
 
 def _with_walls(sim, args):
@@ -61,7 +80,7 @@ def cmd_sim(args) -> int:
     sim, drv, labels, ev = load_sim_yaml(args.sim_config)
     sim = _with_walls(sim, args)
     scenario = load_scenario(args.scenario)
-    filter_config = _filter_config(args.config)
+    filter_config = _filter_config(args.config, args.overlay)
     options = _learned_options(args) if spec == "learned" else None
     ep = run_episode(scenario, selector=spec, seed=args.seed,
                      filter_config=filter_config, sim=sim, driver_params=drv,
@@ -77,7 +96,8 @@ def cmd_sim(args) -> int:
            "hindsight": bool(args.hindsight)}
     paths["run"] = _write_run_yaml(args, out, run, filter_config,
                                    (sim, drv, labels, ev, load_driver_metrics(args.sim_config),
-                                    load_buildings(args.sim_config), blocked), [spec], options or {}, start)
+                                    load_buildings(args.sim_config, args.overlay), blocked), [spec], options or {},
+                                   start)
     m = ep.metrics(blocked)
     print(json.dumps({k: m[k] for k in ("scenario", "selector", "reached_goal", "time_to_goal", "min_h",
                                         "mean_intervention", "fallbacks", "switches")}))
@@ -95,7 +115,8 @@ def _write_run_yaml(args, out, run, filter_config, sim_used, selectors, options,
     sim, drv, labels, ev, dmc, buildings, blocked = sim_used
     learned = describe_options(LEARNED, **options) if LEARNED in selectors else None
     given = getattr(args, "intention_config", None)
-    paths = {"config": args.config, "sim_config": str(args.sim_config), "model": getattr(args, "model", None),
+    paths = {"config": args.config, "sim_config": str(args.sim_config), "overlay": getattr(args, "overlay", None),
+             "model": getattr(args, "model", None),
              "intention_config": getattr(given, "path", None) if given is not None else None,
              "defer_below": getattr(args, "defer_below", None), "rerun": getattr(args, "rerun", None)}
     doc = run_record.record(getattr(args, "command", "eval"), run, filter_config,
@@ -228,14 +249,15 @@ def _eval_settings(args):
     return {"selectors": selectors, "n": args.n if args.n is not None else ev.n,
             "seed": args.seed if args.seed is not None else ev.seed,
             "duration": args.duration if args.duration is not None else ev.duration, "families": families,
-            "filter_config": _filter_config(args.config), "sim": sim, "driver_params": drv,
+            "filter_config": _filter_config(args.config, args.overlay), "sim": sim, "driver_params": drv,
             "selector_options": _learned_options(args), "metrics_config": load_driver_metrics(args.sim_config),
-            "buildings": load_buildings(args.sim_config), "blocked": load_blocked(args.sim_config),
+            "buildings": load_buildings(args.sim_config, args.overlay), "blocked": load_blocked(args.sim_config),
             "labels": labels, "eval": ev}
 
 
+# flags --rerun takes from run.yaml (and --from-episodes)
 RERUN_EXCLUSIVE = ("n", "seed", "families", "selectors", "duration", "model", "intention_config", "defer_below",
-                   "walls_as_discs", "from_episodes")  # flags --rerun takes from run.yaml (and --from-episodes)
+                   "walls_as_discs", "from_episodes", "overlay")
 
 
 def _rerun_error(message: str):
@@ -310,6 +332,10 @@ def register(subparsers) -> None:
     common.add_argument("--config", default=DEFAULT_FILTER_YAML,
                         help="filter YAML (section 'filter'; a run.yaml's filter section too)")
     common.add_argument("--sim-config", default=str(SIM_YAML), help="simulation YAML (config/sim.yaml)")
+    common.add_argument("--overlay", type=_overlay, default=None, metavar="PATH",
+                        help="a node-keyed YAML as the launch files load it, e.g. config/scene_building.yaml (the "
+                             "building profile): its safety_filter.filter section over --config's filter, key by key, "
+                             "and its static_obstacles.margin as the building families' margin")
     common.add_argument("--walls-as-discs", type=float, default=None, metavar="M",
                         help="the filter sees walls and box edges as discs every M metres (the discs-only baseline; "
                              "default: config/sim.yaml sim.walls_as_discs)")

@@ -2,11 +2,12 @@
 
 Every field's meaning is commented in ``config/sim.yaml``; the defaults here equal that file.
 """
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Tuple
 
-from ..config import REPO_ROOT, FromDict, check_number, load_yaml
+from ..config import REPO_ROOT, FromDict, check_number, load_yaml, overlay_section
 
 ROOT = Path(REPO_ROOT)  # the repository root
 CONFIG_DIR = ROOT / "config"
@@ -185,12 +186,15 @@ def load_driver_metrics(path=SIM_YAML) -> DriverMetricsConfig:
 _BUILDINGS = {}
 
 
-def load_buildings(path=SIM_YAML) -> BuildingConfig:
-    """The ``buildings`` section of ``config/sim.yaml`` (read once per path)."""
+def load_buildings(path=SIM_YAML, overlay=None) -> BuildingConfig:
+    """The ``buildings`` section of ``config/sim.yaml`` (read once per path); ``overlay``: a node-keyed YAML
+    (config/scene_building.yaml) whose ``static_obstacles.margin`` -- the clearance the building scene's filter
+    keeps from walls, box edges and discs -- is the building families' margin too."""
     key = str(path)
     if key not in _BUILDINGS:
         _BUILDINGS[key] = BuildingConfig.from_dict(_read(path).get("buildings"))
-    return _BUILDINGS[key]
+    margin = overlay_section(overlay, "static_obstacles").get("margin") if overlay else None
+    return _BUILDINGS[key] if margin is None else dataclasses.replace(_BUILDINGS[key], margin=margin)
 
 
 def load_sim_yaml(path=SIM_YAML) -> Tuple[SimConfig, DriverParams, LabelConfig, EvalConfig]:
