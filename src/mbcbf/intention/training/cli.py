@@ -149,7 +149,8 @@ def cmd_eval(args) -> int:
     from ..config import load_config
     from ..model import ModelLoadError, load_model
     from .dataset import WindowSet
-    from .pipeline import check_compatible, check_latency, family_report, held_out, report
+    from .pipeline import check_compatible, check_latency, family_report, held_out, label_age_report, report
+    from .train import predictions
 
     try:
         model = load_model(args.model, threads=args.threads)
@@ -176,7 +177,8 @@ def cmd_eval(args) -> int:
         text, accs = report(model, ws), None
     calib, table, _ = calibration_report(model, ws, threshold=ws.info.get("source") == "validation",
                                          defer_below=load_config(args.config).predictor.defer_below)
-    print(text + "\n\n" + calib)
+    ages = label_age_report(ws.y, predictions(model, ws), ws.episode, model.dataset.stride / model.dataset.rate)
+    print(text + "\n\n" + calib + "\n\nAccuracy by the time since the label changed:\n\n" + ages)
     if args.reliability:
         from ..calibration import plot_reliability
 
@@ -184,12 +186,13 @@ def cmd_eval(args) -> int:
                          f"{os.path.basename(args.model)} on {os.path.basename(args.data)}")
         print(f"reliability diagram -> {args.reliability}")
     if args.card:
-        _card_section(args, model, ws, text, accs, calib)
+        _card_section(args, model, ws, text, accs, calib, ages)
     return 0
 
 
-def _card_section(args, model, ws, text: str, accs, calib: str) -> None:
-    """Write eval's result (accuracy, calibration) as a section of the model card (and store the accuracy)."""
+def _card_section(args, model, ws, text: str, accs, calib: str, ages: str) -> None:
+    """Write eval's result (accuracy, calibration, accuracy by the label's age) as a section of the model card (and
+    store the accuracy)."""
     from ..model import save_model
     from .data_families import STYLE_FAMILIES
     from .pipeline import card_with_section
@@ -205,6 +208,8 @@ def _card_section(args, model, ws, text: str, accs, calib: str) -> None:
     body += "\n\nCalibration (mbcbf.intention.calibration):\n\n" + calib
     if args.reliability:
         body += f"\n\nReliability diagram: `{os.path.basename(args.reliability)}`."
+    body += ("\n\nAccuracy by the time since the window's label last changed (errors right after a press -- the "
+             "label changed, the motion not yet -- against errors in steady driving):\n\n" + ages)
     with open(args.card) as fh:
         card = fh.read()
     with open(args.card, "w") as fh:

@@ -162,6 +162,40 @@ def _report_text(n_windows: int, acc: float, C: np.ndarray) -> str:
     return "\n".join(lines)
 
 
+LABEL_AGE_BINS = (0.0, 0.5, 1.0, 1.5, 2.5, float("inf"))  # [s] edges of label_age_report's rows
+
+
+def label_age(y: np.ndarray, episode: np.ndarray, step: float) -> np.ndarray:
+    """Per window, the time since its episode's label last changed [s] (inf before the first change: the episode's
+    first label counts as set at its start, so its windows count from there); windows of one episode are consecutive
+    and ``step`` s apart (DatasetConfig stride / rate), as make_windows writes them."""
+    y, episode = np.asarray(y), np.asarray(episode)
+    age = np.zeros(len(y))
+    for e in np.unique(episode):
+        idx = np.flatnonzero(episode == e)
+        last = 0
+        for k in range(len(idx)):
+            if k > 0 and y[idx[k]] != y[idx[k - 1]]:
+                last = k
+            age[idx[k]] = (k - last) * step
+    return age
+
+
+def label_age_report(y: np.ndarray, pred: np.ndarray, episode: np.ndarray, step: float) -> str:
+    """Accuracy by the time since the window's label last changed (markdown): tells errors right after a press (the
+    label changed, the motion not yet: a late or early presser) from errors in steady driving (a style the model
+    does not read).  The first row of each episode counts from its start."""
+    age, ok = label_age(y, episode, step), np.asarray(pred) == np.asarray(y)
+    rows = ["| time since the label changed | windows | share | accuracy |", "|---|---|---|---|"]
+    edges = LABEL_AGE_BINS
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        m = (age >= lo) & (age < hi)
+        name = f">= {lo:g} s" if hi == float("inf") else f"{lo:g}-{hi:g} s"
+        acc = f"{ok[m].mean() * 100:.2f} %" if m.any() else "-"
+        rows.append(f"| {name} | {int(m.sum())} | {m.mean() * 100 if len(m) else 0.0:.1f} % | {acc} |")
+    return "\n".join(rows)
+
+
 def episode_interval(correct: np.ndarray, episode: np.ndarray, level: float = 0.95, n_boot: int = 2000,
                      seed: int = 0) -> Tuple[float, float]:
     """Bootstrap interval of the window accuracy, resampling whole episodes (windows of one episode are not
@@ -288,10 +322,12 @@ def model_card(model: IntentModel, val: WindowSet, hist: History, commands: Sequ
 
 
 def card_with_section(card: str, header: str, body: str) -> str:
-    """The card with the section ``header`` ('## ...') replaced by body, or appended."""
+    """The card with the section ``header`` ('## ...') replaced by body where it stands, or appended."""
     lines = card.rstrip("\n").split("\n")
+    block = [header, ""] + body.rstrip("\n").split("\n")
     if header in lines:
         i = lines.index(header)
         j = next((k for k in range(i + 1, len(lines)) if lines[k].startswith("## ")), len(lines))
-        lines = lines[:i] + lines[j:]
-    return "\n".join(lines).rstrip("\n") + "\n\n" + header + "\n\n" + body.rstrip("\n") + "\n"
+        rest = lines[j:]
+        return "\n".join(lines[:i] + block + ([""] + rest if rest else [])) + "\n"
+    return "\n".join(lines).rstrip("\n") + "\n\n" + "\n".join(block) + "\n"
