@@ -211,13 +211,15 @@ def _predictor_flags_unused(args, selectors) -> None:
               "which this run does not include", file=sys.stderr)
 
 
-def _learned_ready(config_path, options=None) -> bool:
-    """Whether the "learned" selector can be built now; says why not on stderr."""
+def _learned_ready(config_path, options=None, overlay=None) -> bool:
+    """Whether the "learned" selector can be built now (on the filter of ``config_path`` with ``overlay``); says why
+    not on stderr."""
     from .. import BackupFilter
     from .selectors import LEARNED, SelectorContext, make_selector
 
     try:
-        make_selector(LEARNED, SelectorContext(BackupFilter(_filter_config(config_path))), **(options or {}))
+        make_selector(LEARNED, SelectorContext(BackupFilter(_filter_config(config_path, overlay))),
+                      **(options or {}))
     except ValueError as err:  # no intention module, or no usable model file
         print(f"mbcbf eval: leaving out selector 'learned': {err}", file=sys.stderr)
         return False
@@ -238,7 +240,7 @@ def _eval_settings(args):
         selectors = _selector_list(args.selectors)
     else:
         selectors = list(ev.selectors)
-        if LEARNED not in selectors and _learned_ready(args.config, _learned_options(args)):
+        if LEARNED not in selectors and _learned_ready(args.config, _learned_options(args), args.overlay):
             selectors.append(LEARNED)
     _predictor_flags_unused(args, selectors)
     families = None

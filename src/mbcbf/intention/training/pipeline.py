@@ -166,9 +166,9 @@ LABEL_AGE_BINS = (0.0, 0.5, 1.0, 1.5, 2.5, float("inf"))  # [s] edges of label_a
 
 
 def label_age(y: np.ndarray, episode: np.ndarray, step: float) -> np.ndarray:
-    """Per window, the time since its episode's label last changed [s] (inf before the first change: the episode's
-    first label counts as set at its start, so its windows count from there); windows of one episode are consecutive
-    and ``step`` s apart (DatasetConfig stride / rate), as make_windows writes them."""
+    """Per window, the time since its episode's label last changed [s] (the episode's first label counts as set at
+    its first window, so until the first change its windows count from there); windows of one episode are
+    consecutive and ``step`` s apart (DatasetConfig stride / rate), as make_windows writes them."""
     y, episode = np.asarray(y), np.asarray(episode)
     age = np.zeros(len(y))
     for e in np.unique(episode):
