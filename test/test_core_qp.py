@@ -214,8 +214,7 @@ def test_infeasible_working_sets_are_certified_without_osqp(rng, monkeypatch):
         n = len(calls)
         sol = qp.solve(G, b, rng.uniform(-1, 1, size=2) * U_MAX)
         assert not sol.solved and np.all(np.isnan(sol.u))
-        if sol.status != "infeasible_row":
-            assert sol.status == mbcbf.qp.CERTIFIED_INFEASIBLE and sol.iterations == 0
-            assert len(calls) == n  # the certificate came from the first working set alone
+        assert sol.status == mbcbf.qp.CERTIFIED_INFEASIBLE and sol.iterations == 0  # rows of norm 0 are not drawn
+        assert len(calls) == n  # the certificate came from the first working set alone
         checked += 1
     assert checked > 50

@@ -28,7 +28,7 @@ from typing import Any, Mapping, Optional, Sequence
 
 import numpy as np
 
-from ..config import REPO_ROOT, load_yaml, yaml_section
+from ..config import REPO_ROOT, deep_merge, overlay_section, yaml_section
 from ..obstacles import Obstacle
 from ..sim.scenarios import Walker
 from ..sim.sensors import Cylinder, SensorRig, SimSensorsConfig, panels_from_map
@@ -77,11 +77,12 @@ class SensedView:
 
 def perception_config(path: str = PERCEPTION_YAML, overlay: Optional[str] = None,
                       stride: Optional[int] = None) -> PerceptionConfig:
-    """config/perception.yaml's obstacle_tracker sections, each merged with ``overlay``'s (a node-keyed YAML);
-    ``stride`` (not None) replaces the segmenter's (the simulated images are smaller: SIM_STRIDE)."""
+    """config/perception.yaml's obstacle_tracker sections with ``overlay``'s (a node-keyed YAML) merged over them key
+    by key, as the launch file's rosparam load does (mbcbf.config.deep_merge); ``stride`` (not None) replaces the
+    segmenter's (the simulated images are smaller: SIM_STRIDE)."""
     base = yaml_section(path, "obstacle_tracker", required=False)
-    extra = (load_yaml(overlay) or {}).get("obstacle_tracker", {}) if overlay else {}
-    merged = {k: {**(base.get(k) or {}), **(extra.get(k) or {})} for k in SECTIONS}
+    extra = overlay_section(overlay, "obstacle_tracker") if overlay else {}
+    merged = deep_merge({k: base.get(k) or {} for k in SECTIONS}, {k: extra[k] for k in SECTIONS if extra.get(k)})
     if stride is not None:
         merged["segmenter"]["stride"] = stride
     return PerceptionConfig.from_dict(merged)
