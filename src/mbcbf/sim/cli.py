@@ -69,7 +69,7 @@ def cmd_sim(args) -> int:
     from .episode import run_episode
     from .plots import write_report
     from .run_record import file_sha256, started
-    from .scenarios import load_scenario, scenario_path
+    from .scenarios import scenario_path
     from .selectors import parse_spec
 
     start = started()
@@ -79,30 +79,53 @@ def cmd_sim(args) -> int:
     _predictor_flags_unused(args, [spec])
     sim, drv, labels, ev = load_sim_yaml(args.sim_config)
     sim = _with_walls(sim, args)
-    scenario = load_scenario(args.scenario)
+    buildings = load_buildings(args.sim_config, args.overlay)
+    scenario, seed, source = _sim_scenario(args, ev, buildings)
     filter_config = _filter_config(args.config, args.overlay)
     options = _learned_options(args) if spec == "learned" else None
-    ep = run_episode(scenario, selector=spec, seed=args.seed,
+    ep = run_episode(scenario, selector=spec, seed=seed,
                      filter_config=filter_config, sim=sim, driver_params=drv,
                      hindsight=labels if args.hindsight else None, duration=args.duration,
                      selector_options=options)
-    out = Path(args.out) if args.out else Path("out") / f"sim-{scenario.name}-{ep.selector}"
+    name = scenario.name if source is None else args.scenario.replace("/", "-")
+    out = Path(args.out) if args.out else Path("out") / f"sim-{name}-{ep.selector}"
     blocked = load_blocked(args.sim_config)
     paths = write_report(ep, out, blocked_rule=blocked)
-    scenario_file = scenario_path(args.scenario)
-    run = {"scenario": args.scenario, "scenario_file": str(scenario_file.resolve()),
-           "scenario_sha256": file_sha256(scenario_file), "selector": spec, "seed": args.seed,
+    if source is None:
+        scenario_file = scenario_path(args.scenario)
+        source = {"scenario_file": str(scenario_file.resolve()), "scenario_sha256": file_sha256(scenario_file)}
+    run = {"scenario": args.scenario, **source, "selector": spec, "seed": seed,
            "duration": args.duration if args.duration is not None else scenario.duration,
            "hindsight": bool(args.hindsight)}
     paths["run"] = _write_run_yaml(args, out, run, filter_config,
-                                   (sim, drv, labels, ev, load_driver_metrics(args.sim_config),
-                                    load_buildings(args.sim_config, args.overlay), blocked), [spec], options or {},
-                                   start)
+                                   (sim, drv, labels, ev, load_driver_metrics(args.sim_config), buildings, blocked),
+                                   [spec], options or {}, start)
     m = ep.metrics(blocked)
     print(json.dumps({k: m[k] for k in ("scenario", "selector", "reached_goal", "time_to_goal", "min_h",
                                         "mean_intervention", "fallbacks", "switches")}))
     print(f"wrote {', '.join(paths.values())}")
     return 0
+
+
+def _sim_scenario(args, ev, buildings):
+    """(scenario, episode seed, run.yaml's source fields or None) of ``mbcbf sim``'s positional argument: a
+    scenario YAML or bundled name (seed ``--seed``), or FAMILY/INDEX -- the episode ``mbcbf eval --families FAMILY
+    --seed SEED`` ran as row INDEX (mbcbf.sim.families.family_episode: that scenario, seed SEED + INDEX, the eval's
+    duration and the building margin of ``--overlay``).  A bad name exits 2 with the reason."""
+    from .families import family_episode
+    from .scenarios import load_scenario, scenario_path
+
+    try:
+        if not scenario_path(args.scenario).exists():
+            duration = args.duration if args.duration is not None else ev.duration
+            found = family_episode(args.scenario, args.seed, duration, buildings)
+            if found is not None:
+                family, index = args.scenario.split("/")
+                return (*found, {"family": family, "index": int(index), "family_seed": args.seed})
+        return load_scenario(args.scenario), args.seed, None
+    except ValueError as err:
+        print(f"mbcbf sim: error: argument scenario: {err}", file=sys.stderr)
+        raise SystemExit(2) from None
 
 
 def _write_run_yaml(args, out, run, filter_config, sim_used, selectors, options, start) -> str:
@@ -354,9 +377,12 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("sim", parents=[common], help="simulate one scenario and plot it",
                               description="Run one scenario and write metrics.json, trajectory.png, safety.png, "
                                           "backup.png and run.yaml (what the run ran with).")
-    p.add_argument("scenario", help="scenario YAML, or a name under config/scenarios/ (e.g. pass-left)")
+    p.add_argument("scenario", help="scenario YAML, a name under config/scenarios/ (e.g. pass-left), or FAMILY/INDEX "
+                                    "(e.g. lab/12): row INDEX of an `mbcbf eval --families FAMILY` run's episodes.csv")
     p.add_argument("--selector", default="0", help="0|1|2|least-intervention|oracle|learned (default 0)")
-    p.add_argument("--seed", type=int, default=0, help="episode seed (driver and odometry noise)")
+    p.add_argument("--seed", type=int, default=0,
+                   help="episode seed (driver and odometry noise); for FAMILY/INDEX the eval's --seed (the episode "
+                        "runs with seed + INDEX, as that eval ran it)")
     p.add_argument("--duration", type=float, default=None, help="override the scenario's duration [s]")
     p.add_argument("--hindsight", action="store_true", help="also compute hindsight labels (slow)")
     p.add_argument("--out", default=None, help="output folder (default out/sim-<scenario>-<selector>)")

@@ -31,8 +31,9 @@ The building families (``BUILDING_FAMILIES``: corridor, doorway, doorway-narrow,
 failure (stop-near's stop is what that driver wants; its steps are not counted as blocked).
 """
 import math
+import re
 import zlib
-from typing import Callable, Dict, List, Tuple
+from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -155,3 +156,18 @@ def family_scenarios(name: str, n: int, seed: int = 0, duration: float = 25.0, b
     if name in BUILDING_FAMILIES:
         return [make(np.random.default_rng([seed, i, tag]), duration, config=buildings) for i in range(n)]
     return [make(np.random.default_rng([seed, i, tag]), duration) for i in range(n)]
+
+
+FAMILY_EPISODE = re.compile(r"^([A-Za-z0-9_-]+)/([0-9]+)$")  # "FAMILY/INDEX", as episodes.csv names an episode
+
+
+def family_episode(spec: str, seed: int = 0, duration: float = 25.0, buildings=None) -> Optional[Tuple[Scenario, int]]:
+    """(scenario, episode seed) of ``spec`` = "FAMILY/INDEX" (e.g. "lab/12"): the episode that ``mbcbf eval
+    --families FAMILY --seed SEED`` ran as row INDEX of episodes.csv -- scenario INDEX of the family and the
+    episode seed SEED + INDEX, as run_eval gives it; None when ``spec`` is not of that form.  An unknown family is a
+    ValueError naming the known ones."""
+    m = FAMILY_EPISODE.match(spec)
+    if m is None:
+        return None
+    name, index = m.group(1), int(m.group(2))
+    return family_scenarios(name, index + 1, seed, duration, buildings)[index], seed + index
