@@ -19,6 +19,12 @@ filter:
   # changes u_des least: in the corridors of issue 18 that drives the robot on, in the open field it departs from
   # the paper's three wherever stop's constraints are looser). docs/backups.md has the measurements.
   holding_last: true
+  # x in no backup's C_E (a person the prediction missed, a track that grew, the robot pushed): solve every
+  # backup's BCBF-QP anyway -- outside C_E its rows still ask every h along the flow (and h_b) to climb back at
+  # rate alpha |h|, the CBF condition's pull toward the set -- and use the solved one with least intervention
+  # (Fallback.RECOVER, the qp_status prefix recover). Not when an obstacle contains the robot, nor when no such QP
+  # solves: then the best flow's backup input (best_flow). false: best_flow always (as before 2026-12-24). docs/filter.md
+  recovery: true
   # The evasive backups' terminal set. "own": the paper's h_b (k_b0: moving away from the nearest obstacle, ...),
   # which says nothing beyond T -- reversing down a corridor ahead of a person is "safe" for 3 s and then meets
   # the dead end. "stop": k_b3's h_3 (standing still is safe for all time against people at constant velocity), so

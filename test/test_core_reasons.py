@@ -18,14 +18,14 @@ REASONS = os.path.join(ROOT, "src", "mbcbf", "reasons.py")
 STOPS = {"NONE": "", "NO_ODOMETRY": "no_odometry", "STALE_ODOMETRY": "stale_odometry",
          "STALE_OBSTACLES": "stale_obstacles", "FILTER_ERROR": "filter_error"}
 RULES = {"NONE": "", "NO_OBSTACLES": "no_obstacles", "OTHER_BACKUP": "other_backup", "BACKUP_INPUT": "backup_input",
-         "BEST_FLOW": "best_flow"}
+         "RECOVER": "recover", "BEST_FLOW": "best_flow"}
 MEMBERS = list(StopReason) + list(Fallback)
 
 
 def test_the_values_are_the_names_logs_and_bags_carry():
     assert {m.name: m.value for m in StopReason} == STOPS
     assert {m.name: m.value for m in Fallback} == RULES
-    assert FALLBACKS == (Fallback.OTHER_BACKUP, Fallback.BACKUP_INPUT, Fallback.BEST_FLOW)
+    assert FALLBACKS == (Fallback.OTHER_BACKUP, Fallback.BACKUP_INPUT, Fallback.RECOVER, Fallback.BEST_FLOW)
 
 
 @pytest.mark.parametrize("member", MEMBERS, ids=str)
@@ -92,6 +92,7 @@ def test_fallbacks_proper_are_the_requested_backup_not_used_as_asked():
     (Fallback.NO_OBSTACLES, "unconstrained", "no_obstacles: unconstrained"),
     (Fallback.OTHER_BACKUP, "solved", "other_backup: solved"),
     (Fallback.BACKUP_INPUT, "backup_input", "backup_input"),
+    (Fallback.RECOVER, "solved+polished", "recover: solved+polished"),
     (Fallback.BEST_FLOW, "best_flow", "best_flow"),
     ("", "box", "box"),  # the plain strings of older callers are members too
 ])

@@ -12,7 +12,7 @@ from mbcbf.sim.evaluation import markdown_table, run_eval, summarise, write_tabl
 from mbcbf.sim.labels import choose_label, rollout_costs
 from mbcbf.sim.plots import write_report
 
-MISSED = (Fallback.OTHER_BACKUP, Fallback.BACKUP_INPUT, Fallback.BEST_FLOW)  # written out: not FALLBACKS
+MISSED = (Fallback.OTHER_BACKUP, Fallback.BACKUP_INPUT, Fallback.RECOVER, Fallback.BEST_FLOW)  # not FALLBACKS
 
 
 @pytest.fixture(scope="module")

@@ -278,6 +278,10 @@ class FilterConfig(FromDict):
     # the backup set by name (mbcbf.backups.BACKUPS), k_b0 first; the paper's three come first, in order
     backups: Tuple[str, ...] = ("turn_away", "straight_away", "turn_toward_reverse", "stop")
     holding_last: bool = True  # holding backups (stop) only where no evasive one works; false: one more backup
+    # x in no C_E and outside every obstacle: solve every backup's BCBF-QP anyway (its rows make each h along the
+    # flow, and h_b, climb back at rate alpha |h|) and use the solved one with least intervention
+    # (Fallback.RECOVER); false: straight to the best flow's backup input (Fallback.BEST_FLOW)
+    recovery: bool = True
     # the evasive backups' terminal set: "own" (the paper's h_b) or "stop" (k_b3's h_3: each maneuver for T, then
     # stop -- a set that holds for all time against people at constant velocity, not only along T)
     terminal: str = "own"
@@ -303,8 +307,9 @@ class FilterConfig(FromDict):
         object.__setattr__(self, "backups", tuple(names))  # the names are checked by mbcbf.backups.backup_set
         if self.terminal not in ("own", "stop"):
             raise ValueError(f"FilterConfig.terminal must be 'own' or 'stop'; got {self.terminal!r}")
-        if not isinstance(self.holding_last, bool):
-            raise TypeError(f"FilterConfig.holding_last must be true or false; got {self.holding_last!r}")
+        for name in ("holding_last", "recovery"):
+            if not isinstance(getattr(self, name), bool):
+                raise TypeError(f"FilterConfig.{name} must be true or false; got {getattr(self, name)!r}")
         object.__setattr__(self, "input_weight", check_weight("FilterConfig", "input_weight", self.input_weight))
         _section(self, "FilterConfig", "unblock", UnblockConfig)
         _section(self, "FilterConfig", "sidestep", SidestepConfig)

@@ -14,7 +14,11 @@ the BCBF-QP (mbcbf.qp).  The desired command is never passed through unfiltered:
    k_b3 one more backup among the others).
 3. x in some C_E but no QP solved: apply that backup's input k_b(x) itself (evasive ones
    first), which keeps the robot safe by the definition of C_E (``Fallback.BACKUP_INPUT``).
-4. x in no C_E: apply the backup input whose flow does least harm (``Fallback.BEST_FLOW``).
+4. x in no C_E but outside every obstacle (``recovery``, on by default): every backup's BCBF-QP is solved
+   anyway.  Outside C_E its rows still ask each h along the flow, and h_b, to climb back at rate alpha |h| (the
+   CBF condition attracts toward the set from outside); the solved one with least intervention is used
+   (``Fallback.RECOVER``).
+5. Otherwise: apply the backup input whose flow does least harm (``Fallback.BEST_FLOW``).
    Obstacles that contain x (h_j(x) < -membership_tol, e.g. a perception ghost, a radius typo or a
    wall whose margin the robot is inside)
    are never served at the cost of the others: the rule is lexicographic, (a) the flow's depth
@@ -26,7 +30,7 @@ the BCBF-QP (mbcbf.qp).  The desired command is never passed through unfiltered:
 
 Without obstacles there is no constraint: u is u_des clipped to the bounds (``Fallback.NO_OBSTACLES``,
 not a fallback) and h is +inf.  NaN/inf in the state or command, a bad backup index or a bad
-obstacle raise ValueError/TypeError.  A robot inside an obstacle (h < 0) is in no C_E, so case 4
+obstacle raise ValueError/TypeError.  A robot inside an obstacle (h < 0) is in no C_E, so case 5
 applies: the backup input whose flow best increases h drives it out.
 """
 import math
@@ -220,11 +224,12 @@ class BackupFilter:
         requested = best[0] if best else 0
         return self._decide(t0, x, u_des, obs, requested, h, diags, [requested], solved=best)
 
-    def _best_qp(self, diags, u_des, candidates):
-        """(index, QPSolution) of the C_E-holding candidate with the least intervention, or None."""
+    def _best_qp(self, diags, u_des, candidates, in_ce: bool = True):
+        """(index, QPSolution) of the C_E-holding candidate (any candidate: ``in_ce`` false) with the least
+        intervention, or None."""
         best = None
         for i in candidates:
-            if not diags[i].in_ce:
+            if in_ce and not diags[i].in_ce:
                 continue
             sol = self.solve(diags[i], u_des)
             if sol.solved and (best is None or self._objective(sol.u, u_des) < self._objective(best[1].u, u_des)):
@@ -261,15 +266,27 @@ class BackupFilter:
             i, reason = holders[0], Fallback.BACKUP_INPUT
             u = self._backup_input(x, obs, i)
         else:
-            i, u, reason = *self._best_flow(x, obs, diags), Fallback.BEST_FLOW
+            inside = self._inside(x, obs)
+            recovered = self._best_qp(diags, u_des, range(self.n_backups), in_ce=False) \
+                if self.config.recovery and not inside.any() else None
+            if recovered is not None:
+                i, sol = recovered
+                return self._result(t0, u=sol.u, u_des=u_des, feasible=True, backup=i, requested=requested, h=h,
+                                    fallback=Fallback.RECOVER, qp_status=sol.status, active=sol.active,
+                                    backups=diags)
+            i, u, reason = *self._best_flow(x, obs, diags, inside), Fallback.BEST_FLOW
         return self._result(t0, u=u, u_des=u_des, feasible=False, backup=i, requested=requested, h=h,
                             fallback=reason, qp_status=reason.value, active=np.zeros(0, dtype=int), backups=diags)
 
-    def _best_flow(self, x, obs, diags):
-        """(backup, k_b(x)) of fallback 4, lexicographic over the obstacles x is outside of first."""
+    def _inside(self, x, obs) -> np.ndarray:
+        """Which obstacles contain x: h_j(x) < -membership_tol, shape (n_obs,)."""
+        return h_each(x[None, :], np.zeros(1), obs, self._params)[0] < -self.config.membership_tol
+
+    def _best_flow(self, x, obs, diags, inside):
+        """(backup, k_b(x)) of fallback 5, lexicographic over the obstacles x is outside of first (``inside``:
+        ``_inside(x, obs)``)."""
         c = self.config
         tau = np.linspace(0.0, c.horizon, c.n_samples + 1)
-        inside = h_each(x[None, :], np.zeros(1), obs, self._params)[0] < -c.membership_tol
         outside_obs = obs[~inside]
         candidates = [(d.index, d.flow, obs) for d in diags]
         if inside.any() and len(outside_obs):  # the flows against those alone (their rows are not needed)

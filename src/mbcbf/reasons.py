@@ -107,13 +107,18 @@ class Fallback(_Name):
     """x is in some backup's C_E but no QP solved: u is that backup's input k_b(x) itself (evasive
     backups first), safe by the definition of C_E."""
 
+    RECOVER = "recover"
+    """x is in no C_E but outside every obstacle, and some backup's BCBF-QP still solves (its rows ask every h
+    along its flow, and h_b, to climb back at rate alpha |h|): u is the solved one with least intervention
+    (``FilterConfig.recovery``)."""
+
     BEST_FLOW = "best_flow"
-    """x is in no C_E (e.g. inside an obstacle, a perception ghost or a wall's margin): u is the input
-    of the backup whose flow does least harm (lexicographic over the obstacles x is outside of first)."""
+    """x is in no C_E (e.g. inside an obstacle, a perception ghost or a wall's margin) and no QP recovers: u is
+    the input of the backup whose flow does least harm (lexicographic over the obstacles x is outside of first)."""
 
     @property
     def is_fallback(self) -> bool:
-        """The requested backup could not be used as asked (OTHER_BACKUP, BACKUP_INPUT, BEST_FLOW)."""
+        """The requested backup could not be used as asked (OTHER_BACKUP, BACKUP_INPUT, RECOVER, BEST_FLOW)."""
         return self in FALLBACKS
 
     @classmethod
@@ -127,7 +132,7 @@ class Fallback(_Name):
             return cls.NONE
 
 
-FALLBACKS = (Fallback.OTHER_BACKUP, Fallback.BACKUP_INPUT, Fallback.BEST_FLOW)
+FALLBACKS = (Fallback.OTHER_BACKUP, Fallback.BACKUP_INPUT, Fallback.RECOVER, Fallback.BEST_FLOW)
 """The FilterResult.fallback values counted as fallbacks (mbcbf.sim, mbcbf.perception)."""
 
 
