@@ -259,6 +259,36 @@ def test_people_stop_at_walls_instead_of_walking_through_them():
     assert stopped > 0  # the corridor's person reaches the dead end within 25 s in some scenes
 
 
+def test_people_stop_at_furniture_instead_of_walking_through_it():
+    """A walking person stands once their body reaches a standing disc's (a stool, a table leg, a person who
+    stands) or the room's table top, whose legs alone are in the map: before 2026-12-24 room walkers crossed the
+    table between its legs and stood in the lane the driver takes round it (room 18, seed 1)."""
+    from mbcbf.sim.config import load_buildings
+    from mbcbf.sim.scenarios import Walker
+
+    margin = load_buildings().margin
+    stopped = 0
+    for name in ("room", "lab"):
+        for seed in (0, 1):
+            for sc in family_scenarios(name, 30, seed=seed):
+                walkers = [o for o in sc.obstacles if isinstance(o, Walker) and (o.vx or o.vy)]
+                standing = [d for d in sc.map.discs if d.vx == 0.0 and d.vy == 0.0]
+                legs = [d for d in standing if d.source.startswith("table leg")]
+                for o in walkers:
+                    body = o.radius - margin
+                    stopped += math.isfinite(o.until) and o.until < sc.duration
+                    for t in np.arange(0.0, sc.duration, 0.05):
+                        p = o.at(t)
+                        for d in standing:
+                            assert math.hypot(p.x - d.x, p.y - d.y) > body + d.radius, (name, seed, t, d.source)
+                        if legs:  # the table top: the legs' bounding box
+                            xs, ys = [d.x for d in legs], [d.y for d in legs]
+                            dx = max(min(xs) - p.x, 0.0, p.x - max(xs))
+                            dy = max(min(ys) - p.y, 0.0, p.y - max(ys))
+                            assert math.hypot(dx, dy) > body, (name, seed, t, "table top")
+    assert stopped > 20  # many people stop at furniture or a wall within the run: the check above is exercised
+
+
 def test_walker_moves_then_stands_and_round_trips_through_yaml():
     from mbcbf.sim.scenarios import Walker
 

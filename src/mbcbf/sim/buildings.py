@@ -68,13 +68,18 @@ def person(x: float, y: float, vx: float, vy: float, radius: float, margin: floa
 
 
 def _scenario(name: str, the_map: Map, people: Sequence[Disc], start, goal, driver, duration,
-              intention: str) -> Scenario:
-    """The scenario: the map's walls, boxes and discs, and the people, each of whom walks until a wall stops
-    them (a Walker)."""
+              intention: str, furniture: Sequence[Box] = ()) -> Scenario:
+    """The scenario: the map's walls, boxes and discs, and the people, each of whom walks until a wall, a box, a
+    standing disc (a stool, a table leg, a person who stands) or ``furniture`` stops them (a Walker).
+    ``furniture``: what people cannot walk through that the map holds only in part (a table: the map has its legs,
+    the height the robot's sensors and footprint meet; a person walks round its top).  Before 2026-12-24 people
+    walked through stools, table legs and table tops."""
     driver = {**driver, "kind": intention}
     all_map = Map(the_map.walls, the_map.boxes, tuple(the_map.discs) + tuple(people), the_map.frame_id, name)
-    walls = [w.segment for w in all_map.all_walls()]
-    moving = [Walker(o.x, o.y, o.vx, o.vy, o.radius, walk_until(d.x, d.y, d.vx, d.vy, d.radius, walls, duration))
+    walls = [w.segment for w in all_map.all_walls()] + [w.segment for f in furniture for w in f.walls()]
+    standing = [(d.x, d.y, d.radius) for d in all_map.discs if d.vx == 0.0 and d.vy == 0.0]
+    moving = [Walker(o.x, o.y, o.vx, o.vy, o.radius,
+                     walk_until(d.x, d.y, d.vx, d.vy, d.radius, walls, duration, standing))
               for d, o in ((d, d.obstacle()) for d in people)]
     obstacles = [w.segment for w in all_map.all_walls()] + [d.obstacle() for d in the_map.discs] + moving
     return Scenario(start=start, obstacles=obstacles, goal=goal, duration=duration, name=name,
@@ -199,7 +204,8 @@ def room(rng, duration: float, intention: Optional[str] = None, config=None) -> 
     else:
         driver = _driver(rng, intention, round_table)
     the_map = Map(tuple(walls), tuple(chairs), tuple(legs))
-    return _scenario("room", the_map, [standing, walker], start, goal, driver, duration, intention)
+    top = box(tx, ty, tl, tw, m, "table top", height=0.75)  # people walk round it (the map has the legs)
+    return _scenario("room", the_map, [standing, walker], start, goal, driver, duration, intention, [top])
 
 
 # ------------------------------------------------------------------------------------------------ lab
@@ -227,7 +233,13 @@ def lab(rng, duration: float, intention: Optional[str] = None, config=None) -> S
     px = u(3.0, 7.0)
     sgn = 1.0 if rng.random() < 0.5 else -1.0
     speed = u(0.3, 0.6)
-    walker = person(px, -sgn * u(1.0, 1.6), 0.0, sgn * speed, 0.25, m, "person")  # steps out from the benches
+    py = -sgn * u(1.0, 1.6)
+    # steps out from the benches: from where their body clears the clutter (it stood inside a stool in some scenes)
+    while abs(py) < 2.0 and (any(math.hypot(px - d.x, py - d.y) <= 0.25 + d.radius + 0.02 for d in clutter_discs)
+                             or any(math.hypot(px - b.x, py - b.y) <= 0.27 + 0.5 * math.hypot(b.length, b.width)
+                                    for b in clutter_boxes)):  # a crate by its circumscribed circle
+        py -= sgn * 0.05
+    walker = person(px, py, 0.0, sgn * speed, 0.25, m, "person")
     intention = intention or _pick(rng)
     start, goal = (0.0, 0.0, u(-0.1, 0.1)), (9.0, u(-0.5, 0.5))
     if intention == "stop-near":

@@ -73,15 +73,17 @@ WALL_GAP = 0.02  # [m]: a person stops with this much between their body and the
 
 
 def walk_until(x: float, y: float, vx: float, vy: float, radius: float, walls: Sequence[Segment],
-               duration: float) -> float:
+               duration: float, discs: Sequence[Tuple[float, float, float]] = ()) -> float:
     """When a person at (x, y) walking at (vx, vy) stops because their body (``radius``: physical, not the
-    filter's margin) comes within WALL_GAP of a wall or box edge [s]: inf when that does not happen within
+    filter's margin) comes within WALL_GAP of a wall or box edge, or of a standing disc's body (``discs``: (x, y,
+    physical radius) of stools, table legs, people who stand) [s]: inf when that does not happen within
     ``duration`` or they stand."""
     if vx == 0.0 and vy == 0.0:
         return math.inf
     for t in np.arange(0.0, duration + WALL_STEP, WALL_STEP):
         p = (x + vx * t, y + vy * t)
-        if any(segment_distance(p, w) <= radius + WALL_GAP for w in walls):
+        if any(segment_distance(p, w) <= radius + WALL_GAP for w in walls) \
+                or any(math.hypot(p[0] - cx, p[1] - cy) <= radius + r + WALL_GAP for cx, cy, r in discs):
             return float(max(t - WALL_STEP, 0.0))
     return math.inf
 
