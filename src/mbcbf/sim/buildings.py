@@ -71,9 +71,9 @@ def _scenario(name: str, the_map: Map, people: Sequence[Disc], start, goal, driv
               intention: str, furniture: Sequence[Box] = ()) -> Scenario:
     """The scenario: the map's walls, boxes and discs, and the people, each of whom walks until a wall, a box, a
     standing disc (a stool, a table leg, a person who stands) or ``furniture`` stops them (a Walker).
-    ``furniture``: what people cannot walk through that the map holds only in part (a table: the map has its legs,
-    the height the robot's sensors and footprint meet; a person walks round its top).  Before 2026-12-24 people
-    walked through stools, table legs and table tops."""
+    ``furniture``: what people cannot walk through that the map holds only in part (a table: the map, which the
+    filter sees, has its legs; a person walks round its top).  Before 2026-12-24 people walked through stools,
+    table legs and table tops."""
     driver = {**driver, "kind": intention}
     all_map = Map(the_map.walls, the_map.boxes, tuple(the_map.discs) + tuple(people), the_map.frame_id, name)
     walls = [w.segment for w in all_map.all_walls()] + [w.segment for f in furniture for w in f.walls()]
