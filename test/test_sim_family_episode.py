@@ -33,7 +33,7 @@ def test_family_episode_refuses_what_is_not_one():
         family_episode("nosuch/3")
 
 
-def test_mbcbf_sim_reproduces_an_eval_row(tmp_path, capsys):
+def test_mbcbf_sim_reproduces_an_eval_row(tmp_path):
     """The reference is `mbcbf eval` itself: the same episode's metrics, to the last digit."""
     common = ["--selector", "least-intervention"]
     ev, sim = tmp_path / "eval", tmp_path / "sim"

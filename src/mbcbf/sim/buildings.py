@@ -37,7 +37,7 @@ import numpy as np
 
 from ..maps import Box, Disc, Map, Wall
 from ..obstacles import Segment
-from .scenarios import Scenario, Walker, walk_until
+from .scenarios import WALL_GAP, Scenario, Walker, walk_until
 
 INTENTIONS = ("go-to-goal", "pass-left", "pass-right", "go-around", "hold-their-line", "steer-late", "stop-near",
               "back-away", "change-mind")
@@ -233,13 +233,14 @@ def lab(rng, duration: float, intention: Optional[str] = None, config=None) -> S
     px = u(3.0, 7.0)
     sgn = 1.0 if rng.random() < 0.5 else -1.0
     speed = u(0.3, 0.6)
-    py = -sgn * u(1.0, 1.6)
-    # steps out from the benches: from where their body clears the clutter (it stood inside a stool in some scenes)
-    while abs(py) < 2.0 and (any(math.hypot(px - d.x, py - d.y) <= 0.25 + d.radius + 0.02 for d in clutter_discs)
-                             or any(math.hypot(px - b.x, py - b.y) <= 0.27 + 0.5 * math.hypot(b.length, b.width)
-                                    for b in clutter_boxes)):  # a crate by its circumscribed circle
+    py, body = -sgn * u(1.0, 1.6), 0.25
+    # steps out from the benches: from where their body clears the clutter (it stood inside a stool in some scenes);
+    # a crate counts as its circumscribed circle
+    clutter = [(d.x, d.y, d.radius) for d in clutter_discs] + \
+        [(b.x, b.y, 0.5 * math.hypot(b.length, b.width)) for b in clutter_boxes]
+    while abs(py) < 2.0 and any(math.hypot(px - x, py - y) <= body + r + WALL_GAP for x, y, r in clutter):
         py -= sgn * 0.05
-    walker = person(px, py, 0.0, sgn * speed, 0.25, m, "person")
+    walker = person(px, py, 0.0, sgn * speed, body, m, "person")
     intention = intention or _pick(rng)
     start, goal = (0.0, 0.0, u(-0.1, 0.1)), (9.0, u(-0.5, 0.5))
     if intention == "stop-near":

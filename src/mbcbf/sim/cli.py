@@ -112,16 +112,15 @@ def _sim_scenario(args, ev, buildings):
     scenario YAML or bundled name (seed ``--seed``), or FAMILY/INDEX -- the episode ``mbcbf eval --families FAMILY
     --seed SEED`` ran as row INDEX (mbcbf.sim.families.family_episode: that scenario, seed SEED + INDEX, the eval's
     duration and the building margin of ``--overlay``).  A bad name exits 2 with the reason."""
-    from .families import family_episode
+    from .families import family_episode, parse_family_episode
     from .scenarios import load_scenario, scenario_path
 
     try:
-        if not scenario_path(args.scenario).exists():
+        parsed = None if scenario_path(args.scenario).exists() else parse_family_episode(args.scenario)
+        if parsed is not None:
             duration = args.duration if args.duration is not None else ev.duration
-            found = family_episode(args.scenario, args.seed, duration, buildings)
-            if found is not None:
-                family, index = args.scenario.split("/")
-                return (*found, {"family": family, "index": int(index), "family_seed": args.seed})
+            scenario, seed = family_episode(args.scenario, args.seed, duration, buildings)
+            return scenario, seed, {"family": parsed[0], "index": parsed[1], "family_seed": args.seed}
         return load_scenario(args.scenario), args.seed, None
     except ValueError as err:
         print(f"mbcbf sim: error: argument scenario: {err}", file=sys.stderr)

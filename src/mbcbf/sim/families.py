@@ -166,8 +166,14 @@ def family_episode(spec: str, seed: int = 0, duration: float = 25.0, buildings=N
     --families FAMILY --seed SEED`` ran as row INDEX of episodes.csv -- scenario INDEX of the family and the
     episode seed SEED + INDEX, as run_eval gives it; None when ``spec`` is not of that form.  An unknown family is a
     ValueError naming the known ones."""
-    m = FAMILY_EPISODE.match(spec)
-    if m is None:
+    parsed = parse_family_episode(spec)
+    if parsed is None:
         return None
-    name, index = m.group(1), int(m.group(2))
+    name, index = parsed
     return family_scenarios(name, index + 1, seed, duration, buildings)[index], seed + index
+
+
+def parse_family_episode(spec: str) -> Optional[Tuple[str, int]]:
+    """(family, index) of "FAMILY/INDEX", or None when ``spec`` is not of that form (the family is not checked)."""
+    m = FAMILY_EPISODE.match(spec)
+    return None if m is None else (m.group(1), int(m.group(2)))
