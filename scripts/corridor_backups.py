@@ -19,9 +19,9 @@ import numpy as np
 
 from mbcbf import FilterConfig, Obstacle
 from mbcbf.backups import PAPER_BACKUPS
-from mbcbf.sim.cli import register_learned
 from mbcbf.sim.config import CONFIG_DIR, load_sim_yaml
 from mbcbf.sim.episode import run_episode
+from mbcbf.sim.learned_flags import register_learned
 from mbcbf.sim.scenarios import Scenario
 
 BUFFER = 0.45  # [m] half the robot's length, as the stack's default obstacles

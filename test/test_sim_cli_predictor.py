@@ -8,13 +8,13 @@ from mbcbf.cli import build_parser, main
 from mbcbf.intention.config import PredictorConfig, load_config
 from mbcbf.intention.training.selector import DEFAULT_MODEL, LearnedSelector, learned_factory, predictor_config
 from mbcbf.sim import selectors
-from mbcbf.sim.cli import _learned_options
+from mbcbf.sim.learned_flags import learned_options
 
 SHIPPED = load_config().predictor  # config/intention.yaml's predictor section
 
 
 def _options(*argv):
-    return _learned_options(build_parser().parse_args(["eval", *argv]))
+    return learned_options(build_parser().parse_args(["eval", *argv]))
 
 
 def _yaml(tmp_path, text, name="intention.yaml"):
@@ -94,7 +94,7 @@ needs_model = pytest.mark.skipif(not os.path.isfile(DEFAULT_MODEL), reason="no s
 @pytest.mark.parametrize("command", ["eval", "sim"])
 def test_the_selector_that_runs_has_the_threshold_given(tmp_path, monkeypatch, capsys, command):
     spy = Spy()
-    monkeypatch.setitem(selectors._REGISTRY, selectors.LEARNED, spy)  # mbcbf.sim.cli.register_learned keeps it
+    monkeypatch.setitem(selectors._REGISTRY, selectors.LEARNED, spy)  # register_learned keeps it
     path = _yaml(tmp_path, "predictor:\n  warmup: initial\n  defer_below: 0.2\n")
     common = ["--intention-config", path, "--defer-below", "0.8", "--duration", "1", "--out", str(tmp_path / "o")]
     if command == "eval":

@@ -95,10 +95,11 @@ def view_factory(perception: PerceptionConfig, sensors: SimSensorsConfig, known_
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     from ..sim import run_record
-    from ..sim.cli import _filter_config, _selector_list, register_learned
     from ..sim.config import SIM_YAML, load_blocked, load_buildings, load_driver_metrics, load_sim_yaml
     from ..sim.evaluation import markdown_table, run_eval, summarise, write_tables
     from ..sim.families import family_names
+    from ..sim.learned_flags import register_learned
+    from ..sim.settings import filter_config_of, selector_list
 
     p = argparse.ArgumentParser(prog="python -m mbcbf.perception.sensed_eval", description=__doc__.split("\n")[0])
     p.add_argument("--families", required=True, help="comma-separated building families (room, lab, ...)")
@@ -124,7 +125,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     sim, drv, labels, ev = load_sim_yaml(args.sim_config)
     sensors = SimSensorsConfig.from_dict(_sensors_section(args.perception_config))
     perception = perception_config(args.perception_config, args.overlay, args.stride)
-    filter_config, selectors = _filter_config(args.config, args.overlay), _selector_list(args.selectors)
+    filter_config, selectors = filter_config_of(args.config, args.overlay), selector_list(args.selectors)
     families, metrics, buildings = family_names(args.families), load_driver_metrics(args.sim_config), \
         load_buildings(args.sim_config, args.overlay)
     blocked = load_blocked(args.sim_config)

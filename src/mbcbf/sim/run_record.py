@@ -17,9 +17,9 @@ every setting *as used*:
   them (``mbcbf.sim.selectors.describe_options``; this package does not import the intention estimator);
 - ``paths``: the config files named on the command line (for the record; the values above are what counts).
 
-``mbcbf eval --rerun OUT/run.yaml`` runs the same evaluation from the record alone (mbcbf.sim.cli); it refuses
-a model file whose sha256 differs (the recorded blocked rule is used), and warns when the commit differs or
-either tree is dirty.
+``mbcbf eval --rerun OUT/run.yaml`` runs the same evaluation from the record alone
+(mbcbf.sim.settings.rerun_settings); it refuses a model file whose sha256 differs (the recorded blocked rule is
+used), and warns when the commit differs or either tree is dirty.
 """
 import dataclasses
 import datetime

@@ -20,7 +20,7 @@ registered with ``register_selector``, or a selector object.
 The hook for the intention estimator: ``"learned"`` resolves through the registry.  This package
 does not import the intention estimator: ``mbcbf.intention.training.selector`` calls
 ``register_selector("learned", factory)`` when it is imported, and the composition root imports it
-(the ``mbcbf sim`` / ``mbcbf eval`` command line, ``mbcbf.sim.cli.register_learned``; in Python,
+(the ``mbcbf sim`` / ``mbcbf eval`` command line, ``mbcbf.sim.learned_flags.register_learned``; in Python,
 ``import mbcbf.intention.training.selector``).  A factory is called as ``factory(context, **options)`` and
 returns a selector; ``context`` is a ``SelectorContext`` (filter, scenario, driver).  Unregistered,
 "learned" raises a ValueError that says what to import.  A factory may also have ``check_options(**options)``,
