@@ -48,6 +48,12 @@ filter:
     # for up to 9 s (50 % reached). docs/buildings.md, the corridor in session 10.
     direction: ahead
   membership_tol: 1.0e-4  # x counts as in C_E when min h >= -tol and h_b >= -tol [m]
+  # Fallback 3 (x in a C_E, no QP solved: that backup's own input k_b(x), safe in continuous time). The command is
+  # held for one control period, so each candidate's k_b(x) is checked held for this long [s] (50 Hz odometry) and
+  # used only if every h stays >= -membership_tol at the hold's middle and end: evasive candidates first, then stop
+  # (u = 0, exact when held); none passing: the one whose held step ends highest. Lab 11 of the building family
+  # ended 0.6 mm inside a margin after one held full-speed k_b1 step without it. 0: no check. docs/filter.md
+  hold_check: 0.02
   # The robot's footprint (mbcbf.footprint): circles [offset along the heading from the odometry's base_link [m],
   # radius [m]]; h = min over circles k and obstacles j of dist(circle centre, obstacle) - R_j - r_k.
   # [[0.0, 0.0]] is the point robot: every obstacle's radius (and a wall's margin) then carries the robot's size

@@ -266,6 +266,10 @@ class FilterConfig(FromDict):
     alpha: float = 1.0  # alpha(h) = alpha * h for the sampled flow constraints
     alpha_b: float = 1.0  # alpha_b(h_b) = alpha_b * h_b for the terminal constraint
     membership_tol: float = 1e-4  # x in C_E when min h >= -tol and h_b >= -tol [m]
+    # fallback 3 (no QP solved, a backup's own input k_b(x)): each candidate's input is checked held for this long
+    # [s] -- the period of the safe command (50 Hz odometry) -- and used only if every h_j stays >= -membership_tol
+    # at the hold's middle and end; 0: no check (the first candidate, as before 2026-12-24)
+    hold_check: float = 0.02
     osqp_eps: float = 1e-3  # OSQP eps_abs = eps_rel; finds the active set, then an exact polish
     osqp_eps_refine: float = 1e-7  # tolerance of the re-solve when the polish cannot certify
     osqp_max_iter: int = 4000  # OSQP iteration cap
@@ -299,6 +303,7 @@ class FilterConfig(FromDict):
         for name in ("n_samples", "osqp_max_iter"):
             check_number("FilterConfig", name, getattr(self, name), low=1, integer=True)
         check_number("FilterConfig", "membership_tol", self.membership_tol)
+        check_number("FilterConfig", "hold_check", self.hold_check)
         check_number("FilterConfig", "request_tolerance", self.request_tolerance)
         names = self.backups
         if isinstance(names, str) or not isinstance(names, (list, tuple)) or not names \

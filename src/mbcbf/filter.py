@@ -13,7 +13,9 @@ the BCBF-QP (mbcbf.qp).  The desired command is never passed through unfiltered:
    evasive backup works the filter does what the paper's three do (``holding_last``; false makes
    k_b3 one more backup among the others).
 3. x in some C_E but no QP solved: apply that backup's input k_b(x) itself (evasive ones
-   first), which keeps the robot safe by the definition of C_E (``Fallback.BACKUP_INPUT``).
+   first), which keeps the robot safe by the definition of C_E (``Fallback.BACKUP_INPUT``) under its own
+   feedback; since the command is held for a control period, the first whose input held for ``hold_check``
+   keeps every h >= -membership_tol (stop's u = 0 is exact when held).
 4. x in no C_E but outside every obstacle (``recovery``, on by default): every backup's BCBF-QP is solved
    anyway.  Outside C_E its rows still ask each h along the flow, and h_b, to climb back at rate alpha |h| (the
    CBF condition attracts toward the set from outside); the solved one with least intervention is used
@@ -46,7 +48,7 @@ from .config import FilterConfig
 from .flow import circle_rows
 from .footprint import kernel_params
 from .obstacles import OVX, OVY, Obstacle, as_packed, h_each
-from .plant import unicycle
+from .plant import unicycle, unicycle_step
 from .qp import BcbfQP, QPSolution
 from .reach import reachable_flow, split_minima
 from .reasons import Fallback, Unblock
@@ -263,8 +265,7 @@ class BackupFilter:
                                 fallback=Fallback.OTHER_BACKUP, qp_status=sol.status, active=sol.active, backups=diags)
         holders = [i for i in self._evasive(order + rest) + self._holding(order + rest) if diags[i].in_ce]
         if holders:
-            i, reason = holders[0], Fallback.BACKUP_INPUT
-            u = self._backup_input(x, obs, i)
+            i, u, reason = *self._held_input(x, obs, holders), Fallback.BACKUP_INPUT
         else:
             inside = self._inside(x, obs)
             recovered = self._best_qp(diags, u_des, range(self.n_backups), in_ce=False) \
@@ -277,6 +278,25 @@ class BackupFilter:
             i, u, reason = *self._best_flow(x, obs, diags, inside), Fallback.BEST_FLOW
         return self._result(t0, u=u, u_des=u_des, feasible=False, backup=i, requested=requested, h=h,
                             fallback=reason, qp_status=reason.value, active=np.zeros(0, dtype=int), backups=diags)
+
+    def _held_input(self, x, obs, holders):
+        """(backup, k_b(x)) of fallback 3 among ``holders`` (the backups whose C_E holds x, in the rule's order): the
+        first whose own input, held for ``hold_check`` seconds (the exact unicycle arc; obstacles moved on), keeps
+        every h_j >= -membership_tol at the hold's middle and end -- k_b(x) is safe under its own feedback, a held
+        full-speed input can cut a corner of it -- else the one whose held step ends with the largest such h."""
+        c = self.config
+        if c.hold_check <= 0.0:
+            return holders[0], self._backup_input(x, obs, holders[0])
+        ts = np.array([0.5 * c.hold_check, c.hold_check])
+        best = None
+        for i in holders:
+            u = self._backup_input(x, obs, i)
+            low = float(h_each(np.array([unicycle_step(x, u, t) for t in ts]), ts, obs, self._params).min())
+            if low >= -c.membership_tol:
+                return i, u
+            if best is None or low > best[0]:
+                best = (low, i, u)
+        return best[1], best[2]
 
     def _inside(self, x, obs) -> np.ndarray:
         """Which obstacles contain x: h_j(x) < -membership_tol, shape (n_obs,)."""

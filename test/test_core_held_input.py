@@ -1,0 +1,91 @@
+"""Fallback rule 3, ``backup_input``: x in some C_E, no QP solved -> a backup's own input k_b(x), checked held for
+``hold_check`` seconds (the safe command's period; mbcbf.filter.BackupFilter._held_input, docs/filter.md)."""
+import dataclasses
+
+import numpy as np
+import pytest
+
+from mbcbf import BackupFilter, FilterConfig, Obstacle
+from mbcbf.obstacles import as_packed, h_each
+from mbcbf.plant import unicycle_step
+from mbcbf.reasons import Fallback
+from mbcbf.sim.config import SIM_YAML, load_buildings, load_sim_yaml
+from mbcbf.sim.episode import run_episode
+from mbcbf.sim.families import family_episode
+from mbcbf.sim.settings import filter_config_of
+
+STRAIGHT_AWAY, STOP = 1, 3  # config/default.yaml's backups: k_b1 drives away from the nearest obstacle at v_max
+X = np.array([0.0, 0.0, 0.0])
+BEHIND = Obstacle(-0.61, 0.0, radius=0.6)  # h = 0.010: the nearest, so k_b1 drives forward at 1 m/s
+
+
+def _held_min_h(filt, obs, u, dt):
+    """The reference: min h_j over a fine grid of the held arc (the check looks at its middle and end only)."""
+    ts = np.linspace(0.0, dt, 41)
+    states = np.array([unicycle_step(X, u, t) for t in ts])
+    return float(h_each(states, ts, as_packed(obs), filt._params).min())
+
+
+def _choice(filt, obstacles, holders):
+    obs = as_packed(obstacles)
+    i, u = filt._held_input(X, obs, holders)
+    return i, u, obs
+
+
+def test_a_held_full_speed_step_into_a_margin_gives_way_to_stop():
+    filt = BackupFilter()
+    ahead = Obstacle(0.615, 0.0, radius=0.6)  # h = 0.015 ahead: 20 ms at 1 m/s ends 5 mm inside its margin
+    i, u, obs = _choice(filt, [BEHIND, ahead], [STRAIGHT_AWAY, STOP])
+    assert i == STOP and np.all(u == 0.0)
+    raw = filt._backup_input(X, obs, STRAIGHT_AWAY)
+    assert raw[0] == pytest.approx(1.0, abs=1e-6)  # the evasive input it passed over: full speed ahead
+    assert _held_min_h(filt, [BEHIND, ahead], raw, 0.02) < -0.004  # ... which does enter the margin
+    assert _held_min_h(filt, [BEHIND, ahead], u, 0.02) > 0.009  # stop keeps h
+    # without the check the rule takes its first candidate, as before hold_check
+    off = BackupFilter(FilterConfig(hold_check=0.0))
+    assert off._held_input(X, obs, [STRAIGHT_AWAY, STOP])[0] == STRAIGHT_AWAY
+
+
+def test_an_evasive_input_that_stays_clear_when_held_is_kept():
+    filt = BackupFilter()
+    ahead = Obstacle(0.66, 0.0, radius=0.6)  # h = 0.06: 2 cm forward stays 4 cm clear
+    i, u, obs = _choice(filt, [BEHIND, ahead], [STRAIGHT_AWAY, STOP])
+    assert i == STRAIGHT_AWAY and u[0] > 0.99
+    assert _held_min_h(filt, [BEHIND, ahead], u, 0.02) > 0.009  # no lower than BEHIND's h at the start
+
+
+def test_with_none_clear_the_highest_held_end_is_taken():
+    filt = BackupFilter()
+    # a person 1 cm away walks at the robot at 2 m/s: every held input ends inside their margin
+    person = Obstacle(0.61, 0.0, vx=-2.0, vy=0.0, radius=0.6)
+    i, u, obs = _choice(filt, [BEHIND, person], [STRAIGHT_AWAY, STOP])
+    ends = {}
+    for k in (STRAIGHT_AWAY, STOP):
+        uk = filt._backup_input(X, obs, k)
+        ts = np.array([0.01, 0.02])
+        ends[k] = float(h_each(np.array([unicycle_step(X, uk, t) for t in ts]), ts, obs, filt._params).min())
+    assert max(ends.values()) < 0.0  # the case has no clear candidate
+    assert i == max(ends, key=ends.get)
+
+
+def test_hold_check_is_validated():
+    with pytest.raises(ValueError, match="hold_check"):
+        FilterConfig(hold_check=-0.01)
+    with pytest.raises(ValueError, match="hold_check"):
+        FilterConfig(hold_check=float("nan"))
+
+
+def test_lab_11_no_longer_ends_inside_a_margin():
+    """The building family's episode that held k_b1's full-speed input for one step into a crate's margin (issue
+    18, session 14: min h -0.0006 m), run closed loop as `mbcbf eval --families lab --seed 0` ran it."""
+    overlay = "config/scene_building.yaml"
+    sim, drv, _, _ = load_sim_yaml(SIM_YAML)
+    scenario, seed = family_episode("lab/11", 0, 13.0, load_buildings(SIM_YAML, overlay))
+    cfg = filter_config_of(None, overlay)
+    ep = run_episode(scenario, selector="least-intervention", seed=seed, filter_config=cfg, sim=sim,
+                     driver_params=drv)
+    assert ep.h.min() >= 0.0
+    assert np.sum(ep.fallback == Fallback.BACKUP_INPUT.value) > 0  # the episode does reach fallback 3
+    off = run_episode(scenario, selector="least-intervention", seed=seed,
+                      filter_config=dataclasses.replace(cfg, hold_check=0.0), sim=sim, driver_params=drv)
+    assert off.h.min() < 0.0  # the reference: the same episode without the check
