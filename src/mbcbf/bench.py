@@ -17,9 +17,13 @@ from scipy import sparse
 from scipy.integrate import solve_ivp
 
 from . import BackupFilter, FilterConfig, Obstacle, Supervisor
+from .config import DEFAULT_FILTER_CONFIG, repo_path
 from .footprint import GVR_BOT
 from .obstacles import Segment, pack
 
+# config/scene_building.yaml: what the building families, the building demo and a robot in a building run
+# (the GVR-Bot footprint, the paper's three backups + stop + sidestep, terminal stop, the never-block law's extras)
+BUILDING_PROFILE = ("config", "scene_building.yaml")
 AREA_BENCHES = ["mbcbf.sim.bench", "mbcbf.intention.bench", "mbcbf.ros.bench", "mbcbf.perception.bench"]
 
 
@@ -166,9 +170,11 @@ def main():
           f"(law acted on {sup.unblocks} of {len(full)} steps)")
     print("filter step, open field vs a building (40 wall segments + 5 people), side by side")
     rows = [("open field, 2 discs, point robot", filt, steps)]
-    for label, margin, fp in (("building, point robot (margins 0.5 m)", 0.5, None),
-                              ("building, GVR-Bot footprint (margins 0.05 m)", 0.05, GVR_BOT)):
-        bf = filt if fp is None else BackupFilter(FilterConfig(footprint=fp))
+    profile = FilterConfig.from_yaml(DEFAULT_FILTER_CONFIG, overlay=repo_path(*BUILDING_PROFILE))
+    for label, margin, cfg in (("building, point robot (margins 0.5 m)", 0.5, None),
+                               ("building, GVR-Bot footprint (margins 0.05 m)", 0.05, FilterConfig(footprint=GVR_BOT)),
+                               ("building, the building profile (5 backups)", 0.05, profile)):
+        bf = filt if cfg is None else BackupFilter(cfg)
         rows.append((label, bf, building_trajectory(bf, margin)))
     for label, bf, st in rows:
         timed_steps(bf, st[:20])  # warm the QP workspaces of this filter
