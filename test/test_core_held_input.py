@@ -66,6 +66,10 @@ def test_with_none_clear_the_highest_held_end_is_taken():
         ends[k] = float(h_each(np.array([unicycle_step(X, uk, t) for t in ts]), ts, obs, filt._params).min())
     assert max(ends.values()) < 0.0  # the case has no clear candidate
     assert i == max(ends, key=ends.get)
+    # worked out by hand: in 20 ms the person closes 4 cm; standing leaves h = 0.01 - 0.04, driving at them 1 m/s
+    # (k_b1 away from BEHIND) 2 cm more
+    assert i == STOP and ends[STOP] == pytest.approx(-0.03, abs=1e-6)
+    assert ends[STRAIGHT_AWAY] == pytest.approx(-0.05, abs=1e-3)
 
 
 def test_hold_check_is_validated():
