@@ -127,3 +127,11 @@ filter:
                         # a driver turning in place whom the assist held still beside a wall (room family,
                         # scenario 8: 12 s), but alone it blocked others longer (room: 4.3 -> 6.4 % blocked):
                         # docs/never-block.md; opt-in, with unblock.nudge
+      follow:           # a driver who keeps undoing the assist -- turns hard in place against its turn -- picked the
+                        # other way round: the assist takes the driver's (docs/never-block.md, "Following the driver")
+        undos: 0        # this many undos within `window` start it; 0 off (the building profile: 2). Off here: the
+                        # intention model's training episodes were simulated without it
+        window: 5.0     # [s]
+        time: 10.0      # then, for this long, while the driver turns hard the assist goes round their way [s]
+        turn: 0.75      # a hard turn: |w_des| >= this [rad/s]
+        crawl: 0.1      # an undo is a hard turn at |v_des| below this, against the assist's turn of the step before [m/s]

@@ -17,6 +17,8 @@ safety_filter:
     unblock:                  # a long body beside furniture (docs/never-block.md, "Counting the turn, and backing off")
       switch_turns: true      # nothing moves the robot: the backup that turns it as asked beats one that holds it
       backoff: {speed: 0.3}   # a refused turn in place: back off straight 0.3 m/s (config/default.yaml's keys)
+      assist:
+        follow: {undos: 2}    # a driver who undid the assist twice in 5 s gets their own way round it for 10 s
 
 static_obstacles:             # nodes/static_obstacles (obstacles:=yaml)
   obstacles_from: ""          # not the cone of robot.yaml

@@ -147,6 +147,23 @@ def _section(obj, owner: str, name: str, cls) -> None:
 
 
 @dataclass(frozen=True)
+class FollowConfig(FromDict):
+    """The assist following the driver's way round once the driver keeps undoing it (mbcbf.unblock, "rocking");
+    config/default.yaml, filter.unblock.assist.follow."""
+
+    undos: int = 0  # the driver undid the assist this many times within `window`: follow the driver; 0 off
+    window: float = 5.0  # ... within this long [s]
+    time: float = 10.0  # then the assist takes the driver's way round for this long [s]
+    turn: float = 0.75  # a hard turn: |w_des| >= this [rad/s] (an undo, and a driver whose way round is taken)
+    crawl: float = 0.1  # an undo is a hard turn in place, |v_des| < this, against the assist's turn of the step before
+
+    def __post_init__(self):
+        check_number("follow", "undos", self.undos, integer=True)
+        for name in ("window", "time", "turn", "crawl"):
+            check_number("follow", name, getattr(self, name), strict=True)
+
+
+@dataclass(frozen=True)
 class AssistConfig(FromDict):
     """The steering assist of the never-block law (mbcbf.unblock); config/default.yaml, filter.unblock.assist."""
 
@@ -156,12 +173,14 @@ class AssistConfig(FromDict):
     hold: float = 1.0  # the assist stays on (its side too) this long after its last step [s]
     weight: Tuple[float, float] = (1.0, 1.0)  # the assist's QP objective diag(w_v, w_w)
     min_speed: float = 0.0  # the assist steers only a driver asking |v_des| >= this (else: turning in place) [m/s]
+    follow: FollowConfig = FollowConfig()  # the driver's way round, once the driver keeps undoing the assist
 
     def __post_init__(self):
         for name in ("gain", "outward", "hold", "min_speed"):
             check_number("assist", name, getattr(self, name))
         check_number("assist", "clearance", self.clearance, strict=True)
         object.__setattr__(self, "weight", check_weight("assist", "weight", self.weight))
+        _section(self, "assist", "follow", FollowConfig)
 
 
 @dataclass(frozen=True)

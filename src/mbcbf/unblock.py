@@ -16,6 +16,10 @@ requested backup's step (docs/never-block.md):
    while the driver still heads into the obstacle, until ``assist.hold`` seconds after its last step,
    and goes first on those steps, blocked or not: a slow driver who steers back into the obstacle is
    not "blocked" on such a step (turning counts as progress), and taking its turn undid the assist's.
+   With ``assist.follow.undos`` > 0 (the building profile), a driver who undoes the assist that many times
+   within ``follow.window`` -- turns hard in place against the assist's turn of the step before -- gets their
+   own way round for ``follow.time``: while the driver turns hard, the assist takes the side whose turn has the
+   driver's sign.  The assist and a driver who picked opposite ways round otherwise rock the robot in place.
 4. **nudge.** Else, a driver turning in place (|v_des| < ``v_min``) who is refused the turn -- a long
    footprint beside furniture swings a corner into it -- gets the C_E-holding backup's QP input for the
    turn with ``nudge`` m/s forward or backward (``nudge_targets``), whichever keeps more of the driver's
@@ -70,6 +74,8 @@ class NeverBlock:
         self._turn_sign, self._turn_start, self._asked, self._turned = 0.0, None, 0.0, 0.0
         self._last_now = None
         self._backoff_until, self._backoff_dir = -math.inf, 0.0
+        # the assist following the driver (assist.follow): the driver's undos, the assist's turn of the last step
+        self._undos, self._follow_until, self._following, self._assist_turn = [], -math.inf, False, 0.0
 
     def holds(self, now: float) -> bool:
         """Whether the backup the law last chose is still held against other requests at ``now`` [s]."""
@@ -82,6 +88,7 @@ class NeverBlock:
         dt = 0.0 if self._last_now is None else min(max(now - self._last_now, 0.0), 0.5)
         self._last_now = now
         sign = self._watch_turn(result)
+        self._watch_undo(result.u_des, now)
         alt = self._backoff_step(state, result) if now < self._backoff_until else None  # step 5, while it lasts
         # while the assist is on it goes first, blocked or not (module docstring, step 3)
         if alt is None and now < self._assist_until:
@@ -101,7 +108,39 @@ class NeverBlock:
             out = alt
         if sign and now >= self._backoff_until:
             self._count_turn(state, result, out, obstacles, sign, dt, now)
+        self._assist_turn = float(np.sign(out.u[1])) if out.unblocked is Unblock.ASSIST else 0.0
         return out
+
+    def following(self, now: float) -> bool:
+        """Whether the assist takes the driver's way round at ``now`` [s] (``assist.follow``)."""
+        return now < self._follow_until
+
+    # ---------------------------------------------------------------- the assist following the driver
+    def _watch_undo(self, u_des, now: float) -> None:
+        """Count the driver's undos of the assist -- a hard turn in place (``follow.crawl``, ``follow.turn``) against
+        the assist's turn of the step before -- and, ``follow.undos`` of them within ``follow.window``, let the
+        assist take the driver's way round for ``follow.time`` (module docstring, step 3)."""
+        f = self.config.assist.follow
+        if f.undos > 0 and self._assist_turn != 0.0:
+            v, w = float(u_des[0]), float(u_des[1])
+            if abs(v) < f.crawl and abs(w) >= f.turn and w * self._assist_turn < 0.0:
+                self._undos = [t for t in self._undos if now - t <= f.window] + [now]
+                if len(self._undos) >= f.undos:
+                    self._follow_until, self._undos = now + f.time, []
+        self._following = self.following(now)
+
+    def _driver_side(self, x, u_des, obstacles) -> int:
+        """The way round (+1, -1) whose assist turn has the sign of the driver's hard turn (``follow.turn``); 0 when
+        the driver does not turn hard, or both ways or neither turn that way."""
+        w_des = float(u_des[1])
+        if abs(w_des) < self.config.assist.follow.turn:
+            return 0
+        sides = []
+        for side in (1, -1):
+            found = self._assist_target(x, u_des, obstacles, side)
+            if found is not None and found[0][1] * w_des > 0.0:
+                sides.append(side)
+        return sides[0] if len(sides) == 1 else 0
 
     # ---------------------------------------------------------------- step 5: the back-off
     def _watch_turn(self, result: FilterResult) -> float:
@@ -229,6 +268,9 @@ class NeverBlock:
             return None
         t0 = time.perf_counter()
         x = np.asarray(state, dtype=float)
+        if self._following and side == 0:  # the driver kept undoing the assist: the driver's way round, when the
+            # assist starts (assist.follow); once on it keeps its side, as without the follow
+            side = self._driver_side(x, result.u_des, obstacles) or side
         found = self._assist_target(x, result.u_des, obstacles, side)
         if found is None:
             return None
