@@ -54,6 +54,11 @@ filter:
   # (u = 0, exact when held); none passing: the one whose held step ends highest. Lab 11 of the building family
   # ended 0.6 mm inside a margin after one held full-speed k_b1 step without it. 0: no check. docs/filter.md
   hold_check: 0.02
+  # With hold_reversal, a candidate whose own input at the held step's end drives the other way (its speed changes
+  # sign) is passed over too: a straight-away backup wedged between two obstacles (the nearest alternating ahead and
+  # behind) otherwise shakes the robot +-1 m/s every step (lab 20 of seed 0, 12 s). Off here (the intention model's
+  # training episodes were simulated without it), on in the building profile (config/scene_building.yaml)
+  hold_reversal: false
   # The robot's footprint (mbcbf.footprint): circles [offset along the heading from the odometry's base_link [m],
   # radius [m]]; h = min over circles k and obstacles j of dist(circle centre, obstacle) - R_j - r_k.
   # [[0.0, 0.0]] is the point robot: every obstacle's radius (and a wall's margin) then carries the robot's size

@@ -14,6 +14,7 @@ safety_filter:
     # identical on the 13 open-field families at n = 20 (it is not the open-field default: config/default.yaml)
     backups: [turn_away, straight_away, turn_toward_reverse, stop, sidestep]
     terminal: stop
+    hold_reversal: true       # fallback 3 passes over a backup input that reverses within its held step (no shaking)
     unblock:                  # a long body beside furniture (docs/never-block.md, "Counting the turn, and backing off")
       switch_turns: true      # nothing moves the robot: the backup that turns it as asked beats one that holds it
       backoff: {speed: 0.3}   # a refused turn in place: back off straight 0.3 m/s (config/default.yaml's keys)

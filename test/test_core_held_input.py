@@ -72,6 +72,34 @@ def test_with_none_clear_the_highest_held_end_is_taken():
     assert ends[STRAIGHT_AWAY] == pytest.approx(-0.05, abs=1e-3)
 
 
+def test_a_held_input_that_reverses_gives_way_to_stop_with_hold_reversal():
+    """Wedged between two obstacles: k_b1 (straight away from the nearest) drives forward, away from BEHIND, at full
+    speed; 2 cm on the one ahead is the nearer and k_b1 drives backward.  Held, it shakes the robot +-1 m/s every step
+    (lab 20 of seed 0, the building profile); with ``hold_reversal`` the stop is taken instead."""
+    ahead = Obstacle(0.625, 0.0, radius=0.6)  # h = 0.025: 20 ms forward leaves 5 mm, nearer than BEHIND's 3 cm
+    plain = BackupFilter()
+    i, u, obs = _choice(plain, [BEHIND, ahead], [STRAIGHT_AWAY, STOP])
+    assert i == STRAIGHT_AWAY and u[0] == pytest.approx(1.0, abs=1e-6)  # clear when held: the check alone keeps it
+    end = unicycle_step(X, u, 0.02)
+    assert plain._backup_input(end, obs, STRAIGHT_AWAY, 0.02)[0] == pytest.approx(-1.0, abs=1e-6)  # ... and it reverses
+    rev = BackupFilter(FilterConfig(hold_reversal=True))
+    i, u, _ = _choice(rev, [BEHIND, ahead], [STRAIGHT_AWAY, STOP])
+    assert i == STOP and np.all(u == 0.0)
+    # not wedged (the one ahead 6 cm off): k_b1 still drives forward after the hold, and is kept
+    i, u, _ = _choice(rev, [BEHIND, Obstacle(0.66, 0.0, radius=0.6)], [STRAIGHT_AWAY, STOP])
+    assert i == STRAIGHT_AWAY and u[0] > 0.99
+    # k_b1 the only holder (stop's C_E does not hold x): u = 0 under k_b1 -- its flow slides along the switching
+    # surface, standing -- when u = 0 held stays clear, else k_b1's input as without the check
+    i, u, _ = _choice(rev, [BEHIND, ahead], [STRAIGHT_AWAY])
+    assert i == STRAIGHT_AWAY and np.all(u == 0.0)
+    person = Obstacle(0.625, 0.0, vx=-2.0, vy=0.0, radius=0.6)  # ahead, walking at the robot: standing is not clear
+    i, u, _ = _choice(rev, [BEHIND, person], [STRAIGHT_AWAY])
+    assert i == STRAIGHT_AWAY and u[0] == pytest.approx(1.0, abs=1e-6)
+    assert _held_min_h(rev, [BEHIND, person], np.zeros(2), 0.02) < 0.0
+    with pytest.raises(TypeError, match="hold_reversal"):
+        FilterConfig(hold_reversal=1)
+
+
 def test_hold_check_is_validated():
     with pytest.raises(ValueError, match="hold_check"):
         FilterConfig(hold_check=-0.01)
@@ -93,3 +121,27 @@ def test_lab_11_no_longer_ends_inside_a_margin():
     off = run_episode(scenario, selector="least-intervention", seed=seed,
                       filter_config=dataclasses.replace(cfg, hold_check=0.0), sim=sim, driver_params=drv)
     assert off.h.min() < 0.0  # the reference: the same episode without the check
+
+
+def _reversals(u) -> int:
+    """Steps whose speed command reverses the last one's by at least the full speed (a shake)."""
+    v = u[:, 0]
+    return int(np.sum((v[1:] * v[:-1] < 0.0) & (np.abs(v[1:] - v[:-1]) >= 1.0)))
+
+
+def test_lab_20_no_longer_shakes_in_its_wedge():
+    """Lab 20 of seed 0 (the building profile, run as `mbcbf eval --families lab --seed 0` runs it, cut at 14 s):
+    from t = 12.5 s the robot is wedged, no QP solves, and k_b1's own input flips between +1 and -1 m/s.  With
+    ``hold_reversal`` (on in the building profile) rule 3 takes the stop there: no shake, h >= 0."""
+    overlay = "config/scene_building.yaml"
+    sim, drv, _, _ = load_sim_yaml(SIM_YAML)
+    scenario, seed = family_episode("lab/20", 0, 14.0, load_buildings(SIM_YAML, overlay))
+    cfg = filter_config_of(None, overlay)
+    assert cfg.hold_reversal
+    ep = run_episode(scenario, selector="least-intervention", seed=seed, filter_config=cfg, sim=sim,
+                     driver_params=drv)
+    assert ep.h.min() >= 0.0 and _reversals(ep.u) == 0
+    assert np.sum(ep.fallback == Fallback.BACKUP_INPUT.value) > 0  # rule 3 is reached
+    off = run_episode(scenario, selector="least-intervention", seed=seed,
+                      filter_config=dataclasses.replace(cfg, hold_reversal=False), sim=sim, driver_params=drv)
+    assert _reversals(off.u) > 20  # the reference: the same wedge shakes without it

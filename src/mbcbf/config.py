@@ -289,6 +289,10 @@ class FilterConfig(FromDict):
     # [s] -- the period of the safe command (50 Hz odometry) -- and used only if every h_j stays >= -membership_tol
     # at the hold's middle and end; 0: no check (the first candidate, as before 2026-12-24)
     hold_check: float = 0.02
+    # ... and, with hold_reversal, a candidate whose own input at the hold's end drives the other way (its speed
+    # changes sign: a straight-away wedged between two obstacles) is passed over too; held, it shakes the robot at
+    # full speed every step (lab 20 of seed 0). Off here, on in the building profile (config/scene_building.yaml)
+    hold_reversal: bool = False
     osqp_eps: float = 1e-3  # OSQP eps_abs = eps_rel; finds the active set, then an exact polish
     osqp_eps_refine: float = 1e-7  # tolerance of the re-solve when the polish cannot certify
     osqp_max_iter: int = 4000  # OSQP iteration cap
@@ -323,6 +327,8 @@ class FilterConfig(FromDict):
             check_number("FilterConfig", name, getattr(self, name), low=1, integer=True)
         check_number("FilterConfig", "membership_tol", self.membership_tol)
         check_number("FilterConfig", "hold_check", self.hold_check)
+        if not isinstance(self.hold_reversal, bool):
+            raise TypeError(f"FilterConfig.hold_reversal must be true or false; got {self.hold_reversal!r}")
         check_number("FilterConfig", "request_tolerance", self.request_tolerance)
         names = self.backups
         if isinstance(names, str) or not isinstance(names, (list, tuple)) or not names \

@@ -177,9 +177,10 @@ class BackupFilter:
             raise ValueError("backup controllers reference an obstacle; none given")
         return self._backup_input(x, obs, backup)
 
-    def _backup_input(self, x, obs, index):
+    def _backup_input(self, x, obs, index, t: float = 0.0):
+        """k_b(x) of backup ``index``, clipped to the bounds, with the obstacles moved on ``t`` seconds."""
         u, du = np.zeros(2), np.zeros((2, 4))
-        self.backups[index].control(np.append(x, 0.0), obs, self._params, u, du)
+        self.backups[index].control(np.append(x, t), obs, self._params, u, du)
         return np.clip(u, -self.u_max, self.u_max)
 
     def solve(self, diag: BackupDiagnostics, u_target, weight=None) -> QPSolution:
@@ -283,20 +284,37 @@ class BackupFilter:
         """(backup, k_b(x)) of fallback 3 among ``holders`` (the backups whose C_E holds x, in the rule's order): the
         first whose own input, held for ``hold_check`` seconds (the exact unicycle arc; obstacles moved on), keeps
         every h_j >= -membership_tol at the hold's middle and end -- k_b(x) is safe under its own feedback, a held
-        full-speed input can cut a corner of it -- else the one whose held step ends with the largest such h."""
+        full-speed input can cut a corner of it -- and, with ``hold_reversal``, whose own input at the hold's end does
+        not drive the other way (``_reverses``).  If only reversing ones stay clear, x sits on the switching surface
+        of the first one's feedback (its flow slides along it, standing): u = 0 under that backup if u = 0 held stays
+        clear too, else that input.  If none stays clear, the one whose held step ends with the largest such h."""
         c = self.config
         if c.hold_check <= 0.0:
             return holders[0], self._backup_input(x, obs, holders[0])
         ts = np.array([0.5 * c.hold_check, c.hold_check])
-        best = None
+        best, reversing = None, None
         for i in holders:
             u = self._backup_input(x, obs, i)
-            low = float(h_each(np.array([unicycle_step(x, u, t) for t in ts]), ts, obs, self._params).min())
+            low = self._held_low(x, u, ts, obs)
             if low >= -c.membership_tol:
-                return i, u
+                if not (c.hold_reversal and self._reverses(unicycle_step(x, u, ts[-1]), ts[-1], obs, i, u)):
+                    return i, u
+                reversing = reversing or (i, u)
             if best is None or low > best[0]:
                 best = (low, i, u)
+        if reversing is not None:
+            still = np.zeros(2)
+            return (reversing[0], still) if self._held_low(x, still, ts, obs) >= -c.membership_tol else reversing
         return best[1], best[2]
+
+    def _held_low(self, x, u, ts, obs) -> float:
+        """min h_j at the times ``ts`` of u held from x (the exact unicycle arc; obstacles moved on)."""
+        return float(h_each(np.array([unicycle_step(x, u, t) for t in ts]), ts, obs, self._params).min())
+
+    def _reverses(self, x_end, t_end, obs, index, u) -> bool:
+        """Whether backup ``index``'s own input at ``x_end`` (``t_end`` seconds on, obstacles moved on) drives the other
+        way from ``u``: its speed changes sign (``hold_reversal``)."""
+        return float(u[0]) * float(self._backup_input(x_end, obs, index, t_end)[0]) < 0.0
 
     def _inside(self, x, obs) -> np.ndarray:
         """Which obstacles contain x: h_j(x) < -membership_tol, shape (n_obs,)."""
