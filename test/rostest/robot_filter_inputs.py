@@ -41,6 +41,10 @@ class FilterInputs(unittest.TestCase):
             rospy.sleep(0.2)
 
     @classmethod
+    def tearDownClass(cls):
+        cls.timer.shutdown()  # no publish after rostest closes the topics ("publish() to a closed topic")
+
+    @classmethod
     def tick(cls, _event):
         if cls.send_odom:
             msg = Odometry()
