@@ -137,6 +137,6 @@ filter:
         undos: 0        # this many undos within `window` start it; 0 off (the building profile: 2). Off here: the
                         # intention model's training episodes were simulated without it
         window: 5.0     # [s]
-        time: 10.0      # then, for this long, while the driver turns hard the assist goes round their way [s]
+        time: 10.0      # then, for this long, an assist that starts while the driver turns hard goes round their way [s]
         turn: 0.75      # a hard turn: |w_des| >= this [rad/s]
         crawl: 0.1      # an undo is a hard turn at |v_des| below this, against the assist's turn of the step before [m/s]

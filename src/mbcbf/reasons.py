@@ -105,7 +105,9 @@ class Fallback(_Name):
 
     BACKUP_INPUT = "backup_input"
     """x is in some backup's C_E but no QP solved: u is that backup's input k_b(x) itself (evasive
-    backups first), safe by the definition of C_E."""
+    backups first), safe by the definition of C_E; each is checked held for ``hold_check``.  With
+    ``hold_reversal``, where the only inputs that stay clear reverse within their held step, u = 0 if
+    standing stays clear held (checked for that step only)."""
 
     RECOVER = "recover"
     """x is in no C_E but outside every obstacle, and some backup's BCBF-QP still solves (its rows ask every h

@@ -18,8 +18,9 @@ requested backup's step (docs/never-block.md):
    not "blocked" on such a step (turning counts as progress), and taking its turn undid the assist's.
    With ``assist.follow.undos`` > 0 (the building profile), a driver who undoes the assist that many times
    within ``follow.window`` -- turns hard in place against the assist's turn of the step before -- gets their
-   own way round for ``follow.time``: while the driver turns hard, the assist takes the side whose turn has the
-   driver's sign.  The assist and a driver who picked opposite ways round otherwise rock the robot in place.
+   own way round for ``follow.time``: an assist that starts then, while the driver turns hard, takes the side whose
+   turn has the driver's sign (once on it keeps its side).  The assist and a driver who picked opposite ways round
+   otherwise rock the robot in place.
 4. **nudge.** Else, a driver turning in place (|v_des| < ``v_min``) who is refused the turn -- a long
    footprint beside furniture swings a corner into it -- gets the C_E-holding backup's QP input for the
    turn with ``nudge`` m/s forward or backward (``nudge_targets``), whichever keeps more of the driver's
