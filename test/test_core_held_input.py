@@ -96,6 +96,14 @@ def test_a_held_input_that_reverses_gives_way_to_stop_with_hold_reversal():
     i, u, _ = _choice(rev, [BEHIND, person], [STRAIGHT_AWAY])
     assert i == STRAIGHT_AWAY and u[0] == pytest.approx(1.0, abs=1e-6)
     assert _held_min_h(rev, [BEHIND, person], np.zeros(2), 0.02) < 0.0
+    # (there k_b1's own held step is not clear either: the highest held end.)  The branch proper: a walker 2 cm
+    # behind closing at 1.5 m/s, the disc ahead 2.5 cm off -- k_b1's forward step stays clear (5 mm) and reverses,
+    # standing does not stay clear (-1 cm): the reversing input is kept
+    walker = Obstacle(-0.62, 0.0, vx=1.5, vy=0.0, radius=0.6)
+    i, u, _ = _choice(rev, [walker, ahead], [STRAIGHT_AWAY])
+    assert i == STRAIGHT_AWAY and u[0] == pytest.approx(1.0, abs=1e-6)
+    assert _held_min_h(rev, [walker, ahead], u, 0.02) == pytest.approx(0.005, abs=1e-6)
+    assert _held_min_h(rev, [walker, ahead], np.zeros(2), 0.02) == pytest.approx(-0.01, abs=1e-6)
     with pytest.raises(TypeError, match="hold_reversal"):
         FilterConfig(hold_reversal=1)
 
