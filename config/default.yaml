@@ -7,6 +7,15 @@ filter:
   n_samples: 60         # N_tau: flow constraints at tau_i = i T / N_tau, i = 0..N_tau
   alpha: 1.0            # class-K gain of the flow constraints, alpha(h) = alpha * h [1/s]
   alpha_b: 1.0          # class-K gain of the terminal backup-set constraint [1/s]
+  # > 0: the holding backups' rows (stop, sidestep: their flows end standing) let a moving disc's h fall at up to
+  # pass_by times the rate at which a person walking past a standing robot at zero clearance makes it fall, where
+  # that is more than alpha h: alpha_j(h) = max(alpha h, pass_by |v_j| sqrt(h (h + 2 R)) / (h + R)), only while the
+  # person walks toward the row's circle and past every circle of the robot standing at that sample (mbcbf.flow.
+  # pass_rate). With alpha h alone a robot standing beside a person's lane -- safe by the terminal set -- has rows
+  # it cannot meet standing, and the QP backs it away from a person who would walk past. Not on the paper's three:
+  # their flows jump as the nearest obstacle changes, and on them it cost h < 0 (docs/filter.md). 0: alpha h only,
+  # the paper's; 1 in the building profile (config/scene_building.yaml)
+  pass_by: 0.0
   # The backup set, k_b0 first (mbcbf.backups.BACKUPS; docs/backups.md). The paper's three come first, in this
   # order: they are the intention model's three outputs. "stop" (k_b3, u = 0, safe for all time while nobody walks
   # into the standing robot) is the backup of confined space: the model never asks for it; the filter uses it only

@@ -15,6 +15,7 @@ safety_filter:
     backups: [turn_away, straight_away, turn_toward_reverse, stop, sidestep]
     terminal: stop
     hold_reversal: true       # fallback 3 passes over a backup input that reverses within its held step (no shaking)
+    pass_by: 1.0              # a person may walk past the standing robot: the rows allow their pass's rate of h
     unblock:                  # a long body beside furniture (docs/never-block.md, "Counting the turn, and backing off")
       switch_turns: true      # nothing moves the robot: the backup that turns it as asked beats one that holds it
       backoff: {speed: 0.3}   # a refused turn in place: back off straight 0.3 m/s (config/default.yaml's keys)

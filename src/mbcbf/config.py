@@ -284,6 +284,10 @@ class FilterConfig(FromDict):
     n_samples: int = 60  # N_tau, flow samples tau_i = i T / N_tau, i = 0..N_tau
     alpha: float = 1.0  # alpha(h) = alpha * h for the sampled flow constraints
     alpha_b: float = 1.0  # alpha_b(h_b) = alpha_b * h_b for the terminal constraint
+    # > 0: the holding backups' rows let a person's h fall as fast as this times the rate of a zero-clearance pass
+    # of the robot standing at the sample, where that exceeds alpha h and the person would pass it
+    # (mbcbf.flow.pass_rate); 0: alpha h only (the paper's)
+    pass_by: float = 0.0
     membership_tol: float = 1e-4  # x in C_E when min h >= -tol and h_b >= -tol [m]
     # fallback 3 (no QP solved, a backup's own input k_b(x)): each candidate's input is checked held for this long
     # [s] -- the period of the safe command (50 Hz odometry) -- and used only if every h_j stays >= -membership_tol
@@ -327,6 +331,7 @@ class FilterConfig(FromDict):
             check_number("FilterConfig", name, getattr(self, name), low=1, integer=True)
         check_number("FilterConfig", "membership_tol", self.membership_tol)
         check_number("FilterConfig", "hold_check", self.hold_check)
+        check_number("FilterConfig", "pass_by", self.pass_by)
         if not isinstance(self.hold_reversal, bool):
             raise TypeError(f"FilterConfig.hold_reversal must be true or false; got {self.hold_reversal!r}")
         check_number("FilterConfig", "request_tolerance", self.request_tolerance)

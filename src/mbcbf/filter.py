@@ -101,6 +101,9 @@ class BackupFilter:
         self.holding = tuple(i for i, b in enumerate(self.backups) if not evasive(b))  # k_b3 stop: no label
         self._last = self.holding if self.config.holding_last else ()  # tried after every evasive backup
         c = self.config
+        # pass_by (mbcbf.flow.pass_rate) on the holding backups' rows only: their flows end standing; the paper's
+        # three jump as their nearest obstacle changes, and alpha h's slack is what keeps their C_E (docs/filter.md)
+        self._pass_by = tuple(c.pass_by if i in self.holding else 0.0 for i in range(len(self.backups)))
         self.u_max = np.array([c.v_max, c.w_max])
         # the kernels' vector, footprint included, then k_b4's tunables (read by it only)
         self._params = kernel_params(c.v_max, c.w_max, c.eps, c.footprint, c.sidestep.kernel_values())
@@ -134,11 +137,12 @@ class BackupFilter:
         c, bk = self.config, self.backups[index]
         used, phi, sens = self._flow(x, obs, index)
         rows, used = _terminal_rows(bk, c, used, obs)
-        G, b, hs, hb = rows(x, phi, sens, used, self._params, c.alpha, c.alpha_b)
+        G, b, hs, hb = rows(x, phi, sens, used, self._params, c.alpha, c.alpha_b, self._pass_by[index])
         min_h, h_x = _flow_minima(hs, used.shape[0])
         if self._circles > 1:  # every footprint circle's own CBF row at x (mbcbf.flow.circle_rows)
             xdot, Gx = self._model_at(x) if at_x is None else at_x
-            Gc, bc = circle_rows(xdot, Gx, phi[0], sens[0], used, self._params, c.alpha, c.circle_lead)
+            Gc, bc = circle_rows(xdot, Gx, phi[0], sens[0], used, self._params, c.alpha, c.circle_lead,
+                                 self._pass_by[index])
             G, b = np.concatenate((G, Gc)), np.concatenate((b, bc))
         tol = c.membership_tol
         return BackupDiagnostics(index, bool(min_h >= -tol and hb >= -tol), min_h, float(hb), phi[:, :3], G, b, h_x)

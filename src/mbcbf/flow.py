@@ -9,7 +9,8 @@ Constraint rows (paper, eq. bcf_fin, discretised), written G u >= b, one per sam
 with h_j = min_k over the footprint's circles (mbcbf.obstacles.obstacle_h: discs and segments):
     Lf h_tau_i + Lg h_tau_i u >= -alpha h(phi(tau_i))          for every sample i and obstacle j
     Lf h_b     + Lg h_b     u >= -alpha_b h_b(phi(T))
-with Lf = dh/dphi S [f(x); 1] and Lg = dh/dphi S [g(x); 0].
+with Lf = dh/dphi S [f(x); 1] and Lg = dh/dphi S [g(x); 0].  With ``pass_by`` > 0 a moving disc's row allows
+h to fall at least as fast as a disc passing a standing robot at zero clearance makes it fall (``pass_rate``).
 
 ``backup_flow`` and ``constraint_rows`` take the model and the controller as njit functions and
 are not cached themselves: each backup module wraps them in two cached kernels with only array
@@ -23,7 +24,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .obstacles import OVX, OVY, circle, circle_h, n_circles
+from .obstacles import OR, OVX, OVY, OX, OY, circle, circle_h, n_circles
 from .reach import max_offset, near_candidates, within_budget
 
 NX = 4  # time-augmented state dimension
@@ -97,8 +98,44 @@ def backup_flow(dynamics, control, x0, obs, params, horizon, n_samples, nearest_
     return phi, sens
 
 
+@njit(inline="always", error_model="numpy", fastmath=True)
+def pass_rate(pass_by, X, cth, sth, obs, params, j, k, h, dist):
+    """pass_by times the fastest that h_kj > 0 falls as disc j walks past the robot standing at X[:3] (circle k
+    the row's, dist its distance to j at time X[3], (cth, sth) the heading's cos and sin) -- 0 unless j is
+    walking toward circle k and past every circle at clearance >= 0.
+
+    A disc walking at constant velocity past a standing circle at lateral offset d >= R (clearance >= 0, R its
+    radius plus the circle's, dist = h + R) shrinks h at |v_j| L / dist, L the distance along its walk still to
+    go: at most |v_j| sqrt(dist^2 - R^2) / dist = |v_j| sqrt(h (h + 2 R)) / dist, the zero-clearance pass.  With
+    alpha(h) = alpha h alone that rate exceeds alpha h as a near pass draws close (at h = 0.2 m, R = 0.6 m and
+    0.5 m/s: 0.33 against 0.2 m/s), so the rows of a robot standing safely beside a person's lane -- the state
+    k_b3's and k_b4's terminal h_3 call safe -- are infeasible at u = 0 and the QP backs the robot away from a
+    person who would walk past it (issue 18's corridor).  The rows use alpha_j(h) = max(alpha h, pass_rate):
+    increasing in h and 0 at h = 0.  Where the disc would walk into the robot standing at X (a circle's lateral
+    offset from its walk below R while it still comes nearer), or walks away from circle k, the rate is 0 and
+    the row is the paper's: the robot must still get out of a person's lane.  0 too for a static obstacle, for
+    h <= 0 (outside the set the rows pull back at alpha |h| as before) and for pass_by = 0."""
+    if pass_by <= 0.0 or h <= 0.0 or dist <= 0.0:
+        return 0.0
+    vx, vy = obs[j, OVX], obs[j, OVY]
+    speed = math.sqrt(vx * vx + vy * vy)
+    if speed == 0.0:
+        return 0.0
+    cx, cy = obs[j, OX] + vx * X[3], obs[j, OY] + vy * X[3]
+    for kk in range(n_circles(params)):
+        d, r = circle(params, kk)
+        rx, ry = X[0] + d * cth - cx, X[1] + d * sth - cy
+        coming = rx * vx + ry * vy > 0.0
+        if kk == k and not coming:
+            return 0.0  # walking away from the row's circle: standing, its h only grows
+        if coming and abs(rx * vy - ry * vx) / speed < obs[j, OR] + r:
+            return 0.0  # it would walk into the standing robot
+    r_sum = dist - h
+    return pass_by * speed * math.sqrt(h * (h + 2.0 * r_sum)) / dist
+
+
 @njit(cache=True, error_model="numpy", fastmath=True)
-def circle_rows(xdot, G, X, S, obs, params, alpha, lead):
+def circle_rows(xdot, G, X, S, obs, params, alpha, lead, pass_by=0.0):
     """Rows at the flow's first sample X = phi(0) (the current state; S = S(0)) for every (obstacle j,
     footprint circle k) pair but j's nearest circle k*, whose row constraint_rows already writes:
     (G_c (M, 2), b_c (M,)), M = (K - 1) n_obs; none for the point robot (K = 1).  ``xdot``, ``G``: f(x0) and
@@ -112,7 +149,8 @@ def circle_rows(xdot, G, X, S, obs, params, alpha, lead):
     step, below 0 (lab scenario 2: from +4.5 mm to -4 mm in 0.02 s at 1.4 rad/s).  Row (j, k) lets circle k
     close in no faster than it would reach h_k*j's level in ``lead`` seconds, plus the decay the CBF allows
     h_k*j: free while it is far behind, the CBF condition itself as it draws level (then it may be the nearest).
-    The circle's gradient and the obstacle's motion enter as in constraint_rows."""
+    The circle's gradient and the obstacle's motion enter as in constraint_rows.  With ``pass_by`` > 0 a moving
+    disc's row allows at least circle k's own pass_rate (a person walking past the standing robot)."""
     n_obs, n_k = obs.shape[0], n_circles(params)
     m = (n_k - 1) * n_obs
     Gq, b = np.zeros((m, 2)), np.zeros(m)
@@ -143,13 +181,19 @@ def circle_rows(xdot, G, X, S, obs, params, alpha, lead):
                 Gq[row, c] = nx * sg[0, c] + ny * sg[1, c] + dth * sg[2, c] + ds * sg[3, c]
             b[row] = -alpha * hk[near] - (hk[kk] - hk[near]) / lead - (nx * sf[0] + ny * sf[1] + dth * sf[2]
                                                                        + ds * sf[3])
+            if pass_by > 0.0:
+                extra = pass_rate(pass_by, X, cth, sth, obs, params, j, kk, hk[kk], dist) \
+                    - (alpha * hk[near] + (hk[kk] - hk[near]) / lead)
+                if extra > 0.0:
+                    b[row] -= extra
             row += 1
     return Gq, b
 
 
 @njit(inline="always", error_model="numpy", fastmath=True)
-def constraint_rows(dynamics, backup_set, x0, phi, sens, obs, params, alpha, alpha_b):
-    """BCBF-QP rows G u >= b along one backup flow.
+def constraint_rows(dynamics, backup_set, x0, phi, sens, obs, params, alpha, alpha_b, pass_by=0.0):
+    """BCBF-QP rows G u >= b along one backup flow (``pass_by`` > 0: a moving disc's rows decay at
+    max(alpha h, pass_rate); 0: alpha h, the paper's).
 
     Returns G, shape (M, 2), b (M,), the h of each row (M,) and h_b, with
     M = (N+1) n_obs + 1: sample-major flow rows, then the terminal backup-set row last.
@@ -178,6 +222,7 @@ def constraint_rows(dynamics, backup_set, x0, phi, sens, obs, params, alpha, alp
         same = i > 0 and X[0] == phi[i - 1, 0] and X[1] == phi[i - 1, 1] and X[2] == phi[i - 1, 2]
         cth, sth = math.cos(X[2]), math.sin(X[2])
         for j in range(n_obs):
+            extra = 0.0  # pass_rate beyond alpha h, of a moving disc only (never the "same" branch)
             if same and obs[j, OVX] == 0.0 and obs[j, OVY] == 0.0:
                 h, nx, ny, dth = last[j, 0], last[j, 1], last[j, 2], last[j, 3]
             else:
@@ -194,10 +239,14 @@ def constraint_rows(dynamics, backup_set, x0, phi, sens, obs, params, alpha, alp
                 # dh/dX = [n, d_k n . r(theta), -n . v_o] (mbcbf.obstacles; 0 in theta for the point robot)
                 dth = circle(params, k)[0] * (ny * cth - nx * sth)
                 last[j, 0], last[j, 1], last[j, 2], last[j, 3] = h, nx, ny, dth
+                if pass_by > 0.0:
+                    extra = max(pass_rate(pass_by, X, cth, sth, obs, params, j, k, h, dist) - alpha * h, 0.0)
             ds = -(nx * obs[j, OVX] + ny * obs[j, OVY])
             for c in range(2):
                 Gq[row, c] = nx * sg[0, c] + ny * sg[1, c] + dth * sg[2, c] + ds * sg[3, c]
             b[row] = -alpha * h - (nx * sf[0] + ny * sf[1] + dth * sf[2] + ds * sf[3])
+            if pass_by > 0.0:
+                b[row] -= extra
             hs[row] = h
             row += 1
     grad = np.zeros(NX)
