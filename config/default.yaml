@@ -14,8 +14,13 @@ filter:
   # pass_rate). With alpha h alone a robot standing beside a person's lane -- safe by the terminal set -- has rows
   # it cannot meet standing, and the QP backs it away from a person who would walk past. Not on the paper's three:
   # their flows jump as the nearest obstacle changes, and on them it cost h < 0 (docs/filter.md). 0: alpha h only,
-  # the paper's; 1 in the building profile (config/scene_building.yaml)
+  # the paper's; off in the building profile too: with sensed obstacles it cost h < 0 (config/scene_building.yaml)
   pass_by: 0.0
+  # ... and only where the person, walking up to pass_heading radians off the predicted line, still passes every
+  # circle: the lateral offset must be >= R + pass_heading L_0, L_0 the walk still to go to the circle from where the
+  # person is now (a tracker's velocity is a few degrees off; at 0 the sensed corridor lost 0.42 m, docs/filter.md).
+  # Used only with pass_by > 0 [rad]
+  pass_heading: 0.0
   # The backup set, k_b0 first (mbcbf.backups.BACKUPS; docs/backups.md). The paper's three come first, in this
   # order: they are the intention model's three outputs. "stop" (k_b3, u = 0, safe for all time while nobody walks
   # into the standing robot) is the backup of confined space: the model never asks for it; the filter uses it only

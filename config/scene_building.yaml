@@ -15,7 +15,11 @@ safety_filter:
     backups: [turn_away, straight_away, turn_toward_reverse, stop, sidestep]
     terminal: stop
     hold_reversal: true       # fallback 3 passes over a backup input that reverses within its held step (no shaking)
-    pass_by: 1.0              # a person may walk past the standing robot: the rows allow their pass's rate of h
+    # pass_by (a person may walk past the standing robot: the holders' rows allow their pass's rate of h) stays off
+    # here: on, it gained 1-3 corridor goals a seed with YAML obstacles, but with sensed obstacles a corridor episode
+    # that keeps h >= 0 without it went below (corridor 4 to -0.42 m at pass_heading 0, corridor 7 to -0.45 m at
+    # 0.05 and 0.1; docs/filter.md)
+    pass_by: 0.0
     unblock:                  # a long body beside furniture (docs/never-block.md, "Counting the turn, and backing off")
       switch_turns: true      # nothing moves the robot: the backup that turns it as asked beats one that holds it
       backoff: {speed: 0.3}   # a refused turn in place: back off straight 0.3 m/s (config/default.yaml's keys)

@@ -101,7 +101,7 @@ def test_no_relief_in_the_person_s_lane_walking_away_static_or_off():
     def rate(ob, pass_by=1.0, h=None):
         obs = as_packed([ob])
         dist = math.hypot(ob.x, ob.y)
-        return pass_rate(pass_by, X, 1.0, 0.0, obs, params, 0, 0, dist - ob.radius if h is None else h, dist)
+        return pass_rate(pass_by, 0.0, X, 1.0, 0.0, obs, params, 0, 0, dist - ob.radius if h is None else h, dist)
 
     beside = _walker(2.0, -0.35)  # lateral 0.35 >= R = 0.3: a pass
     dist = math.hypot(2.0, 0.35)
@@ -117,10 +117,59 @@ def test_no_relief_in_the_person_s_lane_walking_away_static_or_off():
     wide = _walker(2.0, -0.62)  # past every GVR circle (lateral 0.62 >= 0.5993)
     front = circle(GVR, 2)[0]
     dist = math.hypot(2.0 - front, 0.62)
-    assert pass_rate(1.0, gvr, 1.0, 0.0, as_packed([wide]), GVR, 0, 2, dist - 0.5993, dist) > 0.0
+    assert pass_rate(1.0, 0.0, gvr, 1.0, 0.0, as_packed([wide]), GVR, 0, 2, dist - 0.5993, dist) > 0.0
     turned = np.array([0.0, 0.0, -0.3, 0.0])  # turned right: the front circle swings into the lane
-    assert pass_rate(1.0, turned, math.cos(-0.3), math.sin(-0.3), as_packed([wide]), GVR, 0, 2, dist - 0.5993,
+    assert pass_rate(1.0, 0.0, turned, math.cos(-0.3), math.sin(-0.3), as_packed([wide]), GVR, 0, 2, dist - 0.5993,
                      dist) == 0.0
+
+
+@pytest.mark.parametrize("walk", [2.0, 4.0])
+def test_the_heading_margin_asks_a_far_person_to_pass_wider(walk):
+    """pass_heading = 0.1 rad: a person ``walk`` metres up their line from the point robot (R = 0.3 m) counts as
+    passing only at a lateral offset >= 0.3 + 0.1 walk (a walk 0.1 rad off the predicted one still passes); at a
+    later flow sample (X[3] = s) the walk is still measured from where the person is at s = 0."""
+
+    def rate(lateral, heading, s=0.0):
+        ob = _walker(walk, -lateral)
+        obs = as_packed([ob])
+        at = np.array([0.0, 0.0, 0.0, s])
+        dist = math.hypot(walk - SPEED * s, lateral)
+        return pass_rate(1.0, heading, at, 1.0, 0.0, obs, POINT, 0, 0, dist - 0.3, dist)
+
+    need = 0.3 + 0.1 * walk
+    assert rate(need - 0.01, 0.0) > 0.0
+    assert rate(need - 0.01, 0.1) == 0.0
+    assert rate(need + 0.01, 0.1) > 0.0
+    assert rate(need - 0.01, 0.1, s=0.5 * walk / SPEED) == 0.0  # half-way along the flow: the same walk counts
+
+
+def test_the_filter_passes_its_heading_margin_to_the_holders_rows_only():
+    """BackupFilter.diagnose: the stop's rows (a holder) get the relief with pass_heading 0 and lose it at 0.1 for a
+    person 3 m up a lane 0.45 m off the point robot (0.45 < 0.3 + 0.1 x 3, the walk counted from where they are at
+    s = 0 at every sample); turn_away's rows never get it."""
+    from mbcbf.filter import BackupFilter
+
+    x = np.array([0.0, 0.0, 0.0])
+    obs = as_packed([_walker(3.0, -0.45)])
+    b = {}
+    for heading in (0.0, 0.1):
+        filt = BackupFilter(FilterConfig(backups=["turn_away", "straight_away", "turn_toward_reverse", "stop"],
+                                         pass_by=1.0, pass_heading=heading))
+        b[heading] = [filt.diagnose(x, obs, i).b for i in (0, 3)]
+    off = BackupFilter(FilterConfig(backups=["turn_away", "straight_away", "turn_toward_reverse", "stop"]))
+    b_off = [off.diagnose(x, obs, i).b for i in (0, 3)]
+    np.testing.assert_array_equal(b[0.0][0], b_off[0])  # turn_away: never relieved
+    np.testing.assert_array_equal(b[0.1][0], b_off[0])
+    assert np.all(b[0.0][1] <= b_off[1]) and np.any(b[0.0][1] < b_off[1] - 1e-3)  # the stop's rows relieved
+    np.testing.assert_array_equal(b[0.1][1], b_off[1])  # its walk, 3 m at every sample: the margin says no
+
+
+def test_config_checks_pass_heading():
+    assert FilterConfig().pass_heading == 0.0
+    assert FilterConfig(pass_heading=0.1).pass_heading == 0.1
+    for bad, err in ((-0.1, ValueError), (float("nan"), ValueError), ("0.1", TypeError)):
+        with pytest.raises(err, match="pass_heading"):
+            FilterConfig(pass_heading=bad)
 
 
 def _pass(y_lane, pass_by, params=GVR, speed=SPEED):
@@ -195,20 +244,21 @@ def test_config_checks_pass_by():
         FilterConfig(pass_by="1")
 
 
-def test_default_yaml_is_off_and_the_building_profile_on():
-    """Off in config/default.yaml (the open field, where the intention model's data were simulated), on in the
-    building profile."""
+def test_off_in_default_yaml_and_in_the_building_profile():
+    """Off in config/default.yaml (the open field, where the intention model's data were simulated) and, until it
+    holds with sensed obstacles, in the building profile too (config/scene_building.yaml says why)."""
 
     assert FilterConfig.from_yaml(DEFAULT_FILTER_CONFIG).pass_by == 0.0
+    assert FilterConfig.from_yaml(DEFAULT_FILTER_CONFIG).pass_heading == 0.0
     profile = FilterConfig.from_yaml(DEFAULT_FILTER_CONFIG, overlay=repo_path("config", "scene_building.yaml"))
-    assert profile.pass_by == 1.0
+    assert profile.pass_by == 0.0 and profile.pass_heading == 0.0
 
 
 @pytest.fixture(scope="module")
 def corridor_16():
     """Corridor 16 of seed 1 (`mbcbf eval --families corridor --seed 1 --overlay config/scene_building.yaml`): a
     steer-late driver heads down the corridor while a person walks at the robot at 0.78 m/s along the wall; the
-    building profile, least intervention, with pass_by as shipped (1) and off."""
+    building profile (where pass_by is off), least intervention, with pass_by 1 and off."""
     from dataclasses import replace
 
     from mbcbf.sim.config import SIM_YAML, load_buildings, load_sim_yaml
@@ -220,7 +270,7 @@ def corridor_16():
     sim, drivers, _, _ = load_sim_yaml(SIM_YAML)
     scenario, seed = family_episode("corridor/16", 1, 25.0, load_buildings(SIM_YAML, overlay))
     config = filter_config_of(None, overlay)
-    assert config.pass_by == 1.0
+    assert config.pass_by == 0.0
     return {p: run_episode(scenario, selector="least-intervention", seed=seed, sim=sim, driver_params=drivers,
                            filter_config=replace(config, pass_by=p)) for p in (0.0, 1.0)}
 

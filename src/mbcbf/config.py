@@ -288,6 +288,8 @@ class FilterConfig(FromDict):
     # of the robot standing at the sample, where that exceeds alpha h and the person would pass it
     # (mbcbf.flow.pass_rate); 0: alpha h only (the paper's)
     pass_by: float = 0.0
+    # ... and only where a person walking up to pass_heading radians off their predicted line still passes [rad]
+    pass_heading: float = 0.0
     membership_tol: float = 1e-4  # x in C_E when min h >= -tol and h_b >= -tol [m]
     # fallback 3 (no QP solved, a backup's own input k_b(x)): each candidate's input is checked held for this long
     # [s] -- the period of the safe command (50 Hz odometry) -- and used only if every h_j stays >= -membership_tol
@@ -332,6 +334,7 @@ class FilterConfig(FromDict):
         check_number("FilterConfig", "membership_tol", self.membership_tol)
         check_number("FilterConfig", "hold_check", self.hold_check)
         check_number("FilterConfig", "pass_by", self.pass_by)
+        check_number("FilterConfig", "pass_heading", self.pass_heading)
         if not isinstance(self.hold_reversal, bool):
             raise TypeError(f"FilterConfig.hold_reversal must be true or false; got {self.hold_reversal!r}")
         check_number("FilterConfig", "request_tolerance", self.request_tolerance)

@@ -137,12 +137,13 @@ class BackupFilter:
         c, bk = self.config, self.backups[index]
         used, phi, sens = self._flow(x, obs, index)
         rows, used = _terminal_rows(bk, c, used, obs)
-        G, b, hs, hb = rows(x, phi, sens, used, self._params, c.alpha, c.alpha_b, self._pass_by[index])
+        G, b, hs, hb = rows(x, phi, sens, used, self._params, c.alpha, c.alpha_b, self._pass_by[index],
+                            c.pass_heading)
         min_h, h_x = _flow_minima(hs, used.shape[0])
         if self._circles > 1:  # every footprint circle's own CBF row at x (mbcbf.flow.circle_rows)
             xdot, Gx = self._model_at(x) if at_x is None else at_x
             Gc, bc = circle_rows(xdot, Gx, phi[0], sens[0], used, self._params, c.alpha, c.circle_lead,
-                                 self._pass_by[index])
+                                 self._pass_by[index], c.pass_heading)
             G, b = np.concatenate((G, Gc)), np.concatenate((b, bc))
         tol = c.membership_tol
         return BackupDiagnostics(index, bool(min_h >= -tol and hb >= -tol), min_h, float(hb), phi[:, :3], G, b, h_x)

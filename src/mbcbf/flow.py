@@ -99,10 +99,10 @@ def backup_flow(dynamics, control, x0, obs, params, horizon, n_samples, nearest_
 
 
 @njit(inline="always", error_model="numpy", fastmath=True)
-def pass_rate(pass_by, X, cth, sth, obs, params, j, k, h, dist):
+def pass_rate(pass_by, heading, X, cth, sth, obs, params, j, k, h, dist):
     """pass_by times the fastest that h_kj > 0 falls as disc j walks past the robot standing at X[:3] (circle k
     the row's, dist its distance to j at time X[3], (cth, sth) the heading's cos and sin) -- 0 unless j is
-    walking toward circle k and past every circle at clearance >= 0.
+    walking toward circle k and past every circle at clearance >= 0, ``heading`` [rad] off its line included.
 
     A disc walking at constant velocity past a standing circle at lateral offset d >= R (clearance >= 0, R its
     radius plus the circle's, dist = h + R) shrinks h at |v_j| L / dist, L the distance along its walk still to
@@ -112,9 +112,11 @@ def pass_rate(pass_by, X, cth, sth, obs, params, j, k, h, dist):
     k_b3's and k_b4's terminal h_3 call safe -- are infeasible at u = 0 and the QP backs the robot away from a
     person who would walk past it (issue 18's corridor).  The rows use alpha_j(h) = max(alpha h, pass_rate):
     increasing in h and 0 at h = 0.  Where the disc would walk into the robot standing at X (a circle's lateral
-    offset from its walk below R while it still comes nearer), or walks away from circle k, the rate is 0 and
-    the row is the paper's: the robot must still get out of a person's lane.  0 too for a static obstacle, for
-    h <= 0 (outside the set the rows pull back at alpha |h| as before) and for pass_by = 0."""
+    offset from its walk below R + ``heading`` L_0 while it still comes nearer, L_0 the walk from where the disc
+    is at s = 0 to the circle: a walk that many radians off the one predicted still passes), or walks away from
+    circle k, the rate is 0 and the row is the paper's: the robot must still get out of a person's lane.  0 too
+    for a static obstacle, for h <= 0 (outside the set the rows pull back at alpha |h| as before) and for
+    pass_by = 0."""
     if pass_by <= 0.0 or h <= 0.0 or dist <= 0.0:
         return 0.0
     vx, vy = obs[j, OVX], obs[j, OVY]
@@ -124,18 +126,21 @@ def pass_rate(pass_by, X, cth, sth, obs, params, j, k, h, dist):
     cx, cy = obs[j, OX] + vx * X[3], obs[j, OY] + vy * X[3]
     for kk in range(n_circles(params)):
         d, r = circle(params, kk)
-        rx, ry = X[0] + d * cth - cx, X[1] + d * sth - cy
+        px, py = X[0] + d * cth, X[1] + d * sth
+        rx, ry = px - cx, py - cy
         coming = rx * vx + ry * vy > 0.0
         if kk == k and not coming:
             return 0.0  # walking away from the row's circle: standing, its h only grows
-        if coming and abs(rx * vy - ry * vx) / speed < obs[j, OR] + r:
-            return 0.0  # it would walk into the standing robot
+        if coming:
+            walk = ((px - obs[j, OX]) * vx + (py - obs[j, OY]) * vy) / speed  # L_0, from where it is now
+            if abs(rx * vy - ry * vx) / speed < obs[j, OR] + r + heading * max(walk, 0.0):
+                return 0.0  # it would walk into the standing robot, or might if it walks a little off its line
     r_sum = dist - h
     return pass_by * speed * math.sqrt(h * (h + 2.0 * r_sum)) / dist
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)
-def circle_rows(xdot, G, X, S, obs, params, alpha, lead, pass_by=0.0):
+def circle_rows(xdot, G, X, S, obs, params, alpha, lead, pass_by=0.0, pass_heading=0.0):
     """Rows at the flow's first sample X = phi(0) (the current state; S = S(0)) for every (obstacle j,
     footprint circle k) pair but j's nearest circle k*, whose row constraint_rows already writes:
     (G_c (M, 2), b_c (M,)), M = (K - 1) n_obs; none for the point robot (K = 1).  ``xdot``, ``G``: f(x0) and
@@ -182,7 +187,7 @@ def circle_rows(xdot, G, X, S, obs, params, alpha, lead, pass_by=0.0):
             b[row] = -alpha * hk[near] - (hk[kk] - hk[near]) / lead - (nx * sf[0] + ny * sf[1] + dth * sf[2]
                                                                        + ds * sf[3])
             if pass_by > 0.0:
-                extra = pass_rate(pass_by, X, cth, sth, obs, params, j, kk, hk[kk], dist) \
+                extra = pass_rate(pass_by, pass_heading, X, cth, sth, obs, params, j, kk, hk[kk], dist) \
                     - (alpha * hk[near] + (hk[kk] - hk[near]) / lead)
                 if extra > 0.0:
                     b[row] -= extra
@@ -191,7 +196,8 @@ def circle_rows(xdot, G, X, S, obs, params, alpha, lead, pass_by=0.0):
 
 
 @njit(inline="always", error_model="numpy", fastmath=True)
-def constraint_rows(dynamics, backup_set, x0, phi, sens, obs, params, alpha, alpha_b, pass_by=0.0):
+def constraint_rows(dynamics, backup_set, x0, phi, sens, obs, params, alpha, alpha_b, pass_by=0.0,
+                    pass_heading=0.0):
     """BCBF-QP rows G u >= b along one backup flow (``pass_by`` > 0: a moving disc's rows decay at
     max(alpha h, pass_rate); 0: alpha h, the paper's).
 
@@ -240,7 +246,8 @@ def constraint_rows(dynamics, backup_set, x0, phi, sens, obs, params, alpha, alp
                 dth = circle(params, k)[0] * (ny * cth - nx * sth)
                 last[j, 0], last[j, 1], last[j, 2], last[j, 3] = h, nx, ny, dth
                 if pass_by > 0.0:
-                    extra = max(pass_rate(pass_by, X, cth, sth, obs, params, j, k, h, dist) - alpha * h, 0.0)
+                    extra = max(pass_rate(pass_by, pass_heading, X, cth, sth, obs, params, j, k, h, dist)
+                                - alpha * h, 0.0)
             ds = -(nx * obs[j, OVX] + ny * obs[j, OVY])
             for c in range(2):
                 Gq[row, c] = nx * sg[0, c] + ny * sg[1, c] + dth * sg[2, c] + ds * sg[3, c]

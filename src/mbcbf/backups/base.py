@@ -15,8 +15,8 @@ is a module with these two
 functions, two cached njit wrappers that bind them and the model into mbcbf.flow's kernels:
 
 - ``flow(x0, obs, params, horizon, n_samples) -> (phi, S)`` = backup_flow(model, control, ...);
-- ``rows(x0, phi, S, obs, params, alpha, alpha_b, pass_by=0.0) -> (G, b, hs, h_b)`` = constraint_rows(model,
-  backup_set, ...);
+- ``rows(x0, phi, S, obs, params, alpha, alpha_b, pass_by=0.0, pass_heading=0.0) -> (G, b, hs, h_b)`` =
+  constraint_rows(model, backup_set, ...);
 
 and a ``BackupController`` record; add it to ``mbcbf.backups.DEFAULT_BACKUPS``.
 """

@@ -228,8 +228,8 @@ def flow_b4(x0, obs, params, horizon, n_samples):
 
 
 @njit(cache=True)
-def rows_b4(x0, phi, sens, obs, params, alpha, alpha_b, pass_by=0.0):
-    return constraint_rows(unicycle, set_b4, x0, phi, sens, obs, params, alpha, alpha_b, pass_by)
+def rows_b4(x0, phi, sens, obs, params, alpha, alpha_b, pass_by=0.0, pass_heading=0.0):
+    return constraint_rows(unicycle, set_b4, x0, phi, sens, obs, params, alpha, alpha_b, pass_by, pass_heading)
 
 
 def reachable(flow, x0, obs, params, config):

@@ -38,8 +38,8 @@ def flow_b1(x0, obs, params, horizon, n_samples):
 
 
 @njit(cache=True)
-def rows_b1(x0, phi, sens, obs, params, alpha, alpha_b, pass_by=0.0):
-    return constraint_rows(unicycle, set_b1, x0, phi, sens, obs, params, alpha, alpha_b, pass_by)
+def rows_b1(x0, phi, sens, obs, params, alpha, alpha_b, pass_by=0.0, pass_heading=0.0):
+    return constraint_rows(unicycle, set_b1, x0, phi, sens, obs, params, alpha, alpha_b, pass_by, pass_heading)
 
 
 # rows_stop: the flow rows with k_b3's terminal row (they do not depend on the controller: rows_b3)

@@ -64,8 +64,8 @@ def flow_b0(x0, obs, params, horizon, n_samples):
 
 
 @njit(cache=True)
-def rows_b0(x0, phi, sens, obs, params, alpha, alpha_b, pass_by=0.0):
-    return constraint_rows(unicycle, set_b0, x0, phi, sens, obs, params, alpha, alpha_b, pass_by)
+def rows_b0(x0, phi, sens, obs, params, alpha, alpha_b, pass_by=0.0, pass_heading=0.0):
+    return constraint_rows(unicycle, set_b0, x0, phi, sens, obs, params, alpha, alpha_b, pass_by, pass_heading)
 
 
 @njit(cache=True)
@@ -74,8 +74,8 @@ def flow_b2(x0, obs, params, horizon, n_samples):
 
 
 @njit(cache=True)
-def rows_b2(x0, phi, sens, obs, params, alpha, alpha_b, pass_by=0.0):
-    return constraint_rows(unicycle, set_b2, x0, phi, sens, obs, params, alpha, alpha_b, pass_by)
+def rows_b2(x0, phi, sens, obs, params, alpha, alpha_b, pass_by=0.0, pass_heading=0.0):
+    return constraint_rows(unicycle, set_b2, x0, phi, sens, obs, params, alpha, alpha_b, pass_by, pass_heading)
 
 
 # rows_stop: the flow rows with k_b3's terminal row (they do not depend on the controller: rows_b3)
