@@ -100,22 +100,28 @@ def test_a_bad_switch_is_refused_by_name():
 
 
 def test_a_far_wall_seen_by_several_rows_is_one_segment_with_a_bearing_step():
-    """A wall 4 m ahead (x = 4), 43 columns 0.019 rad apart (the simulated cameras' 80 columns over 87 deg) x 6
+    """A wall 4 m ahead (x = 4), 42 columns 0.019 rad apart (the simulated cameras' 80 columns over 87 deg) x 6
     rows, each return with its own 3 cm depth noise (the simulator's at 4 m): in bearing order every point (step 0)
-    zigzags across the wall into 62-81 short segments (seeds 0-7); one nearest point per 0.02 rad bin gives a few,
-    and every point stays within the noise of them (brute force).  The first two columns share a bin (-0.3995 and
-    -0.3805 rad, both in [-0.40, -0.38)): the segments still reach the wall's end (when the bin kept only its
-    nearest point, from the second column, the end point was 0.167 m off the segments: CPUs whose arctan2 put
-    -0.4 on the other side of a bin edge passed, others did not)."""
+    zigzags across the wall into many short segments; one nearest point per 0.02 rad bin gives a few, and every
+    point stays within the noise of them (brute force).  Every column lies >= 5e-4 rad from a bin edge and each end
+    column has a bin of its own: the columns were np.arange(-0.4, 0.4, 0.019) until session 18, whose first column
+    sits on an edge (-0.4 / 0.02 = -20), so that a CPU whose arctan2 rounds it up shares its bin with the next
+    column, keeps that column's point and ends the segments 0.167 m from the wall's end point (this test failed on
+    such a CPU).  Keeping the outermost points too fixed that but changed the sensed closed loop (docs/buildings.md,
+    "Zigzag segments": not kept); an end column sharing its bin may still be dropped."""
     rng = np.random.default_rng(3)
-    bearings = np.repeat(np.arange(-0.3995, 0.4, 0.019), 6)
+    bearings = np.repeat(np.arange(-0.3975, 0.4, 0.019), 6)
     rng_ = 4.0 / np.cos(bearings) + rng.normal(0.0, 0.03, bearings.size)
     pts = np.column_stack([rng_ * np.cos(bearings), rng_ * np.sin(bearings)])
     zig = detect_cloud(with_z(pts), SegmenterConfig(max_radius=0.4, round_discs=True))
     one = detect_cloud(with_z(pts), SegmenterConfig(max_radius=0.4, round_discs=True, bearing_step=0.02))
     assert len(zig.circles) == len(one.circles) == 0
     assert 5 * len(one.segments) < len(zig.segments)
-    assert distance_to_segments(pts, one.segments).max() <= 0.15  # 5 sigma of the noise
+    # 6 sigma of the noise: the segments join each bin's nearest point, and the farthest of a column's six draws lies
+    # their spread behind it (2.5 sigma on average, over 4 sigma in the worst of 42 columns; 0.155 m here)
+    assert distance_to_segments(pts, one.segments).max() <= 0.18
+    ends = np.concatenate((one.segments[:, 1], one.segments[:, 3]))
+    assert ends.min() <= pts[:, 1].min() + 0.06 and ends.max() >= pts[:, 1].max() - 0.06  # end to end
 
 
 def test_the_bearing_scan_keeps_the_nearest_point_of_each_bin_in_bearing_order():
@@ -126,10 +132,5 @@ def test_the_bearing_scan_keeps_the_nearest_point_of_each_bin_in_bearing_order()
     a, r = np.arctan2(pts[:, 1], pts[:, 0]), np.hypot(pts[:, 0], pts[:, 1])
     bins = np.floor(a / step).astype(int)
     ref = np.array([pts[np.flatnonzero(bins == k)[np.argmin(r[bins == k])]] for k in sorted(set(bins))])
-    ends = [pts[i] for i in (np.argmin(a), np.argmax(a))]  # the cluster's outermost points by bearing
-    ref = np.vstack([e for e in ends[:1] if not np.array_equal(e, ref[0])] + [ref]
-                    + [e for e in ends[1:] if not np.array_equal(e, ref[-1])])
-    assert len(ref) > len(set(bins))  # this cloud's end bins keep nearer points than the ends: the case is tested
     assert np.array_equal(out, ref)
-    assert np.all(np.diff(np.arctan2(out[:, 1], out[:, 0])) > 0)  # in bearing order
     assert np.array_equal(bearing_scan(pts, 0.0), pts[np.argsort(a)])

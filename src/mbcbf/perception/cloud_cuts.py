@@ -48,10 +48,7 @@ def bearing_scan(xy: np.ndarray, step: float) -> np.ndarray:
     """Step 5 of mbcbf.perception.segment: a cluster's points xy (n, 2) (base frame) in bearing order about the base
     origin, as a laser returns them.  ``step`` > 0 [rad]: only the nearest point of each bearing bin of that width
     (several image rows see each column's bearing, each with its own depth noise: in bearing order they zigzag
-    across a far wall, one short segment per zigzag), and the cluster's two outermost points by bearing as well
-    where their bin kept another: a segment spans the whole cluster (an end column that shares its bin with the
-    next one, as 0.019 rad columns in 0.02 rad bins do, would otherwise cut up to a bin's width off the wall's end
-    -- 0.13 m at 4 m); 0: every point."""
+    across a far wall, one short segment per zigzag); 0: every point."""
     a = np.arctan2(xy[:, 1], xy[:, 0])
     if step <= 0:
         return xy[np.argsort(a)]
@@ -59,8 +56,4 @@ def bearing_scan(xy: np.ndarray, step: float) -> np.ndarray:
     order = np.lexsort((np.hypot(xy[:, 0], xy[:, 1]), k))  # by bin, nearest first within a bin
     first = np.ones(len(order), dtype=bool)
     first[1:] = k[order][1:] != k[order][:-1]
-    kept = order[first]
-    lo, hi = int(np.argmin(a)), int(np.argmax(a))
-    head = [lo] if lo != kept[0] else []
-    tail = [hi] if hi != kept[-1] and hi != lo else []
-    return xy[np.concatenate((np.asarray(head, dtype=np.int64), kept, np.asarray(tail, dtype=np.int64)))]
+    return xy[order[first]]
