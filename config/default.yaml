@@ -73,6 +73,14 @@ filter:
   # behind) otherwise shakes the robot +-1 m/s every step (lab 20 of seed 0, 12 s). Off here (the intention model's
   # training episodes were simulated without it), on in the building profile (config/scene_building.yaml)
   hold_reversal: false
+  # > 0: once fallback 3 applied a holding backup's own input (stop, sidestep: x in its C_E, no QP solvable), the
+  # supervisor keeps applying that backup's input for this long [s], while x stays in its C_E and the input passes
+  # the held checks above (qp_status "backup_input: kept_on"; the QP is not tried meanwhile). Without it the
+  # corridor's k_b4 alternates a QP step backing the robot off and a full-speed k_b4(x) step forward: 796 such
+  # reversals in 20 of 90 building episodes (seed 0; 183 in 22 with 0.3). Not for the evasive backups (following
+  # their full-speed maneuvers lost a room goal). Off here and in the building profile: at 0.3 it
+  # gained corridor goals with YAML obstacles but cost one more sensed corridor episode its h >= 0 (docs/filter.md)
+  follow_backup: 0.0
   # The robot's footprint (mbcbf.footprint): circles [offset along the heading from the odometry's base_link [m],
   # radius [m]]; h = min over circles k and obstacles j of dist(circle centre, obstacle) - R_j - r_k.
   # [[0.0, 0.0]] is the point robot: every obstacle's radius (and a wall's margin) then carries the robot's size

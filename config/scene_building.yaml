@@ -20,6 +20,10 @@ safety_filter:
     # that keeps h >= 0 without it went below (corridor 4 to -0.42 m at pass_heading 0, corridor 7 to -0.45 m at
     # 0.05 and 0.1; docs/filter.md)
     pass_by: 0.0
+    # follow_backup (fallback 3's stop / sidestep input kept on for a while: no QP / k_b4 shaking) stays off here
+    # too, for the same reason: at 0.3 s corridor reach 90/97/83 -> 93/100/83 % and blocked under 5 % on seeds 0-2,
+    # but sensed corridors 1 and 7 went below h = 0 (n = 10; docs/filter.md)
+    follow_backup: 0.0
     unblock:                  # a long body beside furniture (docs/never-block.md, "Counting the turn, and backing off")
       switch_turns: true      # nothing moves the robot: the backup that turns it as asked beats one that holds it
       backoff: {speed: 0.3}   # a refused turn in place: back off straight 0.3 m/s (config/default.yaml's keys)

@@ -299,6 +299,10 @@ class FilterConfig(FromDict):
     # changes sign: a straight-away wedged between two obstacles) is passed over too; held, it shakes the robot at
     # full speed every step (lab 20 of seed 0). Off here, on in the building profile (config/scene_building.yaml)
     hold_reversal: bool = False
+    # > 0: once fallback 3 applied a holding backup's own input (stop, sidestep), the supervisor keeps applying it
+    # for this long [s] while x stays in that backup's C_E and the input passes rule 3's held checks
+    # (BackupFilter.follow, mbcbf.supervisor); 0: off
+    follow_backup: float = 0.0
     osqp_eps: float = 1e-3  # OSQP eps_abs = eps_rel; finds the active set, then an exact polish
     osqp_eps_refine: float = 1e-7  # tolerance of the re-solve when the polish cannot certify
     osqp_max_iter: int = 4000  # OSQP iteration cap
@@ -333,6 +337,7 @@ class FilterConfig(FromDict):
             check_number("FilterConfig", name, getattr(self, name), low=1, integer=True)
         check_number("FilterConfig", "membership_tol", self.membership_tol)
         check_number("FilterConfig", "hold_check", self.hold_check)
+        check_number("FilterConfig", "follow_backup", self.follow_backup)
         check_number("FilterConfig", "pass_by", self.pass_by)
         check_number("FilterConfig", "pass_heading", self.pass_heading)
         if not isinstance(self.hold_reversal, bool):

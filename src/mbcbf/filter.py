@@ -182,6 +182,30 @@ class BackupFilter:
             raise ValueError("backup controllers reference an obstacle; none given")
         return self._backup_input(x, obs, backup)
 
+    def follow(self, state, u_des, obstacles: Sequence[Obstacle], backup: int) -> Optional[FilterResult]:
+        """Fallback 3 kept on (``FilterConfig.follow_backup``, mbcbf.supervisor): backup ``backup``'s own input
+        k_b(x) if x is in its C_E and that input, held for ``hold_check``, keeps every h_j >= -membership_tol and
+        (with ``hold_reversal``) does not drive the other way at the hold's end; None otherwise (the caller then
+        takes the ordinary step).  Safe as rule 3 is: k_b(x) from a state of C_E follows a flow that stays clear."""
+        t0 = time.perf_counter()
+        x, u_des, obs = self._check(state, u_des, obstacles, backup)
+        if len(obs) == 0:
+            return None
+        c = self.config
+        diags = self._diagnose_all(x, obs)  # all of them: FilterResult.backups is read per backup (features, markers)
+        if not diags[backup].in_ce:
+            return None
+        u = self._backup_input(x, obs, backup)
+        if c.hold_check > 0.0:
+            ts = np.array([0.5 * c.hold_check, c.hold_check])
+            if self._held_low(x, u, ts, obs) < -c.membership_tol:
+                return None
+            if c.hold_reversal and self._reverses(unicycle_step(x, u, ts[-1]), ts[-1], obs, backup, u):
+                return None
+        return self._result(t0, u=u, u_des=u_des, feasible=False, backup=backup, requested=backup, h=diags[0].h_x,
+                            fallback=Fallback.BACKUP_INPUT, qp_status=FOLLOW, active=np.zeros(0, dtype=int),
+                            backups=diags)
+
     def _backup_input(self, x, obs, index, t: float = 0.0):
         """k_b(x) of backup ``index``, clipped to the bounds, with the obstacles moved on ``t`` seconds."""
         u, du = np.zeros(2), np.zeros((2, 4))
@@ -359,6 +383,9 @@ class BackupFilter:
         res = replace(result, **changes)
         res.intervention = math.hypot(res.u[0] - res.u_des[0], res.u[1] - res.u_des[1])
         return res
+
+
+FOLLOW = "kept_on"  # FilterResult.qp_status of BackupFilter.follow (SafetyStatus.qp_status: backup_input: kept_on)
 
 
 def _terminal_rows(bk, config, used: np.ndarray, every: np.ndarray):

@@ -15,6 +15,13 @@ for least intervention, and the requested one is used only when its C_E holds x 
 (u - u_des)^T W (u - u_des) exceeds the smallest one by at most the tolerance; otherwise the step is least
 intervention's (``Fallback.OTHER_BACKUP``).  Either way the input is a C_E-holding backup's BCBF-QP solution, so
 the switching rule above still holds.  0 (the default): the request is tried first, then the active backup.
+
+``FilterConfig.follow_backup`` > 0 (off by default and in the building profile, docs/filter.md): when fallback 3 applied
+a holding backup's own input (k_b3 stop, k_b4 sidestep: x in its C_E, no QP solvable), the supervisor keeps
+applying that backup's input (BackupFilter.follow) for that long, while x stays in its C_E and the input passes rule
+3's held checks; the QP is not tried meanwhile.  Otherwise the corridor's k_b4 alternates a QP step that backs the
+robot off and a k_b4(x) step that drives it forward at full speed (docs/filter.md, "Fallbacks").  Not for the
+evasive backups: following their full-speed maneuvers for 0.3 s lost a room goal (room 23 of seed 2).
 """
 import time
 from typing import Optional, Sequence, Union
@@ -42,6 +49,8 @@ class Supervisor:
         self.switches = 0
         enabled = filt.config.unblock.enabled if unblock is None else bool(unblock)
         self.law: Optional[NeverBlock] = NeverBlock(filt) if enabled else None
+        # (backup, until [s]): fallback 3's holding input kept on (FilterConfig.follow_backup)
+        self.following: Optional[tuple] = None
 
     @property
     def unblock(self) -> bool:
@@ -57,6 +66,12 @@ class Supervisor:
              request: Optional[Union[int, str]] = None, t: Optional[float] = None) -> FilterResult:
         """One control step; ``request=None`` keeps the active backup."""
         now = time.monotonic() if t is None else float(t)
+        if self.following is not None:
+            backup, until = self.following
+            res = self.filter.follow(state, u_des, obstacles, backup) if now < until else None
+            if res is not None:
+                return self._done(res)
+            self.following = None
         held = self.law is not None and self.law.holds(now)
         tolerance = self.filter.config.request_tolerance
         if request == LEAST_INTERVENTION and not held:
@@ -68,6 +83,12 @@ class Supervisor:
             res = self.filter.filter(state, u_des, obstacles, target, prefer=self.active)
         if self.law is not None:
             res = self.law.step(state, res, obstacles, self.active, now)
+        follow = self.filter.config.follow_backup
+        if follow > 0.0 and res.fallback is Fallback.BACKUP_INPUT and res.backup in self.filter.holding:
+            self.following = (res.backup, now + follow)
+        return self._done(res)
+
+    def _done(self, res: FilterResult) -> FilterResult:
         if res.backup != self.active:
             self.switches += 1
         self.active = res.backup

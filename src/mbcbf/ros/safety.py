@@ -239,8 +239,9 @@ def warm_up(filt: BackupFilter, config: LoopConfig, static_obstacles: Sequence =
     the warm-up stepped the Supervisor on objects only), so throwaway loops step, with each backup active, on
     the packed arrays the live loop builds: near, far (the pruning) and moving discs beside a wall; a disc the
     driver pushes into (the QP's constraints bind); a disc that contains the robot (the fallbacks); and each
-    backup's own input (Fallback.BACKUP_INPUT).  The scenes stand off by the footprint's reach, so that with a
-    footprint (the building profile) the pushed-into disc still binds the QP instead of overlapping the robot:
+    backup's own input (Fallback.BACKUP_INPUT), also as ``BackupFilter.follow`` keeps it on.  The scenes stand
+    off by the footprint's reach, so that with a footprint (the building profile) the pushed-into disc still binds
+    the QP instead of overlapping the robot:
     placed for the point robot, it left the QP's polish to the first live step (a 17 s stall, sensed building
     demo, 2026-12-23).
     ``filt`` is the node's filter.  test_ros_warm_up checks that no live step compiles afterwards, for the
@@ -261,3 +262,4 @@ def warm_up(filt: BackupFilter, config: LoopConfig, static_obstacles: Sequence =
             loop.on_desired([0.8, 0.4], 0.0)
             loop.step(0.0)
             filt.backup_input([0.0, 0.0, 0.0], scene, backup)  # the backup-input fallback
+            filt.follow([0.0, 0.0, 0.0], [0.8, 0.4], scene, backup)  # ... kept on (filter.follow_backup)
