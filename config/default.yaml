@@ -73,6 +73,12 @@ filter:
   # behind) otherwise shakes the robot +-1 m/s every step (lab 20 of seed 0, 12 s). Off here (the intention model's
   # training episodes were simulated without it), on in the building profile (config/scene_building.yaml)
   hold_reversal: false
+  # With hold_reversal, fallback 5 (best_flow: x in no C_E) passes over a backup whose input reverses within its held
+  # step as well, for the next best flow whose keys (its depth into obstacles, its min h) are each within this of
+  # the best's [m]. Cornered in a person's lane (sensed corridor), k_b1's input flipped +0.1 / -1.0 m/s every step
+  # as the nearest obstacle flipped between the person ahead and the closed end behind: sensed corridor (n = 10) 2
+  # -> 1 of 10 episodes below h = 0, min h -0.206 -> -0.098 m (docs/filter.md)
+  reversal_tol: 0.05
   # > 0: once fallback 3 applied a holding backup's own input (stop, sidestep: x in its C_E, no QP solvable), the
   # supervisor keeps applying that backup's input for this long [s], while x stays in its C_E and the input passes
   # the held checks above (qp_status "backup_input: kept_on"; the QP is not tried meanwhile). Without it the

@@ -14,7 +14,7 @@ safety_filter:
     # identical on the 13 open-field families at n = 20 (it is not the open-field default: config/default.yaml)
     backups: [turn_away, straight_away, turn_toward_reverse, stop, sidestep]
     terminal: stop
-    hold_reversal: true       # fallback 3 passes over a backup input that reverses within its held step (no shaking)
+    hold_reversal: true       # fallbacks 3 and 5 pass over a backup input that reverses within its held step (no shaking)
     # pass_by (a person may walk past the standing robot: the holders' rows allow their pass's rate of h) stays off
     # here: on, it gained 1-3 corridor goals a seed with YAML obstacles, but with sensed obstacles a corridor episode
     # that keeps h >= 0 without it went below (corridor 4 to -0.42 m at pass_heading 0, corridor 7 to -0.45 m at

@@ -299,6 +299,9 @@ class FilterConfig(FromDict):
     # changes sign: a straight-away wedged between two obstacles) is passed over too; held, it shakes the robot at
     # full speed every step (lab 20 of seed 0). Off here, on in the building profile (config/scene_building.yaml)
     hold_reversal: bool = False
+    # with hold_reversal, fallback 5 (best_flow) too passes over a candidate whose input reverses within its held
+    # step, for the next best whose flow keys (depth into obstacles, min h) are each within this of the best's [m]
+    reversal_tol: float = 0.05
     # > 0: once fallback 3 applied a holding backup's own input (stop, sidestep), the supervisor keeps applying it
     # for this long [s] while x stays in that backup's C_E and the input passes rule 3's held checks
     # (BackupFilter.follow, mbcbf.supervisor); 0: off
@@ -338,6 +341,7 @@ class FilterConfig(FromDict):
         check_number("FilterConfig", "membership_tol", self.membership_tol)
         check_number("FilterConfig", "hold_check", self.hold_check)
         check_number("FilterConfig", "follow_backup", self.follow_backup)
+        check_number("FilterConfig", "reversal_tol", self.reversal_tol)
         check_number("FilterConfig", "pass_by", self.pass_by)
         check_number("FilterConfig", "pass_heading", self.pass_heading)
         if not isinstance(self.hold_reversal, bool):

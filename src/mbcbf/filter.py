@@ -351,21 +351,31 @@ class BackupFilter:
 
     def _best_flow(self, x, obs, diags, inside):
         """(backup, k_b(x)) of fallback 5, lexicographic over the obstacles x is outside of first (``inside``:
-        ``_inside(x, obs)``)."""
+        ``_inside(x, obs)``).  With ``hold_reversal`` a candidate whose own input drives the other way at its held
+        step's end is passed over for the next best whose keys are each within ``reversal_tol`` of the best's (a
+        straight-away flow between a person ahead and a wall behind slides along its switching surface; its input
+        flips +-1 m/s every step and the robot, in effect standing, waits for the person in their lane)."""
         c = self.config
         tau = np.linspace(0.0, c.horizon, c.n_samples + 1)
         outside_obs = obs[~inside]
         candidates = [(d.index, d.flow, obs) for d in diags]
         if inside.any() and len(outside_obs):  # the flows against those alone (their rows are not needed)
             candidates += [(i, self._flow(x, outside_obs, i)[1][:, :3], outside_obs) for i in range(self.n_backups)]
-        best, best_key, any_inside = None, None, bool(inside.any())
-        for i, flow, against in candidates:
+        keyed, any_inside = [], bool(inside.any())
+        for n, (i, flow, against) in enumerate(candidates):
             # min over the flow of h_j over the obstacles x is outside of (inf: none), and over those containing x
             out_min, in_min = split_minima(flow, tau, obs, self._params, inside)
-            key = (min(0.0, out_min), in_min if any_inside else 0.0, out_min)
-            if best_key is None or key > best_key:
-                best, best_key = (i, against), key
-        i, against = best
+            keyed.append(((min(0.0, out_min), in_min if any_inside else 0.0, out_min), -n, i, against))
+        keyed.sort(key=lambda k: k[:2], reverse=True)  # best key first; ties: the earlier candidate, as before
+        best_key, _, i, against = keyed[0]
+        if c.hold_reversal and c.hold_check > 0.0:
+            t = c.hold_check
+            for key, _, j, against_j in keyed:
+                if any(k < b - c.reversal_tol for k, b in zip(key, best_key)):
+                    break
+                u = self._backup_input(x, against_j, j)
+                if not self._reverses(unicycle_step(x, u, t), t, against_j, j, u):
+                    return j, u
         return i, self._backup_input(x, against, i)
 
     @staticmethod
