@@ -6,7 +6,6 @@ import pytest
 
 from mbcbf import BackupFilter, FilterConfig, Obstacle
 from mbcbf.obstacles import as_packed
-from mbcbf.plant import unicycle_step
 from mbcbf.reasons import Fallback
 
 STRAIGHT_AWAY = 1
@@ -26,7 +25,7 @@ def _best(config):
 
 
 def _reverses(filt, obs, i, u):
-    return filt._reverses(unicycle_step(X, u, 0.02), 0.02, obs, i, u)
+    return filt._reverses(X, u, obs, i)  # held for hold_check, 0.02 s
 
 
 def test_without_the_rule_the_best_flow_is_a_straight_away_that_reverses_within_its_held_step():

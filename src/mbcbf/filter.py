@@ -197,10 +197,9 @@ class BackupFilter:
             return None
         u = self._backup_input(x, obs, backup)
         if c.hold_check > 0.0:
-            ts = np.array([0.5 * c.hold_check, c.hold_check])
-            if self._held_low(x, u, ts, obs) < -c.membership_tol:
+            if self._held_low(x, u, self._hold_times(), obs) < -c.membership_tol:
                 return None
-            if c.hold_reversal and self._reverses(unicycle_step(x, u, ts[-1]), ts[-1], obs, backup, u):
+            if c.hold_reversal and self._reverses(x, u, obs, backup):
                 return None
         return self._result(t0, u=u, u_des=u_des, feasible=False, backup=backup, requested=backup, h=diags[0].h_x,
                             fallback=Fallback.BACKUP_INPUT, qp_status=FOLLOW, active=np.zeros(0, dtype=int),
@@ -320,13 +319,13 @@ class BackupFilter:
         c = self.config
         if c.hold_check <= 0.0:
             return holders[0], self._backup_input(x, obs, holders[0])
-        ts = np.array([0.5 * c.hold_check, c.hold_check])
+        ts = self._hold_times()
         best, reversing = None, None
         for i in holders:
             u = self._backup_input(x, obs, i)
             low = self._held_low(x, u, ts, obs)
             if low >= -c.membership_tol:
-                if not (c.hold_reversal and self._reverses(unicycle_step(x, u, ts[-1]), ts[-1], obs, i, u)):
+                if not (c.hold_reversal and self._reverses(x, u, obs, i)):
                     return i, u
                 reversing = reversing or (i, u)
             if best is None or low > best[0]:
@@ -340,10 +339,15 @@ class BackupFilter:
         """min h_j at the times ``ts`` of u held from x (the exact unicycle arc; obstacles moved on)."""
         return float(h_each(np.array([unicycle_step(x, u, t) for t in ts]), ts, obs, self._params).min())
 
-    def _reverses(self, x_end, t_end, obs, index, u) -> bool:
-        """Whether backup ``index``'s own input at ``x_end`` (``t_end`` seconds on, obstacles moved on) drives the other
-        way from ``u``: its speed changes sign (``hold_reversal``)."""
-        return float(u[0]) * float(self._backup_input(x_end, obs, index, t_end)[0]) < 0.0
+    def _hold_times(self) -> np.ndarray:
+        """The times a held input is checked at: the middle and the end of the ``hold_check`` hold."""
+        return np.array([0.5 * self.config.hold_check, self.config.hold_check])
+
+    def _reverses(self, x, u, obs, index) -> bool:
+        """Whether backup ``index``'s own input, once u has been held from x for ``hold_check`` (the obstacles moved
+        on), drives the other way from ``u``: its speed changes sign (``hold_reversal``)."""
+        t = self.config.hold_check
+        return float(u[0]) * float(self._backup_input(unicycle_step(x, u, t), obs, index, t)[0]) < 0.0
 
     def _inside(self, x, obs) -> np.ndarray:
         """Which obstacles contain x: h_j(x) < -membership_tol, shape (n_obs,)."""
@@ -369,12 +373,11 @@ class BackupFilter:
         keyed.sort(key=lambda k: k[:2], reverse=True)  # best key first; ties: the earlier candidate, as before
         best_key, _, i, against = keyed[0]
         if c.hold_reversal and c.hold_check > 0.0:
-            t = c.hold_check
             for key, _, j, against_j in keyed:
                 if any(k < b - c.reversal_tol for k, b in zip(key, best_key)):
                     break
                 u = self._backup_input(x, against_j, j)
-                if not self._reverses(unicycle_step(x, u, t), t, against_j, j, u):
+                if not self._reverses(x, u, against_j, j):
                     return j, u
         return i, self._backup_input(x, against, i)
 
