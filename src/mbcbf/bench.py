@@ -7,6 +7,7 @@ state plus sensitivity (per backup) and a fresh OSQP workspace each step.  Then 
 benchmarks (simulation, intention, ROS latency) that exist are run too.  Figures are printed,
 never asserted: the machine is shared, so compare the ratio, measured side by side.
 """
+import collections
 import importlib
 import math
 import time
@@ -42,9 +43,15 @@ def trajectory(filt, n=1500):
     return out
 
 
-def building(margin: float):
-    """40 wall segments (a 1.6 m corridor with a doorway, two rooms, three boxes) and 5 walking people, at t = 0;
-    ``margin``: each wall's and box's clearance [m] (0.5 for the point robot, 0.05 beside a footprint)."""
+def building(margin: float, crowd: str = "lanes"):
+    """40 wall segments (a 1.6 m corridor with a doorway, two rooms, three boxes) and 5 people, at t = 0;
+    ``margin``: each wall's and box's clearance [m] (0.5 for the point robot, 0.05 beside a footprint).
+
+    ``crowd``: "lanes" -- four walk along the corridor, from ahead and from behind, in lanes that together cover
+    its width, one in the room: with the building profile's terminal set ("then stand safely", h_3) no pose in
+    the corridor is safe to stand in, so its C_E is empty and nearly every step ends in fallback 5 (the
+    filter's slowest path: every QP tried first); "beside" -- one walks at the robot in one lane, one ahead of it
+    in the other, the same way, two in the room, one stands there: the profile's C_E holds the robot."""
     walls = []
     for y in (-0.8, 0.8):  # the corridor, 20 m in 2 m pieces, a 0.9 m doorway on the left at x = 8
         for x in range(-2, 18, 2):
@@ -60,15 +67,22 @@ def building(margin: float):
     walls.append((-2.0, -0.8, -2.0, 0.8))  # the corridor's closed end behind the start
     assert len(walls) == 40, len(walls)
     r = margin + 0.25  # a person's own size 0.25 m
-    people = [Obstacle(12.0, 0.3, vx=-0.5, radius=r), Obstacle(16.0, -0.3, vx=-0.3, radius=r),
-              Obstacle(9.0, 3.5, vx=0.2, vy=-0.1, radius=r), Obstacle(-1.0, 0.0, vx=0.4, radius=r),
-              Obstacle(20.0, 0.0, vx=-0.6, radius=r)]
+    if crowd == "lanes":
+        people = [Obstacle(12.0, 0.3, vx=-0.5, radius=r), Obstacle(16.0, -0.3, vx=-0.3, radius=r),
+                  Obstacle(9.0, 3.5, vx=0.2, vy=-0.1, radius=r), Obstacle(-1.0, 0.0, vx=0.4, radius=r),
+                  Obstacle(20.0, 0.0, vx=-0.6, radius=r)]
+    elif crowd == "beside":
+        people = [Obstacle(14.0, 0.4, vx=-0.5, radius=r), Obstacle(2.0, -0.4, vx=0.3, radius=r),
+                  Obstacle(9.0, 3.5, vx=0.2, vy=-0.1, radius=r), Obstacle(7.0, 2.5, vx=-0.1, vy=0.2, radius=r),
+                  Obstacle(11.0, 1.8, radius=r)]
+    else:
+        raise ValueError(f"crowd must be 'lanes' or 'beside'; got {crowd!r}")
     return [Segment(*w, margin=margin) for w in walls], people
 
 
-def building_trajectory(filt, margin, n=1500):
+def building_trajectory(filt, margin, n=1500, crowd="lanes"):
     """States of a closed-loop run down the building's corridor, weaving into the walls, among the people."""
-    walls, people = building(margin)
+    walls, people = building(margin, crowd)
     sup, x, out = Supervisor(filt), np.array([0.0, 0.0, 0.0]), []
     for k in range(n):
         t = k / 50.0
@@ -81,13 +95,23 @@ def building_trajectory(filt, margin, n=1500):
     return out
 
 
-def timed_steps(filt, steps):
+def timed_steps(filt, steps, paths=None):
+    """The filter step's time along ``steps``; ``paths`` (a Counter) counts the path each step took: "QP" (the
+    requested backup's) or the fallback's name (mbcbf.reasons.Fallback)."""
     times = []
     for x, u_des, obs, bk in steps:
         t0 = time.perf_counter()
-        filt.filter(x, u_des, obs, bk)
+        res = filt.filter(x, u_des, obs, bk)
         times.append(time.perf_counter() - t0)
+        if paths is not None:
+            paths[res.fallback.value or "QP"] += 1
     return times
+
+
+def path_shares(paths) -> str:
+    """'QP 43 %, other_backup 57 %': the steps' paths (timed_steps) as shares, largest first."""
+    n = sum(paths.values())
+    return ", ".join(f"{k} {100.0 * v / n:.0f} %" for k, v in paths.most_common())
 
 
 def naive_step(filt, x, u_des, obstacles, backup):
@@ -171,16 +195,20 @@ def main():
     print("filter step, open field vs a building (40 wall segments + 5 people), side by side")
     rows = [("open field, 2 discs, point robot", filt, steps)]
     profile = FilterConfig.from_yaml(DEFAULT_FILTER_CONFIG, overlay=repo_path(*BUILDING_PROFILE))
-    for label, margin, cfg in (("building, point robot (margins 0.5 m)", 0.5, None),
-                               ("building, GVR-Bot footprint (margins 0.05 m)", 0.05, FilterConfig(footprint=GVR_BOT)),
-                               ("building, the building profile (5 backups)", 0.05, profile)):
+    for label, margin, cfg, crowd in (
+            ("building, point robot (margins 0.5 m)", 0.5, None, "lanes"),
+            ("building, GVR-Bot footprint (margins 0.05 m)", 0.05, FilterConfig(footprint=GVR_BOT), "lanes"),
+            ("building, the building profile (5 backups)", 0.05, profile, "lanes"),
+            ("the same, people beside the robot's lanes", 0.05, profile, "beside")):
         bf = filt if cfg is None else BackupFilter(cfg)
-        rows.append((label, bf, building_trajectory(bf, margin)))
+        rows.append((label, bf, building_trajectory(bf, margin, crowd=crowd)))
     for label, bf, st in rows:
         timed_steps(bf, st[:20])  # warm the QP workspaces of this filter
-        m, p = stats(timed_steps(bf, st))
+        paths = collections.Counter()
+        m, p = stats(timed_steps(bf, st, paths))
         x_end = st[-1][0]
         print(f"  {label:45s}: median {m:8.1f} us   p99 {p:8.1f} us   ({len(st)} steps, ends at x = {x_end[0]:.1f} m)")
+        print(f"  {'':45s}  paths: {path_shares(paths)}")
     for name in AREA_BENCHES:
         try:
             mod = importlib.import_module(name)
