@@ -79,6 +79,14 @@ filter:
   # as the nearest obstacle flipped between the person ahead and the closed end behind: sensed corridor (n = 10) 2
   # -> 1 of 10 episodes below h = 0, min h -0.206 -> -0.098 m (docs/filter.md)
   reversal_tol: 0.05
+  # Fallback 5 (best_flow: x in no C_E) ranks the candidate flows by their depth into obstacles, then (with
+  # best_flow_terminal) by their terminal set's violation min(0, h_b(phi_T)), then by their min h: of two flows that
+  # stay clear, the one that ends where its backup set holds wins; false: the terminal set is not read.
+  best_flow_terminal: false
+  # ... and with best_flow_away, k_b4 (sidestep, when `backups` lists it) is flowed a second time with direction
+  # "away" (forward or backward, whichever leaves an approaching person behind) as one more candidate of fallback 5
+  # only: cornered in a person's lane, its input backs out of the lane where k_b1's backs down it (docs/filter.md).
+  best_flow_away: false
   # > 0: once fallback 3 applied a holding backup's own input (stop, sidestep: x in its C_E, no QP solvable), the
   # supervisor keeps applying that backup's input for this long [s], while x stays in its C_E and the input passes
   # the held checks above (qp_status "backup_input: kept_on"; the QP is not tried meanwhile). Without it the

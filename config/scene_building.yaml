@@ -22,8 +22,14 @@ safety_filter:
     pass_by: 0.0
     # follow_backup (fallback 3's stop / sidestep input kept on for a while: no QP / k_b4 shaking) stays off here
     # too, for the same reason: at 0.3 s corridor reach 90/97/83 -> 93/100/83 % and blocked under 5 % on seeds 0-2,
-    # but sensed corridors 1 and 7 went below h = 0 (n = 10; docs/filter.md)
+    # but sensed corridors 1 and 7 went below h = 0 (n = 10; docs/filter.md); both re-measured on 2026-12-25 with
+    # best_flow's reversal check: still 3 of 10 sensed corridor episodes below h = 0 each (1 without)
     follow_backup: 0.0
+    # fallback 5 (x in no C_E) ranks the flows by their terminal set after their depth into obstacles, and flows
+    # k_b4 "away" too, whose input backs out of a person's lane where k_b1's backs down it. Sensed corridor (n = 20):
+    # 7 -> 3 of 20 episodes below h = 0 (lab: one goal traded for another); YAML seeds 0-2 unchanged (docs/filter.md)
+    best_flow_terminal: true
+    best_flow_away: true
     unblock:                  # a long body beside furniture (docs/never-block.md, "Counting the turn, and backing off")
       switch_turns: true      # nothing moves the robot: the backup that turns it as asked beats one that holds it
       backoff: {speed: 0.3}   # a refused turn in place: back off straight 0.3 m/s (config/default.yaml's keys)

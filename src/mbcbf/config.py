@@ -302,6 +302,13 @@ class FilterConfig(FromDict):
     # with hold_reversal, fallback 5 (best_flow) too passes over a candidate whose input reverses within its held
     # step, for the next best whose flow keys (depth into obstacles, min h) are each within this of the best's [m]
     reversal_tol: float = 0.05
+    # fallback 5 (best_flow) ranks the flows by their terminal set's violation, min(0, h_b(phi_T)), right after their
+    # depth into obstacles: of two flows that stay clear, one that ends where its backup set holds wins; false: the
+    # terminal set is not read (as before 2026-12-25)
+    best_flow_terminal: bool = False
+    # fallback 5 also flows k_b4 (sidestep, when the backups list it) with direction "away" (forward or backward,
+    # whichever leaves a walking person behind) beside its own direction: a candidate of the fallback only
+    best_flow_away: bool = False
     # > 0: once fallback 3 applied a holding backup's own input (stop, sidestep), the supervisor keeps applying it
     # for this long [s] while x stays in that backup's C_E and the input passes rule 3's held checks
     # (BackupFilter.follow, mbcbf.supervisor); 0: off
@@ -344,8 +351,9 @@ class FilterConfig(FromDict):
         check_number("FilterConfig", "reversal_tol", self.reversal_tol)
         check_number("FilterConfig", "pass_by", self.pass_by)
         check_number("FilterConfig", "pass_heading", self.pass_heading)
-        if not isinstance(self.hold_reversal, bool):
-            raise TypeError(f"FilterConfig.hold_reversal must be true or false; got {self.hold_reversal!r}")
+        for name in ("hold_reversal", "best_flow_terminal", "best_flow_away"):
+            if not isinstance(getattr(self, name), bool):
+                raise TypeError(f"FilterConfig.{name} must be true or false; got {getattr(self, name)!r}")
         check_number("FilterConfig", "request_tolerance", self.request_tolerance)
         names = self.backups
         if isinstance(names, str) or not isinstance(names, (list, tuple)) or not names \

@@ -43,7 +43,8 @@ from typing import List, Optional, Sequence
 import numpy as np
 from numba import njit
 
-from .backups import BackupController, backup_set, evasive
+from .backups import SIDESTEP, BackupController, backup_set, evasive
+from .backups.stop import set_b3
 from .config import FilterConfig
 from .flow import circle_rows
 from .footprint import kernel_params
@@ -107,6 +108,13 @@ class BackupFilter:
         self.u_max = np.array([c.v_max, c.w_max])
         # the kernels' vector, footprint included, then k_b4's tunables (read by it only)
         self._params = kernel_params(c.v_max, c.w_max, c.eps, c.footprint, c.sidestep.kernel_values())
+        # best_flow_away: (k_b4's index, its kernels' vector with direction "away"), or None
+        self._away = None
+        k4 = next((i for i, b in enumerate(self.backups) if b is SIDESTEP), None)
+        if c.best_flow_away and k4 is not None:
+            away = list(c.sidestep.kernel_values())
+            away[-1] = 0.0  # the direction flag (SidestepConfig.kernel_values): 0 = away
+            self._away = (k4, kernel_params(c.v_max, c.w_max, c.eps, c.footprint, away))
         self._circles = len(c.footprint.circles)
         self._weight = np.array(c.input_weight)  # W = diag(w_v, w_w) of the QP objective
         self._qps = {}  # backup -> BcbfQP (OSQP workspaces set up once)
@@ -205,10 +213,11 @@ class BackupFilter:
                             fallback=Fallback.BACKUP_INPUT, qp_status=FOLLOW, active=np.zeros(0, dtype=int),
                             backups=diags)
 
-    def _backup_input(self, x, obs, index, t: float = 0.0):
-        """k_b(x) of backup ``index``, clipped to the bounds, with the obstacles moved on ``t`` seconds."""
+    def _backup_input(self, x, obs, index, t: float = 0.0, params=None):
+        """k_b(x) of backup ``index``, clipped to the bounds, with the obstacles moved on ``t`` seconds (``params``:
+        another kernels' vector, e.g. best_flow_away's)."""
         u, du = np.zeros(2), np.zeros((2, 4))
-        self.backups[index].control(np.append(x, t), obs, self._params, u, du)
+        self.backups[index].control(np.append(x, t), obs, self._params if params is None else params, u, du)
         return np.clip(u, -self.u_max, self.u_max)
 
     def solve(self, diag: BackupDiagnostics, u_target, weight=None) -> QPSolution:
@@ -343,11 +352,11 @@ class BackupFilter:
         """The times a held input is checked at: the middle and the end of the ``hold_check`` hold."""
         return np.array([0.5 * self.config.hold_check, self.config.hold_check])
 
-    def _reverses(self, x, u, obs, index) -> bool:
+    def _reverses(self, x, u, obs, index, params=None) -> bool:
         """Whether backup ``index``'s own input, once u has been held from x for ``hold_check`` (the obstacles moved
         on), drives the other way from ``u``: its speed changes sign (``hold_reversal``)."""
         t = self.config.hold_check
-        return float(u[0]) * float(self._backup_input(unicycle_step(x, u, t), obs, index, t)[0]) < 0.0
+        return float(u[0]) * float(self._backup_input(unicycle_step(x, u, t), obs, index, t, params)[0]) < 0.0
 
     def _inside(self, x, obs) -> np.ndarray:
         """Which obstacles contain x: h_j(x) < -membership_tol, shape (n_obs,)."""
@@ -355,31 +364,52 @@ class BackupFilter:
 
     def _best_flow(self, x, obs, diags, inside):
         """(backup, k_b(x)) of fallback 5, lexicographic over the obstacles x is outside of first (``inside``:
-        ``_inside(x, obs)``).  With ``hold_reversal`` a candidate whose own input drives the other way at its held
-        step's end is passed over for the next best whose keys are each within ``reversal_tol`` of the best's (a
-        straight-away flow between a person ahead and a wall behind slides along its switching surface; its input
-        flips +-1 m/s every step and the robot, in effect standing, waits for the person in their lane)."""
+        ``_inside(x, obs)``).  With ``best_flow_terminal`` the terminal set's violation min(0, h_b(phi_T)) ranks right
+        after the depth into obstacles; with ``best_flow_away`` k_b4's flow with direction "away" is one more
+        candidate.  With ``hold_reversal`` a candidate whose own input drives the other way at its held step's end is
+        passed over for the next best whose keys are each within ``reversal_tol`` of the best's (a straight-away flow
+        between a person ahead and a wall behind slides along its switching surface; its input flips +-1 m/s every
+        step and the robot, in effect standing, waits for the person in their lane)."""
         c = self.config
         tau = np.linspace(0.0, c.horizon, c.n_samples + 1)
         outside_obs = obs[~inside]
-        candidates = [(d.index, d.flow, obs) for d in diags]
+        # (backup, flow phi[:, :3], the obstacles it was flowed against, its kernels' vector (None: own), h_b(phi_T))
+        candidates = [(d.index, d.flow, obs, None, d.h_b) for d in diags]
         if inside.any() and len(outside_obs):  # the flows against those alone (their rows are not needed)
-            candidates += [(i, self._flow(x, outside_obs, i)[1][:, :3], outside_obs) for i in range(self.n_backups)]
+            for i in range(self.n_backups):
+                phi = self._flow(x, outside_obs, i)[1]
+                candidates.append((i, phi[:, :3], outside_obs, None, self._terminal_h(i, phi[-1], outside_obs)))
+        if self._away is not None:
+            k4, params = self._away
+            against = outside_obs if inside.any() and len(outside_obs) else obs
+            phi = self.backups[k4].flow(x, against, params, c.horizon, c.n_samples)[0]
+            candidates.append((k4, phi[:, :3], against, params, self._terminal_h(k4, phi[-1], against)))
         keyed, any_inside = [], bool(inside.any())
-        for n, (i, flow, against) in enumerate(candidates):
+        for n, (i, flow, against, params, h_b) in enumerate(candidates):
             # min over the flow of h_j over the obstacles x is outside of (inf: none), and over those containing x
             out_min, in_min = split_minima(flow, tau, obs, self._params, inside)
-            keyed.append(((min(0.0, out_min), in_min if any_inside else 0.0, out_min), -n, i, against))
+            key = (min(0.0, out_min), in_min if any_inside else 0.0)
+            key += (min(0.0, h_b), out_min) if c.best_flow_terminal else (out_min,)
+            keyed.append((key, -n, i, against, params))
         keyed.sort(key=lambda k: k[:2], reverse=True)  # best key first; ties: the earlier candidate, as before
-        best_key, _, i, against = keyed[0]
+        best_key, _, i, against, params = keyed[0]
         if c.hold_reversal and c.hold_check > 0.0:
-            for key, _, j, against_j in keyed:
+            for key, _, j, against_j, params_j in keyed:
                 if any(k < b - c.reversal_tol for k, b in zip(key, best_key)):
                     break
-                u = self._backup_input(x, against_j, j)
-                if not self._reverses(x, u, against_j, j):
+                u = self._backup_input(x, against_j, j, params=params_j)
+                if not self._reverses(x, u, against_j, j, params_j):
                     return j, u
-        return i, self._backup_input(x, against, i)
+        return i, self._backup_input(x, against, i, params=params)
+
+    def _terminal_h(self, index, end, obs) -> float:
+        """h_b at a flow's end state ``end`` (4 values) for backup ``index``, as its diagnose computes it: h_3 for the
+        holding backups and with ``terminal: stop``, else the backup's own set."""
+        grad = np.zeros(4)
+        bk = self.backups[index]
+        if index in self.holding or (self.config.terminal == "stop" and getattr(bk, "rows_stop", None) is not None):
+            return float(set_b3(np.array(end, dtype=float), obs, self._params, grad))
+        return float(bk.backup_set(np.array(end, dtype=float), obs, self._params, grad))
 
     @staticmethod
     def _result(t0, **fields) -> FilterResult:
