@@ -30,6 +30,9 @@ safety_filter:
     # 7 -> 3 of 20 episodes below h = 0 (lab: one goal traded for another); YAML seeds 0-2 unchanged (docs/filter.md)
     best_flow_terminal: true
     best_flow_away: true
+    # ... and keeps to fallback 5 for 0.3 s once it began (rule 4's stop QP undid its turn every other step): sensed
+    # corridor (n = 20) 3 -> 1 of 20 below h = 0, min h -0.346 -> -0.008 m (docs/filter.md)
+    best_flow_dwell: 0.3
     unblock:                  # a long body beside furniture (docs/never-block.md, "Counting the turn, and backing off")
       switch_turns: true      # nothing moves the robot: the backup that turns it as asked beats one that holds it
       backoff: {speed: 0.3}   # a refused turn in place: back off straight 0.3 m/s (config/default.yaml's keys)

@@ -213,6 +213,17 @@ class BackupFilter:
                             fallback=Fallback.BACKUP_INPUT, qp_status=FOLLOW, active=np.zeros(0, dtype=int),
                             backups=diags)
 
+    def flow_fallback(self, state, u_des, obstacles: Sequence[Obstacle], result: FilterResult) -> FilterResult:
+        """Fallback 5 (best_flow) at the state of ``result``, a step that took rule 4 (recover), from its diagnostics
+        (``FilterConfig.best_flow_dwell``, mbcbf.supervisor): no backup's C_E holds x there, so rule 5 applies as it
+        would with ``recovery: false``."""
+        t0 = time.perf_counter()
+        x, u_des, obs = self._check(state, u_des, obstacles, result.requested)
+        i, u = self._best_flow(x, obs, result.backups, self._inside(x, obs))
+        return self._result(t0, u=u, u_des=u_des, feasible=False, backup=i, requested=result.requested, h=result.h,
+                            fallback=Fallback.BEST_FLOW, qp_status=Fallback.BEST_FLOW.value,
+                            active=np.zeros(0, dtype=int), backups=result.backups)
+
     def _backup_input(self, x, obs, index, t: float = 0.0, params=None):
         """k_b(x) of backup ``index``, clipped to the bounds, with the obstacles moved on ``t`` seconds (``params``:
         another kernels' vector, e.g. best_flow_away's)."""

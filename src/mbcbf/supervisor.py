@@ -22,6 +22,11 @@ applying that backup's input (BackupFilter.follow) for that long, while x stays 
 3's held checks; the QP is not tried meanwhile.  Otherwise the corridor's k_b4 alternates a QP step that backs the
 robot off and a k_b4(x) step that drives it forward at full speed (docs/filter.md, "Fallbacks").  Not for the
 evasive backups: following their full-speed maneuvers for 0.3 s lost a room goal (room 23 of seed 2).
+
+``FilterConfig.best_flow_dwell`` > 0 (off by default, 0.3 s in the building profile): once a step took fallback 5
+(best_flow) after one that did not, the supervisor takes fallback 5 (BackupFilter.flow_fallback) instead of rule 4
+(recover) until that long has passed; the next rule-4 step is then the filter's own.  Cornered in a person's lane
+the two otherwise alternate step by step, rule 4's stop QP turning the heading straight back from best_flow's turn.
 """
 import time
 from typing import Optional, Sequence, Union
@@ -51,6 +56,8 @@ class Supervisor:
         self.law: Optional[NeverBlock] = NeverBlock(filt) if enabled else None
         # (backup, until [s]): fallback 3's holding input kept on (FilterConfig.follow_backup)
         self.following: Optional[tuple] = None
+        # until when [s] fallback 5 is taken for rule 4 (FilterConfig.best_flow_dwell), or None
+        self.flowing: Optional[float] = None
 
     @property
     def unblock(self) -> bool:
@@ -81,6 +88,14 @@ class Supervisor:
         else:
             target = self.active if request is None or request == LEAST_INTERVENTION or held else request
             res = self.filter.filter(state, u_des, obstacles, target, prefer=self.active)
+        dwell = self.filter.config.best_flow_dwell
+        if dwell > 0.0:
+            if res.fallback is Fallback.RECOVER and self.flowing is not None and now < self.flowing:
+                res = self.filter.flow_fallback(state, u_des, obstacles, res)
+            elif res.fallback is Fallback.BEST_FLOW and (self.flowing is None or now >= self.flowing):
+                self.flowing = now + dwell
+            elif res.fallback is not Fallback.BEST_FLOW:
+                self.flowing = None
         if self.law is not None:
             res = self.law.step(state, res, obstacles, self.active, now)
         follow = self.filter.config.follow_backup
