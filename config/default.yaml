@@ -87,8 +87,8 @@ filter:
   # "away" (forward or backward, whichever leaves an approaching person behind) as one more candidate of fallback 5
   # only: cornered in a person's lane, its input backs out of the lane where k_b1's backs down it (docs/filter.md).
   best_flow_away: false
-  # > 0: for this long [s] after a step of fallback 5 began a run of them, the supervisor takes fallback 5 where the
-  # step would take rule 4 (recover, x in no C_E): cornered in a person's lane the two alternate step by step, rule
+  # > 0: a step of fallback 5 while no dwell runs starts one: for this long [s] the supervisor takes fallback 5 where
+  # a step would take rule 4 (recover, x in no C_E); cornered in a person's lane the two alternate step by step, rule
   # 4's stop QP turning the heading straight back from best_flow's k_b4 "away" turn; 0: off (docs/filter.md)
   best_flow_dwell: 0.0
   # > 0: once fallback 3 applied a holding backup's own input (stop, sidestep: x in its C_E, no QP solvable), the

@@ -309,9 +309,9 @@ class FilterConfig(FromDict):
     # fallback 5 also flows k_b4 (sidestep, when the backups list it) with direction "away" (forward or backward,
     # whichever leaves a walking person behind) beside its own direction: a candidate of the fallback only
     best_flow_away: bool = False
-    # > 0: for this long [s] after a step of fallback 5 (best_flow) began a run of them, the supervisor takes
-    # fallback 5 where the step would take rule 4 (recover): the two otherwise alternate step by step, each undoing
-    # the other's turn (mbcbf.supervisor); 0: off
+    # > 0: a step of fallback 5 (best_flow) while no dwell runs starts one: for this long [s] the supervisor takes
+    # fallback 5 where a step would take rule 4 (recover); the two otherwise alternate step by step, each undoing the
+    # other's turn (mbcbf.supervisor); 0: off
     best_flow_dwell: float = 0.0
     # > 0: once fallback 3 applied a holding backup's own input (stop, sidestep), the supervisor keeps applying it
     # for this long [s] while x stays in that backup's C_E and the input passes rule 3's held checks

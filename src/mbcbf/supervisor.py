@@ -23,10 +23,11 @@ applying that backup's input (BackupFilter.follow) for that long, while x stays 
 robot off and a k_b4(x) step that drives it forward at full speed (docs/filter.md, "Fallbacks").  Not for the
 evasive backups: following their full-speed maneuvers for 0.3 s lost a room goal (room 23 of seed 2).
 
-``FilterConfig.best_flow_dwell`` > 0 (off by default, 0.3 s in the building profile): once a step took fallback 5
-(best_flow) after one that did not, the supervisor takes fallback 5 (BackupFilter.flow_fallback) instead of rule 4
-(recover) until that long has passed; the next rule-4 step is then the filter's own.  Cornered in a person's lane
-the two otherwise alternate step by step, rule 4's stop QP turning the heading straight back from best_flow's turn.
+``FilterConfig.best_flow_dwell`` > 0 (off by default, 0.3 s in the building profile): a step that takes fallback 5
+(best_flow) while no dwell runs starts one; for that long the supervisor takes fallback 5
+(BackupFilter.flow_fallback) where a step would take rule 4 (recover).  A rule-4 step after the dwell is the
+filter's own, and any step other than fallback 5 ends the dwell.  Cornered in a person's lane the two otherwise
+alternate step by step, rule 4's stop QP turning the heading straight back from best_flow's turn.
 """
 import time
 from typing import Optional, Sequence, Union
