@@ -84,3 +84,12 @@ def test_the_flags_are_checked():
         assert getattr(FilterConfig(), name) is False
         with pytest.raises(TypeError, match=name):
             FilterConfig(**{name: 1})
+
+
+def test_the_terminal_value_of_an_extra_candidate_is_what_diagnose_gives(shipped, profile):
+    for cfg in (shipped, dataclasses.replace(shipped, terminal="own"), FilterConfig()):
+        filt = BackupFilter(cfg)
+        diags = filt._diagnose_all(X, OBS)
+        for i in range(filt.n_backups):
+            end = filt._flow(X, OBS, i)[1][-1]
+            assert filt._terminal_h(i, end, OBS) == pytest.approx(diags[i].h_b, abs=1e-9), (cfg.terminal, i)

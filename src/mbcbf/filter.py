@@ -414,13 +414,11 @@ class BackupFilter:
         return i, self._backup_input(x, against, i, params=params)
 
     def _terminal_h(self, index, end, obs) -> float:
-        """h_b at a flow's end state ``end`` (4 values) for backup ``index``, as its diagnose computes it: h_3 for the
-        holding backups and with ``terminal: stop``, else the backup's own set."""
-        grad = np.zeros(4)
+        """h_b at a flow's end state ``end`` (4 values) for backup ``index``, as its diagnose's rows compute it: k_b3's
+        h_3 with ``terminal: stop`` (_ends_standing), else the backup's own set (h_3 for the holding ones too)."""
         bk = self.backups[index]
-        if index in self.holding or (self.config.terminal == "stop" and getattr(bk, "rows_stop", None) is not None):
-            return float(set_b3(np.array(end, dtype=float), obs, self._params, grad))
-        return float(bk.backup_set(np.array(end, dtype=float), obs, self._params, grad))
+        h_b = set_b3 if _ends_standing(bk, self.config) else bk.backup_set
+        return float(h_b(np.array(end, dtype=float), obs, self._params, np.zeros(4)))
 
     @staticmethod
     def _result(t0, **fields) -> FilterResult:
@@ -446,9 +444,14 @@ def _terminal_rows(bk, config, used: np.ndarray, every: np.ndarray):
     """(the rows function, its obstacles) of backup ``bk``: its own, or with ``terminal: stop`` the rows ending in
     k_b3's h_3 ("the maneuver for T, then stop"), which every moving obstacle enters (the far-obstacle skip is exact
     for the flow over T only), so they are all kept."""
-    if config.terminal == "stop" and getattr(bk, "rows_stop", None) is not None:
+    if _ends_standing(bk, config):
         return bk.rows_stop, _with_moving(used, every)
     return bk.rows, used
+
+
+def _ends_standing(bk, config) -> bool:
+    """Whether backup ``bk``'s rows end in k_b3's h_3 instead of its own set (``terminal: stop``, an evasive backup)."""
+    return config.terminal == "stop" and getattr(bk, "rows_stop", None) is not None
 
 
 def _with_moving(used: np.ndarray, every: np.ndarray) -> np.ndarray:
