@@ -64,6 +64,10 @@ training:
                           # the weights of the best epoch are kept either way
   input_noise: 0.0        # std of Gaussian noise added to every normalised training feature (0.1 and 0.25 were tried
                           # for the noisy-delay family: no gain on the held-out families)
+  time_stretch: 1.0       # K > 1: half the training windows (drawn anew each epoch) replayed slowed by k ~ U(1, K),
+                          # as a slower driver in a slower world would give them (mbcbf.intention.training.train.
+                          # _Stretch; needs frame robot, obstacle_point edge); 1: off. K = 1.3 and 1.6 measured no
+                          # better on held-out styles (85.74 / 86.54 vs 86.42 %; docs/intention.md, "slow motion")
   mirror: true            # flip each training window in y (y, theta, ydot, thetadot, w_des negated) with
                           # probability 1/2 each epoch: the mirror is an exact symmetry of the task and its labels
 

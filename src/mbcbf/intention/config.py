@@ -135,6 +135,7 @@ class TrainConfig(_Section):
     patience: int = 6  # stop after this many epochs without a better validation loss (0: run every epoch)
     input_noise: float = 0.0  # std of Gaussian noise added to each normalised training feature (0: none)
     mirror: bool = True  # flip each training window in y (y, theta, ydot, thetadot, w -> -) with probability 1/2
+    time_stretch: float = 1.0  # K > 1: half the training windows replayed slowed by k ~ U(1, K) (1: never)
 
     def __post_init__(self):
         for name in ("epochs", "batch_size", "lr_step", "threads"):
@@ -143,6 +144,9 @@ class TrainConfig(_Section):
         _positive("TrainConfig", "input_noise", self.input_noise, allow_zero=True)
         if not isinstance(self.mirror, bool):
             raise TypeError(f"TrainConfig.mirror must be true or false; got {self.mirror!r}")
+        if not isinstance(self.time_stretch, (int, float)) or isinstance(self.time_stretch, bool) \
+                or not math.isfinite(self.time_stretch) or self.time_stretch < 1.0:
+            raise ValueError(f"TrainConfig.time_stretch must be a number >= 1 (1: off); got {self.time_stretch!r}")
         _positive("TrainConfig", "lr", self.lr)
         _positive("TrainConfig", "lr_gamma", self.lr_gamma)
         _positive("TrainConfig", "weight_decay", self.weight_decay, allow_zero=True)

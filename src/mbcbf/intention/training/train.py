@@ -6,7 +6,10 @@ epoch, keeps the weights of the epoch with the lowest validation loss (the best 
 the last) and stops early after ``patience`` epochs without improvement.  With ``mirror`` each
 training window is flipped in y (mbcbf.intention.features.mirror, an exact symmetry of the labels)
 with probability 1/2 per epoch; ``input_noise`` adds Gaussian noise of that std to every normalised
-training feature (tried for noisier drivers: it did not help, so it is 0 by default).  It returns
+training feature (tried for noisier drivers: it did not help, so it is 0 by default); with
+``time_stretch`` K > 1 half the training windows (drawn anew each epoch) are replayed in slow motion
+by a factor k ~ U(1, K) (``_Stretch``: the window's last 1.4 / k s spread over its 15 steps, every speed
+and command divided by k), as a slower driver in a slower world would give them.  It returns
 the ``IntentModel`` and a ``History`` (per-epoch loss and accuracy, train against validation, and
 the best epoch; ``plot_history`` draws it like the paper's training figure).  Without validation
 windows the last epoch is kept, and a warning says so.
@@ -73,18 +76,107 @@ class _Mirror:
         return torch.where(flip[:, None, None], xb * self.sign + self.shift, xb)
 
 
-def _epoch(net, opt, loss_fn, Xtr, ytr, training: TrainConfig, gen, mirror: _Mirror):
+SPEEDS = (2, 4, 5, 6, 7, 8, 9)  # gamma's slots that are rates: z (command history's v_hold), xdot, ydot, zdot,
+# thetadot, v_des, w_des; the others are positions, the bearing (3) and gaps (10: h(x), 11: h(x_g))
+
+
+class _Stretch:
+    """A window replayed in slow motion by k >= 1, in normalised units (features ``frame: robot`` with
+    ``obstacle_point: edge``).
+
+    Step j of the new window lies (H - j) / k steps before the window's end: its features are the
+    original ones interpolated there (the bearing, slot 3, along the shorter arc) and its rates
+    (``SPEEDS``) divided by k.  h(x_g), the gap after u_des is held for the goal horizon T, becomes the
+    gap after the original u_des is held for T / k (the slowed command, held for T, goes as far): the
+    nearest obstacle is taken as the disc through its nearest edge point e (x, y) whose gap from the
+    original x_g is h(x_g), R = (|q|^2 - h_g^2) / (2 (q . u + h_g)) with q = x_g - e and u = e / |e|
+    (a wall, as R -> inf: the tangent line at e, where no such disc exists).  Exact for the robot's
+    pose and for the scene's motion, which a uniformly slower world traces alike; h(x_g) is exact for a
+    still disc that stays the nearest obstacle.  What the filter and the driver would have done at the
+    slower speed is not simulated: it is an augmentation, measured on held-out drivers
+    (docs/intention.md)."""
+
+    def __init__(self, mean, std, horizon: float = 1.0, h_clip: float = 10.0):
+        self.horizon, self.h_clip = horizon, h_clip
+        finite = np.isfinite(std)
+        self.mean = torch.from_numpy(np.where(finite, mean, 0.0).astype(np.float32))
+        self.std = torch.from_numpy(np.where(finite, std, 1.0).astype(np.float32))
+        self.live = torch.from_numpy(finite)
+
+    def raw(self, xn):
+        return torch.where(self.live, xn * self.std + self.mean, torch.zeros_like(xn))
+
+    def norm(self, x):
+        return torch.where(self.live, (x - self.mean) / self.std, torch.zeros_like(x))
+
+    def __call__(self, xb, k):
+        """xb (B, H+1, F) normalised, k (B,) >= 1: the stretched windows (B, H+1, F), normalised."""
+        x = self.raw(xb)
+        n = x.shape[1] - 1
+        pos = n - (n - torch.arange(n + 1, dtype=x.dtype))[None, :] / k[:, None]  # (B, H+1) fractional steps
+        lo = pos.floor().long().clamp(0, n)
+        hi = (lo + 1).clamp(max=n)
+        f = (pos - lo.to(x.dtype))[..., None]
+        a = torch.gather(x, 1, lo[..., None].expand(-1, -1, x.shape[2]))
+        b = torch.gather(x, 1, hi[..., None].expand(-1, -1, x.shape[2]))
+        out = a + f * (b - a)
+        d = torch.atan2(torch.sin(b[..., 3] - a[..., 3]), torch.cos(b[..., 3] - a[..., 3]))
+        th = a[..., 3] + f[..., 0] * d
+        out[..., 3] = torch.atan2(torch.sin(th), torch.cos(th))
+        inv = (1.0 / k)[:, None]
+        out[..., 11] = self._goal_gap(out, inv)
+        out[..., list(SPEEDS)] = out[..., list(SPEEDS)] * inv[..., None]
+        return self.norm(out)
+
+    def _arc(self, v, w, t):
+        """Where holding (v, w) for t takes the robot from the origin heading +x (plant.unicycle_step)."""
+        dth = w * t
+        small = dth.abs() < 1e-6
+        r = v / torch.where(small, torch.ones_like(w), w)
+        x = torch.where(small, v * t * torch.cos(0.5 * dth), r * torch.sin(dth))
+        y = torch.where(small, v * t * torch.sin(0.5 * dth), r * (1.0 - torch.cos(dth)))
+        return x, y
+
+    def _goal_gap(self, out, inv):
+        """h(x_g) of the slowed steps (see the class docstring), from the interpolated raw features."""
+        ex, ey, hg, v, w = out[..., 0], out[..., 1], out[..., 11], out[..., 8], out[..., 9]
+        n = torch.sqrt(ex * ex + ey * ey).clamp(min=1e-6)
+        ux, uy = ex / n, ey / n
+        px, py = self._arc(v, w, self.horizon)
+        sx, sy = self._arc(v, w, self.horizon * inv)
+        qx, qy = px - ex, py - ey
+        den = 2.0 * (qx * ux + qy * uy + hg)
+        radius = (qx * qx + qy * qy - hg * hg) / torch.where(den.abs() > 1e-9, den, torch.ones_like(den))
+        disc = (den > 1e-9) & (radius >= 0.0) & (radius + hg >= 0.0)
+        radius = torch.where(disc, radius, torch.zeros_like(radius))
+        cx, cy = ex + radius * ux, ey + radius * uy
+        on_disc = torch.sqrt((sx - cx) ** 2 + (sy - cy) ** 2) - radius
+        on_line = hg + (px - sx) * ux + (py - sy) * uy
+        gap = torch.where(disc, on_disc, on_line)
+        far = (hg >= self.h_clip) | (n >= self.h_clip - 1e-6)  # nothing near (clipped): it stays as it was
+        return torch.where(far, hg, gap.clamp(max=self.h_clip))
+
+
+def _epoch(net, opt, loss_fn, Xtr, ytr, training: TrainConfig, gen, mirror: _Mirror, stretch: _Stretch):
     """One pass over the shuffled training windows (each mirrored with probability 1/2 when
-    ``training.mirror``, plus input noise); returns (mean loss, accuracy)."""
+    ``training.mirror``, each slowed with probability 1/2 when ``training.time_stretch`` > 1, plus input
+    noise); returns (mean loss, accuracy)."""
     net.train()
     perm = torch.randperm(len(ytr), generator=gen)
     flip = torch.rand(len(ytr), generator=gen) < 0.5 if training.mirror else None
+    slow = None
+    if training.time_stretch > 1.0:
+        draw = torch.rand(len(ytr), generator=gen)
+        k = 1.0 + (training.time_stretch - 1.0) * torch.rand(len(ytr), generator=gen)
+        slow = torch.where(draw < 0.5, k, torch.ones_like(k))
     tot_loss, tot_ok = 0.0, 0
     for i in range(0, len(perm), training.batch_size):
         idx = perm[i:i + training.batch_size]
         xb = Xtr[idx]
         if flip is not None:
             xb = mirror(xb, flip[i:i + training.batch_size])
+        if slow is not None:
+            xb = stretch(xb, slow[i:i + training.batch_size])
         if training.input_noise > 0:
             xb = xb + training.input_noise * torch.randn(xb.shape, generator=gen)
         logits = net(xb)
@@ -115,7 +207,7 @@ def _run_info(meta, train_set, val_set, model: ModelConfig, training: TrainConfi
                 val_episodes=sorted({val_set.episodes[k] for k in np.unique(val_set.episode)}),
                 seed=training.seed, epochs=training.epochs, epochs_run=len(hist.val_loss),
                 best_epoch=hist.best_epoch, stopped_early=hist.stopped_early, mirror=training.mirror,
-                input_noise=training.input_noise,
+                input_noise=training.input_noise, time_stretch=training.time_stretch,
                 train_seconds=round(hist.seconds, 1),
                 # the per-epoch curves: a retrain's first epochs are checked against them (test_intent_reproduce)
                 history={k: list(getattr(hist, k)) for k in CURVES},
@@ -137,7 +229,10 @@ def train(train_set: WindowSet, val_set: WindowSet, model: ModelConfig = ModelCo
     norm = lambda X: torch.from_numpy(((X - mean) / std).astype(np.float32))  # noqa: E731
     Xtr, ytr = norm(train_set.X), torch.from_numpy(train_set.y.astype(np.int64))
     Xva, yva = norm(val_set.X), torch.from_numpy(val_set.y.astype(np.int64))
-    mirror = _Mirror(mean, std)
+    if training.time_stretch > 1.0 and (feat.frame != "robot" or feat.obstacle_point != "edge"):
+        raise ValueError("training.time_stretch needs features frame: robot and obstacle_point: edge "
+                         f"(got {feat.frame!r}, {feat.obstacle_point!r})")
+    mirror, stretch = _Mirror(mean, std), _Stretch(mean, std, feat.goal_horizon, feat.h_clip)
     if len(yva) == 0:
         warnings.warn("no validation windows: the last epoch is kept and no accuracy is held out", stacklevel=2)
     net = LstmDnn(model)
@@ -152,7 +247,7 @@ def train(train_set: WindowSet, val_set: WindowSet, model: ModelConfig = ModelCo
         epochs = tqdm(epochs, desc="train", unit="epoch")
     best, best_loss, stale = None, float("inf"), 0
     for epoch in epochs:
-        loss, acc = _epoch(net, opt, loss_fn, Xtr, ytr, training, gen, mirror)
+        loss, acc = _epoch(net, opt, loss_fn, Xtr, ytr, training, gen, mirror, stretch)
         hist.lr.append(opt.param_groups[0]["lr"])
         sched.step()
         hist.train_loss.append(loss)
