@@ -27,7 +27,9 @@ safety_filter:
     follow_backup: 0.0
     # fallback 5 (x in no C_E) ranks the flows by their terminal set after their depth into obstacles, and flows
     # k_b4 "away" too, whose input backs out of a person's lane where k_b1's backs down it. Sensed corridor (n = 20):
-    # 7 -> 3 of 20 episodes below h = 0 (lab: one goal traded for another); YAML seeds 0-2 unchanged (docs/filter.md)
+    # 7 -> 3 of 20 episodes below h = 0 (lab: one goal traded for another); YAML seeds 0-2 unchanged (docs/filter.md).
+    # The terminal set counts the obstacles that contain x too: a camera's disc round a crate held the robot standing
+    # inside it for 15 s (sensed lab n = 20: 70 -> 75 % reached, longest blocked 15.1 -> 1.5 s; docs/buildings.md)
     best_flow_terminal: true
     best_flow_away: true
     # ... and keeps to fallback 5 for 0.3 s once it began (rule 4's stop QP undid its turn every other step): sensed

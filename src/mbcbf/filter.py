@@ -375,8 +375,9 @@ class BackupFilter:
 
     def _best_flow(self, x, obs, diags, inside):
         """(backup, k_b(x)) of fallback 5, lexicographic over the obstacles x is outside of first (``inside``:
-        ``_inside(x, obs)``).  With ``best_flow_terminal`` the terminal set's violation min(0, h_b(phi_T)) ranks right
-        after the depth into obstacles; with ``best_flow_away`` k_b4's flow with direction "away" is one more
+        ``_inside(x, obs)``).  With ``best_flow_terminal`` the terminal set's violation min(0, h_b(phi_T)), against every
+        obstacle (those containing x too, for the flows against the others alone), ranks right after the depth into
+        obstacles; with ``best_flow_away`` k_b4's flow with direction "away" is one more
         candidate.  With ``hold_reversal`` a candidate whose own input drives the other way at its held step's end is
         passed over for the next best whose keys are each within ``reversal_tol`` of the best's (a straight-away flow
         between a person ahead and a wall behind slides along its switching surface; its input flips +-1 m/s every
@@ -389,12 +390,12 @@ class BackupFilter:
         if inside.any() and len(outside_obs):  # the flows against those alone (their rows are not needed)
             for i in range(self.n_backups):
                 phi = self._flow(x, outside_obs, i)[1]
-                candidates.append((i, phi[:, :3], outside_obs, None, self._terminal_h(i, phi[-1], outside_obs)))
+                candidates.append((i, phi[:, :3], outside_obs, None, self._terminal_h(i, phi[-1], obs)))
         if self._away is not None:
             k4, params = self._away
             against = outside_obs if inside.any() and len(outside_obs) else obs
             phi = self.backups[k4].flow(x, against, params, c.horizon, c.n_samples)[0]
-            candidates.append((k4, phi[:, :3], against, params, self._terminal_h(k4, phi[-1], against)))
+            candidates.append((k4, phi[:, :3], against, params, self._terminal_h(k4, phi[-1], obs)))
         keyed, any_inside = [], bool(inside.any())
         for n, (i, flow, against, params, h_b) in enumerate(candidates):
             # min over the flow of h_j over the obstacles x is outside of (inf: none), and over those containing x
