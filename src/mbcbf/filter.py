@@ -375,9 +375,9 @@ class BackupFilter:
 
     def _best_flow(self, x, obs, diags, inside):
         """(backup, k_b(x)) of fallback 5, lexicographic over the obstacles x is outside of first (``inside``:
-        ``_inside(x, obs)``).  With ``best_flow_terminal`` the terminal set's violation min(0, h_b(phi_T)), against every
-        obstacle (those containing x too, for the flows against the others alone), ranks right after the depth into
-        obstacles; with ``best_flow_away`` k_b4's flow with direction "away" is one more
+        ``_inside(x, obs)``).  With ``best_flow_terminal`` the terminal set's violation min(0, h_b(phi_T)), against
+        every obstacle (those containing x too, for the flows against the others alone), ranks right after the depth
+        into obstacles; with ``best_flow_away`` k_b4's flow with direction "away" is one more
         candidate.  With ``hold_reversal`` a candidate whose own input drives the other way at its held step's end is
         passed over for the next best whose keys are each within ``reversal_tol`` of the best's (a straight-away flow
         between a person ahead and a wall behind slides along its switching surface; its input flips +-1 m/s every
