@@ -52,6 +52,23 @@ def test_random_qps_match_brute_force(rng):
             assert np.all(np.abs(sol.u) <= U_MAX + 1e-12)
 
 
+@pytest.mark.parametrize("copies", [1, 4, 8, 40])
+def test_rows_repeated_many_times_are_solved_exactly(rng, copies):
+    """A standing flow (k_b3 stop) repeats each footprint circle's row at every one of its samples.  OSQP splits an
+    active row's multiplier among the copies, so its largest duals can all belong to one row: the polish must take
+    distinct rows (YAML lab 11 of seed 0 stood 12 s on fallback 3, its QPs "unsolved" though u = 0 met every row)."""
+    qp = BcbfQP(U_MAX, weight=(1.0, 0.02))
+    for _ in range(40):
+        G0, b0, u_des = random_problem(rng, 2)
+        # two distinct rows, active together at the optimum for many draws; then each repeated `copies` times
+        G, b = np.repeat(G0, copies, axis=0), np.repeat(b0, copies)
+        order = rng.permutation(len(b))
+        sol = qp.solve(G[order], b[order], u_des)
+        ref = brute_force(G0, b0, u_des, weight=(1.0, 0.02))
+        assert sol.solved, (copies, sol.status)
+        np.testing.assert_allclose(sol.u, ref, atol=1e-6)
+
+
 @pytest.mark.parametrize("weight", [(1.0, 0.02), (0.3, 2.0)])
 def test_weighted_qps_match_brute_force(rng, weight):
     """min (u - u_des)^T W (u - u_des): the same exact optimum as enumerating the weighted candidates."""

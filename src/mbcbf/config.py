@@ -173,10 +173,12 @@ class AssistConfig(FromDict):
     hold: float = 1.0  # the assist stays on (its side too) this long after its last step [s]
     weight: Tuple[float, float] = (1.0, 1.0)  # the assist's QP objective diag(w_v, w_w)
     min_speed: float = 0.0  # the assist steers only a driver asking |v_des| >= this (else: turning in place) [m/s]
+    min_progress: float = 0.0  # the assist is taken only if its input makes more than this share of its own target's
+    # progress (mbcbf.unblock.NeverBlock.progress_share, heading counted); 0 off (the building profile: 0.1)
     follow: FollowConfig = FollowConfig()  # the driver's way round, once the driver keeps undoing the assist
 
     def __post_init__(self):
-        for name in ("gain", "outward", "hold", "min_speed"):
+        for name in ("gain", "outward", "hold", "min_speed", "min_progress"):
             check_number("assist", name, getattr(self, name))
         check_number("assist", "clearance", self.clearance, strict=True)
         object.__setattr__(self, "weight", check_weight("assist", "weight", self.weight))

@@ -262,6 +262,8 @@ class NeverBlock:
         the nearest obstacle; else the C_E-holding backup whose QP input for the assist's target
         (``assist_command``) makes the most progress toward it.  That QP weighs its input by
         ``assist.weight``, so that it keeps the assist's turn rather than trading it for a little speed.
+        With ``assist.min_progress`` > 0 that progress share must exceed it, else None: a turn the rows refuse
+        leaves the input standing, and the assist, on again every step, held the robot still.
         The result's ``assist_side`` is the way round it took."""
         if not result.feasible or not result.backups or self.config.assist.gain <= 0:
             return None
@@ -280,8 +282,9 @@ class NeverBlock:
         # creeps on without turning (the robot pressed against the obstacle) would tie with one that turns
         best = self._most_progress(x, target, result.backups, prefer=result.backup, heading=True,
                                    weight=self.config.assist.weight)
-        if best is None:
-            return None
+        floor = self.config.assist.min_progress
+        if best is None or (floor > 0.0 and best[0] <= floor):
+            return None  # min_progress: an assist whose best input stands still holds the robot (YAML lab 13 of seed 0)
         _, i, sol = best
         return replace(self._unblocked(t0, sol, i, result, Unblock.ASSIST), assist_side=side)
 
