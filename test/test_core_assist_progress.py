@@ -1,5 +1,6 @@
-"""unblock.assist.min_progress (mbcbf.unblock.NeverBlock.assist): the assist is taken only if its input makes more
-than that share of the progress toward its own target.
+"""unblock.assist.min_progress (mbcbf.unblock.NeverBlock.assist; off by default and in the building profile, measured
+in docs/never-block.md): the assist is taken only if its input makes more than that share of the progress toward its
+own target.
 
 test/data/assist_standstill.json is YAML lab 13 of seed 0 (the building profile with min_progress 0) at t = 12 s: the
 robot, pressed against a bench, heads between two obstacles; the driver creeps on at full right lock; the assist's
@@ -45,8 +46,7 @@ def test_without_the_floor_the_assist_stands_the_robot_still(profile):
 
 
 def test_the_floor_refuses_it_and_the_law_keeps_the_filters_step(profile):
-    assert profile.unblock.assist.min_progress == 0.1
-    filt = BackupFilter(profile)
+    filt = BackupFilter(_with(profile, 0.1))
     res = filt.least_intervention(X, U_DES, OBS)
     law = NeverBlock(filt)
     assert law.assist(X, res, OBS, side=-1) is None
@@ -54,7 +54,8 @@ def test_the_floor_refuses_it_and_the_law_keeps_the_filters_step(profile):
     assert np.hypot(*out.u) > 0.2  # the robot moves on
 
 
-def test_the_floor_is_off_by_default_and_checked():
+def test_the_floor_is_off_by_default_and_in_the_profile_and_checked(profile):
     assert FilterConfig().unblock.assist.min_progress == 0.0
+    assert profile.unblock.assist.min_progress == 0.0  # measured, off: docs/never-block.md
     with pytest.raises(ValueError, match="min_progress"):
         FilterConfig.from_dict({"unblock": {"assist": {"min_progress": -0.1}}})
