@@ -2,10 +2,12 @@
 in docs/never-block.md): the assist is taken only if its input makes more than that share of the progress toward its
 own target.
 
-test/data/assist_standstill.json is YAML lab 13 of seed 0 (the building profile with min_progress 0) at t = 12 s: the
+test/data/assist_standstill.json is YAML lab 13 of seed 0 (the building profile with min_progress 0, run with the QP
+polish's distinct-row fix of c700301, reverted since: docs/filter.md) at t = 12 s, which the filter as shipped meets the
+same way: the
 robot, pressed against a bench, heads between two obstacles; the driver creeps on at full right lock; the assist's
 target turns left round the nearest one, a turn the rows refuse, so its best input stands still (1 mm/s) -- and
-because the assist, once on, goes first on every step, the robot stood there for 13 s (blocked 73 %), while k_b1's own
+because the assist, once on, goes first on every step, the robot stood there for 18 s (blocked 73 %), while k_b1's own
 QP input drove on at 0.23 m/s turning right."""
 import dataclasses
 import json
