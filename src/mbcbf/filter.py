@@ -385,17 +385,20 @@ class BackupFilter:
         c = self.config
         tau = np.linspace(0.0, c.horizon, c.n_samples + 1)
         outside_obs = obs[~inside]
+        # h_b(phi_T) against every obstacle, for the ranking with best_flow_terminal only (0: not read)
+        terminal = (lambda i, end: self._terminal_h(i, end, obs)) if c.best_flow_terminal else (lambda i, end: 0.0)
         # (backup, flow phi[:, :3], the obstacles it was flowed against, its kernels' vector (None: own), h_b(phi_T))
         candidates = [(d.index, d.flow, obs, None, d.h_b) for d in diags]
-        if inside.any() and len(outside_obs):  # the flows against those alone (their rows are not needed)
+        split = bool(inside.any()) and len(outside_obs) > 0  # also flow against the obstacles x is outside of alone
+        if split:  # (their rows are not needed)
             for i in range(self.n_backups):
                 phi = self._flow(x, outside_obs, i)[1]
-                candidates.append((i, phi[:, :3], outside_obs, None, self._terminal_h(i, phi[-1], obs)))
+                candidates.append((i, phi[:, :3], outside_obs, None, terminal(i, phi[-1])))
         if self._away is not None:
             k4, params = self._away
-            against = outside_obs if inside.any() and len(outside_obs) else obs
+            against = outside_obs if split else obs
             phi = self.backups[k4].flow(x, against, params, c.horizon, c.n_samples)[0]
-            candidates.append((k4, phi[:, :3], against, params, self._terminal_h(k4, phi[-1], obs)))
+            candidates.append((k4, phi[:, :3], against, params, terminal(k4, phi[-1])))
         keyed, any_inside = [], bool(inside.any())
         for n, (i, flow, against, params, h_b) in enumerate(candidates):
             # min over the flow of h_j over the obstacles x is outside of (inf: none), and over those containing x
