@@ -39,6 +39,9 @@ obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.Tra
                               # this width, as a laser's one return per beam (several rows per column zigzag
                               # across a far wall: one short segment per zigzag) [rad]; 0: every point (off here,
                               # as round_discs)
+    join_overlap: false       # true: clusters whose circles contain each other's centres are one body, one disc (a
+                              # person in the 0.28 m blind strip between the front and a side camera's views is two
+                              # arcs: two tracks, neither moving); off here as round_discs (config/scene_building.yaml)
   scan:                       # laser scans (ordered beams): mbcbf.perception.scan.ScanConfig; names as obstacle_detector
     range_max: 8.0            # returns farther than this are dropped (also the laser's own range_max) [m]
     min_group_points: 3       # groups of fewer consecutive returns are noise

@@ -60,6 +60,10 @@ obstacle_tracker:             # obstacles:=sensed: the same 5 cm margins on what
                               # 0.5-0.6 centred in the doorway: segments instead (mbcbf.perception.cloud_cuts)
     bearing_step: 0.02        # one point per bearing bin (about one column of the 80 per camera) before the split:
                               # the far walls' zigzag segments (median 84 per array) made the filter step 15 ms
+    join_overlap: true        # a person in the blind strip between the front and a side camera's views (+-43.5 deg,
+                              # 0.28 m wide) was two arcs, two tracks; the moving one was lost and the other, cut by
+                              # the views' edges, was never made moving: a person walking at the robot was published
+                              # standing for 2.8 s (sensed corridor 10, seed 1: h -0.39 m). One body, one disc
   static_map:
     segment_hold: 2.0         # wall pieces out of the cameras' view stay 2 s: leaving the room the door post fell
                               # into the blind wedge by the front corner and the footprint entered its margin (4 cm)

@@ -35,6 +35,32 @@ def hidden_end(polar, members: np.ndarray, angle: float, gap: float) -> bool:
     return False
 
 
+def overlapping_groups(circles: np.ndarray, max_radius: float) -> list:
+    """Step 9 of mbcbf.perception.segment: the circles (K, 3) = (cx, cy, r) in groups (lists of indices, in order of
+    their first member) joined transitively where two circles, each of radius at most ``max_radius``, overlap so that
+    one's centre lies inside the other's circle (centre distance < the larger radius): two disjoint round bodies'
+    circles never do (their centres are at least the sum of the radii apart), two arcs of one body's outline fit
+    nearly the same circle.  A larger circle (a wall's cluster, split into segments) is never joined."""
+    c = np.asarray(circles, dtype=float).reshape(-1, 3)
+    parent = list(range(len(c)))
+
+    def root(k):
+        while parent[k] != k:
+            parent[k] = parent[parent[k]]
+            k = parent[k]
+        return k
+
+    small = np.flatnonzero(c[:, 2] <= max_radius)
+    for a_i, a in enumerate(small):
+        for b in small[a_i + 1:]:
+            if math.hypot(c[a, 0] - c[b, 0], c[a, 1] - c[b, 1]) < max(c[a, 2], c[b, 2]):
+                parent[root(int(b))] = root(int(a))
+    groups: dict = {}
+    for k in range(len(c)):
+        groups.setdefault(root(k), []).append(k)
+    return sorted(groups.values(), key=lambda g: g[0])
+
+
 def round_body(xy: np.ndarray, circle, depth: float = 0.25) -> bool:
     """Step 8 of mbcbf.perception.segment: the circle (cx, cy, r) of a cluster's points xy (n, 2) (base frame) is
     a round body's seen from the base origin: its centre lies beyond the points' mean range by at least ``depth``

@@ -24,6 +24,15 @@
    reaches above the top row and still moves).
 7. Hidden ends: a circle with a nearer point just beyond a bearing end is ``truncated`` too (cloud_cuts.hidden_end).
 8. ``round_discs``: a disc only if the circle's centre lies beyond its points (cloud_cuts.round_body); else step 5.
+9. ``join_overlap``: one body, one cluster.  Before steps 5-8, clusters whose circles (step 4) are at most
+   ``max_radius`` and overlap so that one's centre lies inside the other's circle are one body seen in pieces, and
+   are joined (cloud_cuts.overlapping_groups): the front camera's and a side camera's views leave a blind strip
+   about 0.28 m wide along +-43.5 deg, which cuts a person in it into two arcs -- two detections, each on its
+   camera's view edge, whose circles are nearly the same.  The tracker then had two tracks of one person, the
+   moving one starved and lost, the new one never made moving (its detections are cut by the view): the filter saw
+   a person walking at the robot as standing for 2.8 s (sensed corridor 10, seed 1).  A joined cluster is not
+   ``truncated`` by its points on the view's edges (they lie between its pieces: the outline is seen on both
+   sides of the cut, which pins the circle), only by a hidden end (step 7).
 """
 import math
 from dataclasses import dataclass, field
@@ -34,7 +43,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from ..config import FromDict
-from .cloud_cuts import bearing_scan, hidden_end, round_body
+from .cloud_cuts import bearing_scan, hidden_end, overlapping_groups, round_body
 
 
 @dataclass(frozen=True)
@@ -56,6 +65,7 @@ class SegmenterConfig(FromDict):
     hidden_end_gap: float = 0.3  # ... nearer by more than this [m] is hidden: step 7 (angle 0: off)
     round_discs: bool = False  # step 8: a disc only for a cluster whose circle's centre lies beyond its points
     bearing_step: float = 0.0  # step 5: > 0, a segment cluster keeps its nearest point per bearing bin [rad]
+    join_overlap: bool = False  # step 9: clusters whose circles contain each other's centres are one body
 
     def __post_init__(self):
         for name in ("z_max", "range_max", "voxel", "cluster_tolerance", "min_radius", "max_radius"):
@@ -68,8 +78,9 @@ class SegmenterConfig(FromDict):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise ValueError(f"SegmenterConfig.{name} must be an integer >= {low}; got {value!r}")
-        if not isinstance(self.round_discs, bool):
-            raise ValueError(f"SegmenterConfig.round_discs must be true or false; got {self.round_discs!r}")
+        for name in ("round_discs", "join_overlap"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"SegmenterConfig.{name} must be true or false; got {getattr(self, name)!r}")
         for name in ("hidden_end_angle", "hidden_end_gap", "bearing_step"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < math.inf:
@@ -204,7 +215,7 @@ class CloudDetections:
 
 
 def detect_cloud(points_base: np.ndarray, config: SegmenterConfig, scan_config=None, edge=None) -> CloudDetections:
-    """Steps 1-6 of the module docstring on points (N, 3) in the base frame.
+    """Steps 1-9 of the module docstring on points (N, 3) in the base frame.
 
     ``edge`` (N,) bool: the point lies on its camera's field-of-view edge (:func:`subsample_edges`; None: no
     point does).  The circles and segments do not depend on it: they are those of :func:`detect_parts`.
@@ -215,15 +226,23 @@ def detect_cloud(points_base: np.ndarray, config: SegmenterConfig, scan_config=N
     circles, segments, truncated, returns, index, n = [], [], [], [], [], 0
     xy, parts, flags = _clustered(points_base, config, edge)
     polar, hide = (np.arctan2(xy[:, 1], xy[:, 0]), np.hypot(xy[:, 0], xy[:, 1])), config.hidden_end_angle
-    for i in parts:
-        circle, pts, n = circle_of(xy[i], config), xy[i], n + len(i)
+    fitted, joined = [circle_of(xy[i], config) for i in parts], [False] * len(parts)
+    if config.join_overlap and len(parts) > 1:  # step 9
+        groups = overlapping_groups(np.array(fitted, dtype=float), config.max_radius)
+        fitted = [fitted[g[0]] if len(g) == 1 else circle_of(xy[np.concatenate([parts[k] for k in g])], config)
+                  for g in groups]
+        parts, joined = [np.concatenate([parts[k] for k in g]) for g in groups], [len(g) > 1 for g in groups]
+    for i, circle, both_sides in zip(parts, fitted, joined):
+        pts, n = xy[i], n + len(i)
         returns.append(pts)
         small = circle[2] <= config.max_radius
         pieces = [] if small and (not config.round_discs or round_body(pts, circle)) else \
             segments_of(bearing_scan(pts, config.bearing_step), sc)  # steps 5 and 8
         if small and not pieces:  # a round body, or too few points for a segment: a disc
             circles.append(circle)
-            truncated.append(bool(flags[i].any()) or hidden_end(polar, i, hide, config.hidden_end_gap))
+            # a joined body's view edges lie between its pieces: its outline is seen on both sides (step 9)
+            truncated.append((bool(flags[i].any()) and not both_sides) or hidden_end(polar, i, hide,
+                                                                                     config.hidden_end_gap))
             index.append(np.arange(n - len(pts), n))
         segments += pieces
     return CloudDetections(np.array(circles, dtype=float).reshape(-1, 3),
