@@ -119,6 +119,10 @@ obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.Tra
                               # was last seen, not predicted with its velocity, which is no evidence of motion (a
                               # chair whose faces changed as the robot turned coasted 0.3-0.5 m toward it in the
                               # building demo); off here: not measured on the real bags (config/scene_building.yaml)
+    held_jump: 0.3            # a track published where it was last seen (beside the robot, or still with hold_still)
+                              # that missed frames takes only a detection within this of that place: its covariance
+                              # grew unseen, it took a stool's detection 0.47 m off and the person standing there
+                              # was erased (sensed lab 11, 2026-12-25) [m]; 0: off (max_jump and the gate only)
 
 static_obstacles:             # nodes/static_obstacles: publishes the YAML obstacles when nothing is sensed
   rate: 5.0                   # [Hz]

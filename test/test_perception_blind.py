@@ -101,7 +101,35 @@ def test_a_mover_lost_beside_the_robot_stands_where_it_was_last_seen_and_is_take
     assert [tr.id for tr in tracker.tracks] == [ident] and not tracker.tracks[0].blind
 
 
-@pytest.mark.parametrize("name", ["blind_radius", "blind_time"])
+def _steal(held_jump):
+    """A person standing 0.6 m beside the robot (r 0.25) and a stool 0.47 m from them (r 0.18), both seen for 0.5 s;
+    then the person is out of view (held) for 0.8 s while the stool is seen every frame; then one frame sees only
+    the stool, 8 cm off (a noisy detection).  The published discs after that frame."""
+    cfg = dataclasses.replace(BUILDING, held_jump=held_jump)
+    person, stool, robot = (0.6, 0.0), (0.55, -0.47), (0.0, 0.0)
+    tracker = Tracker(cfg)
+    for k in range(16):
+        tracker.update(k / RATE, [[*person, 0.25], [*stool, 0.18]], robot=robot)
+    for k in range(16, 40):
+        tracker.update(k / RATE, [[*stool, 0.18]], robot=robot)
+    tracker.update(40 / RATE, [[stool[0] + 0.06, stool[1] - 0.05, 0.2]], robot=robot)
+    return [(o.x, o.y) for o in tracker.obstacles(40 / RATE)], person
+
+
+def test_a_track_held_beside_the_robot_is_not_taken_by_a_neighbours_detection():
+    """Sensed lab 11 (2026-12-25): the held person's covariance had grown while unseen, so the stool's detection cost
+    it less (Mahalanobis) than the stool's own track; the person's track jumped onto the stool and the filter turned
+    the robot into the person (true h -0.008 m).  With ``held_jump`` (config/perception.yaml) it is re-acquired only
+    where it was last seen; the stool's track keeps the stool."""
+    assert perception_config(PERCEPTION_YAML).tracker.held_jump == 0.3  # on in the live stack's config
+    discs, person = _steal(0.3)
+    assert any(math.hypot(x - person[0], y - person[1]) < 1e-6 for x, y in discs)  # the person still stands there
+    assert len(discs) == 2
+    before, _ = _steal(0.0)  # the bug: nothing is published where the person stands
+    assert not any(math.hypot(x - person[0], y - person[1]) < 0.3 for x, y in before)
+
+
+@pytest.mark.parametrize("name", ["blind_radius", "blind_time", "held_jump"])
 @pytest.mark.parametrize("value", [-0.1, math.nan, math.inf, True])
 def test_a_bad_blind_setting_is_refused_by_name(name, value):
     with pytest.raises(ValueError, match=name):

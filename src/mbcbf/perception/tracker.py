@@ -5,7 +5,11 @@ Each track is an IMM of a still and a constant-velocity Kalman filter (mbcbf.per
 1. every track is predicted to the frame's time;
 2. gating: detection k may go to track i only when the squared Mahalanobis distance
    d^2 = nu^T (H P H^T + R)^-1 nu <= ``gate`` (chi-square, 2 dof; 9.21 is the 99 % quantile);
-   a box detection is first completed to the track's remembered extents (mbcbf.perception.boxes);
+   a box detection is first completed to the track's remembered extents (mbcbf.perception.boxes); with
+   ``held_jump`` a track published where it was last seen (kept beside the robot, or still with ``hold_still``)
+   that missed frames is gated only to detections within ``held_jump`` of that place: its covariance grew while
+   unseen (a held person's gate covered 0.6 m after 0.8 s), it took a neighbouring stool's detection and jumped
+   onto it, and the filter turned the robot into the person it had erased (sensed lab 11, 2026-12-25);
 3. assignment: scipy's linear_sum_assignment on the d^2 matrix (gated pairs at a large cost,
    dropped afterwards); an assigned track learns its detection's extents first (its centre moved with
    its box when they change, mbcbf.perception.boxes.learn_shapes), and is corrected with the detection
@@ -181,6 +185,11 @@ class Tracker:
         S = np.array([tr.P[:2, :2] if tr.mP is None else tr.mP[1, :2, :2] for tr in self.tracks]) \
             + np.eye(2) * c.meas_std ** 2
         cost = _gated(centred, pos, S, float(c.gate), float(c.gate_distance), float(c.max_jump))
+        if c.held_jump > 0:  # a held track is re-acquired only where it was last seen (module docstring, step 2)
+            for i, tr in enumerate(self.tracks):
+                if tr.misses > 0 and tr.seen_xy is not None and (tr.blind or (c.hold_still and not tr.moving)):
+                    far = np.hypot(centred[i, :, 0] - tr.seen_xy[0], centred[i, :, 1] - tr.seen_xy[1]) > c.held_jump
+                    cost[i, far] = NO_MATCH
         rows, cols = linear_sum_assignment(cost)
         return {int(i): int(k) for i, k in zip(rows, cols) if cost[i, k] < NO_MATCH}, centred
 

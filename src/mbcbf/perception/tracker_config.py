@@ -53,6 +53,9 @@ class TrackerConfig(FromDict):
                              # still drops it at once) [s]
     hold_still: bool = False  # true: a still track that misses frames is published where it was last seen, not
                               # predicted with its unproven velocity (its radius still grows with P)
+    held_jump: float = 0.0  # a track published where it was last seen (kept beside the robot, or still with
+                            # hold_still) that missed frames takes only a detection within this of that place: its
+                            # grown covariance gated in a neighbour's, and the standing person was erased [m] (0: off)
 
     def __post_init__(self):
         if not isinstance(self.hold_still, bool):
@@ -64,7 +67,7 @@ class TrackerConfig(FromDict):
         for name in ("robot_buffer", "k_sigma", "max_margin", "gate_distance", "moving_speed", "max_jump",
                      "induced_min_range",
                      "moving_gate", "tentative_time", "ego_match", "flat_width", "release_distance",
-                     "blind_radius", "blind_time"):
+                     "blind_radius", "blind_time", "held_jump"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < math.inf:
                 raise ValueError(f"TrackerConfig.{name} must be a finite number >= 0; got {value!r}")
