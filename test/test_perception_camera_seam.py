@@ -96,6 +96,29 @@ def test_a_person_walking_at_the_robot_along_the_seam_is_one_track_published_mov
     assert all(e == math.inf for e in run(False)[0])  # the bug: never moving
 
 
+@pytest.mark.parametrize("distance, turn", [(1.2, 0.0), (1.5, 0.785), (2.0, 0.4)])
+def test_a_crate_in_the_strip_is_detected_as_without_the_join(distance, turn):
+    """A 0.45 m crate on the seam: its flat faces are segments (round_discs), and only clusters that are discs alone
+    are joined, so the join changes nothing.  (Joining every small cluster merged a face's piece into the corner's
+    disc at 2.0 m / 0.4 rad: a disc where the faces had been, and in sensed lab 15 a 0.41 m circle round a crate held
+    the robot 2 cm inside it for 8 s.)"""
+    from mbcbf.sim.sensors import Panel
+
+    base, d, _ = _seam()
+    c, a = base + distance * d, math.atan2(d[1], d[0]) + turn
+    corners = [c + 0.225 * np.array([math.cos(a + k * math.pi / 2) - math.sin(a + k * math.pi / 2),
+                                     math.sin(a + k * math.pi / 2) + math.cos(a + k * math.pi / 2)]) for k in range(4)]
+    panels = [Panel(*corners[k], *corners[(k + 1) % 4], 0.7) for k in range(4)]
+    found = []
+    for join in (False, True):
+        perception = Perception(_config(join))
+        pts, edge = sensed_cloud(SensorRig(CAMERAS, None, rng=np.random.default_rng(0)), perception, np.zeros(3),
+                                 0.0, [], panels)
+        found.append(detect_cloud(pts, perception.config.segmenter, perception.config.scan, edge))
+    assert np.array_equal(found[0].circles, found[1].circles) and np.array_equal(found[0].segments, found[1].segments)
+    assert len(found[1].segments) >= 1
+
+
 def test_overlapping_groups_joins_circles_that_contain_each_others_centres_transitively():
     circles = np.array([[0.0, 0.0, 0.3], [0.2, 0.0, 0.25],  # centres 0.2 apart, radius 0.3: one body
                         [0.42, 0.0, 0.25],  # within 0.25 of the second only: joined through it
