@@ -24,9 +24,9 @@
    reaches above the top row and still moves).
 7. Hidden ends: a circle with a nearer point just beyond a bearing end is ``truncated`` too (cloud_cuts.hidden_end).
 8. ``round_discs``: a disc only if the circle's centre lies beyond its points (cloud_cuts.round_body); else step 5.
-9. ``join_overlap``: one body, one cluster.  Before steps 5-8, clusters that would each be a disc (step 4's circle
-   at most ``max_radius``, and round with ``round_discs``) and overlap so that one's centre lies inside the other's
-   circle are one body seen in pieces, and are joined (cloud_cuts.overlapping_groups): the front camera's and a side camera's views leave a blind strip
+9. ``join_overlap``: one body, one cluster.  Before steps 5-8, clusters whose step-4 circles are fits (arcs: not the
+   enclosing-circle fallback of a flat face) and overlap so that one's centre lies inside the other's circle are
+   one body seen in pieces, and are joined (cloud_cuts.overlapping_groups; the union then goes through steps 5-8): the front camera's and a side camera's views leave a blind strip
    about 0.28 m wide along +-43.5 deg, which cuts a person in it into two arcs -- two detections, each on its
    camera's view edge, whose circles are nearly the same.  The tracker then had two tracks of one person, the
    moving one starved and lost, the new one never made moving (its detections are cut by the view): the filter saw
@@ -174,13 +174,18 @@ def fit_circle(xy: np.ndarray, iterations: int = 10):
 
 def circle_of(xy: np.ndarray, config: SegmenterConfig):
     """The detection circle (cx, cy, r) of one cluster (see the module docstring, step 4)."""
+    return fitted_circle(xy, config)[0]
+
+
+def fitted_circle(xy: np.ndarray, config: SegmenterConfig):
+    """(:func:`circle_of`'s circle, whether it is the fitted circle: False for the enclosing-circle fallback)."""
     fit = fit_circle(xy) if len(xy) >= 3 else None
     if fit is None or not config.min_radius <= fit[2] <= config.max_radius:
         c = xy.mean(axis=0)
-        return c[0], c[1], max(float(np.hypot(*(xy - c).T).max()) + 0.5 * config.voxel, config.min_radius)
+        return (c[0], c[1], max(float(np.hypot(*(xy - c).T).max()) + 0.5 * config.voxel, config.min_radius)), False
     cx, cy, r = fit
     cover = float(np.hypot(xy[:, 0] - cx, xy[:, 1] - cy).max())
-    return cx, cy, max(r, cover)
+    return (cx, cy, max(r, cover)), True
 
 
 def detect(points_base: np.ndarray, config: SegmenterConfig) -> np.ndarray:
@@ -226,12 +231,12 @@ def detect_cloud(points_base: np.ndarray, config: SegmenterConfig, scan_config=N
     circles, segments, truncated, returns, index, n = [], [], [], [], [], 0
     xy, parts, flags = _clustered(points_base, config, edge)
     polar, hide = (np.arctan2(xy[:, 1], xy[:, 0]), np.hypot(xy[:, 0], xy[:, 1])), config.hidden_end_angle
-    fitted, joined = [circle_of(xy[i], config) for i in parts], [False] * len(parts)
-    if config.join_overlap and len(parts) > 1:  # step 9: only clusters that are discs alone (a box's flat faces,
-        # split at its corner, are segments; joined they fitted a circle round the box, 0.41 m for a 0.45 m crate)
-        alone = np.array([c if c[2] <= config.max_radius and (not config.round_discs or round_body(xy[i], c))
-                          else (c[0], c[1], math.inf) for i, c in zip(parts, fitted)], dtype=float)
-        groups = overlapping_groups(alone, config.max_radius)
+    fits = [fitted_circle(xy[i], config) for i in parts]
+    fitted, joined = [c for c, _ in fits], [False] * len(parts)
+    if config.join_overlap and len(parts) > 1:  # step 9: only clusters whose circle is a fit (an arc of a body); a
+        # box's flat face has the enclosing circle (joined to its corner, a circle round the box: 0.41 m, a 0.45 m crate)
+        arcs = np.array([c if ok else (c[0], c[1], math.inf) for c, ok in fits], dtype=float)
+        groups = overlapping_groups(arcs, config.max_radius)
         fitted = [fitted[g[0]] if len(g) == 1 else circle_of(xy[np.concatenate([parts[k] for k in g])], config)
                   for g in groups]
         parts, joined = [np.concatenate([parts[k] for k in g]) for g in groups], [len(g) > 1 for g in groups]
