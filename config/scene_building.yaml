@@ -40,9 +40,10 @@ safety_filter:
       backoff: {speed: 0.3}   # a refused turn in place: back off straight 0.3 m/s (config/default.yaml's keys)
       assist:
         follow: {undos: 2}    # a driver who undid the assist twice in 5 s gets their own way round it for 10 s
-        min_progress: 0.0     # 0.1 (an assist whose input stands still is not taken), with the QP polish fix: YAML
-                              # corridor 100 % on 3 seeds, but a sensed corridor episode to h = -0.11 m: off
-                              # (docs/never-block.md)
+        min_progress: 0.1     # an assist whose input stands still (its turn refused) is not taken: with the QP
+                              # polish's distinct rows, YAML corridor 90/97/83 -> 100/100/100 % on seeds 0-2, lab
+                              # 87/83/87 -> 83/80/87 %; sensed h unchanged since the cameras' seam fix
+                              # (docs/never-block.md, "The steering assist")
 
 static_obstacles:             # nodes/static_obstacles (obstacles:=yaml)
   obstacles_from: ""          # not the cone of robot.yaml

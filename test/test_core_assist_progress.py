@@ -1,10 +1,7 @@
-"""unblock.assist.min_progress (mbcbf.unblock.NeverBlock.assist; off by default and in the building profile, measured
-in docs/never-block.md): the assist is taken only if its input makes more than that share of the progress toward its
-own target.
+"""unblock.assist.min_progress (mbcbf.unblock.NeverBlock.assist; 0.1 in the building profile, off by default): the
+assist is taken only if its input makes more than that share of the progress toward its own target.
 
-test/data/assist_standstill.json is YAML lab 13 of seed 0 (the building profile with min_progress 0, run with the QP
-polish's distinct-row fix of c700301, reverted since: docs/filter.md) at t = 12 s, which the filter as shipped meets the
-same way: the
+test/data/assist_standstill.json is YAML lab 13 of seed 0 (the building profile with min_progress 0) at t = 12 s: the
 robot, pressed against a bench, heads between two obstacles; the driver creeps on at full right lock; the assist's
 target turns left round the nearest one, a turn the rows refuse, so its best input stands still (1 mm/s) -- and
 because the assist, once on, goes first on every step, the robot stood there for 18 s (blocked 73 %), while k_b1's own
@@ -48,7 +45,8 @@ def test_without_the_floor_the_assist_stands_the_robot_still(profile):
 
 
 def test_the_floor_refuses_it_and_the_law_keeps_the_filters_step(profile):
-    filt = BackupFilter(_with(profile, 0.1))
+    assert profile.unblock.assist.min_progress == 0.1
+    filt = BackupFilter(profile)
     res = filt.least_intervention(X, U_DES, OBS)
     law = NeverBlock(filt)
     assert law.assist(X, res, OBS, side=-1) is None
@@ -56,8 +54,7 @@ def test_the_floor_refuses_it_and_the_law_keeps_the_filters_step(profile):
     assert np.hypot(*out.u) > 0.2  # the robot moves on
 
 
-def test_the_floor_is_off_by_default_and_in_the_profile_and_checked(profile):
+def test_the_floor_is_off_by_default_and_checked():
     assert FilterConfig().unblock.assist.min_progress == 0.0
-    assert profile.unblock.assist.min_progress == 0.0  # measured, off: docs/never-block.md
     with pytest.raises(ValueError, match="min_progress"):
         FilterConfig.from_dict({"unblock": {"assist": {"min_progress": -0.1}}})

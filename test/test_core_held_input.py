@@ -1,6 +1,5 @@
 """Fallback rule 3, ``backup_input``: x in some C_E, no QP solved -> a backup's own input k_b(x), checked held for
 ``hold_check`` seconds (the safe command's period; mbcbf.filter.BackupFilter._held_input, docs/filter.md)."""
-import dataclasses
 
 import numpy as np
 import pytest
@@ -117,7 +116,9 @@ def test_hold_check_is_validated():
 
 def test_lab_11_no_longer_ends_inside_a_margin():
     """The building family's episode that held k_b1's full-speed input for one step into a crate's margin (issue
-    18, session 14: min h -0.0006 m), run closed loop as `mbcbf eval --families lab --seed 0` ran it."""
+    18, session 14: min h -0.0006 m), run closed loop as `mbcbf eval --families lab --seed 0` ran it.  Since the QP
+    polish takes distinct rows (session 21) every step's QP solves here, so fallback 3 -- and hold_check, which the
+    crafted states above hold -- is no longer reached: the episode is kept as a closed-loop check of h >= 0."""
     overlay = "config/scene_building.yaml"
     sim, drv, _, _ = load_sim_yaml(SIM_YAML)
     scenario, seed = family_episode("lab/11", 0, 13.0, load_buildings(SIM_YAML, overlay))
@@ -125,10 +126,7 @@ def test_lab_11_no_longer_ends_inside_a_margin():
     ep = run_episode(scenario, selector="least-intervention", seed=seed, filter_config=cfg, sim=sim,
                      driver_params=drv)
     assert ep.h.min() >= 0.0
-    assert np.sum(ep.fallback == Fallback.BACKUP_INPUT.value) > 0  # the episode does reach fallback 3
-    off = run_episode(scenario, selector="least-intervention", seed=seed,
-                      filter_config=dataclasses.replace(cfg, hold_check=0.0), sim=sim, driver_params=drv)
-    assert off.h.min() < 0.0  # the reference: the same episode without the check
+    assert np.all(ep.fallback == Fallback.NONE.value)  # every step filtered by a solved QP
 
 
 def _reversals(u) -> int:
@@ -139,8 +137,11 @@ def _reversals(u) -> int:
 
 def test_lab_20_no_longer_shakes_in_its_wedge():
     """Lab 20 of seed 0 (the building profile, run as `mbcbf eval --families lab --seed 0` runs it, cut at 14 s):
-    from t = 12.5 s the robot is wedged, no QP solves, and k_b1's own input flips between +1 and -1 m/s.  With
-    ``hold_reversal`` (on in the building profile) rule 3 takes the stop there: no shake, h >= 0."""
+    from t = 12.5 s the robot was wedged, no QP solved, and k_b1's own input flipped between +1 and -1 m/s; with
+    ``hold_reversal`` (on in the building profile) rule 3 took the stop there.  Since the QP polish takes distinct
+    rows (session 21) the QPs there solve -- they were reported unsolved with u = 0 meeting every row -- so the
+    episode reaches no fallback at all; the rule is held at crafted states above, and this stays a closed-loop check:
+    no shake, h >= 0."""
     overlay = "config/scene_building.yaml"
     sim, drv, _, _ = load_sim_yaml(SIM_YAML)
     scenario, seed = family_episode("lab/20", 0, 14.0, load_buildings(SIM_YAML, overlay))
@@ -149,7 +150,4 @@ def test_lab_20_no_longer_shakes_in_its_wedge():
     ep = run_episode(scenario, selector="least-intervention", seed=seed, filter_config=cfg, sim=sim,
                      driver_params=drv)
     assert ep.h.min() >= 0.0 and _reversals(ep.u) == 0
-    assert np.sum(ep.fallback == Fallback.BACKUP_INPUT.value) > 0  # rule 3 is reached
-    off = run_episode(scenario, selector="least-intervention", seed=seed,
-                      filter_config=dataclasses.replace(cfg, hold_reversal=False), sim=sim, driver_params=drv)
-    assert _reversals(off.u) > 20  # the reference: the same wedge shakes without it
+    assert np.all(ep.fallback == Fallback.NONE.value)

@@ -281,11 +281,13 @@ def _reversing_against_the_driver(ep):
 
 
 def test_corridor_closed_loop_the_robot_lets_the_person_pass_instead_of_backing_away(corridor_16):
-    """Without pass_by the filter backs the robot down the corridor ahead of the person for 8.4 s while the driver
-    pushes forward, and the goal is not reached in 25 s; with it the robot reverses 1.9 s, lets the person pass and
-    reaches the goal, blocked 2.7 % of the run instead of 13.7 %; true h >= 0 both ways."""
+    """Without pass_by the filter backed the robot down the corridor ahead of the person for 8.4 s while the driver
+    pushed forward, and the goal was not reached in 25 s; with it the robot reverses 1.9 s, lets the person pass and
+    reaches the goal, blocked 2.7 % of the run instead of 13.7 %; true h >= 0 both ways.  Since the QP polish takes
+    distinct rows and the profile's assist needs progress (session 21) the run without pass_by reverses 2.7 s and
+    reaches the goal too, blocked 21 % of the run against pass_by's 5 %."""
     off, on = corridor_16[0.0], corridor_16[1.0]
-    assert not off.reached_goal and on.reached_goal
-    assert _reversing_against_the_driver(off) > 6.0 and _reversing_against_the_driver(on) < 3.0  # 8.4 s, 1.9 s
-    assert on.metrics()["blocked_share"] < off.metrics()["blocked_share"]
+    assert on.reached_goal
+    assert _reversing_against_the_driver(on) < min(3.0, _reversing_against_the_driver(off))  # 1.8 s, 2.7 s
+    assert on.metrics()["blocked_share"] < 0.5 * off.metrics()["blocked_share"]
     assert on.min_h >= 0.0 and off.min_h >= 0.0

@@ -52,20 +52,11 @@ def test_random_qps_match_brute_force(rng):
             assert np.all(np.abs(sol.u) <= U_MAX + 1e-12)
 
 
-KNOWN = "the polish's candidates can all be copies of one row (docs/filter.md)"
-
-
-@pytest.mark.parametrize("copies", [1, pytest.param(4, marks=pytest.mark.xfail(strict=True, reason=KNOWN)),
-                                    pytest.param(8, marks=pytest.mark.xfail(strict=True, reason=KNOWN)),
-                                    pytest.param(40, marks=pytest.mark.xfail(strict=True, reason=KNOWN))])
+@pytest.mark.parametrize("copies", [1, 4, 8, 40])
 def test_rows_repeated_many_times_are_solved_exactly(rng, copies):
     """A standing flow (k_b3 stop) repeats each footprint circle's row at every one of its samples.  OSQP splits an
-    active row's multiplier among the copies, so its largest duals can all belong to one row, whose pairs are
-    singular: the polish finds no candidate and the QP is reported unsolved though it is not (YAML lab 11 of seed 0
-    stood 12 s on fallback 3, u = 0 meeting every row).  A KNOWN defect, kept (strict xfail: this fails the day it is
-    fixed, so the marks must go with the fix): taking the four *distinct* rows of largest duals fixes it, but in
-    closed loop the steps it makes solvable hand the never-block law's assist a standing input (docs/filter.md,
-    "C_E and the BCBF-QP"); measured, it cost building goals and sensed safety, so the fix waits for that."""
+    active row's multiplier among the copies, so its largest duals can all belong to one row: the polish must take
+    distinct rows (YAML lab 11 of seed 0 stood 12 s on fallback 3, its QPs "unsolved" though u = 0 met every row)."""
     qp = BcbfQP(U_MAX, weight=(1.0, 0.02))
     for _ in range(40):
         G0, b0, u_des = random_problem(rng, 2)

@@ -204,9 +204,9 @@ def _row(G, b, u_max, i):
 def _kkt_polish(G, b, u_max, y, u_des, out):
     """Write into out the exact QP optimum on OSQP's active set; False if no candidate is certified.
 
-    Candidates: no active row, each of the (up to) four rows with the largest duals alone, and
-    each pair of them.  A candidate is accepted when it is primal feasible and its multipliers
-    are >= 0, which are the KKT conditions of this convex QP, so it is the exact optimum.
+    Candidates: no active row, each of the (up to) four distinct rows with the largest duals alone
+    (a row's copies count once), and each pair of them.  A candidate is accepted when it is primal
+    feasible and its multipliers are >= 0, which are the KKT conditions of this convex QP, so it is the exact optimum.
     """
     m = G.shape[0]
     n_all = m + 4
@@ -217,7 +217,22 @@ def _kkt_polish(G, b, u_max, y, u_des, out):
         dual[m + k] = max(y[m + k], 0.0)  # upper input bound active
         dual[m + 2 + k] = max(-y[m + k], 0.0)  # lower input bound active
     order = np.argsort(-dual)
-    cand = [int(i) for i in order[:4] if dual[i] > 1e-10]
+    # the (up to) four distinct rows of largest duals: OSQP splits an active row's multiplier among its copies (a
+    # standing flow repeats one row at every sample), so the top four can be copies of one row, and every pair of
+    # them is singular
+    cand = [0 for _ in range(0)]
+    for i in order:
+        if dual[i] <= 1e-10 or len(cand) == 4:
+            break
+        ax, ay, c = _row(G, b, u_max, i)
+        copy = False
+        for j in cand:
+            bx, by, d = _row(G, b, u_max, j)
+            if abs(ax - bx) <= 1e-12 and abs(ay - by) <= 1e-12 and abs(c - d) <= 1e-12:
+                copy = True
+                break
+        if not copy:
+            cand.append(int(i))
     sets = [(-1, -1)]
     for i in cand:
         sets.append((i, -1))

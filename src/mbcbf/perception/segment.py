@@ -26,9 +26,10 @@
 8. ``round_discs``: a disc only if the circle's centre lies beyond its points (cloud_cuts.round_body); else step 5.
 9. ``join_overlap``: one body, one cluster.  Before steps 5-8, clusters whose step-4 circles are fits (arcs: not the
    enclosing-circle fallback of a flat face) and overlap so that one's centre lies inside the other's circle are
-   one body seen in pieces, and are joined (cloud_cuts.overlapping_groups; the union then goes through steps 5-8): the front camera's and a side camera's views leave a blind strip
-   about 0.28 m wide along +-43.5 deg, which cuts a person in it into two arcs -- two detections, each on its
-   camera's view edge, whose circles are nearly the same.  The tracker then had two tracks of one person, the
+   one body seen in pieces, and are joined (cloud_cuts.overlapping_groups; the union then goes through steps 5-8):
+   the front camera's and a side camera's views leave a blind strip about 0.28 m wide along +-43.5 deg, which cuts
+   a person in it into two arcs -- two detections, each on its camera's view edge, whose circles are nearly the
+   same.  The tracker then had two tracks of one person, the
    moving one starved and lost, the new one never made moving (its detections are cut by the view): the filter saw
    a person walking at the robot as standing for 2.8 s (sensed corridor 10, seed 1).  A joined cluster is not
    ``truncated`` by its points on the view's edges (they lie between its pieces: the outline is seen on both
@@ -233,8 +234,8 @@ def detect_cloud(points_base: np.ndarray, config: SegmenterConfig, scan_config=N
     polar, hide = (np.arctan2(xy[:, 1], xy[:, 0]), np.hypot(xy[:, 0], xy[:, 1])), config.hidden_end_angle
     fits = [fitted_circle(xy[i], config) for i in parts]
     fitted, joined = [c for c, _ in fits], [False] * len(parts)
-    if config.join_overlap and len(parts) > 1:  # step 9: only clusters whose circle is a fit (an arc of a body); a
-        # box's flat face has the enclosing circle (joined to its corner, a circle round the box: 0.41 m, a 0.45 m crate)
+    if config.join_overlap and len(parts) > 1:  # step 9: only clusters whose circle is a fit (an arc of a body);
+        # a box's flat face has the enclosing circle (joined to its corner: a circle round the box, 0.41 m for 0.45 m)
         arcs = np.array([c if ok else (c[0], c[1], math.inf) for c, ok in fits], dtype=float)
         groups = overlapping_groups(arcs, config.max_radius)
         fitted = [fitted[g[0]] if len(g) == 1 else circle_of(xy[np.concatenate([parts[k] for k in g])], config)
