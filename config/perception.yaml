@@ -42,6 +42,9 @@ obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.Tra
     join_overlap: false       # true: clusters whose circles contain each other's centres are one body, one disc (a
                               # person in the 0.28 m blind strip between the front and a side camera's views is two
                               # arcs: two tracks, neither moving); off here as round_discs (config/scene_building.yaml)
+    flat_chords: false        # true (with round_discs): a cluster that is no round body but too thin in bearing for
+                              # segments (a far wall piece at a grazing angle: one bearing_step bin) is the segment
+                              # along its points, not its enclosing disc on the wall; off here as round_discs
   scan:                       # laser scans (ordered beams): mbcbf.perception.scan.ScanConfig; names as obstacle_detector
     range_max: 8.0            # returns farther than this are dropped (also the laser's own range_max) [m]
     min_group_points: 3       # groups of fewer consecutive returns are noise

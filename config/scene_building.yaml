@@ -65,6 +65,9 @@ obstacle_tracker:             # obstacles:=sensed: the same 5 cm margins on what
                               # 0.28 m wide) was two arcs, two tracks; the moving one was lost and the other, cut by
                               # the views' edges, was never made moving: a person walking at the robot was published
                               # standing for 2.8 s (sensed corridor 10, seed 1: h -0.39 m). One body, one disc
+    flat_chords: true         # a far wall's piece too thin in bearing for a segment (one bearing_step bin) is the
+                              # segment along its points, not its enclosing disc (r up to 0.22 m) on the wall: about
+                              # 5 such discs a frame on each corridor wall narrowed it by 0.2-0.3 m (docs/buildings.md)
   static_map:
     segment_hold: 2.0         # wall pieces out of the cameras' view stay 2 s: leaving the room the door post fell
                               # into the blind wedge by the front corner and the footprint entered its margin (4 cm)

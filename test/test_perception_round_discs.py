@@ -134,3 +134,47 @@ def test_the_bearing_scan_keeps_the_nearest_point_of_each_bin_in_bearing_order()
     ref = np.array([pts[np.flatnonzero(bins == k)[np.argmin(r[bins == k])]] for k in sorted(set(bins))])
     assert np.array_equal(out, ref)
     assert np.array_equal(bearing_scan(pts, 0.0), pts[np.argsort(a)])
+
+
+def test_a_far_wall_piece_too_thin_for_a_segment_is_its_chord_with_flat_chords():
+    """Step 10 (``flat_chords``, on in the building profile): the simulated cameras looking down a 1.4 m corridor.  At a
+    grazing angle the far wall breaks into pieces that fall in one ``bearing_step`` bin, too thin for a segment: with
+    the profile's shapes alone they are discs centred on the wall (up to r 0.2 m, narrowing the corridor); with the
+    flag each is the segment along its points, on the wall, and no wall point lies farther from what is published than
+    without the flag (nothing the cameras saw is lost; the bearing thinning's dropped far points are as before)."""
+    import dataclasses
+    import os
+
+    from mbcbf.config import REPO_ROOT
+    from mbcbf.perception.evaluate import sensed_cloud
+    from mbcbf.perception.pipeline import Perception
+    from mbcbf.perception.sensed_eval import PERCEPTION_YAML, SIM_STRIDE, _sensors_section, perception_config
+    from mbcbf.sim.sensors import Panel, SensorRig, SimSensorsConfig
+
+    cameras = SimSensorsConfig.from_dict(_sensors_section(PERCEPTION_YAML)).camera_configs()
+    profile = perception_config(PERCEPTION_YAML, os.path.join(REPO_ROOT, "config", "scene_building.yaml"), SIM_STRIDE)
+    assert profile.segmenter.flat_chords and profile.segmenter.round_discs
+    walls = [Panel(-4.0, 0.7, 12.0, 0.7, 2.0), Panel(-4.0, -0.7, 12.0, -0.7, 2.0)]
+    on_wall, covered, off_wall = {}, {}, {}
+    for flag in (False, True):
+        cfg = dataclasses.replace(profile, segmenter=dataclasses.replace(profile.segmenter, flat_chords=flag))
+        perception = Perception(cfg)
+        rig = SensorRig(cameras, None, rng=np.random.default_rng(0))
+        n_on, worst, off = 0, 0.0, 0.0
+        for k in range(10):
+            state = np.array([0.1 * k, 0.0, 0.0])
+            pts, edge = sensed_cloud(rig, perception, state, 0.0, [], walls)
+            found = detect_cloud(pts, cfg.segmenter, cfg.scan, edge)
+            n_on += int(np.sum(np.abs(np.abs(found.circles[:, 1]) - 0.7) < 0.1))
+            xy = found.returns
+            d_seg = distance_to_segments(xy, found.segments) if len(found.segments) else np.full(len(xy), np.inf)
+            d_disc = np.array([min([math.hypot(x - cx, y - cy) - r for cx, cy, r in found.circles] or [np.inf])
+                               for x, y in xy])
+            worst = max(worst, float(np.minimum(d_seg, np.maximum(d_disc, 0.0)).max()))
+            if len(found.segments):
+                off = max(off, float(np.abs(np.abs(found.segments[:, [1, 3]]) - 0.7).max()))
+        on_wall[flag], covered[flag], off_wall[flag] = n_on, worst, off
+    assert on_wall[False] >= 10  # the bug: discs on the walls in these 10 frames
+    assert on_wall[True] == 0
+    assert covered[True] <= covered[False] + 1e-9, covered
+    assert off_wall[True] <= 0.06  # every segment's ends on a wall (depth noise grows with range^2)

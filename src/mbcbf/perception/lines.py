@@ -61,6 +61,20 @@ def segments_of(p: np.ndarray, config: ScanConfig) -> List[np.ndarray]:
     return [segment_of(p[s]) for s in split(p, config) if s.stop - s.start >= 2]
 
 
+def flat_chord(p: np.ndarray, spread: float):
+    """The segment (x1, y1, x2, y2) spanning points (n, 2) along their total-least-squares line, if every point lies
+    within ``spread`` of that line and the span is at least 1 mm; else None (a camera cluster too thin in bearing for
+    :func:`segments_of`: mbcbf.perception.segment step 5)."""
+    if len(p) < 2:
+        return None
+    m, u = tls_line(p)
+    q = p - m
+    along, across = q @ u, q @ np.array([-u[1], u[0]])
+    if float(np.abs(across).max()) > spread or float(along.max() - along.min()) < 1e-3:
+        return None
+    return np.concatenate([m + along.min() * u, m + along.max() * u])
+
+
 def merge(segments: List[np.ndarray], pieces: List[np.ndarray], config: ScanConfig) -> List[np.ndarray]:
     """Consecutive segments (with their returns) merged where :func:`_mergeable` (step 4)."""
     out_s: List[np.ndarray] = []

@@ -34,6 +34,11 @@
    a person walking at the robot as standing for 2.8 s (sensed corridor 10, seed 1).  A joined cluster is not
    ``truncated`` by its points on the view's edges (they lie between its pieces: the outline is seen on both
    sides of the cut, which pins the circle), only by a hidden end (step 7).
+10. ``flat_chords``: a cluster that is no disc (step 8) but too thin in bearing for step 5's segments (a far wall's
+   piece at a grazing angle falls in one ``bearing_step`` bin: one point) was a disc all the same, its enclosing
+   circle (r up to 0.22 m) centred on the wall: in the sensed corridor 5 such discs a frame on each wall narrowed it
+   by 0.2-0.3 m.  With the flag it is the segment along its points' total-least-squares line when every point lies
+   within the laser's ``max_split_distance`` of that line (mbcbf.perception.lines.flat_chord); else still a disc.
 """
 import math
 from dataclasses import dataclass, field
@@ -45,6 +50,7 @@ from scipy.spatial import cKDTree
 
 from ..config import FromDict
 from .cloud_cuts import bearing_scan, hidden_end, overlapping_groups, round_body
+from .lines import flat_chord
 
 
 @dataclass(frozen=True)
@@ -67,6 +73,7 @@ class SegmenterConfig(FromDict):
     round_discs: bool = False  # step 8: a disc only for a cluster whose circle's centre lies beyond its points
     bearing_step: float = 0.0  # step 5: > 0, a segment cluster keeps its nearest point per bearing bin [rad]
     join_overlap: bool = False  # step 9: clusters whose circles contain each other's centres are one body
+    flat_chords: bool = False  # step 10: a cluster that is no round body and too thin for segments is its chord
 
     def __post_init__(self):
         for name in ("z_max", "range_max", "voxel", "cluster_tolerance", "min_radius", "max_radius"):
@@ -79,7 +86,7 @@ class SegmenterConfig(FromDict):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise ValueError(f"SegmenterConfig.{name} must be an integer >= {low}; got {value!r}")
-        for name in ("round_discs", "join_overlap"):
+        for name in ("round_discs", "join_overlap", "flat_chords"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"SegmenterConfig.{name} must be true or false; got {getattr(self, name)!r}")
         for name in ("hidden_end_angle", "hidden_end_gap", "bearing_step"):
@@ -221,7 +228,7 @@ class CloudDetections:
 
 
 def detect_cloud(points_base: np.ndarray, config: SegmenterConfig, scan_config=None, edge=None) -> CloudDetections:
-    """Steps 1-9 of the module docstring on points (N, 3) in the base frame.
+    """Steps 1-10 of the module docstring on points (N, 3) in the base frame.
 
     ``edge`` (N,) bool: the point lies on its camera's field-of-view edge (:func:`subsample_edges`; None: no
     point does).  The circles and segments do not depend on it: they are those of :func:`detect_parts`.
@@ -245,8 +252,11 @@ def detect_cloud(points_base: np.ndarray, config: SegmenterConfig, scan_config=N
         pts, n = xy[i], n + len(i)
         returns.append(pts)
         small = circle[2] <= config.max_radius
-        pieces = [] if small and (not config.round_discs or round_body(pts, circle)) else \
-            segments_of(bearing_scan(pts, config.bearing_step), sc)  # steps 5 and 8
+        disc = small and (not config.round_discs or round_body(pts, circle))
+        pieces = [] if disc else segments_of(bearing_scan(pts, config.bearing_step), sc)  # steps 5 and 8
+        if not disc and not pieces and config.flat_chords:  # step 10: too thin in bearing for a segment
+            chord = flat_chord(pts, sc.max_split_distance)
+            pieces = [] if chord is None else [chord]
         if small and not pieces:  # a round body, or too few points for a segment: a disc
             circles.append(circle)
             # a joined body's view edges lie between its pieces: its outline is seen on both sides (step 9)
