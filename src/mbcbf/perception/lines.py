@@ -64,7 +64,7 @@ def segments_of(p: np.ndarray, config: ScanConfig) -> List[np.ndarray]:
 def flat_chord(p: np.ndarray, spread: float):
     """The segment (x1, y1, x2, y2) spanning points (n, 2) along their total-least-squares line, if every point lies
     within ``spread`` of that line and the span is at least 1 mm; else None (a camera cluster too thin in bearing for
-    :func:`segments_of`: mbcbf.perception.segment step 5)."""
+    :func:`segments_of`: mbcbf.perception.segment step 10)."""
     if len(p) < 2:
         return None
     m, u = tls_line(p)

@@ -29,11 +29,11 @@
    one body seen in pieces, and are joined (cloud_cuts.overlapping_groups; the union then goes through steps 5-8):
    the front camera's and a side camera's views leave a blind strip about 0.28 m wide along +-43.5 deg, which cuts
    a person in it into two arcs -- two detections, each on its camera's view edge, whose circles are nearly the
-   same.  The tracker then had two tracks of one person, the
-   moving one starved and lost, the new one never made moving (its detections are cut by the view): the filter saw
-   a person walking at the robot as standing for 2.8 s (sensed corridor 10, seed 1).  A joined cluster is not
-   ``truncated`` by its points on the view's edges (they lie between its pieces: the outline is seen on both
-   sides of the cut, which pins the circle), only by a hidden end (step 7).
+   same.  The tracker then had two tracks of one person, the moving one starved and lost, the new one never made
+   moving (its detections are cut by the view): the filter saw a person walking at the robot as standing for 2.8 s
+   (sensed corridor 10, seed 1).  A joined cluster is not ``truncated`` by its points on the view's edges (they lie
+   between its pieces: the outline is seen on both sides of the cut, which pins the circle), only by a hidden end
+   (step 7).
 10. ``flat_chords``: a cluster that is no disc (step 8) but too thin in bearing for step 5's segments (a far wall's
    piece at a grazing angle falls in one ``bearing_step`` bin: one point) was a disc all the same, its enclosing
    circle (r up to 0.22 m) centred on the wall: in the sensed corridor 5 such discs a frame on each wall narrowed it
