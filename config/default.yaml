@@ -173,7 +173,7 @@ filter:
                         # scenario 8: 12 s), but alone it blocked others longer (room: 4.3 -> 6.4 % blocked):
                         # docs/never-block.md; opt-in, with unblock.nudge
       min_progress: 0.0 # the assist is taken only if its input makes more than this share of the progress toward
-                        # its own target (heading counted); 0 off (the building profile too). A turn the rows
+                        # its own target (heading counted); 0 off (the building profile: 0.1). A turn the rows
                         # refuse left the assist's input standing, on again every step: 18 s still (docs/never-block.md)
       follow:           # a driver who keeps undoing the assist -- turns hard in place against its turn -- picked the
                         # other way round: the assist takes the driver's (docs/never-block.md, "Following the driver")

@@ -174,7 +174,7 @@ class AssistConfig(FromDict):
     weight: Tuple[float, float] = (1.0, 1.0)  # the assist's QP objective diag(w_v, w_w)
     min_speed: float = 0.0  # the assist steers only a driver asking |v_des| >= this (else: turning in place) [m/s]
     min_progress: float = 0.0  # the assist is taken only if its input makes more than this share of its own target's
-    # progress (mbcbf.unblock.NeverBlock.progress_share, heading counted); 0 off (also in the building profile)
+    # progress (mbcbf.unblock.NeverBlock.progress_share, heading counted); 0 off (the building profile: 0.1)
     follow: FollowConfig = FollowConfig()  # the driver's way round, once the driver keeps undoing the assist
 
     def __post_init__(self):
