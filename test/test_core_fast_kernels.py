@@ -2,6 +2,8 @@
 
 - the paper's flows (k_b0-k_b2), which give the controller only the obstacles that can be the nearest
   (mbcbf.reach.near_candidates), against mbcbf.flow.backup_flow on every obstacle, bit for bit;
+- k_b4's flow on its candidates (mbcbf.backups.sidestep.candidates) likewise, and its input on them at states
+  within the budget;
 - k_b3's written-out flow against backup_flow of u = 0, bit for bit;
 - the BCBF rows and h_each (their circle loops written out; the rows reuse a standing pose's static h) against
   obstacle_h per obstacle, and fallback 4's minima along a flow (mbcbf.reach.split_minima) against h_each;
@@ -18,9 +20,11 @@ from numba import njit
 
 from mbcbf import BackupFilter, FilterConfig, Obstacle
 from mbcbf.backups import STOP, STRAIGHT_AWAY, TURN_AWAY, TURN_TOWARD_REVERSE
+from mbcbf.backups.sidestep import candidates, control_b4, flow_b4
 from mbcbf.backups.stop import control_b3, flow_b3
 from mbcbf.backups.straight_away import control_b1, flow_b1, set_b1
 from mbcbf.backups.turn_away import control_b0, control_b2, flow_b0, flow_b2
+from mbcbf.config import SidestepConfig
 from mbcbf.flow import backup_flow, constraint_rows
 from mbcbf.footprint import GVR_BOT, POINT, kernel_params
 from mbcbf.obstacles import OVX, OVY, Segment, _nearest_at, h_each, obstacle_h, pack
@@ -42,7 +46,8 @@ def _plain(control):
     return flow
 
 
-_plain_b0, _plain_b1, _plain_b2, _plain_b3 = (_plain(c) for c in (control_b0, control_b1, control_b2, control_b3))
+_plain_b0, _plain_b1, _plain_b2, _plain_b3, _plain_b4 = (
+    _plain(c) for c in (control_b0, control_b1, control_b2, control_b3, control_b4))
 
 
 FLOWS = [(flow_b0, _plain_b0), (flow_b1, _plain_b1), (flow_b2, _plain_b2)]
@@ -98,6 +103,78 @@ def test_near_candidates_hold_the_nearest_pair_within_the_budget(rng):
                 j, *near = _nearest_at(Y, obs, params)
                 jc, *near_c = _nearest_at(Y, cand[:m], params)
                 assert near_c == near and np.array_equal(cand[jc], obs[j])
+
+
+def _sidestep_params(footprint, direction):
+    """The kernels' vector with k_b4's tunables, direction "ahead" (1) or "away" (0), as BackupFilter builds it."""
+    values = list(SidestepConfig().kernel_values())
+    values[-1] = direction
+    return kernel_params(1.0, 1.5, 0.1, footprint, values)
+
+
+SIDESTEP_PARAMS = {f"{fp}-{d}": _sidestep_params(f, v) for fp, f in (("point", POINT), ("gvr", GVR_BOT))
+                   for d, v in (("ahead", 1.0), ("away", 0.0))}
+
+
+def sidestep_scene(rng):
+    """building_scene plus standing discs (stools) and people walking along the corridor and across it, near the
+    robot: what k_b4's three readers of the obstacles (h3_min, far_clearance, free_side's rays) see."""
+    obs = list(building_scene(rng, n_walls=24, n_people=2))
+    for _ in range(4):
+        obs.append(pack([Obstacle(*rng.uniform([-3, -0.7], [3, 0.7]), radius=rng.uniform(0.1, 0.3))])[0])
+    for _ in range(3):
+        along = rng.random() < 0.7
+        v = rng.choice([-1, 1]) * rng.uniform(0.2, 0.9)
+        vx, vy = (v, rng.uniform(-0.05, 0.05)) if along else (rng.uniform(-0.05, 0.05), v)
+        obs.append(pack([Obstacle(*rng.uniform([-3, -0.5], [3, 0.5]), vx, vy, radius=rng.uniform(0.25, 0.4))])[0])
+    return np.array([obs[i] for i in rng.permutation(len(obs))])
+
+
+@pytest.mark.parametrize("key", sorted(SIDESTEP_PARAMS))
+def test_sidestep_flow_on_its_candidates_equals_the_flow_on_every_obstacle(key, rng):
+    params = SIDESTEP_PARAMS[key]
+    for _ in range(15):
+        obs, x = sidestep_scene(rng), random_state(rng)
+        phi, sens = flow_b4(x, obs, params, 3.0, 60)
+        ref_phi, ref_sens = _plain_b4(x, obs, params, 3.0, 60)
+        np.testing.assert_array_equal(phi, ref_phi)
+        np.testing.assert_array_equal(sens, ref_sens)
+
+
+@pytest.mark.parametrize("key", sorted(SIDESTEP_PARAMS))
+def test_sidestep_candidates_hold_its_input_within_the_budget(key, rng):
+    """control_b4 on the candidates of X gives u and du of control_b4 on every obstacle, bit for bit, at states Y
+    within the budget of X; and the candidates do leave obstacles out (else the test would hold trivially)."""
+    params = SIDESTEP_PARAMS[key]
+    off = max(abs(d) for d in params[4::2][:int(params[3])])
+    kept = []
+    for _ in range(40):
+        obs = sidestep_scene(rng)
+        X = np.append(random_state(rng), rng.uniform(0, 2))
+        cand, scratch = np.empty_like(obs), np.empty(len(obs))
+        m = candidates(X, obs, params, scratch, cand)
+        kept.append(m / len(obs))
+        moving = (obs[:, OVX] != 0.0) | (obs[:, OVY] != 0.0)
+        assert m >= moving.sum()
+        for _ in range(20):
+            step, turn = rng.uniform(0, 1) * BUDGET_DIST, rng.uniform(-1, 1)
+            dth = 0.0 if off == 0 else turn * (BUDGET_DIST - step) / off
+            a = rng.uniform(-math.pi, math.pi)
+            Y = X + [step * math.cos(a), step * math.sin(a), dth, rng.uniform(-1, 1) * BUDGET_TIME]
+            u, du, uc, duc = np.zeros(2), np.zeros((2, 4)), np.zeros(2), np.zeros((2, 4))
+            control_b4(Y, obs, params, u, du)
+            control_b4(Y, cand[:m], params, uc, duc)
+            np.testing.assert_array_equal(uc, u)
+            np.testing.assert_array_equal(duc, du)
+    assert np.mean(kept) < 0.8
+
+
+def test_sidestep_candidates_keep_every_obstacle_at_a_nan_state(rng):
+    obs = sidestep_scene(rng)
+    cand, scratch = np.empty_like(obs), np.empty(len(obs))
+    X = np.array([np.nan, 0.0, 0.0, 0.0])
+    assert candidates(X, obs, SIDESTEP_PARAMS["gvr-ahead"], scratch, cand) == len(obs)
+    np.testing.assert_array_equal(cand, obs)
 
 
 def test_stop_flow_is_backup_flow_of_u_zero(rng):

@@ -32,14 +32,17 @@ FEW_OBSTACLES = 3  # backup_flow's nearest_only skips nothing up to this many ob
 
 
 @njit(inline="always", error_model="numpy", fastmath=True)
-def backup_flow(dynamics, control, x0, obs, params, horizon, n_samples, nearest_only=False):
+def backup_flow(dynamics, control, x0, obs, params, horizon, n_samples, nearest_only=False, select=None):
     """phi at tau_i, shape (N+1, 4), and S at tau_i, shape (N+1, 4, 4); X(0) = [x0, 0].
 
     ``nearest_only``: the controller reads the obstacles only through the nearest (circle, obstacle) pair
     (mbcbf.obstacles.nearest; the paper's k_b0-k_b2).  Each stage then gives it only the obstacles that can
     be the nearest there (mbcbf.reach.near_candidates, in their order, recomputed whenever the stage state
     leaves the budget around the state they were computed at): the same pair, hence the same u, du and flow,
-    at a fraction of the cost.  False (k_b4, whose input uses every moving obstacle): every obstacle.
+    at a fraction of the cost.  ``select`` (an njit function with near_candidates' signature) does the same for
+    a controller that reads more than the nearest pair: it must keep, in their order, every obstacle that can
+    change the controller's u and du anywhere within the budget (k_b4: mbcbf.backups.sidestep.candidates).
+    Neither: every obstacle.
 
     RK4 stage k evaluates F = [f + g k_b; 1] and K = J S at (X + c_k F_{k-1}, S + c_k K_{k-1}).
     J = dF/dX has a zero last row and S's last row stays [0, 0, 0, 1], so only rows 0..2 of K
@@ -71,12 +74,15 @@ def backup_flow(dynamics, control, x0, obs, params, horizon, n_samples, nearest_
                 Xs[a] = X[a] + c * Fk[st, a]
                 for b in range(NX):
                     Ss[a, b] = S[a, b] + c * Kk[st, a, b]
-            if not nearest_only or obs.shape[0] <= FEW_OBSTACLES:
+            if not (nearest_only or select is not None) or obs.shape[0] <= FEW_OBSTACLES:
                 control(Xs, obs, params, u, du)
             else:
                 if not within_budget(Xs, X_ref, off):
                     X_ref[:] = Xs
-                    n_cand = near_candidates(Xs, obs, params, h_ref, cand)
+                    if select is None:
+                        n_cand = near_candidates(Xs, obs, params, h_ref, cand)
+                    else:
+                        n_cand = select(Xs, obs, params, h_ref, cand)
                 control(Xs, cand[:n_cand], params, u, du)
             dynamics(Xs, u, xdot, A, G)  # reads Xs[0..2] only
             F, K = Fk[st + 1], Kk[st + 1]
