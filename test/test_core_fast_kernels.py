@@ -25,6 +25,7 @@ from mbcbf.backups.stop import control_b3, flow_b3
 from mbcbf.backups.straight_away import control_b1, flow_b1, set_b1
 from mbcbf.backups.turn_away import control_b0, control_b2, flow_b0, flow_b2
 from mbcbf.config import SidestepConfig
+from mbcbf.filter import _with_moving
 from mbcbf.flow import backup_flow, constraint_rows
 from mbcbf.footprint import GVR_BOT, POINT, kernel_params
 from mbcbf.obstacles import OVX, OVY, Segment, _nearest_at, h_each, obstacle_h, pack
@@ -175,6 +176,19 @@ def test_sidestep_candidates_keep_every_obstacle_at_a_nan_state(rng):
     X = np.array([np.nan, 0.0, 0.0, 0.0])
     assert candidates(X, obs, SIDESTEP_PARAMS["gvr-ahead"], scratch, cand) == len(obs)
     np.testing.assert_array_equal(cand, obs)
+
+
+def test_with_moving_adds_the_moving_rows_a_subset_lacks(rng):
+    """filter._with_moving against the row-by-row reference, on subsets of scenes with repeated moving rows."""
+    for _ in range(200):
+        every = sidestep_scene(rng)
+        if rng.random() < 0.3:  # two identical people
+            every = np.vstack([every, every[(every[:, OVX] != 0.0)][:1]])
+        used = every[rng.random(len(every)) < rng.uniform(0.2, 1.0)]
+        seen = {r.tobytes() for r in used}
+        extra = [r for r in every[(every[:, OVX] != 0.0) | (every[:, OVY] != 0.0)] if r.tobytes() not in seen]
+        want = np.vstack([used, np.array(extra)]) if extra else used
+        np.testing.assert_array_equal(_with_moving(used, every), want)
 
 
 def test_stop_flow_is_backup_flow_of_u_zero(rng):

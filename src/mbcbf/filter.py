@@ -459,9 +459,15 @@ def _ends_standing(bk, config) -> bool:
 
 
 def _with_moving(used: np.ndarray, every: np.ndarray) -> np.ndarray:
-    """``used`` (rows of ``every`` kept by the far-obstacle skip, in order) plus every moving obstacle it lacks."""
-    seen = {r.tobytes() for r in used}
-    extra = [r for r in every[(every[:, OVX] != 0.0) | (every[:, OVY] != 0.0)] if r.tobytes() not in seen]
+    """``used`` (rows of ``every`` kept by the far-obstacle skip, in order) plus every moving obstacle it lacks.
+    Only moving rows can match moving rows, and ``used`` is a subset of ``every``: when it holds as many moving rows
+    as ``every`` it lacks none (the common case, without comparing rows)."""
+    moving = every[(every[:, OVX] != 0.0) | (every[:, OVY] != 0.0)]
+    have = used[(used[:, OVX] != 0.0) | (used[:, OVY] != 0.0)]
+    if len(have) == len(moving):
+        return used
+    seen = {r.tobytes() for r in have}
+    extra = [r for r in moving if r.tobytes() not in seen]
     return np.vstack([used, np.array(extra)]) if extra else used
 
 
