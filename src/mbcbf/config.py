@@ -323,6 +323,10 @@ class FilterConfig(FromDict):
     osqp_eps_refine: float = 1e-7  # tolerance of the re-solve when the polish cannot certify
     osqp_max_iter: int = 4000  # OSQP iteration cap
     input_weight: Tuple[float, float] = (1.0, 0.02)  # QP objective (u - u_des)^T diag(w_v, w_w) (u - u_des)
+    # the objective's weight while no moving obstacle is within static_weight_radius [m] of the robot (None: always
+    # input_weight)
+    static_weight: Optional[Tuple[float, float]] = None
+    static_weight_radius: float = 3.0
     # > 0: a requested backup is used only while its QP objective is within this of the least intervention's;
     # beyond it the step is least intervention's (mbcbf.supervisor; 0: the request is always tried first)
     request_tolerance: float = 0.0
@@ -373,6 +377,10 @@ class FilterConfig(FromDict):
             if not isinstance(getattr(self, name), bool):
                 raise TypeError(f"FilterConfig.{name} must be true or false; got {getattr(self, name)!r}")
         object.__setattr__(self, "input_weight", check_weight("FilterConfig", "input_weight", self.input_weight))
+        if self.static_weight is not None:
+            object.__setattr__(self, "static_weight",
+                               check_weight("FilterConfig", "static_weight", self.static_weight))
+        check_number("FilterConfig", "static_weight_radius", self.static_weight_radius)
         _section(self, "FilterConfig", "unblock", UnblockConfig)
         _section(self, "FilterConfig", "sidestep", SidestepConfig)
         if not isinstance(self.footprint, Footprint):  # YAML: a list of [offset, radius] pairs

@@ -48,7 +48,7 @@ from .backups.stop import set_b3
 from .config import FilterConfig
 from .flow import circle_rows
 from .footprint import kernel_params
-from .obstacles import OVX, OVY, Obstacle, as_packed, h_each
+from .obstacles import OR, OVX, OVY, OX, OY, Obstacle, as_packed, h_each
 from .plant import unicycle, unicycle_step
 from .qp import BcbfQP, QPSolution
 from .reach import reachable_flow, split_minima
@@ -116,7 +116,7 @@ class BackupFilter:
             away[-1] = 0.0  # the direction flag (SidestepConfig.kernel_values): 0 = away
             self._away = (k4, kernel_params(c.v_max, c.w_max, c.eps, c.footprint, away))
         self._circles = len(c.footprint.circles)
-        self._weight = np.array(c.input_weight)  # W = diag(w_v, w_w) of the QP objective
+        self._weight = np.array(c.input_weight)  # W = diag(w_v, w_w) of the QP objective (this step's: _step_weight)
         self._qps = {}  # backup -> BcbfQP (OSQP workspaces set up once)
 
     @property
@@ -235,7 +235,7 @@ class BackupFilter:
         """diag's BCBF-QP for the target u_target with the objective weight ``weight`` (diag(w_v, w_w);
         default ``input_weight``): the never-block law's assist changes the target and weight, never
         the constraints.  The OSQP workspace of each (backup, weight) is set up once."""
-        weight = self.config.input_weight if weight is None else tuple(weight)
+        weight = tuple(self._weight) if weight is None else tuple(weight)
         key = (diag.index, weight)
         qp = self._qps.get(key)
         if qp is None:
@@ -256,6 +256,7 @@ class BackupFilter:
             return self._result(t0, u=u, u_des=u_des, feasible=True, backup=backup, requested=backup, h=math.inf,
                                 fallback=Fallback.NO_OBSTACLES, qp_status="unconstrained",
                                 active=np.zeros(0, dtype=int), backups=[])
+        self._step_weight(x, obs)
         diags = self._diagnose_all(x, obs)
         h = diags[0].h_x
         order = [backup] + ([prefer] if prefer is not None and prefer != backup and prefer not in self._last else [])
@@ -268,6 +269,7 @@ class BackupFilter:
         x, u_des, obs = self._check(state, u_des, obstacles, 0)
         if len(obs) == 0:
             return self.filter(state, u_des, obstacles, 0)
+        self._step_weight(x, obs)
         diags = self._diagnose_all(x, obs)
         h = diags[0].h_x
         best = self._best_qp(diags, u_des, self._evasive(range(self.n_backups))) \
@@ -292,6 +294,18 @@ class BackupFilter:
 
     def _holding(self, indices):
         return [i for i in indices if i in self._last]
+
+    def _step_weight(self, x, obs):
+        """This step's objective weight: ``static_weight`` while no moving obstacle is within
+        ``static_weight_radius`` of the robot, else ``input_weight``."""
+        c = self.config
+        w = c.input_weight
+        if c.static_weight is not None:
+            moving = (obs[:, OVX] != 0.0) | (obs[:, OVY] != 0.0)
+            gaps = np.hypot(obs[moving, OX] - x[0], obs[moving, OY] - x[1]) - obs[moving, OR]
+            if not (gaps < c.static_weight_radius).any():
+                w = c.static_weight
+        self._weight = np.array(w)
 
     def _objective(self, u, u_des) -> float:
         d = u - u_des
