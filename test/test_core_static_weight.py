@@ -27,6 +27,7 @@ def test_off_by_default_and_in_default_yaml():
     from mbcbf.config import DEFAULT_FILTER_CONFIG
     assert FilterConfig().static_weight is None
     assert FilterConfig.from_yaml(DEFAULT_FILTER_CONFIG).static_weight is None
+    assert FilterConfig(static_weight=[]).static_weight is None  # YAML's "off": the parameter server has no null
 
 
 def test_the_weight_follows_the_nearest_moving_obstacle():

@@ -323,8 +323,8 @@ class FilterConfig(FromDict):
     osqp_eps_refine: float = 1e-7  # tolerance of the re-solve when the polish cannot certify
     osqp_max_iter: int = 4000  # OSQP iteration cap
     input_weight: Tuple[float, float] = (1.0, 0.02)  # QP objective (u - u_des)^T diag(w_v, w_w) (u - u_des)
-    # the objective's weight while no moving obstacle is within static_weight_radius [m] of the robot (None: always
-    # input_weight)
+    # the objective's weight while no moving obstacle is within static_weight_radius [m] of the robot (None, or an
+    # empty list in YAML, which the ROS parameter server holds where it cannot hold null: always input_weight)
     static_weight: Optional[Tuple[float, float]] = None
     static_weight_radius: float = 3.0
     # > 0: a requested backup is used only while its QP objective is within this of the least intervention's;
@@ -377,6 +377,8 @@ class FilterConfig(FromDict):
             if not isinstance(getattr(self, name), bool):
                 raise TypeError(f"FilterConfig.{name} must be true or false; got {getattr(self, name)!r}")
         object.__setattr__(self, "input_weight", check_weight("FilterConfig", "input_weight", self.input_weight))
+        if isinstance(self.static_weight, (list, tuple)) and len(self.static_weight) == 0:
+            object.__setattr__(self, "static_weight", None)
         if self.static_weight is not None:
             object.__setattr__(self, "static_weight",
                                check_weight("FilterConfig", "static_weight", self.static_weight))
