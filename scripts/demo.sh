@@ -9,6 +9,10 @@
 # OUT/params.yaml, OUT/config.yaml, OUT/metrics.json and the plots, and stops every process it started.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+case "${SCENE:-cone}" in cone | building) ;; *) echo "demo: SCENE must be cone or building; got '${SCENE}'" >&2; exit 2 ;; esac
+case "${OBSTACLES:-yaml}" in yaml | sensed) ;; *)
+  echo "demo: OBSTACLES must be yaml or sensed; got '${OBSTACLES}'" >&2; exit 2 ;;
+esac
 DURATION="${1:-60}"
 OUT="${2:-$ROOT/out/demo-$(date +%Y%m%d-%H%M%S)}"
 mkdir -p "$OUT"
@@ -38,19 +42,44 @@ roslaunch "$ROOT/launch/sim.launch" headless:=true scripted_driver:=true obstacl
 # The first run after the core's sources change compiles every kernel (src/mbcbf/_kernel_cache.py) in each node at
 # once: the sensed building demo took over 3 minutes on 2 cores before the filter's first status.  So wait up to
 # DEMO_WAIT seconds (default 900), saying so every minute.
+# A node that dies meanwhile (e.g. on a bad parameter), or roslaunch exiting, ends the wait with its log. Wall-clock
+# time: with use_sim_time, ROS time stops when the simulated robot does.
 echo "demo: waiting for the safety filter (the first run after an update compiles the kernels: minutes) ..."
-timeout "${DEMO_WAIT:-900}" python - <<'PY'
+ROSLAUNCH_PID="${pids[-1]}" ROSLAUNCH_LOG="$LOG/roslaunch.out" timeout "${DEMO_WAIT:-900}" python - <<'PY'
+import os
+import sys
+import time
+
 import rospy
 from mbcbf.msg import SafetyStatus
-rospy.init_node("demo_wait", anonymous=True)
-waited = 0
-while not rospy.is_shutdown():
+
+
+def alive(pid):  # a zombie (exited, not yet reaped by this script) counts as exited
     try:
-        if len(rospy.wait_for_message("/mbcbf/safety_status", SafetyStatus, timeout=60).in_backup_set):
-            break
-    except rospy.exceptions.ROSException:
-        waited += 60
-        print(f"demo: still waiting for the safety filter after {waited} s (compiling kernels?)", flush=True)
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+rospy.init_node("demo_wait", anonymous=True)
+up = []
+rospy.Subscriber("/mbcbf/safety_status", SafetyStatus, lambda msg: up.append(len(msg.in_backup_set) > 0))
+pid, start, said = int(os.environ["ROSLAUNCH_PID"]), time.monotonic(), 0
+while not any(up):
+    with open(os.environ["ROSLAUNCH_LOG"]) as f:
+        log = f.readlines()
+    died = [i for i, line in enumerate(log) if "process has died" in line]
+    if died or not alive(pid):
+        what = "a node died" if died else "roslaunch exited"
+        at = died[0] + 1 if died else len(log)
+        sys.exit(f"demo: {what} before the safety filter came up ({os.environ['ROSLAUNCH_LOG']}):\n"
+                 + "".join(log[max(at - 12, 0):at]))
+    waited = int(time.monotonic() - start)
+    if waited // 60 > said:
+        said = waited // 60
+        print(f"demo: still waiting for the safety filter after {60 * said} s (compiling kernels?)", flush=True)
+    time.sleep(0.5)
 PY
 echo "demo: recording for ${DURATION} s ..."
 sleep "$DURATION"
