@@ -295,12 +295,12 @@ def candidates(X, obs, params, h_ref, cand):
     - far_clearance: h_j(X) - e >= SATURATED eps_h: its h_s at Y is then past t_s's saturation, so whether it or
       a kept one (or none) is the minimum, t_s = 1 exactly and its derivative 0;
     - free_side, for every moving disc i that can be h3_min's minimiser by the same test (its centre on the walk
-      segment W_i over s_ref +- BUDGET_TIME): room()
-      is read only below L = R_i + the footprint's width (capped there), and a ray from W_i along +-n_i meets a
-      disc's margin no nearer than dist(W_i, centre) - R_j, and a segment's offset line no nearer than (the
-      crossing point's distance, >= dist(W_i, segment)) - R_j / sin(angle of the ray to the segment); never (a
-      ray parallel to it) for sin = 0.  Farther than L (+ CANDIDATE_SLACK): it cannot change the side.
-    So control_b4 on cand[:m] returns u and du of control_b4 on obs, bit for bit (test_core_sidestep).  A NaN
+      segment W_i over s_ref +- BUDGET_TIME): room() is read only below L = R_i + the footprint's width (capped
+      there); a ray from W_i along +-n_i meets a disc's margin no nearer than dist(W_i, centre) - R_j, and a
+      segment's offset line no nearer than (the crossing point's distance, >= dist(W_i, segment)) - R_j / sin(the
+      ray's angle to the segment), never (a ray parallel to it) for sin = 0.  Farther than L (+ CANDIDATE_SLACK),
+      it cannot change the side.
+    So control_b4 on cand[:m] returns u and du of control_b4 on obs, bit for bit (test_core_fast_kernels).  A NaN
     state keeps every obstacle."""
     c, s = math.cos(X[2]), math.sin(X[2])
     n_k = n_circles(params)
