@@ -121,8 +121,8 @@ filter:
   # them down; the constraints (hence safety) do not depend on W. See docs/never-block.md.
   input_weight: [1.0, 0.02]
   # W while no moving obstacle's edge is within static_weight_radius [m] of the robot's centre ([]: off, input_weight
-  # always; not null, which the ROS parameter server cannot hold). Beside furniture input_weight's cheap turn rotates a long robot against the driver's own turn (building
-  # lab 20: into a corner). Measured in the building profile at [1.0, 0.1] (docs/buildings.md, "Session 22"): YAML
+  # always; not null, which the ROS parameter server cannot hold). Beside furniture input_weight's cheap turn
+  # rotates a long robot against the driver's own turn (building lab 20: into a corner). Measured in the building profile at [1.0, 0.1] (docs/buildings.md, "Session 22"): YAML
   # labs and rooms +8 goals of 270, h >= 0 everywhere, sensed labs' long stands gone, but a sensed corridor seed
   # went to -0.57 m (a walker published standing is "no moving obstacle"), so it is off everywhere.
   static_weight: []

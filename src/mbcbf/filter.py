@@ -116,7 +116,10 @@ class BackupFilter:
             away[-1] = 0.0  # the direction flag (SidestepConfig.kernel_values): 0 = away
             self._away = (k4, kernel_params(c.v_max, c.w_max, c.eps, c.footprint, away))
         self._circles = len(c.footprint.circles)
-        self._weight = np.array(c.input_weight)  # W = diag(w_v, w_w) of the QP objective (this step's: _step_weight)
+        # W = diag(w_v, w_w) of the QP objective, this step's (_step_weight), and its key for the QP workspaces
+        self._weights = {w: np.array(w) for w in (c.input_weight, c.static_weight) if w is not None}
+        self._weight_key = c.input_weight
+        self._weight = self._weights[c.input_weight]
         self._qps = {}  # backup -> BcbfQP (OSQP workspaces set up once)
 
     @property
@@ -235,7 +238,7 @@ class BackupFilter:
         """diag's BCBF-QP for the target u_target with the objective weight ``weight`` (diag(w_v, w_w);
         default ``input_weight``): the never-block law's assist changes the target and weight, never
         the constraints.  The OSQP workspace of each (backup, weight) is set up once."""
-        weight = tuple(self._weight) if weight is None else tuple(weight)
+        weight = self._weight_key if weight is None else tuple(weight)
         key = (diag.index, weight)
         qp = self._qps.get(key)
         if qp is None:
@@ -305,7 +308,7 @@ class BackupFilter:
             gaps = np.hypot(obs[moving, OX] - x[0], obs[moving, OY] - x[1]) - obs[moving, OR]
             if not (gaps < c.static_weight_radius).any():
                 w = c.static_weight
-        self._weight = np.array(w)
+        self._weight_key, self._weight = w, self._weights[w]
 
     def _objective(self, u, u_des) -> float:
         d = u - u_des
