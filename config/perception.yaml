@@ -106,6 +106,11 @@ obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.Tra
     moving_speed: 0.15        # a track is published moving (with its velocity) when faster than this ...
     moving_gate: 4.0          # ... with evidence of motion (cv: a significant velocity, v^T P_v^-1 v above this) ...
     moving_hits: 5            # ... seen this often ...
+    moving_window: 1.0        # cv: evidence of motion also from the last this long of its detected centres: their
+                              # least-squares velocity significant against meas_std (moving_gate); the filter's own
+                              # P_v settles at sigma_v ~0.18 m/s, so a walker below ~0.37 m/s was never published
+                              # moving (a person at 0.33 m/s walked into the standing robot in the sensed corridor,
+                              # 2026-12-25; docs/perception.md) [s]; 0: off
     dynamic_threshold: 0.5    # ... and its returns mostly off static structure (average fraction above this)
     dynamic_smoothing: 0.3    # weight of a new detection in that average
     release_distance: 0.15    # a track moving significantly this far from where it stood (along its velocity)

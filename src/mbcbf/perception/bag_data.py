@@ -52,7 +52,11 @@ BAGS: Dict[str, BagSpec] = {
                               "/red_pose"),
     "leg_tracker_demo_stationary_simple": BagSpec(
         "leg_tracker_demo_stationary_simple", "demo_stationary_simple_environment.bag", (Laser("/scan"),),
-        still=((0.0, 7.0),)),  # people enter at about 7-8 s (beams start to change then)
+        # a person enters from about 5.7 s: beams 187-201 differ by > 0.15 m from the first 20 scans' median from
+        # 5.7 s (10-17 beams by 6.3 s), and a track walks 0.7 m at 0.7-1.0 m/s from 6.3 s (until 2026-12-25 the
+        # window was 0-7 s, which counted that person as still-window motion: 0.113 moving tracks a frame, all
+        # of them after 6 s)
+        still=((0.0, 5.5),)),
     "obstacle_detector_scans_demo": BagSpec(
         "obstacle_detector_scans_demo", "scans_demo.bag",
         (Laser("/front_scan", 0.23565, -0.0005, 0.06795, 0.0),

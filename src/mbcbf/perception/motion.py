@@ -38,8 +38,42 @@ def evidenced(config: TrackerConfig, tr: Track) -> bool:
     """Faster than ``moving_speed``, with evidence of motion: the IMM's constant-velocity mode probability
     above ``moving_probability`` (mbcbf.perception.imm), or for a plain CV filter a significant velocity."""
     if tr.mu is None:
-        return significant(tr, config.moving_speed, config.moving_gate)
+        return significant(tr, config.moving_speed, config.moving_gate) or windowed(config, tr)
     return math.hypot(tr.s[2], tr.s[3]) > config.moving_speed and tr.mu[1] > config.moving_probability
+
+
+def windowed(config: TrackerConfig, tr: Track) -> bool:
+    """A significant velocity of the track's detected centres over the last ``moving_window`` seconds (its trail):
+    the least-squares line through them against time is faster than ``moving_speed``, as is the filter's own
+    velocity, and significant against ``meas_std`` white noise, v^T C^-1 v > ``moving_gate`` with
+    C = meas_std^2 / sum (t_i - mean t)^2 I.  Evidence of motion accumulates over the window: the filter's
+    velocity covariance P_v settles at the white-acceleration model's (sigma_v 0.18 m/s at ``accel_std`` 0.5 m/s^2
+    and the cameras' rate), so its own test never makes a walker slower than about 0.37 m/s moving, however long
+    it walks (sensed corridor 2 of seed 2: a person at 0.33 m/s walked into the standing robot, published still for
+    10 s).  The trail must hold ``moving_hits`` detections spanning half the window; off when ``moving_window``
+    is 0."""
+    w, trail = config.moving_window, tr.trail
+    if w <= 0.0 or len(trail) < max(config.moving_hits, 2) or trail[-1][0] - trail[0][0] < 0.5 * w:
+        return False
+    if math.hypot(tr.s[2], tr.s[3]) <= config.moving_speed:
+        return False
+    a = np.asarray(trail, dtype=float)
+    dt = a[:, 0] - a[:, 0].mean()
+    stt = float(dt @ dt)
+    v = dt @ (a[:, 1:] - a[:, 1:].mean(axis=0)) / stt
+    speed2 = float(v @ v)
+    return speed2 > config.moving_speed ** 2 and speed2 * stt / config.meas_std ** 2 > config.moving_gate
+
+
+def remember(config: TrackerConfig, tr: Track, t: float, z) -> None:
+    """Add a detected centre z (x, y, ...) at t to the track's trail, dropping those older than ``moving_window``
+    (nothing is kept when it is 0)."""
+    w = config.moving_window
+    if w <= 0.0:
+        return
+    tr.trail.append((float(t), float(z[0]), float(z[1])))
+    while tr.trail[0][0] < t - w:
+        tr.trail.pop(0)
 
 
 def released(config: TrackerConfig, tr: Track) -> bool:

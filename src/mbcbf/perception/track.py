@@ -42,6 +42,7 @@ class Track:
     mP: np.ndarray = None  # IMM: the models' covariances (2, 4, 4)
     seen_xy: np.ndarray = None  # centre after its last detection (TrackerConfig.hold_still publishes it when still)
     seen_sigma: float = 0.0  # sigma after its last detection (the published margin while kept beside the robot)
+    trail: list = field(default_factory=list)  # (t, x, y): its detected centres within moving_window (motion)
     blind: bool = False  # kept past lost_time beside the robot, out of the sensors' view (TrackerConfig.blind_radius)
 
     @property

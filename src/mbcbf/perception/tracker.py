@@ -130,8 +130,10 @@ class Tracker:
         if assigned:
             c = self.config
             fix = imm.correct_all if c.motion_model == "imm" else correct_all
-            fix([self.tracks[i] for i in assigned], self._learn(assigned, z, bx, centred), c.meas_std,
-                c.radius_smoothing)
+            learnt = self._learn(assigned, z, bx, centred)
+            fix([self.tracks[i] for i in assigned], learnt, c.meas_std, c.radius_smoothing)
+            for i, zk in zip(assigned, learnt):
+                motion.remember(c, self.tracks[i], t, zk)
         missed = self._classify(t, assigned, (dyn.tolist(), own_id.tolist(), own.tolist(), occ.tolist()),
                                 ego_velocity, sensor)
         index = np.flatnonzero(keep)  # detections as given (rows dropped above are not counted)
@@ -251,7 +253,7 @@ class Tracker:
         P[:2, :2] = tr.P[:2, :2]
         P[2, 2] = P[3, 3] = c.init_vel_std ** 2
         tr.s, tr.P = np.r_[tr.seen_xy, 0.0, 0.0], P
-        tr.moving, tr.moved, tr.anchor = False, 0, tr.seen_xy.copy()
+        tr.moving, tr.moved, tr.anchor, tr.trail = False, 0, tr.seen_xy.copy(), []
         if c.motion_model == "imm":
             imm.start(tr)
 

@@ -38,6 +38,9 @@ class TrackerConfig(FromDict):
     moving_speed: float = 0.15  # a track faster than this (and not on static structure) is moving [m/s]
     moving_gate: float = 4.0  # "cv": ... and its velocity significant: v^T P_v^-1 v above this (chi-square, 2 dof)
     moving_hits: int = 5  # ... and it has been detected this often
+    moving_window: float = 0.0  # "cv": also evidence of motion, a significant least-squares velocity of its
+                                # detected centres over the last this long (mbcbf.perception.motion.windowed):
+                                # the filter's own P_v never lets a walker below ~2.4 sigma_v be (0 = off) [s]
     release_distance: float = 0.15  # a track moving significantly this far from where it stood, along its
                                     # velocity, is no longer held still by the static cells it made [m]
     dynamic_threshold: float = 0.5  # ... "not on static structure": average dynamic fraction above this
@@ -67,7 +70,7 @@ class TrackerConfig(FromDict):
         for name in ("robot_buffer", "k_sigma", "max_margin", "gate_distance", "moving_speed", "max_jump",
                      "induced_min_range",
                      "moving_gate", "tentative_time", "ego_match", "flat_width", "release_distance",
-                     "blind_radius", "blind_time", "held_jump"):
+                     "blind_radius", "blind_time", "held_jump", "moving_window"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < math.inf:
                 raise ValueError(f"TrackerConfig.{name} must be a finite number >= 0; got {value!r}")
