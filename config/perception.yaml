@@ -45,6 +45,9 @@ obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.Tra
     flat_chords: false        # true (with round_discs): a cluster that is no round body but too thin in bearing for
                               # segments (a far wall piece at a grazing angle: one bearing_step bin) is the segment
                               # along its points, not its enclosing disc on the wall; off here as round_discs
+    min_sagitta: 0.0          # > 0: a circle fit whose arc over its cluster bulges less than this is no fit (a flat
+                              # face: the enclosing circle, then with round_discs a segment) [m]; 0.005 in the
+                              # building profile (config/scene_building.yaml: a door post's ghost disc)
   scan:                       # laser scans (ordered beams): mbcbf.perception.scan.ScanConfig; names as obstacle_detector
     range_max: 8.0            # returns farther than this are dropped (also the laser's own range_max) [m]
     min_group_points: 3       # groups of fewer consecutive returns are noise

@@ -68,6 +68,10 @@ obstacle_tracker:             # obstacles:=sensed: the same 5 cm margins on what
     flat_chords: true         # a far wall's piece too thin in bearing for a segment (one bearing_step bin) is the
                               # segment along its points, not its enclosing disc (r up to 0.22 m) on the wall: about
                               # 5 such discs a frame on each corridor wall narrowed it by 0.2-0.3 m (docs/buildings.md)
+    min_sagitta: 0.005        # a circle fit whose arc over its cluster bulges less than 5 mm is no fit (a flat face:
+                              # the enclosing circle, then a segment): a door post's 5 cm end on a view's edge was
+                              # fitted r 0.22 m centred 0.21 m behind the wall, and its held track reached 0.37 m into
+                              # the doorway (sensed building demo, h -0.23 m; docs/buildings.md "Session 23")
   static_map:
     segment_hold: 2.0         # wall pieces out of the cameras' view stay 2 s: leaving the room the door post fell
                               # into the blind wedge by the front corner and the footprint entered its margin (4 cm)

@@ -37,9 +37,9 @@ def test_the_overlay_sets_the_building_margins_and_keeps_the_rest():
     assert (bld.tracker.robot_buffer, bld.scan.segment_margin) == (0.05, 0.05)
     assert bld.tracker.k_sigma == base.tracker.k_sigma
     # the building's camera shapes: a cluster wider than 0.8 m, or not round, is segments (session 10); one body, one
-    # disc, and a wall piece too thin for a segment is its chord (session 21)
+    # disc, and a wall piece too thin for a segment is its chord (session 21); no fit on a flat strip (session 23)
     assert bld.segmenter == dataclasses.replace(base.segmenter, max_radius=0.4, round_discs=True, bearing_step=0.02,
-                                                 join_overlap=True, flat_chords=True)
+                                                 join_overlap=True, flat_chords=True, min_sagitta=0.005)
 
 
 def test_the_scene_is_the_true_discs_at_their_physical_size():

@@ -39,6 +39,14 @@
    circle (r up to 0.22 m) centred on the wall: in the sensed corridor 5 such discs a frame on each wall narrowed it
    by 0.2-0.3 m.  With the flag it is the segment along its points' total-least-squares line when every point lies
    within the laser's ``max_split_distance`` of that line (mbcbf.perception.lines.flat_chord); else still a disc.
+11. ``min_sagitta`` > 0: step 4's fit counts only where its arc's curvature was seen: the sagitta of the
+   cluster's chord on the fitted circle, r - sqrt(r^2 - (c / 2)^2) (c: the points' extent across the line from
+   their mean to the centre), must be at least this; else the cluster gets the enclosing circle as a flat face
+   does (and steps 8 and 10 make it a segment).  A 5 cm strip of a door post's end on a view's edge (509 points
+   along x = const) was fitted a circle of r 0.22 m centred 0.21 m behind the wall; its track, held and grown
+   while out of view, was published at r 0.63 m and reached 0.37 m into the doorway (the building demo with sensed
+   obstacles: the filter's h -0.23 m in the door).  A person's arc seen from the cameras keeps its fit: its
+   sagitta is centimetres (a 0.25 m body's 10 cm sliver: 5 mm).
 """
 import math
 from dataclasses import dataclass, field
@@ -74,6 +82,8 @@ class SegmenterConfig(FromDict):
     bearing_step: float = 0.0  # step 5: > 0, a segment cluster keeps its nearest point per bearing bin [rad]
     join_overlap: bool = False  # step 9: clusters whose circles contain each other's centres are one body
     flat_chords: bool = False  # step 10: a cluster that is no round body and too thin for segments is its chord
+    min_sagitta: float = 0.0  # step 11: a fitted circle whose arc over the cluster bulges less than this is no fit
+                              # (the cluster is flat: the enclosing circle, as a wall's) [m]; 0: off
 
     def __post_init__(self):
         for name in ("z_max", "range_max", "voxel", "cluster_tolerance", "min_radius", "max_radius"):
@@ -89,7 +99,7 @@ class SegmenterConfig(FromDict):
         for name in ("round_discs", "join_overlap", "flat_chords"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"SegmenterConfig.{name} must be true or false; got {getattr(self, name)!r}")
-        for name in ("hidden_end_angle", "hidden_end_gap", "bearing_step"):
+        for name in ("hidden_end_angle", "hidden_end_gap", "bearing_step", "min_sagitta"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < math.inf:
                 raise ValueError(f"SegmenterConfig.{name} must be a finite number >= 0; got {value!r}")
@@ -189,11 +199,32 @@ def fitted_circle(xy: np.ndarray, config: SegmenterConfig):
     """(:func:`circle_of`'s circle, whether it is the fitted circle: False for the enclosing-circle fallback)."""
     fit = fit_circle(xy) if len(xy) >= 3 else None
     if fit is None or not config.min_radius <= fit[2] <= config.max_radius:
-        c = xy.mean(axis=0)
-        return (c[0], c[1], max(float(np.hypot(*(xy - c).T).max()) + 0.5 * config.voxel, config.min_radius)), False
+        return enclosing_circle(xy, config), False
     cx, cy, r = fit
+    if config.min_sagitta > 0.0 and sagitta(xy, cx, cy, r) < config.min_sagitta:  # step 11: no curvature seen
+        return enclosing_circle(xy, config), False
     cover = float(np.hypot(xy[:, 0] - cx, xy[:, 1] - cy).max())
     return (cx, cy, max(r, cover)), True
+
+
+def enclosing_circle(xy: np.ndarray, config: SegmenterConfig):
+    """The circle about the points' centroid that covers them (by half a voxel), at least min_radius: a cluster's
+    circle when no fit holds (step 4)."""
+    c = xy.mean(axis=0)
+    return c[0], c[1], max(float(np.hypot(*(xy - c).T).max()) + 0.5 * config.voxel, config.min_radius)
+
+
+def sagitta(xy: np.ndarray, cx: float, cy: float, r: float) -> float:
+    """How far the arc of the circle (cx, cy, r) over the points' chord bulges from the chord: r - sqrt(r^2 -
+    (c / 2)^2), c the points' extent across the direction from their mean to the centre (step 11); r when the
+    chord is as wide as the circle."""
+    m = xy.mean(axis=0)
+    d = np.array([cx - m[0], cy - m[1]])
+    n = float(np.hypot(*d))
+    across = np.array([-d[1], d[0]]) / n if n > 0.0 else np.array([1.0, 0.0])
+    t = (xy - m) @ across
+    half = 0.5 * float(t.max() - t.min())
+    return r - math.sqrt(max(r * r - half * half, 0.0))
 
 
 def detect(points_base: np.ndarray, config: SegmenterConfig) -> np.ndarray:
