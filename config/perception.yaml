@@ -130,6 +130,10 @@ obstacle_tracker:             # nodes/obstacle_tracker (mbcbf.ros.perception.Tra
                               # was last seen, not predicted with its velocity, which is no evidence of motion (a
                               # chair whose faces changed as the robot turned coasted 0.3-0.5 m toward it in the
                               # building demo); off here: not measured on the real bags (config/scene_building.yaml)
+    blind_walk: true          # a moving track kept beside the robot (blind_radius) is published twice: standing where
+                              # it was last seen and walking on from there with its velocity -- held standing only, a
+                              # person walking past the robot's side out of the cameras' view walked into it (sensed
+                              # room 2 of seed 2: h -0.27 m; docs/perception.md); false: standing only
     held_jump: 0.3            # a track published where it was last seen (beside the robot, or still with hold_still)
                               # that missed frames takes only a detection within this of that place: its covariance
                               # grew unseen, it took a stool's detection 0.47 m off and the person standing there

@@ -78,9 +78,10 @@ def test_a_track_lost_away_from_the_robot_is_dropped_at_lost_time(change, robot)
 
 
 def test_a_mover_lost_beside_the_robot_stands_where_it_was_last_seen_and_is_taken_up_again():
-    """Walking at the robot at 1 m/s, lost 0.7 m away: kept still there (not coasting on through the robot); seen
-    again, the same track is corrected and the rule lets it go."""
-    cfg = BUILDING
+    """Walking at the robot at 1 m/s, lost 0.7 m away: kept still there (without ``blind_walk``: only there, not
+    coasting on through the robot); seen again, the same track is corrected and the rule lets it go."""
+    assert perception_config(PERCEPTION_YAML).tracker.blind_walk and BUILDING.blind_walk  # on in the live stack's
+    cfg = dataclasses.replace(BUILDING, blind_walk=False)
 
     def walk(t):
         return (max(3.0 - 1.0 * t, 0.7), 0.0)
@@ -99,6 +100,56 @@ def test_a_mover_lost_beside_the_robot_stands_where_it_was_last_seen_and_is_take
     assert math.hypot(o.x - 0.7, o.y) < 0.1  # where last seen, not 1.5 m on (through the robot)
     tracker.update(3.85, [[0.8, 0.0, 0.2]], robot=(0.0, 0.0))  # seen again, a step back
     assert [tr.id for tr in tracker.tracks] == [ident] and not tracker.tracks[0].blind
+
+
+@pytest.mark.parametrize("walk", [False, True])
+def test_a_walker_lost_beside_the_robot_also_walks_on(walk):
+    """Still walking at 1 m/s when lost 0.7 m from the robot: kept standing where last seen; with ``blind_walk``
+    also walking on from there at the velocity it was published with (the filter cannot see which the person does);
+    seen again, the same track is corrected and the walking copy is gone."""
+    cfg = dataclasses.replace(BUILDING, blind_walk=walk)
+    tracker = Tracker(cfg)
+    for k in range(int(2.3 * RATE) + 1):
+        t = k / RATE
+        tracker.update(t, [[3.0 - 1.0 * t, 0.0, 0.2]], robot=(0.0, 0.0))
+    assert tracker.tracks[0].moving
+    ident = tracker.tracks[0].id
+    for k in range(1, int(1.5 * RATE)):
+        tracker.update(2.3 + k / RATE, np.zeros((0, 3)), robot=(0.0, 0.0))
+    published = tracker.obstacles(3.8)
+    assert len(published) == (2 if walk else 1)
+    tr, o = tracker.tracks[0], published[0]
+    assert tr.blind and (o.vx, o.vy) == (0.0, 0.0) and math.hypot(o.x - 0.7, o.y) < 0.1  # where last seen
+    if walk:  # and walking on from there: 1.5 s at -1 m/s from 0.7 m
+        w = published[1]
+        assert (w.vx, w.vy) == pytest.approx(tuple(tr.walked)) and tr.walked[0] == pytest.approx(-1.0, abs=0.1)
+        assert (w.x, w.y) == pytest.approx((tr.seen_xy[0] + tr.walked[0] * (3.8 - tr.last_seen),
+                                            tr.seen_xy[1] + tr.walked[1] * (3.8 - tr.last_seen)), abs=1e-9)
+        assert w.x == pytest.approx(0.7 - 1.5, abs=0.15) and w.radius == o.radius
+    tracker.update(3.85, [[0.8, 0.0, 0.2]], robot=(0.0, 0.0))  # seen again, a step back
+    assert [tr.id for tr in tracker.tracks] == [ident] and not tracker.tracks[0].blind
+    assert len(tracker.obstacles(3.85)) == 1 and tracker.tracks[0].walked is None
+
+
+def test_a_still_track_kept_beside_the_robot_has_no_walking_copy():
+    """Only a track published moving when it went unseen walks on: a chair lost beside the robot stands."""
+    out = _run(BUILDING, _still, 1.0, 2.5)
+    assert all(len(d) == 1 for d in _published(out, 1.0 + BUILDING.lost_time + 0.1, 2.5))
+
+
+def test_a_walker_passing_beside_the_robot_out_of_view_is_published_walking_on():
+    """Sensed room 2 of seed 2 (2026-12-25): a person walking north at 0.33 m/s past the robot's left side was lost
+    0.5 m from it, held standing where last seen, and walked into the robot (true h -0.27 m).  With ``blind_walk``
+    the filter also gets the person where they are now (within the track's speed error x the time unseen)."""
+    def walk(t):
+        return (0.0, -1.2 + 0.33 * t)
+
+    out = _run(BUILDING, walk, 2.5, 5.0, robot=(0.45, -0.2))  # lost at (0, -0.375), 0.47 m from the robot's base
+    for t, discs in out:
+        if 3.2 <= t <= 5.0:
+            true = walk(t)
+            assert any(math.hypot(x - true[0], y - true[1]) < 0.1 and vy > 0.2 for x, y, vx, vy in discs)
+            assert any(vx == vy == 0.0 and abs(y + 0.375) < 0.05 for x, y, vx, vy in discs)  # and standing there
 
 
 def _steal(held_jump):
@@ -134,6 +185,12 @@ def test_a_track_held_beside_the_robot_is_not_taken_by_a_neighbours_detection():
 def test_a_bad_blind_setting_is_refused_by_name(name, value):
     with pytest.raises(ValueError, match=name):
         TrackerConfig(**{name: value})
+
+
+@pytest.mark.parametrize("value", [1, "true", None])
+def test_a_bad_blind_walk_is_refused(value):
+    with pytest.raises(ValueError, match="blind_walk"):
+        TrackerConfig(blind_walk=value)
 
 
 def test_a_person_who_walks_up_to_the_cameras_is_still_published_once_out_of_their_view():

@@ -43,6 +43,8 @@ class Track:
     seen_xy: np.ndarray = None  # centre after its last detection (TrackerConfig.hold_still publishes it when still)
     seen_sigma: float = 0.0  # sigma after its last detection (the published margin while kept beside the robot)
     trail: list = field(default_factory=list)  # (t, x, y): its detected centres within moving_window (motion)
+    walked: np.ndarray = None  # the velocity it was published moving with when it was kept beside the robot
+    # (TrackerConfig.blind_walk), else None
     blind: bool = False  # kept past lost_time beside the robot, out of the sensors' view (TrackerConfig.blind_radius)
 
     @property

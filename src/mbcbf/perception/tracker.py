@@ -207,7 +207,7 @@ class Tracker:
         c = self.config
         motion.update_dynamic(c, tr, dynamic, owner, own)
         tr.last_seen, tr.hits, tr.misses, tr.seen_xy = t, tr.hits + 1, 0, tr.s[:2].copy()
-        tr.seen_sigma, tr.blind = tr.sigma, False
+        tr.seen_sigma, tr.blind, tr.walked = tr.sigma, False, None
 
     def _coast(self, missed: List[int], seen_free, static_at) -> set:
         """Missed tracks: held still on static structure; the indices of those a laser sees through."""
@@ -249,6 +249,7 @@ class Tracker:
         published radius keeps the position margin it had when last seen (seen_sigma): what stands there does not
         grow."""
         c = self.config
+        tr.walked = tr.velocity.copy() if c.blind_walk and tr.moving else None
         P = np.zeros((4, 4))
         P[:2, :2] = tr.P[:2, :2]
         P[2, 2] = P[3, 3] = c.init_vel_std ** 2
@@ -298,6 +299,11 @@ class Tracker:
             if tr.moving and not tr.blind:
                 rows[k, 2:4] = tr.velocity
         rows[:, 4] = [self.radius(tr) for tr in tracks]
+        walks = [(tr, tr.walked) for tr in tracks if tr.blind and tr.walked is not None]
+        if walks:  # blind_walk: a walker kept beside the robot also walks on from where it was last seen
+            extra = np.array([tr.seen_xy.tolist() + list(v) + [self.radius(tr)] + tr.seen_xy.tolist() + [tr.last_seen]
+                              for tr, v in walks])
+            rows = np.vstack([rows, extra])
         v = rows[:, 2:4]
         speed = np.hypot(v[:, 0], v[:, 1])
         fast = speed > c.max_speed

@@ -56,13 +56,17 @@ class TrackerConfig(FromDict):
                              # still drops it at once) [s]
     hold_still: bool = False  # true: a still track that misses frames is published where it was last seen, not
                               # predicted with its unproven velocity (its radius still grows with P)
+    blind_walk: bool = False  # a moving track kept beside the robot (blind) is published twice: standing where it
+                              # was last seen and walking on from there with its velocity (a walker passing the
+                              # robot's side was held standing and walked into it)
     held_jump: float = 0.0  # a track published where it was last seen (kept beside the robot, or still with
                             # hold_still) that missed frames takes only a detection within this of that place: its
                             # grown covariance gated in a neighbour's, and the standing person was erased [m] (0: off)
 
     def __post_init__(self):
-        if not isinstance(self.hold_still, bool):
-            raise ValueError(f"TrackerConfig.hold_still must be true or false; got {self.hold_still!r}")
+        for name in ("hold_still", "blind_walk"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"TrackerConfig.{name} must be true or false; got {getattr(self, name)!r}")
         for name in ("meas_std", "accel_std", "init_vel_std", "gate", "lost_time", "max_speed"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
