@@ -182,6 +182,10 @@ filter:
       min_progress: 0.0 # the assist is taken only if its input makes more than this share of the progress toward
                         # its own target (heading counted); 0 off (the building profile: 0.1). A turn the rows
                         # refuse left the assist's input standing, on again every step: 18 s still (docs/never-block.md)
+      through_gap: 0.0  # > 0: no assist for a driver whose line passes the nearest obstacle and, on the line's
+                        # other side, another within this of contact -- aiming through a gap: between two door posts
+                        # the assist steered round the nearer into the other (mbcbf.unblock.through_gap) [m]; 0 off
+                        # (the building profile: 0.5)
       follow:           # a driver who keeps undoing the assist -- turns hard in place against its turn -- picked the
                         # other way round: the assist takes the driver's (docs/never-block.md, "Following the driver")
         undos: 0        # this many undos within `window` start it; 0 off (the building profile: 2). Off here: the

@@ -39,6 +39,8 @@ safety_filter:
       switch_turns: true      # nothing moves the robot: the backup that turns it as asked beats one that holds it
       backoff: {speed: 0.3}   # a refused turn in place: back off straight 0.3 m/s (config/default.yaml's keys)
       assist:
+        through_gap: 0.5      # no assist for a driver aiming between two obstacles (a door's posts): it steered round
+                              # one post into the wall by the other (sensed doorway-narrow 6: stood 18 s facing it)
         follow: {undos: 2}    # a driver who undid the assist twice in 5 s gets their own way round it for 10 s
         min_progress: 0.1     # an assist whose input stands still (its turn refused) is not taken: with the QP
                               # polish's distinct rows, YAML corridor 90/97/83 -> 100/100/100 % on seeds 0-2, lab

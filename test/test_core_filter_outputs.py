@@ -11,7 +11,8 @@ mode on a fresh filter, in order (OSQP warm-starts from the previous solve).  It
 turned it off again, again for best_flow's reversal rule (``hold_reversal``, on in the profile), and again for
 best_flow's terminal ranking, k_b4 "away" candidate and dwell (``best_flow_terminal``, ``best_flow_away``,
 ``best_flow_dwell``), and again for the QP polish taking distinct rows (a standing flow repeats its rows) with
-``unblock.assist.min_progress`` in the profile (2026-12-25); regenerate it
+``unblock.assist.min_progress`` in the profile (2026-12-25), and again for ``unblock.assist.through_gap`` in the
+profile (session 23); regenerate it
 only for a change that is meant to change the filter's results, with ``bash scripts/with_env.sh python
 test/test_core_filter_outputs.py --write`` (which writes a plain note: keep this one).
 The reasons, backups and statuses must be equal; u and h equal to 1e-9 (they were bit for bit on the machine that

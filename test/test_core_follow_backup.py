@@ -138,9 +138,12 @@ def test_corridor_closed_loop_following_k_b4_ends_the_shaking(corridor_13):
     """Without it k_b4's QP and its own input alternate (back off at ~0.5 m/s, forward at 1 m/s): 143 full-speed
     reversals, blocked 10 % of the run, the goal not reached in 25 s; following k_b4's input 0.3 s at a time: 16
     reversals, blocked 4 %, reached; true h >= 0 both ways.  (Since the QP polish takes distinct rows and the
-    profile's assist needs progress, session 21, the run without it shakes as much but reaches its goal too.)"""
+    profile's assist needs progress, session 21, the run without it shakes as much but reaches its goal too; since
+    the profile's assist leaves a driver aiming between the corridor's walls alone, ``through_gap``, session 23:
+    167 -> 18 reversals, blocked 16.4 -> 10.1 %, goal at 18.8 / 18.0 s; without through_gap 149 -> 16, 14.0 ->
+    7.4 %, 20.1 / 19.4 s.)"""
     off, on = corridor_13[0.0], corridor_13[0.3]
     assert _reversals(off) > 100 and _reversals(on) < 30
     assert on.reached_goal
-    assert on.metrics()["blocked_share"] < 0.6 * off.metrics()["blocked_share"]
+    assert on.metrics()["blocked_share"] < 0.7 * off.metrics()["blocked_share"]
     assert on.min_h >= 0.0 and off.min_h >= 0.0

@@ -176,9 +176,11 @@ class AssistConfig(FromDict):
     min_progress: float = 0.0  # the assist is taken only if its input makes more than this share of its own target's
     # progress (mbcbf.unblock.NeverBlock.progress_share, heading counted); 0 off (the building profile: 0.1)
     follow: FollowConfig = FollowConfig()  # the driver's way round, once the driver keeps undoing the assist
+    through_gap: float = 0.0  # > 0: no assist for a driver whose line passes the nearest obstacle and, on its other
+    # side, another within this of contact: aiming through a gap (a door) [m]; 0 off (the building profile: 0.5)
 
     def __post_init__(self):
-        for name in ("gain", "outward", "hold", "min_speed", "min_progress"):
+        for name in ("gain", "outward", "hold", "min_speed", "min_progress", "through_gap"):
             check_number("assist", name, getattr(self, name))
         check_number("assist", "clearance", self.clearance, strict=True)
         object.__setattr__(self, "weight", check_weight("assist", "weight", self.weight))

@@ -53,7 +53,7 @@ import numpy as np
 from .config import UnblockConfig
 from .filter import BackupFilter, FilterResult
 from .geometry import wrap_angle
-from .obstacles import Obstacle, nearest_point
+from .obstacles import OR, OVX, OVY, OX, OX2, OY, OY2, Obstacle, as_packed, nearest_point
 from .plant import intermediate_goal, unicycle_step
 from .reasons import Fallback, Unblock
 
@@ -359,6 +359,8 @@ class NeverBlock:
         n /= dist
         if float(np.dot(travel, n)) >= 0.0:  # not heading into it: not this obstacle that blocks
             return None
+        if a.through_gap > 0.0 and through_gap(near, travel, obstacles, a.through_gap):
+            return None  # aiming between two door posts: going round the nearer one meets the other
         tangent = np.array([-n[1], n[0]])  # counter-clockwise round the obstacle
         if side == 0:  # the way round the robot already heads (forward or backward, as the driver drives)
             sign = -1.0 if u_des[0] < 0 else 1.0
@@ -377,6 +379,44 @@ class NeverBlock:
         err = wrap_angle(heading - x[2])
         w = float(np.clip(a.gain * err, -w_max, w_max))
         return np.array([float(u_des[0]), w]), int(side)
+
+
+def through_gap(near, travel, obstacles, reach: float) -> bool:
+    """Whether the driver aims through a gap (``assist.through_gap``): the footprint circle of the nearest pair
+    ``near`` (mbcbf.obstacles.NearestPoint), moved along ``travel`` (u_des held for the x_g horizon), stays clear of
+    the nearest obstacle's nearest point, and on the line's other side another obstacle's core point nearest the
+    circle lies alongside the travel (its projection on the line within the circle's radius of the travel) and
+    within ``reach`` of contact (its distance from the line less its radius and the circle's in [0, reach]); both
+    standing (walls, posts, furniture: a walking person is no gap's side, the assist goes round them as before).
+    Between two door posts the assist steered round the nearer one into the other (sensed doorway-narrow 6 of
+    seed 0: the robot turned to face the wall beside the door and stood there for 18 s)."""
+    tt = float(np.dot(travel, travel))
+    p, q0 = np.asarray(near.centre, dtype=float), np.asarray(near.point, dtype=float)
+    if tt <= 0.0 or near.velocity.any():
+        return False  # a person is no gap's side: the assist goes round them as before
+    d0 = q0 - p
+    s0 = min(max(float(np.dot(d0, travel)) / tt, 0.0), 1.0)
+    if float(np.hypot(d0[0] - s0 * travel[0], d0[1] - s0 * travel[1])) < near.clearance:
+        return False  # the line hits the nearest obstacle: the assist's case
+    obs = as_packed(obstacles)
+    length = math.sqrt(tt)
+    u = np.asarray(travel, dtype=float) / length
+    side = u[0] * d0[1] - u[1] * d0[0]  # which side of the line the nearest obstacle lies on
+    r_circle = near.clearance - float(obs[near.index, OR])
+    a = obs[:, [OX, OY]]  # the cores now (moving discs at t = 0)
+    e = obs[:, [OX2, OY2]] - a
+    ee = np.einsum("ij,ij->i", e, e)
+    t = np.where(ee > 0.0, np.einsum("ij,ij->i", p - a, e) / np.where(ee > 0.0, ee, 1.0), 0.0)
+    q = a + np.clip(t, 0.0, 1.0)[:, None] * e  # each core's point nearest the circle's centre
+    dq = q - p
+    along = dq @ u
+    across = u[0] * dq[:, 1] - u[1] * dq[:, 0]
+    gap = np.abs(across) - obs[:, OR] - r_circle
+    still = (obs[:, OVX] == 0.0) & (obs[:, OVY] == 0.0)
+    other = still & (across * side < 0.0) & (along >= -r_circle) & (along <= length + r_circle) & (gap >= 0.0) \
+        & (gap <= reach)
+    other[near.index] = False
+    return bool(other.any())
 
 
 def nudge_targets(u_des, config: UnblockConfig) -> list:
