@@ -3,7 +3,8 @@
 A track is *moving* when its speed exceeds ``moving_speed``, there is evidence of motion (the IMM's
 constant-velocity mode probability above ``moving_probability``, mbcbf.perception.imm; with
 ``motion_model: cv``, a significant velocity, v^T P_v^-1 v > ``moving_gate``: two jittery detections of
-a new track are no motion), it has
+a new track are no motion; or, with ``moving_window``, a significant least-squares velocity of its last
+second of detections, :func:`windowed`: P_v never lets a slow walker pass the first test), it has
 ``moving_hits`` detections, and its detections are mostly not on static structure (``dynamic``: an
 average of the fraction of each detection's returns off cells the local map has seen occupied for long,
 mbcbf.perception.staticmap); it stays moving until its speed falls below half ``moving_speed``.  Only
@@ -36,7 +37,8 @@ from .tracker_config import TrackerConfig
 
 def evidenced(config: TrackerConfig, tr: Track) -> bool:
     """Faster than ``moving_speed``, with evidence of motion: the IMM's constant-velocity mode probability
-    above ``moving_probability`` (mbcbf.perception.imm), or for a plain CV filter a significant velocity."""
+    above ``moving_probability`` (mbcbf.perception.imm), or for a plain CV filter a significant velocity, the
+    filter's own or (``moving_window``) that of its last detections (:func:`windowed`)."""
     if tr.mu is None:
         return significant(tr, config.moving_speed, config.moving_gate) or windowed(config, tr)
     return math.hypot(tr.s[2], tr.s[3]) > config.moving_speed and tr.mu[1] > config.moving_probability
