@@ -53,7 +53,7 @@ import numpy as np
 from .config import UnblockConfig
 from .filter import BackupFilter, FilterResult
 from .geometry import wrap_angle
-from .obstacles import OR, OVX, OVY, OX, OX2, OY, OY2, Obstacle, as_packed, nearest_point
+from .obstacles import OR, OVX, OVY, Obstacle, as_packed, closest_point, nearest_point
 from .plant import intermediate_goal, unicycle_step
 from .reasons import Fallback, Unblock
 
@@ -403,20 +403,16 @@ def through_gap(near, travel, obstacles, reach: float) -> bool:
     u = np.asarray(travel, dtype=float) / length
     side = u[0] * d0[1] - u[1] * d0[0]  # which side of the line the nearest obstacle lies on
     r_circle = near.clearance - float(obs[near.index, OR])
-    a = obs[:, [OX, OY]]  # the cores now (moving discs at t = 0)
-    e = obs[:, [OX2, OY2]] - a
-    ee = np.einsum("ij,ij->i", e, e)
-    t = np.where(ee > 0.0, np.einsum("ij,ij->i", p - a, e) / np.where(ee > 0.0, ee, 1.0), 0.0)
-    q = a + np.clip(t, 0.0, 1.0)[:, None] * e  # each core's point nearest the circle's centre
-    dq = q - p
-    along = dq @ u
-    across = u[0] * dq[:, 1] - u[1] * dq[:, 0]
-    gap = np.abs(across) - obs[:, OR] - r_circle
-    still = (obs[:, OVX] == 0.0) & (obs[:, OVY] == 0.0)
-    other = still & (across * side < 0.0) & (along >= -r_circle) & (along <= length + r_circle) & (gap >= 0.0) \
-        & (gap <= reach)
-    other[near.index] = False
-    return bool(other.any())
+    for j in range(obs.shape[0]):
+        if j == near.index or obs[j, OVX] != 0.0 or obs[j, OVY] != 0.0:
+            continue
+        cx, cy, _ = closest_point(p[0], p[1], 0.0, obs, j)  # its core's point nearest the circle's centre
+        dx, dy = cx - p[0], cy - p[1]
+        along, across = dx * u[0] + dy * u[1], u[0] * dy - u[1] * dx
+        gap = abs(across) - obs[j, OR] - r_circle
+        if across * side < 0.0 and -r_circle <= along <= length + r_circle and 0.0 <= gap <= reach:
+            return True
+    return False
 
 
 def nudge_targets(u_des, config: UnblockConfig) -> list:
