@@ -12,8 +12,9 @@ import math
 import numpy as np
 import pytest
 
+from mbcbf.perception.cloud_cuts import sagitta
 from mbcbf.perception.scan import ScanConfig
-from mbcbf.perception.segment import SegmenterConfig, detect_cloud, fitted_circle, sagitta
+from mbcbf.perception.segment import SegmenterConfig, detect_cloud, fitted_circle
 
 Z = np.linspace(0.3, 1.5, 9)  # heights inside the default band: an image column's points
 

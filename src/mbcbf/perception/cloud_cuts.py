@@ -10,6 +10,8 @@ A round body (a person, a bin, a post) shows the camera its near side: the circl
 centre beyond them.  An inner corner (a door's frame seen from the corridor) fits a circle whose centre lies
 nearer than its points, in the free space in front of the corner, and a flat piece of wall gets the enclosing
 circle about its centroid, on the wall: either disc fills free space that the robot needs (:func:`round_body`).
+A flat strip fits a circle of any radius the noise gives it, often centred behind the strip: a fit counts only
+where its arc visibly bulges (:func:`sagitta`, step 11).
 """
 import math
 
@@ -83,3 +85,16 @@ def bearing_scan(xy: np.ndarray, step: float) -> np.ndarray:
     first = np.ones(len(order), dtype=bool)
     first[1:] = k[order][1:] != k[order][:-1]
     return xy[order[first]]
+
+
+def sagitta(xy: np.ndarray, cx: float, cy: float, r: float) -> float:
+    """Step 11 of mbcbf.perception.segment: how far the arc of the circle (cx, cy, r) over the points' chord
+    bulges from the chord, r - sqrt(r^2 - (c / 2)^2), c the points' extent across the direction from their mean to
+    the centre; r when the chord is as wide as the circle."""
+    m = xy.mean(axis=0)
+    d = np.array([cx - m[0], cy - m[1]])
+    n = float(np.hypot(*d))
+    across = np.array([-d[1], d[0]]) / n if n > 0.0 else np.array([1.0, 0.0])
+    t = (xy - m) @ across
+    half = 0.5 * float(t.max() - t.min())
+    return r - math.sqrt(max(r * r - half * half, 0.0))

@@ -57,7 +57,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from ..config import FromDict
-from .cloud_cuts import bearing_scan, hidden_end, overlapping_groups, round_body
+from .cloud_cuts import bearing_scan, hidden_end, overlapping_groups, round_body, sagitta
 from .lines import flat_chord
 
 
@@ -212,19 +212,6 @@ def enclosing_circle(xy: np.ndarray, config: SegmenterConfig):
     circle when no fit holds (step 4)."""
     c = xy.mean(axis=0)
     return c[0], c[1], max(float(np.hypot(*(xy - c).T).max()) + 0.5 * config.voxel, config.min_radius)
-
-
-def sagitta(xy: np.ndarray, cx: float, cy: float, r: float) -> float:
-    """How far the arc of the circle (cx, cy, r) over the points' chord bulges from the chord: r - sqrt(r^2 -
-    (c / 2)^2), c the points' extent across the direction from their mean to the centre (step 11); r when the
-    chord is as wide as the circle."""
-    m = xy.mean(axis=0)
-    d = np.array([cx - m[0], cy - m[1]])
-    n = float(np.hypot(*d))
-    across = np.array([-d[1], d[0]]) / n if n > 0.0 else np.array([1.0, 0.0])
-    t = (xy - m) @ across
-    half = 0.5 * float(t.max() - t.min())
-    return r - math.sqrt(max(r * r - half * half, 0.0))
 
 
 def detect(points_base: np.ndarray, config: SegmenterConfig) -> np.ndarray:
