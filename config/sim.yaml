@@ -56,6 +56,12 @@ blocked:
                           # asks to move or turn and the robot's NET motion over it is below the same rates: a robot
                           # turning back and forth (dithering) moves on every 0.2 s window and gets nowhere [s]; 0 off
   exclude_labels: [1]     # steps whose driver label is one of these never count (k_b1 = stop near: stopping is meant)
+  # The stall (Episode.metrics() stalled_longest; mbcbf eval's "longest stall"): the longest stretch over which the
+  # driver asks to move at every step (the v_des_min / w_des_min above) and the robot stays within stall_radius and
+  # stall_heading of the pose where the stretch began. A robot rocking forward and back with a period longer than
+  # net_window moves in every window above and counts as blocked in bits only; the stall counts all of it.
+  stall_radius: 0.25      # [m]; 0 turns the stall off (stalled_longest 0)
+  stall_heading: 0.5      # [rad]
 
 # Driver metrics (mbcbf.sim.driver_metrics; `mbcbf eval` writes driver.md, driver.csv, paired.md and driver.png).
 driver_metrics:

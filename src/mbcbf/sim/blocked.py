@@ -92,6 +92,50 @@ def _dithers(ts, xs, u_des, n, m, c) -> np.ndarray:
     return moved & nowhere
 
 
+def stalled_longest(t, states, u_des, label=None, config: Optional[BlockedConfig] = None, final_state=None,
+                    dt: Optional[float] = None) -> float:
+    """The longest stall [s]: the longest stretch [t_a, t_b] over which the driver asks to move at every step
+    (|v_des| >= ``v_des_min`` or |w_des| >= ``w_des_min``, labels in ``exclude_labels`` never count) and
+    every pose of the robot stays within ``stall_radius`` of its pose at t_a and its heading within
+    ``stall_heading`` of the heading there (the pose closing the stretch included).
+
+    ``blocked_mask`` judges motion over windows of at most ``net_window``: a robot that rocks forward and
+    back (or turns to and fro) with a longer period moves enough in every such window and counts as blocked in
+    short bits only (a 17 s stand in a door counted a longest blocked stretch of 0.66 s).  The stall is
+    anchored at its start instead, so it measures how long the driver pushed and the robot got nowhere,
+    whatever the motion in between.  0.0 for ``stall_radius`` 0 (off) or a driver who never asks.
+    """
+    c = config if config is not None else default_blocked()
+    t = np.asarray(t, dtype=float)
+    n = len(t)
+    if n == 0 or c.stall_radius <= 0.0:
+        return 0.0
+    x = np.asarray(states, dtype=float).reshape(-1, 3)
+    step = float(np.median(np.diff(t))) if n > 1 else (dt if dt is not None else 0.02)
+    close = np.asarray(final_state, dtype=float).reshape(1, 3) if final_state is not None else x[-1:]
+    xs = np.vstack([x, close])  # pose k + 1 closes step k
+    ts = np.append(t, t[-1] + (dt if dt is not None else step))
+    u_des = np.asarray(u_des, dtype=float).reshape(-1, 2)
+    asks = (np.abs(u_des[:, 0]) >= c.v_des_min) | (np.abs(u_des[:, 1]) >= c.w_des_min)
+    if label is not None and c.exclude_labels:
+        asks &= ~np.isin(np.asarray(label, dtype=int), c.exclude_labels)
+    best = 0.0
+    k = 0
+    while k < n:
+        if not asks[k]:
+            k += 1
+            continue
+        # steps k .. stop - 1 ask; the stall from k lasts until the last pose before the first that leaves k's ball
+        stop = n if asks[k:].all() else k + int(np.argmin(asks[k:]))
+        rest = xs[k + 1:stop + 1]  # the poses closing steps k .. stop - 1
+        away = (np.hypot(rest[:, 0] - xs[k, 0], rest[:, 1] - xs[k, 1]) > c.stall_radius) \
+            | (np.abs(wrap_angle(rest[:, 2] - xs[k, 2])) > c.stall_heading)
+        end = k + int(np.argmax(away)) if away.any() else stop  # poses k .. end stay in the ball
+        best = max(best, float(ts[end] - ts[k]))
+        k = stop + 1 if ts[stop] - ts[k] <= best else k + 1  # a later start in this run cannot do better
+    return best
+
+
 def longest_run(mask: np.ndarray) -> int:
     """Length of the longest run of True in a bool array."""
     best = run = 0

@@ -97,11 +97,15 @@ class BlockedConfig(FromDict):
     window: float = 0.2
     net_window: float = 1.0  # a robot dithering in place: net motion over this long [s]; 0 off
     exclude_labels: Tuple = (1,)
+    stall_radius: float = 0.25  # the stall (``stalled_longest``): the robot stays this near where it began [m]; 0 off
+    stall_heading: float = 0.5  # ... and its heading this close [rad]
 
     def __post_init__(self):
         for name in ("v_des_min", "speed_max", "w_des_min", "yaw_rate_max", "window"):
             _check_number("BlockedConfig", name, getattr(self, name), strict=True)
         _check_number("BlockedConfig", "net_window", self.net_window)
+        _check_number("BlockedConfig", "stall_radius", self.stall_radius)
+        _check_number("BlockedConfig", "stall_heading", self.stall_heading, strict=True)
         labels = tuple(self.exclude_labels)
         if any(isinstance(v, bool) or not isinstance(v, int) for v in labels):
             raise ValueError(f"BlockedConfig.exclude_labels must be integers; got {self.exclude_labels!r}")

@@ -24,7 +24,7 @@ from .scenarios import random_scenario
 from .selectors import selector_name
 
 COLUMNS = ("family", "selector", "episodes", "reach_rate", "time_to_goal", "min_h", "mean_intervention", "fallbacks",
-           "switches", "blocked_share", "blocked_longest", "unsafe")
+           "switches", "blocked_share", "blocked_longest", "stalled_longest", "unsafe")
 
 
 DRIVER_COLUMNS = DRIVER_METRIC_KEYS + ("path_ratio", "request_accuracy")
@@ -117,6 +117,7 @@ def summarise(rows: Iterable[Dict[str, Any]]) -> List[Dict[str, Any]]:
             "switches": float(np.mean([r["switches"] for r in rs])),
             "blocked_share": float(np.mean([r["blocked_share"] for r in rs])),
             "blocked_longest": float(max(r["blocked_longest"] for r in rs)),
+            "stalled_longest": float(max(r.get("stalled_longest", 0.0) for r in rs)),
             "unsafe": int(sum(1 for h in min_h if h < 0.0)),
         })
     return out
@@ -124,15 +125,18 @@ def summarise(rows: Iterable[Dict[str, Any]]) -> List[Dict[str, Any]]:
 
 def markdown_table(summary: Sequence[Dict[str, Any]]) -> str:
     """The summary as a markdown table (mean intervention = mean over steps of the norm of u - u_des;
-    blocked = mean share of the run the driver was blocked, longest = the longest blocked stretch)."""
+    blocked = mean share of the run the driver was blocked, longest = the longest blocked stretch, longest stall =
+    the longest stretch the driver pushed and the robot stayed within config/sim.yaml's stall radius,
+    ``stalled_longest``)."""
     head = ("family", "selector", "episodes", "goal reached", "time to goal [s]", "min h [m]", "mean intervention",
-            "fallback steps / ep.", "switches / ep.", "blocked", "longest blocked [s]", "h < 0 ep.")
+            "fallback steps / ep.", "switches / ep.", "blocked", "longest blocked [s]", "longest stall [s]",
+            "h < 0 ep.")
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in summary:
         lines.append(f"| {r['family']} | {r['selector']} | {r['episodes']} | {100 * r['reach_rate']:.0f}% | "
                      f"{r['time_to_goal']:.2f} | {r['min_h']:.3f} | {r['mean_intervention']:.3f} | "
                      f"{r['fallbacks']:.1f} | {r['switches']:.1f} | {100 * r['blocked_share']:.1f}% | "
-                     f"{r['blocked_longest']:.2f} | {r.get('unsafe', 0)} |")
+                     f"{r['blocked_longest']:.2f} | {r.get('stalled_longest', 0.0):.2f} | {r.get('unsafe', 0)} |")
     return "\n".join(lines) + "\n"
 
 
@@ -155,7 +159,7 @@ def write_tables(rows: Sequence[Dict[str, Any]], out_dir,
     _write_csv(paths["csv"], summary, COLUMNS)
     ep_cols = ("family", "index", "kind", "driver", "selector", "seed", "reached_goal", "time_to_goal", "min_h",
                "mean_intervention", "fallbacks", "switches", "steps", "label_agreement", "mean_solve_ms",
-               "blocked_share", "blocked_longest")
+               "blocked_share", "blocked_longest", "stalled_longest")
     _write_csv(paths["episodes"], rows, ep_cols + DRIVER_COLUMNS)
     if fams == ["random"]:
         save(plot_reach(summary), paths["reach"])

@@ -212,7 +212,7 @@ def plot_safety(ep, blocked_rule=None):
                             label="driver blocked" if k == 0 else None)
     m = ep.metrics(blocked_rule)
     axes[1].set_title(f"driver blocked {100 * m['blocked_share']:.1f}% of the run, "
-                      f"longest {m['blocked_longest']:.1f} s", fontsize=9)
+                      f"longest {m['blocked_longest']:.1f} s; longest stall {m['stalled_longest']:.1f} s", fontsize=9)
     for ax in axes:
         _shade_backups(ax, ep)
         ax.grid(True, alpha=0.3)

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..footprint import Footprint
 from ..reasons import FALLBACKS
-from .blocked import blocked_mask, longest_run
+from .blocked import blocked_mask, longest_run, stalled_longest
 from .config import BlockedConfig
 from .scenarios import Scenario
 from .world import true_h
@@ -98,6 +98,8 @@ class Episode:
             "v_max": self.v_max, "w_max": self.w_max,
             "blocked_share": float(np.mean(mask)) if len(mask) else 0.0,
             "blocked_longest": longest_run(mask) * dt,
+            "stalled_longest": stalled_longest(self.t, self.states, self.u_des, self.label, blocked,
+                                               final_state=self.final_state, dt=self.scenario.dt),
         }
 
     def obstacles_at(self, t: float):
