@@ -164,6 +164,9 @@ filter:
       time: 1.0         # lasts at most this long, while the driver still turns in place the same way [s]
       v_des_max: 0.1    # only for a driver asking |v_des| below this (turning in place): a driver creeping forward
                         # while turning was backed off against their push and then stood 10 s (lab scenario 23) [m/s]
+      creep_max: 0.0    # ... or creeping below this, if over `after` the creep was refused too (net less than
+                        # `progress` of the distance asked): the nose at a stool, full lock (YAML lab 9 rocked 18 s);
+                        # 0 off (the building profile: 0.3) [m/s]
     assist:             # no backup helps and the driver heads into the nearest obstacle: steer round it
       gain: 2.5         # turn rate per rad of heading error [1/s]; 0 off. The way round is the one the robot
                         # already heads (kept while the assist is on)

@@ -37,7 +37,7 @@ safety_filter:
     best_flow_dwell: 0.3
     unblock:                  # a long body beside furniture (docs/never-block.md, "Counting the turn, and backing off")
       switch_turns: true      # nothing moves the robot: the backup that turns it as asked beats one that holds it
-      backoff: {speed: 0.3}   # a refused turn in place: back off straight 0.3 m/s (config/default.yaml's keys)
+      backoff: {speed: 0.3, creep_max: 0.3}  # a refused turn in place, or a refused creep at full lock: back off
       assist:
         through_gap: 0.5      # no assist for a driver aiming between two obstacles (a door's posts): it steered round
                               # one post into the wall by the other (sensed doorway-narrow 6: stood 18 s facing it)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from mbcbf import BackupFilter, FilterConfig, Supervisor, barrier
-from mbcbf.config import BackoffConfig, UnblockConfig
+from mbcbf.config import AssistConfig, BackoffConfig, UnblockConfig
 from mbcbf.footprint import GVR_BOT
 from mbcbf.obstacles import Obstacle
 from mbcbf.plant import unicycle_step
@@ -77,7 +77,55 @@ def test_no_back_off_where_neither_way_moves_nor_for_a_creeping_driver_nor_in_th
     assert free[3] == 0 and free[0] < 1.1
 
 
-@pytest.mark.parametrize("field, value", [("speed", -0.1), ("after", 0.0), ("time", 0.0), ("v_des_max", -1.0)])
+BLOB = [Obstacle(3.6071, -0.8321, radius=0.3048), Obstacle(4.0482, -0.5472, radius=0.3)]  # lab 9's two stools
+
+
+def _creep(creep_max, steps=400):
+    """8 s of a driver creeping at 0.15 m/s at full right lock (lab 9 of seed 0 from t = 9.8 s: YAML, the building
+    profile) with the front-right corner at the stools; the assist off, so only the back-off can free it.  (final
+    pose, min h, back-off steps, the back-off results, the first time the heading is below -1 rad)."""
+    ub = UnblockConfig(switch_turns=True, backoff=BackoffConfig(speed=0.3, creep_max=creep_max),
+                       assist=AssistConfig(gain=0.0))
+    sup, x = Supervisor(BackupFilter(FilterConfig(**BUILDING, unblock=ub))), np.array([3.27, -0.18, 0.07])
+    min_h, backs, turned = math.inf, [], math.inf
+    for k in range(steps):
+        res = sup.step(x, [0.15, -1.5], BLOB, None, t=0.02 * k)
+        if res.unblocked is Unblock.BACKOFF:
+            backs.append(res)
+        x = unicycle_step(x, res.u, 0.02)
+        min_h = min(min_h, barrier(x, BLOB, footprint=GVR_BOT))
+        if turned == math.inf and x[2] < -1.0:
+            turned = 0.02 * (k + 1)
+    return x, min_h, backs, turned
+
+
+def test_a_refused_creep_at_full_lock_is_backed_off_with_creep_max():
+    """Both the creep and the turn refused (the robot's nose at a stool's edge, h ~ 0): with ``creep_max`` the
+    driver is backed off like one turning in place, and the turn then goes through; without, the robot stands."""
+    stuck, freed = _creep(0.0), _creep(0.3)
+    print(f"creep at full lock: off -> pose {stuck[0].round(2)}; creep_max 0.3 -> {len(freed[2])} back-off steps, "
+          f"heading below -1 rad after {freed[3]:.2f} s; min h {stuck[1]:.4f} / {freed[1]:.4f}")
+    assert stuck[2] == [] and stuck[3] == math.inf and abs(stuck[0][2] - 0.07) < 0.3  # stands: never turns
+    assert stuck[1] >= -1e-4 and freed[1] >= -1e-4
+    assert freed[2] and freed[3] < 5.0  # measured: 2 back-offs, the turn through after ~3.6 s
+    assert all(r.u[0] < 0.0 for r in freed[2])  # backward: away from the stools ahead
+    assert all(_met(r) for r in freed[2])
+
+
+def test_a_creep_that_moves_is_not_backed_off_even_with_creep_max():
+    """creep_max backs off only a refused creep: beside the table leg the 0.2 m/s creep goes on (the robot drives
+    round the leg), so nothing changes (lab 23's driver, backed off against their push, stood 10 s)."""
+    config = FilterConfig(footprint=GVR_BOT, unblock=UnblockConfig(backoff=BackoffConfig(speed=0.3, creep_max=0.3)))
+    sup, x = Supervisor(BackupFilter(config)), np.zeros(3)
+    for k in range(300):
+        res = sup.step(x, [0.2, 1.5], CORNER, None, t=0.02 * k)
+        assert res.unblocked is not Unblock.BACKOFF
+        x = unicycle_step(x, res.u, 0.02)
+    assert x[2] > 1.5
+
+
+@pytest.mark.parametrize("field, value", [("speed", -0.1), ("after", 0.0), ("time", 0.0), ("v_des_max", -1.0),
+                                          ("creep_max", -0.1)])
 def test_bad_backoff_values_are_refused_by_name(field, value):
     with pytest.raises(ValueError, match=field):
         BackoffConfig(**{field: value})

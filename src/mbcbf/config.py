@@ -196,10 +196,12 @@ class BackoffConfig(FromDict):
     after: float = 1.0  # it starts when over this long the robot turned less than `progress` of the turn asked [s]
     time: float = 1.0  # and lasts at most this long (while the driver still turns in place the same way) [s]
     v_des_max: float = 0.1  # only for a driver asking |v_des| below this: turning in place, not creeping [m/s]
+    creep_max: float = 0.0  # ... or below this, creeping, if the creep was refused too (net) [m/s]; 0 off
 
     def __post_init__(self):
         check_number("backoff", "speed", self.speed)
         check_number("backoff", "v_des_max", self.v_des_max)
+        check_number("backoff", "creep_max", self.creep_max)
         check_number("backoff", "after", self.after, strict=True)
         check_number("backoff", "time", self.time, strict=True)
 

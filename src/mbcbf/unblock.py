@@ -73,6 +73,7 @@ class NeverBlock:
         self._assist_side = 0  # its way round (FilterResult.assist_side) while it is on
         # step 5: the driver's turn in place watched over backoff.after (its sign, start, turn asked and turned)
         self._turn_sign, self._turn_start, self._asked, self._turned = 0.0, None, 0.0, 0.0
+        self._asked_v, self._moved, self._crept = 0.0, 0.0, False  # and its creep (backoff.creep_max)
         self._last_now = None
         self._backoff_until, self._backoff_dir = -math.inf, 0.0
         # the assist following the driver (assist.follow): the driver's undos, the assist's turn of the last step
@@ -148,8 +149,8 @@ class NeverBlock:
         """The sign of the turn in place the driver asks for (0: none, or the back-off is off); a new turn, or none,
         starts the watch afresh and ends a back-off."""
         c, u_des = self.config, result.u_des
-        turning = (c.backoff.speed > 0.0 and result.feasible and bool(result.backups)
-                   and abs(u_des[0]) < min(c.v_min, c.backoff.v_des_max)
+        slow = max(min(c.v_min, c.backoff.v_des_max), c.backoff.creep_max)
+        turning = (c.backoff.speed > 0.0 and result.feasible and bool(result.backups) and abs(u_des[0]) < slow
                    and abs(u_des[1]) >= c.w_min and u_des[1] != 0.0)
         sign = math.copysign(1.0, u_des[1]) if turning else 0.0
         if sign != self._turn_sign:
@@ -161,11 +162,18 @@ class NeverBlock:
         than ``progress`` of the turn asked, net."""
         if self._turn_start is None:
             self._turn_start, self._asked, self._turned = now, 0.0, 0.0
+            self._asked_v, self._moved, self._crept = 0.0, 0.0, False
+        v_des = float(result.u_des[0])
         self._asked += abs(float(result.u_des[1])) * dt
         self._turned += sign * float(out.u[1]) * dt
+        self._asked_v += abs(v_des) * dt
+        self._moved += math.copysign(1.0, v_des) * float(out.u[0]) * dt
+        self._crept |= abs(v_des) >= min(self.config.v_min, self.config.backoff.v_des_max)
         if now - self._turn_start < self.config.backoff.after:
             return
-        if self._turned < self.config.progress * self._asked:
+        p = self.config.progress
+        # a creeping driver (backoff.creep_max) is backed off only if the creep was refused too
+        if self._turned < p * self._asked and (not self._crept or self._moved < p * self._asked_v):
             d = self._backoff_direction(state, result, obstacles)
             if d:
                 self._backoff_until, self._backoff_dir = now + self.config.backoff.time, d
