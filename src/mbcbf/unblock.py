@@ -26,7 +26,8 @@ requested backup's step (docs/never-block.md):
    turn with ``nudge`` m/s forward or backward (``nudge_targets``), whichever keeps more of the driver's
    turn rate (``turn_share``), if that is ``margin`` more than the refused step's.
 5. **back off.** A driver who turns in place (|v_des| < ``backoff.v_des_max``: a creeping driver is not backed
-   off against their own push) and for ``backoff.after`` seconds got less than ``progress`` of the
+   off against their own push -- unless below ``backoff.creep_max`` and the creep was refused too, net less than
+   ``progress`` of the distance asked) and for ``backoff.after`` seconds got less than ``progress`` of the
    turn asked (net, so a robot turning back and forth is refused too) is backed off straight at
    ``backoff.speed`` -- away from the nearest obstacle along the heading, or the other way if that one does not
    move -- turning what the rows allow, for up to ``backoff.time`` seconds while the driver still turns the same
