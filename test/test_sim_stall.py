@@ -129,3 +129,23 @@ def test_against_brute_force_on_random_runs(seed):
 def test_bad_settings(bad):
     with pytest.raises(ValueError, match="stall_"):
         BlockedConfig(**bad)
+
+
+def test_a_driver_metric_and_an_episode_metric_alike():
+    """The stall is in Episode.metrics() (the demo's metrics.json) and in the driver metrics (driver.md, the paired
+    comparison), the same number from the same rule, a custom rule honoured by both."""
+    from mbcbf.sim.driver_metrics import METRIC_KEYS, episode_driver_metrics
+    from mbcbf.sim.episode import Episode
+
+    poses, u_des = _drive([(150, 0.0, 0.0, 0.8, 0.0), (500, 0.5, 0.0)])
+    n = len(u_des)
+    u = np.diff(poses[:, :2], axis=0) / DT
+    ep = Episode.from_arrays(DT * np.arange(n), poses[:-1], np.c_[np.hypot(u[:, 0], u[:, 1]), np.zeros(n)], u_des,
+                             np.zeros(n, dtype=int), np.ones(n))
+    assert "stalled_longest" in METRIC_KEYS
+    expected = stalled_longest(ep.t, ep.states, ep.u_des, ep.label, BlockedConfig(), final_state=ep.final_state,
+                               dt=ep.scenario.dt)
+    assert expected > 2.5
+    assert ep.metrics()["stalled_longest"] == episode_driver_metrics(ep)["stalled_longest"] == expected
+    wide = BlockedConfig(stall_radius=1.0)
+    assert ep.metrics(wide)["stalled_longest"] == episode_driver_metrics(ep, blocked=wide)["stalled_longest"] > expected

@@ -36,6 +36,9 @@ key                           definition
 ``against_share``             share of all steps on which the safe command turns against the
                               driver's turn: w_des * w < 0 with |w_des| >= ``w_turn`` and
                               |w| >= ``w_turn``
+``stalled_longest``           the longest stall: the longest stretch the driver asks to move at
+                              every step and the robot stays near where it began
+                              (``mbcbf.sim.blocked.stalled_longest``; config/sim.yaml, ``blocked``) [s]
 ============================  ====================================================================
 
 Per (family, selector) ``summarise_driver`` gives each metric's mean over the episodes that have it
@@ -52,6 +55,7 @@ import numpy as np
 
 from ..geometry import wrap_angle
 from ..plant import unicycle_step
+from .blocked import stalled_longest
 from .config import DriverMetricsConfig
 
 # key, display name, unit, which way is better (-1: lower is better)
@@ -65,6 +69,7 @@ METRICS: Tuple[Tuple[str, str, str, int], ...] = (
     ("switches", "backup switches / ep.", "-", -1),
     ("stop_error", "stop-near final error", "m", -1),
     ("against_share", "turns against driver", "share", -1),
+    ("stalled_longest", "longest stall", "s", -1),
 )
 METRIC_KEYS = tuple(m[0] for m in METRICS)
 
@@ -128,9 +133,11 @@ def against_share(u, u_des, w_turn: float) -> float:
     return float(np.mean(against))
 
 
-def episode_driver_metrics(ep, stop_point=None, config: Optional[DriverMetricsConfig] = None) -> Dict[str, Any]:
+def episode_driver_metrics(ep, stop_point=None, config: Optional[DriverMetricsConfig] = None,
+                           blocked=None) -> Dict[str, Any]:
     """The driver metrics of one Episode (module docstring); ``stop_point`` (x, y) is where a stop-near
-    driver means to stop (None: no stop_error)."""
+    driver means to stop (None: no stop_error); ``blocked`` is the stall's rule (a BlockedConfig; default
+    config/sim.yaml's)."""
     c = config if config is not None else DriverMetricsConfig()
     dt = ep.scenario.dt
     poses = np.vstack([ep.states, np.asarray(ep.final_state, dtype=float)[None, :]])
@@ -149,6 +156,8 @@ def episode_driver_metrics(ep, stop_point=None, config: Optional[DriverMetricsCo
         "switches": float(ep.switches),
         "stop_error": stop_error,
         "against_share": against_share(ep.u, ep.u_des, c.w_turn),
+        "stalled_longest": stalled_longest(ep.t, ep.states, ep.u_des, ep.label, blocked, final_state=ep.final_state,
+                                           dt=dt),
     }
 
 

@@ -70,7 +70,7 @@ def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
         row = ep.metrics(blocked)
         drv = sc.driver or {}
         row.update(index=i, kind=sc.name, family=family, driver=drv.get("kind", drv.get("intention")))
-        row.update(_driver_row(ep, sc, driver_params, metrics_config))
+        row.update(_driver_row(ep, sc, driver_params, metrics_config, blocked))
         rows.append(row)
         bar.set_postfix_str(f"{sc.name} {selector_name(spec)}", refresh=False)
         bar.update(1)
@@ -78,7 +78,7 @@ def run_eval(n: int, selectors: Sequence, seed: int = 0, duration: float = 25.0,
     return rows
 
 
-def _driver_row(ep, scenario, driver_params, config) -> Dict[str, Any]:
+def _driver_row(ep, scenario, driver_params, config, blocked=None) -> Dict[str, Any]:
     """The driver metrics of one episode, and ``request_accuracy``: the share of steps on which the
     selector requested the driver's own label (None when the driver has no label)."""
     from .driver_metrics import driver_stop_point, episode_driver_metrics
@@ -86,7 +86,7 @@ def _driver_row(ep, scenario, driver_params, config) -> Dict[str, Any]:
     stop = None
     if scenario.driver is not None:
         stop = driver_stop_point(ep, make_driver(scenario.driver, driver_params))
-    row = episode_driver_metrics(ep, stop, config)
+    row = episode_driver_metrics(ep, stop, config, blocked)
     has_label = len(ep.label) and np.all(ep.label >= 0)
     row["request_accuracy"] = float(np.mean(ep.requested == ep.label)) if has_label else None
     return row
