@@ -127,6 +127,12 @@ filter:
   # went to -0.57 m (a walker published standing is "no moving obstacle"), so it is off everywhere.
   static_weight: []
   static_weight_radius: 3.0
+  # > 0: where the stop backup's QP would turn the robot against a target turn of at least this [rad/s]
+  # (input_weight's cheap turn: a long robot rotated into a corner rather than brake, building lab 20), it is solved
+  # again with the row "turn the target's way or not at all", used when that solves; every BCBF row still holds (a
+  # smaller feasible set; the never-block law's back-off is exempt). 0: off, here and in the building profile: YAML
+  # lab goals gained, but a sensed corridor episode went 0.21 m into its margin (docs/buildings.md, "Session 25").
+  keep_turn: 0.0
   # What a request (the intention model's, a label button's) may cost the driver (mbcbf.supervisor): > 0, every
   # backup's QP is solved and the requested backup is used while its objective exceeds the smallest by at most
   # this [same units as the objective: (m/s)^2]; beyond it the step is least intervention's. 0: the request is

@@ -14,6 +14,11 @@ safety_filter:
     # identical on the 13 open-field families at n = 20 (it is not the open-field default: config/default.yaml)
     backups: [turn_away, straight_away, turn_toward_reverse, stop, sidestep]
     terminal: stop
+    # keep_turn (the stop QP's answer that turns against the driver's turn re-solved with "that way or not at all")
+    # stays off here: at 0.3 rad/s YAML lab +2 goals of 270 on seeds 0-2, nothing lost elsewhere, but with sensed
+    # obstacles corridor 6 of seed 1 went from -0.044 to -0.212 m and corridor 12 was lost (docs/buildings.md,
+    # "Session 25")
+    keep_turn: 0.0
     hold_reversal: true       # fallbacks 3 and 5 pass over a backup input that reverses within its held step (no shaking)
     # pass_by (a person may walk past the standing robot: the holders' rows allow their pass's rate of h) stays off
     # here: on, it gained 1-3 corridor goals a seed with YAML obstacles, but with sensed obstacles a corridor episode

@@ -331,6 +331,10 @@ class FilterConfig(FromDict):
     # empty list in YAML, which the ROS parameter server holds where it cannot hold null: always input_weight)
     static_weight: Optional[Tuple[float, float]] = None
     static_weight_radius: float = 3.0
+    # > 0: where the stop backup's QP turns the robot against a target turn of at least this [rad/s], it is solved
+    # again with the row "turn the target's way or not at all" and that answer is used when it solves (a subset of
+    # the same feasible set: every BCBF row still holds); 0: off (mbcbf.filter.BackupFilter.solve)
+    keep_turn: float = 0.0
     # > 0: a requested backup is used only while its QP objective is within this of the least intervention's;
     # beyond it the step is least intervention's (mbcbf.supervisor; 0: the request is always tried first)
     request_tolerance: float = 0.0
@@ -387,6 +391,7 @@ class FilterConfig(FromDict):
             object.__setattr__(self, "static_weight",
                                check_weight("FilterConfig", "static_weight", self.static_weight))
         check_number("FilterConfig", "static_weight_radius", self.static_weight_radius)
+        check_number("FilterConfig", "keep_turn", self.keep_turn)
         _section(self, "FilterConfig", "unblock", UnblockConfig)
         _section(self, "FilterConfig", "sidestep", SidestepConfig)
         if not isinstance(self.footprint, Footprint):  # YAML: a list of [offset, radius] pairs

@@ -43,7 +43,7 @@ from typing import List, Optional, Sequence
 import numpy as np
 from numba import njit
 
-from .backups import SIDESTEP, BackupController, backup_set, evasive
+from .backups import SIDESTEP, STOP, BackupController, backup_set, evasive
 from .backups.stop import set_b3
 from .config import FilterConfig
 from .flow import circle_rows
@@ -234,17 +234,35 @@ class BackupFilter:
         self.backups[index].control(np.append(x, t), obs, self._params if params is None else params, u, du)
         return np.clip(u, -self.u_max, self.u_max)
 
-    def solve(self, diag: BackupDiagnostics, u_target, weight=None) -> QPSolution:
+    def solve(self, diag: BackupDiagnostics, u_target, weight=None, keep_turn: bool = True) -> QPSolution:
         """diag's BCBF-QP for the target u_target with the objective weight ``weight`` (diag(w_v, w_w);
         default ``input_weight``): the never-block law's assist changes the target and weight, never
-        the constraints.  The OSQP workspace of each (backup, weight) is set up once."""
+        the constraints.  The OSQP workspace of each (backup, weight) is set up once.  ``keep_turn`` false: no
+        ``FilterConfig.keep_turn`` re-solve (the never-block law's back-off, whose reverse may need the other turn)."""
         weight = self._weight_key if weight is None else tuple(weight)
         key = (diag.index, weight)
         qp = self._qps.get(key)
         if qp is None:
             c = self.config
             qp = self._qps[key] = BcbfQP(self.u_max, c.osqp_eps, c.osqp_max_iter, c.osqp_eps_refine, weight)
-        return qp.solve(diag.G, diag.b, u_target)
+        sol = qp.solve(diag.G, diag.b, u_target)
+        keep = self.config.keep_turn
+        if keep_turn and keep > 0.0 and self.backups[diag.index] is STOP and sol.solved and abs(u_target[1]) >= keep \
+                and sol.u[1] * u_target[1] < 0.0:
+            return self._keep_turn(qp, diag, u_target) or sol
+        return sol
+
+    @staticmethod
+    def _keep_turn(qp: BcbfQP, diag: BackupDiagnostics, u_target) -> Optional[QPSolution]:
+        """keep_turn: diag's QP with one more row, sign(w_target) w >= 0 (turn the target's way or not at all), or
+        None when that has no solution.  With input_weight's cheap turn the stop backup's QP turned a long robot
+        against the driver's own turn rather than brake (YAML lab 20 of seed 0: into a corner, pinned 7 s); the row
+        only shrinks the feasible set, so every BCBF row of diag still holds."""
+        side = math.copysign(1.0, u_target[1])
+        kept = qp.solve(np.vstack([diag.G, [0.0, side]]), np.append(diag.b, 0.0), u_target)
+        if not kept.solved:
+            return None
+        return replace(kept, active=kept.active[kept.active < len(diag.b)])  # the rows of diag only
 
     # ---------------------------------------------------------------- the step
     def filter(self, state, u_des, obstacles: Sequence[Obstacle], backup: int,

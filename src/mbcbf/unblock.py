@@ -30,9 +30,10 @@ requested backup's step (docs/never-block.md):
    ``progress`` of the distance asked) and for ``backoff.after`` seconds got less than ``progress`` of the
    turn asked (net, so a robot turning back and forth is refused too) is backed off straight at
    ``backoff.speed`` -- away from the nearest obstacle along the heading, or the other way if that one does not
-   move -- turning what the rows allow, for up to ``backoff.time`` seconds while the driver still turns the same
-   way; then the turn is tried again.  At h ~ 0 beside furniture the rows allow only motions that do not shrink
-   h, often a straight move the driver never asks for: the back-off is that move (a person backs off, then turns).
+   move -- turning what the rows allow (filter.keep_turn does not apply), for up to ``backoff.time`` seconds while
+   the driver still turns the same way; then the turn is tried again.  At h ~ 0 beside furniture the rows allow
+   only motions that do not shrink h, often a straight move the driver never asks for: the back-off is that move (a
+   person backs off, then turns).
 
 Step 2 compares the progress toward x_g in position; with ``switch_turns``, when neither it nor the assist
 (step 3, which goes first: it steers round an obstacle the driver heads into) acts, the comparison is made again
@@ -193,7 +194,8 @@ class NeverBlock:
             n = near.centre - near.point
             first = 1.0 if n[0] * math.cos(x[2]) + n[1] * math.sin(x[2]) > 0.0 else -1.0
         for d in (first, -first):
-            found = self._most_progress(x, self._backoff_target(result, d), result.backups, heading=True)
+            found = self._most_progress(x, self._backoff_target(result, d), result.backups, heading=True,
+                                        keep_turn=False)
             if found is not None and d * found[2].u[0] >= 0.5 * self.config.backoff.speed:
                 return d
         return 0.0
@@ -205,7 +207,8 @@ class NeverBlock:
             return None
         t0 = time.perf_counter()
         x, d = np.asarray(state, dtype=float), self._backoff_dir
-        found = self._most_progress(x, self._backoff_target(result, d), result.backups, heading=True)
+        found = self._most_progress(x, self._backoff_target(result, d), result.backups, heading=True,
+                                    keep_turn=False)
         if found is None or d * found[2].u[0] < 0.2 * self.config.backoff.speed:
             self._backoff_until = -math.inf
             return None
@@ -297,15 +300,16 @@ class NeverBlock:
         _, i, sol = best
         return replace(self._unblocked(t0, sol, i, result, Unblock.ASSIST), assist_side=side)
 
-    def _most_progress(self, x, u_target, diags, exclude=None, prefer=None, heading=False, weight=None):
+    def _most_progress(self, x, u_target, diags, exclude=None, prefer=None, heading=False, weight=None,
+                       keep_turn=True):
         """(share, index, QPSolution) of the C_E-holding backup whose QP input for ``u_target`` (objective
-        ``weight``, default the filter's) makes the most progress toward u_target's x_g (``prefer`` wins
-        ties within ``margin``), or None."""
+        ``weight``, default the filter's; ``keep_turn``: BackupFilter.solve's) makes the most progress toward
+        u_target's x_g (``prefer`` wins ties within ``margin``), or None."""
         found = []
         for d in diags:
             if d.index == exclude or not d.in_ce:
                 continue
-            sol = self.filter.solve(d, u_target, weight)
+            sol = self.filter.solve(d, u_target, weight, keep_turn)
             if sol.solved:
                 found.append((self.progress_share(x, sol.u, u_target, heading), d.index, sol))
         if not found:
