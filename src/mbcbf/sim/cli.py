@@ -153,8 +153,9 @@ def register(subparsers) -> None:
                              "probability is below P, in [0, 1] (0: never defer; default: the intention YAML's "
                              "predictor.defer_below)")
     p = subparsers.add_parser("sim", parents=[common], help="simulate one scenario and plot it",
-                              description="Run one scenario and write metrics.json, trajectory.png, safety.png, "
-                                          "backup.png and run.yaml (what the run ran with).")
+                              description="Run one scenario and write metrics.json, steps.csv (the run step by "
+                                          "step), trajectory.png, safety.png, backup.png and run.yaml (what the run "
+                                          "ran with).")
     p.add_argument("scenario", help="scenario YAML, a name under config/scenarios/ (e.g. pass-left), or FAMILY/INDEX "
                                     "(e.g. lab/12): row INDEX of an `mbcbf eval --families FAMILY` run's episodes.csv")
     p.add_argument("--selector", default="0", help="0|1|2|least-intervention|oracle|learned (default 0)")

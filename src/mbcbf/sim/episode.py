@@ -117,7 +117,7 @@ def run_episode(scenario: Scenario, driver=None, selector=0, seed: Optional[int]
 
 
 RECORDED = ("t", "states", "u", "u_des", "backup", "requested", "h", "intervention", "fallback", "feasible",
-            "solve_time", "label", "hindsight")  # run_episode's per-step records
+            "solve_time", "label", "hindsight", "unblocked")  # run_episode's per-step records
 
 
 def _controllers(filt, scenario: Scenario, driver, selector, selector_options, seed):
@@ -153,7 +153,7 @@ def _record(rec, t, state, res, h, label, hindsight_label):
     for key, value in (("t", t), ("states", state.copy()), ("u", res.u), ("u_des", res.u_des), ("backup", res.backup),
                        ("requested", res.requested), ("h", h), ("intervention", res.intervention),
                        ("fallback", res.fallback), ("feasible", res.feasible), ("solve_time", res.solve_time),
-                       ("label", label), ("hindsight", hindsight_label)):
+                       ("label", label), ("hindsight", hindsight_label), ("unblocked", res.unblocked.value)):
         rec[key].append(value)
 
 
@@ -172,6 +172,7 @@ def _episode(scenario, sel, spec, seed, rec, flow_steps, flows, final_state, tim
         final_state=final_state, reached_goal=time_to_goal is not None, time_to_goal=time_to_goal,
         v_max=filt.config.v_max, w_max=filt.config.w_max, n_backups=filt.n_backups,
         hindsight=arr["hindsight"].astype(int) if with_hindsight else None, footprint=filt.config.footprint,
+        unblocked=arr["unblocked"].astype(str),
     )
 
 

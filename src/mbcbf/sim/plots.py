@@ -255,16 +255,19 @@ def save(fig, path: Path) -> Path:
 
 
 def write_report(ep, out_dir, prefix: str = "", blocked_rule=None) -> Dict[str, str]:
-    """Write metrics.json, trajectory.png, safety.png and backup.png for one episode into out_dir (the
-    blocked-driver figures by ``blocked_rule``, default config/sim.yaml's).
+    """Write metrics.json, steps.csv (``mbcbf.sim.record.write_steps``), trajectory.png, safety.png and backup.png
+    for one episode into out_dir (the blocked-driver figures by ``blocked_rule``, default config/sim.yaml's).
 
-    Returns {"metrics": path, "trajectory": path, "safety": path, "backup": path}.
+    Returns {"metrics": path, "steps": path, "trajectory": path, "safety": path, "backup": path}.
     """
+    from .record import write_steps
+
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    paths = {"metrics": out / f"{prefix}metrics.json"}
+    paths = {"metrics": out / f"{prefix}metrics.json", "steps": out / f"{prefix}steps.csv"}
     with open(paths["metrics"], "w") as fh:
         json.dump(ep.metrics(blocked_rule), fh, indent=2)
+    write_steps(ep, paths["steps"])
     paths["trajectory"] = save(plot_trajectory(ep), out / f"{prefix}trajectory.png")
     paths["safety"] = save(plot_safety(ep, blocked_rule), out / f"{prefix}safety.png")
     paths["backup"] = save(plot_backups(ep), out / f"{prefix}backup.png")

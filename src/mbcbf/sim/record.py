@@ -53,6 +53,9 @@ class Episode:
     n_backups: int = 3
     hindsight: Optional[np.ndarray] = None
     footprint: Optional[Footprint] = None  # the robot's body, for the true h (None: its centre)
+    # (N,) the never-block law's reason per step (mbcbf.reasons.Unblock values as str, "" where it did not act);
+    # None where the run did not record it (a ROS run's log)
+    unblocked: Optional[np.ndarray] = None
     extra: Dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -150,6 +153,29 @@ class Episode:
             final_state=states[-1].copy(), reached_goal=time_to_goal is not None, time_to_goal=time_to_goal,
             v_max=float(v_max), w_max=float(w_max), n_backups=int(n_backups), extra={"has_goal": goal is not None},
         )
+
+
+STEP_COLUMNS = ("t", "x", "y", "theta", "v", "w", "v_des", "w_des", "backup", "requested", "fallback", "unblocked",
+                "h", "intervention", "solve_ms", "label")  # steps.csv, one row per control step
+
+
+def write_steps(ep: Episode, path) -> None:
+    """steps.csv: one row per control step of ``ep`` (STEP_COLUMNS): the true pose, the safe and the driver's
+    command, the backup used and asked for, the filter's fallback rule and the never-block law's reason (empty where
+    neither acted, or where the run did not record the law: a ROS run), the true h, |u - u_des|, the step's solve
+    time [ms] and the driver's label (-1: none).  What a trace needs without a script."""
+    import csv
+
+    unblocked = ep.unblocked if ep.unblocked is not None else np.full(len(ep.t), "", dtype=object)
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(STEP_COLUMNS)
+        for k in range(len(ep.t)):
+            x, u, d = ep.states[k], ep.u[k], ep.u_des[k]
+            w.writerow([f"{ep.t[k]:.4f}", f"{x[0]:.6f}", f"{x[1]:.6f}", f"{x[2]:.6f}", f"{u[0]:.6f}", f"{u[1]:.6f}",
+                        f"{d[0]:.6f}", f"{d[1]:.6f}", int(ep.backup[k]), int(ep.requested[k]), ep.fallback[k],
+                        unblocked[k], f"{ep.h[k]:.6f}", f"{ep.intervention[k]:.6f}",
+                        f"{ep.solve_time[k] * 1e3:.4f}", int(ep.label[k])])
 
 
 def _count_backups(backup: np.ndarray, requested, flows) -> int:
