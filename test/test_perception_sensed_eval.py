@@ -108,6 +108,39 @@ def test_the_command_line_writes_the_tables(tmp_path, capsys):
     assert doc["run"]["families"] == ["doorway-narrow"] and doc["paths"]["overlay"] == BUILDING
 
 
+def test_one_episode_is_the_eval_s_row_again(tmp_path, capsys):
+    """--episode FAMILY/INDEX runs row INDEX of the same --families run (same scenario, episode seed and sensors'
+    seed): its metrics equal that row's, and it writes the report with steps.csv."""
+    import csv
+    import json
+    common = ["--duration", "1.5", "--seed", "3", "--overlay", BUILDING, "--no-progress"]
+    assert main(["--families", "doorway-narrow", "--n", "2"] + common + ["--out", str(tmp_path / "eval")]) == 0
+    with open(tmp_path / "eval" / "episodes.csv") as fh:
+        row = [r for r in csv.DictReader(fh) if r["index"] == "1"][0]
+    assert main(["--episode", "doorway-narrow/1"] + common + ["--out", str(tmp_path / "one")]) == 0
+    capsys.readouterr()
+    m = json.loads((tmp_path / "one" / "metrics.json").read_text())
+    assert m["seed"] == int(row["seed"]) == 4  # seed + index, as the eval gave it
+    for key in ("min_h", "mean_intervention", "blocked_share", "stalled_longest"):
+        assert m[key] == pytest.approx(float(row[key]), rel=1e-9, abs=1e-12), key
+    assert m["steps"] == int(row["steps"]) == 75
+    with open(tmp_path / "one" / "steps.csv") as fh:
+        assert len(list(csv.reader(fh))) == 1 + 75
+
+
+@pytest.mark.parametrize("argv, message", [(["--episode", "doorway-narrow"], "FAMILY/INDEX"),
+                                           (["--episode", "doorway-narrow/0", "--selectors", "0,1"], "one selector")])
+def test_a_bad_episode_request_says_why(argv, message, capsys, tmp_path):
+    assert main(argv + ["--duration", "0.2", "--out", str(tmp_path)]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_families_or_one_episode_not_both(capsys):
+    with pytest.raises(SystemExit) as err:
+        main(["--families", "doorway", "--episode", "doorway/0", "--out", "/tmp/never"])
+    assert err.value.code == 2 and "--episode" in capsys.readouterr().err
+
+
 def test_the_stride_is_the_sim_launch_s_for_the_simulated_images():
     """config/perception.yaml's stride (8) is for 640 x 480 images; the simulated cameras render 160 x 120 and
     launch/sim.launch sets 2 (the same 80 columns): sensed_eval measures what the live simulated stack runs."""

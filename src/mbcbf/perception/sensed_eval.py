@@ -12,6 +12,12 @@ truth (true h, with the footprint) is the episode's own, from the scene.
 
     python -m mbcbf.perception.sensed_eval --families room,lab --n 10 --selectors least-intervention \\
         --overlay config/scene_building.yaml --out out/sensed
+    python -m mbcbf.perception.sensed_eval --episode lab/11 --seed 0 --overlay config/scene_building.yaml \\
+        --out out/sensed-lab11     # one row of that eval again: metrics.json, steps.csv and the plots
+
+``--episode FAMILY/INDEX`` runs row INDEX of ``--families FAMILY --seed SEED``'s episodes.csv again (the same
+scenario, episode seed and sensors' seed; one selector) and writes its report (mbcbf.sim.plots.write_report), as
+``mbcbf sim FAMILY/INDEX`` does for the YAML obstacles.
 
 ``--overlay`` merges a node-keyed YAML's ``obstacle_tracker`` section over config/perception.yaml's, its
 ``safety_filter.filter`` section over the filter's, and takes its ``static_obstacles.margin`` as the building
@@ -102,7 +108,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     from ..sim.settings import filter_config_of, selector_list
 
     p = argparse.ArgumentParser(prog="python -m mbcbf.perception.sensed_eval", description=__doc__.split("\n")[0])
-    p.add_argument("--families", required=True, help="comma-separated building families (room, lab, ...)")
+    what = p.add_mutually_exclusive_group(required=True)
+    what.add_argument("--families", help="comma-separated building families (room, lab, ...)")
+    what.add_argument("--episode", metavar="FAMILY/INDEX",
+                      help="one episode: row INDEX of the --families FAMILY run of this --seed (one selector)")
     p.add_argument("--n", type=int, default=10, help="scenarios per family (default %(default)s)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--selectors", default="least-intervention", help="comma-separated (default %(default)s)")
@@ -126,9 +135,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     sensors = SimSensorsConfig.from_dict(_sensors_section(args.perception_config))
     perception = perception_config(args.perception_config, args.overlay, args.stride)
     filter_config, selectors = filter_config_of(args.config, args.overlay), selector_list(args.selectors)
-    families, metrics, buildings = family_names(args.families), load_driver_metrics(args.sim_config), \
-        load_buildings(args.sim_config, args.overlay)
+    families = family_names(args.families) if args.families is not None else []
+    metrics, buildings = load_driver_metrics(args.sim_config), load_buildings(args.sim_config, args.overlay)
     blocked = load_blocked(args.sim_config)
+    if args.episode is not None:
+        return _one_episode(args, filter_config, selectors, sim, drv, buildings, blocked,
+                            view_factory(perception, sensors, args.known_map))
     rows = run_eval(args.n, selectors, seed=args.seed, duration=args.duration, filter_config=filter_config, sim=sim,
                     driver_params=drv, progress=not args.no_progress, families=families, metrics_config=metrics,
                     buildings=buildings, view=view_factory(perception, sensors, args.known_map), blocked=blocked)
@@ -144,6 +156,34 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     doc["perception"], doc["sim_sensors"] = run_record.plain(perception), run_record.plain(sensors)
     paths["run"] = run_record.write(args.out, doc)
     sys.stdout.write(markdown_table(summarise(rows)))
+    print(f"wrote {', '.join(paths.values())}")
+    return 0
+
+
+def _one_episode(args, filter_config, selectors, sim, drv, buildings, blocked, make_view) -> int:
+    """``--episode FAMILY/INDEX``: that row of the eval again, its report (metrics.json, steps.csv, the plots) in
+    ``--out``; exit 2 naming the problem for a spec that is not FAMILY/INDEX or more than one selector."""
+    import json
+
+    from ..filter import BackupFilter
+    from ..sim.episode import run_episode
+    from ..sim.families import family_episode
+    from ..sim.plots import write_report
+
+    found = family_episode(args.episode, args.seed, args.duration, buildings)
+    if found is None:
+        sys.stderr.write(f"--episode must be FAMILY/INDEX (e.g. lab/11); got {args.episode!r}\n")
+        return 2
+    if len(selectors) != 1:
+        sys.stderr.write(f"--episode runs one selector; got {selectors}\n")
+        return 2
+    scenario, seed = found
+    ep = run_episode(scenario, selector=selectors[0], seed=seed, filt=BackupFilter(filter_config), sim=sim,
+                     driver_params=drv, view=make_view(scenario, seed))
+    paths = write_report(ep, args.out, blocked_rule=blocked)
+    m = ep.metrics(blocked)
+    print(json.dumps({k: m[k] for k in ("scenario", "selector", "reached_goal", "time_to_goal", "min_h",
+                                        "blocked_longest", "stalled_longest")}))
     print(f"wrote {', '.join(paths.values())}")
     return 0
 
