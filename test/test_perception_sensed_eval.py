@@ -126,6 +126,10 @@ def test_one_episode_is_the_eval_s_row_again(tmp_path, capsys):
     assert m["steps"] == int(row["steps"]) == 75
     with open(tmp_path / "one" / "steps.csv") as fh:
         assert len(list(csv.reader(fh))) == 1 + 75
+    from mbcbf.sim import run_record
+    doc = run_record.read(tmp_path / "one" / "run.yaml")  # what it ran with
+    assert doc["command"] == "sensed_eval" and doc["run"]["episode"] == "doorway-narrow/1"
+    assert doc["run"]["seed"] == 3 and doc["paths"]["overlay"] == BUILDING
 
 
 @pytest.mark.parametrize("argv, message", [(["--episode", "doorway-narrow"], "FAMILY/INDEX"),

@@ -16,8 +16,8 @@ truth (true h, with the footprint) is the episode's own, from the scene.
         --out out/sensed-lab11     # one row of that eval again: metrics.json, steps.csv and the plots
 
 ``--episode FAMILY/INDEX`` runs row INDEX of ``--families FAMILY --seed SEED``'s episodes.csv again (the same
-scenario, episode seed and sensors' seed; one selector) and writes its report (mbcbf.sim.plots.write_report), as
-``mbcbf sim FAMILY/INDEX`` does for the YAML obstacles.
+scenario, episode seed and sensors' seed; one selector) and writes its report (mbcbf.sim.plots.write_report) and
+run.yaml, as ``mbcbf sim FAMILY/INDEX`` does for the YAML obstacles.
 
 ``--overlay`` merges a node-keyed YAML's ``obstacle_tracker`` section over config/perception.yaml's, its
 ``safety_filter.filter`` section over the filter's, and takes its ``static_obstacles.margin`` as the building
@@ -139,15 +139,20 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     metrics, buildings = load_driver_metrics(args.sim_config), load_buildings(args.sim_config, args.overlay)
     blocked = load_blocked(args.sim_config)
     if args.episode is not None:
-        return _one_episode(args, filter_config, selectors, sim, drv, buildings, blocked,
-                            view_factory(perception, sensors, args.known_map))
-    rows = run_eval(args.n, selectors, seed=args.seed, duration=args.duration, filter_config=filter_config, sim=sim,
-                    driver_params=drv, progress=not args.no_progress, families=families, metrics_config=metrics,
-                    buildings=buildings, view=view_factory(perception, sensors, args.known_map), blocked=blocked)
-    paths = write_tables(rows, args.out, metrics)
-    doc = run_record.record("sensed_eval", {"selectors": selectors, "families": families, "n": args.n,
-                                            "seed": args.seed, "duration": args.duration, "stride": args.stride,
-                                            "known_map": args.known_map},
+        paths = _one_episode(args, filter_config, selectors, sim, drv, buildings, blocked,
+                             view_factory(perception, sensors, args.known_map))
+        if paths is None:
+            return 2
+        run = {"selectors": selectors, "episode": args.episode}
+    else:
+        rows = run_eval(args.n, selectors, seed=args.seed, duration=args.duration, filter_config=filter_config,
+                        sim=sim, driver_params=drv, progress=not args.no_progress, families=families,
+                        metrics_config=metrics, buildings=buildings,
+                        view=view_factory(perception, sensors, args.known_map), blocked=blocked)
+        paths = write_tables(rows, args.out, metrics)
+        run = {"selectors": selectors, "families": families, "n": args.n}
+    run.update(seed=args.seed, duration=args.duration, stride=args.stride, known_map=args.known_map)
+    doc = run_record.record("sensed_eval", run,
                             filter_config, run_record.sim_sections(sim, drv, labels, ev, metrics, buildings,
                                                                    blocked),
                             paths={"config": args.config, "sim_config": args.sim_config,
@@ -155,14 +160,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                             start=start)
     doc["perception"], doc["sim_sensors"] = run_record.plain(perception), run_record.plain(sensors)
     paths["run"] = run_record.write(args.out, doc)
-    sys.stdout.write(markdown_table(summarise(rows)))
+    if args.episode is None:
+        sys.stdout.write(markdown_table(summarise(rows)))
     print(f"wrote {', '.join(paths.values())}")
     return 0
 
 
-def _one_episode(args, filter_config, selectors, sim, drv, buildings, blocked, make_view) -> int:
+def _one_episode(args, filter_config, selectors, sim, drv, buildings, blocked, make_view) -> Optional[dict]:
     """``--episode FAMILY/INDEX``: that row of the eval again, its report (metrics.json, steps.csv, the plots) in
-    ``--out``; exit 2 naming the problem for a spec that is not FAMILY/INDEX or more than one selector."""
+    ``--out``, returning write_report's paths; None (main exits 2) after naming the problem for a spec that is not
+    FAMILY/INDEX or more than one selector."""
     import json
 
     from ..filter import BackupFilter
@@ -173,10 +180,10 @@ def _one_episode(args, filter_config, selectors, sim, drv, buildings, blocked, m
     found = family_episode(args.episode, args.seed, args.duration, buildings)
     if found is None:
         sys.stderr.write(f"--episode must be FAMILY/INDEX (e.g. lab/11); got {args.episode!r}\n")
-        return 2
+        return None
     if len(selectors) != 1:
         sys.stderr.write(f"--episode runs one selector; got {selectors}\n")
-        return 2
+        return None
     scenario, seed = found
     ep = run_episode(scenario, selector=selectors[0], seed=seed, filt=BackupFilter(filter_config), sim=sim,
                      driver_params=drv, view=make_view(scenario, seed))
@@ -184,8 +191,7 @@ def _one_episode(args, filter_config, selectors, sim, drv, buildings, blocked, m
     m = ep.metrics(blocked)
     print(json.dumps({k: m[k] for k in ("scenario", "selector", "reached_goal", "time_to_goal", "min_h",
                                         "blocked_longest", "stalled_longest")}))
-    print(f"wrote {', '.join(paths.values())}")
-    return 0
+    return paths
 
 
 def _stride(text: str) -> int:
