@@ -67,6 +67,7 @@ def test_the_stop_qp_keeps_the_turn_when_it_can():
 def test_a_turn_right_is_kept_too_and_small_turns_are_left_alone():
     G, b = [[-1.0, 0.5]], [-0.1]  # v - 0.5 w <= 0.1: the cheap way out turns left
     stop, off, on = _filters()
+    assert off.solve(_diag(off, stop, G, b), np.array([1.0, -0.6])).u[1] > 1.0  # left, against a right turn
     right = on.solve(_diag(on, stop, G, b), np.array([1.0, -0.6]))
     np.testing.assert_allclose(right.u, _brute(G, b, np.array([1.0, -0.6]), extra=([0.0, -1.0], 0.0))[0], atol=0.01)
     assert right.u[1] <= 1e-6
